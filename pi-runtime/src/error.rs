@@ -1,0 +1,64 @@
+//! Run-time errors of generated controllers.
+
+use core::fmt;
+
+/// Why `try_control` could not produce a usable input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ControlError {
+    /// State component `index` (0-based) is NaN or infinite.
+    NonFiniteState {
+        /// 0-based index into the state array.
+        index: usize,
+    },
+    /// |λ(x)|, the coefficient of u in the last equation, is below
+    /// [`SINGULARITY_TOLERANCE`](crate::SINGULARITY_TOLERANCE) (or not finite).
+    SingularInputGain {
+        /// λ(x) at the state given.
+        value: f64,
+    },
+    /// |ϑ_m(x)|, the coefficient of x_{m+1} in equation m, is below the tolerance
+    /// (or not finite), so the virtual control φ_m is undefined.
+    SingularCoupling {
+        /// m, 1-based as in the paper (the equation number).
+        equation: usize,
+        /// ϑ_m(x) at the state given.
+        value: f64,
+    },
+    /// The law evaluated to NaN or an infinity (e.g. a logarithm of a negative number).
+    NonFiniteOutput {
+        /// The value computed.
+        value: f64,
+    },
+    /// The manifold controller's L_gΦ(x) is below the tolerance: the input does not act on Φ here.
+    SingularManifoldGain {
+        /// L_gΦ(x) at the state given.
+        value: f64,
+    },
+}
+
+impl fmt::Display for ControlError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            ControlError::NonFiniteState { index } => {
+                write!(f, "state component x[{index}] is not finite")
+            }
+            ControlError::SingularInputGain { value } => write!(
+                f,
+                "the input gain λ(x) = {value:e} is (nearly) zero: u cannot act on the plant here"
+            ),
+            ControlError::SingularCoupling { equation, value } => write!(
+                f,
+                "the coupling ϑ_{equation}(x) = {value:e} is (nearly) zero: virtual control φ_{equation} is undefined here"
+            ),
+            ControlError::NonFiniteOutput { value } => {
+                write!(f, "the control law evaluated to {value}")
+            }
+            ControlError::SingularManifoldGain { value } => write!(
+                f,
+                "L_gΦ(x) = {value:e} is (nearly) zero: the input does not act on the manifold here"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ControlError {}

@@ -1,0 +1,45 @@
+//! The traits `#[pi_system]` implements, so runtime code (simulation, checks) is generic.
+
+use crate::ControlError;
+
+/// A plant `x' = f(x, u)` with N states and one input.
+pub trait Plant<const N: usize> {
+    /// The right-hand side of the dynamics, as written in the model.
+    fn dynamics(&self, x: &[f64; N], u: f64) -> [f64; N];
+}
+
+/// A static state-feedback law `u = k(x)`.
+pub trait Controller<const N: usize> {
+    /// The input at state `x`. May be non-finite where the law is singular; see `try_control`.
+    fn control(&self, x: &[f64; N]) -> f64;
+    /// The input at state `x`, or why there is none.
+    fn try_control(&self, x: &[f64; N]) -> Result<f64, ControlError>;
+}
+
+/// A plant with its Theorem 1 (P&I, strict-feedback) controller and the objects that certify it.
+pub trait PiSystem<const N: usize>: Plant<N> + Controller<N> {
+    /// `[φ_0 = 0, φ_1(x), …, φ_{N−1}(x)]`: the virtual control laws.
+    fn virtual_controls(&self, x: &[f64; N]) -> [f64; N];
+    /// Error coordinates ζ_m = x_m − φ_{m−1}(x).
+    fn zeta(&self, x: &[f64; N]) -> [f64; N];
+    /// Storage function ½ Σ ζ_m².
+    fn storage(&self, x: &[f64; N]) -> f64;
+    /// The state where ζ = 0.
+    fn equilibrium(&self) -> [f64; N];
+    /// A(x) of the closed loop ζ' = A(x) ζ: diagonal −α_m/2, superdiagonal ϑ_m(x).
+    fn zeta_matrix(&self, x: &[f64; N]) -> [[f64; N]; N];
+}
+
+/// A plant with a P&I controller on a chosen implicit manifold Φ(x) = 0 (method.md §2).
+pub trait ManifoldSystem<const N: usize>: Plant<N> + Controller<N> {
+    /// Φ(x).
+    fn manifold(&self, x: &[f64; N]) -> f64;
+    /// ∇Φ(x).
+    fn manifold_gradient(&self, x: &[f64; N]) -> [f64; N];
+    /// The rank-one pseudo-Riemannian metric R(x) = ∇Φᵀ∇Φ.
+    fn metric(&self, x: &[f64; N]) -> [[f64; N]; N];
+    /// The passive output y = Φ(x).
+    fn passive_output(&self, x: &[f64; N]) -> f64;
+    /// The storage function ½ Φ(x)².
+    fn storage(&self, x: &[f64; N]) -> f64;
+}
