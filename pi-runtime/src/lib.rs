@@ -35,7 +35,10 @@ extern crate std;
 // Generated code names everything through `::pi_runtime`, including inside this crate's tests.
 extern crate self as pi_runtime;
 
+pub mod check;
 mod error;
+pub mod integrate;
+pub mod simulate;
 mod traits;
 
 pub use error::ControlError;

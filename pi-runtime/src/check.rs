@@ -1,0 +1,1 @@
+//! Stability checks (issue 3).
