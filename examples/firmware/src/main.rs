@@ -1,0 +1,13 @@
+//! pi-control on an emulated Cortex-M4: see README.md in this directory.
+#![cfg_attr(target_os = "none", no_std, no_main)]
+
+#[cfg(target_os = "none")]
+mod firmware;
+
+#[cfg(not(target_os = "none"))]
+mod host;
+
+#[cfg(not(target_os = "none"))]
+fn main() {
+    host::main()
+}
