@@ -1,1 +1,602 @@
-//! Closed-loop simulation (issue 3).
+//! Closed-loop simulation of a [`Plant`] under a [`Controller`].
+//!
+//! Plant and controller are separate values, so a controller built for wrong parameter
+//! values can drive the true plant (robustness studies). The input is either re-evaluated
+//! at every integrator stage (the continuous-time closed loop of the theory) or sampled
+//! with a zero-order hold (what firmware does), and may be saturated. Samples go to a
+//! callback: nothing is allocated in the loop, so this runs in `no_std`. With `std`,
+//! [`Trajectory`] collects the samples and writes CSV.
+//!
+//! A non-finite state or input stops the run with a [`SimError`] telling when, where, and
+//! why (the controller's own [`ControlError`] when `try_control` refuses).
+//!
+//! ```
+//! use pi_runtime::{ControlError, Controller, Plant};
+//! use pi_runtime::simulate::{Simulation, Settling};
+//!
+//! // A double integrator x1' = x2, x2' = u under u = -x1 - 2 x2 (both poles at -1).
+//! struct DoubleIntegrator;
+//! impl Plant<2> for DoubleIntegrator {
+//!     fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] { [x[1], u] }
+//! }
+//! struct Pd;
+//! impl Controller<2> for Pd {
+//!     fn control(&self, x: &[f64; 2]) -> f64 { -x[0] - 2.0 * x[1] }
+//!     fn try_control(&self, x: &[f64; 2]) -> Result<f64, ControlError> { Ok(self.control(x)) }
+//! }
+//!
+//! let sim = Simulation::new()
+//!     .dt(1e-3)                 // integration step (RK4 by default)
+//!     .duration(20.0)
+//!     .zero_order_hold(1e-2)    // u sampled every 10 ms and held
+//!     .saturation(-5.0, 5.0);
+//! let mut settle = Settling::relative([0.0, 0.0], 1e-6);
+//! let outcome = sim.run(&DoubleIntegrator, &Pd, [1.0, 0.0], |s| settle.observe(s))?;
+//! assert!(outcome.last.x[0].abs() < 1e-6);
+//! assert!(settle.settling_time().unwrap() < 20.0);
+//! assert!(outcome.peak_abs_u <= 1.0 + 1e-12);
+//! # Ok::<(), pi_runtime::simulate::SimError<2>>(())
+//! ```
+
+use core::cell::Cell;
+use core::fmt;
+use core::ops::ControlFlow;
+
+use crate::integrate::{Integrator, Rk4};
+use crate::{ControlError, Controller, Plant};
+
+/// How the input is updated during a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InputUpdate {
+    /// `u = k(x)` at every stage of every integration step: the continuous-time closed loop.
+    EveryStage,
+    /// `u` sampled at `t = j · period` and held constant until the next sample, as firmware
+    /// does. The integration step is shortened, if needed, so that it divides the period.
+    ZeroOrderHold {
+        /// The control period, in the model's time unit.
+        period: f64,
+    },
+}
+
+/// Configuration of a closed-loop run, built with chained methods.
+///
+/// Defaults: [`Rk4`], `dt = 1e-3`, `duration = 10`, [`InputUpdate::EveryStage`], no
+/// saturation, a sample after every integration step.
+#[derive(Debug, Clone, Copy)]
+pub struct Simulation<I = Rk4> {
+    integrator: I,
+    dt: f64,
+    duration: f64,
+    input: InputUpdate,
+    saturation: Option<(f64, f64)>,
+    sample_every: usize,
+}
+
+impl Default for Simulation<Rk4> {
+    fn default() -> Self {
+        Simulation {
+            integrator: Rk4,
+            dt: 1e-3,
+            duration: 10.0,
+            input: InputUpdate::EveryStage,
+            saturation: None,
+            sample_every: 1,
+        }
+    }
+}
+
+impl Simulation<Rk4> {
+    /// The default configuration (see the type's documentation).
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// One recorded instant of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample<const N: usize> {
+    /// Time.
+    pub t: f64,
+    /// State at `t`.
+    pub x: [f64; N],
+    /// Input applied from `t` on (after saturation; the held value under zero-order hold).
+    pub u: f64,
+}
+
+/// What a run that did not fail reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outcome<const N: usize> {
+    /// The last sample (the final state when the run was not stopped by the callback).
+    pub last: Sample<N>,
+    /// Integration steps taken.
+    pub steps: usize,
+    /// The integration step used (≤ the configured `dt`; see [`InputUpdate::ZeroOrderHold`]).
+    pub step: f64,
+    /// Largest |u| applied, over every evaluation of the input.
+    pub peak_abs_u: f64,
+    /// Whether the saturation was ever active.
+    pub saturated: bool,
+    /// Whether the callback stopped the run before the configured duration.
+    pub stopped_early: bool,
+}
+
+/// Why a run failed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SimErrorKind {
+    /// The configuration is unusable (the message says which setting).
+    InvalidConfig(&'static str),
+    /// The controller refused to produce an input (`try_control` returned an error).
+    Control(ControlError),
+    /// The controller returned a non-finite input.
+    NonFiniteInput {
+        /// The value returned.
+        value: f64,
+    },
+    /// State component `index` (0-based) became NaN or infinite.
+    NonFiniteState {
+        /// 0-based index into the state array.
+        index: usize,
+    },
+}
+
+/// A failed run: when, at which state, and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimError<const N: usize> {
+    /// Start time of the integration step that failed (0 for a bad initial state or config).
+    pub t: f64,
+    /// The last state known to be finite: the state at `t`.
+    pub x: [f64; N],
+    /// What went wrong.
+    pub kind: SimErrorKind,
+}
+
+impl fmt::Display for SimErrorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimErrorKind::InvalidConfig(what) => write!(f, "invalid simulation setting: {what}"),
+            SimErrorKind::Control(e) => write!(f, "controller failed: {e}"),
+            SimErrorKind::NonFiniteInput { value } => write!(f, "the controller returned u = {value}"),
+            SimErrorKind::NonFiniteState { index } => {
+                write!(f, "state component x[{index}] became non-finite")
+            }
+        }
+    }
+}
+
+impl<const N: usize> fmt::Display for SimError<N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} (at t = {}, from x = {:?})", self.kind, self.t, self.x)
+    }
+}
+
+impl<const N: usize> core::error::Error for SimError<N> {}
+
+impl<I: Integrator> Simulation<I> {
+    /// Uses another integrator, keeping the other settings.
+    pub fn integrator<J: Integrator>(self, integrator: J) -> Simulation<J> {
+        Simulation {
+            integrator,
+            dt: self.dt,
+            duration: self.duration,
+            input: self.input,
+            saturation: self.saturation,
+            sample_every: self.sample_every,
+        }
+    }
+    /// The (largest) integration step.
+    pub fn dt(mut self, dt: f64) -> Self {
+        self.dt = dt;
+        self
+    }
+    /// The simulated time span, from t = 0. The run ends at the first step boundary ≥ it.
+    pub fn duration(mut self, duration: f64) -> Self {
+        self.duration = duration;
+        self
+    }
+    /// Samples u every `period` and holds it (see [`InputUpdate::ZeroOrderHold`]).
+    pub fn zero_order_hold(mut self, period: f64) -> Self {
+        self.input = InputUpdate::ZeroOrderHold { period };
+        self
+    }
+    /// Re-evaluates u at every integrator stage (the default).
+    pub fn every_stage(mut self) -> Self {
+        self.input = InputUpdate::EveryStage;
+        self
+    }
+    /// Clamps the input to `[low, high]` (infinite bounds allowed).
+    pub fn saturation(mut self, low: f64, high: f64) -> Self {
+        self.saturation = Some((low, high));
+        self
+    }
+    /// Removes the input saturation.
+    pub fn no_saturation(mut self) -> Self {
+        self.saturation = None;
+        self
+    }
+    /// Calls the callback after every `k`-th integration step (and always at t = 0 and at the end).
+    pub fn sample_every(mut self, k: usize) -> Self {
+        self.sample_every = k;
+        self
+    }
+
+    /// The configured largest integration step.
+    pub fn get_dt(&self) -> f64 {
+        self.dt
+    }
+    /// The configured duration.
+    pub fn get_duration(&self) -> f64 {
+        self.duration
+    }
+    /// The configured input update.
+    pub fn get_input(&self) -> InputUpdate {
+        self.input
+    }
+    /// The configured saturation bounds.
+    pub fn get_saturation(&self) -> Option<(f64, f64)> {
+        self.saturation
+    }
+
+    /// Integration step and number of integration steps per input sample (1 for every-stage).
+    fn schedule(&self) -> Result<(f64, usize, usize), &'static str> {
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err("dt must be finite and > 0");
+        }
+        if !(self.duration.is_finite() && self.duration >= 0.0) {
+            return Err("duration must be finite and >= 0");
+        }
+        if self.sample_every == 0 {
+            return Err("sample_every must be >= 1");
+        }
+        if let Some((lo, hi)) = self.saturation {
+            if !(lo <= hi) {
+                return Err("saturation needs low <= high (and no NaN)");
+            }
+        }
+        let (h, per_hold) = match self.input {
+            InputUpdate::EveryStage => (self.dt, 1usize),
+            InputUpdate::ZeroOrderHold { period } => {
+                if !(period.is_finite() && period > 0.0) {
+                    return Err("the control period must be finite and > 0");
+                }
+                let k = round_up_count(period / self.dt);
+                (period / k as f64, k)
+            }
+        };
+        Ok((h, per_hold, round_up_count(self.duration / h)))
+    }
+
+    /// Runs the closed loop from `x0`, calling `on_sample` for each sample; see [`Self::run_until`]
+    /// for a callback that can stop the run.
+    pub fn run<const N: usize, P, C, F>(
+        &self,
+        plant: &P,
+        controller: &C,
+        x0: [f64; N],
+        mut on_sample: F,
+    ) -> Result<Outcome<N>, SimError<N>>
+    where
+        P: Plant<N> + ?Sized,
+        C: Controller<N> + ?Sized,
+        F: FnMut(&Sample<N>),
+    {
+        self.run_until(plant, controller, x0, |s| {
+            on_sample(s);
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// Runs the closed loop from `x0`; `on_sample` may return `ControlFlow::Break(())` to stop.
+    ///
+    /// Allocates nothing. The controller is called through `try_control`; its error, a
+    /// non-finite input, or a non-finite state ends the run with a [`SimError`].
+    pub fn run_until<const N: usize, P, C, F>(
+        &self,
+        plant: &P,
+        controller: &C,
+        x0: [f64; N],
+        mut on_sample: F,
+    ) -> Result<Outcome<N>, SimError<N>>
+    where
+        P: Plant<N> + ?Sized,
+        C: Controller<N> + ?Sized,
+        F: FnMut(&Sample<N>) -> ControlFlow<()>,
+    {
+        let fail = |t: f64, x: [f64; N], kind| Err(SimError { t, x, kind });
+        let (h, per_hold, n_steps) = match self.schedule() {
+            Ok(s) => s,
+            Err(what) => return fail(0.0, x0, SimErrorKind::InvalidConfig(what)),
+        };
+        if let Some(index) = x0.iter().position(|v| !v.is_finite()) {
+            return fail(0.0, x0, SimErrorKind::NonFiniteState { index });
+        }
+        let peak = Cell::new(0.0f64);
+        let saturated = Cell::new(false);
+        // The input law: try_control, finiteness check, saturation, bookkeeping.
+        let input = |x: &[f64; N]| -> Result<f64, SimErrorKind> {
+            let u = controller.try_control(x).map_err(SimErrorKind::Control)?;
+            if !u.is_finite() {
+                return Err(SimErrorKind::NonFiniteInput { value: u });
+            }
+            let u = match self.saturation {
+                Some((lo, hi)) if u < lo || u > hi => {
+                    saturated.set(true);
+                    if u < lo {
+                        lo
+                    } else {
+                        hi
+                    }
+                }
+                _ => u,
+            };
+            let a = if u < 0.0 { -u } else { u };
+            if a > peak.get() {
+                peak.set(a);
+            }
+            Ok(u)
+        };
+        let zoh = matches!(self.input, InputUpdate::ZeroOrderHold { .. });
+        let mut x = x0;
+        let mut held = 0.0;
+        let mut stopped_early = false;
+        let mut last = Sample { t: 0.0, x, u: 0.0 };
+        let mut k = 0usize;
+        loop {
+            let t = k as f64 * h;
+            // The input applied on [t, t + h).
+            let u_now = if zoh {
+                if k % per_hold == 0 {
+                    held = match input(&x) {
+                        Ok(u) => u,
+                        Err(kind) => return fail(t, x, kind),
+                    };
+                }
+                held
+            } else if k % self.sample_every == 0 || k == n_steps {
+                match input(&x) {
+                    Ok(u) => u,
+                    Err(kind) => return fail(t, x, kind),
+                }
+            } else {
+                0.0 // not recorded: every stage evaluates its own input
+            };
+            if k % self.sample_every == 0 || k == n_steps {
+                last = Sample { t, x, u: u_now };
+                if on_sample(&last).is_break() {
+                    stopped_early = k < n_steps;
+                    break;
+                }
+            }
+            if k == n_steps {
+                break;
+            }
+            let failure: Cell<Option<SimErrorKind>> = Cell::new(None);
+            let next = if zoh {
+                self.integrator.step(|x: &[f64; N]| plant.dynamics(x, held), &x, h)
+            } else {
+                self.integrator.step(
+                    |x: &[f64; N]| match input(x) {
+                        Ok(u) => plant.dynamics(x, u),
+                        Err(kind) => {
+                            if failure.get().is_none() {
+                                failure.set(Some(kind));
+                            }
+                            [f64::NAN; N]
+                        }
+                    },
+                    &x,
+                    h,
+                )
+            };
+            if let Some(kind) = failure.get() {
+                return fail(t, x, kind);
+            }
+            if let Some(index) = next.iter().position(|v| !v.is_finite()) {
+                return fail(t, x, SimErrorKind::NonFiniteState { index });
+            }
+            x = next;
+            k += 1;
+        }
+        Ok(Outcome {
+            last,
+            steps: k,
+            step: h,
+            peak_abs_u: peak.get(),
+            saturated: saturated.get(),
+            stopped_early,
+        })
+    }
+
+    /// Runs the closed loop and collects every sample into a [`Trajectory`].
+    #[cfg(feature = "std")]
+    pub fn trajectory<const N: usize, P, C>(
+        &self,
+        plant: &P,
+        controller: &C,
+        x0: [f64; N],
+    ) -> Result<Trajectory<N>, SimError<N>>
+    where
+        P: Plant<N> + ?Sized,
+        C: Controller<N> + ?Sized,
+    {
+        let (traj, result) = self.record(plant, controller, x0);
+        result.map(|_| traj)
+    }
+
+    /// Like [`Self::trajectory`], but keeps the samples recorded before a failure.
+    #[cfg(feature = "std")]
+    pub fn record<const N: usize, P, C>(
+        &self,
+        plant: &P,
+        controller: &C,
+        x0: [f64; N],
+    ) -> (Trajectory<N>, Result<Outcome<N>, SimError<N>>)
+    where
+        P: Plant<N> + ?Sized,
+        C: Controller<N> + ?Sized,
+    {
+        let mut traj = Trajectory::new();
+        let result = self.run(plant, controller, x0, |s| traj.push(*s));
+        (traj, result)
+    }
+}
+
+/// `ceil(r)` as a count, treating values within 1e-9 (relative) of an integer as that integer,
+/// so that `1.0 / 1e-4` gives 10 000 steps and not 10 001.
+fn round_up_count(r: f64) -> usize {
+    let n = libm::round(r);
+    let close = libm::fabs(r - n) <= 1e-9 * if n > 1.0 { n } else { 1.0 };
+    let n = if close { n } else { libm::ceil(r) };
+    if n < 1.0 {
+        if r > 0.0 {
+            1
+        } else {
+            0
+        }
+    } else {
+        n as usize
+    }
+}
+
+/// Euclidean distance between two states.
+pub fn distance<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    libm::sqrt(a.iter().zip(b).map(|(p, q)| (p - q) * (p - q)).sum::<f64>())
+}
+
+/// Euclidean norm of a state.
+pub fn norm<const N: usize>(a: &[f64; N]) -> f64 {
+    libm::sqrt(a.iter().map(|p| p * p).sum::<f64>())
+}
+
+/// Settling detector: the time from which every observed sample stays within a ball
+/// `‖x − target‖ ≤ radius`.
+///
+/// Feed it every sample (`observe`); `settling_time()` is the time of the first sample of the
+/// final run of samples inside the ball, `None` if the last sample is outside.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settling<const N: usize> {
+    target: [f64; N],
+    radius: f64,
+    entered: Option<f64>,
+    last_distance: f64,
+}
+
+impl<const N: usize> Settling<N> {
+    /// A ball of absolute radius `radius` around `target`.
+    pub fn new(target: [f64; N], radius: f64) -> Self {
+        Settling { target, radius, entered: None, last_distance: f64::INFINITY }
+    }
+    /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`: relative to the equilibrium's size,
+    /// absolute near the origin.
+    pub fn relative(target: [f64; N], rel: f64) -> Self {
+        Self::new(target, rel * (1.0 + norm(&target)))
+    }
+    /// Records one sample.
+    pub fn observe(&mut self, s: &Sample<N>) {
+        let d = distance(&s.x, &self.target);
+        self.last_distance = d;
+        if d <= self.radius {
+            if self.entered.is_none() {
+                self.entered = Some(s.t);
+            }
+        } else {
+            self.entered = None;
+        }
+    }
+    /// The settling time, if the last observed sample is inside the ball.
+    pub fn settling_time(&self) -> Option<f64> {
+        self.entered
+    }
+    /// The radius of the ball.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+    /// ‖x − target‖ at the last observed sample (infinite before any).
+    pub fn last_distance(&self) -> f64 {
+        self.last_distance
+    }
+}
+
+#[cfg(feature = "std")]
+pub use self::trajectory::Trajectory;
+
+#[cfg(feature = "std")]
+mod trajectory {
+    use super::Sample;
+    use std::io::{self, Write};
+    use std::vec::Vec;
+
+    /// Samples of one run, in time order (`std` only).
+    #[derive(Debug, Clone, Default, PartialEq)]
+    pub struct Trajectory<const N: usize> {
+        /// The samples.
+        pub samples: Vec<Sample<N>>,
+    }
+
+    impl<const N: usize> Trajectory<N> {
+        /// An empty trajectory.
+        pub fn new() -> Self {
+            Trajectory { samples: Vec::new() }
+        }
+        /// Appends a sample.
+        pub fn push(&mut self, s: Sample<N>) {
+            self.samples.push(s);
+        }
+        /// Number of samples.
+        pub fn len(&self) -> usize {
+            self.samples.len()
+        }
+        /// Whether there is no sample.
+        pub fn is_empty(&self) -> bool {
+            self.samples.is_empty()
+        }
+        /// The last sample.
+        pub fn last(&self) -> Option<&Sample<N>> {
+            self.samples.last()
+        }
+        /// Largest |u| over the samples.
+        pub fn peak_abs_u(&self) -> f64 {
+            self.samples.iter().map(|s| s.u.abs()).fold(0.0, f64::max)
+        }
+        /// Writes `t,x1,…,xN,u` rows with a header line. `names` overrides the state
+        /// column names (it must then hold N names).
+        pub fn write_csv<W: Write>(&self, mut w: W, names: Option<&[&str]>) -> io::Result<()> {
+            write!(w, "t")?;
+            for i in 0..N {
+                match names {
+                    Some(n) if n.len() == N => write!(w, ",{}", n[i])?,
+                    _ => write!(w, ",x{}", i + 1)?,
+                }
+            }
+            writeln!(w, ",u")?;
+            for s in &self.samples {
+                write!(w, "{:e}", s.t)?;
+                for v in &s.x {
+                    write!(w, ",{v:e}")?;
+                }
+                writeln!(w, ",{:e}", s.u)?;
+            }
+            Ok(())
+        }
+        /// Writes the CSV to a file (see [`Self::write_csv`]).
+        pub fn save_csv<P: AsRef<std::path::Path>>(&self, path: P, names: Option<&[&str]>) -> io::Result<()> {
+            let f = std::fs::File::create(path)?;
+            let mut w = io::BufWriter::new(f);
+            self.write_csv(&mut w, names)?;
+            w.flush()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_counts_are_not_off_by_one() {
+        assert_eq!(round_up_count(1.0 / 1e-4), 10_000);
+        assert_eq!(round_up_count(0.3 / 0.1), 3);
+        assert_eq!(round_up_count(2.5), 3);
+        assert_eq!(round_up_count(0.0), 0);
+        assert_eq!(round_up_count(1e-3), 1);
+    }
+}
