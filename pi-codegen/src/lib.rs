@@ -1,4 +1,110 @@
-//! Derivation of P&I control laws: parse → model/validate → expression DAG → derivation → emission.
+//! The derivation behind `#[pi_system]`, as a plain library on `proc_macro2` so it can be unit
+//! tested and benchmarked without a compiler round trip.
+//!
+//! Phases, one module each: [`parse`] (attribute and item) → [`model`] (validated declaration,
+//! keeping the user's syn nodes for spans) → [`lower`] (expressions into the hash-consed
+//! [`dag`]) → [`structure`] (strict-feedback form: γ, ϑ, λ) → [`derive`] (Theorem 1's recursion,
+//! with the memoised Lie derivative of [`diff`]) → [`emit`] / [`items`] (straight-line code and
+//! documented items). Errors from every phase are collected in one [`ctxt::Ctxt`]; on error the
+//! struct is still emitted ([`fallback`]), so users see the real error and nothing else.
+
+pub mod ctxt;
+pub mod dag;
+pub mod derive;
+pub mod diff;
+pub mod emit;
+mod fallback;
+pub mod items;
+pub mod lower;
+pub mod model;
+pub mod parse;
+pub mod pretty;
+pub mod structure;
+
 use proc_macro2::TokenStream;
-/// Expands `#[pi_system(attr)] item`.
-pub fn expand(_attr: TokenStream, item: TokenStream) -> TokenStream { item }
+
+use crate::ctxt::Ctxt;
+use crate::dag::Graph;
+use crate::lower::{lower, Scope};
+use crate::model::{Form, Model};
+
+/// A derived controller: the model, its DAG and the emitted items.
+pub struct Derivation {
+    model: Model,
+    graph: Graph,
+    emitted: items::Emitted,
+}
+
+impl Derivation {
+    /// Runs every phase on `#[pi_system(attr)] item`.
+    pub fn from_tokens(attr: TokenStream, item: TokenStream) -> syn::Result<Derivation> {
+        let mut cx = Ctxt::new();
+        let args = parse::attr_args(attr);
+        let item = syn::parse2::<syn::Item>(item);
+        let (args, item) = match (args, item) {
+            (Ok(a), Ok(i)) => (a, i),
+            (Err(mut a), Err(i)) => {
+                a.combine(i);
+                return Err(a);
+            }
+            (Err(e), _) | (_, Err(e)) => return Err(e),
+        };
+        let model = model::build(&mut cx, args, item);
+        cx.check()?;
+        let Some(model) = model else {
+            return Err(syn::Error::new(proc_macro2::Span::call_site(), "invalid #[pi_system] declaration"));
+        };
+        let mut graph = Graph::new();
+        let scope = Scope { symbols: &model.symbols, allow_input: true, context: "the dynamics" };
+        let omega: Vec<_> = model.dynamics.iter().map(|e| lower(&mut cx, &mut graph, &scope, e)).collect();
+        if let Form::Manifold { manifold, .. } = &model.form {
+            cx.error_spanned_by(manifold, "the manifold form is not implemented yet");
+        }
+        cx.check()?;
+        let omega: Vec<_> = omega.into_iter().flatten().collect();
+        let sf = structure::strict_feedback(&mut cx, &mut graph, &model, omega);
+        cx.check()?;
+        let Some(sf) = sf else {
+            return Err(syn::Error::new(proc_macro2::Span::call_site(), "the dynamics are not in strict-feedback form"));
+        };
+        let t1 = derive::theorem1(&mut graph, &model, &sf);
+        if graph.overflowed() {
+            return Err(syn::Error::new(
+                proc_macro2::Span::call_site(),
+                "an integer power in the derivation exceeds i32: use smaller `powi` exponents",
+            ));
+        }
+        let emitted = items::theorem1(&graph, &model, &sf, &t1);
+        Ok(Derivation { model, graph, emitted })
+    }
+
+    /// The number of states.
+    pub fn state_dim(&self) -> usize {
+        self.model.n()
+    }
+
+    /// Arithmetic operations and function calls in the emitted `control`.
+    pub fn control_op_count(&self) -> usize {
+        self.emitted.control_ops
+    }
+
+    /// Nodes in the expression DAG after the whole derivation.
+    pub fn dag_size(&self) -> usize {
+        self.graph.len()
+    }
+
+    /// The struct, unchanged, followed by the generated items.
+    pub fn to_tokens(&self) -> TokenStream {
+        let item = &self.model.item;
+        let generated = &self.emitted.tokens;
+        quote::quote!(#item #generated)
+    }
+}
+
+/// Expands `#[pi_system(attr)] item`: the struct and its controller, or the struct and the errors.
+pub fn expand(attr: TokenStream, item: TokenStream) -> TokenStream {
+    match Derivation::from_tokens(attr, item.clone()) {
+        Ok(derivation) => derivation.to_tokens(),
+        Err(error) => fallback::with_errors(item, error),
+    }
+}

@@ -1,0 +1,91 @@
+//! Error collection: every phase reports into one [`Ctxt`] so the user sees all problems at once
+//! (the `serde_derive` way), each spanned at the token it is about.
+
+use std::fmt::Display;
+
+use quote::ToTokens;
+
+#[derive(Default)]
+pub struct Ctxt {
+    errors: Vec<syn::Error>,
+}
+
+impl Ctxt {
+    pub fn new() -> Ctxt {
+        Ctxt::default()
+    }
+
+    /// Records an error spanned at `tokens`.
+    pub fn error_spanned_by<T: ToTokens, M: Display>(&mut self, tokens: T, message: M) {
+        self.errors.push(syn::Error::new_spanned(tokens.into_token_stream(), message));
+    }
+
+    pub fn error_at<M: Display>(&mut self, span: proc_macro2::Span, message: M) {
+        self.errors.push(syn::Error::new(span, message));
+    }
+
+    pub fn push(&mut self, error: syn::Error) {
+        self.errors.push(error);
+    }
+
+    pub fn has_errors(&self) -> bool {
+        !self.errors.is_empty()
+    }
+
+    /// All errors combined into one, or `Ok` if there were none.
+    pub fn check(&mut self) -> syn::Result<()> {
+        let mut errors = std::mem::take(&mut self.errors).into_iter();
+        let Some(mut combined) = errors.next() else { return Ok(()) };
+        for e in errors {
+            combined.combine(e);
+        }
+        Err(combined)
+    }
+}
+
+/// The closest of `candidates` to `name` by edit distance, if it is close enough to be a likely typo.
+pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let limit = (name.chars().count() / 3).max(1) + usize::from(name.len() > 4);
+    candidates
+        .into_iter()
+        .map(|c| (edit_distance(name, c), c))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// `did you mean `x`?` or nothing.
+pub fn suggestion<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
+    match closest(name, candidates) {
+        Some(c) => format!("; did you mean `{c}`?"),
+        None => String::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggests_close_names_only() {
+        assert_eq!(closest("m_c", ["m_b", "g", "r_c"]), Some("m_b"));
+        assert_eq!(closest("dynamic", ["state", "dynamics", "input"]), Some("dynamics"));
+        assert_eq!(closest("zzz", ["state", "dynamics"]), None);
+    }
+}

@@ -1,0 +1,67 @@
+//! Phase 5, derivation: Theorem 1's recursion (method.md §1) on the DAG.
+//!
+//! ```text
+//! b_m = (α_m/2)(x_m − φ_{m−1}) − L_Ω φ_{m−1}      φ_m = −(γ_m + b_m)/ϑ_m      u = −(γ_n + b_n)/λ
+//! ```
+//! One [`Derivative`] along the open-loop field `{x_j: Ω_j, j < n}` serves every level, so the
+//! Lie derivative of φ_{m−1} reuses all derivatives already taken for φ_{m−2}, …: this memo and
+//! the hash-consing are what keep the result polynomial in n.
+
+use crate::dag::{Graph, NodeId};
+use crate::diff::Derivative;
+use crate::model::Model;
+use crate::structure::StrictFeedback;
+
+/// Everything the emitted items need, as DAG roots.
+pub struct Theorem1 {
+    /// φ_0 = 0, φ_1, …, φ_{n−1}.
+    pub virtual_controls: Vec<NodeId>,
+    /// ζ_m = x_m − φ_{m−1}.
+    pub zeta: Vec<NodeId>,
+    /// b_1, …, b_n.
+    pub b: Vec<NodeId>,
+    /// u(x).
+    pub control: NodeId,
+    /// ½ Σ ζ_m².
+    pub storage: NodeId,
+    /// −α_m/2, the diagonal of A.
+    pub diagonal: Vec<NodeId>,
+}
+
+pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
+    let n = model.n();
+    let symbols = &model.symbols;
+    // The open-loop field for the Lie derivative. x_n is not seeded: φ_{m−1}, m ≤ n, never
+    // depends on it, and Ω_n would bring u in.
+    let field: Vec<_> = (0..n.saturating_sub(1)).map(|j| (symbols.state(j), sf.omega[j])).collect();
+    let mut lie = Derivative::along(field);
+
+    let mut phi = g.constant(0.0);
+    let mut virtual_controls = vec![phi];
+    let mut zeta = Vec::with_capacity(n);
+    let mut b = Vec::with_capacity(n);
+    let mut diagonal = Vec::with_capacity(n);
+    let mut control = phi;
+    for m in 0..n {
+        let x_m = g.symbol(symbols.state(m));
+        let alpha = g.symbol(symbols.gain(m));
+        let half_alpha = g.scale(0.5, alpha);
+        diagonal.push(g.neg(half_alpha));
+        let zeta_m = g.sub(x_m, phi);
+        zeta.push(zeta_m);
+        let damping = g.mul(half_alpha, zeta_m);
+        let phi_dot = lie.of(g, phi);
+        let b_m = g.sub(damping, phi_dot);
+        b.push(b_m);
+        let numerator = g.sum(&[(-1.0, sf.gamma[m]), (-1.0, b_m)]);
+        if m + 1 < n {
+            phi = g.div(numerator, sf.theta[m]);
+            virtual_controls.push(phi);
+        } else {
+            control = g.div(numerator, sf.lambda);
+        }
+    }
+    let squares: Vec<(f64, NodeId)> = zeta.iter().map(|&z| (0.5, g.powi(z, 2))).collect();
+    let storage = g.sum(&squares);
+    Theorem1 { virtual_controls, zeta, b, control, storage, diagonal }
+}

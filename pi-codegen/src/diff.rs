@@ -1,0 +1,243 @@
+//! Exact differentiation on the DAG: memoised directional (Lie) derivatives and substitution.
+//!
+//! A [`Derivative`] differentiates along a vector field given as one seed per symbol
+//! (`d symbol = seed`); a partial derivative is the field `{s: 1}`, the Lie derivative along the
+//! open-loop dynamics is `{x_j: Ω_j}`. The memo lives as long as the `Derivative`, so every
+//! level of the Theorem 1 recursion reuses the derivatives of the levels before it. Exogenous
+//! signals (tracking references, method.md §4) are just more seeds: `{r^(k): r^(k+1)}`.
+
+use std::collections::HashMap;
+
+use crate::dag::{Function, Graph, Node, NodeId, SymbolId, SymbolSet};
+
+pub struct Derivative {
+    seeds: HashMap<SymbolId, NodeId>,
+    seeded: SymbolSet,
+    memo: HashMap<NodeId, NodeId>,
+}
+
+impl Derivative {
+    /// The derivative along the field `symbol ↦ seed` (symbols not listed have derivative 0).
+    pub fn along(seeds: impl IntoIterator<Item = (SymbolId, NodeId)>) -> Derivative {
+        let seeds: HashMap<SymbolId, NodeId> = seeds.into_iter().collect();
+        let mut seeded = SymbolSet::default();
+        seeds.keys().for_each(|s| seeded.insert(*s));
+        Derivative { seeds, seeded, memo: HashMap::new() }
+    }
+
+    /// ∂/∂symbol.
+    pub fn partial(graph: &mut Graph, symbol: SymbolId) -> Derivative {
+        let one = graph.constant(1.0);
+        Derivative::along([(symbol, one)])
+    }
+
+    /// The derivative of `id`.
+    pub fn of(&mut self, g: &mut Graph, id: NodeId) -> NodeId {
+        if !g.deps(id).intersects(&self.seeded) {
+            return g.constant(0.0);
+        }
+        if let Some(&d) = self.memo.get(&id) {
+            return d;
+        }
+        let d = match g.node(id).clone() {
+            Node::Const(_) => g.constant(0.0),
+            Node::Symbol(s) => match self.seeds.get(&s) {
+                Some(&seed) => seed,
+                None => g.constant(0.0),
+            },
+            Node::Sum { terms, .. } => {
+                let parts: Vec<(f64, NodeId)> =
+                    terms.iter().map(|&(t, c)| (c.get(), self.of(g, t))).collect();
+                g.sum(&parts)
+            }
+            Node::Product(factors) => {
+                // Σ_i p_i f_i^(p_i − 1) f_i' Π_{j≠i} f_j^(p_j)
+                let mut parts = Vec::new();
+                for (i, &(f, p)) in factors.iter().enumerate() {
+                    let df = self.of(g, f);
+                    let Some(lowered) = p.checked_sub(1) else {
+                        g.flag_overflow();
+                        continue;
+                    };
+                    if g.as_const(df) == Some(0.0) {
+                        continue;
+                    }
+                    let mut items: Vec<(NodeId, i32)> = factors
+                        .iter()
+                        .enumerate()
+                        .map(|(j, &(fj, pj))| if i == j { (fj, lowered) } else { (fj, pj) })
+                        .collect();
+                    items.push((df, 1));
+                    parts.push((f64::from(p), g.product(&items)));
+                }
+                g.sum(&parts)
+            }
+            Node::Call(function, a) => {
+                let da = self.of(g, a);
+                let outer = outer_derivative(g, function, a, id);
+                g.mul(outer, da)
+            }
+            Node::Powf(a, b) => {
+                // (a^b)' = a^b · (b' ln a + b a' / a)
+                let da = self.of(g, a);
+                let db = self.of(g, b);
+                let ln_a = g.call(Function::Ln, a);
+                let t1 = g.mul(db, ln_a);
+                let t2 = g.product(&[(b, 1), (da, 1), (a, -1)]);
+                let inner = g.add(t1, t2);
+                g.mul(id, inner)
+            }
+        };
+        self.memo.insert(id, d);
+        d
+    }
+}
+
+/// f'(a) for `node = f(a)`.
+fn outer_derivative(g: &mut Graph, function: Function, a: NodeId, node: NodeId) -> NodeId {
+    match function {
+        Function::Sin => g.call(Function::Cos, a),
+        Function::Cos => {
+            let s = g.call(Function::Sin, a);
+            g.neg(s)
+        }
+        // 1 + tan²a, in terms of the node itself so it shares the tan.
+        Function::Tan => {
+            let sq = g.powi(node, 2);
+            let one = g.constant(1.0);
+            g.add(one, sq)
+        }
+        Function::Tanh => {
+            let sq = g.powi(node, 2);
+            let one = g.constant(1.0);
+            g.sub(one, sq)
+        }
+        Function::Sinh => g.call(Function::Cosh, a),
+        Function::Cosh => g.call(Function::Sinh, a),
+        Function::Atan => {
+            let sq = g.powi(a, 2);
+            let one = g.constant(1.0);
+            let den = g.add(one, sq);
+            g.powi(den, -1)
+        }
+        Function::Exp => node,
+        Function::Ln => g.powi(a, -1),
+        // 1 / (2 √a)
+        Function::Sqrt => {
+            let r = g.powi(node, -1);
+            g.scale(0.5, r)
+        }
+    }
+}
+
+/// `id` with `symbol` replaced by `value` everywhere, re-canonicalised.
+pub fn substitute(g: &mut Graph, id: NodeId, symbol: SymbolId, value: NodeId) -> NodeId {
+    let mut memo = HashMap::new();
+    substitute_memo(g, id, symbol, value, &mut memo)
+}
+
+fn substitute_memo(
+    g: &mut Graph,
+    id: NodeId,
+    symbol: SymbolId,
+    value: NodeId,
+    memo: &mut HashMap<NodeId, NodeId>,
+) -> NodeId {
+    if !g.depends_on(id, symbol) {
+        return id;
+    }
+    if let Some(&r) = memo.get(&id) {
+        return r;
+    }
+    let r = match g.node(id).clone() {
+        Node::Const(_) => id,
+        Node::Symbol(_) => value,
+        Node::Sum { constant, terms } => {
+            let mut parts: Vec<(f64, NodeId)> = terms
+                .iter()
+                .map(|&(t, c)| (c.get(), substitute_memo(g, t, symbol, value, memo)))
+                .collect();
+            let k = g.constant(constant.get());
+            parts.push((1.0, k));
+            g.sum(&parts)
+        }
+        Node::Product(factors) => {
+            let parts: Vec<(NodeId, i32)> =
+                factors.iter().map(|&(f, p)| (substitute_memo(g, f, symbol, value, memo), p)).collect();
+            g.product(&parts)
+        }
+        Node::Call(function, a) => {
+            let a = substitute_memo(g, a, symbol, value, memo);
+            g.call(function, a)
+        }
+        Node::Powf(a, b) => {
+            let a = substitute_memo(g, a, symbol, value, memo);
+            let b = substitute_memo(g, b, symbol, value, memo);
+            g.powf(a, b)
+        }
+    };
+    memo.insert(id, r);
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Central difference of a graph function of one symbol, as an independent reference.
+    fn numeric(g: &Graph, id: NodeId, x: f64) -> f64 {
+        let h = 1e-6 * (1.0 + x.abs());
+        (g.eval(id, &|_| x + h) - g.eval(id, &|_| x - h)) / (2.0 * h)
+    }
+
+    #[test]
+    fn derivatives_of_every_function_match_central_differences() {
+        let x_sym = SymbolId(0);
+        for (name, function) in Function::ALL {
+            let mut g = Graph::new();
+            let x = g.symbol(x_sym);
+            let x2 = g.powi(x, 2);
+            let one = g.constant(1.0);
+            let arg = g.add(x2, one); // x² + 1 > 0 keeps ln and sqrt defined
+            let arg = g.scale(0.3, arg);
+            let e = g.call(function, arg);
+            let e = g.mul(e, x);
+            let d = Derivative::partial(&mut g, x_sym).of(&mut g, e);
+            for &at in &[-1.3, -0.2, 0.4, 1.1] {
+                let exact = g.eval(d, &|_| at);
+                let approx = numeric(&g, e, at);
+                // central difference truncation ~h² f''' plus rounding ~eps/h: 1e-7 relative is safe
+                assert!((exact - approx).abs() <= 1e-7 * (1.0 + exact.abs()), "{name} at {at}: {exact} vs {approx}");
+            }
+        }
+    }
+
+    #[test]
+    fn powf_and_negative_powers() {
+        let x_sym = SymbolId(0);
+        let mut g = Graph::new();
+        let x = g.symbol(x_sym);
+        let e = g.powf(x, x); // x^x
+        let inv = g.powi(x, -3);
+        let e = g.add(e, inv);
+        let d = Derivative::partial(&mut g, x_sym).of(&mut g, e);
+        for &at in &[0.5, 1.0, 2.5] {
+            let exact = g.eval(d, &|_| at);
+            let reference = at.powf(at) * (at.ln() + 1.0) - 3.0 * at.powi(-4);
+            assert!((exact - reference).abs() <= 1e-13 * reference.abs().max(1.0));
+        }
+    }
+
+    #[test]
+    fn substitution_recanonicalises() {
+        let (x_sym, y_sym) = (SymbolId(0), SymbolId(1));
+        let mut g = Graph::new();
+        let x = g.symbol(x_sym);
+        let y = g.symbol(y_sym);
+        let xy = g.mul(x, y);
+        let s = g.call(Function::Sin, x);
+        let e = g.add(s, xy);
+        let zero = g.constant(0.0);
+        assert_eq!(substitute(&mut g, e, y_sym, zero), s);
+    }
+}

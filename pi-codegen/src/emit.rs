@@ -1,0 +1,246 @@
+//! Phase 6a, emission of expressions: DAG roots into straight-line `let` bindings, each shared
+//! node computed once, math through `::pi_runtime::__private` (libm underneath without std).
+
+use std::collections::HashMap;
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::dag::{Function, Graph, Node, NodeId};
+use crate::model::{Form, Model, Scalar, SymbolKind};
+
+/// Emits the bindings one method body needs; counts the arithmetic it emits.
+pub struct Emitter<'a> {
+    g: &'a Graph,
+    model: &'a Model,
+    bound: HashMap<NodeId, TokenStream>,
+    statements: Vec<TokenStream>,
+    next: usize,
+    /// Arithmetic operations and function calls emitted so far.
+    pub ops: usize,
+}
+
+impl<'a> Emitter<'a> {
+    pub fn new(g: &'a Graph, model: &'a Model) -> Emitter<'a> {
+        Emitter { g, model, bound: HashMap::new(), statements: Vec::new(), next: 0, ops: 0 }
+    }
+
+    /// The statements emitted so far (to put before the expressions returned by [`Self::value`]).
+    pub fn take_statements(&mut self) -> Vec<TokenStream> {
+        std::mem::take(&mut self.statements)
+    }
+
+    fn scalar(&self) -> TokenStream {
+        match self.model.scalar {
+            Scalar::F64 => quote!(f64),
+            Scalar::F32 => quote!(f32),
+        }
+    }
+
+    fn math(&self) -> TokenStream {
+        match self.model.scalar {
+            Scalar::F64 => quote!(::pi_runtime::__private::math),
+            Scalar::F32 => quote!(::pi_runtime::__private::math32),
+        }
+    }
+
+    /// A literal of the scalar type (parenthesised when negative).
+    pub fn literal(&self, value: f64) -> TokenStream {
+        literal(self.model.scalar, value)
+    }
+
+    fn bind(&mut self, expr: TokenStream) -> TokenStream {
+        let name = format_ident!("t{}", self.next);
+        self.next += 1;
+        let scalar = self.scalar();
+        self.statements.push(quote!(let #name: #scalar = #expr;));
+        quote!(#name)
+    }
+
+    /// An expression (a name, a literal or a field) holding the value of `id`, emitting the
+    /// bindings it needs first.
+    pub fn value(&mut self, id: NodeId) -> TokenStream {
+        if let Some(tokens) = self.bound.get(&id) {
+            return tokens.clone();
+        }
+        let tokens = match self.g.node(id).clone() {
+            Node::Const(c) => self.literal(c.get()),
+            Node::Symbol(s) => self.leaf(s),
+            Node::Sum { constant, terms } => {
+                let mut parts: Vec<(f64, TokenStream)> =
+                    terms.iter().map(|&(t, c)| (c.get(), self.value(t))).collect();
+                if constant.get() != 0.0 {
+                    parts.push((constant.get(), quote!()));
+                }
+                // Positive parts first, so the sum rarely needs a leading negation.
+                parts.sort_by_key(|(c, _)| *c < 0.0);
+                let mut expr: Option<TokenStream> = None;
+                for (c, v) in parts {
+                    let magnitude = if v.is_empty() {
+                        self.literal(c.abs())
+                    } else if c.abs() == 1.0 {
+                        v
+                    } else {
+                        self.ops += 1;
+                        let k = self.literal(c.abs());
+                        quote!(#k * #v)
+                    };
+                    expr = Some(match (expr, c < 0.0) {
+                        (None, false) => magnitude,
+                        (None, true) => {
+                            self.ops += 1;
+                            quote!(-#magnitude)
+                        }
+                        (Some(e), false) => {
+                            self.ops += 1;
+                            quote!(#e + #magnitude)
+                        }
+                        (Some(e), true) => {
+                            self.ops += 1;
+                            quote!(#e - #magnitude)
+                        }
+                    });
+                }
+                let expr = expr.unwrap_or_else(|| self.literal(0.0));
+                self.bind(expr)
+            }
+            Node::Product(factors) => {
+                let mut numerator = Vec::new();
+                let mut denominator = Vec::new();
+                for &(f, p) in factors.iter() {
+                    let v = self.value(f);
+                    let power = self.power(v, p.unsigned_abs());
+                    if p > 0 {
+                        numerator.push(power);
+                    } else {
+                        denominator.push(power);
+                    }
+                }
+                let numerator = self.multiply(numerator);
+                let expr = match self.multiply(denominator) {
+                    None => numerator.unwrap_or_else(|| self.literal(1.0)),
+                    Some(den) => {
+                        self.ops += 1;
+                        let num = numerator.unwrap_or_else(|| self.literal(1.0));
+                        quote!(#num / #den)
+                    }
+                };
+                self.bind(expr)
+            }
+            Node::Call(function, a) => {
+                let a = self.value(a);
+                let math = self.math();
+                let f = format_ident!("{}", function_name(function));
+                self.ops += 1;
+                self.bind(quote!(#math::#f(#a)))
+            }
+            Node::Powf(a, b) => {
+                let a = self.value(a);
+                let b = self.value(b);
+                let math = self.math();
+                self.ops += 1;
+                self.bind(quote!(#math::powf(#a, #b)))
+            }
+        };
+        self.bound.insert(id, tokens.clone());
+        tokens
+    }
+
+    fn multiply(&mut self, parts: Vec<TokenStream>) -> Option<TokenStream> {
+        let mut iter = parts.into_iter();
+        let first = iter.next()?;
+        Some(iter.fold(first, |acc, p| {
+            self.ops += 1;
+            quote!(#acc * #p)
+        }))
+    }
+
+    /// `base^p` by repeated squaring, with named intermediate squares.
+    fn power(&mut self, base: TokenStream, p: u32) -> TokenStream {
+        if p <= 1 {
+            return base;
+        }
+        if p == 2 {
+            self.ops += 1;
+            return quote!((#base * #base));
+        }
+        let mut result: Option<TokenStream> = None;
+        let mut square = base;
+        let mut p = p;
+        while p > 0 {
+            if p & 1 == 1 {
+                result = Some(match result {
+                    None => square.clone(),
+                    Some(r) => {
+                        self.ops += 1;
+                        self.bind(quote!(#r * #square))
+                    }
+                });
+            }
+            p >>= 1;
+            if p > 0 {
+                self.ops += 1;
+                square = self.bind(quote!(#square * #square));
+            }
+        }
+        result.unwrap_or_else(|| self.literal(1.0))
+    }
+
+    fn leaf(&self, symbol: crate::dag::SymbolId) -> TokenStream {
+        let sym = self.model.symbols.get(symbol);
+        match &sym.kind {
+            SymbolKind::State(j) => {
+                let j = Literal::usize_unsuffixed(*j);
+                quote!(x[#j])
+            }
+            SymbolKind::Input => quote!(u),
+            SymbolKind::Parameter | SymbolKind::Rate => {
+                let field = format_ident!("{}", sym.name);
+                quote!(self.#field)
+            }
+            SymbolKind::Gain(m) => {
+                let m = Literal::usize_unsuffixed(*m);
+                match &self.model.form {
+                    Form::StrictFeedback { gains } => quote!(self.#gains[#m]),
+                    // Gains exist only in the strict-feedback form.
+                    Form::Manifold { .. } => self.literal(f64::NAN),
+                }
+            }
+        }
+    }
+}
+
+fn function_name(function: Function) -> &'static str {
+    function.name()
+}
+
+/// A literal of `scalar` type, parenthesised when negative, named constants when not finite.
+pub fn literal(scalar: Scalar, value: f64) -> TokenStream {
+    let ty = match scalar {
+        Scalar::F64 => quote!(f64),
+        Scalar::F32 => quote!(f32),
+    };
+    if value.is_nan() {
+        return quote!(#ty::NAN);
+    }
+    if value.is_infinite() {
+        return if value > 0.0 { quote!(#ty::INFINITY) } else { quote!(#ty::NEG_INFINITY) };
+    }
+    let lit = match scalar {
+        Scalar::F64 => Literal::f64_suffixed(value.abs()),
+        Scalar::F32 => Literal::f32_suffixed(value.abs() as f32),
+    };
+    if value < 0.0 {
+        quote!((-#lit))
+    } else {
+        quote!(#lit)
+    }
+}
+
+/// Emits `roots` into one block body: `(statements, value expressions, op count)`.
+pub fn straight_line(g: &Graph, model: &Model, roots: &[NodeId]) -> (Vec<TokenStream>, Vec<TokenStream>, usize) {
+    let mut e = Emitter::new(g, model);
+    let values: Vec<TokenStream> = roots.iter().map(|&r| e.value(r)).collect();
+    let ops = e.ops;
+    (e.take_statements(), values, ops)
+}

@@ -1,0 +1,253 @@
+//! Phase 3, lowering: the user's expressions (syn nodes) into the DAG, rejecting every construct
+//! the method cannot differentiate, with a spanned error that says what is supported.
+
+use syn::{BinOp, Expr, Lit, UnOp};
+
+use crate::ctxt::{suggestion, Ctxt};
+use crate::dag::{Function, Graph, NodeId};
+use crate::model::{Symbols, SymbolKind};
+
+/// Functions that exist on f64 but are not smooth, so the method (which differentiates the
+/// dynamics up to n times) cannot use them.
+const NON_SMOOTH: [&str; 12] =
+    ["abs", "signum", "max", "min", "floor", "ceil", "round", "trunc", "fract", "clamp", "rem_euclid", "copysign"];
+
+/// Everything a dynamics expression may call, for messages.
+pub fn supported_methods() -> String {
+    let mut names: Vec<&str> = Function::ALL.iter().map(|(n, _)| *n).collect();
+    names.extend(["recip", "powi(<integer literal>)", "powf(<expr>)"]);
+    names.join(", ")
+}
+
+fn method_names() -> Vec<&'static str> {
+    let mut names: Vec<&str> = Function::ALL.iter().map(|(n, _)| *n).collect();
+    names.extend(["recip", "powi", "powf"]);
+    names
+}
+
+/// What an expression may refer to.
+pub struct Scope<'a> {
+    pub symbols: &'a Symbols,
+    /// Whether the input may appear (not in a manifold Φ).
+    pub allow_input: bool,
+    /// What the expression is, for messages ("the dynamics", "the manifold Φ").
+    pub context: &'static str,
+}
+
+/// Lowers `expr`; on failure the errors are in `cx` and the result is `None`. All errors of the
+/// expression are reported, not just the first.
+pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option<NodeId> {
+    match expr {
+        Expr::Lit(lit) => match &lit.lit {
+            Lit::Float(f) => number(cx, g, f.base10_parse::<f64>(), f.suffix(), lit),
+            Lit::Int(i) => number(cx, g, i.base10_parse::<f64>(), i.suffix(), lit),
+            other => {
+                cx.error_spanned_by(other, "only numeric literals can appear in the dynamics");
+                None
+            }
+        },
+        Expr::Path(path) => {
+            let Some(ident) = path.path.get_ident() else {
+                cx.error_spanned_by(path, "expected a state, the input or a field name here, not a path");
+                return None;
+            };
+            let name = ident.to_string();
+            match scope.symbols.lookup(&name) {
+                Some(id) => {
+                    if scope.symbols.get(id).kind == SymbolKind::Input && !scope.allow_input {
+                        cx.error_spanned_by(ident, format!("the input `{name}` cannot appear in {}: Φ must be a function of the state only", scope.context));
+                        return None;
+                    }
+                    Some(g.symbol(id))
+                }
+                None => {
+                    if let Some(ty) = scope.symbols.other_fields.get(&name) {
+                        let ty = quote::ToTokens::to_token_stream(ty).to_string().replace(' ', "");
+                        cx.error_spanned_by(
+                            ident,
+                            format!("field `{name}` has type `{ty}`, but only scalar fields can appear in expressions (they are the plant's parameters); give it the scalar type or compute it outside"),
+                        );
+                    } else {
+                        let names = scope.symbols.names();
+                        cx.error_spanned_by(
+                            ident,
+                            format!(
+                                "unknown name `{name}`{}; an expression may use the states, the input and the scalar fields: {}",
+                                suggestion(&name, names.iter().copied()),
+                                names.join(", ")
+                            ),
+                        );
+                    }
+                    None
+                }
+            }
+        }
+        Expr::Paren(p) => lower(cx, g, scope, &p.expr),
+        Expr::Group(p) => lower(cx, g, scope, &p.expr),
+        Expr::Unary(u) => match u.op {
+            UnOp::Neg(_) => lower(cx, g, scope, &u.expr).map(|a| g.neg(a)),
+            _ => {
+                cx.error_spanned_by(u, "only unary `-` is supported in expressions");
+                None
+            }
+        },
+        Expr::Binary(b) => {
+            let left = lower(cx, g, scope, &b.left);
+            let right = lower(cx, g, scope, &b.right);
+            let op = match b.op {
+                BinOp::Add(_) => Some(Graph::add as fn(&mut Graph, NodeId, NodeId) -> NodeId),
+                BinOp::Sub(_) => Some(Graph::sub as fn(&mut Graph, NodeId, NodeId) -> NodeId),
+                BinOp::Mul(_) => Some(Graph::mul as fn(&mut Graph, NodeId, NodeId) -> NodeId),
+                BinOp::Div(_) => Some(Graph::div as fn(&mut Graph, NodeId, NodeId) -> NodeId),
+                _ => None,
+            };
+            let Some(op) = op else {
+                cx.error_spanned_by(b.op, "unsupported operator: expressions use `+ - * /` (and methods such as `powi` for powers)");
+                return None;
+            };
+            let (left, right) = (left?, right?);
+            if matches!(b.op, BinOp::Div(_)) && g.as_const(right) == Some(0.0) {
+                cx.error_spanned_by(&b.right, "division by zero");
+                return None;
+            }
+            Some(op(g, left, right))
+        }
+        Expr::MethodCall(call) => {
+            let receiver = lower(cx, g, scope, &call.receiver);
+            let method = call.method.to_string();
+            if call.turbofish.is_some() {
+                cx.error_spanned_by(&call.turbofish, "turbofish arguments are not supported here");
+                return None;
+            }
+            if let Some(function) = Function::from_name(&method) {
+                if !call.args.is_empty() {
+                    cx.error_spanned_by(&call.args, format!("`{method}` takes no arguments: write `x.{method}()`"));
+                    return None;
+                }
+                return receiver.map(|r| g.call(function, r));
+            }
+            match method.as_str() {
+                "recip" if call.args.is_empty() => receiver.map(|r| g.powi(r, -1)),
+                "powi" if call.args.len() == 1 => {
+                    let exponent = integer_literal(&call.args[0]);
+                    match exponent {
+                        Some(k) if k.unsigned_abs() <= 1024 => receiver.map(|r| g.powi(r, k)),
+                        Some(_) => {
+                            cx.error_spanned_by(&call.args[0], "`powi` exponent out of range: use |k| ≤ 1024");
+                            None
+                        }
+                        None => {
+                            cx.error_spanned_by(&call.args[0], "`powi` needs an integer literal exponent, e.g. `x.powi(3)`; for a variable exponent use `powf(<expr>)`");
+                            None
+                        }
+                    }
+                }
+                "powf" if call.args.len() == 1 => {
+                    let exponent = lower(cx, g, scope, &call.args[0]);
+                    let (r, e) = (receiver?, exponent?);
+                    Some(g.powf(r, e))
+                }
+                "recip" | "powi" | "powf" => {
+                    let arity = if method == "recip" { "no arguments" } else { "one argument" };
+                    cx.error_spanned_by(&call.method, format!("`{method}` takes {arity}"));
+                    None
+                }
+                _ if NON_SMOOTH.contains(&method.as_str()) => {
+                    cx.error_spanned_by(
+                        &call.method,
+                        format!("`{method}` is not smooth: the P&I derivation differentiates the dynamics up to n times, so every function must be differentiable everywhere it is used; use a smooth model (e.g. `tanh(k·x)` for a sign, `sqrt(x² + ε)` for |x|). Supported: {}", supported_methods()),
+                    );
+                    None
+                }
+                _ => {
+                    cx.error_spanned_by(
+                        &call.method,
+                        format!("unsupported method `{method}`{}; supported: {}", suggestion(&method, method_names()), supported_methods()),
+                    );
+                    None
+                }
+            }
+        }
+        Expr::Call(call) => {
+            let name = match &*call.func {
+                Expr::Path(p) => p.path.segments.last().map(|s| s.ident.to_string()),
+                _ => None,
+            };
+            let hint = match name {
+                Some(n) if Function::from_name(&n).is_some() || n == "powi" || n == "powf" => {
+                    format!("write `{n}` as a method: `x.{n}()`")
+                }
+                _ => format!("function calls are not supported; use the f64 methods {}", supported_methods()),
+            };
+            cx.error_spanned_by(&call.func, hint);
+            None
+        }
+        Expr::Field(field) => {
+            let hint = match &field.member {
+                syn::Member::Named(n) => format!("write the field name alone: `{n}`, not `self.{n}`"),
+                syn::Member::Unnamed(_) => "tuple fields cannot appear in expressions".to_string(),
+            };
+            cx.error_spanned_by(field, hint);
+            None
+        }
+        Expr::Index(index) => {
+            cx.error_spanned_by(index, "indexing is not supported in expressions: give each gain or parameter its own scalar field");
+            None
+        }
+        other => {
+            cx.error_spanned_by(other, "unsupported expression: use numbers, names, `+ - * /`, unary `-`, parentheses and the f64 methods");
+            None
+        }
+    }
+}
+
+fn number(cx: &mut Ctxt, g: &mut Graph, value: syn::Result<f64>, suffix: &str, lit: &syn::ExprLit) -> Option<NodeId> {
+    if !matches!(suffix, "" | "f64" | "f32" | "i32" | "i64" | "u32" | "u64" | "usize" | "isize") {
+        cx.error_spanned_by(lit, format!("unsupported literal suffix `{suffix}`"));
+        return None;
+    }
+    match value {
+        Ok(v) if v.is_finite() => Some(g.constant(v)),
+        _ => {
+            cx.error_spanned_by(lit, "this number is not a finite f64");
+            None
+        }
+    }
+}
+
+fn integer_literal(expr: &Expr) -> Option<i32> {
+    match expr {
+        Expr::Lit(syn::ExprLit { lit: Lit::Int(i), .. }) => i.base10_parse::<i32>().ok(),
+        Expr::Unary(syn::ExprUnary { op: UnOp::Neg(_), expr, .. }) => integer_literal(expr).and_then(i32::checked_neg),
+        Expr::Paren(p) => integer_literal(&p.expr),
+        Expr::Group(p) => integer_literal(&p.expr),
+        _ => None,
+    }
+}
+
+/// Direct sub-expressions of a supported expression (for locating the culprit of a structural
+/// error: the smallest sub-expression that breaks a rule while its parts do not).
+pub fn sub_expressions(expr: &Expr) -> Vec<&Expr> {
+    match expr {
+        Expr::Paren(p) => vec![&*p.expr],
+        Expr::Group(p) => vec![&*p.expr],
+        Expr::Unary(u) => vec![&*u.expr],
+        Expr::Binary(b) => vec![&*b.left, &*b.right],
+        Expr::MethodCall(c) => std::iter::once(&*c.receiver).chain(c.args.iter()).collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// Every occurrence of the identifier `name` in `expr`, in source order.
+pub fn occurrences<'e>(expr: &'e Expr, name: &str, out: &mut Vec<&'e syn::Ident>) {
+    if let Expr::Path(p) = expr {
+        if let Some(i) = p.path.get_ident() {
+            if i == name {
+                out.push(i);
+            }
+        }
+    }
+    for sub in sub_expressions(expr) {
+        occurrences(sub, name, out);
+    }
+}

@@ -1,0 +1,443 @@
+//! Phase 2, model: what the user declared (states, input, parameters, gains, dynamics), validated
+//! and kept as the original syn nodes so every later error can point at the user's token.
+
+use std::collections::HashMap;
+
+use proc_macro2::Span;
+use syn::{Expr, Fields, Ident, Item, ItemStruct, Type};
+
+use crate::ctxt::{suggestion, Ctxt};
+use crate::dag::SymbolId;
+use crate::parse::AttrArgs;
+
+/// The floating-point type of the state, the fields and the generated math.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub enum Scalar {
+    F64,
+    F32,
+}
+
+impl Scalar {
+    pub fn name(self) -> &'static str {
+        match self {
+            Scalar::F64 => "f64",
+            Scalar::F32 => "f32",
+        }
+    }
+}
+
+/// Which of the two P&I designs the attribute asks for.
+pub enum Form {
+    /// Theorem 1 on a strict-feedback system; `gains` names the `[f64; n]` field of α.
+    StrictFeedback { gains: Ident },
+    /// The four steps on a designer's manifold Φ(x) = 0 with rate α (method.md §2).
+    Manifold { manifold: Expr, rate: Ident },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum SymbolKind {
+    /// 0-based state index.
+    State(usize),
+    Input,
+    /// A scalar field of the struct: a constant for differentiation.
+    Parameter,
+    /// α_m of `gains`, 0-based.
+    Gain(usize),
+    /// α of the manifold form.
+    Rate,
+}
+
+#[derive(Clone, Debug)]
+pub struct Symbol {
+    pub name: String,
+    pub kind: SymbolKind,
+}
+
+/// Every name an expression may use, and the internal gain symbols.
+#[derive(Default)]
+pub struct Symbols {
+    pub list: Vec<Symbol>,
+    by_name: HashMap<String, SymbolId>,
+    /// Fields that exist but are not scalars (for a precise error when one is used).
+    pub other_fields: HashMap<String, Type>,
+}
+
+impl Symbols {
+    fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
+        let id = SymbolId(self.list.len() as u32);
+        if !matches!(kind, SymbolKind::Gain(_)) {
+            self.by_name.insert(name.clone(), id);
+        }
+        self.list.push(Symbol { name, kind });
+        id
+    }
+    pub fn lookup(&self, name: &str) -> Option<SymbolId> {
+        self.by_name.get(name).copied()
+    }
+    pub fn get(&self, id: SymbolId) -> &Symbol {
+        &self.list[id.0 as usize]
+    }
+    pub fn state(&self, index: usize) -> SymbolId {
+        SymbolId(index as u32)
+    }
+    /// Names usable in expressions, in declaration order.
+    pub fn names(&self) -> Vec<&str> {
+        self.list
+            .iter()
+            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate))
+            .map(|s| s.name.as_str())
+            .collect()
+    }
+    fn find_kind(&self, kind: &SymbolKind) -> Option<SymbolId> {
+        self.list.iter().position(|s| &s.kind == kind).map(|i| SymbolId(i as u32))
+    }
+    pub fn input(&self) -> SymbolId {
+        self.find_kind(&SymbolKind::Input).unwrap_or(SymbolId(u32::MAX))
+    }
+    pub fn gain(&self, index: usize) -> SymbolId {
+        self.find_kind(&SymbolKind::Gain(index)).unwrap_or(SymbolId(u32::MAX))
+    }
+    pub fn rate(&self) -> SymbolId {
+        self.find_kind(&SymbolKind::Rate).unwrap_or(SymbolId(u32::MAX))
+    }
+}
+
+/// The validated model of one `#[pi_system]` item.
+pub struct Model {
+    pub item: ItemStruct,
+    pub scalar: Scalar,
+    pub states: Vec<Ident>,
+    pub input: Ident,
+    pub dynamics: Vec<Expr>,
+    pub form: Form,
+    pub symbols: Symbols,
+}
+
+impl Model {
+    pub fn n(&self) -> usize {
+        self.states.len()
+    }
+}
+
+const KEYS: [&str; 7] = ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate"];
+
+/// Builds and validates the model. Returns `None` when errors were recorded in `cx`.
+pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
+    let item = match item {
+        Item::Struct(s) => Some(s),
+        other => {
+            let (what, tokens) = describe_item(&other);
+            cx.error_at(
+                tokens,
+                format!(
+                    "#[pi_system] applies to a struct with named fields (the plant's parameters and gains), not to {what}"
+                ),
+            );
+            None
+        }
+    };
+
+    // Keys: each at most once, all known.
+    let mut values: HashMap<&'static str, (Ident, Expr)> = HashMap::new();
+    for entry in args.entries {
+        let name = entry.key.to_string();
+        let Some(key) = KEYS.iter().copied().find(|k| *k == name) else {
+            cx.error_spanned_by(
+                &entry.key,
+                format!(
+                    "unknown key `{name}`{}; the keys are: {}",
+                    suggestion(&name, KEYS),
+                    KEYS.join(", ")
+                ),
+            );
+            continue;
+        };
+        if let Some((first, _)) = values.get(key) {
+            let mut e = syn::Error::new_spanned(&entry.key, format!("duplicate key `{key}`: give it once"));
+            e.combine(syn::Error::new_spanned(first, format!("`{key}` first given here")));
+            cx.push(e);
+            continue;
+        }
+        values.insert(key, (entry.key, entry.value));
+    }
+
+    let attr_span = Span::call_site();
+    let require = |cx: &mut Ctxt, key: &str, hint: &str| {
+        if !values.contains_key(key) {
+            cx.error_at(attr_span, format!("missing key `{key}`: {hint}"));
+        }
+    };
+    require(cx, "state", "list the state names in order, e.g. `state = [x1, x2]`");
+    require(cx, "input", "name the input, e.g. `input = u`");
+    require(cx, "dynamics", "give one expression per state, e.g. `dynamics = [x2, u]`");
+
+    let scalar = match values.get("scalar") {
+        None => Scalar::F64,
+        Some((_, value)) => match single_ident(value).map(|i| i.to_string()).as_deref() {
+            Some("f64") => Scalar::F64,
+            Some("f32") => Scalar::F32,
+            _ => {
+                cx.error_spanned_by(value, "`scalar` must be `f64` (the default) or `f32`");
+                Scalar::F64
+            }
+        },
+    };
+
+    let states = values.get("state").and_then(|(key, value)| ident_list(cx, key, value, "state", "state = [x1, x2, x3]"));
+    if let Some(states) = &states {
+        let mut seen: HashMap<String, &Ident> = HashMap::new();
+        for s in states {
+            if let Some(first) = seen.insert(s.to_string(), s) {
+                let mut e = syn::Error::new_spanned(s, format!("duplicate state name `{s}`: each state needs its own name"));
+                e.combine(syn::Error::new_spanned(first, format!("`{s}` first declared here")));
+                cx.push(e);
+            }
+        }
+    }
+    let input = values.get("input").and_then(|(_, value)| match single_ident(value) {
+        Some(i) => Some(i.clone()),
+        None => {
+            cx.error_spanned_by(value, "`input` must be a single name, e.g. `input = u`");
+            None
+        }
+    });
+    if let (Some(states), Some(input)) = (&states, &input) {
+        if let Some(s) = states.iter().find(|s| *s == input) {
+            cx.error_spanned_by(input, format!("the input `{input}` has the same name as state `{s}`: rename one of them"));
+        }
+    }
+    let dynamics = values.get("dynamics").and_then(|(_, value)| match value {
+        Expr::Array(a) => Some(a.elems.iter().cloned().collect::<Vec<_>>()),
+        other => {
+            cx.error_spanned_by(other, "`dynamics` must be a list `[f1, …, fn]` with one expression per state");
+            None
+        }
+    });
+    if let (Some(states), Some(dynamics), Some((_, dyn_value))) = (&states, &dynamics, values.get("dynamics")) {
+        if states.len() != dynamics.len() && !states.is_empty() {
+            cx.error_spanned_by(
+                dyn_value,
+                format!(
+                    "`dynamics` has {} expression{} but `state` has {} name{}: give exactly one derivative per state, in the same order",
+                    dynamics.len(),
+                    if dynamics.len() == 1 { "" } else { "s" },
+                    states.len(),
+                    if states.len() == 1 { "" } else { "s" }
+                ),
+            );
+        }
+    }
+
+    // The form: Theorem 1 (`gains`) or the manifold design (`manifold` + `rate`).
+    let form = match (values.get("gains"), values.get("manifold")) {
+        (Some((gk, _)), Some((mk, _))) => {
+            let mut e = syn::Error::new_spanned(mk, "`manifold` and `gains` exclude each other: `gains` selects Theorem 1 (strict-feedback form), `manifold` the design on a chosen manifold Φ(x) = 0 with `rate`");
+            e.combine(syn::Error::new_spanned(gk, "`gains` given here"));
+            cx.push(e);
+            None
+        }
+        (Some((_, value)), None) => {
+            if let Some((rk, _)) = values.get("rate") {
+                cx.error_spanned_by(rk, "`rate` belongs to the manifold form (`manifold = …`); with `gains` each α_m comes from the gains array");
+            }
+            match single_ident(value) {
+                Some(g) => Some(Form::StrictFeedback { gains: g.clone() }),
+                None => {
+                    cx.error_spanned_by(value, "`gains` must name a field of type `[f64; n]`, e.g. `gains = alpha`");
+                    None
+                }
+            }
+        }
+        (None, Some((_, manifold))) => match values.get("rate") {
+            None => {
+                cx.error_at(attr_span, "missing key `rate`: the manifold form needs `rate = alpha`, naming a scalar field holding α > 0 (Φ' = −(α/2)Φ)");
+                None
+            }
+            Some((_, value)) => match single_ident(value) {
+                Some(r) => Some(Form::Manifold { manifold: manifold.clone(), rate: r.clone() }),
+                None => {
+                    cx.error_spanned_by(value, "`rate` must name a scalar field, e.g. `rate = alpha`");
+                    None
+                }
+            },
+        },
+        (None, None) => {
+            cx.error_at(
+                attr_span,
+                "missing key `gains`: name the `[f64; n]` field holding α_1..α_n, e.g. `gains = alpha` (or give `manifold = Φ(x)` and `rate` for the manifold design)",
+            );
+            None
+        }
+    };
+
+    let item = item?;
+    let (states, input, dynamics, form) = (states?, input?, dynamics?, form?);
+    if states.is_empty() {
+        if let Some((_, value)) = values.get("state") {
+            cx.error_spanned_by(value, "`state` is empty: a system needs at least one state");
+        }
+        return None;
+    }
+    let symbols = fields(cx, &item, scalar, &states, &input, &form)?;
+    if cx.has_errors() || states.len() != dynamics.len() {
+        return None;
+    }
+    Some(Model { item, scalar, states, input, dynamics, form, symbols })
+}
+
+fn describe_item(item: &Item) -> (&'static str, Span) {
+    use syn::spanned::Spanned;
+    match item {
+        Item::Enum(e) => ("an enum", e.enum_token.span),
+        Item::Union(u) => ("a union", u.union_token.span),
+        Item::Fn(f) => ("a function", f.sig.fn_token.span),
+        Item::Impl(i) => ("an impl block", i.impl_token.span),
+        Item::Trait(t) => ("a trait", t.trait_token.span),
+        other => ("this item", other.span()),
+    }
+}
+
+fn single_ident(expr: &Expr) -> Option<&Ident> {
+    match expr {
+        Expr::Path(p) if p.qself.is_none() && p.attrs.is_empty() => p.path.get_ident(),
+        _ => None,
+    }
+}
+
+fn ident_list(cx: &mut Ctxt, _key: &Ident, value: &Expr, key: &str, example: &str) -> Option<Vec<Ident>> {
+    let Expr::Array(array) = value else {
+        cx.error_spanned_by(value, format!("`{key}` must be a list of names, e.g. `{example}`"));
+        return None;
+    };
+    let mut names = Vec::new();
+    let mut ok = true;
+    for elem in &array.elems {
+        match single_ident(elem) {
+            Some(i) => names.push(i.clone()),
+            None => {
+                cx.error_spanned_by(elem, format!("`{key}` entries must be plain names, e.g. `{example}`"));
+                ok = false;
+            }
+        }
+    }
+    ok.then_some(names)
+}
+
+/// Checks the struct and turns its scalar fields into parameter symbols.
+fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], input: &Ident, form: &Form) -> Option<Symbols> {
+    use syn::spanned::Spanned;
+    let n = states.len();
+    if !item.generics.params.is_empty() || item.generics.where_clause.is_some() {
+        cx.error_spanned_by(
+            &item.generics,
+            "#[pi_system] does not support generic structs: the generated code is straight-line f64 (or f32) arithmetic on concrete fields; remove the generic parameters",
+        );
+    }
+    let named = match &item.fields {
+        Fields::Named(named) => named,
+        Fields::Unnamed(u) => {
+            cx.error_at(u.span(), "#[pi_system] needs a struct with named fields (`struct Plant { m: f64, alpha: [f64; n] }`): expressions refer to parameters by field name");
+            return None;
+        }
+        Fields::Unit => {
+            cx.error_spanned_by(&item.ident, "#[pi_system] needs a struct with named fields: at least the gains field, e.g. `struct Plant { alpha: [f64; n] }`");
+            return None;
+        }
+    };
+
+    let mut symbols = Symbols::default();
+    for s in states {
+        let index = symbols.list.len();
+        symbols.add(s.to_string(), SymbolKind::State(index));
+    }
+    symbols.add(input.to_string(), SymbolKind::Input);
+
+    let mut gains_found = false;
+    let mut rate_found = false;
+    for field in &named.named {
+        let Some(name) = &field.ident else { continue };
+        let text = name.to_string();
+        if let Some(s) = states.iter().find(|s| *s == name) {
+            cx.error_spanned_by(name, format!("field `{name}` has the same name as state `{s}`: in the dynamics a name must mean one thing; rename the field or the state"));
+            continue;
+        }
+        if name == input {
+            cx.error_spanned_by(name, format!("field `{name}` has the same name as the input: rename the field or the input"));
+            continue;
+        }
+        match form {
+            Form::StrictFeedback { gains } if gains == name => {
+                gains_found = true;
+                if !is_array_of(&field.ty, scalar, n) {
+                    cx.error_spanned_by(
+                        &field.ty,
+                        format!("the gains field `{name}` must have type `[{}; {n}]` (one gain α_m > 0 per state, n = {n})", scalar.name()),
+                    );
+                }
+                continue;
+            }
+            Form::Manifold { rate, .. } if rate == name => {
+                rate_found = true;
+                if !is_scalar(&field.ty, scalar) {
+                    cx.error_spanned_by(&field.ty, format!("the rate field `{name}` must have type `{}` (α > 0 in Φ' = −(α/2)Φ)", scalar.name()));
+                }
+                symbols.add(text, SymbolKind::Rate);
+                continue;
+            }
+            _ => {}
+        }
+        if is_scalar(&field.ty, scalar) {
+            symbols.add(text, SymbolKind::Parameter);
+        } else {
+            symbols.other_fields.insert(text, field.ty.clone());
+        }
+    }
+    let field_names: Vec<String> = named.named.iter().filter_map(|f| f.ident.as_ref().map(|i| i.to_string())).collect();
+    match form {
+        Form::StrictFeedback { gains } if !gains_found => cx.error_spanned_by(
+            gains,
+            format!(
+                "`gains = {gains}` names no field of `{}`{}; add a field `{gains}: [{}; {n}]` holding α_1..α_n",
+                item.ident,
+                suggestion(&gains.to_string(), field_names.iter().map(String::as_str)),
+                scalar.name()
+            ),
+        ),
+        Form::Manifold { rate, .. } if !rate_found => cx.error_spanned_by(
+            rate,
+            format!(
+                "`rate = {rate}` names no field of `{}`{}; add a field `{rate}: {}` holding α",
+                item.ident,
+                suggestion(&rate.to_string(), field_names.iter().map(String::as_str)),
+                scalar.name()
+            ),
+        ),
+        _ => {}
+    }
+    if let Form::StrictFeedback { .. } = form {
+        for m in 0..n {
+            symbols.add(format!("α_{}", m + 1), SymbolKind::Gain(m));
+        }
+    }
+    Some(symbols)
+}
+
+fn is_scalar(ty: &Type, scalar: Scalar) -> bool {
+    match ty {
+        Type::Path(p) => p.qself.is_none() && p.path.is_ident(scalar.name()),
+        Type::Group(g) => is_scalar(&g.elem, scalar),
+        Type::Paren(p) => is_scalar(&p.elem, scalar),
+        _ => false,
+    }
+}
+
+fn is_array_of(ty: &Type, scalar: Scalar, n: usize) -> bool {
+    match ty {
+        Type::Array(a) => {
+            is_scalar(&a.elem, scalar)
+                && matches!(&a.len, Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(i), .. }) if i.base10_parse::<usize>().ok() == Some(n))
+        }
+        Type::Group(g) => is_array_of(&g.elem, scalar, n),
+        _ => false,
+    }
+}

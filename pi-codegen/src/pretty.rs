@@ -1,0 +1,149 @@
+//! Readable math for doc comments: a DAG node printed as an infix formula, so `cargo doc` shows
+//! users the law they got. Long formulas are cut with a note (the code has them in full).
+
+use crate::dag::{Graph, Node, NodeId};
+use crate::model::Symbols;
+
+/// Longest formula printed in full, in characters.
+pub const MAX_LEN: usize = 700;
+
+/// `id` as a formula, or a note on its size when longer than [`MAX_LEN`].
+pub fn formula(g: &Graph, symbols: &Symbols, id: NodeId) -> String {
+    let mut out = String::new();
+    if write(g, symbols, id, 0, &mut out).is_err() {
+        return "(too long to print: see the generated code)".to_string();
+    }
+    out
+}
+
+#[derive(Debug)]
+struct TooLong;
+
+// Precedence: 0 sum context, 1 product operand, 2 power base / unary operand.
+fn write(g: &Graph, symbols: &Symbols, id: NodeId, prec: u8, out: &mut String) -> Result<(), TooLong> {
+    if out.len() > MAX_LEN {
+        return Err(TooLong);
+    }
+    match g.node(id) {
+        Node::Const(c) => {
+            let v = c.get();
+            let text = number(v);
+            if v < 0.0 && prec > 0 {
+                out.push_str(&format!("({text})"));
+            } else {
+                out.push_str(&text);
+            }
+        }
+        Node::Symbol(s) => out.push_str(&symbols.get(*s).name),
+        Node::Sum { constant, terms } => {
+            let paren = prec > 0;
+            if paren {
+                out.push('(');
+            }
+            let mut first = true;
+            for &(t, c) in terms.iter() {
+                let c = c.get();
+                if first {
+                    if c < 0.0 {
+                        out.push('−');
+                    }
+                } else {
+                    out.push_str(if c < 0.0 { " − " } else { " + " });
+                }
+                if c.abs() != 1.0 {
+                    out.push_str(&number(c.abs()));
+                    out.push('·');
+                    write(g, symbols, t, 1, out)?;
+                } else {
+                    write(g, symbols, t, if first && c < 0.0 { 1 } else { 0 }, out)?;
+                }
+                first = false;
+            }
+            let k = constant.get();
+            if k != 0.0 {
+                out.push_str(if k < 0.0 { " − " } else { " + " });
+                out.push_str(&number(k.abs()));
+            }
+            if paren {
+                out.push(')');
+            }
+        }
+        Node::Product(factors) => {
+            let numerator: Vec<_> = factors.iter().filter(|(_, p)| *p > 0).collect();
+            let denominator: Vec<_> = factors.iter().filter(|(_, p)| *p < 0).collect();
+            let paren = prec > 1;
+            if paren {
+                out.push('(');
+            }
+            if numerator.is_empty() {
+                out.push('1');
+            }
+            for (i, &&(f, p)) in numerator.iter().enumerate() {
+                if i > 0 {
+                    out.push('·');
+                }
+                power(g, symbols, f, p, out)?;
+            }
+            if !denominator.is_empty() {
+                out.push_str(" / ");
+                let wrap = denominator.len() > 1;
+                if wrap {
+                    out.push('(');
+                }
+                for (i, &&(f, p)) in denominator.iter().enumerate() {
+                    if i > 0 {
+                        out.push('·');
+                    }
+                    power(g, symbols, f, -p, out)?;
+                }
+                if wrap {
+                    out.push(')');
+                }
+            }
+            if paren {
+                out.push(')');
+            }
+        }
+        Node::Call(function, a) => {
+            out.push_str(function.name());
+            out.push('(');
+            write(g, symbols, *a, 0, out)?;
+            out.push(')');
+        }
+        Node::Powf(a, b) => {
+            write(g, symbols, *a, 2, out)?;
+            out.push('^');
+            write(g, symbols, *b, 2, out)?;
+        }
+    }
+    Ok(())
+}
+
+fn power(g: &Graph, symbols: &Symbols, f: NodeId, p: i32, out: &mut String) -> Result<(), TooLong> {
+    if p == 1 {
+        return write(g, symbols, f, 1, out);
+    }
+    write(g, symbols, f, 2, out)?;
+    out.push_str(&superscript(p));
+    Ok(())
+}
+
+fn superscript(p: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::new();
+    if p < 0 {
+        s.push('⁻');
+    }
+    for c in p.unsigned_abs().to_string().chars() {
+        s.push(DIGITS[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    s
+}
+
+fn number(v: f64) -> String {
+    if v == v.trunc() && v.abs() < 1e15 {
+        format!("{}", v as i64)
+    } else {
+        format!("{v}")
+    }
+}

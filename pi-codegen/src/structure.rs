@@ -1,0 +1,156 @@
+//! Phase 4, structure: decides whether the lowered dynamics are in strict-feedback form and
+//! extracts γ_i, ϑ_i and λ (method.md §1), or reports which sub-expression breaks which rule.
+//!
+//! Affinity in a symbol s is decided exactly on the canonical DAG: `e` is affine in s when
+//! ∂e/∂s does not depend on s. Then the coefficient is ∂e/∂s and the rest is e with s = 0.
+
+use syn::Expr;
+
+use crate::ctxt::Ctxt;
+use crate::dag::{Graph, NodeId, SymbolId};
+use crate::diff::{substitute, Derivative};
+use crate::lower::{lower, occurrences, sub_expressions, Scope};
+use crate::model::Model;
+
+/// `Ω_i = γ_i + ϑ_i x_{i+1}` (i < n), `Ω_n = γ_n + λ u`.
+pub struct StrictFeedback {
+    /// Ω_i, the right-hand sides as written (Ω_n contains u).
+    pub omega: Vec<NodeId>,
+    /// γ_i, i = 1..n.
+    pub gamma: Vec<NodeId>,
+    /// ϑ_i, i = 1..n−1.
+    pub theta: Vec<NodeId>,
+    /// λ(x).
+    pub lambda: NodeId,
+}
+
+/// The coefficient and rest of `e` in `symbol`, if `e` is affine in it.
+pub fn affine_split(g: &mut Graph, e: NodeId, symbol: SymbolId) -> Option<(NodeId, NodeId)> {
+    let coefficient = Derivative::partial(g, symbol).of(g, e);
+    if g.depends_on(coefficient, symbol) {
+        return None;
+    }
+    let zero = g.constant(0.0);
+    let rest = substitute(g, e, symbol, zero);
+    Some((coefficient, rest))
+}
+
+/// Checks the structure of `omega` (lowered from `model.dynamics`).
+pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<NodeId>) -> Option<StrictFeedback> {
+    let n = model.n();
+    let symbols = &model.symbols;
+    let input = symbols.input();
+    let u_name = model.input.to_string();
+    let scope = Scope { symbols, allow_input: true, context: "the dynamics" };
+    let mut gamma = Vec::with_capacity(n);
+    let mut theta = Vec::with_capacity(n.saturating_sub(1));
+    let mut lambda = None;
+    let before = cx.has_errors();
+    let mut failed = false;
+
+    for (i, (&e, expr)) in omega.iter().zip(&model.dynamics).enumerate() {
+        let eq = i + 1;
+        let state_i = &model.states[i];
+        let mut ok = true;
+        // States beyond x_{i+1} may not appear in equation i.
+        for j in (i + 2)..n {
+            if g.depends_on(e, symbols.state(j)) {
+                let name = model.states[j].to_string();
+                let next = if i + 1 < n { format!(" and `{}`", model.states[i + 1]) } else { String::new() };
+                at_occurrence(cx, expr, &name, format!(
+                    "equation {eq} ({state_i}') uses `{name}`, but in strict-feedback form x_{eq}' may depend only on `{}`..`{state_i}`{next}; reorder the states so each equation reaches only one state further",
+                    model.states[0]
+                ));
+                ok = false;
+            }
+        }
+        if i + 1 < n {
+            if g.depends_on(e, input) {
+                at_occurrence(cx, expr, &u_name, format!(
+                    "the input `{u_name}` appears in equation {eq} ({state_i}'), but in strict-feedback form it may act only in the last equation ({}'); move it, or reorder the states",
+                    model.states[n - 1]
+                ));
+                ok = false;
+            }
+            let next = symbols.state(i + 1);
+            let next_name = model.states[i + 1].to_string();
+            if !g.depends_on(e, next) {
+                cx.error_spanned_by(expr, format!(
+                    "equation {eq} ({state_i}') does not depend on `{next_name}`: its coefficient ϑ_{eq} is identically zero, so `{next_name}` cannot steer `{state_i}` and the chain from the input is broken; strict-feedback form needs x_{eq}' = γ_{eq}(x_1..x_{eq}) + ϑ_{eq}·{next_name} with ϑ_{eq} ≠ 0"
+                ));
+                ok = false;
+            } else if ok {
+                match affine_split(g, e, next) {
+                    Some((coefficient, rest)) => {
+                        theta.push(coefficient);
+                        gamma.push(rest);
+                    }
+                    None => {
+                        let message = format!(
+                            "equation {eq} ({state_i}') is not affine in `{next_name}`: strict-feedback form needs x_{eq}' = γ_{eq}(x_1..x_{eq}) + ϑ_{eq}(x_1..x_{eq})·{next_name}, with the coefficient ϑ_{eq} free of `{next_name}`"
+                        );
+                        at_culprit(cx, g, &scope, expr, next, message);
+                        ok = false;
+                    }
+                }
+            }
+        } else {
+            if !g.depends_on(e, input) {
+                cx.error_spanned_by(expr, format!(
+                    "the input `{u_name}` does not appear in the last equation ({state_i}'): λ(x) ≡ 0, so the controller has nothing to act with; the last equation must read γ_n(x) + λ(x)·{u_name} with λ ≠ 0"
+                ));
+                ok = false;
+            } else if ok {
+                match affine_split(g, e, input) {
+                    Some((coefficient, rest)) => {
+                        lambda = Some(coefficient);
+                        gamma.push(rest);
+                    }
+                    None => {
+                        let message = format!(
+                            "the last equation ({state_i}') is not affine in the input `{u_name}`: it must read γ_n(x) + λ(x)·{u_name}, with λ free of `{u_name}`"
+                        );
+                        at_culprit(cx, g, &scope, expr, input, message);
+                        ok = false;
+                    }
+                }
+            }
+        }
+        failed |= !ok;
+    }
+    if failed || (cx.has_errors() && !before) {
+        return None;
+    }
+    Some(StrictFeedback { omega, gamma, theta, lambda: lambda? })
+}
+
+/// Errors at the first occurrence of `name` in `expr` (or the whole expression).
+fn at_occurrence(cx: &mut Ctxt, expr: &Expr, name: &str, message: String) {
+    let mut found = Vec::new();
+    occurrences(expr, name, &mut found);
+    match found.first() {
+        Some(ident) => cx.error_spanned_by(ident, message),
+        None => cx.error_spanned_by(expr, message),
+    }
+}
+
+/// Errors at the smallest sub-expression of `expr` that is not affine in `symbol` while all its
+/// parts are: that is the operation that broke affinity (`u * u`, `x3.sin()`).
+pub fn at_culprit(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr, symbol: SymbolId, message: String) {
+    let culprit = culprit(g, scope, expr, symbol).unwrap_or(expr);
+    cx.error_spanned_by(culprit, message);
+}
+
+fn culprit<'e>(g: &mut Graph, scope: &Scope, expr: &'e Expr, symbol: SymbolId) -> Option<&'e Expr> {
+    let mut quiet = Ctxt::new();
+    let node = lower(&mut quiet, g, scope, expr)?;
+    if affine_split(g, node, symbol).is_some() {
+        return None;
+    }
+    for sub in sub_expressions(expr) {
+        if let Some(inner) = culprit(g, scope, sub, symbol) {
+            return Some(inner);
+        }
+    }
+    Some(expr)
+}
