@@ -1,16 +1,132 @@
-use cortex_m as _;
+//! The bare-metal program: closed loops of E2 and E3 under their generated controllers, a table
+//! over semihosting, instruction counts of `control`, and QEMU's exit status = the verdict.
+
+use core::hint::black_box;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 
+use crate::count::Counter;
+use crate::sim::{closed_loop_f32, closed_loop_f64, Outcome};
+use crate::systems::{DcMotor, MagLev, MagLev32};
+
+/// Control period: 1 kHz sampling, zero-order hold.
+const T_S: f64 = 1e-3;
+/// Simulated time of every run.
+const T_END: f64 = 10.0;
+const PERIODS: u32 = (T_END / T_S) as u32;
+
+const MAGLEV: MagLev = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
+const MAGLEV32: MagLev32 = MagLev32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
+const DC_MOTOR: DcMotor =
+    DcMotor { theta_a: 35.5391, theta_b: 0.2821, theta_c: 2.3112, theta_d: 3110.0, alpha: [20.0; 3] };
+
+/// RK4 steps per control period. E2: h = 1e-4 s. E3: θ_d = 3110 s⁻¹ is stiff; h = 5e-5 s keeps
+/// h·θ_d = 0.16, deep inside RK4's stability region (|hλ| < 2.78) and accurate for the fast current mode.
+const E2_SUBSTEPS: u32 = 10;
+const E3_SUBSTEPS: u32 = 20;
+
+/// Pass criterion, relative: ‖x(10 s) − x*‖∞ ≤ TOL · ‖x(0) − x*‖∞ (and every value finite).
+/// E2, α = 2: the ζ-loop has a triple pole at −1 (ζ ~ t² e^{−t}), so 10 s gains about 10³ at best.
+/// E3, α = 20: poles at −10, so 10 s reaches the rounding floor.
+const E2_TOL: f64 = 5e-2;
+const E3_TOL: f64 = 1e-9;
+const E2_TOL_F32: f64 = 5e-2;
+
+const E2_X0: [[f64; 3]; 4] = [[0.1, 0.0, 117.72], [-0.2, 0.5, 100.0], [0.3, -1.0, 150.0], [0.0, 0.0, 60.0]];
+const E3_X0: [[f64; 3]; 4] = [[0.5, 0.0, 0.0], [-1.0, 2.0, 0.0], [3.0, 0.0, 0.0], [0.1, -0.1, 5.0]];
+
 #[entry]
 fn main() -> ! {
-    hprintln!("hello from cortex-m4");
-    debug::exit(debug::EXIT_SUCCESS);
+    let cp = match cortex_m::Peripherals::take() {
+        Some(cp) => cp,
+        None => fail(),
+    };
+    let counter = Counter::new(cp.SYST);
+
+    hprintln!("pi-control closed loops on an emulated Cortex-M4 (1 kHz ZOH, RK4, {} s each)", T_END);
+    hprintln!("{:<5} {:<4} {:<26} {:>9} {:>9} {:>9} {:>9} {:>8}  {}", "plant", "prec", "x0", "|x0-x*|", "|x(T)-x*|", "ratio", "max|u|", "tol", "ok");
+    let mut all_ok = true;
+
+    let x_star = MAGLEV.equilibrium();
+    for x0 in E2_X0 {
+        let o = closed_loop_f64(|x, u| MAGLEV.dynamics(x, u), |x| MAGLEV.control(x), x0, x_star, T_S, E2_SUBSTEPS, PERIODS);
+        all_ok &= row("E2", "f64", &x0, &o, E2_TOL);
+    }
+    let x_star = DC_MOTOR.equilibrium();
+    for x0 in E3_X0 {
+        let o = closed_loop_f64(|x, u| DC_MOTOR.dynamics(x, u), |x| DC_MOTOR.control(x), x0, x_star, T_S, E3_SUBSTEPS, PERIODS);
+        all_ok &= row("E3", "f64", &x0, &o, E3_TOL);
+    }
+    let x_star = MAGLEV32.equilibrium();
+    for x0 in [E2_X0[1], E2_X0[2]] {
+        let x0 = x0.map(|v| v as f32);
+        let o = closed_loop_f32(|x, u| MAGLEV32.dynamics(x, u), |x| MAGLEV32.control(x), x0, x_star, T_S as f32, E2_SUBSTEPS, PERIODS);
+        let o64 = Outcome {
+            x_final: o.x_final.map(|v| v as f64),
+            err_initial: o.err_initial as f64,
+            err_final: o.err_final as f64,
+            max_abs_u: o.max_abs_u as f64,
+            finite: o.finite,
+        };
+        all_ok &= row("E2", "f32", &x0.map(|v| v as f64), &o64, E2_TOL_F32);
+    }
+
+    // Instructions per `control` call (through a non-inlined wrapper, as a firmware loop calls it).
+    const K: u32 = 2000;
+    let xs64: [[f64; 3]; 4] = [[0.01, 0.0, 117.0], [-0.02, 0.05, 110.0], [0.03, -0.1, 125.0], [0.0, 0.02, 119.0]];
+    let xs32: [[f32; 3]; 4] = xs64.map(|x| x.map(|v| v as f32));
+    let n64 = counter.per_call(&xs64, K, |x| maglev_control_f64(black_box(&MAGLEV), x), |x| x[0]);
+    let n32 = counter.per_call(&xs32, K, |x| maglev_control_f32(black_box(&MAGLEV32), x) as f64, |x| x[0] as f64);
+    let n3 = counter.per_call(&xs64, K, |x| dc_motor_control_f64(black_box(&DC_MOTOR), x), |x| x[0]);
+    hprintln!(
+        "instructions per control call ({}): E2 f64 {:.1}, E2 f32 {:.1}, E3 f64 {:.1}",
+        if counter.deterministic { "exact: QEMU -icount shift=0, SysTick" } else { "NOT deterministic: run QEMU with -icount shift=0" },
+        n64, n32, n3
+    );
+
+    if all_ok {
+        hprintln!("all runs converged");
+        debug::exit(debug::EXIT_SUCCESS);
+    } else {
+        hprintln!("FAILED: some run did not converge");
+        debug::exit(debug::EXIT_FAILURE);
+    }
+    loop {}
+}
+
+#[inline(never)]
+fn maglev_control_f64(p: &MagLev, x: &[f64; 3]) -> f64 {
+    p.control(x)
+}
+
+#[inline(never)]
+fn maglev_control_f32(p: &MagLev32, x: &[f32; 3]) -> f32 {
+    p.control(x)
+}
+
+#[inline(never)]
+fn dc_motor_control_f64(p: &DcMotor, x: &[f64; 3]) -> f64 {
+    p.control(x)
+}
+
+fn row(plant: &str, prec: &str, x0: &[f64; 3], o: &Outcome<f64>, tol: f64) -> bool {
+    let ratio = o.err_final / o.err_initial;
+    let ok = o.finite && o.err_final <= tol * o.err_initial;
+    hprintln!(
+        "{:<5} {:<4} ({:>6.2},{:>6.2},{:>7.2}) {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>8.0e}  {}",
+        plant, prec, x0[0], x0[1], x0[2], o.err_initial, o.err_final, ratio, o.max_abs_u, tol,
+        if ok { "yes" } else { "NO" }
+    );
+    ok
+}
+
+fn fail() -> ! {
+    debug::exit(debug::EXIT_FAILURE);
     loop {}
 }
 
 #[panic_handler]
-fn panic(_: &core::panic::PanicInfo) -> ! {
-    debug::exit(debug::EXIT_FAILURE);
-    loop {}
+fn panic(info: &core::panic::PanicInfo) -> ! {
+    hprintln!("panic: {}", info);
+    fail()
 }

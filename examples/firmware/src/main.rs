@@ -2,7 +2,15 @@
 #![cfg_attr(target_os = "none", no_std, no_main)]
 
 #[cfg(target_os = "none")]
+mod count;
+#[cfg(target_os = "none")]
 mod firmware;
+#[cfg(target_os = "none")]
+mod reference;
+#[cfg(target_os = "none")]
+mod sim;
+#[cfg(target_os = "none")]
+mod systems;
 
 #[cfg(not(target_os = "none"))]
 mod host;
