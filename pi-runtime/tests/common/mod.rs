@@ -1,0 +1,231 @@
+//! Hand-written Theorem 1 controllers for the paper's examples E1–E3 (examples.md), derived by
+//! hand from method.md §1, so the runtime can be tested independently of `#[pi_system]`.
+#![allow(dead_code)]
+
+use pi_runtime::{ControlError, Controller, PiSystem, Plant};
+
+fn finite_or<const N: usize>(x: &[f64; N]) -> Result<(), ControlError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(ControlError::NonFiniteState { index }),
+        None => Ok(()),
+    }
+}
+
+fn checked(u: f64) -> Result<f64, ControlError> {
+    if u.is_finite() {
+        Ok(u)
+    } else {
+        Err(ControlError::NonFiniteOutput { value: u })
+    }
+}
+
+fn bidiagonal<const N: usize>(alpha: &[f64; N], theta: &[f64]) -> [[f64; N]; N] {
+    let mut a = [[0.0; N]; N];
+    for m in 0..N {
+        a[m][m] = -alpha[m] / 2.0;
+        if m + 1 < N {
+            a[m][m + 1] = theta[m];
+        }
+    }
+    a
+}
+
+/// E1: x1' = −x1³ + x2, x2' = x3, x3' = u.
+#[derive(Clone, Copy, Debug)]
+pub struct Exa2 {
+    pub alpha: [f64; 3],
+}
+
+impl Exa2 {
+    fn phis(&self, x: &[f64; 3]) -> (f64, f64, f64, f64, f64) {
+        let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
+        let (x1, x2) = (x[0], x[1]);
+        let phi1 = x1.powi(3) - a1 * x1;
+        let dphi1 = 3.0 * x1 * x1 - a1;
+        let om1 = -x1.powi(3) + x2;
+        let phi2 = -(a2 * (x2 - phi1) - dphi1 * om1);
+        let dphi2_dx1 = a2 * dphi1 + 6.0 * x1 * om1 + dphi1 * (-3.0 * x1 * x1);
+        let dphi2_dx2 = -a2 + dphi1;
+        (phi1, phi2, dphi2_dx1, dphi2_dx2, om1)
+    }
+}
+
+impl Plant<3> for Exa2 {
+    fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
+        [-x[0].powi(3) + x[1], x[2], u]
+    }
+}
+
+impl Controller<3> for Exa2 {
+    fn control(&self, x: &[f64; 3]) -> f64 {
+        let (_, phi2, d1, d2, om1) = self.phis(x);
+        let b3 = self.alpha[2] / 2.0 * (x[2] - phi2) - (d1 * om1 + d2 * x[2]);
+        -b3
+    }
+    fn try_control(&self, x: &[f64; 3]) -> Result<f64, ControlError> {
+        finite_or(x)?;
+        checked(self.control(x))
+    }
+}
+
+impl PiSystem<3> for Exa2 {
+    fn virtual_controls(&self, x: &[f64; 3]) -> [f64; 3] {
+        let (p1, p2, ..) = self.phis(x);
+        [0.0, p1, p2]
+    }
+    fn zeta(&self, x: &[f64; 3]) -> [f64; 3] {
+        let (p1, p2, ..) = self.phis(x);
+        [x[0], x[1] - p1, x[2] - p2]
+    }
+    fn storage(&self, x: &[f64; 3]) -> f64 {
+        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f64>()
+    }
+    fn equilibrium(&self) -> [f64; 3] {
+        [0.0; 3]
+    }
+    fn zeta_matrix(&self, _x: &[f64; 3]) -> [[f64; 3]; 3] {
+        bidiagonal(&self.alpha, &[1.0, 1.0])
+    }
+}
+
+/// E2: magnetic levitation.
+#[derive(Clone, Copy, Debug)]
+pub struct MagLev {
+    pub m_b: f64,
+    pub g: f64,
+    pub r_c: f64,
+    pub c_c: f64,
+    pub alpha: [f64; 3],
+}
+
+impl MagLev {
+    pub fn paper() -> Self {
+        MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] }
+    }
+    fn phis(&self, x: &[f64; 3]) -> (f64, f64) {
+        let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
+        let phi1 = -self.m_b * a1 * x[0];
+        let b2 = a2 * (x[1] - phi1) + a1 * x[1];
+        let phi2 = 2.0 * self.c_c * self.m_b * self.g - 2.0 * self.c_c * b2;
+        (phi1, phi2)
+    }
+}
+
+impl Plant<3> for MagLev {
+    fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
+        [
+            x[1] / self.m_b,
+            x[2] / (2.0 * self.c_c) - self.m_b * self.g,
+            -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2] + 2.0 * x[2].sqrt() * u,
+        ]
+    }
+}
+
+impl Controller<3> for MagLev {
+    fn control(&self, x: &[f64; 3]) -> f64 {
+        let (a1, a2, a3) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0, self.alpha[2] / 2.0);
+        let (_, phi2) = self.phis(x);
+        let d1 = -2.0 * self.c_c * a2 * self.m_b * a1;
+        let d2 = -2.0 * self.c_c * (a2 + a1);
+        let om1 = x[1] / self.m_b;
+        let om2 = x[2] / (2.0 * self.c_c) - self.m_b * self.g;
+        let b3 = a3 * (x[2] - phi2) - (d1 * om1 + d2 * om2);
+        let gamma3 = -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2];
+        -(gamma3 + b3) / (2.0 * x[2].sqrt())
+    }
+    fn try_control(&self, x: &[f64; 3]) -> Result<f64, ControlError> {
+        finite_or(x)?;
+        let lambda = 2.0 * x[2].sqrt();
+        if !(lambda.abs() >= pi_runtime::SINGULARITY_TOLERANCE) {
+            return Err(ControlError::SingularInputGain { value: lambda });
+        }
+        checked(self.control(x))
+    }
+}
+
+impl PiSystem<3> for MagLev {
+    fn virtual_controls(&self, x: &[f64; 3]) -> [f64; 3] {
+        let (p1, p2) = self.phis(x);
+        [0.0, p1, p2]
+    }
+    fn zeta(&self, x: &[f64; 3]) -> [f64; 3] {
+        let (p1, p2) = self.phis(x);
+        [x[0], x[1] - p1, x[2] - p2]
+    }
+    fn storage(&self, x: &[f64; 3]) -> f64 {
+        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f64>()
+    }
+    fn equilibrium(&self) -> [f64; 3] {
+        [0.0, 0.0, 2.0 * self.c_c * self.m_b * self.g]
+    }
+    fn zeta_matrix(&self, _x: &[f64; 3]) -> [[f64; 3]; 3] {
+        bidiagonal(&self.alpha, &[1.0 / self.m_b, 1.0 / (2.0 * self.c_c)])
+    }
+}
+
+/// E3: DC motor driving an arm. `printed_typo` reproduces the paper's misprinted b_2
+/// (`(α1/2) x1` instead of `(α1/2) x2`) so tests can show the checks catch it.
+#[derive(Clone, Copy, Debug)]
+pub struct DcMotor {
+    pub theta: [f64; 4],
+    pub alpha: [f64; 3],
+    pub printed_typo: bool,
+}
+
+impl DcMotor {
+    pub fn paper(alpha: [f64; 3]) -> Self {
+        DcMotor { theta: [35.5391, 0.2821, 2.3112, 3.11e3], alpha, printed_typo: false }
+    }
+    /// (φ1, φ2, ∂φ2/∂x1, ∂φ2/∂x2)
+    fn phis(&self, x: &[f64; 3]) -> (f64, f64, f64, f64) {
+        let [ta, tb, _, _] = self.theta;
+        let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
+        let phi1 = -a1 * x[0];
+        let last = if self.printed_typo { x[0] } else { x[1] };
+        let b2 = a2 * (x[1] - phi1) + a1 * last;
+        let phi2 = ta * x[0].sin() + tb * x[1] - b2;
+        let d1 = ta * x[0].cos() - a2 * a1 - if self.printed_typo { a1 } else { 0.0 };
+        let d2 = tb - a2 - if self.printed_typo { 0.0 } else { a1 };
+        (phi1, phi2, d1, d2)
+    }
+}
+
+impl Plant<3> for DcMotor {
+    fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
+        let [ta, tb, tc, td] = self.theta;
+        [x[1], x[2] - ta * x[0].sin() - tb * x[1], -tc * x[1] - td * x[2] + u]
+    }
+}
+
+impl Controller<3> for DcMotor {
+    fn control(&self, x: &[f64; 3]) -> f64 {
+        let [ta, tb, tc, td] = self.theta;
+        let (_, phi2, d1, d2) = self.phis(x);
+        let b3 = self.alpha[2] / 2.0 * (x[2] - phi2) - (d1 * x[1] + d2 * (x[2] - ta * x[0].sin() - tb * x[1]));
+        -(-tc * x[1] - td * x[2] + b3)
+    }
+    fn try_control(&self, x: &[f64; 3]) -> Result<f64, ControlError> {
+        finite_or(x)?;
+        checked(self.control(x))
+    }
+}
+
+impl PiSystem<3> for DcMotor {
+    fn virtual_controls(&self, x: &[f64; 3]) -> [f64; 3] {
+        let (p1, p2, ..) = self.phis(x);
+        [0.0, p1, p2]
+    }
+    fn zeta(&self, x: &[f64; 3]) -> [f64; 3] {
+        let (p1, p2, ..) = self.phis(x);
+        [x[0], x[1] - p1, x[2] - p2]
+    }
+    fn storage(&self, x: &[f64; 3]) -> f64 {
+        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f64>()
+    }
+    fn equilibrium(&self) -> [f64; 3] {
+        [0.0; 3]
+    }
+    fn zeta_matrix(&self, _x: &[f64; 3]) -> [[f64; 3]; 3] {
+        bidiagonal(&self.alpha, &[1.0, 1.0])
+    }
+}
