@@ -43,9 +43,10 @@ fn main() -> ! {
     };
     let counter = Counter::new(cp.SYST);
 
-    hprintln!("pi-control closed loops on an emulated Cortex-M4 (1 kHz ZOH, RK4, {} s each)", T_END);
+    hprintln!("pi-control on an emulated Cortex-M4 (QEMU mps2-an386): controllers from #[pi_system]");
+    let mut all_ok = cross_check();
+    hprintln!("closed loops: 1 kHz zero-order hold, RK4 plant, {} s each; ok = finite and |x(T)-x*| <= tol * |x0-x*| (inf-norms)", T_END);
     hprintln!("{:<5} {:<4} {:<26} {:>9} {:>9} {:>9} {:>9} {:>8}  {}", "plant", "prec", "x0", "|x0-x*|", "|x(T)-x*|", "ratio", "max|u|", "tol", "ok");
-    let mut all_ok = true;
 
     let x_star = MAGLEV.equilibrium();
     for x0 in E2_X0 {
@@ -107,6 +108,32 @@ fn maglev_control_f32(p: &MagLev32, x: &[f32; 3]) -> f32 {
 #[inline(never)]
 fn dc_motor_control_f64(p: &DcMotor, x: &[f64; 3]) -> f64 {
     p.control(x)
+}
+
+/// The generated laws against the hand-derived ones (f64, relative 1e-12), and the f32 law against
+/// the f64 one (relative 1e-4), over each plant's operating range.
+fn cross_check() -> bool {
+    let p2 = [MAGLEV.m_b, MAGLEV.g, MAGLEV.r_c, MAGLEV.c_c];
+    let p3 = [DC_MOTOR.theta_a, DC_MOTOR.theta_b, DC_MOTOR.theta_c, DC_MOTOR.theta_d];
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1.0);
+    let (mut e2, mut e3, mut e32) = (0.0f64, 0.0f64, 0.0f64);
+    for i in 0..=10 {
+        for j in 0..=10 {
+            let (s, t) = (i as f64 / 10.0, j as f64 / 10.0);
+            let x2 = [-0.3 + 0.6 * s, -1.0 + 2.0 * t, 50.0 + 100.0 * (s + t) / 2.0];
+            let u = crate::reference::maglev_control(&p2, &MAGLEV.alpha, &x2);
+            e2 = e2.max(rel(MAGLEV.control(&x2), u));
+            e32 = e32.max(rel(MAGLEV32.control(&x2.map(|v| v as f32)) as f64, u));
+            let x3 = [-3.0 + 6.0 * s, -2.0 + 4.0 * t, -5.0 + 10.0 * s * t];
+            e3 = e3.max(rel(DC_MOTOR.control(&x3), crate::reference::dc_motor_control(&p3, &DC_MOTOR.alpha, &x3)));
+        }
+    }
+    let ok = e2 <= 1e-12 && e3 <= 1e-12 && e32 <= 1e-4;
+    hprintln!(
+        "generated control vs hand-derived law, 121 states each: E2 rel {:.1e}, E3 rel {:.1e} (tol 1e-12); E2 f32 vs f64 rel {:.1e} (tol 1e-4)  {}",
+        e2, e3, e32, if ok { "ok" } else { "MISMATCH" }
+    );
+    ok
 }
 
 fn row(plant: &str, prec: &str, x0: &[f64; 3], o: &Outcome<f64>, tol: f64) -> bool {

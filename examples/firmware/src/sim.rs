@@ -1,24 +1,25 @@
 //! Sampled-data closed loop: the controller is evaluated every `T` (1 kHz) and its output held
 //! (zero-order hold) while the plant is integrated with `substeps` classical RK4 steps.
+//! Nothing here allocates; the loop runs in `no_std`.
 
-/// Classical RK4 on `[f32; N]` / `[f64; N]`.
-/// TODO(pi_runtime::integrate): the f64 loops switch to `pi_runtime::integrate::Rk4` once it is on main;
-/// the f32 loop keeps this (pi_runtime's integrators are f64-only).
-macro_rules! rk4 {
-    ($name:ident, $t:ty) => {
-        #[inline(always)]
-        pub fn $name<const N: usize>(f: impl Fn(&[$t; N]) -> [$t; N], x: &[$t; N], h: $t) -> [$t; N] {
-            let add = |a: &[$t; N], s: $t, k: &[$t; N]| -> [$t; N] { core::array::from_fn(|i| a[i] + s * k[i]) };
-            let k1 = f(x);
-            let k2 = f(&add(x, 0.5 * h, &k1));
-            let k3 = f(&add(x, 0.5 * h, &k2));
-            let k4 = f(&add(x, h, &k3));
-            core::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
-        }
-    };
+use pi_runtime::integrate::{Integrator, Rk4};
+
+/// f64: pi_runtime's classical RK4.
+#[inline(always)]
+fn rk4_f64<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], x: &[f64; N], h: f64) -> [f64; N] {
+    Rk4.step(f, x, h)
 }
-rk4!(rk4_f64, f64);
-rk4!(rk4_f32, f32);
+
+/// f32: the same classical RK4 tableau, local because pi_runtime's integrators are f64-only.
+#[inline(always)]
+fn rk4_f32<const N: usize>(f: impl Fn(&[f32; N]) -> [f32; N], x: &[f32; N], h: f32) -> [f32; N] {
+    let add = |a: &[f32; N], s: f32, k: &[f32; N]| -> [f32; N] { core::array::from_fn(|i| a[i] + s * k[i]) };
+    let k1 = f(x);
+    let k2 = f(&add(x, 0.5 * h, &k1));
+    let k3 = f(&add(x, 0.5 * h, &k2));
+    let k4 = f(&add(x, h, &k3));
+    core::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
 
 /// What one closed-loop run did.
 pub struct Outcome<T> {

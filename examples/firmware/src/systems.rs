@@ -1,11 +1,24 @@
-//! The two plants with their P&I controllers, in the shape `#[pi_system]` generates.
+//! The two plants, with controllers derived at compile time by `#[pi_system]`.
 //!
-//! TODO(pi_system): until the attribute lands these inherent methods forward to the hand-derived
-//! laws in `reference`; then the structs get `#[pi_system(...)]` and these impls go.
+//! The attribute generates, as inherent methods, `dynamics`, `control`, `try_control`,
+//! `equilibrium`, `zeta`, `storage`, `virtual_controls`, `zeta_matrix` and `STATE_DIM`
+//! (in f32 for `scalar = f32`). The firmware uses `dynamics` as the simulated plant and `control`
+//! as the sampled controller, and cross-checks `control` against the hand-derived laws of
+//! `crate::reference` before the runs.
 
-use crate::reference;
+use pi_runtime::pi_system;
 
 /// E2 magnetic levitation (examples.md): m_b = 3, g = 9.81, R_c = 10, c_c = 2, α = (2, 2, 2).
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    dynamics = [
+        x2 / m_b,
+        x3 / (2.0 * c_c) - m_b * g,
+        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
+    ],
+)]
 pub struct MagLev {
     pub m_b: f64,
     pub g: f64,
@@ -14,25 +27,17 @@ pub struct MagLev {
     pub alpha: [f64; 3],
 }
 
-impl MagLev {
-    pub const STATE_DIM: usize = 3;
-    fn params(&self) -> [f64; 4] {
-        [self.m_b, self.g, self.r_c, self.c_c]
-    }
-    #[inline]
-    pub fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
-        reference::maglev::dynamics(&self.params(), x, u)
-    }
-    #[inline]
-    pub fn control(&self, x: &[f64; 3]) -> f64 {
-        reference::maglev::control(&self.params(), &self.alpha, x)
-    }
-    pub fn equilibrium(&self) -> [f64; 3] {
-        reference::maglev::equilibrium(&self.params())
-    }
-}
-
 /// E3 DC motor driving an arm with a load: θ = (35.5391, 0.2821, 2.3112, 3110).
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    dynamics = [
+        x2,
+        x3 - theta_a * x1.sin() - theta_b * x2,
+        -theta_c * x2 - theta_d * x3 + u,
+    ],
+)]
 pub struct DcMotor {
     pub theta_a: f64,
     pub theta_b: f64,
@@ -41,47 +46,23 @@ pub struct DcMotor {
     pub alpha: [f64; 3],
 }
 
-impl DcMotor {
-    pub const STATE_DIM: usize = 3;
-    fn params(&self) -> [f64; 4] {
-        [self.theta_a, self.theta_b, self.theta_c, self.theta_d]
-    }
-    #[inline]
-    pub fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
-        reference::dc_motor::dynamics(&self.params(), x, u)
-    }
-    #[inline]
-    pub fn control(&self, x: &[f64; 3]) -> f64 {
-        reference::dc_motor::control(&self.params(), &self.alpha, x)
-    }
-    pub fn equilibrium(&self) -> [f64; 3] {
-        [0.0; 3]
-    }
-}
-
-/// E2 in single precision.
-/// TODO(scalar = f32): becomes `#[pi_system(scalar = f32, ...)]` on the same struct with f32 fields.
+/// E2 in single precision: state, input, fields and all generated math in f32 (libm's f32
+/// functions), as suits the Cortex-M4F's single-precision FPU.
+#[pi_system(
+    scalar = f32,
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    dynamics = [
+        x2 / m_b,
+        x3 / (2.0 * c_c) - m_b * g,
+        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
+    ],
+)]
 pub struct MagLev32 {
     pub m_b: f32,
     pub g: f32,
     pub r_c: f32,
     pub c_c: f32,
     pub alpha: [f32; 3],
-}
-
-impl MagLev32 {
-    fn params(&self) -> [f32; 4] {
-        [self.m_b, self.g, self.r_c, self.c_c]
-    }
-    #[inline]
-    pub fn dynamics(&self, x: &[f32; 3], u: f32) -> [f32; 3] {
-        reference::maglev32::dynamics(&self.params(), x, u)
-    }
-    #[inline]
-    pub fn control(&self, x: &[f32; 3]) -> f32 {
-        reference::maglev32::control(&self.params(), &self.alpha, x)
-    }
-    pub fn equilibrium(&self) -> [f32; 3] {
-        reference::maglev32::equilibrium(&self.params())
-    }
 }
