@@ -39,7 +39,7 @@ pub enum CheckError {
     NotHurwitz,
     /// The computed P does not satisfy the equation to the required accuracy.
     NotConverged {
-        /// ‖AᵀP + PA + Q‖_F / (‖Q‖_F + 2‖A‖_F‖P‖_F).
+        /// ‖AᵀP + PA + Q‖_max / (‖Q‖_max + 2‖A‖_max‖P‖_max), max-abs entry norms.
         residual: f64,
     },
     /// nalgebra's eigenvalue iteration did not converge.
@@ -178,12 +178,13 @@ pub fn lyapunov<const N: usize>(a: &[[f64; N]; N], q: &[[f64; N]; N]) -> Result<
         if p.iter().any(|v| !v.is_finite()) {
             return Err(CheckError::NotHurwitz);
         }
-        if inc.norm() <= f64::EPSILON * p.norm() {
+        // max-abs norms: Frobenius norms of diverging iterates overflow (∞ ≤ ∞ would pass)
+        if inc.amax() <= f64::EPSILON * p.amax() {
             converged = true;
             break;
         }
         ad = ad * ad;
-        if !(ad.norm() < 1e150) {
+        if !(ad.amax() < 1e150) {
             return Err(CheckError::NotHurwitz);
         }
     }
@@ -191,7 +192,7 @@ pub fn lyapunov<const N: usize>(a: &[[f64; N]; N], q: &[[f64; N]; N]) -> Result<
         return Err(CheckError::NotHurwitz);
     }
     let p = (p + p.transpose()) * 0.5;
-    let residual = (am.transpose() * p + p * am + qm).norm() / (qn + 2.0 * an * p.norm());
+    let residual = (am.transpose() * p + p * am + qm).amax() / (qm.amax() + 2.0 * am.amax() * p.amax());
     if !(residual <= 1e-10) {
         return Err(CheckError::NotConverged { residual });
     }
