@@ -117,7 +117,9 @@ impl<'a> Emitter<'a> {
                     }
                 }
                 let numerator = self.multiply(numerator);
-                let expr = match self.multiply(denominator) {
+                let several = denominator.len() > 1;
+                let denominator = self.multiply(denominator).map(|d| if several { quote!((#d)) } else { d });
+                let expr = match denominator {
                     None => numerator.unwrap_or_else(|| self.literal(1.0)),
                     Some(den) => {
                         self.ops += 1;

@@ -1,0 +1,56 @@
+//! `control` and `try_control` allocate nothing: a counting global allocator sees no allocation
+//! across many calls (own binary, `harness = false`, so no test-runner thread allocates meanwhile).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use pi_runtime::pi_system;
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    dynamics = [
+        x2 / m_b,
+        x3 / (2.0 * c_c) - m_b * g,
+        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
+    ],
+)]
+pub struct MagLev { pub m_b: f64, pub g: f64, pub r_c: f64, pub c_c: f64, pub alpha: [f64; 3] }
+
+fn main() {
+    let p = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
+    let states: Vec<[f64; 3]> = (0..1000).map(|i| [0.001 * i as f64, -0.002 * i as f64, 1.0 + 0.3 * i as f64]).collect();
+    let singular = [0.0, 0.0, 0.0];
+    let mut sink = 0.0;
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for x in &states {
+        sink += std::hint::black_box(p.control(std::hint::black_box(x)));
+        sink += std::hint::black_box(p.try_control(std::hint::black_box(x))).unwrap_or(0.0);
+        sink += std::hint::black_box(p.try_control(std::hint::black_box(&singular))).unwrap_or(1.0);
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(sink.is_finite());
+    assert_eq!(after - before, 0, "control/try_control allocated {} times", after - before);
+    // The counter works: a Vec allocates.
+    let v = std::hint::black_box(vec![1u8; 16]);
+    assert!(ALLOCATIONS.load(Ordering::SeqCst) > after, "the counting allocator saw no allocation");
+    drop(v);
+    println!("no_alloc: 3000 calls of control/try_control, 0 allocations");
+}
