@@ -82,7 +82,7 @@ fn b_m<P: Level, S: StrictFeedback<N>, T: Scalar, const N: usize>(sys: &S, x: &[
 }
 
 /// u(x) = −(γ_n + b_n)/λ, with `L` the level of φ_{N−1}.
-#[inline(never)]
+#[inline]
 pub fn control<L: Level, S: StrictFeedback<N>, const N: usize>(sys: &S, x: &[f64; N]) -> f64 {
     assert!(L::M + 1 == N, "level type must be φ_(N-1)");
     let b = b_m::<L, S, f64, N>(sys, x);
@@ -204,4 +204,19 @@ impl StrictFeedback<3> for E3 {
     fn lambda<T: Scalar>(&self, _: &[T; 3]) -> T {
         T::one()
     }
+}
+
+macro_rules! ad_chain {
+    ($($n:literal $l:ty => $name:ident;)*) => {$(
+        /// Run-time AD u(x) of chain-n, all α = 2 (one non-inlined call, like the others).
+        #[inline(never)]
+        pub fn $name(x: &[f64; $n]) -> f64 {
+            control::<$l, _, $n>(&Chain::<$n> { alpha: [2.0; $n] }, x)
+        }
+    )*};
+}
+ad_chain! {
+    1 L0 => chain_1; 2 L1 => chain_2; 3 L2 => chain_3; 4 L3 => chain_4; 5 L4 => chain_5;
+    6 L5 => chain_6; 7 L6 => chain_7; 8 L7 => chain_8; 9 L8 => chain_9; 10 L9 => chain_10;
+    11 L10 => chain_11; 12 L11 => chain_12;
 }

@@ -12,67 +12,25 @@ fn expect(what: &str, got: f64, want: f64, tol: f64, worst: &mut f64) {
     }
 }
 
-/// Calls `$f` (a fn of `&[f64; n]`) on a slice of length n, for n = 2..=9.
+/// Calls `$m!(n, sympy::chain_n, ad::chain_n)` for the n matching `$n` (2..=9).
 macro_rules! with_n {
-    ($n:expr, $x:expr, $f:ident) => {
+    ($n:expr, $x:expr) => {
         match $n {
-            2 => $f::<2>($x),
-            3 => $f::<3>($x),
-            4 => $f::<4>($x),
-            5 => $f::<5>($x),
-            6 => $f::<6>($x),
-            7 => $f::<7>($x),
-            8 => $f::<8>($x),
-            9 => $f::<9>($x),
+            2 => (sympy::chain_2($x.try_into().unwrap()), ad::chain_2($x.try_into().unwrap())),
+            3 => (sympy::chain_3($x.try_into().unwrap()), ad::chain_3($x.try_into().unwrap())),
+            4 => (sympy::chain_4($x.try_into().unwrap()), ad::chain_4($x.try_into().unwrap())),
+            5 => (sympy::chain_5($x.try_into().unwrap()), ad::chain_5($x.try_into().unwrap())),
+            6 => (sympy::chain_6($x.try_into().unwrap()), ad::chain_6($x.try_into().unwrap())),
+            7 => (sympy::chain_7($x.try_into().unwrap()), ad::chain_7($x.try_into().unwrap())),
+            8 => (sympy::chain_8($x.try_into().unwrap()), ad::chain_8($x.try_into().unwrap())),
+            9 => (sympy::chain_9($x.try_into().unwrap()), ad::chain_9($x.try_into().unwrap())),
             _ => unreachable!(),
         }
     };
 }
 
-fn sympy_at<const N: usize>(x: &[f64]) -> f64 {
-    sympy_fn::<N>()(x.try_into().unwrap())
-}
-fn ad_at<const N: usize>(x: &[f64]) -> f64 {
-    ad_fn::<N>()(x.try_into().unwrap())
-}
-
-/// The SymPy function for chain-N (N = 2..9).
-pub fn sympy_fn<const N: usize>() -> fn(&[f64; N]) -> f64 {
-    fn cast<const A: usize, const B: usize>(f: fn(&[f64; A]) -> f64) -> fn(&[f64; B]) -> f64 {
-        assert_eq!(A, B);
-        // SAFETY: A == B, so the two fn pointer types are the same type.
-        unsafe { core::mem::transmute::<fn(&[f64; A]) -> f64, fn(&[f64; B]) -> f64>(f) }
-    }
-    match N {
-        2 => cast(sympy::chain_2),
-        3 => cast(sympy::chain_3),
-        4 => cast(sympy::chain_4),
-        5 => cast(sympy::chain_5),
-        6 => cast(sympy::chain_6),
-        7 => cast(sympy::chain_7),
-        8 => cast(sympy::chain_8),
-        9 => cast(sympy::chain_9),
-        _ => panic!("no SymPy anchor for chain-{N}"),
-    }
-}
-
-/// Run-time AD u(x) for chain-N.
-pub fn ad_fn<const N: usize>() -> fn(&[f64; N]) -> f64 {
-    fn go<L: ad::Level, const N: usize>(x: &[f64; N]) -> f64 {
-        ad::control::<L, _, N>(&ad::Chain::<N>::new(), x)
-    }
-    match N {
-        1 => go::<ad::L0, N>,
-        2 => go::<ad::L1, N>,
-        3 => go::<ad::L2, N>,
-        4 => go::<ad::L3, N>,
-        5 => go::<ad::L4, N>,
-        6 => go::<ad::L5, N>,
-        7 => go::<ad::L6, N>,
-        8 => go::<ad::L7, N>,
-        9 => go::<ad::L8, N>,
-        _ => panic!("no AD instantiation for chain-{N}"),
-    }
+fn ad_e<S: ad::StrictFeedback<3>>(s: &S, x: &[f64; 3]) -> f64 {
+    ad::control::<ad::L2, S, 3>(s, x)
 }
 
 pub fn run_all() -> String {
@@ -82,7 +40,7 @@ pub fn run_all() -> String {
     let mut count = 0;
     for &(n, refs) in sympy_ref::REFS {
         for &(x, want) in refs {
-            let got = with_n!(n, x, sympy_at);
+            let got = with_n!(n, x).0;
             expect(&format!("SymPy chain-{n} at {x:?}"), got, want, TOL, &mut worst);
             count += 1;
         }
@@ -94,15 +52,15 @@ pub fn run_all() -> String {
     let mut count = 0;
     for &(n, refs) in sympy_ref::REFS {
         for &(x, want) in refs {
-            expect(&format!("AD chain-{n} at {x:?}"), with_n!(n, x, ad_at), want, TOL, &mut worst);
+            expect(&format!("AD chain-{n} at {x:?}"), with_n!(n, x).1, want, TOL, &mut worst);
             count += 1;
         }
     }
     macro_rules! ad_vs_sympy {
         ($($n:literal)*) => {$(
             for x in super::chain_points::<$n>() {
-                let want = sympy_fn::<$n>()(&x);
-                expect(&format!("AD chain-{} at {x:?}", $n), ad_fn::<$n>()(&x), want, TOL, &mut worst);
+                let (want, got) = with_n!($n, &x[..]);
+                expect(&format!("AD chain-{} at {x:?}", $n), got, want, TOL, &mut worst);
                 count += 1;
             }
         )*};
@@ -117,18 +75,18 @@ pub fn run_all() -> String {
     for alpha in [super::E1_ALPHA, [2.0; 3], [1.0, 3.0, 5.0]] {
         let (h, a) = (hand::E1 { alpha }, ad::E1 { alpha });
         for x in super::e1_points() {
-            expect("E1 hand vs AD", h.control(&x), ad::control::<ad::L2, _, 3>(&a, &x), TOL, &mut worst);
+            expect("E1 hand vs AD", h.control(&x), ad_e(&a, &x), TOL, &mut worst);
         }
         let (h, a) = (hand::E3 { theta_a: ta, theta_b: tb, theta_c: tc, theta_d: td, alpha },
                       ad::E3 { theta_a: ta, theta_b: tb, theta_c: tc, theta_d: td, alpha });
         for x in super::e3_points() {
-            expect("E3 hand vs AD", h.control(&x), ad::control::<ad::L2, _, 3>(&a, &x), TOL, &mut worst);
+            expect("E3 hand vs AD", h.control(&x), ad_e(&a, &x), TOL, &mut worst);
         }
     }
     let alpha = [2.0; 3]; // the paper prints E2's law for α = 2 only
     let (h, a) = (hand::E2 { m_b, g, r_c, c_c, alpha }, ad::E2 { m_b, g, r_c, c_c, alpha });
     for x in super::e2_points() {
-        expect("E2 hand vs AD", h.control(&x), ad::control::<ad::L2, _, 3>(&a, &x), TOL, &mut worst);
+        expect("E2 hand vs AD", h.control(&x), ad_e(&a, &x), TOL, &mut worst);
     }
     writeln!(out, "hand-written E1–E3 vs run-time AD: worst rel {worst:.1e}").unwrap();
 

@@ -1,0 +1,111 @@
+//! Size and build cost of the derivation: for chain-n, the op count of the emitted `control`
+//! (`pi_codegen::Derivation::control_op_count`), the DAG size, and the time the codegen library
+//! takes to derive it (`Derivation::from_tokens`) and to expand the whole attribute
+//! (`pi_codegen::expand`, i.e. everything the proc-macro does), n = 1.. until one derivation
+//! takes more than a few seconds.
+//!
+//!   cargo bench --bench derive                       # table on stdout
+//!   cargo bench --bench derive -- --write FILE.tsv   # also write the table (benches/report.sh)
+//!   cargo bench --bench derive -- --smoke            # n = 1..12, one run each (CI)
+//!   cargo bench --bench derive -- --max N            # stop at n = N
+use std::time::{Duration, Instant};
+
+#[path = "support/chain_src.rs"]
+mod chain_src;
+
+struct Row {
+    n: usize,
+    ops: usize,
+    dag: usize,
+    derive_min: Duration,
+    derive_median: Duration,
+    expand_min: Duration,
+    reps: usize,
+}
+
+fn measure(n: usize, smoke: bool) -> Row {
+    let (attr, item) = chain_src::tokens(n);
+    let mut times = Vec::new();
+    let mut first = None;
+    let start = Instant::now();
+    loop {
+        let (a, i) = (attr.clone(), item.clone());
+        let t = Instant::now();
+        let d = pi_codegen::Derivation::from_tokens(a, i)
+            .unwrap_or_else(|e| panic!("chain-{n}: derivation failed: {e}"));
+        times.push(t.elapsed());
+        first.get_or_insert(d);
+        let spent = start.elapsed();
+        if smoke || times.len() >= 21 || (times.len() >= 3 && spent > Duration::from_millis(700)) || spent > Duration::from_secs(4) {
+            break;
+        }
+    }
+    let d = first.unwrap();
+    assert_eq!(d.state_dim(), n);
+    let mut expand_min = Duration::MAX;
+    for _ in 0..if smoke { 1 } else { times.len().min(5) } {
+        let (a, i) = (attr.clone(), item.clone());
+        let t = Instant::now();
+        let ts = pi_codegen::expand(a, i);
+        expand_min = expand_min.min(t.elapsed());
+        assert!(!ts.to_string().contains("compile_error"), "chain-{n}: expand reported an error");
+    }
+    times.sort();
+    Row {
+        n,
+        ops: d.control_op_count(),
+        dag: d.dag_size(),
+        derive_min: times[0],
+        derive_median: times[times.len() / 2],
+        expand_min,
+        reps: times.len(),
+    }
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let smoke = args.iter().any(|a| a == "--smoke");
+    let opt = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
+    let write = opt("--write");
+    let max: usize = opt("--max").map(|s| s.parse().expect("--max N")).unwrap_or(if smoke { 12 } else { 40 });
+    let limit = Duration::from_secs(3); // stop once one derivation takes longer than this
+
+    println!("{:>3} {:>9} {:>9} {:>8} {:>14} {:>14} {:>13} {:>5}", "n", "ops", "ratio", "dag", "derive min ms", "derive med ms", "expand min ms", "reps");
+    let mut rows: Vec<Row> = Vec::new();
+    for n in 1..=max {
+        let r = measure(n, smoke);
+        let ratio = rows.last().map(|p| r.ops as f64 / p.ops as f64).unwrap_or(f64::NAN);
+        println!(
+            "{:>3} {:>9} {:>9.2} {:>8} {:>14.3} {:>14.3} {:>13.3} {:>5}",
+            r.n, r.ops, ratio, r.dag, ms(r.derive_min), ms(r.derive_median), ms(r.expand_min), r.reps
+        );
+        let stop = r.derive_min > limit;
+        rows.push(r);
+        if stop {
+            break;
+        }
+    }
+    if let (Some(r6), Some(r12)) = (rows.iter().find(|r| r.n == 6), rows.iter().find(|r| r.n == 12)) {
+        println!(
+            "targets: ops(chain-12) = {} (≤ 8000: {}), ops(12)/ops(6) = {:.2} (≤ 25: {}), derive(chain-12) = {:.1} ms (< 1000 ms: {})",
+            r12.ops, r12.ops <= 8000,
+            r12.ops as f64 / r6.ops as f64, r12.ops as f64 / r6.ops as f64 <= 25.0,
+            ms(r12.derive_min), r12.derive_min < Duration::from_secs(1)
+        );
+    }
+    if let Some(path) = write {
+        let mut s = String::from("n\tops\tdag\tderive_min_ms\tderive_median_ms\texpand_min_ms\treps\n");
+        for r in &rows {
+            s += &format!(
+                "{}\t{}\t{}\t{:.4}\t{:.4}\t{:.4}\t{}\n",
+                r.n, r.ops, r.dag, ms(r.derive_min), ms(r.derive_median), ms(r.expand_min), r.reps
+            );
+        }
+        std::fs::write(&path, s).unwrap_or_else(|e| panic!("writing {path}: {e}"));
+        println!("wrote {path}");
+    }
+}
