@@ -1,0 +1,76 @@
+//! E2, magnetic levitation with the paper's parameters (m_b = 3, g = 9.81, R_c = 10, c_c = 2,
+//! all α = 2): RK4 at dt = 1e-4 from several initial states, the time until
+//! ‖x − x*‖ ≤ 1e-6·(1 + ‖x*‖), the peak |u|, and the stability certificate. Writes
+//! `target/plots/maglev.svg`.
+//!
+//! `cargo run --release --example maglev`
+
+#[path = "common/mod.rs"]
+mod common;
+
+use pi_runtime::check::{certify, CertifyOptions};
+use pi_runtime::pi_system;
+use pi_runtime::simulate::Simulation;
+use pi_runtime::PiSystem;
+
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    dynamics = [
+        x2 / m_b,
+        x3 / (2.0 * c_c) - m_b * g,
+        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
+    ],
+)]
+pub struct MagLev {
+    pub m_b: f64,
+    pub g: f64,
+    pub r_c: f64,
+    pub c_c: f64,
+    pub alpha: [f64; 3],
+}
+
+/// The paper's parameters and gains.
+pub fn system() -> MagLev {
+    MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] }
+}
+
+/// Ball position, momentum, squared flux linkage (x3 > 0: λ = 2√x3).
+pub fn initial_states() -> Vec<[f64; 3]> {
+    vec![[0.2, 0.0, 117.72], [-0.2, 0.5, 100.0], [0.1, -1.0, 150.0], [0.0, 0.0, 60.0], [0.3, 0.3, 130.0]]
+}
+
+/// Relative settling tolerance: ‖x − x*‖ ≤ TOL·(1 + ‖x*‖).
+pub const TOL: f64 = 1e-6;
+
+/// The integration step of the paper-parameter runs.
+pub const DT: f64 = 1e-4;
+
+/// All runs over `duration`.
+pub fn runs(duration: f64) -> Vec<common::Run<3>> {
+    let sys = system();
+    let sim = Simulation::new().dt(DT).duration(duration);
+    initial_states()
+        .into_iter()
+        .enumerate()
+        .map(|(i, x0)| common::run(format!("#{}", i + 1), &sim, &sys, &sys, x0, sys.equilibrium(), TOL, 20))
+        .collect()
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let sys = system();
+    let runs = runs(30.0);
+    println!("E2 (magnetic levitation), paper parameters, alpha = {:?}, RK4 dt = {DT:e}, 30 s", sys.alpha);
+    println!("x* = {}\n", common::vec_str(&sys.equilibrium()));
+    print!("{}", common::runs_table(&runs, &sys.equilibrium(), TOL));
+    let cert = certify(
+        &sys,
+        &CertifyOptions::new([-0.3, -1.0, 60.0], [0.3, 1.0, 150.0]).grid(3).simulation(Simulation::new().dt(1e-3).duration(30.0)),
+    );
+    println!("\n{cert}");
+    let path = common::plot_path("maglev");
+    common::plot_runs(&path, "E2: magnetic levitation, paper parameters, alpha = 2", &["x1 (position)", "x2 (momentum)", "x3 (flux^2)"], &runs)?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
