@@ -147,6 +147,23 @@ pub struct Graph {
     index: HashMap<Node, NodeId>,
     /// Set when an integer power overflowed i32 (see [`Graph::overflowed`]).
     overflow: std::cell::Cell<bool>,
+    /// Whether nested sums and products are merged into their parents (see [`Flattening`]).
+    flattening: Flattening,
+}
+
+/// How far [`Graph::sum`] and [`Graph::product`] merge nested sums and products.
+#[derive(Clone, Copy, PartialEq, Eq, Debug, Default)]
+pub enum Flattening {
+    /// Merge every nested sum into its parent sum and every nested product into its parent
+    /// product: a canonical form, so cancellations such as `x2 − x2` are found exactly. Used for
+    /// the user's expressions and the structure checks.
+    #[default]
+    Full,
+    /// Merge only scaled single terms `c·t` and pure powers `t^k`; larger sums and products stay
+    /// one shared node. Used for the derivation: flattening there would copy each level's
+    /// virtual law into every expression built on it, re-computing shared sub-expressions
+    /// (chain-12 needs 24,945 operations with `Full` and 3,329 with `Shared`).
+    Shared,
 }
 
 impl Graph {
@@ -162,6 +179,15 @@ impl Graph {
 
     pub fn new() -> Graph {
         Graph::default()
+    }
+
+    /// Sets how nodes built from now on merge nested sums and products.
+    pub fn set_flattening(&mut self, flattening: Flattening) {
+        self.flattening = flattening;
+    }
+
+    fn merges(&self, parts: usize) -> bool {
+        self.flattening == Flattening::Full || parts <= 1
     }
 
     pub fn len(&self) -> usize {
@@ -250,7 +276,7 @@ impl Graph {
         }
         match self.node(id) {
             Node::Const(c) => *constant += coefficient * c.get(),
-            Node::Sum { constant: k, terms } => {
+            Node::Sum { constant: k, terms } if self.merges(terms.len()) => {
                 *constant += coefficient * k.get();
                 for &(t, c) in terms.iter() {
                     *acc.entry(t).or_insert(0.0) += coefficient * c.get();
@@ -305,7 +331,7 @@ impl Graph {
                 *coefficient *= c.get().powi(power);
                 self.collect_factor(t, power, coefficient, acc);
             }
-            Node::Product(factors) => {
+            Node::Product(factors) if self.merges(factors.len()) => {
                 for &(f, p) in factors.iter() {
                     match p.checked_mul(power) {
                         Some(q) => put(acc, f, q),

@@ -5,9 +5,10 @@
 //! ```
 //! One [`Derivative`] along the open-loop field `{x_j: Ω_j, j < n}` serves every level, so the
 //! Lie derivative of φ_{m−1} reuses all derivatives already taken for φ_{m−2}, …: this memo and
-//! the hash-consing are what keep the result polynomial in n.
+//! the hash-consing, and building with [`Flattening::Shared`], are what keep the result
+//! polynomial in n.
 
-use crate::dag::{Graph, NodeId};
+use crate::dag::{Flattening, Graph, NodeId};
 use crate::diff::Derivative;
 use crate::model::Model;
 use crate::structure::StrictFeedback;
@@ -35,6 +36,7 @@ pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
     // depends on it, and Ω_n would bring u in.
     let field: Vec<_> = (0..n.saturating_sub(1)).map(|j| (symbols.state(j), sf.omega[j])).collect();
     let mut lie = Derivative::along(field);
+    g.set_flattening(Flattening::Shared);
 
     let mut phi = g.constant(0.0);
     let mut virtual_controls = vec![phi];
@@ -44,8 +46,9 @@ pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
     let mut control = phi;
     for m in 0..n {
         let x_m = g.symbol(symbols.state(m));
-        let alpha = g.symbol(symbols.gain(m));
-        let half_alpha = g.scale(0.5, alpha);
+        // The gain symbol stands for α_m/2 (see `model::SymbolKind::Gain`), which is what the
+        // recursion uses: no factor ½ is carried through every derivative.
+        let half_alpha = g.symbol(symbols.gain(m));
         diagonal.push(g.neg(half_alpha));
         let zeta_m = g.sub(x_m, phi);
         zeta.push(zeta_m);

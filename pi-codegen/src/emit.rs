@@ -188,7 +188,7 @@ impl<'a> Emitter<'a> {
         result.unwrap_or_else(|| self.literal(1.0))
     }
 
-    fn leaf(&self, symbol: crate::dag::SymbolId) -> TokenStream {
+    fn leaf(&mut self, symbol: crate::dag::SymbolId) -> TokenStream {
         let sym = self.model.symbols.get(symbol);
         match &sym.kind {
             SymbolKind::State(j) => {
@@ -200,10 +200,15 @@ impl<'a> Emitter<'a> {
                 let field = format_ident!("{}", sym.name);
                 quote!(self.#field)
             }
+            // The symbol is α_m/2: bound once per body, where first needed.
             SymbolKind::Gain(m) => {
                 let m = Literal::usize_unsuffixed(*m);
+                let half = self.literal(0.5);
                 match &self.model.form {
-                    Form::StrictFeedback { gains } => quote!(self.#gains[#m]),
+                    Form::StrictFeedback { gains } => {
+                        self.ops += 1;
+                        self.bind(quote!(#half * self.#gains[#m]))
+                    }
                     // Gains exist only in the strict-feedback form.
                     Form::Manifold { .. } => self.literal(f64::NAN),
                 }

@@ -108,3 +108,4 @@ pub fn expand(attr: TokenStream, item: TokenStream) -> TokenStream {
         Err(error) => fallback::with_errors(item, error),
     }
 }
+

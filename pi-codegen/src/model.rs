@@ -41,7 +41,7 @@ pub enum SymbolKind {
     Input,
     /// A scalar field of the struct: a constant for differentiation.
     Parameter,
-    /// α_m of `gains`, 0-based.
+    /// α_m/2 for the gain α_m of `gains`, 0-based: the recursion only ever uses half gains.
     Gain(usize),
     /// α of the manifold form.
     Rate,
@@ -416,7 +416,7 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
     }
     if let Form::StrictFeedback { .. } = form {
         for m in 0..n {
-            symbols.add(format!("α_{}", m + 1), SymbolKind::Gain(m));
+            symbols.add(format!("(α_{}/2)", m + 1), SymbolKind::Gain(m));
         }
     }
     Some(symbols)
