@@ -16,12 +16,13 @@ pub mod emit;
 mod fallback;
 pub mod items;
 pub mod lower;
+pub mod manifold;
 pub mod model;
 pub mod parse;
 pub mod pretty;
 pub mod structure;
 
-use proc_macro2::TokenStream;
+use proc_macro2::{Span, TokenStream};
 
 use crate::ctxt::Ctxt;
 use crate::dag::Graph;
@@ -52,29 +53,38 @@ impl Derivation {
         let model = model::build(&mut cx, args, item);
         cx.check()?;
         let Some(model) = model else {
-            return Err(syn::Error::new(proc_macro2::Span::call_site(), "invalid #[pi_system] declaration"));
+            return Err(syn::Error::new(Span::call_site(), "invalid #[pi_system] declaration"));
         };
         let mut graph = Graph::new();
         let scope = Scope { symbols: &model.symbols, allow_input: true, context: "the dynamics" };
         let omega: Vec<_> = model.dynamics.iter().map(|e| lower(&mut cx, &mut graph, &scope, e)).collect();
-        if let Form::Manifold { manifold, .. } = &model.form {
-            cx.error_spanned_by(manifold, "the manifold form is not implemented yet");
-        }
+        let phi = match &model.form {
+            Form::Manifold { manifold, .. } => {
+                let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Φ" };
+                lower(&mut cx, &mut graph, &scope, manifold)
+            }
+            Form::StrictFeedback { .. } => None,
+        };
         cx.check()?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
-        let sf = structure::strict_feedback(&mut cx, &mut graph, &model, omega);
-        cx.check()?;
-        let Some(sf) = sf else {
-            return Err(syn::Error::new(proc_macro2::Span::call_site(), "the dynamics are not in strict-feedback form"));
+        let emitted = match &model.form {
+            Form::StrictFeedback { .. } => {
+                let sf = structure::strict_feedback(&mut cx, &mut graph, &model, omega);
+                cx.check()?;
+                let sf = sf.ok_or_else(|| syn::Error::new(Span::call_site(), "the dynamics are not in strict-feedback form"))?;
+                let t1 = derive::theorem1(&mut graph, &model, &sf);
+                overflow_check(&graph)?;
+                items::theorem1(&graph, &model, &sf, &t1)
+            }
+            Form::Manifold { manifold, .. } => {
+                let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
+                let law = manifold::derive(&mut cx, &mut graph, &model, omega, phi, manifold);
+                cx.check()?;
+                let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+                overflow_check(&graph)?;
+                items::manifold(&graph, &model, &law)
+            }
         };
-        let t1 = derive::theorem1(&mut graph, &model, &sf);
-        if graph.overflowed() {
-            return Err(syn::Error::new(
-                proc_macro2::Span::call_site(),
-                "an integer power in the derivation exceeds i32: use smaller `powi` exponents",
-            ));
-        }
-        let emitted = items::theorem1(&graph, &model, &sf, &t1);
         Ok(Derivation { model, graph, emitted })
     }
 
@@ -99,6 +109,16 @@ impl Derivation {
         let generated = &self.emitted.tokens;
         quote::quote!(#item #generated)
     }
+}
+
+fn overflow_check(graph: &Graph) -> syn::Result<()> {
+    if graph.overflowed() {
+        return Err(syn::Error::new(
+            Span::call_site(),
+            "an integer power in the derivation exceeds i32: use smaller `powi` exponents",
+        ));
+    }
+    Ok(())
 }
 
 /// Expands `#[pi_system(attr)] item`: the struct and its controller, or the struct and the errors.

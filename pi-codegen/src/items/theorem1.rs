@@ -1,25 +1,16 @@
-//! Phase 6b, emission of items: the methods and trait impls of a Theorem 1 system, with doc
-//! comments that show the derived laws.
+//! The methods and trait impls of a Theorem 1 system, with doc comments showing the laws.
 
-use proc_macro2::{Literal, TokenStream};
+use proc_macro2::Literal;
 use quote::quote;
 
-use crate::dag::{Graph, NodeId};
+use super::{body, state_checks, Emitted};
+use crate::dag::NodeId;
 use crate::derive::Theorem1;
 use crate::emit::{literal, straight_line, Emitter};
+use crate::dag::Graph;
 use crate::model::{Form, Model, Scalar};
 use crate::pretty::formula;
 use crate::structure::StrictFeedback;
-
-pub struct Emitted {
-    pub tokens: TokenStream,
-    /// Operations in the body of `control`.
-    pub control_ops: usize,
-}
-
-fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
-    quote!({ #(#statements)* #value })
-}
 
 pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) -> Emitted {
     let n = model.n();
@@ -69,14 +60,7 @@ pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) ->
     roots.push(sf.lambda);
     roots.push(t1.control);
     let mut e = Emitter::new(g, model);
-    let state_checks = (0..n).map(|i| {
-        let i = Literal::usize_unsuffixed(i);
-        quote! {
-            if !x[#i].is_finite() {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteState { index: #i });
-            }
-        }
-    });
+    let state_checks = state_checks(n);
     let mut checks = Vec::new();
     for (m, &theta) in sf.theta.iter().enumerate() {
         let v = e.value(theta);
@@ -104,7 +88,7 @@ pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) ->
         fn is_regular(v: f64) -> bool {
             v >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || v <= -::pi_runtime::__private::SINGULARITY_TOLERANCE
         }
-        #(#state_checks)*
+        #state_checks
         #(#checks)*
         #(#statements)*
         if #u.is_finite() {

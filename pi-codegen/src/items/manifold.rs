@@ -1,0 +1,163 @@
+//! The methods and trait impls of a manifold-design system, with doc comments showing Φ, L_fΦ,
+//! L_gΦ and u.
+
+use proc_macro2::Literal;
+use quote::quote;
+
+use super::{body, state_checks, Emitted};
+use crate::dag::Graph;
+use crate::emit::{literal, straight_line, Emitter};
+use crate::manifold::ManifoldLaw;
+use crate::model::{Form, Model, Scalar};
+use crate::pretty::formula;
+
+pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
+    let n = model.n();
+    let name = &model.item.ident;
+    let s = match model.scalar {
+        Scalar::F64 => quote!(f64),
+        Scalar::F32 => quote!(f32),
+    };
+    let n_lit = Literal::usize_unsuffixed(n);
+    let symbols = &model.symbols;
+    let rate = match &model.form {
+        Form::Manifold { rate, .. } => rate.to_string(),
+        Form::StrictFeedback { .. } => String::new(),
+    };
+    let show = |id| formula(g, symbols, id);
+
+    let (stmts, values, _) = straight_line(g, model, &law.omega);
+    let dynamics_body = body(&stmts, quote!([#(#values),*]));
+    let mut dynamics_doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
+    for (i, &o) in law.omega.iter().enumerate() {
+        dynamics_doc.push_str(&format!("- {}' = {}\n", model.states[i], show(o)));
+    }
+
+    let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
+    let control_body = body(&stmts, values[0].clone());
+    let control_doc = format!(
+        "The P&I control law on the manifold Φ(x) = 0 (method.md §2), derived symbolically at compile time:\n\n\
+         - Φ = {}\n- L_fΦ = {}\n- L_gΦ = {}\n- u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}\n\n\
+         with α = `self.{rate}`. Under this law Φ(x(t)) = Φ(x(0))·e^(−αt/2): the manifold is \
+         invariant and attractive; what happens on it is the designer's choice of Φ. \
+         Straight-line code, {control_ops} arithmetic operations. Where L_gΦ(x) vanishes the value \
+         is not finite: use [`try_control`](Self::try_control) to get an error instead.",
+        show(law.phi),
+        show(law.lie_f),
+        show(law.lie_g),
+        show(law.control)
+    );
+
+    let mut e = Emitter::new(g, model);
+    let lie_g = e.value(law.lie_g);
+    let u = e.value(law.control);
+    let statements = e.take_statements();
+    let checks = state_checks(n);
+    let try_control_body = quote! {{
+        #checks
+        #(#statements)*
+        let lie_g = #lie_g as f64;
+        if !(lie_g >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || lie_g <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
+            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularManifoldGain { value: lie_g });
+        }
+        if #u.is_finite() {
+            ::core::result::Result::Ok(#u)
+        } else {
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
+        }
+    }};
+
+    let (stmts, values, _) = straight_line(g, model, &[law.phi]);
+    let manifold_body = body(&stmts, values[0].clone());
+    let (stmts, values, _) = straight_line(g, model, &law.gradient);
+    let gradient_body = body(&stmts, quote!([#(#values),*]));
+    let (stmts, values, _) = straight_line(g, model, &[law.storage]);
+    let storage_body = body(&stmts, values[0].clone());
+    let zero = literal(model.scalar, 0.0);
+    // Unrolled: no index arithmetic, so no bounds-check panic path.
+    let entries = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| {
+        let (i, j) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+        quote!(r[#i][#j] = d[#i] * d[#j];)
+    });
+    let metric_body = quote!({
+        let d = self.manifold_gradient(x);
+        let mut r: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
+        #(#entries)*
+        r
+    });
+    let manifold_doc = format!("The implicit manifold function Φ(x) = {}.", show(law.phi));
+
+    let inherent = quote! {
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        impl #name {
+            /// The number of states n.
+            pub const STATE_DIM: usize = #n_lit;
+
+            #[doc = #dynamics_doc]
+            #[inline]
+            pub fn dynamics(&self, x: &[#s; #n_lit], u: #s) -> [#s; #n_lit] #dynamics_body
+
+            #[doc = #control_doc]
+            #[inline]
+            pub fn control(&self, x: &[#s; #n_lit]) -> #s #control_body
+
+            /// The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below
+            /// [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.
+            #[inline]
+            pub fn try_control(&self, x: &[#s; #n_lit]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
+
+            #[doc = #manifold_doc]
+            #[inline]
+            pub fn manifold(&self, x: &[#s; #n_lit]) -> #s #manifold_body
+
+            /// ∇Φ(x), derived symbolically.
+            #[inline]
+            pub fn manifold_gradient(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #gradient_body
+
+            /// The rank-one pseudo-Riemannian metric R(x) = ∇Φ(x)ᵀ ∇Φ(x).
+            #[inline]
+            pub fn metric(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] #metric_body
+
+            /// The passive output y = Φ(x).
+            #[inline]
+            pub fn passive_output(&self, x: &[#s; #n_lit]) -> #s {
+                self.manifold(x)
+            }
+
+            /// The storage function S(x) = ½ Φ(x)²; under `control`, S' = −α S.
+            #[inline]
+            pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
+        }
+    };
+    let traits = match model.scalar {
+        Scalar::F32 => quote!(),
+        Scalar::F64 => quote! {
+            #[automatically_derived]
+            impl ::pi_runtime::Plant<#n_lit> for #name {
+                #[inline]
+                fn dynamics(&self, x: &[f64; #n_lit], u: f64) -> [f64; #n_lit] { #name::dynamics(self, x, u) }
+            }
+            #[automatically_derived]
+            impl ::pi_runtime::Controller<#n_lit> for #name {
+                #[inline]
+                fn control(&self, x: &[f64; #n_lit]) -> f64 { #name::control(self, x) }
+                #[inline]
+                fn try_control(&self, x: &[f64; #n_lit]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #name::try_control(self, x) }
+            }
+            #[automatically_derived]
+            impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
+                #[inline]
+                fn manifold(&self, x: &[f64; #n_lit]) -> f64 { #name::manifold(self, x) }
+                #[inline]
+                fn manifold_gradient(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::manifold_gradient(self, x) }
+                #[inline]
+                fn metric(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::metric(self, x) }
+                #[inline]
+                fn passive_output(&self, x: &[f64; #n_lit]) -> f64 { #name::passive_output(self, x) }
+                #[inline]
+                fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+            }
+        },
+    };
+    Emitted { tokens: quote!(#inherent #traits), control_ops }
+}
