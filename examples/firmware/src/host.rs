@@ -31,12 +31,22 @@ pub fn main() {
         .map(|p| if p.is_absolute() { p } else { dir.join(p) })
         .unwrap_or_else(|| dir.join("target"));
     let elf = target_dir.join(TARGET).join(profile).join(env!("CARGO_PKG_NAME"));
-    match footprint(&elf) {
-        Ok((flash, ram)) => eprintln!(
-            "firmware {}: flash {} bytes (.vector_table+.text+.rodata+.data image), static RAM {} bytes (.data+.bss+.uninit; the stack takes the rest of RAM)",
-            elf.display(), flash, ram
-        ),
-        Err(e) => eprintln!("could not read the firmware's size from {}: {e}", elf.display()),
+    match inspect(&elf) {
+        Ok(info) => {
+            eprintln!(
+                "firmware {}: flash {} bytes (.vector_table+.text+.rodata+.data image), static RAM {} bytes (.data+.bss+.uninit; the stack takes the rest of RAM)",
+                elf.display(), info.flash, info.ram
+            );
+            if !info.allocator_symbols.is_empty() {
+                eprintln!("the firmware links a heap allocator: {:?}", info.allocator_symbols);
+                exit(1);
+            }
+            eprintln!("firmware links no heap allocator (no __rust_alloc / __rg_alloc / __rdl_alloc symbols)");
+        }
+        Err(e) => {
+            eprintln!("could not read {}: {e}", elf.display());
+            exit(1)
+        }
     }
 
     let mut run = Command::new(&cargo);
@@ -68,26 +78,52 @@ fn run_or_exit(cmd: &mut Command, what: &str) {
     }
 }
 
-/// (flash, static RAM) in bytes, from the ELF32 section headers: flash holds every allocated
-/// section with contents (PROGBITS: vectors, code, read-only data and the load image of .data);
-/// RAM holds the allocated sections placed at 0x2000_0000 and above (.data, .bss, .uninit).
-fn footprint(elf: &Path) -> Result<(u64, u64), String> {
+struct ElfInfo {
+    flash: u64,
+    ram: u64,
+    /// Symbols of Rust's global-allocator machinery found in the symbol table (must be none).
+    allocator_symbols: Vec<String>,
+}
+
+/// Reads the ELF32 section headers and symbol table. Flash holds every allocated section with
+/// contents (PROGBITS: vectors, code, read-only data and the load image of .data); RAM holds the
+/// allocated sections placed at 0x2000_0000 and above (.data, .bss, .uninit).
+fn inspect(elf: &Path) -> Result<ElfInfo, String> {
     let b = std::fs::read(elf).map_err(|e| e.to_string())?;
     if b.len() < 52 || &b[..4] != b"\x7fELF" || b[4] != 1 || b[5] != 1 {
         return Err("not a little-endian ELF32 file".into());
     }
-    let u16_at = |o: usize| u16::from_le_bytes([b[o], b[o + 1]]) as usize;
-    let u32_at = |o: usize| u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]) as u64;
-    let (shoff, shentsize, shnum) = (u32_at(32) as usize, u16_at(46), u16_at(48));
-    let (mut flash, mut ram) = (0, 0);
-    for i in 0..shnum {
+    let get = |o: usize, n: usize| b.get(o..o + n).ok_or_else(|| "truncated ELF file".to_string());
+    let u16_at = |o: usize| get(o, 2).map(|s| u16::from_le_bytes([s[0], s[1]]) as usize);
+    let u32_at = |o: usize| get(o, 4).map(|s| u32::from_le_bytes([s[0], s[1], s[2], s[3]]) as u64);
+    let (shoff, shentsize, shnum) = (u32_at(32)? as usize, u16_at(46)?, u16_at(48)?);
+    const SHT_PROGBITS: u64 = 1;
+    const SHT_SYMTAB: u64 = 2;
+    const SHF_ALLOC: u64 = 2;
+    let section = |i: usize| -> Result<(u64, u64, u64, u64, u64, u64), String> {
         let h = shoff + i * shentsize;
-        if h + 40 > b.len() {
-            return Err("truncated section header table".into());
+        // (type, flags, addr, offset, size, link)
+        Ok((u32_at(h + 4)?, u32_at(h + 8)?, u32_at(h + 12)?, u32_at(h + 16)?, u32_at(h + 20)?, u32_at(h + 24)?))
+    };
+    let (mut flash, mut ram, mut allocator_symbols) = (0, 0, Vec::new());
+    for i in 0..shnum {
+        let (kind, flags, addr, offset, size, link) = section(i)?;
+        if kind == SHT_SYMTAB {
+            let (_, _, _, str_off, str_size, _) = section(link as usize)?;
+            let strtab = get(str_off as usize, str_size as usize)?;
+            for k in 0..(size / 16) as usize {
+                let name_off = u32_at(offset as usize + 16 * k)? as usize;
+                let name = strtab.get(name_off..).unwrap_or(&[]);
+                let name = &name[..name.iter().position(|&c| c == 0).unwrap_or(name.len())];
+                let name = String::from_utf8_lossy(name);
+                if ["__rust_alloc", "__rust_realloc", "__rg_alloc", "__rdl_alloc", "__rust_alloc_error_handler"]
+                    .iter()
+                    .any(|p| name.contains(p))
+                {
+                    allocator_symbols.push(name.into_owned());
+                }
+            }
         }
-        let (kind, flags, addr, size) = (u32_at(h + 4), u32_at(h + 8), u32_at(h + 12), u32_at(h + 20));
-        const SHF_ALLOC: u64 = 2;
-        const SHT_PROGBITS: u64 = 1;
         if flags & SHF_ALLOC == 0 || size == 0 {
             continue;
         }
@@ -98,5 +134,5 @@ fn footprint(elf: &Path) -> Result<(u64, u64), String> {
             ram += size;
         }
     }
-    Ok((flash, ram))
+    Ok(ElfInfo { flash, ram, allocator_symbols })
 }
