@@ -433,11 +433,18 @@ fn is_scalar(ty: &Type, scalar: Scalar) -> bool {
 
 fn is_array_of(ty: &Type, scalar: Scalar, n: usize) -> bool {
     match ty {
-        Type::Array(a) => {
-            is_scalar(&a.elem, scalar)
-                && matches!(&a.len, Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(i), .. }) if i.base10_parse::<usize>().ok() == Some(n))
-        }
+        Type::Array(a) => is_scalar(&a.elem, scalar) && literal_usize(&a.len) == Some(n),
         Type::Group(g) => is_array_of(&g.elem, scalar, n),
         _ => false,
+    }
+}
+
+/// An integer literal, also inside the invisible groups `macro_rules!` wraps fragments in.
+fn literal_usize(expr: &Expr) -> Option<usize> {
+    match expr {
+        Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(i), .. }) => i.base10_parse().ok(),
+        Expr::Group(g) => literal_usize(&g.expr),
+        Expr::Paren(p) => literal_usize(&p.expr),
+        _ => None,
     }
 }
