@@ -10,7 +10,6 @@ mod common;
 use pi_runtime::check::{certify, CertifyOptions};
 use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
-use pi_runtime::PiSystem;
 
 #[pi_system(
     state = [x1, x2, x3],
@@ -47,8 +46,7 @@ pub fn runs(duration: f64) -> Vec<common::Run<3>> {
     let sim = Simulation::new().dt(1e-3).duration(duration);
     initial_states()
         .into_iter()
-        .enumerate()
-        .map(|(i, x0)| common::run(format!("#{}", i + 1), &sim, &sys, &sys, x0, sys.equilibrium(), TOL, 10))
+        .map(|x0| common::run(common::short(&x0), &sim, &sys, &sys, x0, sys.equilibrium(), TOL, 10))
         .collect()
 }
 
@@ -63,7 +61,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("\n{cert}");
     let path = common::plot_path("exa2");
-    common::plot_runs(&path, "E1 (exa2): alpha = (12, 12, 4)", &["x1", "x2", "x3"], &runs)?;
+    common::plot_runs(&path, "E1 (exa2): alpha = (12, 12, 4)", &["x1", "x2", "x3"], &runs, 5.0)?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -11,7 +11,6 @@ mod common;
 use pi_runtime::check::{certify, CertifyOptions};
 use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
-use pi_runtime::PiSystem;
 
 #[pi_system(
     state = [x1, x2, x3],
@@ -53,8 +52,7 @@ pub fn runs(duration: f64) -> Vec<common::Run<3>> {
     let sim = Simulation::new().dt(DT).duration(duration);
     initial_states()
         .into_iter()
-        .enumerate()
-        .map(|(i, x0)| common::run(format!("#{}", i + 1), &sim, &sys, &sys, x0, sys.equilibrium(), TOL, 20))
+        .map(|x0| common::run(common::short(&x0), &sim, &sys, &sys, x0, sys.equilibrium(), TOL, 20))
         .collect()
 }
 
@@ -70,7 +68,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("\n{cert}");
     let path = common::plot_path("maglev");
-    common::plot_runs(&path, "E2: magnetic levitation, paper parameters, alpha = 2", &["x1 (position)", "x2 (momentum)", "x3 (flux^2)"], &runs)?;
+    common::plot_runs(&path, "E2: magnetic levitation, paper parameters, alpha = 2", &["x1 (position)", "x2 (momentum)", "x3 (flux^2)"], &runs, 20.0)?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -86,10 +86,16 @@ pub fn vec_str<const N: usize>(x: &[f64; N]) -> String {
         if i > 0 {
             s.push_str(", ");
         }
-        let _ = write!(s, "{v:.4}");
+        let _ = write!(s, "{:.4}", v + 0.0); // + 0.0: no "-0.0000"
     }
     s.push(')');
     s
+}
+
+/// `(1, -0.5, 30)`: the shortest exact form of each component, for legends.
+pub fn short<const N: usize>(x: &[f64; N]) -> String {
+    let parts: Vec<String> = x.iter().map(|v| format!("{}", v + 0.0)).collect();
+    format!("({})", parts.join(", "))
 }
 
 /// A fixed-width text table.
@@ -121,11 +127,12 @@ pub fn table(headers: &[&str], rows: &[Vec<String>]) -> String {
 /// The standard per-run table: initial state, settling time, final distance, peak |u|, status.
 pub fn runs_table<const N: usize>(runs: &[Run<N>], x_star: &[f64; N], tol: f64) -> String {
     let radius = tol * (1.0 + norm(x_star));
+    let label_is_x0 = runs.iter().all(|r| r.label == short(&r.x0));
     let rows: Vec<Vec<String>> = runs
         .iter()
         .map(|r| {
             vec![
-                r.label.clone(),
+                if label_is_x0 { "".into() } else { r.label.clone() },
                 vec_str(&r.x0),
                 r.settling_time.map_or("not within".into(), |t| format!("{t:.3}")),
                 format!("{:.2e}", r.final_distance),
@@ -138,7 +145,12 @@ pub fn runs_table<const N: usize>(runs: &[Run<N>], x_star: &[f64; N], tol: f64) 
         })
         .collect();
     let settle = format!("t: |x-x*| <= {radius:.2e}");
-    table(&["run", "x0", &settle, "|x(T)-x*|", "peak |u|", "status"], &rows)
+    let rows: Vec<Vec<String>> = if label_is_x0 { rows.into_iter().map(|r| r[1..].to_vec()).collect() } else { rows };
+    if label_is_x0 {
+        table(&["x0", &settle, "|x(T)-x*|", "peak |u|", "status"], &rows)
+    } else {
+        table(&["run", "x0", &settle, "|x(T)-x*|", "peak |u|", "status"], &rows)
+    }
 }
 
 /// `<workspace>/target/plots/<name>.svg` (the directory is created).
@@ -148,7 +160,7 @@ pub fn plot_path(name: &str) -> PathBuf {
     dir.join(format!("{name}.svg"))
 }
 
-const COLORS: [RGBColor; 8] = [
+const COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -157,6 +169,8 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
 ];
 
 /// Color of curve `i`.
@@ -187,12 +201,29 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// One panel of [`plot_panels`].
+pub struct Panel {
+    /// y-axis label.
+    pub label: String,
+    /// `(legend, points)` per curve.
+    pub series: Vec<(String, Vec<(f64, f64)>)>,
+    /// Fixed y range; points outside are clamped to its edge (so a diverging curve is seen
+    /// leaving the frame instead of squashing the others). `None`: fit all points.
+    pub y_range: Option<(f64, f64)>,
+}
+
+impl From<(String, Vec<(String, Vec<(f64, f64)>)>)> for Panel {
+    fn from((label, series): (String, Vec<(String, Vec<(f64, f64)>)>)) -> Self {
+        Panel { label, series, y_range: None }
+    }
+}
+
 /// A column of panels against time, one curve per series in each panel.
-/// `panels[p] = (y label, [(legend, points)])`. The legend is drawn in the first panel only.
+/// The legend is drawn in the first panel only.
 pub fn plot_panels(
     path: &std::path::Path,
     title: &str,
-    panels: &[(String, Vec<(String, Vec<(f64, f64)>)>)],
+    panels: &[Panel],
     height_per_panel: u32,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let width = 900u32;
@@ -201,9 +232,10 @@ pub fn plot_panels(
     root.fill(&WHITE)?;
     let root = root.titled(title, ("sans-serif", 22))?;
     let areas = root.split_evenly((panels.len(), 1));
-    for (p, ((ylabel, series), area)) in panels.iter().zip(areas.iter()).enumerate() {
+    for (p, (panel, area)) in panels.iter().zip(areas.iter()).enumerate() {
+        let (ylabel, series) = (&panel.label, &panel.series);
         let (t0, t1) = range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.0)));
-        let (y0, y1) = range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1)));
+        let (y0, y1) = panel.y_range.unwrap_or_else(|| range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1))));
         let mut chart = ChartBuilder::on(area)
             .margin(8)
             .x_label_area_size(if p + 1 == panels.len() { 36 } else { 22 })
@@ -217,7 +249,10 @@ pub fn plot_panels(
         mesh.draw()?;
         for (i, (legend, pts)) in series.iter().enumerate() {
             let c = color(i);
-            let pts = decimate(pts.iter().copied().filter(|(a, b)| a.is_finite() && b.is_finite()).collect(), 1500);
+            let pts = decimate(
+                pts.iter().copied().filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (a, b.clamp(y0, y1))).collect(),
+                1500,
+            );
             let s = chart.draw_series(LineSeries::new(pts, c.stroke_width(2)))?;
             if p == 0 {
                 s.label(legend.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
@@ -237,22 +272,24 @@ pub fn plot_panels(
     Ok(())
 }
 
-/// States and input against time, one panel per state plus one for u, one curve per run.
+/// States and input against time up to `t_max`, one panel per state plus one for u, one
+/// curve per run.
 pub fn plot_runs<const N: usize>(
     path: &std::path::Path,
     title: &str,
     names: &[&str; N],
     runs: &[Run<N>],
+    t_max: f64,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let mut panels: Vec<(String, Vec<(String, Vec<(f64, f64)>)>)> = Vec::new();
+    let mut panels: Vec<Panel> = Vec::new();
+    let curve = |r: &Run<N>, f: &dyn Fn(&pi_runtime::simulate::Sample<N>) -> f64| -> (String, Vec<(f64, f64)>) {
+        (r.label.clone(), r.trajectory.samples.iter().filter(|s| s.t <= t_max).map(|s| (s.t, f(s))).collect())
+    };
     for (i, name) in names.iter().enumerate() {
-        let series = runs
-            .iter()
-            .map(|r| (r.label.clone(), r.trajectory.samples.iter().map(|s| (s.t, s.x[i])).collect()))
-            .collect();
-        panels.push((name.to_string(), series));
+        let series = runs.iter().map(|r| curve(r, &|s| s.x[i])).collect();
+        panels.push((name.to_string(), series).into());
     }
-    let series = runs.iter().map(|r| (r.label.clone(), r.trajectory.samples.iter().map(|s| (s.t, s.u)).collect())).collect();
-    panels.push(("u".to_string(), series));
+    let series = runs.iter().map(|r| curve(r, &|s| s.u)).collect();
+    panels.push(("u".to_string(), series).into());
     plot_panels(path, title, &panels, 200)
 }

@@ -652,7 +652,7 @@ impl<const N: usize> fmt::Display for Vector<'_, N> {
             if i > 0 {
                 write!(f, ", ")?;
             }
-            write!(f, "{v:.6}")?;
+            write!(f, "{:.6}", v + 0.0)?; // + 0.0 turns −0 into 0
         }
         write!(f, ")")
     }
