@@ -1,0 +1,107 @@
+//! One test per gallery example: runs the example's own system, parameters and initial
+//! states (its module is included as is), over a shorter horizon where that suffices, and
+//! asserts convergence to the equilibrium with the tolerance stated in each test.
+
+#[allow(dead_code)]
+#[path = "../examples/exa2.rs"]
+mod exa2;
+
+#[allow(dead_code)]
+#[path = "../examples/maglev.rs"]
+mod maglev;
+
+#[allow(dead_code)]
+#[path = "../examples/dc_motor.rs"]
+mod dc_motor;
+
+#[allow(dead_code)]
+#[path = "../examples/robustness.rs"]
+mod robustness;
+
+use pi_runtime::simulate::norm;
+
+#[test]
+fn gallery_exa2_converges() {
+    // Slowest mode α3/2 = 2 and the largest start (2, −2, 1): ‖x − x*‖ ≤ 1e-6 by t ≈ 8.5 s
+    // (the example prints 8.43); 10 s leaves margin.
+    let x_star = exa2::system().equilibrium();
+    assert_eq!(x_star, [0.0; 3]);
+    let runs = exa2::runs(10.0);
+    assert_eq!(runs.len(), 9);
+    for r in &runs {
+        assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
+        assert!(r.final_distance <= exa2::TOL, "{}: |x(T) - x*| = {:e}", r.label, r.final_distance);
+        assert!(r.settling_time.is_some());
+    }
+}
+
+#[test]
+fn gallery_maglev_converges() {
+    // All α = 2: a triple eigenvalue −1 (Jordan block), so convergence is like t²e^{−t};
+    // ‖x − x*‖ ≤ 1e-6·(1 + ‖x*‖) ≈ 1.2e-4 takes up to 18 s from these starts (example: 17.98).
+    let sys = maglev::system();
+    let x_star = sys.equilibrium();
+    assert!((x_star[2] - 2.0 * 2.0 * 3.0 * 9.81).abs() < 1e-12);
+    let runs = maglev::runs(20.0);
+    assert!(runs.len() >= 4);
+    let radius = maglev::TOL * (1.0 + norm(&x_star));
+    for r in &runs {
+        assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
+        assert!(r.final_distance <= radius, "{}: |x(T) - x*| = {:e} > {radius:e}", r.label, r.final_distance);
+        // u(x*) = m_b g-balancing input 54.249..., never below it in magnitude
+        assert!(r.peak_abs_u >= 54.0);
+    }
+}
+
+#[test]
+fn gallery_dc_motor_converges() {
+    // α = 10: eigenvalue −5 (triple); ‖x‖ ≤ 1e-6 by t ≈ 5 s from the largest start.
+    let runs = dc_motor::runs(6.0);
+    for r in &runs {
+        assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
+        assert!(r.final_distance <= dc_motor::TOL, "{}: |x(T)| = {:e}", r.label, r.final_distance);
+    }
+    // The sweep: α ≥ 4 reaches 1e-6 within 15 s (α = 4 needs 12.5 s). α = 2 (triple
+    // eigenvalue −1, ~t²e^{−t} with a large coefficient from θ_a) is at 3.6e-2 after 15 s: it
+    // is only required to be within 0.1 and behind α = 4.
+    let sweep = dc_motor::sweep(15.0);
+    assert_eq!(sweep.len(), dc_motor::ALPHA_SWEEP.len());
+    for (r, a) in sweep.iter().zip(dc_motor::ALPHA_SWEEP) {
+        assert!(r.error.is_none());
+        let tol = if a >= 4.0 { dc_motor::TOL } else { 0.1 };
+        assert!(r.final_distance <= tol, "alpha = {a}: {:e}", r.final_distance);
+    }
+    assert!(sweep[0].final_distance > sweep[1].final_distance);
+    // larger gains settle faster
+    let times: Vec<f64> = sweep[1..].iter().map(|r| r.settling_time.unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[1] < w[0]), "{times:?}");
+}
+
+#[test]
+fn gallery_robustness_reports_what_happens() {
+    let cases = robustness::cases(20.0);
+    let by = |label: &str| cases.iter().find(|c| c.run.label == label).unwrap();
+    let x_star = robustness::plant().equilibrium();
+    let radius = robustness::TOL * (1.0 + norm(&x_star));
+    // The nominal controller reaches x*.
+    assert!(by("nominal").run.final_distance <= radius);
+    // m_b ±10 %: the loop settles, at the mismatched law's own equilibrium (offset in x1,
+    // exact x3), which the linearisation says is attractive. Tolerance 1e-3 on x1 (20 s
+    // leaves ~e^{-0.5·20}-sized remainders of the slowest mode, about 1e-4).
+    for label in ["m_b -10%", "m_b +10%"] {
+        let c = by(label);
+        let (xe, re) = c.predicted.expect("an equilibrium exists");
+        assert!(re < 0.0, "{label}: max Re = {re}");
+        assert!(xe[0].abs() > 1.0, "{label}: a real offset, x1_eq = {}", xe[0]);
+        let last = c.run.trajectory.last().unwrap();
+        assert!((last.x[0] - xe[0]).abs() < 1e-3, "{label}: x1(T) = {} vs x1_eq = {}", last.x[0], xe[0]);
+        assert!(c.run.error.is_none());
+    }
+    // c_c −30 %: the equilibrium is unstable and the run fails with a typed error (x3 → 0,
+    // where λ = 2√x3 vanishes) instead of producing NaNs.
+    let c = by("c_c -30%");
+    assert!(c.predicted.unwrap().1 > 0.0);
+    let e = c.run.error.expect("diverges");
+    assert!(e.t < 10.0);
+    assert!(c.run.trajectory.samples.iter().all(|s| s.x.iter().all(|v| v.is_finite())));
+}
