@@ -79,10 +79,12 @@ fn main() -> ! {
     let n64 = counter.per_call(&xs64, K, |x| maglev_control_f64(black_box(&MAGLEV), x), |x| x[0]);
     let n32 = counter.per_call(&xs32, K, |x| maglev_control_f32(black_box(&MAGLEV32), x) as f64, |x| x[0] as f64);
     let n3 = counter.per_call(&xs64, K, |x| dc_motor_control_f64(black_box(&DC_MOTOR), x), |x| x[0]);
+    let n_sqrt64 = counter.per_call(&xs64, K, |x| libm::sqrt(x[2]), |x| x[2]);
+    let n_sqrt32 = counter.per_call(&xs32, K, |x| libm::sqrtf(x[2]) as f64, |x| x[2] as f64);
     hprintln!(
-        "instructions per control call ({}): E2 f64 {:.1}, E2 f32 {:.1}, E3 f64 {:.1}",
+        "instructions per control call ({}): E2 f64 {:.1}, E2 f32 {:.1}, E3 f64 {:.1} (of these, libm sqrt: f64 {:.1}, f32 {:.1})",
         if counter.deterministic { "exact: QEMU -icount shift=0, SysTick" } else { "NOT deterministic: run QEMU with -icount shift=0" },
-        n64, n32, n3
+        n64, n32, n3, n_sqrt64, n_sqrt32
     );
 
     if all_ok {
