@@ -2,10 +2,13 @@
 //! [`certify`] for a [`PiSystem`] (method.md §1, "Error coordinates and the closed loop").
 //!
 //! Everything works on fixed-size arrays (no allocation, `no_std`). Derivatives are taken by
-//! central differences: these are *checks* of the generated code, independent of it, not part
-//! of the controller. Step `h_j = ε^{1/3} · max(1, |x_j|)` (ε = f64 machine epsilon): the
-//! truncation error `h² |f'''| / 6` and the rounding error `ε |f| / h` balance there, which
-//! gives derivatives to about `ε^{2/3} ≈ 4e-11` relative to the problem's scale.
+//! finite differences: these are *checks* of the generated code, independent of it, not part
+//! of the controller. Central differences at steps h and h/2 combined by Richardson
+//! extrapolation, `(8(f(x+h/2) − f(x−h/2)) − (f(x+h) − f(x−h))) / (6h)`, have truncation
+//! error O(h⁴) and rounding error ≈ 3ε|f|/h (ε = f64 machine epsilon); they balance at
+//! h ≈ ε^{1/5} ≈ 7e-4 (relative to `max(1, |x_j|)`), which gives derivatives to about
+//! `ε^{4/5} ≈ 3e-13` relative to the problem's scale. The step is rounded to a power of two
+//! so that `x ± h` and `x ± h/2` are exact.
 //!
 //! The eigenvalue functions need nalgebra's real Schur decomposition, which exists for every
 //! dimension nalgebra can name at compile time; the bound `Const<N>: Spectrum<N>` says so
@@ -202,31 +205,44 @@ pub fn lyapunov<const N: usize>(a: &[[f64; N]; N], q: &[[f64; N]; N]) -> Result<
     Ok(to_array(&p))
 }
 
-/// Central-difference step for component value `v` (see the module documentation).
+/// Finite-difference step for a component of size `v`: the power of two nearest above
+/// `2^{-10} · max(1, |v|)` (2^{-10} ≈ ε^{1/5}; see the module documentation).
 fn fd_step(v: f64) -> f64 {
-    // ε^{1/3} = 2^{-52/3}
-    const CBRT_EPS: f64 = 6.055454452393343e-6;
-    CBRT_EPS * if libm::fabs(v) > 1.0 { libm::fabs(v) } else { 1.0 }
+    let scale = if libm::fabs(v) > 1.0 { libm::fabs(v) } else { 1.0 };
+    let mut h = 1.0 / 1024.0;
+    while h < scale / 1024.0 && h.is_finite() {
+        h *= 2.0;
+    }
+    h
 }
 
-/// Jacobian `∂f_i/∂x_j` of `f` at `x` by central differences (rows i, columns j).
+/// `d/ds g(s)` at s = 0 by Richardson-extrapolated central differences with step `h`.
+fn derivative<const N: usize>(
+    g: impl Fn(f64) -> Result<[f64; N], CheckError>,
+    h: f64,
+) -> Result<[f64; N], CheckError> {
+    let (p1, m1, p2, m2) = (g(h)?, g(-h)?, g(0.5 * h)?, g(-0.5 * h)?);
+    Ok(core::array::from_fn(|i| (8.0 * (p2[i] - m2[i]) - (p1[i] - m1[i])) / (6.0 * h)))
+}
+
+/// Jacobian `∂f_i/∂x_j` of `f` at `x` by finite differences (rows i, columns j; see the
+/// module documentation for the scheme and its accuracy).
 pub fn jacobian<const N: usize, F>(f: F, x: &[f64; N]) -> Result<[[f64; N]; N], CheckError>
 where
     F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
 {
     let mut jac = [[0.0; N]; N];
     for j in 0..N {
-        let h = fd_step(x[j]);
-        let mut xp = *x;
-        let mut xm = *x;
-        xp[j] += h;
-        xm[j] -= h;
-        // The step actually taken, after rounding of x ± h.
-        let hh = xp[j] - xm[j];
-        let fp = f(&xp)?;
-        let fm = f(&xm)?;
+        let col = derivative(
+            |s| {
+                let mut y = *x;
+                y[j] += s;
+                f(&y)
+            },
+            fd_step(x[j]),
+        )?;
         for i in 0..N {
-            jac[i][j] = (fp[i] - fm[i]) / hh;
+            jac[i][j] = col[i];
         }
     }
     if jac.iter().flatten().any(|v| !v.is_finite()) {
@@ -393,9 +409,9 @@ pub struct Certificate<const N: usize> {
     pub eigenvalues: Result<[Complex<f64>; N], CheckError>,
     /// The theory's eigenvalues −α_m/2 (the diagonal of A(x*)), ascending.
     pub expected_eigenvalues: [f64; N],
-    /// Largest |λ_i − expected_i| after sorting. A repeated eigenvalue of a Jordan block
-    /// moves like (perturbation)^{1/k}, so this is large-ish (≈1e-4) for equal gains even
-    /// when all is right; `charpoly_error` is the well-conditioned comparison.
+    /// Largest |λ_i − expected_i| after sorting. A repeated eigenvalue of a k×k Jordan block
+    /// moves like (perturbation)^{1/k}, so with equal gains this is ≈1e-5..1e-4 even when
+    /// all is right; `charpoly_error` is the well-conditioned comparison.
     pub eigenvalue_error: f64,
     /// Largest `|c_k − ĉ_k| / (1 + |ĉ_k|)` between the characteristic polynomial of the
     /// linearisation and `Π (s + α_m/2)`.
@@ -408,8 +424,8 @@ pub struct Certificate<const N: usize> {
 
 /// Residual of ζ' = A(x)ζ at one state.
 ///
-/// `ζ'` is obtained by the chain rule, `(∂ζ/∂x) · f(x, u(x))`, as one central difference of
-/// ζ along the closed-loop vector field. Returned: `max_i |ζ'_i − (Aζ)_i| / s_i` with the
+/// `ζ'` is obtained by the chain rule, `(∂ζ/∂x) · f(x, u(x))`, as a finite-difference
+/// derivative of ζ along the closed-loop vector field (module documentation). Returned: `max_i |ζ'_i − (Aζ)_i| / s_i` with the
 /// scale `s_i = 1 + |ζ'_i| + |(Aζ)_i|`: relative for large values, absolute near zero.
 pub fn zeta_residual<const N: usize, S>(system: &S, x: &[f64; N]) -> Result<f64, CheckError>
 where
@@ -423,11 +439,9 @@ where
     let dz: [f64; N] = if fnorm == 0.0 {
         [0.0; N]
     } else {
-        // Step along f with length ε^{1/3}·max(1, ‖x‖) in state space.
+        // Step along f of length ≈ 2^{-10}·max(1, ‖x‖) in state space.
         let h = fd_step(norm(x)) / fnorm;
-        let zp = system.zeta(&core::array::from_fn(|i| x[i] + h * f[i]));
-        let zm = system.zeta(&core::array::from_fn(|i| x[i] - h * f[i]));
-        core::array::from_fn(|i| (zp[i] - zm[i]) / (2.0 * h))
+        derivative(|s| Ok(system.zeta(&core::array::from_fn(|i| x[i] + s * f[i]))), h)?
     };
     let mut worst = 0.0f64;
     for i in 0..N {
@@ -679,7 +693,7 @@ impl<const N: usize> fmt::Display for Certificate<N> {
             self.zeta.skipped
         )?;
         writeln!(f, "linearisation at x*:")?;
-        writeln!(f, "  {:>4}  {:>26}  {:>14}", "m", "eigenvalue (central diff.)", "-alpha_m/2")?;
+        writeln!(f, "  {:>4}  {:>26}  {:>14}", "m", "eigenvalue (finite diff.)", "-alpha_m/2")?;
         for m in 0..N {
             match &self.eigenvalues {
                 Ok(ev) => {

@@ -93,12 +93,12 @@ fn linearisation_of_a_known_linear_loop_is_exact() {
 
 #[test]
 fn theorem1_linearisation_eigenvalues_are_minus_half_alpha() {
-    // Distinct gains: the eigenvalues are simple and well conditioned, so the central-difference
-    // Jacobian (error ~1e-10) gives them to ~1e-7 (condition number of the eigenbasis ~ 1e3).
+    // Distinct gains: the eigenvalues are simple and well conditioned, so the finite-difference
+    // Jacobian (error ~1e-12) gives them to ~1e-9 (condition number of the eigenbasis ~ 1e3).
     let sys = Exa2 { alpha: [2.0, 6.0, 10.0] };
     let ev = closed_loop_eigenvalues(&sys, &sys, &sys.equilibrium()).unwrap();
     for (l, e) in ev.iter().zip([-5.0, -3.0, -1.0]) {
-        assert!((l.re - e).abs() < 1e-6 && l.im.abs() < 1e-6, "{ev:?}");
+        assert!((l.re - e).abs() < 1e-8 && l.im.abs() < 1e-8, "{ev:?}");
     }
     // Equal gains (maglev, all α = 2): A(x*) is a 3×3 Jordan block, whose eigenvalues move
     // like (perturbation)^{1/3}; the characteristic polynomial is the well-conditioned check:
@@ -107,10 +107,11 @@ fn theorem1_linearisation_eigenvalues_are_minus_half_alpha() {
     let j = linearize(&ml, &ml, &ml.equilibrium()).unwrap();
     let c = characteristic_polynomial(&j);
     for (x, y) in c.iter().zip([1.0, 3.0, 3.0]) {
-        assert!((x - y).abs() < 1e-6, "{c:?}");
+        assert!((x - y).abs() < 1e-9, "{c:?}");
     }
+    // ~(1e-13)^{1/3} ≈ 5e-5 for the Jordan block
     let ev = eigenvalues(&j).unwrap();
-    assert!(ev.iter().all(|l| (l.re + 1.0).abs() < 1e-3 && l.im.abs() < 1e-3), "{ev:?}");
+    assert!(ev.iter().all(|l| (l.re + 1.0).abs() < 2e-4 && l.im.abs() < 2e-4), "{ev:?}");
 }
 
 #[test]
@@ -120,8 +121,8 @@ fn zeta_residual_is_tiny_for_the_method_and_large_for_the_printed_typo() {
     let xs = [[0.5, -0.3, 1.0], [1.5, 2.0, -3.0], [-2.0, 0.7, 10.0]];
     for x in xs {
         let r = zeta_residual(&good, &x).unwrap();
-        // central differences: ~ε^{2/3} ≈ 4e-11 relative; 1e-8 leaves margin for θ_d = 3110
-        assert!(r < 1e-8, "residual {r:e} at {x:?}");
+        // Richardson differences: ~ε^{4/5} ≈ 3e-13 relative; 1e-10 leaves margin for θ_d = 3110
+        assert!(r < 1e-10, "residual {r:e} at {x:?}");
     }
     // the typo (α1/2)·x1 in b_2 breaks ζ2' = −(α2/2)ζ2 + ζ3 wherever x1 ≠ x2
     let worst = xs.iter().map(|x| zeta_residual(&bad, x).unwrap()).fold(0.0, f64::max);
@@ -129,7 +130,7 @@ fn zeta_residual_is_tiny_for_the_method_and_large_for_the_printed_typo() {
     // maglev, where the couplings 1/m_b and 1/(2c_c) are not 1
     let ml = MagLev::paper();
     for x in [[0.1, 0.2, 100.0], [-0.3, 1.0, 20.0], [0.0, 0.0, 117.72]] {
-        assert!(zeta_residual(&ml, &x).unwrap() < 1e-8);
+        assert!(zeta_residual(&ml, &x).unwrap() < 1e-10);
     }
 }
 
@@ -144,9 +145,10 @@ fn certify_maglev() {
     println!("{cert}");
     assert!((cert.equilibrium[2] - 117.72).abs() < 1e-12);
     assert!(cert.equilibrium_residual < 1e-12);
-    assert!(cert.zeta.max < 1e-8 && cert.zeta.samples == 9 && cert.zeta.skipped == 0);
+    assert!(cert.zeta.max < 1e-10 && cert.zeta.samples == 9 && cert.zeta.skipped == 0);
     assert_eq!(cert.expected_eigenvalues, [-1.0; 3]);
-    assert!(cert.charpoly_error < 1e-6);
+    assert!(cert.charpoly_error < 1e-9);
+    assert!(cert.eigenvalue_error < 2e-4, "Jordan block: ~(1e-13)^(1/3)");
     let l = cert.lyapunov.unwrap();
     // P for A = [[−1, 1/3, 0], [0, −1, 1/4], [0, 0, −1]], Q = I, against the Kronecker solve
     let k = lyapunov_kronecker(&cert.a_star, &l.q);
@@ -180,14 +182,15 @@ fn certify_reports_failures_instead_of_panicking() {
 fn certify_dc_motor_and_exa2() {
     let dc = DcMotor::paper([20.0, 20.0, 20.0]);
     let cert = certify(&dc, &CertifyOptions::new([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]).grid(2).simulation(Simulation::new().dt(1e-4).duration(5.0)));
-    assert!(cert.zeta.max < 1e-8);
+    assert!(cert.zeta.max < 1e-10);
     assert_eq!(cert.sweep.converged, 8, "{cert}");
-    assert!(cert.charpoly_error < 1e-6);
+    assert!(cert.charpoly_error < 1e-9);
 
     let e1 = Exa2 { alpha: [12.0, 12.0, 4.0] };
     let cert = certify(&e1, &CertifyOptions::new([-1.0; 3], [1.0; 3]).grid(3).simulation(Simulation::new().dt(1e-3).duration(15.0)));
     assert_eq!(cert.sweep.runs, 27);
     assert_eq!(cert.sweep.converged, 27, "{cert}");
     assert_eq!(cert.expected_eigenvalues, [-6.0, -6.0, -2.0]);
-    assert!(cert.charpoly_error < 1e-6);
+    assert!(cert.charpoly_error < 1e-9);
+    assert!(cert.zeta.max < 1e-10);
 }
