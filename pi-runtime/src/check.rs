@@ -535,6 +535,32 @@ impl<const N: usize, I: Integrator> CertifyOptions<N, I> {
 ///
 /// The Lyapunov decay rate is exact for constant A (constant ϑ_m); when A depends on x it
 /// certifies the linearisation at x* only.
+///
+/// ```
+/// use pi_runtime::check::{certify, CertifyOptions};
+/// use pi_runtime::pi_system;
+/// use pi_runtime::simulate::Simulation;
+///
+/// #[pi_system(state = [x1, x2], input = u, gains = alpha,
+///     dynamics = [-x1.powi(3) + x2, (2.0 + x1.cos()) * u])]
+/// pub struct Cubic { pub alpha: [f64; 2] }
+///
+/// let sys = Cubic { alpha: [2.0, 6.0] };
+/// let cert = certify(
+///     &sys,
+///     &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0])
+///         .grid(3)
+///         .simulation(Simulation::new().dt(1e-3).duration(15.0)),
+/// );
+/// assert_eq!(cert.equilibrium, [0.0, 0.0]);
+/// assert!(cert.zeta.max < 1e-10);                      // ζ' = A(x)ζ holds
+/// assert_eq!(cert.expected_eigenvalues, [-3.0, -1.0]); // −α_m/2
+/// let ev = cert.eigenvalues.unwrap();
+/// assert!((ev[0].re + 3.0).abs() < 1e-8 && (ev[1].re + 1.0).abs() < 1e-8);
+/// assert!(cert.lyapunov.unwrap().decay_rate > 0.0);
+/// assert_eq!(cert.sweep.converged, 9);
+/// println!("{cert}"); // a table
+/// ```
 pub fn certify<const N: usize, S, I>(system: &S, options: &CertifyOptions<N, I>) -> Certificate<N>
 where
     S: PiSystem<N> + ?Sized,

@@ -526,6 +526,28 @@ mod trajectory {
     use std::vec::Vec;
 
     /// Samples of one run, in time order (`std` only).
+    ///
+    /// ```
+    /// use pi_runtime::{ControlError, Controller, Plant};
+    /// use pi_runtime::simulate::Simulation;
+    ///
+    /// struct Decay;
+    /// impl Plant<1> for Decay {
+    ///     fn dynamics(&self, x: &[f64; 1], u: f64) -> [f64; 1] { [x[0] + u] }
+    /// }
+    /// struct Law;
+    /// impl Controller<1> for Law {
+    ///     fn control(&self, x: &[f64; 1]) -> f64 { -3.0 * x[0] }
+    ///     fn try_control(&self, x: &[f64; 1]) -> Result<f64, ControlError> { Ok(self.control(x)) }
+    /// }
+    ///
+    /// let traj = Simulation::new().dt(0.01).duration(1.0).sample_every(10).trajectory(&Decay, &Law, [1.0])?;
+    /// assert_eq!(traj.len(), 11);
+    /// let mut csv = Vec::new();
+    /// traj.write_csv(&mut csv, Some(&["position"]))?;
+    /// assert!(String::from_utf8(csv)?.starts_with("t,position,u\n0e0,1e0,-3e0\n"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     #[derive(Debug, Clone, Default, PartialEq)]
     pub struct Trajectory<const N: usize> {
         /// The samples.
