@@ -31,7 +31,13 @@ pub struct DcMotor {
 
 /// The paper's parameters with all gains equal to `a`.
 pub fn system(a: f64) -> DcMotor {
-    DcMotor { theta_a: 35.5391, theta_b: 0.2821, theta_c: 2.3112, theta_d: 3.11e3, alpha: [a; 3] }
+    DcMotor {
+        theta_a: 35.5391,
+        theta_b: 0.2821,
+        theta_c: 2.3112,
+        theta_d: 3.11e3,
+        alpha: [a; 3],
+    }
 }
 
 /// Gain of the first figure.
@@ -42,7 +48,13 @@ pub const ALPHA_SWEEP: [f64; 5] = [2.0, 4.0, 8.0, 16.0, 32.0];
 
 /// Small and large initial states (angle, angular velocity, current).
 pub fn initial_states() -> Vec<[f64; 3]> {
-    vec![[0.1, 0.0, 0.0], [-0.5, 0.5, 0.0], [1.0, 0.0, 0.0], [3.0, -2.0, 5.0], [-6.0, 4.0, 30.0]]
+    vec![
+        [0.1, 0.0, 0.0],
+        [-0.5, 0.5, 0.0],
+        [1.0, 0.0, 0.0],
+        [3.0, -2.0, 5.0],
+        [-6.0, 4.0, 30.0],
+    ]
 }
 
 /// Relative settling tolerance: ‖x − x*‖ ≤ TOL·(1 + ‖x*‖).
@@ -65,14 +77,26 @@ pub fn sweep(duration: f64) -> Vec<common::Run<3>> {
         .iter()
         .map(|&a| {
             let sys = system(a);
-            common::run(format!("alpha = {a}"), &sim, &sys, &sys, [1.0, 0.0, 0.0], sys.equilibrium(), TOL, 10)
+            common::run(
+                format!("alpha = {a}"),
+                &sim,
+                &sys,
+                &sys,
+                [1.0, 0.0, 0.0],
+                sys.equilibrium(),
+                TOL,
+                10,
+            )
         })
         .collect()
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sys = system(ALPHA);
-    println!("E3 (DC motor + arm), paper theta, alpha = {:?}, RK4 dt = 1e-4, 10 s\n", sys.alpha);
+    println!(
+        "E3 (DC motor + arm), paper theta, alpha = {:?}, RK4 dt = 1e-4, 10 s\n",
+        sys.alpha
+    );
     let runs = runs(10.0);
     print!("{}", common::runs_table(&runs, &sys.equilibrium(), TOL));
     println!("\nsweep of alpha (all alpha_m equal) from x0 = (1, 0, 0), 25 s:\n");
@@ -80,11 +104,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     print!("{}", common::runs_table(&sweep, &sys.equilibrium(), TOL));
     let cert = certify(
         &sys,
-        &CertifyOptions::new([-3.0, -3.0, -10.0], [3.0, 3.0, 10.0]).grid(3).simulation(Simulation::new().dt(1e-4).duration(10.0)),
+        &CertifyOptions::new([-3.0, -3.0, -10.0], [3.0, 3.0, 10.0])
+            .grid(3)
+            .simulation(Simulation::new().dt(1e-4).duration(10.0)),
     );
     println!("\n{cert}");
     let path = common::plot_path("dc_motor");
-    common::plot_runs(&path, "E3: DC motor + arm, alpha = 10", &["x1 (angle)", "x2 (velocity)", "x3 (current)"], &runs, 3.0)?;
+    common::plot_runs(
+        &path,
+        "E3: DC motor + arm, alpha = 10",
+        &["x1 (angle)", "x2 (velocity)", "x3 (current)"],
+        &runs,
+        3.0,
+    )?;
     println!("wrote {}", path.display());
     let path = common::plot_path("dc_motor_alpha");
     let panels: Vec<common::Panel> = (0..3)
@@ -92,7 +124,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let name = ["x1 (angle)", "x2 (velocity)", "x3 (current)"][i].to_string();
             let series = sweep
                 .iter()
-                .map(|r| (r.label.clone(), r.trajectory.samples.iter().filter(|s| s.t <= 8.0).map(|s| (s.t, s.x[i])).collect()))
+                .map(|r| {
+                    (
+                        r.label.clone(),
+                        r.trajectory
+                            .samples
+                            .iter()
+                            .filter(|s| s.t <= 8.0)
+                            .map(|s| (s.t, s.x[i]))
+                            .collect(),
+                    )
+                })
                 .collect();
             (name, series).into()
         })

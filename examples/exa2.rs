@@ -23,7 +23,9 @@ pub struct Exa2 {
 
 /// The paper's figure gains.
 pub fn system() -> Exa2 {
-    Exa2 { alpha: [12.0, 12.0, 4.0] }
+    Exa2 {
+        alpha: [12.0, 12.0, 4.0],
+    }
 }
 
 /// The corners of the cube (±1, ±1, ±1) and (2, −2, 1).
@@ -57,7 +59,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     print!("{}", common::runs_table(&runs, &sys.equilibrium(), TOL));
     let cert = certify(
         &sys,
-        &CertifyOptions::new([-2.0; 3], [2.0; 3]).grid(3).simulation(Simulation::new().dt(1e-3).duration(15.0)),
+        &CertifyOptions::new([-2.0; 3], [2.0; 3])
+            .grid(3)
+            .simulation(Simulation::new().dt(1e-3).duration(15.0)),
     );
     println!("\n{cert}");
     let path = common::plot_path("exa2");

@@ -32,12 +32,24 @@ pub struct MagLev {
 
 /// The paper's parameters and gains.
 pub fn system() -> MagLev {
-    MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] }
+    MagLev {
+        m_b: 3.0,
+        g: 9.81,
+        r_c: 10.0,
+        c_c: 2.0,
+        alpha: [2.0; 3],
+    }
 }
 
 /// Ball position, momentum, squared flux linkage (x3 > 0: λ = 2√x3).
 pub fn initial_states() -> Vec<[f64; 3]> {
-    vec![[0.2, 0.0, 117.72], [-0.2, 0.5, 100.0], [0.1, -1.0, 150.0], [0.0, 0.0, 60.0], [0.3, 0.3, 130.0]]
+    vec![
+        [0.2, 0.0, 117.72],
+        [-0.2, 0.5, 100.0],
+        [0.1, -1.0, 150.0],
+        [0.0, 0.0, 60.0],
+        [0.3, 0.3, 130.0],
+    ]
 }
 
 /// Relative settling tolerance: ‖x − x*‖ ≤ TOL·(1 + ‖x*‖).
@@ -59,16 +71,27 @@ pub fn runs(duration: f64) -> Vec<common::Run<3>> {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sys = system();
     let runs = runs(30.0);
-    println!("E2 (magnetic levitation), paper parameters, alpha = {:?}, RK4 dt = {DT:e}, 30 s", sys.alpha);
+    println!(
+        "E2 (magnetic levitation), paper parameters, alpha = {:?}, RK4 dt = {DT:e}, 30 s",
+        sys.alpha
+    );
     println!("x* = {}\n", common::vec_str(&sys.equilibrium()));
     print!("{}", common::runs_table(&runs, &sys.equilibrium(), TOL));
     let cert = certify(
         &sys,
-        &CertifyOptions::new([-0.3, -1.0, 60.0], [0.3, 1.0, 150.0]).grid(3).simulation(Simulation::new().dt(1e-3).duration(30.0)),
+        &CertifyOptions::new([-0.3, -1.0, 60.0], [0.3, 1.0, 150.0])
+            .grid(3)
+            .simulation(Simulation::new().dt(1e-3).duration(30.0)),
     );
     println!("\n{cert}");
     let path = common::plot_path("maglev");
-    common::plot_runs(&path, "E2: magnetic levitation, paper parameters, alpha = 2", &["x1 (position)", "x2 (momentum)", "x3 (flux^2)"], &runs, 20.0)?;
+    common::plot_runs(
+        &path,
+        "E2: magnetic levitation, paper parameters, alpha = 2",
+        &["x1 (position)", "x2 (momentum)", "x3 (flux^2)"],
+        &runs,
+        20.0,
+    )?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -32,7 +32,13 @@ pub struct MagLev {
 
 /// The true plant: the paper's parameters.
 pub fn plant() -> MagLev {
-    MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] }
+    MagLev {
+        m_b: 3.0,
+        g: 9.81,
+        r_c: 10.0,
+        c_c: 2.0,
+        alpha: [2.0; 3],
+    }
 }
 
 /// (label, factor on m_b, factor on c_c) used to build each controller.
@@ -57,7 +63,11 @@ pub const TOL: f64 = 1e-6;
 /// The controller of case `(m_factor, c_factor)`.
 pub fn controller(m_factor: f64, c_factor: f64) -> MagLev {
     let p = plant();
-    MagLev { m_b: p.m_b * m_factor, c_c: p.c_c * c_factor, ..p }
+    MagLev {
+        m_b: p.m_b * m_factor,
+        c_c: p.c_c * c_factor,
+        ..p
+    }
 }
 
 /// The equilibrium of the true plant under a mismatched controller. x1' = 0 and x2' = 0 force
@@ -119,7 +129,12 @@ pub fn cases(duration: f64) -> Vec<Case> {
             let before = s.iter().rev().find(|q| q.t <= last.t - 1.0).unwrap_or(&s[0]);
             let drift_last_second = distance(&last.x, &before.x);
             let offset = core::array::from_fn(|i| last.x[i] - x_star[i]);
-            Case { run, drift_last_second, offset, predicted }
+            Case {
+                run,
+                drift_last_second,
+                offset,
+                predicted,
+            }
         })
         .collect()
 }
@@ -129,7 +144,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let x_star = p.equilibrium();
     let duration = 30.0;
     println!("E2 robustness: true plant m_b = 3, c_c = 2; controller built for wrong values.");
-    println!("x0 = {}, true x* = {}, RK4 dt = 1e-4, {duration} s\n", common::vec_str(&X0), common::vec_str(&x_star));
+    println!(
+        "x0 = {}, true x* = {}, RK4 dt = 1e-4, {duration} s\n",
+        common::vec_str(&X0),
+        common::vec_str(&x_star)
+    );
     let cases = cases(duration);
     let radius = TOL * (1.0 + pi_runtime::simulate::norm(&x_star));
     let rows: Vec<Vec<String>> = cases
@@ -162,7 +181,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     print!(
         "{}",
         common::table(
-            &["controller", "x1_eq", "max Re(eig) at x_eq", "x1(T) - x1*", "x3(T) - x3*", "|x(T)-x(T-1)|", "peak |u|", "verdict"],
+            &[
+                "controller",
+                "x1_eq",
+                "max Re(eig) at x_eq",
+                "x1(T) - x1*",
+                "x3(T) - x3*",
+                "|x(T)-x(T-1)|",
+                "peak |u|",
+                "verdict"
+            ],
             &rows
         )
     );
@@ -173,7 +201,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             println!("{}: {}", c.run.label, e);
         }
     }
-    println!("\n(settled means |x(T) - x(T-1)| <= {radius:.2e}; reaching x* means |x - x*| <= {radius:.2e} to the end)");
+    println!(
+        "\n(settled means |x(T) - x(T-1)| <= {radius:.2e}; reaching x* means |x - x*| <= {radius:.2e} to the end)"
+    );
     let runs: Vec<common::Run<3>> = cases.into_iter().map(|c| c.run).collect();
     let path = common::plot_path("robustness");
     // y ranges fitted to the runs that stay bounded; diverging curves leave through the edge.
@@ -188,12 +218,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let pad = 0.1 * (hi - lo).max(1e-9);
             common::Panel {
                 label: names[i].to_string(),
-                series: runs.iter().map(|r| (r.label.clone(), r.trajectory.samples.iter().map(|s| (s.t, value(s, i))).collect())).collect(),
+                series: runs
+                    .iter()
+                    .map(|r| {
+                        (
+                            r.label.clone(),
+                            r.trajectory.samples.iter().map(|s| (s.t, value(s, i))).collect(),
+                        )
+                    })
+                    .collect(),
                 y_range: Some((lo - pad, hi + pad)),
             }
         })
         .collect();
-    common::plot_panels(&path, "E2 with a controller built for wrong m_b or c_c (y clipped to bounded runs)", &panels, 200)?;
+    common::plot_panels(
+        &path,
+        "E2 with a controller built for wrong m_b or c_c (y clipped to bounded runs)",
+        &panels,
+        200,
+    )?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -30,7 +30,12 @@ fn gallery_exa2_converges() {
     assert_eq!(runs.len(), 9);
     for r in &runs {
         assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
-        assert!(r.final_distance <= exa2::TOL, "{}: |x(T) - x*| = {:e}", r.label, r.final_distance);
+        assert!(
+            r.final_distance <= exa2::TOL,
+            "{}: |x(T) - x*| = {:e}",
+            r.label,
+            r.final_distance
+        );
         assert!(r.settling_time.is_some());
     }
 }
@@ -47,7 +52,12 @@ fn gallery_maglev_converges() {
     let radius = maglev::TOL * (1.0 + norm(&x_star));
     for r in &runs {
         assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
-        assert!(r.final_distance <= radius, "{}: |x(T) - x*| = {:e} > {radius:e}", r.label, r.final_distance);
+        assert!(
+            r.final_distance <= radius,
+            "{}: |x(T) - x*| = {:e} > {radius:e}",
+            r.label,
+            r.final_distance
+        );
         // u(x*) = m_b g-balancing input 54.249..., never below it in magnitude
         assert!(r.peak_abs_u >= 54.0);
     }
@@ -59,7 +69,12 @@ fn gallery_dc_motor_converges() {
     let runs = dc_motor::runs(6.0);
     for r in &runs {
         assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
-        assert!(r.final_distance <= dc_motor::TOL, "{}: |x(T)| = {:e}", r.label, r.final_distance);
+        assert!(
+            r.final_distance <= dc_motor::TOL,
+            "{}: |x(T)| = {:e}",
+            r.label,
+            r.final_distance
+        );
     }
     // The sweep: α ≥ 4 reaches 1e-6 within 15 s (α = 4 needs 12.5 s). α = 2 (triple
     // eigenvalue −1, ~t²e^{−t} with a large coefficient from θ_a) is at 3.6e-2 after 15 s: it
@@ -94,7 +109,12 @@ fn gallery_robustness_reports_what_happens() {
         assert!(re < 0.0, "{label}: max Re = {re}");
         assert!(xe[0].abs() > 1.0, "{label}: a real offset, x1_eq = {}", xe[0]);
         let last = c.run.trajectory.last().unwrap();
-        assert!((last.x[0] - xe[0]).abs() < 1e-3, "{label}: x1(T) = {} vs x1_eq = {}", last.x[0], xe[0]);
+        assert!(
+            (last.x[0] - xe[0]).abs() < 1e-3,
+            "{label}: x1(T) = {} vs x1_eq = {}",
+            last.x[0],
+            xe[0]
+        );
         assert!(c.run.error.is_none());
     }
     // c_c −30 %: the equilibrium is unstable and the run fails with a typed error (x3 → 0,
@@ -103,5 +123,10 @@ fn gallery_robustness_reports_what_happens() {
     assert!(c.predicted.unwrap().1 > 0.0);
     let e = c.run.error.expect("diverges");
     assert!(e.t < 10.0);
-    assert!(c.run.trajectory.samples.iter().all(|s| s.x.iter().all(|v| v.is_finite())));
+    assert!(c
+        .run
+        .trajectory
+        .samples
+        .iter()
+        .all(|s| s.x.iter().all(|v| v.is_finite())));
 }

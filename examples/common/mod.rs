@@ -145,7 +145,11 @@ pub fn runs_table<const N: usize>(runs: &[Run<N>], x_star: &[f64; N], tol: f64) 
         })
         .collect();
     let settle = format!("t: |x-x*| <= {radius:.2e}");
-    let rows: Vec<Vec<String>> = if label_is_x0 { rows.into_iter().map(|r| r[1..].to_vec()).collect() } else { rows };
+    let rows: Vec<Vec<String>> = if label_is_x0 {
+        rows.into_iter().map(|r| r[1..].to_vec()).collect()
+    } else {
+        rows
+    };
     if label_is_x0 {
         table(&["x0", &settle, "|x(T)-x*|", "peak |u|", "status"], &rows)
     } else {
@@ -193,11 +197,17 @@ fn decimate(points: Vec<(f64, f64)>, max: usize) -> Vec<(f64, f64)> {
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values.filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
-    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * (1.0 + lo.abs()) };
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.5 * (1.0 + lo.abs())
+    };
     (lo - pad, hi + pad)
 }
 
@@ -214,7 +224,11 @@ pub struct Panel {
 
 impl From<(String, Vec<(String, Vec<(f64, f64)>)>)> for Panel {
     fn from((label, series): (String, Vec<(String, Vec<(f64, f64)>)>)) -> Self {
-        Panel { label, series, y_range: None }
+        Panel {
+            label,
+            series,
+            y_range: None,
+        }
     }
 }
 
@@ -235,14 +249,18 @@ pub fn plot_panels(
     for (p, (panel, area)) in panels.iter().zip(areas.iter()).enumerate() {
         let (ylabel, series) = (&panel.label, &panel.series);
         let (t0, t1) = range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.0)));
-        let (y0, y1) = panel.y_range.unwrap_or_else(|| range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1))));
+        let (y0, y1) = panel
+            .y_range
+            .unwrap_or_else(|| range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1))));
         let mut chart = ChartBuilder::on(area)
             .margin(8)
             .x_label_area_size(if p + 1 == panels.len() { 36 } else { 22 })
             .y_label_area_size(70)
             .build_cartesian_2d(t0.max(0.0)..t1, y0..y1)?;
         let mut mesh = chart.configure_mesh();
-        mesh.y_desc(ylabel.as_str()).label_style(("sans-serif", 13)).light_line_style(WHITE.mix(0.0));
+        mesh.y_desc(ylabel.as_str())
+            .label_style(("sans-serif", 13))
+            .light_line_style(WHITE.mix(0.0));
         if p + 1 == panels.len() {
             mesh.x_desc("t");
         }
@@ -250,12 +268,17 @@ pub fn plot_panels(
         for (i, (legend, pts)) in series.iter().enumerate() {
             let c = color(i);
             let pts = decimate(
-                pts.iter().copied().filter(|(a, b)| a.is_finite() && b.is_finite()).map(|(a, b)| (a, b.clamp(y0, y1))).collect(),
+                pts.iter()
+                    .copied()
+                    .filter(|(a, b)| a.is_finite() && b.is_finite())
+                    .map(|(a, b)| (a, b.clamp(y0, y1)))
+                    .collect(),
                 1500,
             );
             let s = chart.draw_series(LineSeries::new(pts, c.stroke_width(2)))?;
             if p == 0 {
-                s.label(legend.as_str()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+                s.label(legend.as_str())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
             }
         }
         if p == 0 && series.len() > 1 {
@@ -283,7 +306,15 @@ pub fn plot_runs<const N: usize>(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let mut panels: Vec<Panel> = Vec::new();
     let curve = |r: &Run<N>, f: &dyn Fn(&pi_runtime::simulate::Sample<N>) -> f64| -> (String, Vec<(f64, f64)>) {
-        (r.label.clone(), r.trajectory.samples.iter().filter(|s| s.t <= t_max).map(|s| (s.t, f(s))).collect())
+        (
+            r.label.clone(),
+            r.trajectory
+                .samples
+                .iter()
+                .filter(|s| s.t <= t_max)
+                .map(|s| (s.t, f(s)))
+                .collect(),
+        )
     };
     for (i, name) in names.iter().enumerate() {
         let series = runs.iter().map(|r| curve(r, &|s| s.x[i])).collect();

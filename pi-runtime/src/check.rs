@@ -107,7 +107,8 @@ where
         if a.iter().flatten().any(|v| !v.is_finite()) {
             return Err(CheckError::NonFinite);
         }
-        let schur = Schur::<f64, Const<N>>::try_new(to_mat(a), f64::EPSILON, EIGEN_MAX_ITER).ok_or(CheckError::EigenNotConverged)?;
+        let schur = Schur::<f64, Const<N>>::try_new(to_mat(a), f64::EPSILON, EIGEN_MAX_ITER)
+            .ok_or(CheckError::EigenNotConverged)?;
         let ev = schur.complex_eigenvalues();
         let mut out: [Complex<f64>; N] = core::array::from_fn(|i| ev[i]);
         sort_complex(&mut out);
@@ -120,7 +121,8 @@ where
         }
         let m = to_mat(a);
         let s = (m + m.transpose()) * 0.5;
-        let e = SymmetricEigen::<f64, Const<N>>::try_new(s, f64::EPSILON, EIGEN_MAX_ITER).ok_or(CheckError::EigenNotConverged)?;
+        let e = SymmetricEigen::<f64, Const<N>>::try_new(s, f64::EPSILON, EIGEN_MAX_ITER)
+            .ok_or(CheckError::EigenNotConverged)?;
         let mut out: [f64; N] = core::array::from_fn(|i| e.eigenvalues[i]);
         out.sort_unstable_by(|x, y| x.total_cmp(y));
         Ok(out)
@@ -217,12 +219,11 @@ fn fd_step(v: f64) -> f64 {
 }
 
 /// `d/ds g(s)` at s = 0 by Richardson-extrapolated central differences with step `h`.
-fn derivative<const N: usize>(
-    g: impl Fn(f64) -> Result<[f64; N], CheckError>,
-    h: f64,
-) -> Result<[f64; N], CheckError> {
+fn derivative<const N: usize>(g: impl Fn(f64) -> Result<[f64; N], CheckError>, h: f64) -> Result<[f64; N], CheckError> {
     let (p1, m1, p2, m2) = (g(h)?, g(-h)?, g(0.5 * h)?, g(-0.5 * h)?);
-    Ok(core::array::from_fn(|i| (8.0 * (p2[i] - m2[i]) - (p1[i] - m1[i])) / (6.0 * h)))
+    Ok(core::array::from_fn(|i| {
+        (8.0 * (p2[i] - m2[i]) - (p1[i] - m1[i])) / (6.0 * h)
+    }))
 }
 
 /// Jacobian `∂f_i/∂x_j` of `f` at `x` by finite differences (rows i, columns j; see the
@@ -308,7 +309,15 @@ pub fn polynomial_from_roots<const N: usize>(roots: &[f64; N]) -> [f64; N] {
     // c[k] = coefficient of s^k of the monic product so far, of degree d (s^d implicit).
     let mut c = [0.0; N];
     for (d, &r) in roots.iter().enumerate() {
-        let old = |k: usize| if k == d { 1.0 } else if k < d { c[k] } else { 0.0 };
+        let old = |k: usize| {
+            if k == d {
+                1.0
+            } else if k < d {
+                c[k]
+            } else {
+                0.0
+            }
+        };
         let next: [f64; N] = core::array::from_fn(|k| {
             if k > d {
                 0.0
@@ -570,7 +579,10 @@ where
     let x_star = system.equilibrium();
     let u_star = system.try_control(&x_star);
     let equilibrium_residual = match u_star {
-        Ok(u) => system.dynamics(&x_star, u).iter().fold(0.0f64, |m, v| m.max(libm::fabs(*v))),
+        Ok(u) => system
+            .dynamics(&x_star, u)
+            .iter()
+            .fold(0.0f64, |m, v| m.max(libm::fabs(*v))),
         Err(_) => f64::INFINITY,
     };
     let a_star = system.zeta_matrix(&x_star);
@@ -590,7 +602,9 @@ where
         Ok(j) => {
             let c = characteristic_polynomial(j);
             let c_hat = polynomial_from_roots(&expected);
-            (0..N).fold(0.0f64, |m, k| m.max(libm::fabs(c[k] - c_hat[k]) / (1.0 + libm::fabs(c_hat[k]))))
+            (0..N).fold(0.0f64, |m, k| {
+                m.max(libm::fabs(c[k] - c_hat[k]) / (1.0 + libm::fabs(c_hat[k])))
+            })
         }
         Err(_) => f64::INFINITY,
     };
@@ -599,12 +613,23 @@ where
         let lq = <Const<N> as Spectrum<N>>::symmetric_eigenvalues(&options.q)?;
         let lp = <Const<N> as Spectrum<N>>::symmetric_eigenvalues(&p)?;
         let (lambda_min_q, lambda_max_p) = (lq[0], lp[N - 1]);
-        Ok(LyapunovCertificate { q: options.q, p, lambda_min_q, lambda_max_p, decay_rate: lambda_min_q / lambda_max_p })
+        Ok(LyapunovCertificate {
+            q: options.q,
+            p,
+            lambda_min_q,
+            lambda_max_p,
+            decay_rate: lambda_min_q / lambda_max_p,
+        })
     });
 
     let k = options.grid.max(1);
     let runs = k.checked_pow(N as u32).unwrap_or(usize::MAX);
-    let mut zeta = ZetaResidual { max: 0.0, at: x_star, samples: 0, skipped: 0 };
+    let mut zeta = ZetaResidual {
+        max: 0.0,
+        at: x_star,
+        samples: 0,
+        skipped: 0,
+    };
     let mut sweep = SweepReport {
         lower: options.lower,
         upper: options.upper,
@@ -719,12 +744,23 @@ impl<const N: usize> fmt::Display for Certificate<N> {
             self.zeta.skipped
         )?;
         writeln!(f, "linearisation at x*:")?;
-        writeln!(f, "  {:>4}  {:>26}  {:>14}", "m", "eigenvalue (finite diff.)", "-alpha_m/2")?;
+        writeln!(
+            f,
+            "  {:>4}  {:>26}  {:>14}",
+            "m", "eigenvalue (finite diff.)", "-alpha_m/2"
+        )?;
         for m in 0..N {
             match &self.eigenvalues {
                 Ok(ev) => {
                     let e = ev[m];
-                    writeln!(f, "  {:>4}  {:>12.6} {:>+12.6}i  {:>14.6}", m + 1, e.re, e.im, self.expected_eigenvalues[m])?
+                    writeln!(
+                        f,
+                        "  {:>4}  {:>12.6} {:>+12.6}i  {:>14.6}",
+                        m + 1,
+                        e.re,
+                        e.im,
+                        self.expected_eigenvalues[m]
+                    )?
                 }
                 Err(err) => writeln!(f, "  {:>4}  {:>26}  {:>14.6}", m + 1, err, self.expected_eigenvalues[m])?,
             }
@@ -745,7 +781,11 @@ impl<const N: usize> fmt::Display for Certificate<N> {
         }
         let s = &self.sweep;
         writeln!(f, "sweep over {} .. {}:", Vector(&s.lower), Vector(&s.upper))?;
-        writeln!(f, "{:<w$}{}^{N} = {} runs of {} time units", "  grid", s.grid, s.runs, s.duration)?;
+        writeln!(
+            f,
+            "{:<w$}{}^{N} = {} runs of {} time units",
+            "  grid", s.grid, s.runs, s.duration
+        )?;
         writeln!(
             f,
             "{:<w$}{}/{} ({:.1} %), {} failed",
@@ -760,7 +800,13 @@ impl<const N: usize> fmt::Display for Certificate<N> {
             Some((t, x0)) => writeln!(f, "{:<w$}{t:.4} from {}", "  worst settling time", Vector(&x0))?,
             None => writeln!(f, "{:<w$}-", "  worst settling time")?,
         }
-        writeln!(f, "{:<w$}{:.4e} from {}", "  peak |u|", s.peak_abs_u.0, Vector(&s.peak_abs_u.1))?;
+        writeln!(
+            f,
+            "{:<w$}{:.4e} from {}",
+            "  peak |u|",
+            s.peak_abs_u.0,
+            Vector(&s.peak_abs_u.1)
+        )?;
         if let Some(x0) = s.first_not_converged {
             writeln!(f, "{:<w$}{}", "  first non-converged start", Vector(&x0))?;
         }

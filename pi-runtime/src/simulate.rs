@@ -483,7 +483,12 @@ pub struct Settling<const N: usize> {
 impl<const N: usize> Settling<N> {
     /// A ball of absolute radius `radius` around `target`.
     pub fn new(target: [f64; N], radius: f64) -> Self {
-        Settling { target, radius, entered: None, last_distance: f64::INFINITY }
+        Settling {
+            target,
+            radius,
+            entered: None,
+            last_distance: f64::INFINITY,
+        }
     }
     /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`: relative to the equilibrium's size,
     /// absolute near the origin.

@@ -24,7 +24,10 @@ fn lyapunov_kronecker<const N: usize>(a: &[[f64; N]; N], q: &[[f64; N]; N]) -> [
 }
 
 fn max_diff<const N: usize>(x: &[[f64; N]; N], y: &[[f64; N]; N]) -> f64 {
-    (0..N).flat_map(|i| (0..N).map(move |j| (i, j))).map(|(i, j)| (x[i][j] - y[i][j]).abs()).fold(0.0, f64::max)
+    (0..N)
+        .flat_map(|i| (0..N).map(move |j| (i, j)))
+        .map(|(i, j)| (x[i][j] - y[i][j]).abs())
+        .fold(0.0, f64::max)
 }
 
 fn max_abs<const N: usize>(x: &[[f64; N]; N]) -> f64 {
@@ -46,7 +49,12 @@ fn lyapunov_matches_the_kronecker_solution() {
         // relative to |P|.
         assert!(max_diff(&p, &k) <= 1e-10 * max_abs(&k), "{p:?} vs {k:?}");
     }
-    let a4 = [[-3.0, 1.0, 0.5, 0.0], [-1.0, -2.0, 0.0, 0.3], [0.2, 0.0, -1.0, 2.0], [0.0, -0.4, -2.0, -1.5]];
+    let a4 = [
+        [-3.0, 1.0, 0.5, 0.0],
+        [-1.0, -2.0, 0.0, 0.3],
+        [0.2, 0.0, -1.0, 2.0],
+        [0.0, -0.4, -2.0, -1.5],
+    ];
     let q4 = core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 + i as f64 } else { 0.0 }));
     assert!(eigenvalues(&a4).unwrap().iter().all(|l| l.re < 0.0));
     let p = lyapunov(&a4, &q4).unwrap();
@@ -58,14 +66,31 @@ fn lyapunov_matches_the_kronecker_solution() {
 fn lyapunov_rejects_non_hurwitz_a_and_bad_q() {
     let id = [[1.0, 0.0], [0.0, 1.0]];
     // an unstable eigenvalue, a centre (±i), a zero matrix, a saddle
-    for a in [[[-1.0, 0.0], [0.0, 0.1]], [[0.0, 1.0], [-1.0, 0.0]], [[0.0; 2]; 2], [[0.0, 1.0], [1.0, 0.0]]] {
+    for a in [
+        [[-1.0, 0.0], [0.0, 0.1]],
+        [[0.0, 1.0], [-1.0, 0.0]],
+        [[0.0; 2]; 2],
+        [[0.0, 1.0], [1.0, 0.0]],
+    ] {
         assert_eq!(lyapunov(&a, &id), Err(CheckError::NotHurwitz), "{a:?}");
     }
     let a = [[-1.0, 0.0], [0.0, -2.0]];
-    assert_eq!(lyapunov(&a, &[[1.0, 0.3], [0.0, 1.0]]), Err(CheckError::QNotSymmetricPositiveDefinite));
-    assert_eq!(lyapunov(&a, &[[1.0, 0.0], [0.0, -1.0]]), Err(CheckError::QNotSymmetricPositiveDefinite));
-    assert_eq!(lyapunov(&a, &[[1.0, 2.0], [2.0, 1.0]]), Err(CheckError::QNotSymmetricPositiveDefinite));
-    assert_eq!(lyapunov(&[[f64::NAN, 0.0], [0.0, -1.0]], &id), Err(CheckError::NonFinite));
+    assert_eq!(
+        lyapunov(&a, &[[1.0, 0.3], [0.0, 1.0]]),
+        Err(CheckError::QNotSymmetricPositiveDefinite)
+    );
+    assert_eq!(
+        lyapunov(&a, &[[1.0, 0.0], [0.0, -1.0]]),
+        Err(CheckError::QNotSymmetricPositiveDefinite)
+    );
+    assert_eq!(
+        lyapunov(&a, &[[1.0, 2.0], [2.0, 1.0]]),
+        Err(CheckError::QNotSymmetricPositiveDefinite)
+    );
+    assert_eq!(
+        lyapunov(&[[f64::NAN, 0.0], [0.0, -1.0]], &id),
+        Err(CheckError::NonFinite)
+    );
 }
 
 #[test]
@@ -95,7 +120,9 @@ fn linearisation_of_a_known_linear_loop_is_exact() {
 fn theorem1_linearisation_eigenvalues_are_minus_half_alpha() {
     // Distinct gains: the eigenvalues are simple and well conditioned, so the finite-difference
     // Jacobian (error ~1e-12) gives them to ~1e-9 (condition number of the eigenbasis ~ 1e3).
-    let sys = Exa2 { alpha: [2.0, 6.0, 10.0] };
+    let sys = Exa2 {
+        alpha: [2.0, 6.0, 10.0],
+    };
     let ev = closed_loop_eigenvalues(&sys, &sys, &sys.equilibrium()).unwrap();
     for (l, e) in ev.iter().zip([-5.0, -3.0, -1.0]) {
         assert!((l.re - e).abs() < 1e-8 && l.im.abs() < 1e-8, "{ev:?}");
@@ -111,13 +138,19 @@ fn theorem1_linearisation_eigenvalues_are_minus_half_alpha() {
     }
     // ~(1e-13)^{1/3} ≈ 5e-5 for the Jordan block
     let ev = eigenvalues(&j).unwrap();
-    assert!(ev.iter().all(|l| (l.re + 1.0).abs() < 2e-4 && l.im.abs() < 2e-4), "{ev:?}");
+    assert!(
+        ev.iter().all(|l| (l.re + 1.0).abs() < 2e-4 && l.im.abs() < 2e-4),
+        "{ev:?}"
+    );
 }
 
 #[test]
 fn zeta_residual_is_tiny_for_the_method_and_large_for_the_printed_typo() {
     let good = DcMotor::paper([2.0, 2.0, 2.0]);
-    let bad = DcMotor { printed_typo: true, ..good };
+    let bad = DcMotor {
+        printed_typo: true,
+        ..good
+    };
     let xs = [[0.5, -0.3, 1.0], [1.5, 2.0, -3.0], [-2.0, 0.7, 10.0]];
     for x in xs {
         let r = zeta_residual(&good, &x).unwrap();
@@ -169,7 +202,9 @@ fn certify_maglev() {
 fn certify_reports_failures_instead_of_panicking() {
     // Maglev from states with x3 ≤ 0: λ = 2√x3 is zero or NaN there, the controller refuses.
     let ml = MagLev::paper();
-    let opts = CertifyOptions::new([-0.1, 0.0, -10.0], [0.1, 0.0, 50.0]).grid(2).simulation(Simulation::new().dt(1e-3).duration(1.0));
+    let opts = CertifyOptions::new([-0.1, 0.0, -10.0], [0.1, 0.0, 50.0])
+        .grid(2)
+        .simulation(Simulation::new().dt(1e-3).duration(1.0));
     let cert = certify(&ml, &opts);
     assert_eq!(cert.sweep.runs, 8);
     assert!(cert.sweep.failed >= 4, "{cert}");
@@ -181,13 +216,25 @@ fn certify_reports_failures_instead_of_panicking() {
 #[test]
 fn certify_dc_motor_and_exa2() {
     let dc = DcMotor::paper([20.0, 20.0, 20.0]);
-    let cert = certify(&dc, &CertifyOptions::new([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]).grid(2).simulation(Simulation::new().dt(1e-4).duration(5.0)));
+    let cert = certify(
+        &dc,
+        &CertifyOptions::new([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0])
+            .grid(2)
+            .simulation(Simulation::new().dt(1e-4).duration(5.0)),
+    );
     assert!(cert.zeta.max < 1e-10);
     assert_eq!(cert.sweep.converged, 8, "{cert}");
     assert!(cert.charpoly_error < 1e-9);
 
-    let e1 = Exa2 { alpha: [12.0, 12.0, 4.0] };
-    let cert = certify(&e1, &CertifyOptions::new([-1.0; 3], [1.0; 3]).grid(3).simulation(Simulation::new().dt(1e-3).duration(15.0)));
+    let e1 = Exa2 {
+        alpha: [12.0, 12.0, 4.0],
+    };
+    let cert = certify(
+        &e1,
+        &CertifyOptions::new([-1.0; 3], [1.0; 3])
+            .grid(3)
+            .simulation(Simulation::new().dt(1e-3).duration(15.0)),
+    );
     assert_eq!(cert.sweep.runs, 27);
     assert_eq!(cert.sweep.converged, 27, "{cert}");
     assert_eq!(cert.expected_eigenvalues, [-6.0, -6.0, -2.0]);

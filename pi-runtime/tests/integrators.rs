@@ -113,10 +113,20 @@ fn closed_loop_rk4_agrees_with_dopri5() {
     let scale = 1.0 + out.last.x.iter().map(|v| v.abs()).fold(0.0, f64::max);
     for i in 0..3 {
         let d = (out.last.x[i] - y[i]).abs();
-        assert!(d < 1e-9 * scale, "component {i}: rk4 {} vs dopri5 {} (diff {d:e})", out.last.x[i], y[i]);
+        assert!(
+            d < 1e-9 * scale,
+            "component {i}: rk4 {} vs dopri5 {} (diff {d:e})",
+            out.last.x[i],
+            y[i]
+        );
     }
     // The comparison is sharp: Euler at the same step misses by far more.
-    let euler = Simulation::new().dt(1e-4).duration(t_end).integrator(Euler).run(&sys, &sys, x0, |_| {}).unwrap();
+    let euler = Simulation::new()
+        .dt(1e-4)
+        .duration(t_end)
+        .integrator(Euler)
+        .run(&sys, &sys, x0, |_| {})
+        .unwrap();
     let d = (0..3).map(|i| (euler.last.x[i] - y[i]).abs()).fold(0.0, f64::max);
     assert!(d > 1e-6 * scale, "Euler should be visibly less accurate, diff {d:e}");
 }

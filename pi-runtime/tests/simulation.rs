@@ -71,11 +71,17 @@ fn every_stage_input_gives_the_continuous_loop() {
 fn saturation_clamps_the_input_and_is_reported() {
     // u = −10x from x = 5 saturates at −1 until x = 0.1 (t = 4.9), so x(1) = 4 exactly.
     let sim = Simulation::new().dt(1e-2).duration(1.0).saturation(-1.0, 1.0);
-    let out = sim.run(&Integrator1, &Gain(10.0), [5.0], |s| assert!(s.u.abs() <= 1.0)).unwrap();
+    let out = sim
+        .run(&Integrator1, &Gain(10.0), [5.0], |s| assert!(s.u.abs() <= 1.0))
+        .unwrap();
     assert!((out.last.x[0] - 4.0).abs() < 1e-12, "{}", out.last.x[0]);
     assert!(out.saturated);
     assert_eq!(out.peak_abs_u, 1.0);
-    let free = Simulation::new().dt(1e-2).duration(1.0).run(&Integrator1, &Gain(10.0), [5.0], |_| {}).unwrap();
+    let free = Simulation::new()
+        .dt(1e-2)
+        .duration(1.0)
+        .run(&Integrator1, &Gain(10.0), [5.0], |_| {})
+        .unwrap();
     assert!(!free.saturated);
     assert!((free.peak_abs_u - 50.0).abs() < 1e-12);
 }
@@ -126,7 +132,11 @@ impl Controller<1> for Zero {
 
 #[test]
 fn a_diverging_state_is_a_typed_error_not_nan() {
-    let err = Simulation::new().dt(1e-3).duration(2.0).run(&Blowup, &Zero, [1.0], |s| assert!(s.x[0].is_finite())).unwrap_err();
+    let err = Simulation::new()
+        .dt(1e-3)
+        .duration(2.0)
+        .run(&Blowup, &Zero, [1.0], |s| assert!(s.x[0].is_finite()))
+        .unwrap_err();
     assert_eq!(err.kind, SimErrorKind::NonFiniteState { index: 0 });
     // x = 1/(1 − t) escapes at t = 1; RK4's solution a few steps later (it lags the pole)
     assert!(err.t < 1.05 && err.t > 0.95, "t = {}", err.t);
@@ -156,20 +166,35 @@ impl Controller<1> for Picky {
 #[test]
 fn controller_errors_and_non_finite_inputs_are_reported_with_time_and_state() {
     // from x = 1 with u = −1: x = 0.19 < 0.195 first at t = 0.81, where Ok(NaN) comes back.
-    let err = Simulation::new().dt(1e-2).duration(2.0).zero_order_hold(1e-2).run(&Integrator1, &Picky, [1.0], |_| {}).unwrap_err();
+    let err = Simulation::new()
+        .dt(1e-2)
+        .duration(2.0)
+        .zero_order_hold(1e-2)
+        .run(&Integrator1, &Picky, [1.0], |_| {})
+        .unwrap_err();
     assert!(matches!(err.kind, SimErrorKind::NonFiniteInput { value } if value.is_nan()));
     assert!((err.t - 0.81).abs() < 1e-9, "t = {}", err.t);
     // starting where try_control refuses: the controller's own error at t = 0
     let err = Simulation::new().run(&Integrator1, &Picky, [-1.0], |_| {}).unwrap_err();
-    assert_eq!(err.kind, SimErrorKind::Control(ControlError::SingularInputGain { value: 0.0 }));
+    assert_eq!(
+        err.kind,
+        SimErrorKind::Control(ControlError::SingularInputGain { value: 0.0 })
+    );
     assert_eq!(err.t, 0.0);
     // a refusal inside the step (every-stage mode) is caught as well: Euler from x = 0.2
     // with dt = 0.01 lands at 0.19, where the input is NaN: an error, not a NaN state.
-    let err = Simulation::new().dt(1e-2).integrator(Euler).run(&Integrator1, &Picky, [0.2], |_| {}).unwrap_err();
+    let err = Simulation::new()
+        .dt(1e-2)
+        .integrator(Euler)
+        .run(&Integrator1, &Picky, [0.2], |_| {})
+        .unwrap_err();
     assert!(matches!(err.kind, SimErrorKind::NonFiniteInput { .. }));
     assert!((err.x[0] - 0.19).abs() < 1e-12 && (err.t - 0.01).abs() < 1e-12, "{err}");
     // with RK4 the NaN appears inside a stage of the first step: reported at t = 0
-    let err = Simulation::new().dt(1e-1).run(&Integrator1, &Picky, [0.2], |_| {}).unwrap_err();
+    let err = Simulation::new()
+        .dt(1e-1)
+        .run(&Integrator1, &Picky, [0.2], |_| {})
+        .unwrap_err();
     assert!(matches!(err.kind, SimErrorKind::NonFiniteInput { .. }));
     assert_eq!((err.t, err.x), (0.0, [0.2]));
 }
@@ -188,7 +213,9 @@ fn invalid_settings_are_errors() {
         let err = sim.run(&Integrator1, &Gain(1.0), [1.0], |_| {}).unwrap_err();
         assert!(matches!(err.kind, SimErrorKind::InvalidConfig(_)), "{err}");
     }
-    let err = Simulation::new().run(&Integrator1, &Gain(1.0), [f64::INFINITY], |_| {}).unwrap_err();
+    let err = Simulation::new()
+        .run(&Integrator1, &Gain(1.0), [f64::INFINITY], |_| {})
+        .unwrap_err();
     assert_eq!(err.kind, SimErrorKind::NonFiniteState { index: 0 });
 }
 
@@ -199,7 +226,11 @@ fn settling_is_the_start_of_the_final_stay_inside() {
         s.observe(&pi_runtime::simulate::Sample { t, x: [x], u: 0.0 });
     }
     assert_eq!(s.settling_time(), Some(3.0));
-    s.observe(&pi_runtime::simulate::Sample { t: 5.0, x: [0.5], u: 0.0 });
+    s.observe(&pi_runtime::simulate::Sample {
+        t: 5.0,
+        x: [0.5],
+        u: 0.0,
+    });
     assert_eq!(s.settling_time(), None);
     assert!((Settling::relative([3.0, 4.0], 1e-6).radius() - 6e-6).abs() < 1e-18);
 }
@@ -214,7 +245,9 @@ fn trajectory_collects_samples_and_writes_csv() {
     let text = String::from_utf8(buf).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("t,x1,u"));
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
     assert_eq!(rows.len(), 11);
     for (row, s) in rows.iter().zip(&traj.samples) {
         assert_eq!(row, &vec![s.t, s.x[0], s.u]); // `{:e}` round-trips f64 exactly
@@ -234,10 +267,17 @@ fn plant_and_controller_may_differ() {
     // The hand-written maglev controller designed for m_b = 3.3 (+10 %) drives the true plant.
     let plant = common::MagLev::paper();
     let ctrl = common::MagLev { m_b: 3.3, ..plant };
-    let out = Simulation::new().dt(1e-3).duration(20.0).run(&plant, &ctrl, [0.1, 0.0, 110.0], |_| {}).unwrap();
+    let out = Simulation::new()
+        .dt(1e-3)
+        .duration(20.0)
+        .run(&plant, &ctrl, [0.1, 0.0, 110.0], |_| {})
+        .unwrap();
     // It settles, but not at the true x*: the controller's equilibrium has x3 = 2 c_c m̂_b g,
     // which holds the ball only with an offset. The run is honest about it.
     assert!(out.last.x.iter().all(|v| v.is_finite()));
     let x_star = pi_runtime::PiSystem::equilibrium(&plant);
-    assert!((out.last.x[0] - x_star[0]).abs() > 1e-3, "a wrong model leaves a position offset");
+    assert!(
+        (out.last.x[0] - x_star[0]).abs() > 1e-3,
+        "a wrong model leaves a position offset"
+    );
 }

@@ -100,7 +100,13 @@ pub struct MagLev {
 
 impl MagLev {
     pub fn paper() -> Self {
-        MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] }
+        MagLev {
+            m_b: 3.0,
+            g: 9.81,
+            r_c: 10.0,
+            c_c: 2.0,
+            alpha: [2.0; 3],
+        }
     }
     fn phis(&self, x: &[f64; 3]) -> (f64, f64) {
         let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
@@ -174,7 +180,11 @@ pub struct DcMotor {
 
 impl DcMotor {
     pub fn paper(alpha: [f64; 3]) -> Self {
-        DcMotor { theta: [35.5391, 0.2821, 2.3112, 3.11e3], alpha, printed_typo: false }
+        DcMotor {
+            theta: [35.5391, 0.2821, 2.3112, 3.11e3],
+            alpha,
+            printed_typo: false,
+        }
     }
     /// (φ1, φ2, ∂φ2/∂x1, ∂φ2/∂x2)
     fn phis(&self, x: &[f64; 3]) -> (f64, f64, f64, f64) {
