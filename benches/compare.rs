@@ -8,8 +8,9 @@
 //!
 //!   cargo bench --bench compare                      # checks, then criterion
 //!   cargo bench --bench compare -- --check           # checks only
-//!   cargo bench --bench compare -- --list            # the case names
+//!   cargo bench --bench compare -- --list            # the case names (--points: POINTS)
 //!   cargo bench --bench compare -- --callgrind NAME ITERS   # ITERS passes of one case (callgrind.sh)
+//!   cargo bench --bench compare -- --paired [--write F.tsv]  # interleaved ratios (see `paired`)
 //!   cargo bench --bench compare -- <criterion args>  # e.g. a filter such as `chain/sympy`
 use criterion::{BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -20,7 +21,12 @@ use support::{ad, sympy, systems as gen, POINTS};
 
 /// Visits every benchmark case with its points and its function.
 trait Visitor {
-    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64>(&mut self, group: &str, id: &str, n: Option<usize>, pts: &[[f64; N]], f: F);
+    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64 + 'static>(&mut self, group: &str, id: &str, n: Option<usize>, pts: &'static [[f64; N]], f: F);
+}
+
+/// Systems and points live for the whole run, so cases can be collected (paired mode).
+fn leak<T>(t: T) -> &'static T {
+    Box::leak(Box::new(t))
 }
 
 #[inline(always)]
@@ -39,29 +45,29 @@ fn name(group: &str, id: &str, n: Option<usize>) -> String {
 
 fn all_cases(v: &mut impl Visitor) {
     // E1–E3: hand-written vs generated, same struct contents, same points.
-    let (g, h) = gen::e1(support::E1_ALPHA);
-    let p = support::e1_points();
-    v.visit("E1", "hand", None, &p, |x| black_box(&h).control(x));
-    v.visit("E1", "pi-control", None, &p, |x| gen::gen_e1(black_box(&g), x));
-    let (g, h) = gen::e2([2.0; 3]);
-    let p = support::e2_points();
-    v.visit("E2", "hand", None, &p, |x| black_box(&h).control(x));
-    v.visit("E2", "pi-control", None, &p, |x| gen::gen_e2(black_box(&g), x));
-    let (g, h) = gen::e3(support::E3_ALPHA);
-    let p = support::e3_points();
-    v.visit("E3", "hand", None, &p, |x| black_box(&h).control(x));
-    v.visit("E3", "pi-control", None, &p, |x| gen::gen_e3(black_box(&g), x));
+    let (g, h) = leak(gen::e1(support::E1_ALPHA));
+    let p = &leak(support::e1_points())[..];
+    v.visit("E1", "hand", None, p, move |x| black_box(h).control(x));
+    v.visit("E1", "pi-control", None, p, move |x| gen::gen_e1(black_box(g), x));
+    let (g, h) = leak(gen::e2([2.0; 3]));
+    let p = &leak(support::e2_points())[..];
+    v.visit("E2", "hand", None, p, move |x| black_box(h).control(x));
+    v.visit("E2", "pi-control", None, p, move |x| gen::gen_e2(black_box(g), x));
+    let (g, h) = leak(gen::e3(support::E3_ALPHA));
+    let p = &leak(support::e3_points())[..];
+    v.visit("E3", "hand", None, p, move |x| black_box(h).control(x));
+    v.visit("E3", "pi-control", None, p, move |x| gen::gen_e3(black_box(g), x));
 
     // chain-n
     macro_rules! chain {
         ($($n:literal $ty:ident $($sy:ident $adf:ident)?;)*) => {$(
-            let p = support::chain_points::<$n>();
+            let p = &leak(support::chain_points::<$n>())[..];
             $(
-                v.visit("chain", "sympy", Some($n), &p, sympy::$sy);
-                v.visit("chain", "ad", Some($n), &p, ad::$adf);
+                v.visit("chain", "sympy", Some($n), p, sympy::$sy);
+                v.visit("chain", "ad", Some($n), p, ad::$adf);
             )?
-            let s = <gen::$ty as gen::GenChain<$n>>::new();
-            v.visit("chain", "pi-control", Some($n), &p, |x| gen::GenChain::call(black_box(&s), x));
+            let s = leak(<gen::$ty as gen::GenChain<$n>>::new());
+            v.visit("chain", "pi-control", Some($n), p, move |x| gen::GenChain::call(black_box(s), x));
         )*};
     }
     chain! {
@@ -71,9 +77,87 @@ fn all_cases(v: &mut impl Visitor) {
     }
 }
 
+/// Every case as a boxed "run k passes" closure, by name.
+#[derive(Default)]
+struct Collect(Vec<(String, Box<dyn Fn(usize)>)>);
+impl Visitor for Collect {
+    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64 + 'static>(&mut self, group: &str, id: &str, n: Option<usize>, pts: &'static [[f64; N]], f: F) {
+        self.0.push((name(group, id, n), Box::new(move |k| {
+            for _ in 0..k {
+                pass(pts, &f)
+            }
+        })));
+    }
+}
+
+/// Paired timing, robust on a noisy shared machine: for each (baseline, candidate) pair, many
+/// rounds each timing one batch of the baseline and one of the candidate back to back (order
+/// alternating), and the median over rounds of the per-round ratio candidate/baseline.
+fn paired(write: Option<String>) {
+    let mut all = Collect::default();
+    all_cases(&mut all);
+    let get = |name: &str| &all.0.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no case {name}")).1;
+    let mut pairs: Vec<(String, String)> = ["E1", "E2", "E3"]
+        .iter()
+        .map(|e| (format!("{e}/hand"), format!("{e}/pi-control")))
+        .collect();
+    for n in 2..=9 {
+        pairs.push((format!("chain/sympy/{n}"), format!("chain/pi-control/{n}")));
+        pairs.push((format!("chain/ad/{n}"), format!("chain/pi-control/{n}")));
+    }
+    let rounds = 101;
+    let mut tsv = String::from("baseline\tcandidate\tratio_median\tratio_q1\tratio_q3\tbaseline_ns_per_call\tcandidate_ns_per_call\trounds\tcalls_per_batch\n");
+    println!("{:<22} {:<24} {:>9} {:>17} {:>14} {:>14}", "baseline", "candidate", "cand/base", "IQR", "base ns/call", "cand ns/call");
+    for (a, b) in pairs {
+        let (fa, fb) = (get(&a), get(&b));
+        // batch size: ~0.5 ms for the slower of the two
+        let mut k = 1;
+        loop {
+            let t = std::time::Instant::now();
+            fa(k);
+            fb(k);
+            if t.elapsed() > Duration::from_millis(1) || k > 1 << 20 {
+                break;
+            }
+            k *= 2;
+        }
+        let (mut ratios, mut ta, mut tb) = (Vec::new(), Vec::new(), Vec::new());
+        for r in 0..rounds {
+            let time = |f: &dyn Fn(usize)| {
+                let t = std::time::Instant::now();
+                f(k);
+                t.elapsed().as_secs_f64()
+            };
+            let (x, y) = if r % 2 == 0 {
+                let x = time(fa);
+                (x, time(fb))
+            } else {
+                let y = time(fb);
+                (time(fa), y)
+            };
+            ratios.push(y / x);
+            ta.push(x);
+            tb.push(y);
+        }
+        let med = |v: &mut Vec<f64>, q: f64| {
+            v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            v[((v.len() - 1) as f64 * q).round() as usize]
+        };
+        let per_call = 1e9 / (k * POINTS) as f64;
+        let (m, q1, q3) = (med(&mut ratios, 0.5), med(&mut ratios, 0.25), med(&mut ratios, 0.75));
+        let (na, nb) = (med(&mut ta, 0.5) * per_call, med(&mut tb, 0.5) * per_call);
+        println!("{a:<22} {b:<24} {m:>9.3} [{q1:>6.3}, {q3:>6.3}] {na:>14.1} {nb:>14.1}");
+        tsv += &format!("{a}\t{b}\t{m:.4}\t{q1:.4}\t{q3:.4}\t{na:.2}\t{nb:.2}\t{rounds}\t{}\n", k * POINTS);
+    }
+    if let Some(path) = write {
+        std::fs::write(&path, tsv).unwrap_or_else(|e| panic!("writing {path}: {e}"));
+        println!("wrote {path}");
+    }
+}
+
 struct Bench<'a>(&'a mut Criterion);
 impl Visitor for Bench<'_> {
-    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64>(&mut self, group: &str, id: &str, n: Option<usize>, pts: &[[f64; N]], f: F) {
+    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64 + 'static>(&mut self, group: &str, id: &str, n: Option<usize>, pts: &'static [[f64; N]], f: F) {
         assert_eq!(pts.len(), POINTS);
         let mut g = self.0.benchmark_group(group);
         match n {
@@ -86,7 +170,7 @@ impl Visitor for Bench<'_> {
 
 struct List;
 impl Visitor for List {
-    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64>(&mut self, group: &str, id: &str, n: Option<usize>, _: &[[f64; N]], _: F) {
+    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64 + 'static>(&mut self, group: &str, id: &str, n: Option<usize>, _: &'static [[f64; N]], _: F) {
         println!("{}", name(group, id, n));
     }
 }
@@ -97,7 +181,7 @@ struct Callgrind {
     found: bool,
 }
 impl Visitor for Callgrind {
-    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64>(&mut self, group: &str, id: &str, n: Option<usize>, pts: &[[f64; N]], f: F) {
+    fn visit<const N: usize, F: Fn(&[f64; N]) -> f64 + 'static>(&mut self, group: &str, id: &str, n: Option<usize>, pts: &'static [[f64; N]], f: F) {
         if name(group, id, n) == self.name {
             self.found = true;
             for _ in 0..self.iters {
@@ -109,6 +193,9 @@ impl Visitor for Callgrind {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--points") {
+        return println!("{POINTS}");
+    }
     if args.iter().any(|a| a == "--list") {
         return all_cases(&mut List);
     }
@@ -124,6 +211,10 @@ fn main() {
     print!("{}", support::checks::run_all());
     if args.iter().any(|a| a == "--check") {
         return;
+    }
+    if args.iter().any(|a| a == "--paired") {
+        let write = args.iter().position(|a| a == "--write").and_then(|i| args.get(i + 1)).cloned();
+        return paired(write);
     }
     let mut c = Criterion::default()
         .warm_up_time(Duration::from_millis(500))

@@ -21,6 +21,50 @@ struct Row {
     derive_median: Duration,
     expand_min: Duration,
     reps: usize,
+    depth: usize,
+    lets: usize,
+}
+
+/// (deepest nesting of delimited groups, number of `let` statements) in the emitted `control`.
+fn control_shape(ts: &proc_macro2::TokenStream) -> (usize, usize) {
+    use proc_macro2::TokenTree;
+    fn depth(ts: &proc_macro2::TokenStream) -> usize {
+        ts.clone().into_iter().map(|t| match t {
+            TokenTree::Group(g) => 1 + depth(&g.stream()),
+            _ => 0,
+        }).max().unwrap_or(0)
+    }
+    fn lets(ts: &proc_macro2::TokenStream) -> usize {
+        ts.clone().into_iter().map(|t| match t {
+            TokenTree::Group(g) => lets(&g.stream()),
+            TokenTree::Ident(i) if i == "let" => 1,
+            _ => 0,
+        }).sum()
+    }
+    // find `fn control` and the body group that follows it
+    fn find(ts: &proc_macro2::TokenStream) -> Option<proc_macro2::TokenStream> {
+        let toks: Vec<TokenTree> = ts.clone().into_iter().collect();
+        for (i, t) in toks.iter().enumerate() {
+            if let TokenTree::Ident(id) = t {
+                if id == "control" && i > 0 && matches!(&toks[i - 1], TokenTree::Ident(f) if f == "fn") {
+                    return toks[i + 1..].iter().find_map(|t| match t {
+                        TokenTree::Group(g) if g.delimiter() == proc_macro2::Delimiter::Brace => Some(g.stream()),
+                        _ => None,
+                    });
+                }
+            }
+            if let TokenTree::Group(g) = t {
+                if let Some(b) = find(&g.stream()) {
+                    return Some(b);
+                }
+            }
+        }
+        None
+    }
+    match find(ts) {
+        Some(body) => (depth(&body), lets(&body)),
+        None => (0, 0),
+    }
 }
 
 fn measure(n: usize, smoke: bool) -> Row {
@@ -42,6 +86,7 @@ fn measure(n: usize, smoke: bool) -> Row {
     }
     let d = first.unwrap();
     assert_eq!(d.state_dim(), n);
+    let (depth, lets) = control_shape(&d.to_tokens());
     let mut expand_min = Duration::MAX;
     for _ in 0..if smoke { 1 } else { times.len().min(5) } {
         let (a, i) = (attr.clone(), item.clone());
@@ -59,6 +104,8 @@ fn measure(n: usize, smoke: bool) -> Row {
         derive_median: times[times.len() / 2],
         expand_min,
         reps: times.len(),
+        depth,
+        lets,
     }
 }
 
@@ -74,14 +121,14 @@ fn main() {
     let max: usize = opt("--max").map(|s| s.parse().expect("--max N")).unwrap_or(if smoke { 12 } else { 40 });
     let limit = Duration::from_secs(3); // stop once one derivation takes longer than this
 
-    println!("{:>3} {:>9} {:>9} {:>8} {:>14} {:>14} {:>13} {:>5}", "n", "ops", "ratio", "dag", "derive min ms", "derive med ms", "expand min ms", "reps");
+    println!("{:>3} {:>9} {:>9} {:>8} {:>14} {:>14} {:>13} {:>5} {:>6} {:>6}", "n", "ops", "ratio", "dag", "derive min ms", "derive med ms", "expand min ms", "reps", "depth", "lets");
     let mut rows: Vec<Row> = Vec::new();
     for n in 1..=max {
         let r = measure(n, smoke);
         let ratio = rows.last().map(|p| r.ops as f64 / p.ops as f64).unwrap_or(f64::NAN);
         println!(
-            "{:>3} {:>9} {:>9.2} {:>8} {:>14.3} {:>14.3} {:>13.3} {:>5}",
-            r.n, r.ops, ratio, r.dag, ms(r.derive_min), ms(r.derive_median), ms(r.expand_min), r.reps
+            "{:>3} {:>9} {:>9.2} {:>8} {:>14.3} {:>14.3} {:>13.3} {:>5} {:>6} {:>6}",
+            r.n, r.ops, ratio, r.dag, ms(r.derive_min), ms(r.derive_median), ms(r.expand_min), r.reps, r.depth, r.lets
         );
         let stop = r.derive_min > limit;
         rows.push(r);
@@ -98,11 +145,11 @@ fn main() {
         );
     }
     if let Some(path) = write {
-        let mut s = String::from("n\tops\tdag\tderive_min_ms\tderive_median_ms\texpand_min_ms\treps\n");
+        let mut s = String::from("n\tops\tdag\tderive_min_ms\tderive_median_ms\texpand_min_ms\treps\tcontrol_depth\tcontrol_lets\n");
         for r in &rows {
             s += &format!(
-                "{}\t{}\t{}\t{:.4}\t{:.4}\t{:.4}\t{}\n",
-                r.n, r.ops, r.dag, ms(r.derive_min), ms(r.derive_median), ms(r.expand_min), r.reps
+                "{}\t{}\t{}\t{:.4}\t{:.4}\t{:.4}\t{}\t{}\t{}\n",
+                r.n, r.ops, r.dag, ms(r.derive_min), ms(r.derive_median), ms(r.expand_min), r.reps, r.depth, r.lets
             );
         }
         std::fs::write(&path, s).unwrap_or_else(|e| panic!("writing {path}: {e}"));
