@@ -1,6 +1,8 @@
 //! One test per gallery example: runs the example's own system, parameters and initial
 //! states (its module is included as is), over a shorter horizon where that suffices, and
 //! asserts convergence to the equilibrium with the tolerance stated in each test.
+// Each example brings its own copy of examples/common: that is what the examples compile too.
+#![allow(clippy::duplicate_mod)]
 
 #[allow(dead_code)]
 #[path = "../examples/exa2.rs"]

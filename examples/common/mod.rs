@@ -1,7 +1,7 @@
 //! Shared code of the gallery examples: running a set of initial states, the per-run table,
 //! and SVG figures (plotters' SVG backend; text is emitted as SVG `<text>` and laid out with
 //! plotters' built-in size estimate, so no system font is read).
-#![allow(dead_code)]
+#![allow(dead_code, clippy::too_many_arguments, clippy::manual_is_multiple_of)]
 
 use std::fmt::Write as _;
 use std::path::PathBuf;

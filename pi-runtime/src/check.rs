@@ -22,6 +22,10 @@
 //! assert!(p[0][1].abs() < 1e-12);
 //! ```
 
+// NaN must fail range checks, hence `!(a <= b)`; `%` rather than `is_multiple_of` and
+// `map_or` rather than `is_none_or` for the crate's rust-version (1.80).
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_is_multiple_of, clippy::unnecessary_map_or)]
+
 use core::fmt;
 
 use nalgebra::allocator::Allocator;

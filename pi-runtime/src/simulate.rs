@@ -38,6 +38,10 @@
 //! # Ok::<(), pi_runtime::simulate::SimError<2>>(())
 //! ```
 
+// NaN must fail range checks, hence `!(a <= b)`; `%` rather than `is_multiple_of` and
+// `map_or` rather than `is_none_or` for the crate's rust-version (1.80).
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_is_multiple_of, clippy::unnecessary_map_or)]
+
 use core::cell::Cell;
 use core::fmt;
 use core::ops::ControlFlow;
