@@ -734,7 +734,7 @@ impl<const N: usize> fmt::Display for Certificate<N> {
         writeln!(f, "{:-<78}", "")?;
         writeln!(f, "{:<w$}{}", "equilibrium x*", Vector(&self.equilibrium))?;
         match self.u_at_equilibrium {
-            Ok(u) => writeln!(f, "{:<w$}{u:.6e}", "u(x*)")?,
+            Ok(u) => writeln!(f, "{:<w$}{:.6e}", "u(x*)", u + 0.0)?,
             Err(e) => writeln!(f, "{:<w$}error: {e}", "u(x*)")?,
         }
         writeln!(f, "{:<w$}{:.3e}", "|f(x*, u(x*))|_inf", self.equilibrium_residual)?;

@@ -1,0 +1,67 @@
+//! The simulation loop, the Lyapunov solver and `certify` allocate nothing: counted with a
+//! global allocator wrapper (per thread, so the test harness's own threads do not interfere).
+
+#[allow(dead_code)]
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+#[test]
+fn runtime_paths_do_not_allocate() {
+    use pi_runtime::check::{certify, lyapunov, CertifyOptions};
+    use pi_runtime::simulate::{Settling, Simulation};
+
+    let ml = common::MagLev::paper();
+    let sim = Simulation::new()
+        .dt(1e-3)
+        .duration(2.0)
+        .zero_order_hold(1e-2)
+        .saturation(0.0, 500.0);
+    let opts = CertifyOptions::new([-0.1, -0.1, 100.0], [0.1, 0.1, 130.0])
+        .grid(2)
+        .simulation(Simulation::new().dt(1e-3).duration(2.0));
+    // The counter works: a Vec allocates.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+
+    let n = allocations_in(|| {
+        let mut settle = Settling::relative([0.0, 0.0, 117.72], 1e-6);
+        let out = sim.run(&ml, &ml, [0.1, 0.0, 110.0], |s| settle.observe(s)).unwrap();
+        std::hint::black_box(out);
+        let every_stage = Simulation::new().dt(1e-3).duration(2.0);
+        std::hint::black_box(every_stage.run(&ml, &ml, [0.1, 0.0, 110.0], |_| {}).unwrap());
+        let p = lyapunov(&[[-1.0, 2.0], [0.0, -3.0]], &[[1.0, 0.0], [0.0, 1.0]]).unwrap();
+        std::hint::black_box(p);
+        std::hint::black_box(certify(&ml, &opts));
+    });
+    assert_eq!(n, 0, "allocations on the no_std paths");
+}
