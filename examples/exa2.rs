@@ -5,7 +5,7 @@
 //! `cargo run --release --example exa2`
 
 #[path = "common/mod.rs"]
-mod common;
+pub mod common;
 
 use pi_runtime::check::{certify, CertifyOptions};
 use pi_runtime::pi_system;

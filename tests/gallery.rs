@@ -132,3 +132,18 @@ fn gallery_robustness_reports_what_happens() {
         .iter()
         .all(|s| s.x.iter().all(|v| v.is_finite())));
 }
+
+#[test]
+fn gallery_plots_are_svg_with_text_and_need_no_font_files() {
+    // plotters without its `ttf` feature: text goes out as SVG <text> elements laid out with a
+    // built-in size estimate, so no font file is read.
+    let runs = exa2::runs(1.0);
+    let path = std::env::temp_dir().join(format!("pi-control-gallery-{}.svg", std::process::id()));
+    exa2::common::plot_runs(&path, "gallery smoke title", &["x1", "x2", "x3"], &runs, 1.0).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains("gallery smoke title"));
+    assert!(svg.matches("<polyline").count() >= 4 * runs.len(), "one curve per run in each of 4 panels");
+    assert!(svg.contains("<text"));
+}
