@@ -49,7 +49,8 @@ pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) ->
     candidates
         .into_iter()
         .map(|c| (edit_distance(name, c), c))
-        .filter(|(d, _)| *d <= limit)
+        // A distance as long as the name itself (`k` vs `u`) is no typo.
+        .filter(|(d, _)| *d <= limit && *d < name.chars().count())
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
 }
@@ -70,10 +71,10 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row[b.len()]
 }
 
-/// `did you mean `x`?` or nothing.
+/// ` (did you mean `x`?)` or nothing.
 pub fn suggestion<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> String {
     match closest(name, candidates) {
-        Some(c) => format!("; did you mean `{c}`?"),
+        Some(c) => format!(" (did you mean `{c}`?)"),
         None => String::new(),
     }
 }
@@ -87,5 +88,6 @@ mod tests {
         assert_eq!(closest("m_c", ["m_b", "g", "r_c"]), Some("m_b"));
         assert_eq!(closest("dynamic", ["state", "dynamics", "input"]), Some("dynamics"));
         assert_eq!(closest("zzz", ["state", "dynamics"]), None);
+        assert_eq!(closest("k", ["u", "x1"]), None);
     }
 }

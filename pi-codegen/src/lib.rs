@@ -34,6 +34,7 @@ pub struct Derivation {
     model: Model,
     graph: Graph,
     emitted: items::Emitted,
+    control: dag::NodeId,
 }
 
 impl Derivation {
@@ -50,9 +51,8 @@ impl Derivation {
             }
             (Err(e), _) | (_, Err(e)) => return Err(e),
         };
-        let model = model::build(&mut cx, args, item);
-        cx.check()?;
-        let Some(model) = model else {
+        let Some(model) = model::build(&mut cx, args, item) else {
+            cx.check()?;
             return Err(syn::Error::new(Span::call_site(), "invalid #[pi_system] declaration"));
         };
         let mut graph = Graph::new();
@@ -65,27 +65,29 @@ impl Derivation {
             }
             Form::StrictFeedback { .. } => None,
         };
-        cx.check()?;
-        let omega: Vec<_> = omega.into_iter().flatten().collect();
-        let emitted = match &model.form {
+        let (emitted, control) = match &model.form {
             Form::StrictFeedback { .. } => {
-                let sf = structure::strict_feedback(&mut cx, &mut graph, &model, omega);
+                // Structure is checked even when some equation failed to lower, so one compile
+                // reports every problem.
+                let sf = structure::strict_feedback(&mut cx, &mut graph, &model, &omega);
                 cx.check()?;
                 let sf = sf.ok_or_else(|| syn::Error::new(Span::call_site(), "the dynamics are not in strict-feedback form"))?;
                 let t1 = derive::theorem1(&mut graph, &model, &sf);
                 overflow_check(&graph)?;
-                items::theorem1(&graph, &model, &sf, &t1)
+                (items::theorem1(&graph, &model, &sf, &t1), t1.control)
             }
             Form::Manifold { manifold, .. } => {
+                cx.check()?;
+                let omega: Vec<_> = omega.into_iter().flatten().collect();
                 let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
                 let law = manifold::derive(&mut cx, &mut graph, &model, omega, phi, manifold);
                 cx.check()?;
                 let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
                 overflow_check(&graph)?;
-                items::manifold(&graph, &model, &law)
+                (items::manifold(&graph, &model, &law), law.control)
             }
         };
-        Ok(Derivation { model, graph, emitted })
+        Ok(Derivation { model, graph, emitted, control })
     }
 
     /// The number of states.
@@ -101,6 +103,24 @@ impl Derivation {
     /// Nodes in the expression DAG after the whole derivation.
     pub fn dag_size(&self) -> usize {
         self.graph.len()
+    }
+
+    /// Evaluates the derived law u(x) by interpreting the DAG (not the emitted code), for
+    /// checking the emission against it. `parameter` gives each scalar field (and the rate) by
+    /// name; `gains` are α_1..α_n of the strict-feedback form.
+    pub fn evaluate_control(&self, x: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
+        use crate::model::SymbolKind;
+        let symbols = &self.model.symbols;
+        self.graph.eval(self.control, &|s| {
+            let symbol = symbols.get(s);
+            match symbol.kind {
+                SymbolKind::State(j) => x.get(j).copied().unwrap_or(f64::NAN),
+                SymbolKind::Input => f64::NAN,
+                SymbolKind::Parameter | SymbolKind::Rate => parameter(&symbol.name),
+                // The gain symbol is α_m/2.
+                SymbolKind::Gain(m) => gains.get(m).map_or(f64::NAN, |a| a / 2.0),
+            }
+        })
     }
 
     /// The struct, unchanged, followed by the generated items.

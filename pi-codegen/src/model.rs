@@ -206,7 +206,7 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
             cx.error_spanned_by(input, format!("the input `{input}` has the same name as state `{s}`: rename one of them"));
         }
     }
-    let dynamics = values.get("dynamics").and_then(|(_, value)| match value {
+    let dynamics = values.get("dynamics").and_then(|(_, value)| match ungroup(value) {
         Expr::Array(a) => Some(a.elems.iter().cloned().collect::<Vec<_>>()),
         other => {
             cx.error_spanned_by(other, "`dynamics` must be a list `[f1, …, fn]` with one expression per state");
@@ -279,9 +279,11 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         return None;
     }
     let symbols = fields(cx, &item, scalar, &states, &input, &form)?;
-    if cx.has_errors() || states.len() != dynamics.len() {
+    if states.len() != dynamics.len() {
         return None;
     }
+    // Field problems (recorded in `cx`) do not stop the caller from also checking the
+    // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
     Some(Model { item, scalar, states, input, dynamics, form, symbols })
 }
 
@@ -297,15 +299,23 @@ fn describe_item(item: &Item) -> (&'static str, Span) {
     }
 }
 
-fn single_ident(expr: &Expr) -> Option<&Ident> {
+/// `expr` without the invisible groups `macro_rules!` wraps `$x:expr` fragments in.
+fn ungroup(expr: &Expr) -> &Expr {
     match expr {
+        Expr::Group(g) => ungroup(&g.expr),
+        other => other,
+    }
+}
+
+fn single_ident(expr: &Expr) -> Option<&Ident> {
+    match ungroup(expr) {
         Expr::Path(p) if p.qself.is_none() && p.attrs.is_empty() => p.path.get_ident(),
         _ => None,
     }
 }
 
 fn ident_list(cx: &mut Ctxt, _key: &Ident, value: &Expr, key: &str, example: &str) -> Option<Vec<Ident>> {
-    let Expr::Array(array) = value else {
+    let Expr::Array(array) = ungroup(value) else {
         cx.error_spanned_by(value, format!("`{key}` must be a list of names, e.g. `{example}`"));
         return None;
     };
@@ -397,7 +407,7 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
         Form::StrictFeedback { gains } if !gains_found => cx.error_spanned_by(
             gains,
             format!(
-                "`gains = {gains}` names no field of `{}`{}; add a field `{gains}: [{}; {n}]` holding α_1..α_n",
+                "`gains = {gains}` names no field of `{}`{}: add a field `{gains}: [{}; {n}]` holding α_1..α_n",
                 item.ident,
                 suggestion(&gains.to_string(), field_names.iter().map(String::as_str)),
                 scalar.name()
@@ -406,7 +416,7 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
         Form::Manifold { rate, .. } if !rate_found => cx.error_spanned_by(
             rate,
             format!(
-                "`rate = {rate}` names no field of `{}`{}; add a field `{rate}: {}` holding α",
+                "`rate = {rate}` names no field of `{}`{}: add a field `{rate}: {}` holding α",
                 item.ident,
                 suggestion(&rate.to_string(), field_names.iter().map(String::as_str)),
                 scalar.name()

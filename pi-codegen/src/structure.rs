@@ -35,8 +35,9 @@ pub fn affine_split(g: &mut Graph, e: NodeId, symbol: SymbolId) -> Option<(NodeI
     Some((coefficient, rest))
 }
 
-/// Checks the structure of `omega` (lowered from `model.dynamics`).
-pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<NodeId>) -> Option<StrictFeedback> {
+/// Checks the structure of `omega` (lowered from `model.dynamics`; `None` where lowering
+/// failed, which skips that equation so the others still get checked).
+pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Option<NodeId>]) -> Option<StrictFeedback> {
     let n = model.n();
     let symbols = &model.symbols;
     let input = symbols.input();
@@ -48,7 +49,11 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<N
     let before = cx.has_errors();
     let mut failed = false;
 
-    for (i, (&e, expr)) in omega.iter().zip(&model.dynamics).enumerate() {
+    for (i, (e, expr)) in omega.iter().zip(&model.dynamics).enumerate() {
+        let Some(e) = *e else {
+            failed = true;
+            continue;
+        };
         let eq = i + 1;
         let state_i = &model.states[i];
         let mut ok = true;
@@ -56,10 +61,10 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<N
         for j in (i + 2)..n {
             if g.depends_on(e, symbols.state(j)) {
                 let name = model.states[j].to_string();
-                let next = if i + 1 < n { format!(" and `{}`", model.states[i + 1]) } else { String::new() };
+                let allowed: Vec<String> = model.states[..=i + 1].iter().map(|s| format!("`{s}`")).collect();
                 at_occurrence(cx, expr, &name, format!(
-                    "equation {eq} ({state_i}') uses `{name}`, but in strict-feedback form x_{eq}' may depend only on `{}`..`{state_i}`{next}; reorder the states so each equation reaches only one state further",
-                    model.states[0]
+                    "equation {eq} ({state_i}') uses `{name}`, but in strict-feedback form x_{eq}' may depend only on {}; reorder the states so each equation reaches only one state further",
+                    allowed.join(", ")
                 ));
                 ok = false;
             }
@@ -73,10 +78,11 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<N
                 ok = false;
             }
             let next = symbols.state(i + 1);
+            let earlier = if i == 0 { "x_1".to_string() } else { format!("x_1..x_{eq}") };
             let next_name = model.states[i + 1].to_string();
             if !g.depends_on(e, next) {
                 cx.error_spanned_by(expr, format!(
-                    "equation {eq} ({state_i}') does not depend on `{next_name}`: its coefficient ϑ_{eq} is identically zero, so `{next_name}` cannot steer `{state_i}` and the chain from the input is broken; strict-feedback form needs x_{eq}' = γ_{eq}(x_1..x_{eq}) + ϑ_{eq}·{next_name} with ϑ_{eq} ≠ 0"
+                    "equation {eq} ({state_i}') does not depend on `{next_name}`: its coefficient ϑ_{eq} is identically zero, so `{next_name}` cannot steer `{state_i}` and the chain from the input is broken; strict-feedback form needs x_{eq}' = γ_{eq}({earlier}) + ϑ_{eq}({earlier})·{next_name} with ϑ_{eq} ≠ 0"
                 ));
                 ok = false;
             } else if ok {
@@ -87,7 +93,7 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<N
                     }
                     None => {
                         let message = format!(
-                            "equation {eq} ({state_i}') is not affine in `{next_name}`: strict-feedback form needs x_{eq}' = γ_{eq}(x_1..x_{eq}) + ϑ_{eq}(x_1..x_{eq})·{next_name}, with the coefficient ϑ_{eq} free of `{next_name}`"
+                            "equation {eq} ({state_i}') is not affine in `{next_name}`: strict-feedback form needs x_{eq}' = γ_{eq}({earlier}) + ϑ_{eq}({earlier})·{next_name}, with the coefficient ϑ_{eq} free of `{next_name}`"
                         );
                         at_culprit(cx, g, &scope, expr, next, message);
                         ok = false;
@@ -121,6 +127,7 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<N
     if failed || (cx.has_errors() && !before) {
         return None;
     }
+    let omega = omega.iter().copied().collect::<Option<Vec<_>>>()?;
     Some(StrictFeedback { omega, gamma, theta, lambda: lambda? })
 }
 

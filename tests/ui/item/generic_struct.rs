@@ -1,0 +1,9 @@
+use pi_runtime::pi_system;
+
+#[pi_system(state = [x1], input = u, gains = alpha, dynamics = [u])]
+pub struct Plant<T> {
+    pub alpha: [f64; 1],
+    pub extra: T,
+}
+
+fn main() {}

@@ -1,0 +1,13 @@
+use pi_runtime::pi_system;
+
+#[pi_system(
+    state = x1,
+    input = u,
+    gains = alpha,
+    dynamics = [u],
+)]
+pub struct Plant {
+    pub alpha: [f64; 1],
+}
+
+fn main() {}
