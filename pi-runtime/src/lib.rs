@@ -38,6 +38,7 @@ extern crate self as pi_runtime;
 pub mod check;
 mod error;
 pub mod integrate;
+pub mod invariance;
 pub mod simulate;
 mod traits;
 

@@ -1,0 +1,1 @@
+//! Run-time checks of the manifold design (issue 7): placeholder.
