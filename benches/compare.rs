@@ -105,7 +105,7 @@ fn paired(write: Option<String>) {
         pairs.push((format!("chain/sympy/{n}"), format!("chain/pi-control/{n}")));
         pairs.push((format!("chain/ad/{n}"), format!("chain/pi-control/{n}")));
     }
-    let rounds = 101;
+    let rounds = 301;
     let mut tsv = String::from("baseline\tcandidate\tratio_median\tratio_q1\tratio_q3\tbaseline_ns_per_call\tcandidate_ns_per_call\trounds\tcalls_per_batch\n");
     println!("{:<22} {:<24} {:>9} {:>17} {:>14} {:>14}", "baseline", "candidate", "cand/base", "IQR", "base ns/call", "cand ns/call");
     for (a, b) in pairs {

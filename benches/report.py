@@ -102,7 +102,7 @@ def main():
     w("## Machine\n")
     w("```\n" + machine + "\n```\n")
     w("Wall-clock numbers on this shared 2-core VM are noisy (other jobs run alongside); the paired "
-      "ratios (interleaved batches, median of 101 per-round ratios, IQR in brackets) and the callgrind "
+      "ratios (interleaved batches, median of 301 per-round ratios, IQR in brackets) and the callgrind "
       "instruction counts (deterministic) are the ones to trust for small differences.\n")
 
     # ---- targets
@@ -115,11 +115,11 @@ def main():
         pr = float(p["ratio_median"]) if p else None
         met = "yes" if pr is not None and pr <= 1.05 else ("no" if pr is not None else "–")
         iqr = f"[{float(p['ratio_q1']):.3f}, {float(p['ratio_q3']):.3f}]" if p else ""
-        w(f"| {e}: generated ≤ 1.05× hand-written time | paired {fmt(pr, 3)}× {iqr}; criterion {ratio(g, h, 3)}; instructions {ratio(ig, ih, 3)} | {met} |")
+        w(f"| {e}: generated ≤ 1.05× hand-written time | paired {fmt(pr, 3)}{'×' if pr else ''} {iqr}; criterion {ratio(g, h, 3)}; instructions {ratio(ig, ih, 3)} | {met} |")
     s9, p9 = crit("chain", "sympy", "9"), crit("chain", "pi-control", "9")
     pp = paired.get(("chain/sympy/9", "chain/pi-control/9"))
     sp9 = 1 / float(pp["ratio_median"]) if pp else None
-    w(f"| chain-9: generated ≥ 3× faster than SymPy | paired {fmt(sp9, 2)}×; criterion {ratio(s9, p9)} ({fmt(s9)} vs {fmt(p9)} ns/call); instructions {ratio(cg.get('chain/sympy/9'), cg.get('chain/pi-control/9'))} | {'yes' if sp9 and sp9 >= 3 else 'no'} |")
+    w(f"| chain-9: generated ≥ 3× faster than SymPy | paired {fmt(sp9, 2)}{'×' if sp9 else ''}; criterion {ratio(s9, p9)} ({fmt(s9)} vs {fmt(p9)} ns/call); instructions {ratio(cg.get('chain/sympy/9'), cg.get('chain/pi-control/9'))} | {'yes' if sp9 and sp9 >= 3 else 'no'} |")
     if 12 in der and 6 in der:
         o12, o6 = int(der[12]["ops"]), int(der[6]["ops"])
         w(f"| op count chain-12 ≤ 8,000 | {o12:,} | {'yes' if o12 <= 8000 else 'no'} |")
@@ -175,6 +175,24 @@ def main():
           + f"{ratio(ts, tp, 0) if ts and tp else '–'} |")
         prev_p, prev_s = po, so
     w("")
+    w("## Notes and limits\n")
+    w("- **Fairness.** pi-control reads α (and the plant parameters) from the struct at run time; "
+      "the SymPy code has α = 2 folded into its constants, and the hand-written E2 law is printed for "
+      "α = 2 only, so both alternatives get a small head start. Every implementation is one "
+      "`#[inline(never)]` call with `black_box`ed arguments; all are built in the same binary with the "
+      "same flags (no `target-cpu=native`).\n"
+      "- **Run-time AD** is limited to n ≤ 9 in the build: each extra order doubles the nesting of "
+      "`Dual` and multiplies the compile time (n = 10..12 added ~2 minutes to the bench build). "
+      "Its cost per call grows about ×3 per order (each nesting level triples the work of a product).\n"
+      "- **SymPy op counts**: the printed-code count treats `powi` as one call, like pi-control's count; "
+      "SymPy's own `count_ops` (in brackets) is the number quoted in method.md §3 (2,742 at n = 8).\n"
+      "- **rustc stack**: with debuginfo on (profile.bench has `debug = true`), rustc 1.95 overflowed "
+      "its stack compiling the generated chain-12 items (thousands of sequential `let`s); the scripts "
+      "set `RUST_MIN_STACK=67108864`. A plain `cargo bench` needs the same variable until the emitter "
+      "avoids the deep scope nesting.\n"
+      "- **Noise**: see Machine. Criterion's medians and the paired ratios come from different "
+      "passes of the same binary; when they disagree on a few percent, the instruction counts decide "
+      "what the difference is made of (instruction counts do not see latency, e.g. of `sqrt`/division).\n")
     w("## Files\n")
     w("- `benches/compare.rs` – criterion comparisons, `--check`, `--paired`, `--list`, `--callgrind` modes\n"
       "- `benches/derive.rs` – op count and derivation time (`--smoke`, `--max N`, `--write F`)\n"

@@ -31,8 +31,10 @@ cat "$R/machine.txt"
 cargo bench --bench derive -- --write "$R/derive.tsv"
 cargo bench --bench compare -- --paired --write "$R/paired.tsv"
 if [ "${REPORT_QUICK:-0}" = 1 ]; then
+  echo "criterion: --quick (REPORT_QUICK=1)" >>"$R/machine.txt"
   cargo bench --bench compare -- --quick
 else
+  echo "criterion: warm-up 0.5 s, measurement 1.5 s, 30 samples per case" >>"$R/machine.txt"
   cargo bench --bench compare
 fi
 echo "load avg:  $(cut -d' ' -f1-3 /proc/loadavg) (after criterion)" >>"$R/machine.txt"
