@@ -92,6 +92,14 @@ pub struct Chain7 {
     pub alpha: [f64; 7],
 }
 
+/// chain-12 of method.md §3: 3,329 operations in `control` and some 9,000 `let`s over all
+/// generated items, which also checks that long bodies compile with debuginfo (the emitter cuts
+/// them into blocks, see `pi_codegen::emit`).
+#[pi_system(state = [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12], input = u, gains = alpha, dynamics = [-x1.powi(3) + x2, x1 * x2.sin() + x3, x2 * x3.sin() + x4, x3 * x4.sin() + x5, x4 * x5.sin() + x6, x5 * x6.sin() + x7, x6 * x7.sin() + x8, x7 * x8.sin() + x9, x8 * x9.sin() + x10, x9 * x10.sin() + x11, x10 * x11.sin() + x12, x11 * x12.sin() + (2.0 + x1.cos()) * u])]
+pub struct Chain12 {
+    pub alpha: [f64; 12],
+}
+
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0x5eed_1234)
 }
@@ -351,6 +359,43 @@ fn seven_state_system_with_state_dependent_couplings() {
     // ϑ_1 = 2 + cos x1 is state dependent: it shows on A's superdiagonal.
     let x = [0.4, -0.2, 0.1, 0.3, -0.5, 0.2, 0.0];
     assert_close("ϑ_1", sys.zeta_matrix(&x)[0][1], 2.0 + f64::cos(0.4), 3.0, 1e-15);
+}
+
+/// ζ_12 holds eleventh derivatives of the dynamics and u is large (≈3e4 at |x| ≈ 0.3), so the
+/// fixed step of `identity_residual` (scaled by 1/‖f‖) is dominated by rounding. Here the step
+/// is chosen per state: five-point estimates on a ladder h_k = 1e-2·2^{−k} (time units), and
+/// the estimate where consecutive rungs agree best — where truncation and rounding balance.
+/// The observed agreement is ~1e-12 relative; 1e-8 bounds it with a wide margin.
+#[test]
+fn chain_12_closed_loop_identity() {
+    let sys = Chain12 { alpha: [2.0; 12] };
+    let mut r = rng();
+    for _ in 0..50 {
+        let x: [f64; 12] = core::array::from_fn(|_| r.random_range(-0.5..0.5));
+        let f = sys.dynamics(&x, sys.control(&x));
+        let (zeta, a) = (sys.zeta(&x), sys.zeta_matrix(&x));
+        let estimates: Vec<[f64; 12]> = (0..16)
+            .map(|k| {
+                let h = 1e-2 * 0.5f64.powi(k);
+                let at = |s: f64| sys.zeta(&core::array::from_fn(|i| x[i] + s * f[i]));
+                let (p2, p1, m1, m2) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+                core::array::from_fn(|m| (-p2[m] + 8.0 * p1[m] - 8.0 * m1[m] + m2[m]) / (12.0 * h))
+            })
+            .collect();
+        for m in 0..12 {
+            let (k, _) = (0..15)
+                .map(|k| (k, (estimates[k][m] - estimates[k + 1][m]).abs()))
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .unwrap();
+            let derivative = estimates[k + 1][m];
+            let a_zeta: f64 = (0..12).map(|j| a[m][j] * zeta[j]).sum();
+            let scale = 1.0 + a_zeta.abs() + (0..12).map(|j| (a[m][j] * zeta[j]).abs()).sum::<f64>();
+            assert!((derivative - a_zeta).abs() <= 1e-8 * scale, "chain-12 row {}: ζ' = {derivative}, Aζ = {a_zeta} at {x:?}", m + 1);
+        }
+    }
+    let x_star = sys.equilibrium();
+    assert_eq!(x_star, [0.0; 12]);
+    assert_eq!(sys.dynamics(&x_star, sys.control(&x_star)), [0.0; 12]);
 }
 
 /// The identity check is sharp: a controller off by 1 % fails it by far.

@@ -3,7 +3,9 @@
 
 use std::collections::HashMap;
 
-use proc_macro2::{Literal, TokenStream};
+use std::collections::HashSet;
+
+use proc_macro2::{Ident, Literal, TokenStream, TokenTree};
 use quote::{format_ident, quote};
 
 use crate::dag::{Function, Graph, Node, NodeId};
@@ -14,7 +16,8 @@ pub struct Emitter<'a> {
     g: &'a Graph,
     model: &'a Model,
     bound: HashMap<NodeId, TokenStream>,
-    statements: Vec<TokenStream>,
+    /// `let name = expr;` in emission order (children before parents).
+    statements: Vec<(Ident, TokenStream)>,
     next: usize,
     /// Arithmetic operations and function calls emitted so far.
     pub ops: usize,
@@ -25,9 +28,10 @@ impl<'a> Emitter<'a> {
         Emitter { g, model, bound: HashMap::new(), statements: Vec::new(), next: 0, ops: 0 }
     }
 
-    /// The statements emitted so far (to put before the expressions returned by [`Self::value`]).
-    pub fn take_statements(&mut self) -> Vec<TokenStream> {
-        std::mem::take(&mut self.statements)
+    /// The statements to put before `tail`, the expressions returned by [`Self::value`] that the
+    /// body goes on to use.
+    pub fn finish(self, tail: &[TokenStream]) -> Vec<TokenStream> {
+        chunked(self.scalar(), self.statements, tail)
     }
 
     fn scalar(&self) -> TokenStream {
@@ -52,8 +56,7 @@ impl<'a> Emitter<'a> {
     fn bind(&mut self, expr: TokenStream) -> TokenStream {
         let name = format_ident!("t{}", self.next);
         self.next += 1;
-        let scalar = self.scalar();
-        self.statements.push(quote!(let #name: #scalar = #expr;));
+        self.statements.push((name.clone(), expr));
         quote!(#name)
     }
 
@@ -249,5 +252,53 @@ pub fn straight_line(g: &Graph, model: &Model, roots: &[NodeId]) -> (Vec<TokenSt
     let mut e = Emitter::new(g, model);
     let values: Vec<TokenStream> = roots.iter().map(|&r| e.value(r)).collect();
     let ops = e.ops;
-    (e.take_statements(), values, ops)
+    (e.finish(&values), values, ops)
+}
+
+/// Most `let`s emitted in one block. Every `let` opens a lexical scope nested in the previous
+/// one, and with debuginfo rustc/LLVM recurse over that nesting: a few thousand sequential lets
+/// overflow rustc's stack (rust-lang/rust#93908). Longer sequences are cut into blocks of this
+/// many lets that hand on, as one tuple, the values used later, so the nesting stays shallow.
+const LETS_PER_BLOCK: usize = 128;
+
+fn chunked(scalar: TokenStream, statements: Vec<(Ident, TokenStream)>, tail: &[TokenStream]) -> Vec<TokenStream> {
+    let lets = |chunk: &[(Ident, TokenStream)]| -> Vec<TokenStream> {
+        chunk.iter().map(|(name, expr)| quote!(let #name: #scalar = #expr;)).collect()
+    };
+    if statements.len() <= LETS_PER_BLOCK {
+        return lets(&statements);
+    }
+    let chunks: Vec<&[(Ident, TokenStream)]> = statements.chunks(LETS_PER_BLOCK).collect();
+    // used_after[k]: names mentioned by chunks after k or by the tail.
+    let mut used_after: Vec<HashSet<String>> = vec![HashSet::new(); chunks.len()];
+    let mut seen: HashSet<String> = HashSet::new();
+    tail.iter().for_each(|t| collect_idents(t, &mut seen));
+    for k in (0..chunks.len()).rev() {
+        used_after[k] = seen.clone();
+        for (_, expr) in chunks[k] {
+            collect_idents(expr, &mut seen);
+        }
+    }
+    chunks
+        .iter()
+        .zip(&used_after)
+        .map(|(chunk, used)| {
+            let exports: Vec<&Ident> = chunk.iter().map(|(n, _)| n).filter(|n| used.contains(&n.to_string())).collect();
+            let body = lets(chunk);
+            let types = exports.iter().map(|_| scalar.clone());
+            quote!(let (#(#exports,)*): (#(#types,)*) = { #(#body)* (#(#exports,)*) };)
+        })
+        .collect()
+}
+
+fn collect_idents(tokens: &TokenStream, out: &mut HashSet<String>) {
+    for tree in tokens.clone() {
+        match tree {
+            TokenTree::Ident(i) => {
+                out.insert(i.to_string());
+            }
+            TokenTree::Group(g) => collect_idents(&g.stream(), out),
+            _ => {}
+        }
+    }
 }

@@ -6,7 +6,7 @@ use quote::quote;
 
 use super::{body, state_checks, Emitted};
 use crate::dag::Graph;
-use crate::emit::{literal, straight_line, Emitter};
+use crate::emit::{literal, straight_line};
 use crate::manifold::ManifoldLaw;
 use crate::model::{Form, Model, Scalar};
 use crate::pretty::formula;
@@ -48,10 +48,8 @@ pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
         show(law.control)
     );
 
-    let mut e = Emitter::new(g, model);
-    let lie_g = e.value(law.lie_g);
-    let u = e.value(law.control);
-    let statements = e.take_statements();
+    let (statements, values, _) = straight_line(g, model, &[law.lie_g, law.control]);
+    let (lie_g, u) = (&values[0], &values[1]);
     let checks = state_checks(n);
     let try_control_body = quote! {{
         #checks

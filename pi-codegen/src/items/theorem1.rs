@@ -6,7 +6,7 @@ use quote::quote;
 use super::{body, state_checks, Emitted};
 use crate::dag::NodeId;
 use crate::derive::Theorem1;
-use crate::emit::{literal, straight_line, Emitter};
+use crate::emit::{literal, straight_line};
 use crate::dag::Graph;
 use crate::model::{Form, Model, Scalar};
 use crate::pretty::formula;
@@ -59,38 +59,31 @@ pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) ->
     let mut roots: Vec<NodeId> = sf.theta.clone();
     roots.push(sf.lambda);
     roots.push(t1.control);
-    let mut e = Emitter::new(g, model);
-    let state_checks = state_checks(n);
-    let mut checks = Vec::new();
-    for (m, &theta) in sf.theta.iter().enumerate() {
-        let v = e.value(theta);
-        let statements = e.take_statements();
+    // All values first, then the checks: one straight line (so long bodies can be cut into
+    // blocks), and on a singular state the law's value is simply not used.
+    let (statements, values, _) = straight_line(g, model, &roots);
+    let (thetas, rest) = values.split_at(sf.theta.len());
+    let (lambda, u) = (&rest[0], &rest[1]);
+    let checks = thetas.iter().enumerate().map(|(m, v)| {
         let equation = Literal::usize_unsuffixed(m + 1);
-        checks.push(quote! {
-            #(#statements)*
+        quote! {
             if !is_regular(#v as f64) {
                 return ::core::result::Result::Err(::pi_runtime::ControlError::SingularCoupling { equation: #equation, value: #v as f64 });
             }
-        });
-    }
-    let lambda = e.value(sf.lambda);
-    let statements = e.take_statements();
-    checks.push(quote! {
-        #(#statements)*
-        if !is_regular(#lambda as f64) {
-            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularInputGain { value: #lambda as f64 });
         }
     });
-    let u = e.value(t1.control);
-    let statements = e.take_statements();
+    let state_checks = state_checks(n);
     let try_control_body = quote! {{
         #[inline(always)]
         fn is_regular(v: f64) -> bool {
             v >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || v <= -::pi_runtime::__private::SINGULARITY_TOLERANCE
         }
         #state_checks
-        #(#checks)*
         #(#statements)*
+        #(#checks)*
+        if !is_regular(#lambda as f64) {
+            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularInputGain { value: #lambda as f64 });
+        }
         if #u.is_finite() {
             ::core::result::Result::Ok(#u)
         } else {
