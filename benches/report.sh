@@ -2,6 +2,7 @@
 # Regenerates BENCHMARKS.md and benches/results/ (tables, chart) from a full measurement run:
 # derivation table, paired ratios, criterion, callgrind, then the report and the SVG chart.
 # About 10 minutes on 2 cores (plus the build).  REPORT_QUICK=1: criterion --quick (a rough look).
+# In a shared working tree, measure a clean export of a commit instead (benches/report_clean.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-/tmp/tgt-bench}
@@ -16,7 +17,11 @@ cargo bench --bench compare --bench derive --bench chart --no-run
 
 {
   echo "date:      $(date -u '+%Y-%m-%d %H:%M UTC')"
-  echo "commit:    $(git rev-parse --short HEAD) $(git diff --quiet -- pi-codegen pi-runtime pi-macros || echo '(codegen/runtime with uncommitted changes)')"
+  if [ -n "${BENCH_COMMIT:-}" ]; then
+    echo "commit:    $BENCH_COMMIT (clean export)"
+  else
+    echo "commit:    $(git rev-parse --short HEAD) $(git diff --quiet -- pi-codegen pi-runtime pi-macros || echo '(codegen/runtime with uncommitted changes)')"
+  fi
   echo "cpu:       $(lscpu | sed -n 's/^Model name: *//p') ($(nproc) vCPU, KVM guest, shared)"
   echo "memory:    $(free -g | awk '/Mem:/ {print $2}') GiB"
   echo "os:        $(uname -sr)"
