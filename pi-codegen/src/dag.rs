@@ -162,7 +162,7 @@ pub enum Flattening {
     /// Merge only scaled single terms `c·t` and pure powers `t^k`; larger sums and products stay
     /// one shared node. Used for the derivation: flattening there would copy each level's
     /// virtual law into every expression built on it, re-computing shared sub-expressions
-    /// (chain-12 needs 24,945 operations with `Full` and 3,329 with `Shared`).
+    /// (chain-12: about 25,000 operations with `Full`, 3,300 with `Shared`).
     Shared,
 }
 

@@ -15,7 +15,11 @@ use crate::model::{Form, Model, Scalar, SymbolKind};
 pub struct Emitter<'a> {
     g: &'a Graph,
     model: &'a Model,
-    bound: HashMap<NodeId, TokenStream>,
+    bound: HashMap<NodeId, Signed>,
+    /// Bound negations `-t` of negated nodes whose true value was needed.
+    negations: HashMap<NodeId, TokenStream>,
+    /// Bound integer powers of nodes.
+    powers: HashMap<(NodeId, u32), TokenStream>,
     /// `let name = expr;` in emission order (children before parents).
     statements: Vec<(Ident, TokenStream)>,
     next: usize,
@@ -25,7 +29,16 @@ pub struct Emitter<'a> {
 
 impl<'a> Emitter<'a> {
     pub fn new(g: &'a Graph, model: &'a Model) -> Emitter<'a> {
-        Emitter { g, model, bound: HashMap::new(), statements: Vec::new(), next: 0, ops: 0 }
+        Emitter {
+            g,
+            model,
+            bound: HashMap::new(),
+            negations: HashMap::new(),
+            powers: HashMap::new(),
+            statements: Vec::new(),
+            next: 0,
+            ops: 0,
+        }
     }
 
     /// The statements to put before `tail`, the expressions returned by [`Self::value`] that the
@@ -63,19 +76,48 @@ impl<'a> Emitter<'a> {
     /// An expression (a name, a literal or a field) holding the value of `id`, emitting the
     /// bindings it needs first.
     pub fn value(&mut self, id: NodeId) -> TokenStream {
-        if let Some(tokens) = self.bound.get(&id) {
+        let signed = self.signed(id);
+        if !signed.negated {
+            return signed.tokens;
+        }
+        if let Some(tokens) = self.negations.get(&id) {
             return tokens.clone();
         }
-        let tokens = match self.g.node(id).clone() {
-            Node::Const(c) => self.literal(c.get()),
-            Node::Symbol(s) => self.leaf(s),
+        self.ops += 1;
+        let magnitude = signed.tokens;
+        let tokens = self.bind(quote!(-#magnitude));
+        self.negations.insert(id, tokens.clone());
+        tokens
+    }
+
+    /// `±value(id)`: a sum whose parts are all negative is emitted negated (`a + b` for
+    /// `−a − b`) and the sign is absorbed by whoever uses it — a parent sum flips the
+    /// coefficient, a product counts the parity, an odd function passes it through, an even
+    /// one drops it — so no operation is spent on a negation that can be folded.
+    fn signed(&mut self, id: NodeId) -> Signed {
+        if let Some(signed) = self.bound.get(&id) {
+            return signed.clone();
+        }
+        let signed = match self.g.node(id).clone() {
+            Node::Const(c) => Signed { tokens: self.literal(c.get().abs()), negated: c.get() < 0.0 },
+            Node::Symbol(s) => Signed { tokens: self.leaf(s), negated: false },
             Node::Sum { constant, terms } => {
-                let mut parts: Vec<(f64, TokenStream)> =
-                    terms.iter().map(|&(t, c)| (c.get(), self.value(t))).collect();
+                let mut parts: Vec<(f64, TokenStream)> = terms
+                    .iter()
+                    .map(|&(t, c)| {
+                        let v = self.signed(t);
+                        (if v.negated { -c.get() } else { c.get() }, v.tokens)
+                    })
+                    .collect();
                 if constant.get() != 0.0 {
                     parts.push((constant.get(), quote!()));
                 }
-                // Positive parts first, so the sum rarely needs a leading negation.
+                // Emit −sum when every part is negative, so no leading negation is needed.
+                let negated = parts.iter().all(|(c, _)| *c < 0.0);
+                if negated {
+                    parts.iter_mut().for_each(|(c, _)| *c = -*c);
+                }
+                // Positive parts first, so the sum needs no leading negation.
                 parts.sort_by_key(|(c, _)| *c < 0.0);
                 let mut expr: Option<TokenStream> = None;
                 for (c, v) in parts {
@@ -88,36 +130,36 @@ impl<'a> Emitter<'a> {
                         let k = self.literal(c.abs());
                         quote!(#k * #v)
                     };
+                    self.ops += usize::from(expr.is_some());
                     expr = Some(match (expr, c < 0.0) {
-                        (None, false) => magnitude,
-                        (None, true) => {
-                            self.ops += 1;
-                            quote!(-#magnitude)
-                        }
-                        (Some(e), false) => {
-                            self.ops += 1;
-                            quote!(#e + #magnitude)
-                        }
-                        (Some(e), true) => {
-                            self.ops += 1;
-                            quote!(#e - #magnitude)
-                        }
+                        (None, _) => magnitude,
+                        (Some(e), false) => quote!(#e + #magnitude),
+                        (Some(e), true) => quote!(#e - #magnitude),
                     });
                 }
                 let expr = expr.unwrap_or_else(|| self.literal(0.0));
-                self.bind(expr)
+                Signed { tokens: self.bind(expr), negated }
             }
             Node::Product(factors) => {
                 let mut numerator = Vec::new();
                 let mut denominator = Vec::new();
+                let mut negated = false;
                 for &(f, p) in factors.iter() {
-                    let v = self.value(f);
-                    let power = self.power(v, p.unsigned_abs());
+                    let v = self.signed(f);
+                    negated ^= v.negated && p % 2 != 0;
+                    let power = self.power(f, v.tokens, p.unsigned_abs());
                     if p > 0 {
                         numerator.push(power);
                     } else {
                         denominator.push(power);
                     }
+                }
+                if denominator.is_empty() && numerator.len() == 1 {
+                    // A lone power is already bound by `power`.
+                    let tokens = numerator.pop().unwrap_or_else(|| self.literal(1.0));
+                    let signed = Signed { tokens, negated };
+                    self.bound.insert(id, signed.clone());
+                    return signed;
                 }
                 let numerator = self.multiply(numerator);
                 let several = denominator.len() > 1;
@@ -130,25 +172,32 @@ impl<'a> Emitter<'a> {
                         quote!(#num / #den)
                     }
                 };
-                self.bind(expr)
+                Signed { tokens: self.bind(expr), negated }
             }
             Node::Call(function, a) => {
-                let a = self.value(a);
+                let (argument, negated) = match parity(function) {
+                    Parity::Odd => {
+                        let v = self.signed(a);
+                        (v.tokens, v.negated)
+                    }
+                    Parity::Even => (self.signed(a).tokens, false),
+                    Parity::Neither => (self.value(a), false),
+                };
                 let math = self.math();
                 let f = format_ident!("{}", function_name(function));
                 self.ops += 1;
-                self.bind(quote!(#math::#f(#a)))
+                Signed { tokens: self.bind(quote!(#math::#f(#argument))), negated }
             }
             Node::Powf(a, b) => {
                 let a = self.value(a);
                 let b = self.value(b);
                 let math = self.math();
                 self.ops += 1;
-                self.bind(quote!(#math::powf(#a, #b)))
+                Signed { tokens: self.bind(quote!(#math::powf(#a, #b))), negated: false }
             }
         };
-        self.bound.insert(id, tokens.clone());
-        tokens
+        self.bound.insert(id, signed.clone());
+        signed
     }
 
     fn multiply(&mut self, parts: Vec<TokenStream>) -> Option<TokenStream> {
@@ -160,20 +209,21 @@ impl<'a> Emitter<'a> {
         }))
     }
 
-    /// `base^p` by repeated squaring, with named intermediate squares.
-    fn power(&mut self, base: TokenStream, p: u32) -> TokenStream {
+    /// `base^p` by repeated squaring, with named intermediate squares; each power of a node
+    /// is computed once per body.
+    fn power(&mut self, node: NodeId, base: TokenStream, p: u32) -> TokenStream {
         if p <= 1 {
             return base;
         }
-        if p == 2 {
-            self.ops += 1;
-            return quote!((#base * #base));
+        if let Some(tokens) = self.powers.get(&(node, p)) {
+            return tokens.clone();
         }
         let mut result: Option<TokenStream> = None;
         let mut square = base;
-        let mut p = p;
-        while p > 0 {
-            if p & 1 == 1 {
+        let mut step = 1u32;
+        let mut rest = p;
+        while rest > 0 {
+            if rest & 1 == 1 {
                 result = Some(match result {
                     None => square.clone(),
                     Some(r) => {
@@ -182,13 +232,23 @@ impl<'a> Emitter<'a> {
                     }
                 });
             }
-            p >>= 1;
-            if p > 0 {
-                self.ops += 1;
-                square = self.bind(quote!(#square * #square));
+            rest >>= 1;
+            if rest > 0 {
+                step *= 2;
+                square = match self.powers.get(&(node, step)) {
+                    Some(known) => known.clone(),
+                    None => {
+                        self.ops += 1;
+                        let bound = self.bind(quote!(#square * #square));
+                        self.powers.insert((node, step), bound.clone());
+                        bound
+                    }
+                };
             }
         }
-        result.unwrap_or_else(|| self.literal(1.0))
+        let tokens = result.unwrap_or_else(|| self.literal(1.0));
+        self.powers.insert((node, p), tokens.clone());
+        tokens
     }
 
     fn leaf(&mut self, symbol: crate::dag::SymbolId) -> TokenStream {
@@ -222,6 +282,29 @@ impl<'a> Emitter<'a> {
 
 fn function_name(function: Function) -> &'static str {
     function.name()
+}
+
+/// `tokens` holds `value` when `negated` is false and `−value` when it is true.
+#[derive(Clone)]
+struct Signed {
+    tokens: TokenStream,
+    negated: bool,
+}
+
+enum Parity {
+    /// f(−a) = −f(a).
+    Odd,
+    /// f(−a) = f(a).
+    Even,
+    Neither,
+}
+
+fn parity(function: Function) -> Parity {
+    match function {
+        Function::Sin | Function::Tan | Function::Tanh | Function::Sinh | Function::Atan => Parity::Odd,
+        Function::Cos | Function::Cosh => Parity::Even,
+        Function::Exp | Function::Ln | Function::Sqrt => Parity::Neither,
+    }
 }
 
 /// A literal of `scalar` type, parenthesised when negative, named constants when not finite.
