@@ -31,12 +31,18 @@
 //! Once Φ has decayed to rounding level the ratio to `|Φ_ref|` alone means nothing: the state
 //! is stored with relative precision ε (machine epsilon), which perturbs Φ by about
 //! `ε·scale(x)`, `scale(x) = |Φ(x)| + Σᵢ |∂ᵢΦ(x)·xᵢ|`, at every step, while the closed loop
-//! removes only the fraction `αh/2` of any such error per step. The noise therefore settles
-//! near `ε·scale(x)·2/(αh)`; the floor is [`FLOOR_FACTOR`] times `ε·scale(x)·(1 + 2/(αh))`,
-//! safely above it, so that noise reads as a small residual instead of a huge one, while any
+//! removes only the fraction `αh/2` of any such error per step. If all these errors had the
+//! same sign the noise would settle near `ε·scale(x)·2/(αh)`; the floor is [`FLOOR_FACTOR`]
+//! (1000) times `ε·scale(x)·(1 + 2/(αh))`, so that rounding contributes at most about 1e-3 to
+//! the residual even in that worst case (random signs make it 10–100 times less), while any
 //! real departure from the law before Φ reaches rounding level is still measured against
 //! |Φ_ref|. [`DecayReport::resolved_until`] tells up to when the law was resolved (the last
 //! sample where |Φ_ref| exceeded the floor).
+//!
+//! Note that the integrator's error is proportional to the size of the *state*, not of Φ: when
+//! the zero dynamics decay more slowly than Φ (rate α/2), the relative residual of a curved Φ
+//! grows like `h⁴ e^{(α/2 − λ)t}` (λ the zero dynamics' rate) until Φ reaches the floor. It is
+//! still integration error: it shrinks 16-fold when h is halved.
 //!
 //! ```
 //! use pi_runtime::invariance::DecayMonitor;
@@ -74,7 +80,7 @@ use crate::ManifoldSystem;
 
 /// Multiple of the estimated rounding noise of Φ used as the floor of the relative residual
 /// (see the module documentation, "The floor").
-pub const FLOOR_FACTOR: f64 = 16.0;
+pub const FLOOR_FACTOR: f64 = 1000.0;
 
 /// Why a check could not be carried out.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -682,13 +688,12 @@ mod tests {
     fn the_floor_hides_rounding_noise_but_only_after_phi_decayed() {
         // x → 0 at rate 1 while Φ decays at rate α/2 = 10: after 40 s Φ/scale ≈ e^{−360} would be
         // far below ε, so Φ is pure cancellation noise. Without the floor the relative residual
-        // explodes; with it, it stays at the integrator's level while the law is resolved and
-        // below 1 (noise/floor) afterwards.
+        // explodes; with it, rounding adds at most ~1/FLOOR_FACTOR (see the module docs).
         let sys = Linear { alpha: 20.0 };
         let with = decay(&sys, 20.0, 1e-3, 40.0, [0.5, -1.0, 2.0], FLOOR_FACTOR);
         let without = decay(&sys, 20.0, 1e-3, 40.0, [0.5, -1.0, 2.0], 0.0);
         assert!(without.max_relative_residual > 1e3, "{without:?}");
-        assert!(with.max_relative_residual < 0.1, "{with:?}");
+        assert!(with.max_relative_residual < 1e-3, "{with:?}");
         assert!(with.resolved_until > 1.0 && with.resolved_until < 39.0, "{with:?}");
         // Before Φ decayed the floored and unfloored residuals are identical.
         let short_with = decay(&sys, 20.0, 1e-3, 1.0, [0.5, -1.0, 2.0], FLOOR_FACTOR);
