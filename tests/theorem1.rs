@@ -14,7 +14,7 @@
 //! a safe bound that a wrong law (residual O(1), see `identity_check_detects_a_wrong_law`)
 //! exceeds by orders of magnitude.
 
-use pi_runtime::{pi_system, Controller, PiSystem, Plant};
+use pi_runtime::{pi_system, Controller, PiSystem};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -305,10 +305,10 @@ fn check_system<const N: usize, S: PiSystem<N>>(name: &str, sys: &S, sample: imp
     }
     // A(x) has the documented shape.
     let a = sys.zeta_matrix(&sample(&mut r));
-    for m in 0..N {
-        for k in 0..N {
+    for (m, row) in a.iter().enumerate() {
+        for (k, entry) in row.iter().enumerate() {
             if k != m && k != m + 1 {
-                assert_eq!(a[m][k], 0.0, "{name}: A[{m}][{k}] must be zero");
+                assert_eq!(*entry, 0.0, "{name}: A[{m}][{k}] must be zero");
             }
         }
     }
