@@ -4,20 +4,19 @@
 use proc_macro2::Literal;
 use quote::quote;
 
-use super::{body, state_checks, Emitted};
+use super::{body, common_methods, plant_and_controller, scalar_type, state_checks, Common, Emitted};
 use crate::dag::Graph;
 use crate::emit::{literal, straight_line};
 use crate::manifold::ManifoldLaw;
 use crate::model::{Form, Model, Scalar};
 use crate::pretty::formula;
 
+const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
+
 pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
     let n = model.n();
     let name = &model.item.ident;
-    let s = match model.scalar {
-        Scalar::F64 => quote!(f64),
-        Scalar::F32 => quote!(f32),
-    };
+    let s = scalar_type(model);
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
     let rate = match &model.form {
@@ -85,24 +84,14 @@ pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
     });
     let manifold_doc = format!("The implicit manifold function Φ(x) = {}.", show(law.phi));
 
+    let common = common_methods(
+        model,
+        Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body },
+    );
     let inherent = quote! {
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
         impl #name {
-            /// The number of states n.
-            pub const STATE_DIM: usize = #n_lit;
-
-            #[doc = #dynamics_doc]
-            #[inline]
-            pub fn dynamics(&self, x: &[#s; #n_lit], u: #s) -> [#s; #n_lit] #dynamics_body
-
-            #[doc = #control_doc]
-            #[inline]
-            pub fn control(&self, x: &[#s; #n_lit]) -> #s #control_body
-
-            /// The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below
-            /// [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.
-            #[inline]
-            pub fn try_control(&self, x: &[#s; #n_lit]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
+            #common
 
             #[doc = #manifold_doc]
             #[inline]
@@ -127,21 +116,11 @@ pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
             pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
         }
     };
+    let plant_and_controller = plant_and_controller(model);
     let traits = match model.scalar {
         Scalar::F32 => quote!(),
         Scalar::F64 => quote! {
-            #[automatically_derived]
-            impl ::pi_runtime::Plant<#n_lit> for #name {
-                #[inline]
-                fn dynamics(&self, x: &[f64; #n_lit], u: f64) -> [f64; #n_lit] { #name::dynamics(self, x, u) }
-            }
-            #[automatically_derived]
-            impl ::pi_runtime::Controller<#n_lit> for #name {
-                #[inline]
-                fn control(&self, x: &[f64; #n_lit]) -> f64 { #name::control(self, x) }
-                #[inline]
-                fn try_control(&self, x: &[f64; #n_lit]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #name::try_control(self, x) }
-            }
+            #plant_and_controller
             #[automatically_derived]
             impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
                 #[inline]

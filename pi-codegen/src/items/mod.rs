@@ -10,6 +10,8 @@ pub use theorem1::theorem1;
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
+use crate::model::{Model, Scalar};
+
 /// The generated items of one system.
 pub struct Emitted {
     pub tokens: TokenStream,
@@ -32,4 +34,65 @@ fn state_checks(n: usize) -> TokenStream {
         }
     });
     quote!(#(#checks)*)
+}
+
+/// The scalar type's tokens.
+fn scalar_type(model: &Model) -> TokenStream {
+    match model.scalar {
+        Scalar::F64 => quote!(f64),
+        Scalar::F32 => quote!(f32),
+    }
+}
+
+/// Bodies and docs of the methods every design generates.
+struct Common {
+    dynamics_doc: String,
+    dynamics_body: TokenStream,
+    control_doc: String,
+    control_body: TokenStream,
+    try_control_doc: &'static str,
+    try_control_body: TokenStream,
+}
+
+/// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
+fn common_methods(model: &Model, common: Common) -> TokenStream {
+    let s = scalar_type(model);
+    let n = Literal::usize_unsuffixed(model.n());
+    let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body } = common;
+    quote! {
+        /// The number of states n.
+        pub const STATE_DIM: usize = #n;
+
+        #[doc = #dynamics_doc]
+        #[inline]
+        pub fn dynamics(&self, x: &[#s; #n], u: #s) -> [#s; #n] #dynamics_body
+
+        #[doc = #control_doc]
+        #[inline]
+        pub fn control(&self, x: &[#s; #n]) -> #s #control_body
+
+        #[doc = #try_control_doc]
+        #[inline]
+        pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
+    }
+}
+
+/// The `Plant` and `Controller` impls (f64 only: the runtime traits are f64).
+fn plant_and_controller(model: &Model) -> TokenStream {
+    let name = &model.item.ident;
+    let n = Literal::usize_unsuffixed(model.n());
+    quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::Plant<#n> for #name {
+            #[inline]
+            fn dynamics(&self, x: &[f64; #n], u: f64) -> [f64; #n] { #name::dynamics(self, x, u) }
+        }
+        #[automatically_derived]
+        impl ::pi_runtime::Controller<#n> for #name {
+            #[inline]
+            fn control(&self, x: &[f64; #n]) -> f64 { #name::control(self, x) }
+            #[inline]
+            fn try_control(&self, x: &[f64; #n]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #name::try_control(self, x) }
+        }
+    }
 }
