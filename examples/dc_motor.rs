@@ -8,36 +8,14 @@
 mod common;
 
 use pi_runtime::check::{certify, CertifyOptions};
-use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
 
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        x2,
-        x3 - theta_a * x1.sin() - theta_b * x2,
-        -theta_c * x2 - theta_d * x3 + u,
-    ],
-)]
-pub struct DcMotor {
-    pub theta_a: f64,
-    pub theta_b: f64,
-    pub theta_c: f64,
-    pub theta_d: f64,
-    pub alpha: [f64; 3],
-}
+/// Declared once for the gallery, tests and benchmarks: see `pi_control::paper`.
+pub use pi_control::paper::DcMotor;
 
 /// The paper's parameters with all gains equal to `a`.
 pub fn system(a: f64) -> DcMotor {
-    DcMotor {
-        theta_a: 35.5391,
-        theta_b: 0.2821,
-        theta_c: 2.3112,
-        theta_d: 3.11e3,
-        alpha: [a; 3],
-    }
+    DcMotor::paper([a; 3])
 }
 
 /// Gain of the first figure.

@@ -8,24 +8,14 @@
 pub mod common;
 
 use pi_runtime::check::{certify, CertifyOptions};
-use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
 
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [-x1.powi(3) + x2, x3, u],
-)]
-pub struct Exa2 {
-    pub alpha: [f64; 3],
-}
+/// Declared once for the gallery, tests and benchmarks: see `pi_control::paper`.
+pub use pi_control::paper::Exa2;
 
 /// The paper's figure gains.
 pub fn system() -> Exa2 {
-    Exa2 {
-        alpha: [12.0, 12.0, 4.0],
-    }
+    Exa2::paper()
 }
 
 /// The corners of the cube (±1, ±1, ±1) and (2, −2, 1).

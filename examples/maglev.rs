@@ -9,36 +9,14 @@
 mod common;
 
 use pi_runtime::check::{certify, CertifyOptions};
-use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
 
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        x2 / m_b,
-        x3 / (2.0 * c_c) - m_b * g,
-        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
-    ],
-)]
-pub struct MagLev {
-    pub m_b: f64,
-    pub g: f64,
-    pub r_c: f64,
-    pub c_c: f64,
-    pub alpha: [f64; 3],
-}
+/// Declared once for the gallery, tests and benchmarks: see `pi_control::paper`.
+pub use pi_control::paper::MagLev;
 
 /// The paper's parameters and gains.
 pub fn system() -> MagLev {
-    MagLev {
-        m_b: 3.0,
-        g: 9.81,
-        r_c: 10.0,
-        c_c: 2.0,
-        alpha: [2.0; 3],
-    }
+    MagLev::paper()
 }
 
 /// Ball position, momentum, squared flux linkage (x3 > 0: λ = 2√x3).

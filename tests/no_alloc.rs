@@ -4,7 +4,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use pi_runtime::pi_system;
+use pi_control::paper::MagLev;
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
@@ -22,20 +22,9 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        x2 / m_b,
-        x3 / (2.0 * c_c) - m_b * g,
-        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
-    ],
-)]
-pub struct MagLev { pub m_b: f64, pub g: f64, pub r_c: f64, pub c_c: f64, pub alpha: [f64; 3] }
 
 fn main() {
-    let p = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
+    let p = MagLev::paper();
     let states: Vec<[f64; 3]> = (0..1000).map(|i| [0.001 * i as f64, -0.002 * i as f64, 1.0 + 0.3 * i as f64]).collect();
     let singular = [0.0, 0.0, 0.0];
     let mut sink = 0.0;

@@ -1,6 +1,7 @@
 //! The derived Theorem 1 laws against independent references:
-//! - E1–E3 (examples.md): `control` against closed forms derived by hand from method.md §1 and
-//!   typed in below (and E2's law as printed in the paper, valid for α = (2, 2, 2));
+//! - E1–E3 (examples.md, declared in `pi_control::paper`): `control` against closed forms
+//!   derived by hand from method.md §1 and typed in below (and E2's law as printed in the paper,
+//!   valid for α = (2, 2, 2));
 //! - every system, including an n = 1 and an n = 7 one with state-dependent ϑ and λ: the
 //!   closed-loop identity d/dt ζ(x) = A(x) ζ(x), the equilibrium, and internal consistency.
 //!
@@ -14,55 +15,10 @@
 //! a safe bound that a wrong law (residual O(1), see `identity_check_detects_a_wrong_law`)
 //! exceeds by orders of magnitude.
 
+use pi_control::paper::{DcMotor, Exa2, MagLev};
 use pi_runtime::{pi_system, Controller, PiSystem};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [-x1.powi(3) + x2, x3, u],
-)]
-pub struct Exa2 {
-    pub alpha: [f64; 3],
-}
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        x2 / m_b,
-        x3 / (2.0 * c_c) - m_b * g,
-        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
-    ],
-)]
-pub struct MagLev {
-    pub m_b: f64,
-    pub g: f64,
-    pub r_c: f64,
-    pub c_c: f64,
-    pub alpha: [f64; 3],
-}
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        x2,
-        x3 - theta_a * x1.sin() - theta_b * x2,
-        -theta_c * x2 - theta_d * x3 + u,
-    ],
-)]
-pub struct DcMotor {
-    pub theta_a: f64,
-    pub theta_b: f64,
-    pub theta_c: f64,
-    pub theta_d: f64,
-    pub alpha: [f64; 3],
-}
 
 /// n = 1 with a state-dependent input gain.
 #[pi_system(state = [x], input = u, gains = alpha, dynamics = [k * x.sin() + (2 + x.cos()) * u])]
@@ -237,7 +193,7 @@ fn e3_matches_hand_derived_law() {
     for i in 0..300 {
         // The paper's parameters first, then random ones.
         let p = if i < 50 {
-            DcMotor { theta_a: 35.5391, theta_b: 0.2821, theta_c: 2.3112, theta_d: 3.11e3, alpha: [r.random_range(0.1..40.0), r.random_range(0.1..40.0), r.random_range(0.1..40.0)] }
+            DcMotor::paper([r.random_range(0.1..40.0), r.random_range(0.1..40.0), r.random_range(0.1..40.0)])
         } else {
             DcMotor {
                 theta_a: r.random_range(0.0..50.0),
@@ -323,7 +279,7 @@ fn e1_closed_loop_identity() {
 
 #[test]
 fn e2_closed_loop_identity_and_equilibrium() {
-    let sys = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0, 3.0, 5.0] };
+    let sys = MagLev { alpha: [2.0, 3.0, 5.0], ..MagLev::paper() };
     check_system("E2", &sys, |r| [r.random_range(-1.0..1.0), r.random_range(-5.0..5.0), r.random_range(1.0..300.0)]);
     let x_star = sys.equilibrium();
     assert!(x_star[0] == 0.0 && x_star[1] == 0.0);
@@ -337,7 +293,7 @@ fn e2_closed_loop_identity_and_equilibrium() {
 
 #[test]
 fn e3_closed_loop_identity() {
-    let sys = DcMotor { theta_a: 35.5391, theta_b: 0.2821, theta_c: 2.3112, theta_d: 3.11e3, alpha: [10.0, 20.0, 30.0] };
+    let sys = DcMotor::paper([10.0, 20.0, 30.0]);
     check_system("E3", &sys, |r| [r.random_range(-3.0..3.0), r.random_range(-10.0..10.0), r.random_range(-50.0..50.0)]);
 }
 
@@ -410,7 +366,7 @@ fn identity_check_detects_a_wrong_law() {
             Ok(self.control(x))
         }
     }
-    let sys = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
+    let sys = MagLev::paper();
     let x = [0.2, -0.4, 90.0];
     assert!(identity_residual(&sys, &sys, &x) <= 1e-7);
     assert!(identity_residual(&sys, &Perturbed(&sys), &x) > 1e-3);
@@ -421,7 +377,7 @@ fn identity_check_detects_a_wrong_law() {
 #[test]
 fn try_control_reports_singular_and_non_finite_cases() {
     use pi_runtime::ControlError;
-    let maglev = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
+    let maglev = MagLev::paper();
     // λ = 2√x3 vanishes at x3 = 0.
     assert!(matches!(maglev.try_control(&[0.0, 0.0, 0.0]), Err(ControlError::SingularInputGain { .. })));
     // √ of a negative number: λ is NaN, reported as singular, not as a value.
