@@ -4,8 +4,6 @@
 # each).  The full measurement is benches/report.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# see benches/report.sh: rustc needs a bigger stack for the generated chain-10..12 with debuginfo
-export RUST_MIN_STACK=${RUST_MIN_STACK:-67108864}
 cargo bench --no-run
 cargo bench --bench derive -- --smoke
 cargo bench --bench compare -- --check

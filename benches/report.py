@@ -186,10 +186,6 @@ def main():
       "Its cost per call grows about ×3 per order (each nesting level triples the work of a product).\n"
       "- **SymPy op counts**: the printed-code count treats `powi` as one call, like pi-control's count; "
       "SymPy's own `count_ops` (in brackets) is the number quoted in method.md §3 (2,742 at n = 8).\n"
-      "- **rustc stack**: with debuginfo on (profile.bench has `debug = true`), rustc 1.95 overflowed "
-      "its stack compiling the generated chain-12 items (thousands of sequential `let`s); the scripts "
-      "set `RUST_MIN_STACK=67108864`. A plain `cargo bench` needs the same variable until the emitter "
-      "avoids the deep scope nesting.\n"
       "- **Noise**: see Machine. Criterion's medians and the paired ratios come from different "
       "passes of the same binary; when they disagree on a few percent, the instruction counts decide "
       "what the difference is made of (instruction counts do not see latency, e.g. of `sqrt`/division).\n")

@@ -6,10 +6,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-/tmp/tgt-bench}
-# rustc (1.95) overflows its stack on the generated chain-10..12 code when debuginfo is on
-# (profile.bench has debug = true): thousands of nested `let` scopes.  Until the emitter avoids
-# that, give rustc a bigger stack.
-export RUST_MIN_STACK=${RUST_MIN_STACK:-67108864}
 R=benches/results
 mkdir -p "$R"
 
