@@ -56,27 +56,29 @@ pub fn decay<const N: usize, M: ManifoldSystem<N>>(
     Ok(monitor.report())
 }
 
-/// The per-run table: x0, Φ(x0), largest relative residual of Φ = Φ₀e^{−αt/2} (and up to
-/// when it was resolved), final distance to the manifold, ‖x(T) − x*‖, peak |u|, status.
-pub fn table<const N: usize>(runs: &[ManifoldRun<N>]) -> String {
+/// The per-run table: x0, Φ(x0), largest relative residual of Φ = Φ₀e^{−αt/2} (pointwise,
+/// floored) and largest departure relative to |Φ₀|, up to when the law was resolved, final distance to the manifold, ‖x(T) − x*‖, peak |u|, status.
+pub fn table<'a, const N: usize>(runs: impl IntoIterator<Item = &'a ManifoldRun<N>>) -> String {
     let rows: Vec<Vec<String>> = runs
-        .iter()
+        .into_iter()
         .map(|m| {
             let r = &m.run;
-            let (phi0, res, until, dist) = match &m.decay {
+            let (phi0, res, vs0, until, dist) = match &m.decay {
                 Ok(d) => (
                     format!("{:.4e}", d.phi0),
                     format!("{:.2e}", d.max_relative_residual),
+                    format!("{:.2e}", d.max_residual_vs_phi0),
                     format!("{:.2}", d.resolved_until),
                     format!("{:.2e}", d.final_distance),
                 ),
-                Err(e) => (format!("check failed: {e}"), String::new(), String::new(), String::new()),
+                Err(e) => (format!("check failed: {e}"), String::new(), String::new(), String::new(), String::new()),
             };
             vec![
                 r.label.clone(),
                 common::vec_str(&r.x0),
                 phi0,
                 res,
+                vs0,
                 until,
                 dist,
                 format!("{:.2e}", r.final_distance),
@@ -95,6 +97,7 @@ pub fn table<const N: usize>(runs: &[ManifoldRun<N>]) -> String {
             "x0",
             "Phi(x0)",
             "max rel. residual",
+            "max |dPhi|/|Phi0|",
             "resolved to t",
             "dist(x(T), Phi=0)",
             "|x(T)-x*|",
@@ -189,4 +192,92 @@ pub fn phi_panel<const N: usize, M: ManifoldSystem<N>>(
 /// ‖x‖ of the last sample of a run.
 pub fn final_norm<const N: usize>(run: &Run<N>) -> f64 {
     run.trajectory.last().map_or(f64::NAN, |s| norm(&s.x))
+}
+
+/// A phase portrait (`x[i]` against `x[j]`, one curve per series, with a marker at each start)
+/// above a column of time panels (`x[k]` against t for each k in `time`), written to
+/// `target/plots/<name>.svg`. Text is SVG `<text>` (no font files), as in `examples/common`.
+pub fn plot_phase<const N: usize>(
+    name: &str,
+    title: &str,
+    names: &[&str; N],
+    (i, j): (usize, usize),
+    time: &[usize],
+    series: &[(String, &[pi_runtime::simulate::Sample<N>])],
+    t_max: f64,
+) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
+    use plotters::prelude::*;
+    let path = common::plot_path(name);
+    let root = SVGBackend::new(&path, (900, 560 + 180 * time.len() as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let root = root.titled(title, ("sans-serif", 22))?;
+    let (top, bottom) = root.split_vertically(520);
+    let span = |f: &dyn Fn(&pi_runtime::simulate::Sample<N>) -> f64| -> (f64, f64) {
+        let (lo, hi) = series
+            .iter()
+            .flat_map(|(_, s)| s.iter().filter(|s| s.t <= t_max).map(f))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let pad = 0.05 * (hi - lo).max(1e-9);
+        (lo - pad, hi + pad)
+    };
+    let thin = |s: &[pi_runtime::simulate::Sample<N>]| -> Vec<pi_runtime::simulate::Sample<N>> {
+        let s: Vec<_> = s.iter().filter(|s| s.t <= t_max).copied().collect();
+        let step = s.len().div_ceil(4000).max(1);
+        s.into_iter().step_by(step).collect()
+    };
+    let (x0, x1) = span(&|s| s.x[i]);
+    let (y0, y1) = span(&|s| s.x[j]);
+    let mut chart = ChartBuilder::on(&top)
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x0..x1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc(names[i])
+        .y_desc(names[j])
+        .label_style(("sans-serif", 13))
+        .light_line_style(WHITE.mix(0.0))
+        .draw()?;
+    for (k, (label, samples)) in series.iter().enumerate() {
+        let c = common::color(k);
+        let pts: Vec<(f64, f64)> = thin(samples).iter().map(|s| (s.x[i], s.x[j])).collect();
+        if let Some(&p) = pts.first() {
+            chart.draw_series(std::iter::once(Circle::new(p, 4, c.filled())))?;
+        }
+        chart
+            .draw_series(LineSeries::new(pts, c.stroke_width(1)))?
+            .label(label.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.4))
+        .label_font(("sans-serif", 12))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    let areas = bottom.split_evenly((time.len().max(1), 1));
+    for (&k, area) in time.iter().zip(areas.iter()) {
+        let (v0, v1) = span(&|s| s.x[k]);
+        let mut chart = ChartBuilder::on(area)
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t_max, v0..v1)?;
+        chart
+            .configure_mesh()
+            .x_desc("t")
+            .y_desc(names[k])
+            .label_style(("sans-serif", 13))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()?;
+        for (n, (_, samples)) in series.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = thin(samples).iter().map(|s| (s.t, s.x[k])).collect();
+            chart.draw_series(LineSeries::new(pts, common::color(n).stroke_width(1)))?;
+        }
+    }
+    root.present()?;
+    drop(root);
+    Ok(common::plot_path(name))
 }

@@ -1,0 +1,126 @@
+//! M5 (paper §5, Slotine's contracting example: neither feedback linearisable nor in
+//! strict-feedback form, and not stabilisable with a quadratic Lyapunov function):
+//!
+//! ```text
+//! x1' = x3 − θ_a x1,   x2' = −θ_b x1² − x2,   x3' = tanh(x2) − θ_c x3 − θ_d x1² + u,
+//! Φ = α1 x1 + x3 + x1² − α2 x2        (parameter-free)
+//! ```
+//!
+//! with the paper's θ = (−0.3, −0.8, −0.25, −0.75), α1 = 10, α2 = 0.1, α = 20 and
+//! x0 = (0.5, −0.5, −0.2). The derived law equals the paper's (marked correct in
+//! `../shared/spec/examples.md`). The struct fields `a1`, `a2` hold α1, α2; `alpha` is α.
+//!
+//! On the manifold x3 = −α1x1 − x1² + α2x2, so `x1' = −(α1 + θ_a)x1 − x1² + α2x2`,
+//! `x2' = −θ_b x1² − x2`: locally exponentially stable (rates α1 + θ_a = 9.7 and 1), not
+//! globally (x1' ≈ −x1² escapes for x1 ≪ −(α1 + θ_a)).
+//!
+//! Robustness study (the paper's second figure): the plant keeps the nominal θ while the
+//! controller is built with θ = 0 and with θ = (−2, −3, −4, −6). Φ is parameter-free, but the
+//! law is not (it cancels L_fΦ, which contains θ), so Φ' = −(α/2)Φ + Δ(x) with Δ the mismatch
+//! of L_fΦ: the table shows how far Φ strays from the designed decay and whether the state
+//! still converges. The paper's remark that performance "remains unaffected" is checked, not
+//! assumed: see the output.
+//!
+//! `cargo run --release --example m5` prints the tables and writes `target/plots/m5.svg`.
+
+#[path = "common/mod.rs"]
+pub mod common;
+#[path = "common_manifold/mod.rs"]
+pub mod common_manifold;
+
+use pi_runtime::pi_system;
+use pi_runtime::simulate::Simulation;
+
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
+    rate = alpha,
+    dynamics = [
+        x3 - theta_a * x1,
+        -theta_b * x1 * x1 - x2,
+        x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u,
+    ],
+)]
+pub struct Slotine {
+    pub theta_a: f64,
+    pub theta_b: f64,
+    pub theta_c: f64,
+    pub theta_d: f64,
+    pub a1: f64,
+    pub a2: f64,
+    pub alpha: f64,
+}
+
+/// The nominal plant θ = (−0.3, −0.8, −0.25, −0.75) with the paper's α1 = 10, α2 = 0.1, α = 20.
+pub fn nominal() -> Slotine {
+    with_theta([-0.3, -0.8, -0.25, -0.75])
+}
+
+/// The same gains with other parameter values (for the controller of the robustness study).
+pub fn with_theta(theta: [f64; 4]) -> Slotine {
+    Slotine { theta_a: theta[0], theta_b: theta[1], theta_c: theta[2], theta_d: theta[3], a1: 10.0, a2: 0.1, alpha: 20.0 }
+}
+
+/// The paper's initial state.
+pub const X0: [f64; 3] = [0.5, -0.5, -0.2];
+/// Integration step (RK4, u at every stage).
+pub const DT: f64 = 1e-3;
+/// Settling tolerance: ‖x‖ ≤ TOL.
+pub const TOL: f64 = 1e-6;
+
+/// The controllers of the study: (label, θ used by the controller).
+pub const CONTROLLERS: [(&str, [f64; 4]); 3] = [
+    ("nominal theta", [-0.3, -0.8, -0.25, -0.75]),
+    ("controller theta = 0", [0.0; 4]),
+    ("controller theta = (-2,-3,-4,-6)", [-2.0, -3.0, -4.0, -6.0]),
+];
+
+/// The three runs over `duration`: the nominal plant from X0 under each controller; Φ (the
+/// same for all, it is parameter-free) is checked against the designed decay.
+pub fn runs(duration: f64) -> Vec<common_manifold::ManifoldRun<3>> {
+    let plant = nominal();
+    let sim = Simulation::new().dt(DT).duration(duration);
+    CONTROLLERS
+        .iter()
+        .map(|(label, theta)| {
+            let controller = with_theta(*theta);
+            common_manifold::run(*label, &sim, &plant, &controller, &plant, plant.alpha, X0, [0.0; 3], TOL)
+        })
+        .collect()
+}
+
+/// The mismatch Δ(x) = L_fΦ(plant) − L_fΦ(controller) at x: Φ' = −(α/2)Φ + Δ(x).
+pub fn mismatch(controller_theta: [f64; 4], x: &[f64; 3]) -> f64 {
+    let (p, c) = (nominal(), with_theta(controller_theta));
+    // u = −(L_fΦ + (α/2)Φ)/L_gΦ with L_gΦ = 1, so L_fΦ(s) = −u_s(x) − (α/2)Φ(x).
+    let lf = |s: &Slotine| -s.control(x) - 0.5 * s.alpha * s.manifold(x);
+    lf(&p) - lf(&c)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let plant = nominal();
+    let runs = runs(20.0);
+    println!(
+        "M5 (Slotine): plant theta = (-0.3, -0.8, -0.25, -0.75), a1 = {}, a2 = {}, alpha = {}, x0 = {:?}, RK4 dt = {DT}, 20 s\n",
+        plant.a1, plant.a2, plant.alpha, X0
+    );
+    print!("{}", common_manifold::table(&runs));
+    println!("\nWith a mismatched controller Phi' = -(alpha/2) Phi + Delta(x): Phi no longer follows the designed");
+    println!("decay (pointwise residual >> 1 once Delta dominates; see the |dPhi|/|Phi0| column), but it stays");
+    println!("small and the state still converges, at the rate of the slow zero dynamics (x2' ~ -x2).");
+    for (label, theta) in &CONTROLLERS[1..] {
+        println!("  {label}: Delta(x0) = {:.4}", mismatch(*theta, &X0));
+    }
+    let path = common_manifold::plot(
+        "m5",
+        "M5 (Slotine): nominal plant, controllers with nominal / zero / wrong theta",
+        &["x1", "x2", "x3"],
+        &runs,
+        &plant,
+        plant.alpha,
+        4.0,
+    )?;
+    println!("\nwrote {}", path.display());
+    Ok(())
+}

@@ -1,0 +1,184 @@
+//! M6 (paper §7, orbital stabilisation of the inertia-wheel pendulum, after Ortega et al.):
+//!
+//! ```text
+//! x1' = x3,   x2' = x4,   x3' = θ_m sin x1 − b u,   x4' = u,
+//! Φ = (x2 − k x1) + (x4 − k x3)
+//! ```
+//!
+//! x1 is the pendulum angle from the upright position (θ_m sin x1 pushes it away from 0),
+//! x2 the wheel angle, x3, x4 their velocities. The derived law equals the paper's
+//! `u = −(x4 − k x3 − k θ_m sin x1 + (α/2)Φ)/(1 + k b)` (marked correct in
+//! `../shared/spec/examples.md`).
+//!
+//! What the manifold does (derived here, not in the paper): with ψ = x2 − k x1, Φ = ψ + ψ',
+//! so Φ → 0 at rate α/2 drives ψ → 0 too, and on ψ ≡ 0 the input is u = kθ_m sin x1/(1 + kb),
+//! leaving the pendulum with `x1'' = θ_m sin x1 /(1 + kb)`. For `1 + kb < 0` this is the
+//! undamped pendulum `x1'' = −a sin x1`, a = −θ_m/(1 + kb) > 0, *around the upright
+//! position*: the paper's target dynamics ξ'' = −a sin ξ. Its orbits are closed, with period
+//! `4K(sin²(A/2))/√a` for amplitude A (K the complete elliptic integral of the first kind);
+//! which orbit the motion settles on depends on the transient.
+//!
+//! Parameters (the paper gives none): θ_m = 10 (gravity-to-inertia ratio of a small pendulum),
+//! b = 1 (the paper's scaled input), k = −12 (so 1 + kb = −11 and a = 10/11, a
+//! small-oscillation period 2π/√a ≈ 6.6 s) and α = 20 (Φ decays as e^{−10t}). ψ itself decays
+//! at rate 1 whatever α (Φ = ψ + ψ'), so the transient lasts ~20 s. Starts: the link hanging
+//! at rest with the wheel at rest, x0 = (π, 0, 0, 0) as in the paper's figure (not an
+//! equilibrium of the closed loop: Φ(x0) = −kπ ≠ 0), a nearby (π − 0.1, 0, 0, 0), and a small
+//! tilt from upright (0.3, 0, 0, 0). From hanging, the transient pumps the pendulum up to an
+//! orbit of amplitude ≈ 1.44 rad < π/2 around the upright position: it oscillates in the
+//! upper half-plane, as the paper describes. (Smaller |k| or other α can leave the pendulum
+//! rotating instead: the orbit reached depends on the transient, which the formula does not
+//! control.)
+//!
+//! `cargo run --release --example m6` prints the tables and writes `target/plots/m6.svg`
+//! (phase portrait x1 against x3, and x1, x3 against time).
+
+#[path = "common/mod.rs"]
+pub mod common;
+#[path = "common_manifold/mod.rs"]
+pub mod common_manifold;
+
+use pi_runtime::invariance::{Direction, OrbitDetector, OrbitReport};
+use pi_runtime::pi_system;
+use pi_runtime::simulate::Simulation;
+
+#[pi_system(state = [x1, x2, x3, x4], input = u, manifold = x2 - k * x1 + x4 - k * x3, rate = alpha,
+    dynamics = [x3, x4, theta_m * x1.sin() - b * u, u])]
+pub struct Wheel {
+    pub theta_m: f64,
+    pub b: f64,
+    pub k: f64,
+    pub alpha: f64,
+}
+
+/// θ_m = 10, b = 1, k = −12, α = 20 (see the module documentation).
+pub fn system() -> Wheel {
+    Wheel { theta_m: 10.0, b: 1.0, k: -12.0, alpha: 20.0 }
+}
+
+/// a = −θ_m/(1 + kb): the target pendulum x1'' = −a sin x1.
+pub fn target_a(s: &Wheel) -> f64 {
+    -s.theta_m / (1.0 + s.k * s.b)
+}
+
+/// Starts: hanging at rest (the paper's), hanging slightly off, and tilted 0.3 rad from upright.
+pub fn initial_states() -> Vec<[f64; 4]> {
+    vec![[std::f64::consts::PI, 0.0, 0.0, 0.0], [std::f64::consts::PI - 0.1, 0.0, 0.0, 0.0], [0.3, 0.0, 0.0, 0.0]]
+}
+
+/// Labels of the starts.
+pub const LABELS: [&str; 3] = ["hanging (pi,0,0,0)", "(pi-0.1,0,0,0)", "tilted (0.3,0,0,0)"];
+
+/// Integration step (RK4, u at every stage).
+pub const DT: f64 = 1e-3;
+/// Relative tolerance of the periodic-orbit check (period and extremes, cycle to cycle).
+pub const ORBIT_TOL: f64 = 1e-6;
+/// Consecutive agreeing cycle pairs required.
+pub const ORBIT_CYCLES: usize = 3;
+
+/// One run: the samples, the Φ-decay check and the orbit check (section x1 = 0 crossed upward,
+/// extremes of x1).
+pub struct WheelRun {
+    /// The run and its Φ check.
+    pub run: common_manifold::ManifoldRun<4>,
+    /// The periodic-orbit check.
+    pub orbit: OrbitReport,
+}
+
+/// All runs over `duration`.
+pub fn runs(duration: f64) -> Vec<WheelRun> {
+    let sys = system();
+    let sim = Simulation::new().dt(DT).duration(duration);
+    initial_states()
+        .into_iter()
+        .zip(LABELS)
+        .map(|(x0, label)| {
+            let run = common_manifold::run(label, &sim, &sys, &sys, &sys, sys.alpha, x0, [0.0; 4], 1e-6);
+            let mut detector =
+                OrbitDetector::<4>::new(0, 0.0, Direction::Upward, 0, ORBIT_TOL, ORBIT_CYCLES).expect("valid settings");
+            for s in &run.run.trajectory.samples {
+                detector.observe(s).expect("finite samples in time order");
+            }
+            WheelRun { run, orbit: detector.report() }
+        })
+        .collect()
+}
+
+/// The complete elliptic integral of the first kind K(m) = ∫₀^{π/2} dθ/√(1 − m sin²θ), by
+/// the arithmetic–geometric mean: K(m) = π/(2 AGM(1, √(1 − m))).
+pub fn elliptic_k(m: f64) -> f64 {
+    let (mut a, mut g) = (1.0f64, (1.0 - m).sqrt());
+    for _ in 0..40 {
+        let (a1, g1) = (0.5 * (a + g), (a * g).sqrt());
+        a = a1;
+        g = g1;
+        if (a - g).abs() <= 1e-16 * a {
+            break;
+        }
+    }
+    std::f64::consts::PI / (2.0 * a)
+}
+
+/// Period of x'' = −a sin x at amplitude A (|A| < π): 4K(sin²(A/2))/√a.
+pub fn pendulum_period(a: f64, amplitude: f64) -> f64 {
+    4.0 * elliptic_k((0.5 * amplitude).sin().powi(2)) / a.sqrt()
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let sys = system();
+    let a = target_a(&sys);
+    let duration = 80.0;
+    let runs = runs(duration);
+    println!(
+        "M6 (inertia-wheel pendulum): theta_m = {}, b = {}, k = {}, alpha = {}, target x1'' = -{a} sin x1, RK4 dt = {DT}, {duration} s\n",
+        sys.theta_m, sys.b, sys.k, sys.alpha
+    );
+    print!("{}", common_manifold::table(runs.iter().map(|r| &r.run)));
+    println!("(x* = 0 is not the target here: the aim is a periodic orbit, so |x(T)-x*| is not small.)\n");
+    let rows: Vec<Vec<String>> = runs
+        .iter()
+        .map(|r| {
+            let o = &r.orbit;
+            let (period, max, min, predicted) = match o.last {
+                Some(c) => (
+                    format!("{:.9}", c.period),
+                    format!("{:.6}", c.max),
+                    format!("{:.6}", c.min),
+                    format!("{:.9}", pendulum_period(a, c.amplitude())),
+                ),
+                None => ("-".into(), "-".into(), "-".into(), "-".into()),
+            };
+            vec![
+                r.run.run.label.clone(),
+                o.cycles.to_string(),
+                period,
+                predicted,
+                max,
+                min,
+                format!("{:.1e}", o.period_change),
+                format!("{:.1e}", o.amplitude_change),
+                if o.settled { format!("yes, since t = {:.2}", o.settled_since.unwrap_or(f64::NAN)) } else { "no".into() },
+            ]
+        })
+        .collect();
+    print!(
+        "{}",
+        common::table(
+            &["run", "cycles", "period T", "4K(sin^2(A/2))/sqrt(a)", "max x1", "min x1", "dT/T", "d(extremes)/range", "settled (tol 1e-6, 3 pairs)"],
+            &rows
+        )
+    );
+    let series: Vec<(String, &[pi_runtime::simulate::Sample<4>])> =
+        runs.iter().map(|r| (r.run.run.label.clone(), r.run.run.trajectory.samples.as_slice())).collect();
+    let path = common_manifold::plot_phase(
+        "m6",
+        "M6 inertia-wheel pendulum: x1 (angle from upright) against x3, k = -12, alpha = 20",
+        &["x1", "x2", "x3", "x4"],
+        (0, 2),
+        &[0, 2],
+        &series,
+        duration,
+    )?;
+    println!("\nwrote {}", path.display());
+    Ok(())
+}
