@@ -38,26 +38,46 @@ pub enum ControlError {
 
 impl fmt::Display for ControlError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        // A NaN gain is not "nearly zero": the expression is undefined there (e.g. √ of a
+        // negative number), which is worth saying differently.
+        let size = |v: f64| if v.is_nan() { "undefined (NaN)" } else { "(nearly) zero" };
         match *self {
             ControlError::NonFiniteState { index } => {
                 write!(f, "state component x[{index}] is not finite")
             }
             ControlError::SingularInputGain { value } => write!(
                 f,
-                "the input gain λ(x) = {value:e} is (nearly) zero: u cannot act on the plant here"
+                "the input gain λ(x) = {value:e} is {}: u cannot act on the plant here",
+                size(value)
             ),
             ControlError::SingularCoupling { equation, value } => write!(
                 f,
-                "the coupling ϑ_{equation}(x) = {value:e} is (nearly) zero: virtual control φ_{equation} is undefined here"
+                "the coupling ϑ_{equation}(x) = {value:e} is {}: virtual control φ_{equation} is undefined here",
+                size(value)
             ),
             ControlError::NonFiniteOutput { value } => {
                 write!(f, "the control law evaluated to {value}")
             }
             ControlError::SingularManifoldGain { value } => write!(
                 f,
-                "L_gΦ(x) = {value:e} is (nearly) zero: the input does not act on the manifold here"
+                "L_gΦ(x) = {value:e} is {}: the input does not act on the manifold here",
+                size(value)
             ),
         }
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::ControlError;
+    use std::string::ToString;
+
+    #[test]
+    fn messages_tell_zero_from_undefined() {
+        let zero = ControlError::SingularInputGain { value: 0.0 }.to_string();
+        let nan = ControlError::SingularInputGain { value: f64::NAN }.to_string();
+        assert!(zero.contains("(nearly) zero"), "{zero}");
+        assert!(nan.contains("undefined (NaN)"), "{nan}");
     }
 }
 
