@@ -175,6 +175,39 @@ def main():
           + f"{ratio(ts, tp, 0) if ts and tp else '–'} |")
         prev_p, prev_s = po, so
     w("")
+    # ---- findings, computed from the tables above
+    w("## Findings\n")
+    for e in ["E1", "E2", "E3"]:
+        p = paired.get((f"{e}/hand", f"{e}/pi-control"))
+        ih, ig = cg.get(f"{e}/hand"), cg.get(f"{e}/pi-control")
+        if not p or ih is None or ig is None:
+            continue
+        r = float(p["ratio_median"])
+        verdict = "within" if r <= 1.05 else f"over by {100 * (r - 1.05):.1f} percentage points of"
+        w(f"- {e}: the generated law takes {r:.3f}× the hand-written time (paired), {verdict} the 1.05× target; "
+          f"it executes {ig - ih:+.0f} instructions per call ({ig / ih:.3f}×).")
+    if 9 in sy and ("chain/sympy/9", "chain/pi-control/9") in paired:
+        r = 1 / float(paired[("chain/sympy/9", "chain/pi-control/9")]["ratio_median"])
+        w(f"- chain-9: pi-control's code is {r:.1f}× faster than SymPy's (paired; target ≥ 3×) and "
+          f"{cg['chain/sympy/9'] / cg['chain/pi-control/9']:.1f}× fewer instructions; SymPy needed "
+          f"{sy[9]['sympy_total_s']:.0f} s to derive it, pi-control {float(der[9]['derive_min_ms']):.0f} ms." if 9 in der else "")
+    small = [n for n in range(2, 10) if cg.get(f"chain/sympy/{n}") and cg.get(f"chain/pi-control/{n}")
+             and cg[f"chain/sympy/{n}"] < cg[f"chain/pi-control/{n}"]]
+    if small:
+        w(f"- For small n ({', '.join(map(str, small))}) SymPy's code executes fewer instructions than "
+          f"pi-control's: the emitted op count is higher there (e.g. n = 2: "
+          f"{der[2]['ops'] if 2 in der else '?'} vs {sy[2]['printed_ops_total']}); pi-control also reads α from the struct.")
+    if 12 in der and 11 in der:
+        w(f"- Growth: pi-control's op count grows ×{int(der[12]['ops']) / int(der[11]['ops']):.2f} per order at n = 12 "
+          f"and the factor keeps falling (polynomial); SymPy's stays ≈ ×{sy[9]['printed_ops_total'] / sy[8]['printed_ops_total']:.2f} "
+          f"(exponential); run-time AD's instructions grow ≈ ×{cg['chain/ad/9'] / cg['chain/ad/8']:.1f} per order." if 'chain/ad/9' in cg else "")
+    nmax = max(der) if der else None
+    if nmax:
+        under = [n for n in der if float(der[n]["derive_min_ms"]) < 1000]
+        w(f"- Deriving takes under 1 s up to n = {max(under)}; the table stops at the first n whose "
+          f"derivation takes more than 3 s, or at n = 40 (here n = {nmax}: {int(der[nmax]['ops']):,} ops, "
+          f"{float(der[nmax]['derive_min_ms']) / 1e3:.1f} s).")
+    w("")
     w("## Notes and limits\n")
     w("- **Fairness.** pi-control reads α (and the plant parameters) from the struct at run time; "
       "the SymPy code has α = 2 folded into its constants, and the hand-written E2 law is printed for "
