@@ -333,10 +333,35 @@ pub fn decay_factor<I: Integrator>(integrator: &I, alpha: f64, h: f64) -> f64 {
 /// `n` steps of size `h` on a Φ *affine* in x (see the module documentation): the exact
 /// integration error of the law Φ(t) = Φ₀ e^{−αt/2}, before rounding. For a nonlinear Φ it is
 /// the part of the error that does not depend on Φ's curvature.
+///
+/// `R(z) e^{−z} − 1` is ≈ |z|^{p+1}/(p+1)!, far below ε for small steps, so it is not taken
+/// from [`decay_factor`] (which would cancel to rounding) but summed as the series
+/// `−e^{−z} Σ_{k>p} z^k/k!` for methods whose stability polynomial is the degree-p Taylor
+/// polynomial of e^z, i.e. explicit Runge–Kutta methods with as many stages as their order
+/// p ≤ 4 (Euler, Heun, RK4). Other methods fall back to [`decay_factor`].
 pub fn predicted_linear_residual<I: Integrator>(integrator: &I, alpha: f64, h: f64, n: usize) -> f64 {
-    let per_step = decay_factor(integrator, alpha, h) * libm::exp(0.5 * alpha * h);
+    let z = -0.5 * alpha * h;
+    let d = if I::STAGES as u32 == I::ORDER && I::ORDER <= 4 {
+        // Tail of the exponential series from k = p + 1 on.
+        let mut term = 1.0;
+        for k in 1..=I::ORDER {
+            term *= z / k as f64;
+        }
+        let mut tail = 0.0;
+        let mut k = I::ORDER + 1;
+        loop {
+            term *= z / k as f64;
+            tail += term;
+            if abs(term) <= 1e-17 * abs(tail) || k > 60 {
+                break;
+            }
+            k += 1;
+        }
+        -tail * libm::exp(-z)
+    } else {
+        decay_factor(integrator, alpha, h) * libm::exp(-z) - 1.0
+    };
     // (1 + d)ⁿ − 1 through log1p/expm1, accurate when n·d is tiny.
-    let d = per_step - 1.0;
     abs(libm::expm1(n as f64 * libm::log1p(d)))
 }
 
@@ -656,6 +681,11 @@ mod tests {
         // Leading term n|z|⁵/120 · e^{|z|} (the ratio R(z)/e^z); higher terms add ~2 %.
         let leading = 100.0 * 0.1f64.powi(5) / 120.0 * 0.1f64.exp();
         assert!((predicted - leading).abs() < 0.03 * predicted, "{predicted:e} vs {leading:e}");
+        // The series agrees with the method's own step where that is not lost to rounding.
+        let direct = (decay_factor(&Rk4, alpha, h) * (0.5 * alpha * h).exp()).powi(100) - 1.0;
+        assert!((predicted - direct.abs()).abs() < 1e-6 * predicted, "{predicted:e} vs {direct:e}");
+        let euler = predicted_linear_residual(&crate::integrate::Euler, alpha, h, 1);
+        assert!((euler - ((1.0 - 0.1) * 0.1f64.exp() - 1.0).abs()).abs() < 1e-15);
         assert!((r.max_relative_residual - predicted).abs() <= 1e-3 * predicted, "{r:?} vs {predicted:e}");
         assert!((r.max_relative_residual_at - 5.0).abs() < 1e-9, "the error grows with n");
         assert_eq!(r.samples, 101);
