@@ -218,8 +218,8 @@ fn main() {
     }
     let mut c = Criterion::default()
         .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_millis(1500))
-        .sample_size(30)
+        .measurement_time(Duration::from_millis(2000))
+        .sample_size(40)
         .configure_from_args();
     all_cases(&mut Bench(&mut c));
     c.final_summary();

@@ -151,7 +151,17 @@ def main():
         pss = f"{1 / float(ps['ratio_median']):.2f}×" if ps else "–"
         pas = f"{1 / float(pa['ratio_median']):.1f}×" if pa else "–"
         w(f"| {n} | {fmt(p)} | {fmt(s)} | {fmt(a)} | {ratio(s, p)} | {pss} | {pas} | {fmt(ip, 0)} | {fmt(is_, 0)} | {fmt(ia, 0)} | {ratio(is_, ip)} | {ratio(ia, ip, 1)} |")
-    w("\nRatios are alternative / pi-control (above 1 means pi-control is faster).\n")
+    w("\nRatios are alternative / pi-control (above 1 means pi-control is faster). ns columns: criterion medians.\n")
+    w("Paired mode (alternating batches; ns/call is the median batch time / calls):\n")
+    w("| n | SymPy ns | pi-control ns (vs SymPy) | SymPy/pi | AD ns | pi-control ns (vs AD) | AD/pi |\n|---|---|---|---|---|---|---|")
+    for n in range(2, 10):
+        ps = paired.get((f"chain/sympy/{n}", f"chain/pi-control/{n}"))
+        pa = paired.get((f"chain/ad/{n}", f"chain/pi-control/{n}"))
+        if not ps or not pa:
+            continue
+        w(f"| {n} | {fmt(float(ps['baseline_ns_per_call']))} | {fmt(float(ps['candidate_ns_per_call']))} | {1 / float(ps['ratio_median']):.2f}× "
+          f"| {fmt(float(pa['baseline_ns_per_call']))} | {fmt(float(pa['candidate_ns_per_call']))} | {1 / float(pa['ratio_median']):.1f}× |")
+    w("")
 
     # ---- size and derivation cost
     w("## chain-n: size of the emitted code and cost of the derivation\n")
@@ -219,9 +229,12 @@ def main():
       "Its cost per call grows about ×3 per order (each nesting level triples the work of a product).\n"
       "- **SymPy op counts**: the printed-code count treats `powi` as one call, like pi-control's count; "
       "SymPy's own `count_ops` (in brackets) is the number quoted in method.md §3 (2,742 at n = 8).\n"
-      "- **Noise**: see Machine. Criterion's medians and the paired ratios come from different "
-      "passes of the same binary; when they disagree on a few percent, the instruction counts decide "
-      "what the difference is made of (instruction counts do not see latency, e.g. of `sqrt`/division).\n")
+      "- **Noise**: see Machine. Criterion measures each case in its own 2-s window, so load from other "
+      "jobs that comes and goes shows up as case-to-case jumps (a few criterion medians are even "
+      "non-monotonic in n); the paired mode measures the two sides of a ratio in alternating ~1 ms "
+      "batches, which cancels slow drifts, and its ns/call columns (in `benches/results/paired.tsv`) "
+      "are the steadier ones. Instruction counts are exact but blind to latency (division, `sqrt`, "
+      "dependency chains), so a time ratio can exceed the instruction ratio.\n")
     w("## Files\n")
     w("- `benches/compare.rs` – criterion comparisons, `--check`, `--paired`, `--list`, `--callgrind` modes\n"
       "- `benches/derive.rs` – op count and derivation time (`--smoke`, `--max N`, `--write F`)\n"

@@ -35,7 +35,7 @@ if [ "${REPORT_QUICK:-0}" = 1 ]; then
   echo "criterion: --quick (REPORT_QUICK=1)" >>"$R/machine.txt"
   cargo bench --bench compare -- --quick
 else
-  echo "criterion: warm-up 0.5 s, measurement 1.5 s, 30 samples per case" >>"$R/machine.txt"
+  echo "criterion: warm-up 0.5 s, measurement 2 s, 40 samples per case" >>"$R/machine.txt"
   cargo bench --bench compare
 fi
 echo "load avg:  $(cut -d' ' -f1-3 /proc/loadavg) (after criterion)" >>"$R/machine.txt"
