@@ -16,7 +16,11 @@
 //! undamped pendulum `x1'' = −a sin x1`, a = −θ_m/(1 + kb) > 0, *around the upright
 //! position*: the paper's target dynamics ξ'' = −a sin ξ. Its orbits are closed, with period
 //! `4K(sin²(A/2))/√a` for amplitude A (K the complete elliptic integral of the first kind);
-//! which orbit the motion settles on depends on the transient.
+//! which orbit the motion settles on depends on the transient. Note what "attractive" means
+//! here: the manifold (and ψ = 0 in it) attracts at rates α/2 and 1, but on it the target is
+//! a centre, a continuum of neutrally stable closed orbits, not an isolated limit cycle. The
+//! motion converges to one of them (period and amplitude stop changing, which the orbit check
+//! measures); a perturbation later moves it to a neighbouring orbit, not back.
 //!
 //! Parameters (the paper gives none): θ_m = 10 (gravity-to-inertia ratio of a small pendulum),
 //! b = 1 (the paper's scaled input), k = −12 (so 1 + kb = −11 and a = 10/11, a
