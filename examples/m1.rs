@@ -10,6 +10,12 @@
 //! Off it, x1' = −x1 − θ_a x1⁵ + θ_a x1³ Φ(t) with Φ(t) = Φ₀e^{−αt/2}, which stays bounded.
 //! The paper gives no numbers for this example: θ_a = 1, α = 6 and a spread of starts.
 //!
+//! Reading the table: `max |dPhi|/|Phi0|` (≤ 4e-8) is RK4's error on Φ relative to its
+//! initial size; the pointwise `max rel. residual` grows to ~4e-4 by t = 20 because RK4's
+//! error scales with the state (x1² decays at rate 2) while Φ decays faster (rate 3), so the
+//! ratio grows like e^{t} until Φ reaches the rounding floor. It is integration error all the
+//! same: halving the step divides it by 16 (`tests/manifold_gallery.rs`).
+//!
 //! `cargo run --release --example m1` prints the table and writes `target/plots/m1.svg`.
 
 #[path = "common/mod.rs"]

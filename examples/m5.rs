@@ -21,6 +21,12 @@
 //! still converges. The paper's remark that performance "remains unaffected" is checked, not
 //! assumed: see the output.
 //!
+//! Reading the table: for the nominal law `max |dPhi|/|Phi0|` (≈ 4e-11) is RK4's error; the
+//! pointwise residual (≈ 3e-5) is larger for the reason given in `examples/m1.rs` (the zero
+//! dynamics decay at rate 1, Φ at rate 10). For the mismatched laws Φ stalls near 1e-4 where
+//! (α/2)Φ balances Δ(x): a departure of 1e-2 to 4e-2 of |Φ₀|, while x converges as fast as
+//! under the nominal law (settling at 13.07 s in all three runs).
+//!
 //! `cargo run --release --example m5` prints the tables and writes `target/plots/m5.svg`.
 
 #[path = "common/mod.rs"]
