@@ -90,6 +90,11 @@ impl Visitor for Collect {
     }
 }
 
+fn quantile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
 /// Paired timing, robust on a noisy shared machine: for each (baseline, candidate) pair, many
 /// rounds each timing one batch of the baseline and one of the candidate back to back (order
 /// alternating), and the median over rounds of the per-round ratio candidate/baseline.
@@ -105,49 +110,61 @@ fn paired(write: Option<String>) {
         pairs.push((format!("chain/sympy/{n}"), format!("chain/pi-control/{n}")));
         pairs.push((format!("chain/ad/{n}"), format!("chain/pi-control/{n}")));
     }
-    let rounds = 301;
-    let mut tsv = String::from("baseline\tcandidate\tratio_median\tratio_q1\tratio_q3\tbaseline_ns_per_call\tcandidate_ns_per_call\trounds\tcalls_per_batch\n");
-    println!("{:<22} {:<24} {:>9} {:>17} {:>14} {:>14}", "baseline", "candidate", "cand/base", "IQR", "base ns/call", "cand ns/call");
-    for (a, b) in pairs {
-        let (fa, fb) = (get(&a), get(&b));
-        // batch size: ~0.5 ms for the slower of the two
-        let mut k = 1;
-        loop {
-            let t = std::time::Instant::now();
-            fa(k);
-            fb(k);
-            if t.elapsed() > Duration::from_millis(1) || k > 1 << 20 {
-                break;
+    // Outer loop over blocks, inner over pairs: a burst of load from other jobs lands in one block
+    // of each pair, and the spread of the block medians shows how far to trust the pooled one.
+    let (blocks, rounds) = (5, 121);
+    let time = |f: &dyn Fn(usize), k: usize| {
+        let t = std::time::Instant::now();
+        f(k);
+        t.elapsed().as_secs_f64()
+    };
+    let calib: Vec<usize> = pairs
+        .iter()
+        .map(|(a, b)| {
+            // batch size: ~0.5 ms for the slower of the two
+            let (fa, fb) = (get(a), get(b));
+            let mut k = 1;
+            while time(fa, k) + time(fb, k) < 1e-3 && k < 1 << 20 {
+                k *= 2;
             }
-            k *= 2;
+            k
+        })
+        .collect();
+    let mut data: Vec<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> = vec![Default::default(); pairs.len()];
+    for _ in 0..blocks {
+        for (i, (a, b)) in pairs.iter().enumerate() {
+            let (fa, fb, k) = (get(a), get(b), calib[i]);
+            let mut block = Vec::with_capacity(rounds);
+            for r in 0..rounds {
+                let (x, y) = if r % 2 == 0 {
+                    let x = time(fa, k);
+                    (x, time(fb, k))
+                } else {
+                    let y = time(fb, k);
+                    (time(fa, k), y)
+                };
+                block.push(y / x);
+                data[i].1.push(x);
+                data[i].2.push(y);
+            }
+            data[i].0.extend_from_slice(&block);
+            data[i].3.push(quantile(&mut block, 0.5));
         }
-        let (mut ratios, mut ta, mut tb) = (Vec::new(), Vec::new(), Vec::new());
-        for r in 0..rounds {
-            let time = |f: &dyn Fn(usize)| {
-                let t = std::time::Instant::now();
-                f(k);
-                t.elapsed().as_secs_f64()
-            };
-            let (x, y) = if r % 2 == 0 {
-                let x = time(fa);
-                (x, time(fb))
-            } else {
-                let y = time(fb);
-                (time(fa), y)
-            };
-            ratios.push(y / x);
-            ta.push(x);
-            tb.push(y);
-        }
-        let med = |v: &mut Vec<f64>, q: f64| {
-            v.sort_by(|a, b| a.partial_cmp(b).unwrap());
-            v[((v.len() - 1) as f64 * q).round() as usize]
-        };
-        let per_call = 1e9 / (k * POINTS) as f64;
-        let (m, q1, q3) = (med(&mut ratios, 0.5), med(&mut ratios, 0.25), med(&mut ratios, 0.75));
-        let (na, nb) = (med(&mut ta, 0.5) * per_call, med(&mut tb, 0.5) * per_call);
-        println!("{a:<22} {b:<24} {m:>9.3} [{q1:>6.3}, {q3:>6.3}] {na:>14.1} {nb:>14.1}");
-        tsv += &format!("{a}\t{b}\t{m:.4}\t{q1:.4}\t{q3:.4}\t{na:.2}\t{nb:.2}\t{rounds}\t{}\n", k * POINTS);
+    }
+    let mut tsv = String::from("baseline\tcandidate\tratio_median\tratio_q1\tratio_q3\tbaseline_ns_per_call\tcandidate_ns_per_call\trounds\tcalls_per_batch\tblock_median_min\tblock_median_max\n");
+    println!("{:<22} {:<24} {:>9} {:>17} {:>17} {:>14} {:>14}", "baseline", "candidate", "cand/base", "IQR", "block medians", "base ns/call", "cand ns/call");
+    for (i, (a, b)) in pairs.iter().enumerate() {
+        let (ratios, ta, tb, meds) = &mut data[i];
+        let per_call = 1e9 / (calib[i] * POINTS) as f64;
+        let (m, q1, q3) = (quantile(ratios, 0.5), quantile(ratios, 0.25), quantile(ratios, 0.75));
+        let (lo, hi) = (quantile(meds, 0.0), quantile(meds, 1.0));
+        let (na, nb) = (quantile(ta, 0.5) * per_call, quantile(tb, 0.5) * per_call);
+        println!("{a:<22} {b:<24} {m:>9.3} [{q1:>6.3}, {q3:>6.3}] [{lo:>6.3}, {hi:>6.3}] {na:>14.1} {nb:>14.1}");
+        tsv += &format!(
+            "{a}\t{b}\t{m:.4}\t{q1:.4}\t{q3:.4}\t{na:.2}\t{nb:.2}\t{}\t{}\t{lo:.4}\t{hi:.4}\n",
+            ratios.len(),
+            calib[i] * POINTS
+        );
     }
     if let Some(path) = write {
         std::fs::write(&path, tsv).unwrap_or_else(|e| panic!("writing {path}: {e}"));

@@ -81,6 +81,7 @@ def main():
     w("## How to run\n")
     w("```sh\n"
       "export CARGO_TARGET_DIR=/tmp/tgt-bench          # any; report.sh defaults to this\n"
+      "benches/report_clean.sh [COMMIT]                # the same on a clean export (shared working tree)\n"
       "benches/report.sh                               # everything below: ~10 min on 2 cores\n"
       "cargo bench --bench compare                     # checks, then criterion: all comparisons, one run\n"
       "cargo bench --bench compare -- --check          # only the numerical cross-checks\n"
@@ -102,7 +103,7 @@ def main():
     w("## Machine\n")
     w("```\n" + machine + "\n```\n")
     w("Wall-clock numbers on this shared 2-core VM are noisy (other jobs run alongside); the paired "
-      "ratios (interleaved batches, median of 301 per-round ratios, IQR in brackets) and the callgrind "
+      "ratios (interleaved batches; 5 blocks × 121 rounds, pooled median of the per-round ratios, IQR in brackets, and the range of the 5 block medians) and the callgrind "
       "instruction counts (deterministic) are the ones to trust for small differences.\n")
 
     # ---- targets
@@ -114,7 +115,8 @@ def main():
         ih, ig = cg.get(f"{e}/hand"), cg.get(f"{e}/pi-control")
         pr = float(p["ratio_median"]) if p else None
         met = "yes" if pr is not None and pr <= 1.05 else ("no" if pr is not None else "–")
-        iqr = f"[{float(p['ratio_q1']):.3f}, {float(p['ratio_q3']):.3f}]" if p else ""
+        iqr = (f"IQR [{float(p['ratio_q1']):.3f}, {float(p['ratio_q3']):.3f}], block medians "
+               f"{float(p['block_median_min']):.3f}–{float(p['block_median_max']):.3f}") if p and "block_median_min" in p else ""
         w(f"| {e}: generated ≤ 1.05× hand-written time | paired {fmt(pr, 3)}{'×' if pr else ''} {iqr}; criterion {ratio(g, h, 3)}; instructions {ratio(ig, ih, 3)} | {met} |")
     s9, p9 = crit("chain", "sympy", "9"), crit("chain", "pi-control", "9")
     pp = paired.get(("chain/sympy/9", "chain/pi-control/9"))
@@ -194,6 +196,8 @@ def main():
             continue
         r = float(p["ratio_median"])
         verdict = "within" if r <= 1.05 else f"over by {100 * (r - 1.05):.1f} percentage points of"
+        if "block_median_min" in p and float(p["block_median_min"]) <= 1.05 < float(p["block_median_max"]):
+            verdict += " (the block medians straddle it)"
         w(f"- {e}: the generated law takes {r:.3f}× the hand-written time (paired), {verdict} the 1.05× target; "
           f"it executes {ig - ih:+.0f} instructions per call ({ig / ih:.3f}×).")
     if 9 in sy and ("chain/sympy/9", "chain/pi-control/9") in paired:
@@ -229,6 +233,11 @@ def main():
       "Its cost per call grows about ×3 per order (each nesting level triples the work of a product).\n"
       "- **SymPy op counts**: the printed-code count treats `powi` as one call, like pi-control's count; "
       "SymPy's own `count_ops` (in brackets) is the number quoted in method.md §3 (2,742 at n = 8).\n"
+      "- **CI** (`benches/ci_smoke.sh`: `cargo bench --no-run`, `derive --smoke`, `compare --check`): "
+      "about 1 min 10 s with the dependencies already built; from a cold target directory it took "
+      "7 min 13 s on this loaded VM (5 min 15 s CPU), almost all of it compiling the dev-dependencies "
+      "(criterion, plotters, nalgebra, proptest, trybuild, …), so CI needs a cached target directory "
+      "to stay under 3 minutes.\n"
       "- **Noise**: see Machine. Criterion measures each case in its own 2-s window, so load from other "
       "jobs that comes and goes shows up as case-to-case jumps (a few criterion medians are even "
       "non-monotonic in n); the paired mode measures the two sides of a ratio in alternating ~1 ms "

@@ -9,7 +9,8 @@ parenthesised printer, then checks the printed code against SymPy's own evaluati
   * every emitted expression is re-parsed by a tiny evaluator that follows the *printed text*
     (so a precedence bug in the printer changes the number) and compared with SymPy evaluating
     the cse'd form with 40-digit arithmetic; the reference values are written next to the code
-    and `benches/anchors/check.rs` (a unit test) compares the compiled Rust against them;
+    and `benches/support/checks.rs` (run by `cargo bench --bench compare -- --check`, and before
+    every measurement) compares the compiled Rust against them;
   * for small n the cse'd form is also compared with the un-cse'd u(x) (checks `cse` itself).
 
 Usage:  python3 benches/anchors/gen_sympy.py [NMAX=9] [--out benches/anchors]
