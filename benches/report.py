@@ -195,16 +195,23 @@ def main():
         if not p or ih is None or ig is None:
             continue
         r = float(p["ratio_median"])
-        verdict = "within" if r <= 1.05 else f"over by {100 * (r - 1.05):.1f} percentage points of"
+        verdict = "within the 1.05× target" if r <= 1.05 else f"over the 1.05× target by {100 * (r - 1.05):.1f} percentage points"
         if "block_median_min" in p and float(p["block_median_min"]) <= 1.05 < float(p["block_median_max"]):
             verdict += " (the block medians straddle it)"
-        w(f"- {e}: the generated law takes {r:.3f}× the hand-written time (paired), {verdict} the 1.05× target; "
+        w(f"- {e}: the generated law takes {r:.3f}× the hand-written time (paired), {verdict}; "
           f"it executes {ig - ih:+.0f} instructions per call ({ig / ih:.3f}×).")
     if 9 in sy and ("chain/sympy/9", "chain/pi-control/9") in paired:
         r = 1 / float(paired[("chain/sympy/9", "chain/pi-control/9")]["ratio_median"])
         w(f"- chain-9: pi-control's code is {r:.1f}× faster than SymPy's (paired; target ≥ 3×) and "
           f"{cg['chain/sympy/9'] / cg['chain/pi-control/9']:.1f}× fewer instructions; SymPy needed "
           f"{sy[9]['sympy_total_s']:.0f} s to derive it, pi-control {float(der[9]['derive_min_ms']):.0f} ms." if 9 in der else "")
+    slower = [(n, float(paired[(f"chain/sympy/{n}", f"chain/pi-control/{n}")]["ratio_median"])) for n in range(2, 10)
+              if (f"chain/sympy/{n}", f"chain/pi-control/{n}") in paired
+              and float(paired[(f"chain/sympy/{n}", f"chain/pi-control/{n}")]["ratio_median"]) > 1]
+    if slower:
+        w(f"- For small n pi-control's code is slower than SymPy's (paired): "
+          + ", ".join(f"n = {n}: {r:.2f}×" for n, r in slower)
+          + f"; from n = {max(n for n, _ in slower) + 1} on it is faster.")
     small = [n for n in range(2, 10) if cg.get(f"chain/sympy/{n}") and cg.get(f"chain/pi-control/{n}")
              and cg[f"chain/sympy/{n}"] < cg[f"chain/pi-control/{n}"]]
     if small:
