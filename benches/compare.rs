@@ -78,8 +78,9 @@ fn all_cases(v: &mut impl Visitor) {
 }
 
 /// Every case as a boxed "run k passes" closure, by name.
+type Case = (String, Box<dyn Fn(usize)>);
 #[derive(Default)]
-struct Collect(Vec<(String, Box<dyn Fn(usize)>)>);
+struct Collect(Vec<Case>);
 impl Visitor for Collect {
     fn visit<const N: usize, F: Fn(&[f64; N]) -> f64 + 'static>(&mut self, group: &str, id: &str, n: Option<usize>, pts: &'static [[f64; N]], f: F) {
         self.0.push((name(group, id, n), Box::new(move |k| {
@@ -130,7 +131,9 @@ fn paired(write: Option<String>) {
             k
         })
         .collect();
-    let mut data: Vec<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>)> = vec![Default::default(); pairs.len()];
+    // per pair: (per-round ratios, baseline batch times, candidate batch times, block medians)
+    type Samples = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>);
+    let mut data: Vec<Samples> = vec![Default::default(); pairs.len()];
     for _ in 0..blocks {
         for (i, (a, b)) in pairs.iter().enumerate() {
             let (fa, fb, k) = (get(a), get(b), calib[i]);
