@@ -1,5 +1,5 @@
 //! The systems of the benchmarks, defined with `#[pi_system]` exactly as a user would: E1–E3
-//! (spec/examples.md) and chain-n (spec/method.md §3) for n = 1..12, written out (an attribute
+//! (spec/examples.md, from `pi_control::paper`) and chain-n (spec/method.md §3) for n = 1..12, written out (an attribute
 //! cannot be produced by a loop; `chain_src.rs` holds the same dynamics as text for the
 //! derivation benchmark).  `check` verifies the generated laws against every alternative.
 //!
@@ -9,51 +9,8 @@ use super::{ad, hand, rel};
 use pi_runtime::pi_system;
 use std::fmt::Write;
 
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [-x1.powi(3) + x2, x3, u],
-)]
-pub struct E1 {
-    pub alpha: [f64; 3],
-}
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        x2 / m_b,
-        x3 / (2.0 * c_c) - m_b * g,
-        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
-    ],
-)]
-pub struct E2 {
-    pub m_b: f64,
-    pub g: f64,
-    pub r_c: f64,
-    pub c_c: f64,
-    pub alpha: [f64; 3],
-}
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        x2,
-        x3 - theta_a * x1.sin() - theta_b * x2,
-        -theta_c * x2 - theta_d * x3 + u,
-    ],
-)]
-pub struct E3 {
-    pub theta_a: f64,
-    pub theta_b: f64,
-    pub theta_c: f64,
-    pub theta_d: f64,
-    pub alpha: [f64; 3],
-}
+// E1–E3 as declared once for the whole package (examples, tests, benchmarks).
+pub use pi_control::paper::{DcMotor as E3, Exa2 as E1, MagLev as E2};
 
 #[inline(never)]
 pub fn gen_e1(s: &E1, x: &[f64; 3]) -> f64 {
