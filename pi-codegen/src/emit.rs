@@ -112,6 +112,14 @@ impl<'a> Emitter<'a> {
                 if constant.get() != 0.0 {
                     parts.push((constant.get(), quote!()));
                 }
+                // `±t` alone (e.g. −b_n when γ_n = 0) is `t` with a sign, not a new binding.
+                if let [(c, v)] = parts.as_slice() {
+                    if c.abs() == 1.0 && !v.is_empty() {
+                        let signed = Signed { tokens: v.clone(), negated: *c < 0.0 };
+                        self.bound.insert(id, signed.clone());
+                        return signed;
+                    }
+                }
                 // Emit −sum when every part is negative, so no leading negation is needed.
                 let negated = parts.iter().all(|(c, _)| *c < 0.0);
                 if negated {
