@@ -23,15 +23,10 @@ pub mod common;
 #[path = "common_manifold/mod.rs"]
 pub mod common_manifold;
 
-use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
+/// Declared once for the gallery and the tests: see `pi_control::paper`.
+pub use pi_control::paper::M1;
 
-#[pi_system(state = [x1, x2], input = u, manifold = x2 + x1 * x1, rate = alpha,
-    dynamics = [-x1 + theta_a * x1.powi(3) * x2, u])]
-pub struct M1 {
-    pub theta_a: f64,
-    pub alpha: f64,
-}
 
 /// θ_a = 1, α = 6 (Φ decays as e^{−3t}).
 pub fn system() -> M1 {

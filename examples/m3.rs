@@ -20,14 +20,10 @@ pub mod common;
 #[path = "common_manifold/mod.rs"]
 pub mod common_manifold;
 
-use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
+/// Declared once for the gallery and the tests: see `pi_control::paper`.
+pub use pi_control::paper::M3;
 
-#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2 + x3, rate = alpha,
-    dynamics = [-x1 + x1 * x1 + x1 * x2 + x1 * x3, x3, -x3 + u])]
-pub struct M3 {
-    pub alpha: f64,
-}
 
 /// α = 4 (Φ decays as e^{−2t}).
 pub fn system() -> M3 {

@@ -24,16 +24,10 @@ pub mod common;
 #[path = "common_manifold/mod.rs"]
 pub mod common_manifold;
 
-use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
+/// Declared once for the gallery and the tests: see `pi_control::paper`.
+pub use pi_control::paper::M4;
 
-#[pi_system(state = [x1, x2, x3], input = u, manifold = a1 * x1 + x3 + x2 - a2 * x3, rate = alpha,
-    dynamics = [-x1 + x3, x1 * x1 - x2 - 2.0 * x1 * x3 + x3, -x2 + u])]
-pub struct M4 {
-    pub a1: f64,
-    pub a2: f64,
-    pub alpha: f64,
-}
 
 /// The paper's gains: α1 = 2, α2 = 10, α = 20.
 pub fn system() -> M4 {

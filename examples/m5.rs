@@ -34,38 +34,19 @@ pub mod common;
 #[path = "common_manifold/mod.rs"]
 pub mod common_manifold;
 
-use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
-    rate = alpha,
-    dynamics = [
-        x3 - theta_a * x1,
-        -theta_b * x1 * x1 - x2,
-        x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u,
-    ],
-)]
-pub struct Slotine {
-    pub theta_a: f64,
-    pub theta_b: f64,
-    pub theta_c: f64,
-    pub theta_d: f64,
-    pub a1: f64,
-    pub a2: f64,
-    pub alpha: f64,
-}
+/// Declared once for the gallery and the tests: see `pi_control::paper`.
+pub use pi_control::paper::Slotine;
 
 /// The nominal plant θ = (−0.3, −0.8, −0.25, −0.75) with the paper's α1 = 10, α2 = 0.1, α = 20.
 pub fn nominal() -> Slotine {
-    with_theta([-0.3, -0.8, -0.25, -0.75])
+    Slotine::paper()
 }
 
 /// The same gains with other parameter values (for the controller of the robustness study).
 pub fn with_theta(theta: [f64; 4]) -> Slotine {
-    Slotine { theta_a: theta[0], theta_b: theta[1], theta_c: theta[2], theta_d: theta[3], a1: 10.0, a2: 0.1, alpha: 20.0 }
+    let [theta_a, theta_b, theta_c, theta_d] = theta;
+    Slotine { theta_a, theta_b, theta_c, theta_d, ..Slotine::paper() }
 }
 
 /// The paper's initial state.

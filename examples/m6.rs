@@ -43,17 +43,10 @@ pub mod common;
 pub mod common_manifold;
 
 use pi_runtime::invariance::{Direction, OrbitDetector, OrbitReport};
-use pi_runtime::pi_system;
 use pi_runtime::simulate::Simulation;
+/// Declared once for the gallery and the tests: see `pi_control::paper`.
+pub use pi_control::paper::Wheel;
 
-#[pi_system(state = [x1, x2, x3, x4], input = u, manifold = x2 - k * x1 + x4 - k * x3, rate = alpha,
-    dynamics = [x3, x4, theta_m * x1.sin() - b * u, u])]
-pub struct Wheel {
-    pub theta_m: f64,
-    pub b: f64,
-    pub k: f64,
-    pub alpha: f64,
-}
 
 /// θ_m = 10, b = 1, k = −12, α = 20 (see the module documentation).
 pub fn system() -> Wheel {

@@ -5,49 +5,10 @@
 //! generated gradient). Tolerances as in tests/theorem1.rs: closed forms 1e-12 relative to the
 //! reference's condition scale; the stencil identity 1e-7 (truncation and rounding ≤ 1e-9 there).
 
-use pi_runtime::{pi_system, ManifoldSystem};
+use pi_control::paper::{Slotine, Wheel, M1, M2, M3, M4, M7};
+use pi_runtime::ManifoldSystem;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-#[pi_system(state = [x1, x2], input = u, manifold = x2 + x1 * x1, rate = alpha,
-    dynamics = [-x1 + theta_a * x1.powi(3) * x2, u])]
-pub struct M1 { pub theta_a: f64, pub alpha: f64 }
-
-#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + (1.0 + a2 / 2.0) * x2 + x3, rate = alpha,
-    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
-pub struct M2 { pub a2: f64, pub alpha: f64 }
-
-#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2 + x3, rate = alpha,
-    dynamics = [-x1 + x1 * x1 + x1 * x2 + x1 * x3, x3, -x3 + u])]
-pub struct M3 { pub alpha: f64 }
-
-#[pi_system(state = [x1, x2, x3], input = u, manifold = a1 * x1 + x3 + x2 - a2 * x3, rate = alpha,
-    dynamics = [-x1 + x3, x1 * x1 - x2 - 2.0 * x1 * x3 + x3, -x2 + u])]
-pub struct M4 { pub a1: f64, pub a2: f64, pub alpha: f64 }
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
-    rate = alpha,
-    dynamics = [
-        x3 - theta_a * x1,
-        -theta_b * x1 * x1 - x2,
-        x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u,
-    ],
-)]
-pub struct Slotine {
-    pub theta_a: f64, pub theta_b: f64, pub theta_c: f64, pub theta_d: f64,
-    pub a1: f64, pub a2: f64, pub alpha: f64,
-}
-
-#[pi_system(state = [x1, x2, x3, x4], input = u, manifold = x2 - k * x1 + x4 - k * x3, rate = alpha,
-    dynamics = [x3, x4, theta_m * x1.sin() - b * u, u])]
-pub struct Wheel { pub theta_m: f64, pub b: f64, pub k: f64, pub alpha: f64 }
-
-#[pi_system(state = [x1, x2], input = u, manifold = x1 + x2, rate = alpha,
-    dynamics = [x2.powi(3), -x2.powi(3) + (1.0 + x2 * x2) * u])]
-pub struct M7 { pub alpha: f64 }
 
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0x3a71_f01d)
@@ -87,7 +48,7 @@ fn m2_matches_hand_derived_law() {
 }
 
 fn slotine_nominal() -> Slotine {
-    Slotine { theta_a: -0.3, theta_b: -0.8, theta_c: -0.25, theta_d: -0.75, a1: 10.0, a2: 0.1, alpha: 20.0 }
+    Slotine::paper()
 }
 
 #[test]
