@@ -2,11 +2,11 @@
 //! tested and benchmarked without a compiler round trip.
 //!
 //! Phases, one module each: [`parse`] (attribute and item) → [`model`] (validated declaration,
-//! keeping the user's syn nodes for spans) → [`lower`] (expressions into the hash-consed
-//! [`dag`]) → [`structure`] (strict-feedback form: γ, ϑ, λ) → [`derive`] (Theorem 1's recursion,
+//! keeping the user's syn nodes for spans) → [`lower`](mod@lower) (expressions into the hash-consed
+//! [`dag`]) → [`structure`] (strict-feedback form: γ, ϑ, λ) or [`manifold`](mod@manifold) → [`derive`](mod@derive) (Theorem 1's recursion,
 //! with the memoised Lie derivative of [`diff`]) → [`emit`] / [`items`] (straight-line code and
 //! documented items). Errors from every phase are collected in one [`ctxt::Ctxt`]; on error the
-//! struct is still emitted ([`fallback`]), so users see the real error and nothing else.
+//! struct is still emitted (module `fallback`), so users see the real error and nothing else.
 
 pub mod ctxt;
 pub mod dag;
