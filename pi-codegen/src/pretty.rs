@@ -71,7 +71,8 @@ fn write(g: &Graph, symbols: &Symbols, id: NodeId, prec: u8, out: &mut String) -
         Node::Product(factors) => {
             let numerator: Vec<_> = factors.iter().filter(|(_, p)| *p > 0).collect();
             let denominator: Vec<_> = factors.iter().filter(|(_, p)| *p < 0).collect();
-            let paren = prec > 1;
+            // A quotient inside a product needs parentheses: `a·(b / c)·d`, not `a·b / c·d`.
+            let paren = prec > 1 || (prec == 1 && !denominator.is_empty());
             if paren {
                 out.push('(');
             }

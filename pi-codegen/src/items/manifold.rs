@@ -29,14 +29,14 @@ pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
     let dynamics_body = body(&stmts, quote!([#(#values),*]));
     let mut dynamics_doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
     for (i, &o) in law.omega.iter().enumerate() {
-        dynamics_doc.push_str(&format!("- {}' = {}\n", model.states[i], show(o)));
+        dynamics_doc.push_str(&format!("- `{}' = {}`\n", model.states[i], show(o)));
     }
 
     let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
     let control_body = body(&stmts, values[0].clone());
     let control_doc = format!(
         "The P&I control law on the manifold Φ(x) = 0 (method.md §2), derived symbolically at compile time:\n\n\
-         - Φ = {}\n- L_fΦ = {}\n- L_gΦ = {}\n- u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}\n\n\
+         - `Φ = {}`\n- `L_fΦ = {}`\n- `L_gΦ = {}`\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
          with α = `self.{rate}`. Under this law Φ(x(t)) = Φ(x(0))·e^(−αt/2): the manifold is \
          invariant and attractive; what happens on it is the designer's choice of Φ. \
          Straight-line code, {control_ops} arithmetic operations. Where L_gΦ(x) vanishes the value \
@@ -82,7 +82,7 @@ pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
         #(#entries)*
         r
     });
-    let manifold_doc = format!("The implicit manifold function Φ(x) = {}.", show(law.phi));
+    let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
     let common = common_methods(
         model,

@@ -31,23 +31,23 @@ pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) ->
     let dynamics_body = body(&stmts, quote!([#(#values),*]));
     let mut dynamics_doc = String::from("The plant's dynamics as written, `x' = f(x, u)`:\n\n");
     for (i, &o) in sf.omega.iter().enumerate() {
-        dynamics_doc.push_str(&format!("- {}' = {}\n", state_names[i], formula(g, symbols, o)));
+        dynamics_doc.push_str(&format!("- `{}' = {}`\n", state_names[i], formula(g, symbols, o)));
     }
     dynamics_doc.push_str("\nStrict-feedback structure found by `#[pi_system]`:\n\n");
     for i in 0..n {
-        dynamics_doc.push_str(&format!("- γ_{} = {}\n", i + 1, formula(g, symbols, sf.gamma[i])));
+        dynamics_doc.push_str(&format!("- `γ_{} = {}`\n", i + 1, formula(g, symbols, sf.gamma[i])));
         if i + 1 < n {
-            dynamics_doc.push_str(&format!("- ϑ_{} = {}\n", i + 1, formula(g, symbols, sf.theta[i])));
+            dynamics_doc.push_str(&format!("- `ϑ_{} = {}`\n", i + 1, formula(g, symbols, sf.theta[i])));
         }
     }
-    dynamics_doc.push_str(&format!("- λ = {}\n", formula(g, symbols, sf.lambda)));
+    dynamics_doc.push_str(&format!("- `λ = {}`\n", formula(g, symbols, sf.lambda)));
 
     // control
     let (stmts, values, control_ops) = straight_line(g, model, &[t1.control]);
     let control_body = body(&stmts, values[0].clone());
     let control_doc = format!(
         "Theorem 1's control law (P&I on a strict-feedback system), derived symbolically at compile time:\n\n\
-         u(x) = −(γ_n + b_n)/λ = {}\n\n\
+         `u(x) = −(γ_n + b_n)/λ = {}`\n\n\
          with α_m = `self.{gains}[m−1]`. Straight-line code, {control_ops} arithmetic operations; \
          no allocation, no panic. Where λ(x) or some ϑ_m(x) vanish the value is not finite: use \
          [`try_control`](Self::try_control) to get an error instead.",
@@ -98,7 +98,7 @@ pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) ->
          x_{m+1} is steered to, and `Ψ_m = x_{m+1} − φ_m(x) = 0` is the implicit manifold of step m.\n\n",
     );
     for (m, &phi) in t1.virtual_controls.iter().enumerate().skip(1) {
-        virtual_doc.push_str(&format!("- φ_{m} = {}\n", formula(g, symbols, phi)));
+        virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
     let (stmts, values, _) = straight_line(g, model, &t1.zeta);
     let zeta_body = body(&stmts, quote!([#(#values),*]));
@@ -162,7 +162,7 @@ pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) ->
             #[inline]
             pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
 
-            /// The closed-loop equilibrium: the state where ζ = 0 (x*_1 = 0, x*_{m+1} = φ_m(x*)).
+            /// The closed-loop equilibrium: the state where ζ = 0 (`x*_1 = 0`, `x*_{m+1} = φ_m(x*)`).
             #[inline]
             pub fn equilibrium(&self) -> [#s; #n_lit] #equilibrium_body
 
