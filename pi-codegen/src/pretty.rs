@@ -148,3 +148,40 @@ fn number(v: f64) -> String {
         format!("{v}")
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dag::{Flattening, SymbolId};
+    use crate::model::{SymbolKind, Symbols};
+
+    fn symbols() -> Symbols {
+        let mut s = Symbols::default();
+        s.list.push(crate::model::Symbol { name: "x".into(), kind: SymbolKind::State(0) });
+        s.list.push(crate::model::Symbol { name: "m".into(), kind: SymbolKind::Parameter });
+        s.list.push(crate::model::Symbol { name: "k".into(), kind: SymbolKind::Parameter });
+        s
+    }
+
+    #[test]
+    fn a_quotient_inside_a_product_is_bracketed() {
+        let mut g = Graph::new();
+        g.set_flattening(Flattening::Shared);
+        let (x, m, k) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)), g.symbol(SymbolId(2)));
+        let x_over_m = g.div(x, m);
+        let x_over_m_times_k = g.mul(x_over_m, k);
+        let e = g.mul(m, x_over_m_times_k);
+        // Factors print in DAG order; what matters is the bracket around the quotient.
+        assert_eq!(formula(&g, &symbols(), e), "m·k·(x / m)");
+    }
+
+    #[test]
+    fn sums_signs_and_powers() {
+        let mut g = Graph::new();
+        let (x, m) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)));
+        let x3 = g.powi(x, 3);
+        let one = g.constant(1.0);
+        let e = g.sum(&[(-1.0, x3), (2.5, m), (1.0, one)]);
+        assert_eq!(formula(&g, &symbols(), e), "2.5·m − x³ + 1");
+    }
+}
