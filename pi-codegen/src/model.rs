@@ -378,6 +378,8 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
         match form {
             Form::StrictFeedback { gains } if gains == name => {
                 gains_found = true;
+                // Not a parameter: using it in an expression gets the non-scalar-field error.
+                symbols.other_fields.insert(text.clone(), field.ty.clone());
                 if !is_array_of(&field.ty, scalar, n) {
                     cx.error_spanned_by(
                         &field.ty,
