@@ -105,11 +105,6 @@ pub enum Node {
 pub struct SymbolSet(Vec<u64>);
 
 impl SymbolSet {
-    pub fn single(symbol: SymbolId) -> SymbolSet {
-        let mut set = SymbolSet::default();
-        set.insert(symbol);
-        set
-    }
     pub fn insert(&mut self, symbol: SymbolId) {
         let (word, bit) = (symbol.0 as usize / 64, symbol.0 % 64);
         if self.0.len() <= word {
@@ -131,11 +126,6 @@ impl SymbolSet {
     }
     pub fn intersects(&self, other: &SymbolSet) -> bool {
         self.0.iter().zip(&other.0).any(|(a, b)| a & b != 0)
-    }
-    pub fn iter(&self) -> impl Iterator<Item = SymbolId> + '_ {
-        self.0.iter().enumerate().flat_map(|(word, bits)| {
-            (0..64).filter(move |bit| bits & (1u64 << bit) != 0).map(move |bit| SymbolId((word * 64 + bit) as u32))
-        })
     }
 }
 
@@ -192,10 +182,6 @@ impl Graph {
 
     pub fn len(&self) -> usize {
         self.nodes.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
     }
 
     pub fn node(&self, id: NodeId) -> &Node {
@@ -385,17 +371,6 @@ impl Graph {
             }
         }
         self.intern(Node::Powf(base, exponent))
-    }
-
-    /// Children of a node, in order.
-    pub fn children(&self, id: NodeId) -> Vec<NodeId> {
-        match self.node(id) {
-            Node::Const(_) | Node::Symbol(_) => Vec::new(),
-            Node::Sum { terms, .. } => terms.iter().map(|(t, _)| *t).collect(),
-            Node::Product(factors) => factors.iter().map(|(f, _)| *f).collect(),
-            Node::Call(_, a) => vec![*a],
-            Node::Powf(a, b) => vec![*a, *b],
-        }
     }
 
     /// Evaluates `id` with `value` for each symbol (for tests and constant checks).

@@ -19,8 +19,6 @@ pub struct Theorem1 {
     pub virtual_controls: Vec<NodeId>,
     /// ζ_m = x_m − φ_{m−1}.
     pub zeta: Vec<NodeId>,
-    /// b_1, …, b_n.
-    pub b: Vec<NodeId>,
     /// u(x).
     pub control: NodeId,
     /// ½ Σ ζ_m².
@@ -41,7 +39,6 @@ pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
     let mut phi = g.constant(0.0);
     let mut virtual_controls = vec![phi];
     let mut zeta = Vec::with_capacity(n);
-    let mut b = Vec::with_capacity(n);
     let mut diagonal = Vec::with_capacity(n);
     let mut control = phi;
     for m in 0..n {
@@ -55,7 +52,6 @@ pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
         let damping = g.mul(half_alpha, zeta_m);
         let phi_dot = lie.of(g, phi);
         let b_m = g.sub(damping, phi_dot);
-        b.push(b_m);
         let numerator = g.sum(&[(-1.0, sf.gamma[m]), (-1.0, b_m)]);
         if m + 1 < n {
             phi = g.div(numerator, sf.theta[m]);
@@ -66,5 +62,5 @@ pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
     }
     let squares: Vec<(f64, NodeId)> = zeta.iter().map(|&z| (0.5, g.powi(z, 2))).collect();
     let storage = g.sum(&squares);
-    Theorem1 { virtual_controls, zeta, b, control, storage, diagonal }
+    Theorem1 { virtual_controls, zeta, control, storage, diagonal }
 }

@@ -1,26 +1,30 @@
 //! The derivation behind `#[pi_system]`, as a plain library on `proc_macro2` so it can be unit
 //! tested and benchmarked without a compiler round trip.
 //!
-//! Phases, one module each: [`parse`] (attribute and item) → [`model`] (validated declaration,
-//! keeping the user's syn nodes for spans) → [`lower`](mod@lower) (expressions into the hash-consed
-//! [`dag`]) → [`structure`] (strict-feedback form: γ, ϑ, λ) or [`manifold`](mod@manifold) → [`derive`](mod@derive) (Theorem 1's recursion,
-//! with the memoised Lie derivative of [`diff`]) → [`emit`] / [`items`] (straight-line code and
-//! documented items). Errors from every phase are collected in one [`ctxt::Ctxt`]; on error the
-//! struct is still emitted (module `fallback`), so users see the real error and nothing else.
+//! Phases, one module each: `parse` (attribute and item) → `model` (validated declaration,
+//! keeping the user's syn nodes for spans) → `lower` (expressions into the hash-consed `dag`) →
+//! `structure` (strict-feedback form: γ, ϑ, λ) or `manifold` → `derive` (Theorem 1's recursion,
+//! with the memoised Lie derivative of `diff`) → `emit` / `items` (straight-line code and
+//! documented items). Errors from every phase are collected in one `ctxt::Ctxt`; on error the
+//! struct is still emitted (`fallback`), so users see the real error and nothing else. The
+//! public surface is [`expand`] (what the proc-macro calls) and [`Derivation`] (for tests and
+//! benchmarks: op counts, sizes, and an interpreter of the derived law).
 
-pub mod ctxt;
-pub mod dag;
-pub mod derive;
-pub mod diff;
-pub mod emit;
+#![warn(missing_docs)]
+
+mod ctxt;
+mod dag;
+mod derive;
+mod diff;
+mod emit;
 mod fallback;
-pub mod items;
-pub mod lower;
-pub mod manifold;
-pub mod model;
-pub mod parse;
-pub mod pretty;
-pub mod structure;
+mod items;
+mod lower;
+mod manifold;
+mod model;
+mod parse;
+mod pretty;
+mod structure;
 
 use proc_macro2::{Span, TokenStream};
 

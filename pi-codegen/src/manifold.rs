@@ -14,10 +14,6 @@ use crate::structure::{affine_split, at_culprit};
 pub struct ManifoldLaw {
     /// Ω_i, the dynamics as written.
     pub omega: Vec<NodeId>,
-    /// f(x), the drift (Ω with u = 0).
-    pub drift: Vec<NodeId>,
-    /// g(x), the input vector field (∂Ω/∂u).
-    pub input_field: Vec<NodeId>,
     /// Φ(x).
     pub phi: NodeId,
     /// ∇Φ(x).
@@ -91,5 +87,5 @@ pub fn derive(
     let control = g.div(numerator, lie_g);
     let square = g.powi(phi, 2);
     let storage = g.scale(0.5, square);
-    Some(ManifoldLaw { omega, drift, input_field, phi, gradient, lie_f, lie_g, control, storage })
+    Some(ManifoldLaw { omega, phi, gradient, lie_f, lie_g, control, storage })
 }
