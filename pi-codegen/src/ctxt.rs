@@ -28,10 +28,6 @@ impl Ctxt {
         self.errors.push(error);
     }
 
-    pub fn has_errors(&self) -> bool {
-        !self.errors.is_empty()
-    }
-
     /// All errors combined into one, or `Ok` if there were none.
     pub fn check(&mut self) -> syn::Result<()> {
         let mut errors = std::mem::take(&mut self.errors).into_iter();

@@ -1,9 +1,7 @@
 //! Phase 6a, emission of expressions: DAG roots into straight-line `let` bindings, each shared
 //! node computed once, math through `::pi_runtime::__private` (libm underneath without std).
 
-use std::collections::HashMap;
-
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use proc_macro2::{Ident, Literal, TokenStream, TokenTree};
 use quote::{format_ident, quote};
@@ -12,7 +10,7 @@ use crate::dag::{Function, Graph, Node, NodeId};
 use crate::model::{Form, Model, Scalar, SymbolKind};
 
 /// Emits the bindings one method body needs; counts the arithmetic it emits.
-pub struct Emitter<'a> {
+struct Emitter<'a> {
     g: &'a Graph,
     model: &'a Model,
     bound: HashMap<NodeId, Signed>,
@@ -24,11 +22,11 @@ pub struct Emitter<'a> {
     statements: Vec<(Ident, TokenStream)>,
     next: usize,
     /// Arithmetic operations and function calls emitted so far.
-    pub ops: usize,
+    ops: usize,
 }
 
 impl<'a> Emitter<'a> {
-    pub fn new(g: &'a Graph, model: &'a Model) -> Emitter<'a> {
+    fn new(g: &'a Graph, model: &'a Model) -> Emitter<'a> {
         Emitter {
             g,
             model,
@@ -43,15 +41,8 @@ impl<'a> Emitter<'a> {
 
     /// The statements to put before `tail`, the expressions returned by [`Self::value`] that the
     /// body goes on to use.
-    pub fn finish(self, tail: &[TokenStream]) -> Vec<TokenStream> {
-        chunked(self.scalar(), self.statements, tail)
-    }
-
-    fn scalar(&self) -> TokenStream {
-        match self.model.scalar {
-            Scalar::F64 => quote!(f64),
-            Scalar::F32 => quote!(f32),
-        }
+    fn finish(self, tail: &[TokenStream]) -> Vec<TokenStream> {
+        chunked(self.model.scalar.ty(), self.statements, tail)
     }
 
     fn math(&self) -> TokenStream {
@@ -62,7 +53,7 @@ impl<'a> Emitter<'a> {
     }
 
     /// A literal of the scalar type (parenthesised when negative).
-    pub fn literal(&self, value: f64) -> TokenStream {
+    fn literal(&self, value: f64) -> TokenStream {
         literal(self.model.scalar, value)
     }
 
@@ -75,7 +66,7 @@ impl<'a> Emitter<'a> {
 
     /// An expression (a name, a literal or a field) holding the value of `id`, emitting the
     /// bindings it needs first.
-    pub fn value(&mut self, id: NodeId) -> TokenStream {
+    fn value(&mut self, id: NodeId) -> TokenStream {
         let signed = self.signed(id);
         if !signed.negated {
             return signed.tokens;
@@ -192,7 +183,7 @@ impl<'a> Emitter<'a> {
                     Parity::Neither => (self.value(a), false),
                 };
                 let math = self.math();
-                let f = format_ident!("{}", function_name(function));
+                let f = format_ident!("{}", function.name());
                 self.ops += 1;
                 Signed { tokens: self.bind(quote!(#math::#f(#argument))), negated }
             }
@@ -288,10 +279,6 @@ impl<'a> Emitter<'a> {
     }
 }
 
-fn function_name(function: Function) -> &'static str {
-    function.name()
-}
-
 /// `tokens` holds `value` when `negated` is false and `−value` when it is true.
 #[derive(Clone)]
 struct Signed {
@@ -317,10 +304,7 @@ fn parity(function: Function) -> Parity {
 
 /// A literal of `scalar` type, parenthesised when negative, named constants when not finite.
 pub fn literal(scalar: Scalar, value: f64) -> TokenStream {
-    let ty = match scalar {
-        Scalar::F64 => quote!(f64),
-        Scalar::F32 => quote!(f32),
-    };
+    let ty = scalar.ty();
     if value.is_nan() {
         return quote!(#ty::NAN);
     }
@@ -352,7 +336,7 @@ pub fn straight_line(g: &Graph, model: &Model, roots: &[NodeId]) -> (Vec<TokenSt
 /// many lets that hand on, as one tuple, the values used later, so the nesting stays shallow.
 const LETS_PER_BLOCK: usize = 128;
 
-fn chunked(scalar: TokenStream, statements: Vec<(Ident, TokenStream)>, tail: &[TokenStream]) -> Vec<TokenStream> {
+fn chunked(scalar: Ident, statements: Vec<(Ident, TokenStream)>, tail: &[TokenStream]) -> Vec<TokenStream> {
     let lets = |chunk: &[(Ident, TokenStream)]| -> Vec<TokenStream> {
         chunk.iter().map(|(name, expr)| quote!(let #name: #scalar = #expr;)).collect()
     };

@@ -12,17 +12,17 @@ use crate::model::{Symbols, SymbolKind};
 const NON_SMOOTH: [&str; 12] =
     ["abs", "signum", "max", "min", "floor", "ceil", "round", "trunc", "fract", "clamp", "rem_euclid", "copysign"];
 
+/// The methods besides [`Function::ALL`], with how they are written.
+const OTHER_METHODS: [(&str, &str); 3] = [("recip", "recip"), ("powi", "powi(<integer literal>)"), ("powf", "powf(<expr>)")];
+
 /// Everything a dynamics expression may call, for messages.
 pub fn supported_methods() -> String {
-    let mut names: Vec<&str> = Function::ALL.iter().map(|(n, _)| *n).collect();
-    names.extend(["recip", "powi(<integer literal>)", "powf(<expr>)"]);
+    let names: Vec<&str> = Function::ALL.iter().map(|(n, _)| *n).chain(OTHER_METHODS.iter().map(|(_, usage)| *usage)).collect();
     names.join(", ")
 }
 
 fn method_names() -> Vec<&'static str> {
-    let mut names: Vec<&str> = Function::ALL.iter().map(|(n, _)| *n).collect();
-    names.extend(["recip", "powi", "powf"]);
-    names
+    Function::ALL.iter().map(|(n, _)| *n).chain(OTHER_METHODS.iter().map(|(n, _)| *n)).collect()
 }
 
 /// What an expression may refer to.

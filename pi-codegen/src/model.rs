@@ -24,6 +24,11 @@ impl Scalar {
             Scalar::F32 => "f32",
         }
     }
+
+    /// The type as a token, for generated code.
+    pub fn ty(self) -> proc_macro2::Ident {
+        proc_macro2::Ident::new(self.name(), proc_macro2::Span::call_site())
+    }
 }
 
 /// Which of the two P&I designs the attribute asks for.
@@ -183,7 +188,7 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         },
     };
 
-    let states = values.get("state").and_then(|(key, value)| ident_list(cx, key, value, "state", "state = [x1, x2, x3]"));
+    let states = values.get("state").and_then(|(_, value)| ident_list(cx, value, "state", "state = [x1, x2, x3]"));
     if let Some(states) = &states {
         let mut seen: HashMap<String, &Ident> = HashMap::new();
         for s in states {
@@ -314,7 +319,7 @@ fn single_ident(expr: &Expr) -> Option<&Ident> {
     }
 }
 
-fn ident_list(cx: &mut Ctxt, _key: &Ident, value: &Expr, key: &str, example: &str) -> Option<Vec<Ident>> {
+fn ident_list(cx: &mut Ctxt, value: &Expr, key: &str, example: &str) -> Option<Vec<Ident>> {
     let Expr::Array(array) = ungroup(value) else {
         cx.error_spanned_by(value, format!("`{key}` must be a list of names, e.g. `{example}`"));
         return None;

@@ -46,7 +46,7 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
     let mut gamma = Vec::with_capacity(n);
     let mut theta = Vec::with_capacity(n.saturating_sub(1));
     let mut lambda = None;
-    let before = cx.has_errors();
+    // Every error path below clears `ok`, so `failed` says whether this pass reported anything.
     let mut failed = false;
 
     for (i, (e, expr)) in omega.iter().zip(&model.dynamics).enumerate() {
@@ -124,7 +124,7 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
         }
         failed |= !ok;
     }
-    if failed || (cx.has_errors() && !before) {
+    if failed {
         return None;
     }
     let omega = omega.iter().copied().collect::<Option<Vec<_>>>()?;

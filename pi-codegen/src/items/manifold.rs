@@ -4,7 +4,7 @@
 use proc_macro2::Literal;
 use quote::quote;
 
-use super::{body, common_methods, plant_and_controller, scalar_type, state_checks, Common, Emitted};
+use super::{body, common_methods, plant_and_controller, state_checks, Common, Emitted};
 use crate::dag::Graph;
 use crate::emit::{literal, straight_line};
 use crate::manifold::ManifoldLaw;
@@ -16,7 +16,7 @@ const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-fin
 pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
     let n = model.n();
     let name = &model.item.ident;
-    let s = scalar_type(model);
+    let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
     let rate = match &model.form {

@@ -10,7 +10,7 @@ pub use theorem1::theorem1;
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-use crate::model::{Model, Scalar};
+use crate::model::Model;
 
 /// The generated items of one system.
 pub struct Emitted {
@@ -36,14 +36,6 @@ fn state_checks(n: usize) -> TokenStream {
     quote!(#(#checks)*)
 }
 
-/// The scalar type's tokens.
-fn scalar_type(model: &Model) -> TokenStream {
-    match model.scalar {
-        Scalar::F64 => quote!(f64),
-        Scalar::F32 => quote!(f32),
-    }
-}
-
 /// Bodies and docs of the methods every design generates.
 struct Common {
     dynamics_doc: String,
@@ -56,7 +48,7 @@ struct Common {
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
 fn common_methods(model: &Model, common: Common) -> TokenStream {
-    let s = scalar_type(model);
+    let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
     let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body } = common;
     quote! {

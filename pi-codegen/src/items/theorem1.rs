@@ -3,7 +3,7 @@
 use proc_macro2::Literal;
 use quote::quote;
 
-use super::{body, common_methods, plant_and_controller, scalar_type, state_checks, Common, Emitted};
+use super::{body, common_methods, plant_and_controller, state_checks, Common, Emitted};
 use crate::dag::NodeId;
 use crate::derive::Theorem1;
 use crate::emit::{literal, straight_line};
@@ -17,7 +17,7 @@ const TRY_CONTROL_DOC: &str = "Theorem 1's control law, checked: an error for a 
 pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) -> Emitted {
     let n = model.n();
     let name = &model.item.ident;
-    let s = scalar_type(model);
+    let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
     let state_names: Vec<String> = model.states.iter().map(|s| s.to_string()).collect();
