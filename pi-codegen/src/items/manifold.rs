@@ -4,11 +4,11 @@
 use proc_macro2::Literal;
 use quote::quote;
 
-use super::{body, common_methods, plant_and_controller, state_checks, Common, Emitted};
+use super::{assemble, body, state_checks, Common, Emitted};
 use crate::dag::Graph;
 use crate::emit::{literal, straight_line};
 use crate::manifold::ManifoldLaw;
-use crate::model::{Form, Model, Scalar};
+use crate::model::{Form, Model};
 use crate::pretty::formula;
 
 const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
@@ -84,57 +84,44 @@ pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
     });
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
-    let common = common_methods(
-        model,
-        Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body },
-    );
-    let inherent = quote! {
-        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
-        impl #name {
-            #common
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let methods = quote! {
+        #[doc = #manifold_doc]
+        #[inline]
+        pub fn manifold(&self, x: &[#s; #n_lit]) -> #s #manifold_body
 
-            #[doc = #manifold_doc]
-            #[inline]
-            pub fn manifold(&self, x: &[#s; #n_lit]) -> #s #manifold_body
+        /// ∇Φ(x), derived symbolically.
+        #[inline]
+        pub fn manifold_gradient(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #gradient_body
 
-            /// ∇Φ(x), derived symbolically.
-            #[inline]
-            pub fn manifold_gradient(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #gradient_body
+        /// The rank-one pseudo-Riemannian metric R(x) = ∇Φ(x)ᵀ ∇Φ(x).
+        #[inline]
+        pub fn metric(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] #metric_body
 
-            /// The rank-one pseudo-Riemannian metric R(x) = ∇Φ(x)ᵀ ∇Φ(x).
-            #[inline]
-            pub fn metric(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] #metric_body
+        /// The passive output y = Φ(x).
+        #[inline]
+        pub fn passive_output(&self, x: &[#s; #n_lit]) -> #s {
+            self.manifold(x)
+        }
 
-            /// The passive output y = Φ(x).
+        /// The storage function S(x) = ½ Φ(x)²; under `control`, S' = −α S.
+        #[inline]
+        pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
+    };
+    let design_trait = quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
             #[inline]
-            pub fn passive_output(&self, x: &[#s; #n_lit]) -> #s {
-                self.manifold(x)
-            }
-
-            /// The storage function S(x) = ½ Φ(x)²; under `control`, S' = −α S.
+            fn manifold(&self, x: &[f64; #n_lit]) -> f64 { #name::manifold(self, x) }
             #[inline]
-            pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
+            fn manifold_gradient(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::manifold_gradient(self, x) }
+            #[inline]
+            fn metric(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::metric(self, x) }
+            #[inline]
+            fn passive_output(&self, x: &[f64; #n_lit]) -> f64 { #name::passive_output(self, x) }
+            #[inline]
+            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
         }
     };
-    let plant_and_controller = plant_and_controller(model);
-    let traits = match model.scalar {
-        Scalar::F32 => quote!(),
-        Scalar::F64 => quote! {
-            #plant_and_controller
-            #[automatically_derived]
-            impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
-                #[inline]
-                fn manifold(&self, x: &[f64; #n_lit]) -> f64 { #name::manifold(self, x) }
-                #[inline]
-                fn manifold_gradient(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::manifold_gradient(self, x) }
-                #[inline]
-                fn metric(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::metric(self, x) }
-                #[inline]
-                fn passive_output(&self, x: &[f64; #n_lit]) -> f64 { #name::passive_output(self, x) }
-                #[inline]
-                fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
-            }
-        },
-    };
-    Emitted { tokens: quote!(#inherent #traits), control_ops }
+    assemble(model, common, methods, design_trait, control_ops)
 }

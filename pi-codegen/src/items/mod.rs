@@ -10,7 +10,7 @@ pub use theorem1::theorem1;
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-use crate::model::Model;
+use crate::model::{Model, Scalar};
 
 /// The generated items of one system.
 pub struct Emitted {
@@ -44,6 +44,30 @@ struct Common {
     control_body: TokenStream,
     try_control_doc: &'static str,
     try_control_body: TokenStream,
+}
+
+/// The generated items of a design: one inherent impl with the common methods and the design's
+/// own `methods`, and — for f64, since the runtime traits are f64 — the `Plant` and `Controller`
+/// impls and the design's trait impl `design_trait`. An f32 system is used through its
+/// inherent methods.
+fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
+    let name = &model.item.ident;
+    let common = common_methods(model, common);
+    let inherent = quote! {
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
+        impl #name {
+            #common
+            #methods
+        }
+    };
+    let traits = match model.scalar {
+        Scalar::F32 => quote!(),
+        Scalar::F64 => {
+            let plant_and_controller = plant_and_controller(model);
+            quote!(#plant_and_controller #design_trait)
+        }
+    };
+    Emitted { tokens: quote!(#inherent #traits), control_ops }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.

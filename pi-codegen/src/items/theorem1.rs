@@ -3,12 +3,12 @@
 use proc_macro2::Literal;
 use quote::quote;
 
-use super::{body, common_methods, plant_and_controller, state_checks, Common, Emitted};
+use super::{assemble, body, state_checks, Common, Emitted};
 use crate::dag::NodeId;
 use crate::derive::Theorem1;
 use crate::emit::{literal, straight_line};
 use crate::dag::Graph;
-use crate::model::{Form, Model, Scalar};
+use crate::model::{Form, Model};
 use crate::pretty::formula;
 use crate::structure::StrictFeedback;
 
@@ -141,56 +141,42 @@ pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) ->
         a
     });
 
-    let common = common_methods(
-        model,
-        Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body },
-    );
-    let inherent = quote! {
-        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
-        impl #name {
-            #common
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let methods = quote! {
+        #[doc = #virtual_doc]
+        #[inline]
+        pub fn virtual_controls(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #virtual_body
 
-            #[doc = #virtual_doc]
-            #[inline]
-            pub fn virtual_controls(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #virtual_body
+        /// The error coordinates ζ_m = x_m − φ_{m−1}(x); under `control` they obey ζ' = A(x) ζ.
+        #[inline]
+        pub fn zeta(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #zeta_body
 
-            /// The error coordinates ζ_m = x_m − φ_{m−1}(x); under `control` they obey ζ' = A(x) ζ.
-            #[inline]
-            pub fn zeta(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #zeta_body
+        /// The storage function S(x) = ½ Σ ζ_m².
+        #[inline]
+        pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
 
-            /// The storage function S(x) = ½ Σ ζ_m².
-            #[inline]
-            pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
+        /// The closed-loop equilibrium: the state where ζ = 0 (`x*_1 = 0`, `x*_{m+1} = φ_m(x*)`).
+        #[inline]
+        pub fn equilibrium(&self) -> [#s; #n_lit] #equilibrium_body
 
-            /// The closed-loop equilibrium: the state where ζ = 0 (`x*_1 = 0`, `x*_{m+1} = φ_m(x*)`).
+        /// A(x) of the closed loop ζ' = A(x) ζ: diagonal −α_m/2, superdiagonal ϑ_m(x).
+        #[inline]
+        pub fn zeta_matrix(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] #zeta_matrix_body
+    };
+    let design_trait = quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::PiSystem<#n_lit> for #name {
             #[inline]
-            pub fn equilibrium(&self) -> [#s; #n_lit] #equilibrium_body
-
-            /// A(x) of the closed loop ζ' = A(x) ζ: diagonal −α_m/2, superdiagonal ϑ_m(x).
+            fn virtual_controls(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::virtual_controls(self, x) }
             #[inline]
-            pub fn zeta_matrix(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] #zeta_matrix_body
+            fn zeta(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::zeta(self, x) }
+            #[inline]
+            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+            #[inline]
+            fn equilibrium(&self) -> [f64; #n_lit] { #name::equilibrium(self) }
+            #[inline]
+            fn zeta_matrix(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::zeta_matrix(self, x) }
         }
     };
-    // The runtime traits are f64; an f32 system is used through its inherent methods.
-    let plant_and_controller = plant_and_controller(model);
-    let traits = match model.scalar {
-        Scalar::F32 => quote!(),
-        Scalar::F64 => quote! {
-            #plant_and_controller
-            #[automatically_derived]
-            impl ::pi_runtime::PiSystem<#n_lit> for #name {
-                #[inline]
-                fn virtual_controls(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::virtual_controls(self, x) }
-                #[inline]
-                fn zeta(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::zeta(self, x) }
-                #[inline]
-                fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
-                #[inline]
-                fn equilibrium(&self) -> [f64; #n_lit] { #name::equilibrium(self) }
-                #[inline]
-                fn zeta_matrix(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::zeta_matrix(self, x) }
-            }
-        },
-    };
-    Emitted { tokens: quote!(#inherent #traits), control_ops }
+    assemble(model, common, methods, design_trait, control_ops)
 }
