@@ -43,3 +43,14 @@ pub trait ManifoldSystem<const N: usize>: Plant<N> + Controller<N> {
     /// The storage function ½ Φ(x)².
     fn storage(&self, x: &[f64; N]) -> f64;
 }
+
+/// A tracking law `u = k(x, r)`: the input that makes the plant follow a reference whose value
+/// and first `K − 1` time derivatives `r = [r_0, r_1, …, r_{K−1}]` are known at run time.
+/// `#[pi_system(reference = r, …)]` implements it; with `r = [0; K]` it is the regulation law.
+pub trait Tracker<const N: usize, const K: usize> {
+    /// The input at state `x` for reference values `r`. May be non-finite where the law is
+    /// singular; see `try_track`.
+    fn track(&self, x: &[f64; N], r: &[f64; K]) -> f64;
+    /// The input at state `x` for reference values `r`, or why there is none.
+    fn try_track(&self, x: &[f64; N], r: &[f64; K]) -> Result<f64, ControlError>;
+}
