@@ -43,7 +43,7 @@ pub mod simulate;
 mod traits;
 
 pub use error::ControlError;
-pub use traits::{Controller, ManifoldSystem, PiSystem, Plant, Tracker};
+pub use traits::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};
 
 /// Derives the P&I controller of a plant given in strict-feedback form.
 ///

@@ -54,3 +54,22 @@ pub trait Tracker<const N: usize, const K: usize> {
     /// The input at state `x` for reference values `r`, or why there is none.
     fn try_track(&self, x: &[f64; N], r: &[f64; K]) -> Result<f64, ControlError>;
 }
+
+/// A plant with a recursive P&I controller on a chosen manifold Ψ_1 of relative degree R
+/// (`#[pi_system(manifold = Ψ_1, rate = alpha)]` with `alpha: [f64; R]`). Under the law the
+/// manifolds obey `Ψ' = A Ψ` exactly, with A = `manifold_matrix()`.
+pub trait ManifoldChain<const N: usize, const R: usize>: Plant<N> + Controller<N> {
+    /// `[Ψ_1(x), …, Ψ_R(x)]`, with `Ψ_{k+1} = L_fΨ_k + (α_k/2)Ψ_k`.
+    fn manifolds(&self, x: &[f64; N]) -> [f64; R];
+    /// A of `Ψ' = A Ψ`: diagonal −α_k/2, superdiagonal 1.
+    fn manifold_matrix(&self) -> [[f64; R]; R];
+}
+
+/// A plant with a damping (forwarding) controller `u = u_0(x) − L_gS(x)` for a storage S
+/// (`#[pi_system(storage = S, nominal = u0)]`).
+pub trait DampedSystem<const N: usize>: Plant<N> + Controller<N> {
+    /// The storage function S(x).
+    fn storage(&self, x: &[f64; N]) -> f64;
+    /// S' along the closed loop: `L_fS + L_gS·u_0 − (L_gS)²`.
+    fn storage_rate(&self, x: &[f64; N]) -> f64;
+}
