@@ -3,9 +3,9 @@
 //!
 //! Phases, one module each: `parse` (attribute and item) → `model` (validated declaration,
 //! keeping the user's syn nodes for spans) → `lower` (expressions into the hash-consed `dag`) →
-//! `structure` (strict-feedback form: γ, ϑ, λ) or `manifold` → `derive` (Theorem 1's recursion,
-//! with the memoised Lie derivative of `diff`) → `emit` / `items` (straight-line code and
-//! documented items). Errors from every phase are collected in one `ctxt::Ctxt`; on error the
+//! `designs` (one module per P&I design behind one seam: its structure check, e.g. Theorem 1's
+//! strict-feedback form, its derivation with the memoised Lie derivative of `diff`, and its
+//! items) → `emit` / `items` (straight-line code; the items every design shares). Errors from every phase are collected in one `ctxt::Ctxt`; on error the
 //! struct is still emitted (`fallback`), so users see the real error and nothing else. The
 //! public surface is [`expand`] (what the proc-macro calls) and [`Derivation`] (for tests and
 //! benchmarks: op counts, sizes, and an interpreter of the derived law).
@@ -14,13 +14,12 @@
 
 mod ctxt;
 mod dag;
-mod derive;
+mod designs;
 mod diff;
 mod emit;
 mod fallback;
 mod items;
 mod lower;
-mod manifold;
 mod model;
 mod parse;
 mod pretty;
@@ -31,7 +30,7 @@ use proc_macro2::{Span, TokenStream};
 use crate::ctxt::Ctxt;
 use crate::dag::Graph;
 use crate::lower::{lower, Scope};
-use crate::model::{Form, Model};
+use crate::model::Model;
 
 /// A derived controller: the model, its DAG and the emitted items.
 pub struct Derivation {
@@ -62,35 +61,8 @@ impl Derivation {
         let mut graph = Graph::new();
         let scope = Scope { symbols: &model.symbols, allow_input: true, context: "the dynamics" };
         let omega: Vec<_> = model.dynamics.iter().map(|e| lower(&mut cx, &mut graph, &scope, e)).collect();
-        let phi = match &model.form {
-            Form::Manifold { manifold, .. } => {
-                let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Φ" };
-                lower(&mut cx, &mut graph, &scope, manifold)
-            }
-            Form::StrictFeedback { .. } => None,
-        };
-        let (emitted, control) = match &model.form {
-            Form::StrictFeedback { .. } => {
-                // Structure is checked even when some equation failed to lower, so one compile
-                // reports every problem.
-                let sf = structure::strict_feedback(&mut cx, &mut graph, &model, &omega);
-                cx.check()?;
-                let sf = sf.ok_or_else(|| syn::Error::new(Span::call_site(), "the dynamics are not in strict-feedback form"))?;
-                let t1 = derive::theorem1(&mut graph, &model, &sf);
-                overflow_check(&graph)?;
-                (items::theorem1(&graph, &model, &sf, &t1), t1.control)
-            }
-            Form::Manifold { manifold, .. } => {
-                cx.check()?;
-                let omega: Vec<_> = omega.into_iter().flatten().collect();
-                let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
-                let law = manifold::derive(&mut cx, &mut graph, &model, omega, phi, manifold);
-                cx.check()?;
-                let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
-                overflow_check(&graph)?;
-                (items::manifold(&graph, &model, &law), law.control)
-            }
-        };
+        let designed = designs::of(&model.form).derive(&mut cx, &mut graph, &model, omega)?;
+        let designs::Designed { emitted, control } = designed;
         Ok(Derivation { model, graph, emitted, control })
     }
 
@@ -133,16 +105,6 @@ impl Derivation {
         let generated = &self.emitted.tokens;
         quote::quote!(#item #generated)
     }
-}
-
-fn overflow_check(graph: &Graph) -> syn::Result<()> {
-    if graph.overflowed() {
-        return Err(syn::Error::new(
-            Span::call_site(),
-            "an integer power in the derivation exceeds i32: use smaller `powi` exponents",
-        ));
-    }
-    Ok(())
 }
 
 /// Expands `#[pi_system(attr)] item`: the struct and its controller, or the struct and the errors.

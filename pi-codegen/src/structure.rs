@@ -1,5 +1,6 @@
-//! Phase 4, structure: decides whether the lowered dynamics are in strict-feedback form and
-//! extracts γ_i, ϑ_i and λ (method.md §1), or reports which sub-expression breaks which rule.
+//! Shared structure checks: exact affinity of a lowered expression in a symbol, the split of
+//! dynamics into f(x) + g(x)·u that every input-affine design starts from, and the error that
+//! points at the sub-expression breaking affinity.
 //!
 //! Affinity in a symbol s is decided exactly on the canonical DAG: `e` is affine in s when
 //! ∂e/∂s does not depend on s. Then the coefficient is ∂e/∂s and the rest is e with s = 0.
@@ -9,20 +10,8 @@ use syn::Expr;
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId, SymbolId};
 use crate::diff::{substitute, Derivative};
-use crate::lower::{lower, occurrences, sub_expressions, Scope};
+use crate::lower::{lower, sub_expressions, Scope};
 use crate::model::Model;
-
-/// `Ω_i = γ_i + ϑ_i x_{i+1}` (i < n), `Ω_n = γ_n + λ u`.
-pub struct StrictFeedback {
-    /// Ω_i, the right-hand sides as written (Ω_n contains u).
-    pub omega: Vec<NodeId>,
-    /// γ_i, i = 1..n.
-    pub gamma: Vec<NodeId>,
-    /// ϑ_i, i = 1..n−1.
-    pub theta: Vec<NodeId>,
-    /// λ(x).
-    pub lambda: NodeId,
-}
 
 /// The coefficient and rest of `e` in `symbol`, if `e` is affine in it.
 pub fn affine_split(g: &mut Graph, e: NodeId, symbol: SymbolId) -> Option<(NodeId, NodeId)> {
@@ -35,110 +24,43 @@ pub fn affine_split(g: &mut Graph, e: NodeId, symbol: SymbolId) -> Option<(NodeI
     Some((coefficient, rest))
 }
 
-/// Checks the structure of `omega` (lowered from `model.dynamics`; `None` where lowering
-/// failed, which skips that equation so the others still get checked).
-pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Option<NodeId>]) -> Option<StrictFeedback> {
-    let n = model.n();
+/// `x' = f(x) + g(x)·u`: the drift f and the input field g of `omega` (lowered from
+/// `model.dynamics`), or `None` after an error at each equation that is not affine in u.
+/// `design` names the design in the message ("the manifold design").
+pub fn input_affine(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[NodeId], design: &str) -> Option<InputAffine> {
     let symbols = &model.symbols;
     let input = symbols.input();
     let u_name = model.input.to_string();
     let scope = Scope { symbols, allow_input: true, context: "the dynamics" };
-    let mut gamma = Vec::with_capacity(n);
-    let mut theta = Vec::with_capacity(n.saturating_sub(1));
-    let mut lambda = None;
-    // Every error path below clears `ok`, so `failed` says whether this pass reported anything.
-    let mut failed = false;
-
-    for (i, (e, expr)) in omega.iter().zip(&model.dynamics).enumerate() {
-        let Some(e) = *e else {
-            failed = true;
-            continue;
-        };
-        let eq = i + 1;
-        let state_i = &model.states[i];
-        let mut ok = true;
-        // States beyond x_{i+1} may not appear in equation i.
-        for j in (i + 2)..n {
-            if g.depends_on(e, symbols.state(j)) {
-                let name = model.states[j].to_string();
-                let allowed: Vec<String> = model.states[..=i + 1].iter().map(|s| format!("`{s}`")).collect();
-                at_occurrence(cx, expr, &name, format!(
-                    "equation {eq} ({state_i}') uses `{name}`, but in strict-feedback form x_{eq}' may depend only on {}; reorder the states so each equation reaches only one state further",
-                    allowed.join(", ")
-                ));
+    let mut drift = Vec::new();
+    let mut input_field = Vec::new();
+    let mut ok = true;
+    for (i, (&e, expr)) in omega.iter().zip(&model.dynamics).enumerate() {
+        match affine_split(g, e, input) {
+            Some((coefficient, rest)) => {
+                input_field.push(coefficient);
+                drift.push(rest);
+            }
+            None => {
+                let message = format!(
+                    "equation {} ({}') is not affine in the input `{u_name}`: {design} needs x' = f(x) + g(x)·{u_name}, with g free of `{u_name}`",
+                    i + 1,
+                    model.states[i]
+                );
+                at_culprit(cx, g, &scope, expr, input, message);
                 ok = false;
             }
         }
-        if i + 1 < n {
-            if g.depends_on(e, input) {
-                at_occurrence(cx, expr, &u_name, format!(
-                    "the input `{u_name}` appears in equation {eq} ({state_i}'), but in strict-feedback form it may act only in the last equation ({}'); move it, or reorder the states",
-                    model.states[n - 1]
-                ));
-                ok = false;
-            }
-            let next = symbols.state(i + 1);
-            let earlier = if i == 0 { "x_1".to_string() } else { format!("x_1..x_{eq}") };
-            let next_name = model.states[i + 1].to_string();
-            if !g.depends_on(e, next) {
-                cx.error_spanned_by(expr, format!(
-                    "equation {eq} ({state_i}') does not depend on `{next_name}`: its coefficient ϑ_{eq} is identically zero, so `{next_name}` cannot steer `{state_i}` and the chain from the input is broken; strict-feedback form needs x_{eq}' = γ_{eq}({earlier}) + ϑ_{eq}({earlier})·{next_name} with ϑ_{eq} ≠ 0"
-                ));
-                ok = false;
-            } else if ok {
-                match affine_split(g, e, next) {
-                    Some((coefficient, rest)) => {
-                        theta.push(coefficient);
-                        gamma.push(rest);
-                    }
-                    None => {
-                        let message = format!(
-                            "equation {eq} ({state_i}') is not affine in `{next_name}`: strict-feedback form needs x_{eq}' = γ_{eq}({earlier}) + ϑ_{eq}({earlier})·{next_name}, with the coefficient ϑ_{eq} free of `{next_name}`"
-                        );
-                        at_culprit(cx, g, &scope, expr, next, message);
-                        ok = false;
-                    }
-                }
-            }
-        } else {
-            if !g.depends_on(e, input) {
-                cx.error_spanned_by(expr, format!(
-                    "the input `{u_name}` does not appear in the last equation ({state_i}'): λ(x) ≡ 0, so the controller has nothing to act with; the last equation must read γ_n(x) + λ(x)·{u_name} with λ ≠ 0"
-                ));
-                ok = false;
-            } else if ok {
-                match affine_split(g, e, input) {
-                    Some((coefficient, rest)) => {
-                        lambda = Some(coefficient);
-                        gamma.push(rest);
-                    }
-                    None => {
-                        let message = format!(
-                            "the last equation ({state_i}') is not affine in the input `{u_name}`: it must read γ_n(x) + λ(x)·{u_name}, with λ free of `{u_name}`"
-                        );
-                        at_culprit(cx, g, &scope, expr, input, message);
-                        ok = false;
-                    }
-                }
-            }
-        }
-        failed |= !ok;
     }
-    if failed {
-        return None;
-    }
-    let omega = omega.iter().copied().collect::<Option<Vec<_>>>()?;
-    Some(StrictFeedback { omega, gamma, theta, lambda: lambda? })
+    ok.then_some(InputAffine { drift, input_field })
 }
 
-/// Errors at the first occurrence of `name` in `expr` (or the whole expression).
-fn at_occurrence(cx: &mut Ctxt, expr: &Expr, name: &str, message: String) {
-    let mut found = Vec::new();
-    occurrences(expr, name, &mut found);
-    match found.first() {
-        Some(ident) => cx.error_spanned_by(ident, message),
-        None => cx.error_spanned_by(expr, message),
-    }
+/// The dynamics split as `x' = f(x) + g(x)·u`.
+pub struct InputAffine {
+    /// f(x).
+    pub drift: Vec<NodeId>,
+    /// g(x).
+    pub input_field: Vec<NodeId>,
 }
 
 /// Errors at the smallest sub-expression of `expr` that is not affine in `symbol` while all its

@@ -1,11 +1,6 @@
-//! Phase 6b, emission of items: the methods and trait impls of each design, documented with the
-//! derived laws so `cargo doc` shows users what their controller is.
-
-mod manifold;
-mod theorem1;
-
-pub use manifold::manifold;
-pub use theorem1::theorem1;
+//! Phase 6b, emission of items: what every design's items go through. Each design (in
+//! `designs`) builds its [`Common`] methods and its own methods, documented with the derived
+//! laws so `cargo doc` shows users what their controller is, and hands them to [`assemble`].
 
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -19,12 +14,12 @@ pub struct Emitted {
     pub control_ops: usize,
 }
 
-fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
+pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
     quote!({ #(#statements)* #value })
 }
 
 /// `try_control`'s first step: an error for the first non-finite state component.
-fn state_checks(n: usize) -> TokenStream {
+pub fn state_checks(n: usize) -> TokenStream {
     let checks = (0..n).map(|i| {
         let i = Literal::usize_unsuffixed(i);
         quote! {
@@ -37,20 +32,20 @@ fn state_checks(n: usize) -> TokenStream {
 }
 
 /// Bodies and docs of the methods every design generates.
-struct Common {
-    dynamics_doc: String,
-    dynamics_body: TokenStream,
-    control_doc: String,
-    control_body: TokenStream,
-    try_control_doc: &'static str,
-    try_control_body: TokenStream,
+pub struct Common {
+    pub dynamics_doc: String,
+    pub dynamics_body: TokenStream,
+    pub control_doc: String,
+    pub control_body: TokenStream,
+    pub try_control_doc: &'static str,
+    pub try_control_body: TokenStream,
 }
 
 /// The generated items of a design: one inherent impl with the common methods and the design's
 /// own `methods`, and — for f64, since the runtime traits are f64 — the `Plant` and `Controller`
 /// impls and the design's trait impl `design_trait`. An f32 system is used through its
 /// inherent methods.
-fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
+pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
     let name = &model.item.ident;
     let common = common_methods(model, common);
     let inherent = quote! {

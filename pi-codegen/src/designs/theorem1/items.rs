@@ -2,29 +2,26 @@
 
 use proc_macro2::Literal;
 use quote::quote;
+use syn::Ident;
 
-use super::{assemble, body, state_checks, Common, Emitted};
-use crate::dag::NodeId;
-use crate::derive::Theorem1;
+use super::law::Theorem1;
+use super::structure::StrictFeedback;
+use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::dag::Graph;
-use crate::model::{Form, Model};
+use crate::items::{assemble, body, state_checks, Common, Emitted};
+use crate::model::Model;
 use crate::pretty::formula;
-use crate::structure::StrictFeedback;
 
 const TRY_CONTROL_DOC: &str = "Theorem 1's control law, checked: an error for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-pub fn theorem1(g: &Graph, model: &Model, sf: &StrictFeedback, t1: &Theorem1) -> Emitted {
+pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1: &Theorem1) -> Emitted {
     let n = model.n();
     let name = &model.item.ident;
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
     let state_names: Vec<String> = model.states.iter().map(|s| s.to_string()).collect();
-    let gains = match &model.form {
-        Form::StrictFeedback { gains } => gains.to_string(),
-        Form::Manifold { .. } => String::new(),
-    };
+    let gains = gains.to_string();
 
     // dynamics
     let (stmts, values, _) = straight_line(g, model, &sf.omega);

@@ -1,14 +1,13 @@
-//! Phases 4–5 for the manifold design (method.md §2): checks that the dynamics are affine in u,
-//! splits them into f(x) + g(x)·u, and derives u = −(L_fΦ + (α/2)Φ)/L_gΦ for the designer's Φ.
+//! The manifold design's derivation (method.md §2): splits the dynamics into f(x) + g(x)·u and
+//! derives u = −(L_fΦ + (α/2)Φ)/L_gΦ for the designer's Φ.
 
 use syn::Expr;
 
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
 use crate::diff::Derivative;
-use crate::lower::Scope;
 use crate::model::Model;
-use crate::structure::{affine_split, at_culprit};
+use crate::structure::{input_affine, InputAffine};
 
 /// The manifold design as DAG roots.
 pub struct ManifoldLaw {
@@ -38,32 +37,8 @@ pub fn derive(
     manifold: &Expr,
 ) -> Option<ManifoldLaw> {
     let symbols = &model.symbols;
-    let input = symbols.input();
     let u_name = model.input.to_string();
-    let scope = Scope { symbols, allow_input: true, context: "the dynamics" };
-    let mut drift = Vec::new();
-    let mut input_field = Vec::new();
-    let mut ok = true;
-    for (i, (&e, expr)) in omega.iter().zip(&model.dynamics).enumerate() {
-        match affine_split(g, e, input) {
-            Some((coefficient, rest)) => {
-                input_field.push(coefficient);
-                drift.push(rest);
-            }
-            None => {
-                let message = format!(
-                    "equation {} ({}') is not affine in the input `{u_name}`: the manifold design needs x' = f(x) + g(x)·{u_name}, with g free of `{u_name}`",
-                    i + 1,
-                    model.states[i]
-                );
-                at_culprit(cx, g, &scope, expr, input, message);
-                ok = false;
-            }
-        }
-    }
-    if !ok {
-        return None;
-    }
+    let InputAffine { drift, input_field } = input_affine(cx, g, model, &omega, "the manifold design")?;
     let gradient: Vec<NodeId> =
         (0..model.n()).map(|i| Derivative::partial(g, symbols.state(i)).of(g, phi)).collect();
     let dot = |g: &mut Graph, field: &[NodeId]| {

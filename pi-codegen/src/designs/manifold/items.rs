@@ -3,26 +3,24 @@
 
 use proc_macro2::Literal;
 use quote::quote;
+use syn::Ident;
 
-use super::{assemble, body, state_checks, Common, Emitted};
+use super::law::ManifoldLaw;
 use crate::dag::Graph;
 use crate::emit::{literal, straight_line};
-use crate::manifold::ManifoldLaw;
-use crate::model::{Form, Model};
+use crate::items::{assemble, body, state_checks, Common, Emitted};
+use crate::model::Model;
 use crate::pretty::formula;
 
 const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
+pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Emitted {
     let n = model.n();
     let name = &model.item.ident;
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
-    let rate = match &model.form {
-        Form::Manifold { rate, .. } => rate.to_string(),
-        Form::StrictFeedback { .. } => String::new(),
-    };
+    let rate = rate.to_string();
     let show = |id| formula(g, symbols, id);
 
     let (stmts, values, _) = straight_line(g, model, &law.omega);

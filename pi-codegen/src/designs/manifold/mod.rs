@@ -1,0 +1,35 @@
+//! The four steps on a designer's manifold Φ(x) = 0 (method.md §2): `manifold = Φ, rate = alpha`
+//! with a scalar α, the input acting on Φ directly.
+
+mod items;
+mod law;
+
+use proc_macro2::Span;
+use syn::{Expr, Ident};
+
+use super::{overflow_check, Design, Designed};
+use crate::ctxt::Ctxt;
+use crate::dag::{Graph, NodeId};
+use crate::lower::{lower, Scope};
+use crate::model::Model;
+
+/// The declaration: Φ as written and the scalar field holding α.
+pub struct Manifold<'a> {
+    pub manifold: &'a Expr,
+    pub rate: &'a Ident,
+}
+
+impl Design for Manifold<'_> {
+    fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
+        let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Φ" };
+        let phi = lower(cx, g, &scope, self.manifold);
+        cx.check()?;
+        let omega: Vec<_> = omega.into_iter().flatten().collect();
+        let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
+        let law = law::derive(cx, g, model, omega, phi, self.manifold);
+        cx.check()?;
+        let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        overflow_check(g)?;
+        Ok(Designed { emitted: items::manifold(g, model, self.rate, &law), control: law.control })
+    }
+}

@@ -1,0 +1,49 @@
+//! The P&I designs, one module each behind the [`Design`] seam: a design owns its structure
+//! check, its derivation and its items; `lib.rs` lowers the dynamics and calls [`of`] once.
+//!
+//! Every design emits through `items::assemble` (the common methods and trait impls), so what
+//! all designs share is written once. Adding a design: a module here, a `Form` variant in
+//! `model`, and its line in [`of`].
+
+mod manifold;
+mod theorem1;
+
+use proc_macro2::Span;
+
+use crate::ctxt::Ctxt;
+use crate::dag::{Graph, NodeId};
+use crate::items::Emitted;
+use crate::model::{Form, Model};
+
+/// A derived design: its emitted items and the DAG root of u(x) (for `Derivation::evaluate_control`).
+pub struct Designed {
+    pub emitted: Emitted,
+    pub control: NodeId,
+}
+
+/// One P&I design.
+pub trait Design {
+    /// Lowers the design's own expressions, checks what it needs of the dynamics `omega` (lowered
+    /// from `model.dynamics`; `None` where lowering failed), derives the law and emits the items.
+    /// Errors go into `cx`, which is checked before anything is derived from a broken model.
+    fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed>;
+}
+
+/// The design the attribute asks for: the one dispatch from `Form` to design.
+pub fn of(form: &Form) -> Box<dyn Design + '_> {
+    match form {
+        Form::StrictFeedback { gains } => Box::new(theorem1::Theorem1 { gains }),
+        Form::Manifold { manifold, rate } => Box::new(manifold::Manifold { manifold, rate }),
+    }
+}
+
+/// An error when some integer power in the derivation overflowed i32.
+fn overflow_check(graph: &Graph) -> syn::Result<()> {
+    if graph.overflowed() {
+        return Err(syn::Error::new(
+            Span::call_site(),
+            "an integer power in the derivation exceeds i32: use smaller `powi` exponents",
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,31 @@
+//! Theorem 1 on a strict-feedback system (method.md §1): `gains = alpha`, one α_m per state.
+
+mod items;
+mod law;
+mod structure;
+
+use proc_macro2::Span;
+use syn::Ident;
+
+use super::{overflow_check, Design, Designed};
+use crate::ctxt::Ctxt;
+use crate::dag::{Graph, NodeId};
+use crate::model::Model;
+
+/// The declaration: the `[f64; n]` field holding α_1..α_n.
+pub struct Theorem1<'a> {
+    pub gains: &'a Ident,
+}
+
+impl Design for Theorem1<'_> {
+    fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
+        // Structure is checked even when some equation failed to lower, so one compile reports
+        // every problem.
+        let sf = structure::strict_feedback(cx, g, model, &omega);
+        cx.check()?;
+        let sf = sf.ok_or_else(|| syn::Error::new(Span::call_site(), "the dynamics are not in strict-feedback form"))?;
+        let t1 = law::theorem1(g, model, &sf);
+        overflow_check(g)?;
+        Ok(Designed { emitted: items::theorem1(g, model, self.gains, &sf, &t1), control: t1.control })
+    }
+}
