@@ -10,6 +10,16 @@
 //! `ε^{4/5} ≈ 3e-13` relative to the problem's scale. The step is rounded to a power of two
 //! so that `x ± h` and `x ± h/2` are exact.
 //!
+//! # f32 systems
+//!
+//! Every check takes the system in its own scalar (`PiSystem<N, f32>` for a `scalar = f32`
+//! design), evaluates the system's functions in that scalar, and computes with the results
+//! widened to f64: finite differences, eigenvalues (nalgebra) and the Lyapunov equation are
+//! f64. The finite-difference step follows the system's precision, `h ≈ ε^{1/5}` with ε the
+//! *system's* machine epsilon (2^{-5} for f32), so an f32 law's derivatives are good to about
+//! `ε_f32^{4/5} ≈ 3e-6`, and the tolerances below scale with ε accordingly. The sweep
+//! simulates in the system's scalar: it runs the exact f32 law with f32 arithmetic.
+//!
 //! The eigenvalue functions need nalgebra's real Schur decomposition, which exists for every
 //! dimension nalgebra can name at compile time; the bound `Const<N>: Spectrum<N>` says so
 //! and holds for any concrete N from 1 to 127.
@@ -32,8 +42,9 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{Cholesky, Complex, Const, DefaultAllocator, DimDiff, DimSub, SMatrix, Schur, SymmetricEigen, U1};
 
 use crate::integrate::{Integrator, Rk4};
+use crate::scalar::{narrow, widen};
 use crate::simulate::{norm, Settling, SimError, Simulation};
-use crate::{ControlError, Controller, PiSystem, Plant};
+use crate::{ControlError, Controller, PiSystem, Plant, Scalar};
 
 /// Why a check could not be carried out.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -88,6 +99,10 @@ fn to_mat<const N: usize>(a: &[[f64; N]; N]) -> Mat<N> {
 
 fn to_array<const N: usize>(m: &Mat<N>) -> [[f64; N]; N] {
     core::array::from_fn(|i| core::array::from_fn(|j| m[(i, j)]))
+}
+
+fn widen_matrix<const N: usize, const M: usize, T: Scalar>(a: &[[T; M]; N]) -> [[f64; M]; N] {
+    core::array::from_fn(|i| widen(&a[i]))
 }
 
 /// Eigen-solvers for N×N real matrices; implemented by `Const<N>` for every N nalgebra
@@ -211,13 +226,25 @@ pub fn lyapunov<const N: usize>(a: &[[f64; N]; N], q: &[[f64; N]; N]) -> Result<
     Ok(to_array(&p))
 }
 
-/// Finite-difference step for a component of size `v`: the power of two nearest above
-/// `2^{-10} · max(1, |v|)` (2^{-10} ≈ ε^{1/5}; see the module documentation).
-fn fd_step(v: f64) -> f64 {
+/// Finite-difference step for a component of size `v` of a function computed with machine
+/// epsilon `eps`: the power of two nearest above `b · max(1, |v|)`, b the power of two nearest
+/// to ε^{1/5} (2^{-10} for f64, 2^{-5} for f32; see the module documentation).
+fn fd_step(v: f64, eps: f64) -> f64 {
+    let base = fd_base(eps);
     let scale = if libm::fabs(v) > 1.0 { libm::fabs(v) } else { 1.0 };
-    let mut h = 1.0 / 1024.0;
-    while h < scale / 1024.0 && h.is_finite() {
+    let mut h = base;
+    while h < scale * base && h.is_finite() {
         h *= 2.0;
+    }
+    h
+}
+
+/// The power of two nearest (geometrically) to ε^{1/5}.
+fn fd_base(eps: f64) -> f64 {
+    let target = libm::pow(eps, 0.2);
+    let mut h = 1.0;
+    while h > target * core::f64::consts::SQRT_2 {
+        h *= 0.5;
     }
     h
 }
@@ -236,6 +263,14 @@ pub fn jacobian<const N: usize, F>(f: F, x: &[f64; N]) -> Result<[[f64; N]; N], 
 where
     F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
 {
+    jacobian_with_precision(f, x, f64::EPSILON)
+}
+
+/// [`jacobian`] for a function whose values carry relative rounding `eps` (the step follows it).
+fn jacobian_with_precision<const N: usize, F>(f: F, x: &[f64; N], eps: f64) -> Result<[[f64; N]; N], CheckError>
+where
+    F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
+{
     let mut jac = [[0.0; N]; N];
     for j in 0..N {
         let col = derivative(
@@ -244,7 +279,7 @@ where
                 y[j] += s;
                 f(&y)
             },
-            fd_step(x[j]),
+            fd_step(x[j], eps),
         )?;
         for i in 0..N {
             jac[i][j] = col[i];
@@ -257,34 +292,48 @@ where
 }
 
 /// The closed-loop vector field `x ↦ f(x, k(x))`, with the controller's error if it refuses x.
-pub fn closed_loop<const N: usize, P, C>(plant: &P, controller: &C, x: &[f64; N]) -> Result<[f64; N], CheckError>
+pub fn closed_loop<const N: usize, T, P, C>(plant: &P, controller: &C, x: &[T; N]) -> Result<[T; N], CheckError>
 where
-    P: Plant<N> + ?Sized,
-    C: Controller<N> + ?Sized,
+    P: Plant<N, T> + ?Sized,
+    C: Controller<N, T> + ?Sized,
 {
     let u = controller.try_control(x)?;
     Ok(plant.dynamics(x, u))
 }
 
-/// Jacobian at `x` of the closed loop `x ↦ f(x, k(x))` (central differences).
-pub fn linearize<const N: usize, P, C>(plant: &P, controller: &C, x: &[f64; N]) -> Result<[[f64; N]; N], CheckError>
+/// The closed loop of a system in scalar T, as an f64 function: the state rounded to T, the
+/// result widened.
+fn closed_loop_f64<const N: usize, T, P, C>(plant: &P, controller: &C, x: &[f64; N]) -> Result<[f64; N], CheckError>
 where
-    P: Plant<N> + ?Sized,
-    C: Controller<N> + ?Sized,
+    T: Scalar,
+    P: Plant<N, T> + ?Sized,
+    C: Controller<N, T> + ?Sized,
 {
-    jacobian(|y: &[f64; N]| closed_loop(plant, controller, y), x)
+    closed_loop(plant, controller, &narrow::<N, T>(x)).map(|f| widen(&f))
+}
+
+/// Jacobian at `x` of the closed loop `x ↦ f(x, k(x))` (central differences), in f64 whatever
+/// the system's scalar T, with the step chosen for T's precision (module documentation).
+pub fn linearize<const N: usize, T, P, C>(plant: &P, controller: &C, x: &[T; N]) -> Result<[[f64; N]; N], CheckError>
+where
+    T: Scalar,
+    P: Plant<N, T> + ?Sized,
+    C: Controller<N, T> + ?Sized,
+{
+    jacobian_with_precision(|y: &[f64; N]| closed_loop_f64(plant, controller, y), &widen(x), T::EPS)
 }
 
 /// Eigenvalues of the closed-loop linearisation at `x`, sorted by real part.
 /// For a Theorem 1 controller at the equilibrium they are the `−α_m/2`.
-pub fn closed_loop_eigenvalues<const N: usize, P, C>(
+pub fn closed_loop_eigenvalues<const N: usize, T, P, C>(
     plant: &P,
     controller: &C,
-    x: &[f64; N],
+    x: &[T; N],
 ) -> Result<[Complex<f64>; N], CheckError>
 where
-    P: Plant<N> + ?Sized,
-    C: Controller<N> + ?Sized,
+    T: Scalar,
+    P: Plant<N, T> + ?Sized,
+    C: Controller<N, T> + ?Sized,
     Const<N>: Spectrum<N>,
 {
     eigenvalues(&linearize(plant, controller, x)?)
@@ -440,21 +489,26 @@ pub struct Certificate<const N: usize> {
 /// `ζ'` is obtained by the chain rule, `(∂ζ/∂x) · f(x, u(x))`, as a finite-difference
 /// derivative of ζ along the closed-loop vector field (module documentation). Returned: `max_i |ζ'_i − (Aζ)_i| / s_i` with the
 /// scale `s_i = 1 + |ζ'_i| + |(Aζ)_i|`: relative for large values, absolute near zero.
-pub fn zeta_residual<const N: usize, S>(system: &S, x: &[f64; N]) -> Result<f64, CheckError>
+pub fn zeta_residual<const N: usize, T, S>(system: &S, x: &[T; N]) -> Result<f64, CheckError>
 where
-    S: PiSystem<N> + ?Sized,
+    T: Scalar,
+    S: PiSystem<N, T> + ?Sized,
 {
-    let f = closed_loop(system, system, x)?;
+    let xw = widen(x);
+    let f = closed_loop_f64(system, system, &xw)?;
     let fnorm = norm(&f);
-    let a = system.zeta_matrix(x);
-    let z = system.zeta(x);
+    let a = widen_matrix(&system.zeta_matrix(x));
+    let z = widen(&system.zeta(x));
     let az: [f64; N] = core::array::from_fn(|i| (0..N).map(|j| a[i][j] * z[j]).sum());
     let dz: [f64; N] = if fnorm == 0.0 {
         [0.0; N]
     } else {
-        // Step along f of length ≈ 2^{-10}·max(1, ‖x‖) in state space.
-        let h = fd_step(norm(x)) / fnorm;
-        derivative(|s| Ok(system.zeta(&core::array::from_fn(|i| x[i] + s * f[i]))), h)?
+        // Step along f of length ≈ ε^{1/5}·max(1, ‖x‖) in state space.
+        let h = fd_step(norm(&xw), T::EPS) / fnorm;
+        derivative(
+            |s| Ok(widen(&system.zeta(&narrow(&core::array::from_fn(|i| xw[i] + s * f[i]))))),
+            h,
+        )?
     };
     let mut worst = 0.0f64;
     for i in 0..N {
@@ -467,17 +521,18 @@ where
     Ok(worst)
 }
 
-/// Options of [`certify`]: the box of initial states and how to simulate from them.
+/// Options of [`certify`]: the box of initial states and how to simulate from them, in the
+/// system's scalar T (f64 by default).
 #[derive(Debug, Clone, Copy)]
-pub struct CertifyOptions<const N: usize, I = Rk4> {
+pub struct CertifyOptions<const N: usize, I = Rk4, T = f64> {
     /// Lower corner of the box of initial states.
-    pub lower: [f64; N],
+    pub lower: [T; N],
     /// Upper corner of the box of initial states.
-    pub upper: [f64; N],
+    pub upper: [T; N],
     /// Grid points per axis (≥ 1; 1 means the box's centre): grid^N runs.
     pub grid: usize,
     /// How each run is simulated.
-    pub simulation: Simulation<I>,
+    pub simulation: Simulation<I, T>,
     /// Settling ball `‖x − x*‖ ≤ tolerance · (1 + ‖x*‖)`.
     pub tolerance: f64,
     /// Q of the Lyapunov equation (identity by default).
@@ -486,27 +541,35 @@ pub struct CertifyOptions<const N: usize, I = Rk4> {
 
 impl<const N: usize> CertifyOptions<N, Rk4> {
     /// A 3-point-per-axis grid over `[lower, upper]`, RK4 with dt = 1e-3 over 10 time units,
-    /// tolerance 1e-6, Q = I.
+    /// tolerance 1e-6, Q = I, for an f64 system ([`CertifyOptions::over`] for any scalar).
     pub fn new(lower: [f64; N], upper: [f64; N]) -> Self {
+        Self::over(lower, upper)
+    }
+}
+
+impl<const N: usize, T: Scalar> CertifyOptions<N, Rk4, T> {
+    /// [`CertifyOptions::new`] in the scalar of the corners: `over([-1.0f32; 2], [1.0; 2])`
+    /// certifies an f32 system.
+    pub fn over(lower: [T; N], upper: [T; N]) -> Self {
         CertifyOptions {
             lower,
             upper,
             grid: 3,
-            simulation: Simulation::new().dt(1e-3).duration(10.0),
+            simulation: Simulation::<Rk4, T>::default().dt(T::narrow(1e-3)).duration(T::narrow(10.0)),
             tolerance: 1e-6,
             q: core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 } else { 0.0 })),
         }
     }
 }
 
-impl<const N: usize, I: Integrator> CertifyOptions<N, I> {
+impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
     /// Sets the grid points per axis.
     pub fn grid(mut self, k: usize) -> Self {
         self.grid = k;
         self
     }
     /// Sets the simulation used for the sweep.
-    pub fn simulation<J: Integrator>(self, simulation: Simulation<J>) -> CertifyOptions<N, J> {
+    pub fn simulation<J: Integrator>(self, simulation: Simulation<J, T>) -> CertifyOptions<N, J, T> {
         CertifyOptions {
             lower: self.lower,
             upper: self.upper,
@@ -528,16 +591,13 @@ impl<const N: usize, I: Integrator> CertifyOptions<N, I> {
     }
 
     /// Grid point number `idx` (0 ≤ idx < grid^N), first axis fastest.
-    fn grid_point(&self, mut idx: usize) -> [f64; N] {
+    fn grid_point(&self, mut idx: usize) -> [T; N] {
         let k = self.grid.max(1);
         core::array::from_fn(|i| {
             let d = idx % k;
             idx /= k;
-            if k == 1 {
-                0.5 * (self.lower[i] + self.upper[i])
-            } else {
-                self.lower[i] + (self.upper[i] - self.lower[i]) * d as f64 / (k - 1) as f64
-            }
+            let (lo, hi) = (self.lower[i].widen(), self.upper[i].widen());
+            T::narrow(if k == 1 { 0.5 * (lo + hi) } else { lo + (hi - lo) * d as f64 / (k - 1) as f64 })
         })
     }
 }
@@ -574,26 +634,28 @@ impl<const N: usize, I: Integrator> CertifyOptions<N, I> {
 /// assert_eq!(cert.sweep.converged, 9);
 /// println!("{cert}"); // a table
 /// ```
-pub fn certify<const N: usize, S, I>(system: &S, options: &CertifyOptions<N, I>) -> Certificate<N>
+pub fn certify<const N: usize, T, S, I>(system: &S, options: &CertifyOptions<N, I, T>) -> Certificate<N>
 where
-    S: PiSystem<N> + ?Sized,
+    T: Scalar,
+    S: PiSystem<N, T> + ?Sized,
     I: Integrator,
     Const<N>: Spectrum<N>,
 {
-    let x_star = system.equilibrium();
-    let u_star = system.try_control(&x_star);
-    let equilibrium_residual = match u_star {
+    let x_star_t = system.equilibrium();
+    let x_star = widen(&x_star_t);
+    let u_star = system.try_control(&x_star_t).map(|u| u.widen());
+    let equilibrium_residual = match system.try_control(&x_star_t) {
         Ok(u) => system
-            .dynamics(&x_star, u)
+            .dynamics(&x_star_t, u)
             .iter()
-            .fold(0.0f64, |m, v| m.max(libm::fabs(*v))),
+            .fold(0.0f64, |m, v| m.max(libm::fabs(v.widen()))),
         Err(_) => f64::INFINITY,
     };
-    let a_star = system.zeta_matrix(&x_star);
+    let a_star = widen_matrix(&system.zeta_matrix(&x_star_t));
     let mut expected: [f64; N] = core::array::from_fn(|i| a_star[i][i]);
     expected.sort_unstable_by(|x, y| x.total_cmp(y));
 
-    let jac = linearize(system, system, &x_star);
+    let jac = linearize(system, system, &x_star_t);
     let eigenvalues = jac.and_then(|j| eigenvalues(&j));
     let eigenvalue_error = match &eigenvalues {
         Ok(ev) => (0..N).fold(0.0f64, |m, i| {
@@ -635,14 +697,14 @@ where
         skipped: 0,
     };
     let mut sweep = SweepReport {
-        lower: options.lower,
-        upper: options.upper,
+        lower: widen(&options.lower),
+        upper: widen(&options.upper),
         grid: k,
         runs,
         converged: 0,
         failed: 0,
         radius: 0.0,
-        duration: options.simulation.get_duration(),
+        duration: options.simulation.get_duration().widen(),
         worst_settling: None,
         peak_abs_u: (0.0, x_star),
         first_not_converged: None,
@@ -650,8 +712,9 @@ where
     };
     // x* itself is part of the residual sample (ζ = 0 there, a corner case worth checking).
     for idx in 0..=runs {
-        let x0 = if idx == runs { x_star } else { options.grid_point(idx) };
-        match zeta_residual(system, &x0) {
+        let x0_t = if idx == runs { x_star_t } else { options.grid_point(idx) };
+        let x0 = widen(&x0_t);
+        match zeta_residual(system, &x0_t) {
             Ok(r) => {
                 zeta.samples += 1;
                 if r > zeta.max || (zeta.samples == 1) {
@@ -664,14 +727,14 @@ where
         if idx == runs {
             break;
         }
-        let mut settle = Settling::relative(x_star, options.tolerance);
-        sweep.radius = settle.radius();
-        match options.simulation.run(system, system, x0, |s| settle.observe(s)) {
+        let mut settle = Settling::around_relative(x_star_t, T::narrow(options.tolerance));
+        sweep.radius = settle.radius().widen();
+        match options.simulation.run(system, system, x0_t, |s| settle.observe(s)) {
             Ok(out) => {
-                if out.peak_abs_u > sweep.peak_abs_u.0 {
-                    sweep.peak_abs_u = (out.peak_abs_u, x0);
+                if out.peak_abs_u.widen() > sweep.peak_abs_u.0 {
+                    sweep.peak_abs_u = (out.peak_abs_u.widen(), x0);
                 }
-                match settle.settling_time() {
+                match settle.settling_time().map(|t| t.widen()) {
                     Some(ts) => {
                         sweep.converged += 1;
                         if sweep.worst_settling.map_or(true, |(w, _)| ts > w) {
@@ -688,7 +751,7 @@ where
             Err(e) => {
                 sweep.failed += 1;
                 if sweep.first_error.is_none() {
-                    sweep.first_error = Some(e);
+                    sweep.first_error = Some(e.widen());
                 }
                 if sweep.first_not_converged.is_none() {
                     sweep.first_not_converged = Some(x0);

@@ -1,4 +1,5 @@
-//! Fixed-step explicit Runge–Kutta integrators for `x' = f(x)` on `[f64; N]`.
+//! Fixed-step explicit Runge–Kutta integrators for `x' = f(x)` on `[S; N]`, for any
+//! [`Scalar`] S (`f64` or `f32`): the f32 step is the one firmware would take.
 //!
 //! `no_std`, no allocation: every stage is a stack array. Time does not appear in the
 //! signature because a closed loop under static state feedback is autonomous; a
@@ -15,6 +16,8 @@
 //! assert!((x[0] - (-1.0f64).exp()).abs() < 1e-6);
 //! ```
 
+use crate::Scalar;
+
 /// One step of a fixed-step integration method.
 pub trait Integrator {
     /// Order of accuracy p: the global error shrinks like `dt^p`.
@@ -24,13 +27,13 @@ pub trait Integrator {
     /// Short name, for tables.
     const NAME: &'static str;
 
-    /// Advances `x' = f(x)` from `x` by `dt`.
-    fn step<const N: usize, F: Fn(&[f64; N]) -> [f64; N]>(&self, f: F, x: &[f64; N], dt: f64) -> [f64; N];
+    /// Advances `x' = f(x)` from `x` by `dt`, in the scalar of `x`.
+    fn step<const N: usize, S: Scalar, F: Fn(&[S; N]) -> [S; N]>(&self, f: F, x: &[S; N], dt: S) -> [S; N];
 }
 
 /// `x + h · k`, element-wise.
 #[inline(always)]
-fn axpy<const N: usize>(x: &[f64; N], h: f64, k: &[f64; N]) -> [f64; N] {
+fn axpy<const N: usize, S: Scalar>(x: &[S; N], h: S, k: &[S; N]) -> [S; N] {
     core::array::from_fn(|i| x[i] + h * k[i])
 }
 
@@ -52,7 +55,7 @@ impl Integrator for Euler {
     const NAME: &'static str = "Euler";
 
     #[inline]
-    fn step<const N: usize, F: Fn(&[f64; N]) -> [f64; N]>(&self, f: F, x: &[f64; N], dt: f64) -> [f64; N] {
+    fn step<const N: usize, S: Scalar, F: Fn(&[S; N]) -> [S; N]>(&self, f: F, x: &[S; N], dt: S) -> [S; N] {
         axpy(x, dt, &f(x))
     }
 }
@@ -63,10 +66,11 @@ impl Integrator for Heun {
     const NAME: &'static str = "Heun";
 
     #[inline]
-    fn step<const N: usize, F: Fn(&[f64; N]) -> [f64; N]>(&self, f: F, x: &[f64; N], dt: f64) -> [f64; N] {
+    fn step<const N: usize, S: Scalar, F: Fn(&[S; N]) -> [S; N]>(&self, f: F, x: &[S; N], dt: S) -> [S; N] {
         let k1 = f(x);
         let k2 = f(&axpy(x, dt, &k1));
-        core::array::from_fn(|i| x[i] + 0.5 * dt * (k1[i] + k2[i]))
+        let half = S::narrow(0.5);
+        core::array::from_fn(|i| x[i] + half * dt * (k1[i] + k2[i]))
     }
 }
 
@@ -76,13 +80,14 @@ impl Integrator for Rk4 {
     const NAME: &'static str = "RK4";
 
     #[inline]
-    fn step<const N: usize, F: Fn(&[f64; N]) -> [f64; N]>(&self, f: F, x: &[f64; N], dt: f64) -> [f64; N] {
-        let h2 = 0.5 * dt;
+    fn step<const N: usize, S: Scalar, F: Fn(&[S; N]) -> [S; N]>(&self, f: F, x: &[S; N], dt: S) -> [S; N] {
+        let (half, two, six) = (S::narrow(0.5), S::narrow(2.0), S::narrow(6.0));
+        let h2 = half * dt;
         let k1 = f(x);
         let k2 = f(&axpy(x, h2, &k1));
         let k3 = f(&axpy(x, h2, &k2));
         let k4 = f(&axpy(x, dt, &k3));
-        core::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+        core::array::from_fn(|i| x[i] + dt / six * (k1[i] + two * k2[i] + two * k3[i] + k4[i]))
     }
 }
 

@@ -12,6 +12,8 @@
 //! changing), as in the inertia-wheel pendulum of the paper's last example.
 //!
 //! Everything here is `no_std`, allocates nothing, and reports failures as typed errors.
+//! Samples of an f32 run (`Sample<N, f32>`) are widened to f64 exactly; the floor then uses
+//! f32's machine epsilon, since that is the precision the state was stored with.
 //!
 //! # What residual to expect
 //!
@@ -76,7 +78,7 @@ use core::fmt;
 
 use crate::integrate::Integrator;
 use crate::simulate::Sample;
-use crate::ManifoldSystem;
+use crate::{ManifoldSystem, Scalar};
 
 /// Multiple of the estimated rounding noise of Φ used as the floor of the relative residual
 /// (see the module documentation, "The floor").
@@ -249,18 +251,20 @@ impl DecayMonitor {
         Ok(self)
     }
 
-    /// The floor of the relative residual at a state where Φ = `phi` and ∇Φ = `grad`.
-    pub fn floor<const N: usize>(&self, x: &[f64; N], phi: f64, grad: &[f64; N]) -> f64 {
-        let scale = abs(phi) + x.iter().zip(grad).map(|(x, g)| abs(x * g)).sum::<f64>();
-        self.floor_factor * f64::EPSILON * scale * (1.0 + 2.0 / (self.rate * self.step))
+    /// The floor of the relative residual at a state where Φ = `phi` and ∇Φ = `grad`, for a
+    /// state stored in the scalar T (its machine epsilon sets the rounding noise).
+    pub fn floor<const N: usize, T: Scalar>(&self, x: &[T; N], phi: T, grad: &[T; N]) -> f64 {
+        let scale = abs(phi.widen()) + x.iter().zip(grad).map(|(x, g)| abs(x.widen() * g.widen())).sum::<f64>();
+        self.floor_factor * T::EPS * scale * (1.0 + 2.0 / (self.rate * self.step))
     }
 
     /// Takes one sample into account. The first sample fixes t₀ and Φ₀.
-    pub fn observe<const N: usize, S>(&mut self, system: &S, sample: &Sample<N>) -> Result<(), InvarianceError>
+    pub fn observe<const N: usize, T, S>(&mut self, system: &S, sample: &Sample<N, T>) -> Result<(), InvarianceError>
     where
-        S: ManifoldSystem<N> + ?Sized,
+        T: Scalar,
+        S: ManifoldSystem<N, T> + ?Sized,
     {
-        let t = sample.t;
+        let t = sample.t.widen();
         let r = &mut self.report;
         if !t.is_finite() || (r.samples > 0 && !(t > r.final_t)) {
             return Err(InvarianceError::TimeNotIncreasing { previous: r.final_t, t });
@@ -268,11 +272,13 @@ impl DecayMonitor {
         if let Some(index) = sample.x.iter().position(|v| !v.is_finite()) {
             return Err(InvarianceError::NonFiniteState { t, index });
         }
-        let phi = system.manifold(&sample.x);
+        let phi_t = system.manifold(&sample.x);
+        let phi = phi_t.widen();
         if !phi.is_finite() {
             return Err(InvarianceError::NonFiniteManifold { t, value: phi });
         }
-        let grad = system.manifold_gradient(&sample.x);
+        let grad_t = system.manifold_gradient(&sample.x);
+        let grad = crate::scalar::widen(&grad_t);
         if let Some(index) = grad.iter().position(|v| !v.is_finite()) {
             return Err(InvarianceError::NonFiniteGradient { t, index });
         }
@@ -284,7 +290,7 @@ impl DecayMonitor {
         } else {
             return Err(InvarianceError::ZeroGradient { t });
         };
-        let floor = self.floor(&sample.x, phi, &grad);
+        let floor = self.floor(&sample.x, phi_t, &grad_t);
         let r = &mut self.report;
         if r.samples == 0 {
             r.t0 = t;
@@ -523,9 +529,10 @@ impl<const N: usize> OrbitDetector<N> {
         })
     }
 
-    /// Takes one sample into account.
-    pub fn observe(&mut self, sample: &Sample<N>) -> Result<(), InvarianceError> {
-        let t = sample.t;
+    /// Takes one sample into account (an f32 sample is widened to f64, exactly).
+    pub fn observe<T: Scalar>(&mut self, sample: &Sample<N, T>) -> Result<(), InvarianceError> {
+        let t = sample.t.widen();
+        let x = crate::scalar::widen(&sample.x);
         if let Some((tp, _)) = self.previous {
             if !t.is_finite() || !(t > tp) {
                 return Err(InvarianceError::TimeNotIncreasing { previous: tp, t });
@@ -533,11 +540,11 @@ impl<const N: usize> OrbitDetector<N> {
         } else if !t.is_finite() {
             return Err(InvarianceError::TimeNotIncreasing { previous: f64::NEG_INFINITY, t });
         }
-        if let Some(index) = sample.x.iter().position(|v| !v.is_finite()) {
+        if let Some(index) = x.iter().position(|v| !v.is_finite()) {
             return Err(InvarianceError::NonFiniteState { t, index });
         }
         // Extremes of the amplitude coordinate, refined at sampled extrema.
-        let v = sample.x[self.amplitude];
+        let v = x[self.amplitude];
         self.window = [self.window[1], self.window[2], (t, v)];
         self.seen = if self.seen < 3 { self.seen + 1 } else { 3 };
         self.include(v);
@@ -549,7 +556,7 @@ impl<const N: usize> OrbitDetector<N> {
             }
         }
         // Returns to the section.
-        let s = sample.x[self.section] - self.value;
+        let s = x[self.section] - self.value;
         if let Some((tp, sp)) = self.previous {
             let crossed = match self.direction {
                 Direction::Upward => sp < 0.0 && s >= 0.0,

@@ -39,10 +39,12 @@ pub mod check;
 mod error;
 pub mod integrate;
 pub mod invariance;
+pub mod scalar;
 pub mod simulate;
 mod traits;
 
 pub use error::ControlError;
+pub use scalar::Scalar;
 pub use traits::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};
 
 /// Derives the P&I controller of a plant given in strict-feedback form.

@@ -10,6 +10,10 @@
 //! A non-finite state or input stops the run with a [`SimError`] telling when, where, and
 //! why (the controller's own [`ControlError`] when `try_control` refuses).
 //!
+//! Everything is generic over the [`Scalar`] (`f64` by default): a `Simulation<Rk4, f32>`
+//! runs an f32 plant under its f32 law with f32 arithmetic throughout, as firmware would, so
+//! it can be compared with the f64 run of the same design (see [`Simulation::scalar`]).
+//!
 //! ```
 //! use pi_runtime::{ControlError, Controller, Plant};
 //! use pi_runtime::simulate::{Simulation, Settling};
@@ -47,41 +51,42 @@ use core::fmt;
 use core::ops::ControlFlow;
 
 use crate::integrate::{Integrator, Rk4};
-use crate::{ControlError, Controller, Plant};
+use crate::{ControlError, Controller, Plant, Scalar};
 
 /// How the input is updated during a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum InputUpdate {
+pub enum InputUpdate<S = f64> {
     /// `u = k(x)` at every stage of every integration step: the continuous-time closed loop.
     EveryStage,
     /// `u` sampled at `t = j · period` and held constant until the next sample, as firmware
     /// does. The integration step is shortened, if needed, so that it divides the period.
     ZeroOrderHold {
         /// The control period, in the model's time unit.
-        period: f64,
+        period: S,
     },
 }
 
 /// Configuration of a closed-loop run, built with chained methods.
 ///
 /// Defaults: [`Rk4`], `dt = 1e-3`, `duration = 10`, [`InputUpdate::EveryStage`], no
-/// saturation, a sample after every integration step.
+/// saturation, a sample after every integration step. The scalar S (f64 by default) is
+/// the type of the state, the input, the time and every setting.
 #[derive(Debug, Clone, Copy)]
-pub struct Simulation<I = Rk4> {
+pub struct Simulation<I = Rk4, S = f64> {
     integrator: I,
-    dt: f64,
-    duration: f64,
-    input: InputUpdate,
-    saturation: Option<(f64, f64)>,
+    dt: S,
+    duration: S,
+    input: InputUpdate<S>,
+    saturation: Option<(S, S)>,
     sample_every: usize,
 }
 
-impl Default for Simulation<Rk4> {
+impl<S: Scalar> Default for Simulation<Rk4, S> {
     fn default() -> Self {
         Simulation {
             integrator: Rk4,
-            dt: 1e-3,
-            duration: 10.0,
+            dt: S::narrow(1e-3),
+            duration: S::narrow(10.0),
             input: InputUpdate::EveryStage,
             saturation: None,
             sample_every: 1,
@@ -90,7 +95,8 @@ impl Default for Simulation<Rk4> {
 }
 
 impl Simulation<Rk4> {
-    /// The default configuration (see the type's documentation).
+    /// The default f64 configuration (see the type's documentation). For another scalar use
+    /// `Simulation::<Rk4, f32>::default()`, or [`Simulation::scalar`] on a configured one.
     pub fn new() -> Self {
         Self::default()
     }
@@ -98,26 +104,26 @@ impl Simulation<Rk4> {
 
 /// One recorded instant of a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample<const N: usize> {
+pub struct Sample<const N: usize, S = f64> {
     /// Time.
-    pub t: f64,
+    pub t: S,
     /// State at `t`.
-    pub x: [f64; N],
+    pub x: [S; N],
     /// Input applied from `t` on (after saturation; the held value under zero-order hold).
-    pub u: f64,
+    pub u: S,
 }
 
 /// What a run that did not fail reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outcome<const N: usize> {
+pub struct Outcome<const N: usize, S = f64> {
     /// The last sample (the final state when the run was not stopped by the callback).
-    pub last: Sample<N>,
+    pub last: Sample<N, S>,
     /// Integration steps taken.
     pub steps: usize,
     /// The integration step used (≤ the configured `dt`; see [`InputUpdate::ZeroOrderHold`]).
-    pub step: f64,
+    pub step: S,
     /// Largest |u| applied, over every evaluation of the input.
-    pub peak_abs_u: f64,
+    pub peak_abs_u: S,
     /// Whether the saturation was ever active.
     pub saturated: bool,
     /// Whether the callback stopped the run before the configured duration.
@@ -133,7 +139,7 @@ pub enum SimErrorKind {
     Control(ControlError),
     /// The controller returned a non-finite input.
     NonFiniteInput {
-        /// The value returned.
+        /// The value returned (widened to f64 for an f32 run).
         value: f64,
     },
     /// State component `index` (0-based) became NaN or infinite.
@@ -145,11 +151,11 @@ pub enum SimErrorKind {
 
 /// A failed run: when, at which state, and why.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SimError<const N: usize> {
+pub struct SimError<const N: usize, S = f64> {
     /// Start time of the integration step that failed (0 for a bad initial state or config).
-    pub t: f64,
+    pub t: S,
     /// The last state known to be finite: the state at `t`.
-    pub x: [f64; N],
+    pub x: [S; N],
     /// What went wrong.
     pub kind: SimErrorKind,
 }
@@ -167,17 +173,40 @@ impl fmt::Display for SimErrorKind {
     }
 }
 
-impl<const N: usize> fmt::Display for SimError<N> {
+impl<const N: usize, S: fmt::Display + fmt::Debug> fmt::Display for SimError<N, S> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{} (at t = {}, from x = {:?})", self.kind, self.t, self.x)
     }
 }
 
-impl<const N: usize> core::error::Error for SimError<N> {}
+impl<const N: usize, S: fmt::Display + fmt::Debug> core::error::Error for SimError<N, S> {}
 
-impl<I: Integrator> Simulation<I> {
+impl<const N: usize, S: Scalar> SimError<N, S> {
+    /// The same error with time and state widened to f64 (exact).
+    pub fn widen(&self) -> SimError<N> {
+        SimError { t: self.t.widen(), x: crate::scalar::widen(&self.x), kind: self.kind }
+    }
+}
+
+impl<I: Integrator, S: Scalar> Simulation<I, S> {
+    /// The same configuration in another scalar (settings rounded to it): e.g. the f32 run of
+    /// an f64 configuration, to compare a firmware law with its f64 original.
+    pub fn scalar<T: Scalar>(self) -> Simulation<I, T> {
+        let to = |v: S| T::narrow(v.widen());
+        Simulation {
+            integrator: self.integrator,
+            dt: to(self.dt),
+            duration: to(self.duration),
+            input: match self.input {
+                InputUpdate::EveryStage => InputUpdate::EveryStage,
+                InputUpdate::ZeroOrderHold { period } => InputUpdate::ZeroOrderHold { period: to(period) },
+            },
+            saturation: self.saturation.map(|(lo, hi)| (to(lo), to(hi))),
+            sample_every: self.sample_every,
+        }
+    }
     /// Uses another integrator, keeping the other settings.
-    pub fn integrator<J: Integrator>(self, integrator: J) -> Simulation<J> {
+    pub fn integrator<J: Integrator>(self, integrator: J) -> Simulation<J, S> {
         Simulation {
             integrator,
             dt: self.dt,
@@ -188,17 +217,17 @@ impl<I: Integrator> Simulation<I> {
         }
     }
     /// The (largest) integration step.
-    pub fn dt(mut self, dt: f64) -> Self {
+    pub fn dt(mut self, dt: S) -> Self {
         self.dt = dt;
         self
     }
     /// The simulated time span, from t = 0. The run ends at the first step boundary ≥ it.
-    pub fn duration(mut self, duration: f64) -> Self {
+    pub fn duration(mut self, duration: S) -> Self {
         self.duration = duration;
         self
     }
     /// Samples u every `period` and holds it (see [`InputUpdate::ZeroOrderHold`]).
-    pub fn zero_order_hold(mut self, period: f64) -> Self {
+    pub fn zero_order_hold(mut self, period: S) -> Self {
         self.input = InputUpdate::ZeroOrderHold { period };
         self
     }
@@ -208,7 +237,7 @@ impl<I: Integrator> Simulation<I> {
         self
     }
     /// Clamps the input to `[low, high]` (infinite bounds allowed).
-    pub fn saturation(mut self, low: f64, high: f64) -> Self {
+    pub fn saturation(mut self, low: S, high: S) -> Self {
         self.saturation = Some((low, high));
         self
     }
@@ -224,28 +253,28 @@ impl<I: Integrator> Simulation<I> {
     }
 
     /// The configured largest integration step.
-    pub fn get_dt(&self) -> f64 {
+    pub fn get_dt(&self) -> S {
         self.dt
     }
     /// The configured duration.
-    pub fn get_duration(&self) -> f64 {
+    pub fn get_duration(&self) -> S {
         self.duration
     }
     /// The configured input update.
-    pub fn get_input(&self) -> InputUpdate {
+    pub fn get_input(&self) -> InputUpdate<S> {
         self.input
     }
     /// The configured saturation bounds.
-    pub fn get_saturation(&self) -> Option<(f64, f64)> {
+    pub fn get_saturation(&self) -> Option<(S, S)> {
         self.saturation
     }
 
     /// Integration step and number of integration steps per input sample (1 for every-stage).
-    fn schedule(&self) -> Result<(f64, usize, usize), &'static str> {
-        if !(self.dt.is_finite() && self.dt > 0.0) {
+    fn schedule(&self) -> Result<(S, usize, usize), &'static str> {
+        if !(self.dt.is_finite() && self.dt > S::zero()) {
             return Err("dt must be finite and > 0");
         }
-        if !(self.duration.is_finite() && self.duration >= 0.0) {
+        if !(self.duration.is_finite() && self.duration >= S::zero()) {
             return Err("duration must be finite and >= 0");
         }
         if self.sample_every == 0 {
@@ -259,11 +288,11 @@ impl<I: Integrator> Simulation<I> {
         let (h, per_hold) = match self.input {
             InputUpdate::EveryStage => (self.dt, 1usize),
             InputUpdate::ZeroOrderHold { period } => {
-                if !(period.is_finite() && period > 0.0) {
+                if !(period.is_finite() && period > S::zero()) {
                     return Err("the control period must be finite and > 0");
                 }
                 let k = round_up_count(period / self.dt);
-                (period / k as f64, k)
+                (period / S::narrow(k as f64), k)
             }
         };
         Ok((h, per_hold, round_up_count(self.duration / h)))
@@ -275,13 +304,13 @@ impl<I: Integrator> Simulation<I> {
         &self,
         plant: &P,
         controller: &C,
-        x0: [f64; N],
+        x0: [S; N],
         mut on_sample: F,
-    ) -> Result<Outcome<N>, SimError<N>>
+    ) -> Result<Outcome<N, S>, SimError<N, S>>
     where
-        P: Plant<N> + ?Sized,
-        C: Controller<N> + ?Sized,
-        F: FnMut(&Sample<N>),
+        P: Plant<N, S> + ?Sized,
+        C: Controller<N, S> + ?Sized,
+        F: FnMut(&Sample<N, S>),
     {
         self.run_until(plant, controller, x0, |s| {
             on_sample(s);
@@ -297,29 +326,29 @@ impl<I: Integrator> Simulation<I> {
         &self,
         plant: &P,
         controller: &C,
-        x0: [f64; N],
+        x0: [S; N],
         mut on_sample: F,
-    ) -> Result<Outcome<N>, SimError<N>>
+    ) -> Result<Outcome<N, S>, SimError<N, S>>
     where
-        P: Plant<N> + ?Sized,
-        C: Controller<N> + ?Sized,
-        F: FnMut(&Sample<N>) -> ControlFlow<()>,
+        P: Plant<N, S> + ?Sized,
+        C: Controller<N, S> + ?Sized,
+        F: FnMut(&Sample<N, S>) -> ControlFlow<()>,
     {
-        let fail = |t: f64, x: [f64; N], kind| Err(SimError { t, x, kind });
+        let fail = |t: S, x: [S; N], kind| Err(SimError { t, x, kind });
         let (h, per_hold, n_steps) = match self.schedule() {
             Ok(s) => s,
-            Err(what) => return fail(0.0, x0, SimErrorKind::InvalidConfig(what)),
+            Err(what) => return fail(S::zero(), x0, SimErrorKind::InvalidConfig(what)),
         };
         if let Some(index) = x0.iter().position(|v| !v.is_finite()) {
-            return fail(0.0, x0, SimErrorKind::NonFiniteState { index });
+            return fail(S::zero(), x0, SimErrorKind::NonFiniteState { index });
         }
-        let peak = Cell::new(0.0f64);
+        let peak = Cell::new(S::zero());
         let saturated = Cell::new(false);
         // The input law: try_control, finiteness check, saturation, bookkeeping.
-        let input = |x: &[f64; N]| -> Result<f64, SimErrorKind> {
+        let input = |x: &[S; N]| -> Result<S, SimErrorKind> {
             let u = controller.try_control(x).map_err(SimErrorKind::Control)?;
             if !u.is_finite() {
-                return Err(SimErrorKind::NonFiniteInput { value: u });
+                return Err(SimErrorKind::NonFiniteInput { value: u.widen() });
             }
             let u = match self.saturation {
                 Some((lo, hi)) if u < lo || u > hi => {
@@ -332,7 +361,7 @@ impl<I: Integrator> Simulation<I> {
                 }
                 _ => u,
             };
-            let a = if u < 0.0 { -u } else { u };
+            let a = if u < S::zero() { -u } else { u };
             if a > peak.get() {
                 peak.set(a);
             }
@@ -340,12 +369,12 @@ impl<I: Integrator> Simulation<I> {
         };
         let zoh = matches!(self.input, InputUpdate::ZeroOrderHold { .. });
         let mut x = x0;
-        let mut held = 0.0;
+        let mut held = S::zero();
         let mut stopped_early = false;
-        let mut last = Sample { t: 0.0, x, u: 0.0 };
+        let mut last = Sample { t: S::zero(), x, u: S::zero() };
         let mut k = 0usize;
         loop {
-            let t = k as f64 * h;
+            let t = S::narrow(k as f64) * h;
             // The input applied on [t, t + h).
             let u_now = if zoh {
                 if k % per_hold == 0 {
@@ -361,7 +390,7 @@ impl<I: Integrator> Simulation<I> {
                     Err(kind) => return fail(t, x, kind),
                 }
             } else {
-                0.0 // not recorded: every stage evaluates its own input
+                S::zero() // not recorded: every stage evaluates its own input
             };
             if k % self.sample_every == 0 || k == n_steps {
                 last = Sample { t, x, u: u_now };
@@ -375,16 +404,16 @@ impl<I: Integrator> Simulation<I> {
             }
             let failure: Cell<Option<SimErrorKind>> = Cell::new(None);
             let next = if zoh {
-                self.integrator.step(|x: &[f64; N]| plant.dynamics(x, held), &x, h)
+                self.integrator.step(|x: &[S; N]| plant.dynamics(x, held), &x, h)
             } else {
                 self.integrator.step(
-                    |x: &[f64; N]| match input(x) {
+                    |x: &[S; N]| match input(x) {
                         Ok(u) => plant.dynamics(x, u),
                         Err(kind) => {
                             if failure.get().is_none() {
                                 failure.set(Some(kind));
                             }
-                            [f64::NAN; N]
+                            [S::nan(); N]
                         }
                     },
                     &x,
@@ -416,11 +445,11 @@ impl<I: Integrator> Simulation<I> {
         &self,
         plant: &P,
         controller: &C,
-        x0: [f64; N],
-    ) -> Result<Trajectory<N>, SimError<N>>
+        x0: [S; N],
+    ) -> Result<Trajectory<N, S>, SimError<N, S>>
     where
-        P: Plant<N> + ?Sized,
-        C: Controller<N> + ?Sized,
+        P: Plant<N, S> + ?Sized,
+        C: Controller<N, S> + ?Sized,
     {
         let (traj, result) = self.record(plant, controller, x0);
         result.map(|_| traj)
@@ -432,11 +461,11 @@ impl<I: Integrator> Simulation<I> {
         &self,
         plant: &P,
         controller: &C,
-        x0: [f64; N],
-    ) -> (Trajectory<N>, Result<Outcome<N>, SimError<N>>)
+        x0: [S; N],
+    ) -> (Trajectory<N, S>, Result<Outcome<N, S>, SimError<N, S>>)
     where
-        P: Plant<N> + ?Sized,
-        C: Controller<N> + ?Sized,
+        P: Plant<N, S> + ?Sized,
+        C: Controller<N, S> + ?Sized,
     {
         let mut traj = Trajectory::new();
         let result = self.run(plant, controller, x0, |s| traj.push(*s));
@@ -444,11 +473,11 @@ impl<I: Integrator> Simulation<I> {
     }
 }
 
-/// `ceil(r)` as a count, treating values within 1e-9 (relative) of an integer as that integer,
+/// `ceil(r)` as a count, treating values within `rel` (relative) of an integer as that integer,
 /// so that `1.0 / 1e-4` gives 10 000 steps and not 10 001.
-fn round_up_count(r: f64) -> usize {
+fn round_up_count_within(r: f64, rel: f64) -> usize {
     let n = libm::round(r);
-    let close = libm::fabs(r - n) <= 1e-9 * if n > 1.0 { n } else { 1.0 };
+    let close = libm::fabs(r - n) <= rel * if n > 1.0 { n } else { 1.0 };
     let n = if close { n } else { libm::ceil(r) };
     if n < 1.0 {
         if r > 0.0 {
@@ -461,14 +490,21 @@ fn round_up_count(r: f64) -> usize {
     }
 }
 
+/// [`round_up_count_within`] 1e-9 for f64; for f32 the ratio of two settings carries a few
+/// f32 roundings, so 16 ε_f32.
+fn round_up_count<S: Scalar>(r: S) -> usize {
+    let rel = if 16.0 * S::EPS > 1e-9 { 16.0 * S::EPS } else { 1e-9 };
+    round_up_count_within(r.widen(), rel)
+}
+
 /// Euclidean distance between two states.
-pub fn distance<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-    libm::sqrt(a.iter().zip(b).map(|(p, q)| (p - q) * (p - q)).sum::<f64>())
+pub fn distance<const N: usize, S: Scalar>(a: &[S; N], b: &[S; N]) -> S {
+    a.iter().zip(b).fold(S::zero(), |acc, (&p, &q)| acc + (p - q) * (p - q)).sqrt()
 }
 
 /// Euclidean norm of a state.
-pub fn norm<const N: usize>(a: &[f64; N]) -> f64 {
-    libm::sqrt(a.iter().map(|p| p * p).sum::<f64>())
+pub fn norm<const N: usize, S: Scalar>(a: &[S; N]) -> S {
+    a.iter().fold(S::zero(), |acc, &p| acc + p * p).sqrt()
 }
 
 /// Settling detector: the time from which every observed sample stays within a ball
@@ -477,30 +513,41 @@ pub fn norm<const N: usize>(a: &[f64; N]) -> f64 {
 /// Feed it every sample (`observe`); `settling_time()` is the time of the first sample of the
 /// final run of samples inside the ball, `None` if the last sample is outside.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Settling<const N: usize> {
-    target: [f64; N],
-    radius: f64,
-    entered: Option<f64>,
-    last_distance: f64,
+pub struct Settling<const N: usize, S = f64> {
+    target: [S; N],
+    radius: S,
+    entered: Option<S>,
+    last_distance: S,
 }
 
 impl<const N: usize> Settling<N> {
-    /// A ball of absolute radius `radius` around `target`.
+    /// A ball of absolute radius `radius` around `target` (f64; [`Settling::around`] for any scalar).
     pub fn new(target: [f64; N], radius: f64) -> Self {
+        Self::around(target, radius)
+    }
+    /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`: relative to the equilibrium's size,
+    /// absolute near the origin (f64; [`Settling::around_relative`] for any scalar).
+    pub fn relative(target: [f64; N], rel: f64) -> Self {
+        Self::around_relative(target, rel)
+    }
+}
+
+impl<const N: usize, S: Scalar> Settling<N, S> {
+    /// A ball of absolute radius `radius` around `target`, in the scalar of `target`.
+    pub fn around(target: [S; N], radius: S) -> Self {
         Settling {
             target,
             radius,
             entered: None,
-            last_distance: f64::INFINITY,
+            last_distance: S::infinity(),
         }
     }
-    /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`: relative to the equilibrium's size,
-    /// absolute near the origin.
-    pub fn relative(target: [f64; N], rel: f64) -> Self {
-        Self::new(target, rel * (1.0 + norm(&target)))
+    /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`, in the scalar of `target`.
+    pub fn around_relative(target: [S; N], rel: S) -> Self {
+        Self::around(target, rel * (S::one() + norm(&target)))
     }
     /// Records one sample.
-    pub fn observe(&mut self, s: &Sample<N>) {
+    pub fn observe(&mut self, s: &Sample<N, S>) {
         let d = distance(&s.x, &self.target);
         self.last_distance = d;
         if d <= self.radius {
@@ -512,15 +559,15 @@ impl<const N: usize> Settling<N> {
         }
     }
     /// The settling time, if the last observed sample is inside the ball.
-    pub fn settling_time(&self) -> Option<f64> {
+    pub fn settling_time(&self) -> Option<S> {
         self.entered
     }
     /// The radius of the ball.
-    pub fn radius(&self) -> f64 {
+    pub fn radius(&self) -> S {
         self.radius
     }
     /// ‖x − target‖ at the last observed sample (infinite before any).
-    pub fn last_distance(&self) -> f64 {
+    pub fn last_distance(&self) -> S {
         self.last_distance
     }
 }
@@ -531,6 +578,7 @@ pub use self::trajectory::Trajectory;
 #[cfg(feature = "std")]
 mod trajectory {
     use super::Sample;
+    use crate::Scalar;
     use std::io::{self, Write};
     use std::vec::Vec;
 
@@ -558,18 +606,18 @@ mod trajectory {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     #[derive(Debug, Clone, Default, PartialEq)]
-    pub struct Trajectory<const N: usize> {
+    pub struct Trajectory<const N: usize, S = f64> {
         /// The samples.
-        pub samples: Vec<Sample<N>>,
+        pub samples: Vec<Sample<N, S>>,
     }
 
-    impl<const N: usize> Trajectory<N> {
+    impl<const N: usize, S: Scalar> Trajectory<N, S> {
         /// An empty trajectory.
         pub fn new() -> Self {
             Trajectory { samples: Vec::new() }
         }
         /// Appends a sample.
-        pub fn push(&mut self, s: Sample<N>) {
+        pub fn push(&mut self, s: Sample<N, S>) {
             self.samples.push(s);
         }
         /// Number of samples.
@@ -581,12 +629,12 @@ mod trajectory {
             self.samples.is_empty()
         }
         /// The last sample.
-        pub fn last(&self) -> Option<&Sample<N>> {
+        pub fn last(&self) -> Option<&Sample<N, S>> {
             self.samples.last()
         }
         /// Largest |u| over the samples.
-        pub fn peak_abs_u(&self) -> f64 {
-            self.samples.iter().map(|s| s.u.abs()).fold(0.0, f64::max)
+        pub fn peak_abs_u(&self) -> S {
+            self.samples.iter().map(|s| s.u.abs()).fold(S::zero(), S::max)
         }
         /// Writes `t,x1,…,xN,u` rows with a header line. `names` overrides the state
         /// column names (it must then hold N names).
@@ -629,5 +677,9 @@ mod tests {
         assert_eq!(round_up_count(2.5), 3);
         assert_eq!(round_up_count(0.0), 0);
         assert_eq!(round_up_count(1e-3), 1);
+        // f32 settings: 0.01/0.001 and 20/(0.01/10) carry f32 roundings.
+        assert_eq!(round_up_count(0.01f32 / 0.001f32), 10);
+        assert_eq!(round_up_count(20.0f32 / (0.01f32 / 10.0)), 20_000);
+        assert_eq!(round_up_count(2.5f32), 3);
     }
 }

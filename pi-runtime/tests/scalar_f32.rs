@@ -1,0 +1,221 @@
+//! f32 systems in the runtime: a hand-written `scalar = f32` plant and law (E2, magnetic
+//! levitation) simulated with f32 arithmetic throughout and compared with the f64 original,
+//! and checked by the same functions as an f64 system.
+
+// NaN must fail the singularity test, hence `!(a >= b)`.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod common;
+
+use pi_runtime::check::{linearize, zeta_residual};
+use pi_runtime::integrate::{Integrator, Rk4};
+use pi_runtime::simulate::{Settling, Simulation};
+use pi_runtime::{ControlError, Controller, PiSystem, Plant, Scalar};
+
+/// E2 in f32, written the way `#[pi_system(scalar = f32)]` writes it: every operation in f32.
+#[derive(Clone, Copy, Debug)]
+struct MagLev32 {
+    m_b: f32,
+    g: f32,
+    r_c: f32,
+    c_c: f32,
+    alpha: [f32; 3],
+}
+
+impl MagLev32 {
+    fn paper() -> Self {
+        MagLev32 {
+            m_b: 3.0,
+            g: 9.81,
+            r_c: 10.0,
+            c_c: 2.0,
+            alpha: [2.0; 3],
+        }
+    }
+    fn phis(&self, x: &[f32; 3]) -> (f32, f32) {
+        let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
+        let phi1 = -self.m_b * a1 * x[0];
+        let b2 = a2 * (x[1] - phi1) + a1 * x[1];
+        (phi1, 2.0 * self.c_c * self.m_b * self.g - 2.0 * self.c_c * b2)
+    }
+}
+
+impl Plant<3, f32> for MagLev32 {
+    fn dynamics(&self, x: &[f32; 3], u: f32) -> [f32; 3] {
+        [
+            x[1] / self.m_b,
+            x[2] / (2.0 * self.c_c) - self.m_b * self.g,
+            -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2] + 2.0 * x[2].sqrt() * u,
+        ]
+    }
+}
+
+impl Controller<3, f32> for MagLev32 {
+    fn control(&self, x: &[f32; 3]) -> f32 {
+        let (a1, a2, a3) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0, self.alpha[2] / 2.0);
+        let (_, phi2) = self.phis(x);
+        let d1 = -2.0 * self.c_c * a2 * self.m_b * a1;
+        let d2 = -2.0 * self.c_c * (a2 + a1);
+        let om1 = x[1] / self.m_b;
+        let om2 = x[2] / (2.0 * self.c_c) - self.m_b * self.g;
+        let b3 = a3 * (x[2] - phi2) - (d1 * om1 + d2 * om2);
+        let gamma3 = -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2];
+        -(gamma3 + b3) / (2.0 * x[2].sqrt())
+    }
+    fn try_control(&self, x: &[f32; 3]) -> Result<f32, ControlError> {
+        if let Some(index) = x.iter().position(|v| !v.is_finite()) {
+            return Err(ControlError::NonFiniteState { index });
+        }
+        let lambda = 2.0 * x[2].sqrt();
+        if !(lambda.abs() as f64 >= pi_runtime::SINGULARITY_TOLERANCE) {
+            return Err(ControlError::SingularInputGain { value: lambda as f64 });
+        }
+        let u = self.control(x);
+        if u.is_finite() {
+            Ok(u)
+        } else {
+            Err(ControlError::NonFiniteOutput { value: u as f64 })
+        }
+    }
+}
+
+impl PiSystem<3, f32> for MagLev32 {
+    fn virtual_controls(&self, x: &[f32; 3]) -> [f32; 3] {
+        let (p1, p2) = self.phis(x);
+        [0.0, p1, p2]
+    }
+    fn zeta(&self, x: &[f32; 3]) -> [f32; 3] {
+        let (p1, p2) = self.phis(x);
+        [x[0], x[1] - p1, x[2] - p2]
+    }
+    fn storage(&self, x: &[f32; 3]) -> f32 {
+        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f32>()
+    }
+    fn equilibrium(&self) -> [f32; 3] {
+        [0.0, 0.0, 2.0 * self.c_c * self.m_b * self.g]
+    }
+    fn zeta_matrix(&self, _x: &[f32; 3]) -> [[f32; 3]; 3] {
+        let a = self.alpha.map(|a| -a / 2.0);
+        [
+            [a[0], 1.0 / self.m_b, 0.0],
+            [0.0, a[1], 1.0 / (2.0 * self.c_c)],
+            [0.0, 0.0, a[2]],
+        ]
+    }
+}
+
+/// The firmware example's own f32 RK4 (examples/firmware/src/sim.rs), as the oracle for the
+/// runtime's f32 step.
+fn rk4_f32<const N: usize>(f: impl Fn(&[f32; N]) -> [f32; N], x: &[f32; N], h: f32) -> [f32; N] {
+    let add = |a: &[f32; N], s: f32, k: &[f32; N]| -> [f32; N] { core::array::from_fn(|i| a[i] + s * k[i]) };
+    let k1 = f(x);
+    let k2 = f(&add(x, 0.5 * h, &k1));
+    let k3 = f(&add(x, 0.5 * h, &k2));
+    let k4 = f(&add(x, h, &k3));
+    core::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+const X0: [f64; 3] = [0.1, -0.2, 100.0];
+
+#[test]
+fn the_f32_step_is_the_firmware_step_bit_for_bit() {
+    let ml = MagLev32::paper();
+    let f = |x: &[f32; 3]| ml.dynamics(x, ml.control(x));
+    let mut a = X0.map(|v| v as f32);
+    let mut b = a;
+    for _ in 0..2000 {
+        a = Rk4.step(f, &a, 1e-3);
+        b = rk4_f32(f, &b, 1e-3);
+        assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits));
+    }
+}
+
+#[test]
+fn the_f32_law_simulated_on_the_host_matches_the_f64_one_to_f32_precision() {
+    let (ml32, ml64) = (MagLev32::paper(), common::MagLev::paper());
+    let sim64 = Simulation::new().dt(1e-3).duration(20.0).zero_order_hold(1e-2);
+    let sim32: Simulation<Rk4, f32> = sim64.scalar::<f32>();
+    assert_eq!(sim32.get_dt(), 1e-3f32);
+    assert_eq!(sim32.get_duration(), 20.0f32);
+    let x_star32 = ml32.equilibrium();
+    let mut settle32 = Settling::around_relative(x_star32, 1e-4f32);
+    let mut worst = 0.0f64;
+    let mut traj64 = Vec::new();
+    sim64.run(&ml64, &ml64, X0, |s| traj64.push(*s)).unwrap();
+    let mut k = 0;
+    let out32 = sim32
+        .run(&ml32, &ml32, X0.map(|v| v as f32), |s| {
+            settle32.observe(s);
+            // Same schedule: sample k of both runs is at the same time.
+            let s64 = &traj64[k];
+            assert!((s.t as f64 - s64.t).abs() <= 1e-6 * (1.0 + s64.t));
+            for i in 0..3 {
+                let d = (s.x[i] as f64 - s64.x[i]).abs() / (1.0 + s64.x[i].abs());
+                worst = worst.max(d);
+            }
+            k += 1;
+        })
+        .unwrap();
+    assert_eq!(k, traj64.len());
+    // Near x* the stiff term −(2R_c/c_c)(1 − x1)x3 ≈ −1177 cancels against λu in x3', so f32
+    // leaves an absolute error of ~ε_f32·1177 ≈ 1.4e-4 there, which the loop (rate α/2 = 1)
+    // turns into state offsets of that size (measured: 1.9e-4 in x2). The runs must agree to
+    // 1e-3, and not to 1e-9 (were the f32 run secretly f64, they would agree to rounding).
+    assert!(worst < 1e-3, "f32 vs f64 relative difference {worst:e}");
+    assert!(worst > 1e-9, "the f32 run must be f32: difference {worst:e}");
+    assert!(settle32.settling_time().is_some(), "f32 run settles near x*");
+    assert!(out32.last.x[2] > 100.0 && out32.peak_abs_u > 0.0);
+}
+
+#[test]
+fn checks_take_an_f32_system_and_compute_in_f64() {
+    let ml = MagLev32::paper();
+    let x_star = ml.equilibrium();
+    // The Jacobian from f32 evaluations with the f32 step 2^-5: ~ε_f32^{4/5}·scale ≈ 1e-4 here.
+    let j = linearize(&ml, &ml, &x_star).unwrap();
+    let c = pi_runtime::check::characteristic_polynomial(&j);
+    for (x, y) in c.iter().zip([1.0, 3.0, 3.0]) {
+        assert!((x - y).abs() < 1e-3, "{c:?}");
+    }
+    // ζ' = A(x)ζ holds to f32 precision (measured 2.4e-6 ≈ ε_f32^{4/5}), and fails for a wrong
+    // A (α_2/2 = 2 instead of 1): the residual is then |ζ2|/(1 + |ζ'| + |Aζ|) ≈ 0.2 at x.
+    for x in [[0.1f32, 0.2, 100.0], [-0.3, 1.0, 20.0], [0.0, 0.0, 117.72]] {
+        let r = zeta_residual(&ml, &x).unwrap();
+        assert!(r < 1e2 * f32::EPS.powf(0.8), "residual {r:e} at {x:?}");
+    }
+    struct WrongA(MagLev32);
+    impl Plant<3, f32> for WrongA {
+        fn dynamics(&self, x: &[f32; 3], u: f32) -> [f32; 3] {
+            self.0.dynamics(x, u)
+        }
+    }
+    impl Controller<3, f32> for WrongA {
+        fn control(&self, x: &[f32; 3]) -> f32 {
+            self.0.control(x)
+        }
+        fn try_control(&self, x: &[f32; 3]) -> Result<f32, ControlError> {
+            self.0.try_control(x)
+        }
+    }
+    impl PiSystem<3, f32> for WrongA {
+        fn virtual_controls(&self, x: &[f32; 3]) -> [f32; 3] {
+            self.0.virtual_controls(x)
+        }
+        fn zeta(&self, x: &[f32; 3]) -> [f32; 3] {
+            self.0.zeta(x)
+        }
+        fn storage(&self, x: &[f32; 3]) -> f32 {
+            self.0.storage(x)
+        }
+        fn equilibrium(&self) -> [f32; 3] {
+            self.0.equilibrium()
+        }
+        fn zeta_matrix(&self, x: &[f32; 3]) -> [[f32; 3]; 3] {
+            let mut a = self.0.zeta_matrix(x);
+            a[1][1] = -2.0;
+            a
+        }
+    }
+    let r = zeta_residual(&WrongA(ml), &[0.5f32, 1.0, 100.0]).unwrap();
+    assert!(r > 1e-2, "the oracle must see the wrong A in f32 too: {r:e}");
+}
