@@ -258,6 +258,11 @@ impl<'a> Emitter<'a> {
                 quote!(x[#j])
             }
             SymbolKind::Input => quote!(u),
+            // The tracking methods take the reference values as `r: &[_; K]`.
+            SymbolKind::Reference(k) => {
+                let k = Literal::usize_unsuffixed(*k);
+                quote!(r[#k])
+            }
             SymbolKind::Parameter | SymbolKind::Rate => {
                 let field = format_ident!("{}", sym.name);
                 quote!(self.#field)

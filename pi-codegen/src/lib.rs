@@ -95,6 +95,8 @@ impl Derivation {
                 SymbolKind::Parameter | SymbolKind::Rate => parameter(&symbol.name),
                 // The gain symbol is α_m/2.
                 SymbolKind::Gain(m) => gains.get(m).map_or(f64::NAN, |a| a / 2.0),
+                // The regulation law is the tracking law at r = 0.
+                SymbolKind::Reference(_) => 0.0,
             }
         })
     }

@@ -34,6 +34,88 @@ pub struct Scope<'a> {
     pub context: &'static str,
 }
 
+impl Scope<'_> {
+    /// Whether the reference and its derivatives may appear: in the controller's expressions
+    /// (Φ), never in the plant's, which are the ones that may use the input.
+    fn allows_reference(&self) -> bool {
+        !self.allow_input
+    }
+}
+
+/// `receiver` and k for `receiver.dot().dot()…` with k ≥ 1 `.dot()`s (parentheses looked through).
+fn dot_chain(expr: &Expr) -> Option<(&Expr, usize)> {
+    let mut depth = 0;
+    let mut current = expr;
+    loop {
+        match current {
+            Expr::MethodCall(call) if call.method == "dot" => {
+                depth += 1;
+                current = &call.receiver;
+            }
+            Expr::Paren(p) if depth > 0 => current = &p.expr,
+            Expr::Group(p) if depth > 0 => current = &p.expr,
+            _ => break,
+        }
+    }
+    (depth > 0).then_some((current, depth))
+}
+
+/// The highest k such that `reference` followed by k `.dot()`s appears in `expr` (0 if only
+/// the reference itself, or nothing, appears): the law then needs r_0..r_{k+1}.
+pub fn reference_order(expr: &Expr, reference: &syn::Ident) -> usize {
+    if let Some((base, depth)) = dot_chain(expr) {
+        let on_reference = matches!(base, Expr::Path(p) if p.path.is_ident(reference));
+        return if on_reference { depth } else { reference_order(base, reference) };
+    }
+    sub_expressions(expr).into_iter().map(|e| reference_order(e, reference)).max().unwrap_or(0)
+}
+
+/// Lowers `call` = `receiver.dot()…`: a derivative r_k of the reference, where one is allowed.
+fn reference_derivative(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, call: &syn::ExprMethodCall) -> Option<NodeId> {
+    let whole = Expr::MethodCall(call.clone());
+    let (base, depth) = dot_chain(&whole)?;
+    let mut link = &whole;
+    while let Expr::MethodCall(c) = link {
+        if !c.args.is_empty() || c.turbofish.is_some() {
+            cx.error_spanned_by(&c.method, "`dot` takes no arguments: `r.dot()` is the time derivative of the reference `r`");
+            return None;
+        }
+        link = &c.receiver;
+    }
+    let reference = scope.symbols.list.iter().find(|s| s.kind == SymbolKind::Reference(0)).map(|s| s.name.clone());
+    let base_name = match base {
+        Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
+        _ => None,
+    };
+    let what = base_name.as_deref().and_then(|n| scope.symbols.lookup(n)).map(|id| scope.symbols.get(id).kind.clone());
+    let message = match (&reference, &base_name, &what) {
+        (None, _, _) => "`.dot()` is the time derivative of the reference, but this system declares none: add `reference = r` to the attribute and write `r.dot()`; the derivatives of the states come from the dynamics".to_string(),
+        (Some(r), _, _) if !scope.allows_reference() => {
+            format!("`.dot()` cannot appear in {}: the plant does not depend on the reference; the derivatives `{r}.dot()`, … of the reference may appear only in the manifold Φ (the Theorem 1 form uses them by itself)", scope.context)
+        }
+        (Some(_), Some(_), Some(SymbolKind::Reference(0))) => {
+            return match scope.symbols.reference(depth) {
+                Some(id) => Some(g.symbol(id)),
+                None => {
+                    cx.error_spanned_by(call, "this derivative of the reference is not available here");
+                    None
+                }
+            };
+        }
+        (Some(r), Some(name), Some(SymbolKind::State(_))) => format!(
+            "`.dot()` applies only to the reference `{r}`: `{name}` is a state, and the law takes its derivative from the dynamics; write the state's derivative out, or use `{r}.dot()` for the reference's"
+        ),
+        (Some(r), Some(name), Some(SymbolKind::Parameter | SymbolKind::Rate)) => format!(
+            "`.dot()` applies only to the reference `{r}`: `{name}` is a parameter, a constant whose time derivative is 0; remove the `.dot()`"
+        ),
+        (Some(r), _, _) => format!(
+            "`.dot()` applies only to the reference name itself, e.g. `{r}.dot()` or `{r}.dot().dot()`; write the time derivative of an expression out by hand"
+        ),
+    };
+    cx.error_spanned_by(call, message);
+    None
+}
+
 /// Lowers `expr`; on failure the errors are in `cx` and the result is `None`. All errors of the
 /// expression are reported, not just the first.
 pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option<NodeId> {
@@ -56,6 +138,13 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
                 Some(id) => {
                     if scope.symbols.get(id).kind == SymbolKind::Input && !scope.allow_input {
                         cx.error_spanned_by(ident, format!("the input `{name}` cannot appear in {}: Φ must be a function of the state only", scope.context));
+                        return None;
+                    }
+                    if matches!(scope.symbols.get(id).kind, SymbolKind::Reference(_)) && !scope.allows_reference() {
+                        cx.error_spanned_by(
+                            ident,
+                            format!("the reference `{name}` cannot appear in {}: the plant does not depend on the reference; it enters only the controller (as φ_0 = {name} in the Theorem 1 form, through the manifold Φ in the manifold form)", scope.context),
+                        );
                         return None;
                     }
                     Some(g.symbol(id))
@@ -112,6 +201,7 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
             }
             Some(op(g, left, right))
         }
+        Expr::MethodCall(call) if call.method == "dot" => reference_derivative(cx, g, scope, call),
         Expr::MethodCall(call) => {
             let receiver = lower(cx, g, scope, &call.receiver);
             let method = call.method.to_string();

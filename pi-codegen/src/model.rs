@@ -50,6 +50,9 @@ pub enum SymbolKind {
     Gain(usize),
     /// α of the manifold form.
     Rate,
+    /// r_k, the k-th time derivative of the reference (method.md §4): r_0 is the name the user
+    /// gave in `reference = r`, r_k (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
+    Reference(usize),
 }
 
 #[derive(Clone, Debug)]
@@ -70,7 +73,8 @@ pub struct Symbols {
 impl Symbols {
     fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
         let id = SymbolId(self.list.len() as u32);
-        if !matches!(kind, SymbolKind::Gain(_)) {
+        // Gains and the reference's derivatives have no name of their own in expressions.
+        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(1..)) {
             self.by_name.insert(name.clone(), id);
         }
         self.list.push(Symbol { name, kind });
@@ -89,7 +93,7 @@ impl Symbols {
     pub fn names(&self) -> Vec<&str> {
         self.list
             .iter()
-            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate))
+            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(1..)))
             .map(|s| s.name.as_str())
             .collect()
     }
@@ -105,6 +109,18 @@ impl Symbols {
     pub fn rate(&self) -> SymbolId {
         self.find_kind(&SymbolKind::Rate).unwrap_or(SymbolId(u32::MAX))
     }
+    /// r_k, if the model has a reference with at least k + 1 values.
+    pub fn reference(&self, k: usize) -> Option<SymbolId> {
+        self.find_kind(&SymbolKind::Reference(k))
+    }
+}
+
+/// The `reference = r` of a tracking controller (method.md §4).
+pub struct Reference {
+    pub name: Ident,
+    /// K, the number of reference values r_0..r_{K−1} the tracking law needs: n + 1 in the
+    /// Theorem 1 form, (highest order used in Φ) + 2 in the manifold form.
+    pub values: usize,
 }
 
 /// The validated model of one `#[pi_system]` item.
@@ -115,6 +131,8 @@ pub struct Model {
     pub input: Ident,
     pub dynamics: Vec<Expr>,
     pub form: Form,
+    /// The reference to track, if any: then the law is derived as a tracking law too.
+    pub reference: Option<Reference>,
     pub symbols: Symbols,
 }
 
@@ -124,7 +142,7 @@ impl Model {
     }
 }
 
-const KEYS: [&str; 7] = ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate"];
+const KEYS: [&str; 8] = ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate", "reference"];
 
 /// Builds and validates the model. Returns `None` when errors were recorded in `cx`.
 pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
@@ -275,6 +293,37 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         }
     };
 
+    let mut reference_name = values.get("reference").and_then(|(_, value)| match single_ident(value) {
+        Some(r) => Some(r.clone()),
+        None => {
+            cx.error_spanned_by(value, "`reference` must be a single name, e.g. `reference = r`: it stands for r(t); write its derivatives in the manifold as `r.dot()`, `r.dot().dot()`, …");
+            None
+        }
+    });
+    if let (Some(reference), Some(states)) = (&reference_name, &states) {
+        if let Some(s) = states.iter().find(|s| *s == reference) {
+            let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as state `{s}`: the state is what follows the reference; rename the reference, e.g. `reference = {reference}_ref`"));
+            e.combine(syn::Error::new_spanned(s, format!("state `{s}` declared here")));
+            cx.push(e);
+            // Dropped, so the clash is reported once and not again at every use of the name.
+            reference_name = None;
+        }
+    }
+    if let (Some(reference), Some(input)) = (&reference_name, &input) {
+        if reference == input {
+            cx.error_spanned_by(reference, format!("the reference `{reference}` has the same name as the input: rename one of them"));
+            reference_name = None;
+        }
+    }
+    if let (Some(reference), Some(item)) = (&reference_name, &item) {
+        if let Some(field) = item.fields.iter().filter_map(|f| f.ident.as_ref()).find(|f| *f == reference) {
+            let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as a field of `{}`: in expressions a name must mean one thing; rename the reference or the field", item.ident));
+            e.combine(syn::Error::new_spanned(field, format!("field `{field}` declared here")));
+            cx.push(e);
+            reference_name = None;
+        }
+    }
+
     let item = item?;
     let (states, input, dynamics, form) = (states?, input?, dynamics?, form?);
     if states.is_empty() {
@@ -283,13 +332,23 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         }
         return None;
     }
-    let symbols = fields(cx, &item, scalar, &states, &input, &form)?;
+    let mut symbols = fields(cx, &item, scalar, &states, &input, &form)?;
     if states.len() != dynamics.len() {
         return None;
     }
+    let reference = reference_name.map(|name| {
+        let values = match &form {
+            Form::StrictFeedback { .. } => states.len() + 1,
+            Form::Manifold { manifold, .. } => crate::lower::reference_order(manifold, &name) + 2,
+        };
+        for k in 0..values {
+            symbols.add(format!("{name}{}", "'".repeat(k)), SymbolKind::Reference(k));
+        }
+        Reference { name, values }
+    });
     // Field problems (recorded in `cx`) do not stop the caller from also checking the
     // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
-    Some(Model { item, scalar, states, input, dynamics, form, symbols })
+    Some(Model { item, scalar, states, input, dynamics, form, reference, symbols })
 }
 
 fn describe_item(item: &Item) -> (&'static str, Span) {
