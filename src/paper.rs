@@ -1,15 +1,18 @@
 //! The paper's examples declared with `#[pi_system]` exactly as a user would: the Theorem 1
-//! systems E1–E3 and the manifold designs M1–M7 of examples.md, with constructors for the
+//! systems E1–E3 (each also a tracker of `reference = r`), the manifold designs M1–M7 and the
+//! tracking manifold ST of examples.md, with constructors for the
 //! paper's parameters. `cargo doc` on this module shows the
 //! laws the macro derived for them.
 
 use pi_runtime::pi_system;
 
-/// E1, the paper's "exa2" (from Jouffroy): an integrator-augmented cubic system.
+/// E1, the paper's "exa2" (from Jouffroy): an integrator-augmented cubic system. With
+/// `reference = r`, `track` makes x1 follow r (method.md §4); `control` regulates to 0.
 #[pi_system(
     state = [x1, x2, x3],
     input = u,
     gains = alpha,
+    reference = r,
     dynamics = [-x1.powi(3) + x2, x3, u],
 )]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,11 +29,13 @@ impl Exa2 {
 }
 
 /// E2, magnetic levitation: ball position x1, momentum x2, squared flux linkage x3 (> 0, since
-/// λ = 2√x3). The equilibrium is not the origin: x* = (0, 0, 2 c_c m_b g).
+/// λ = 2√x3). The equilibrium is not the origin: x* = (0, 0, 2 c_c m_b g). `track` makes the ball
+/// position x1 follow r.
 #[pi_system(
     state = [x1, x2, x3],
     input = u,
     gains = alpha,
+    reference = r,
     dynamics = [
         x2 / m_b,
         x3 / (2.0 * c_c) - m_b * g,
@@ -58,11 +63,13 @@ impl MagLev {
     }
 }
 
-/// E3, a DC motor driving a manipulator arm with a load (θ_d makes the open loop stiff).
+/// E3, a DC motor driving a manipulator arm with a load (θ_d makes the open loop stiff). `track`
+/// makes the arm angle x1 follow r.
 #[pi_system(
     state = [x1, x2, x3],
     input = u,
     gains = alpha,
+    reference = r,
     dynamics = [
         x2,
         x3 - theta_a * x1.sin() - theta_b * x2,
@@ -171,6 +178,42 @@ impl Slotine {
     /// The paper's θ = (−0.3, −0.8, −0.25, −0.75), α1 = 10, α2 = 0.1, α = 20.
     pub fn paper() -> Slotine {
         Slotine { theta_a: -0.3, theta_b: -0.8, theta_c: -0.25, theta_d: -0.75, a1: 10.0, a2: 0.1, alpha: 20.0 }
+    }
+}
+
+/// ST: M5's plant tracking x1d(t) (Slotine's tracking example, method.md §4) on the tracking
+/// manifold Φ = x3 − θ_a·xd − xd' + α1 (x1 − xd) + x1² − α2 x2; the error is O(1/α1) on Φ = 0.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    reference = xd,
+    manifold = x3 - theta_a * xd - xd.dot() + a1 * (x1 - xd) + x1 * x1 - a2 * x2,
+    rate = alpha,
+    dynamics = [x3 - theta_a * x1, -theta_b * x1 * x1 - x2, x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineTracking {
+    /// θ_a.
+    pub theta_a: f64,
+    /// θ_b.
+    pub theta_b: f64,
+    /// θ_c.
+    pub theta_c: f64,
+    /// θ_d.
+    pub theta_d: f64,
+    /// The paper's α1 (the tracking error is O(1/α1)).
+    pub a1: f64,
+    /// The paper's α2.
+    pub a2: f64,
+    /// The rate α.
+    pub alpha: f64,
+}
+
+impl SlotineTracking {
+    /// The nominal θ = (−0.3, −0.8, −0.25, −0.75) with α2 = 0.1, α = 2 and the given α1
+    /// (examples.md ST uses α1 ∈ {10, 100, 200}).
+    pub fn paper(a1: f64) -> SlotineTracking {
+        SlotineTracking { theta_a: -0.3, theta_b: -0.8, theta_c: -0.25, theta_d: -0.75, a1, a2: 0.1, alpha: 2.0 }
     }
 }
 

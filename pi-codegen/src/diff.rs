@@ -9,6 +9,7 @@
 use std::collections::HashMap;
 
 use crate::dag::{Function, Graph, Node, NodeId, SymbolId, SymbolSet};
+use crate::model::Symbols;
 
 pub struct Derivative {
     seeds: HashMap<SymbolId, NodeId>,
@@ -23,6 +24,21 @@ impl Derivative {
         let mut seeded = SymbolSet::default();
         seeds.keys().for_each(|s| seeded.insert(*s));
         Derivative { seeds, seeded, memo: HashMap::new() }
+    }
+
+    /// d/dt of the controller's expressions: along `states` (`x_j ↦ ẋ_j`, as the design
+    /// chooses which states to seed) and along the reference (`r_k ↦ r_{k+1}` for every r_k
+    /// whose successor the model has, method.md §4). One such `Derivative` serves a whole
+    /// recursion, so tracking shares the memo, and the growth, of regulation. Every design that
+    /// accepts `reference = r` differentiates in time through this.
+    pub fn in_time(g: &mut Graph, symbols: &Symbols, states: impl IntoIterator<Item = (SymbolId, NodeId)>) -> Derivative {
+        let mut seeds: Vec<(SymbolId, NodeId)> = states.into_iter().collect();
+        let mut k = 0;
+        while let (Some(r_k), Some(r_next)) = (symbols.reference(k), symbols.reference(k + 1)) {
+            seeds.push((r_k, g.symbol(r_next)));
+            k += 1;
+        }
+        Derivative::along(seeds)
     }
 
     /// ∂/∂symbol.
@@ -128,6 +144,19 @@ fn outer_derivative(g: &mut Graph, function: Function, a: NodeId, node: NodeId) 
             g.scale(0.5, r)
         }
     }
+}
+
+/// `id` at r ≡ 0: every reference value r_k replaced by 0 (the regulation counterpart of a
+/// tracking expression, method.md §4).
+pub fn at_zero_reference(g: &mut Graph, symbols: &Symbols, id: NodeId) -> NodeId {
+    let zero = g.constant(0.0);
+    let mut result = id;
+    let mut k = 0;
+    while let Some(r_k) = symbols.reference(k) {
+        result = substitute(g, result, r_k, zero);
+        k += 1;
+    }
+    result
 }
 
 /// `id` with `symbol` replaced by `value` everywhere, re-canonicalised.

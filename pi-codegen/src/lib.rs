@@ -76,6 +76,12 @@ impl Derivation {
         self.emitted.control_ops
     }
 
+    /// Arithmetic operations and function calls in the emitted `track`, for a system with a
+    /// `reference`.
+    pub fn track_op_count(&self) -> Option<usize> {
+        self.emitted.track_ops
+    }
+
     /// Nodes in the expression DAG after the whole derivation.
     pub fn dag_size(&self) -> usize {
         self.graph.len()

@@ -2,6 +2,10 @@
 //! `designs`) builds its [`Common`] methods and its own methods, documented with the derived
 //! laws so `cargo doc` shows users what their controller is, and hands them to [`assemble`].
 
+mod tracking;
+
+pub use tracking::{track_items, Track};
+
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
@@ -12,6 +16,8 @@ pub struct Emitted {
     pub tokens: TokenStream,
     /// Operations in the body of `control`.
     pub control_ops: usize,
+    /// Operations in the body of `track`, for a system with a reference.
+    pub track_ops: Option<usize>,
 }
 
 pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
@@ -62,7 +68,7 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
             quote!(#plant_and_controller #design_trait)
         }
     };
-    Emitted { tokens: quote!(#inherent #traits), control_ops }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, track_ops: None }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.

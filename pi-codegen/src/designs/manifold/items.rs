@@ -5,16 +5,20 @@ use proc_macro2::Literal;
 use quote::quote;
 use syn::Ident;
 
-use super::law::ManifoldLaw;
+use super::law::{Laws, ManifoldLaw};
 use crate::dag::Graph;
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, state_checks, Common, Emitted};
+use crate::dag::NodeId;
+use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track};
 use crate::model::Model;
 use crate::pretty::formula;
 
 const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Emitted {
+const TRY_TRACK_DOC: &str = "The manifold tracking law, checked: an error for a non-finite state, for |L_gΦ(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
+
+pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted {
+    let law = &laws.regulation;
     let n = model.n();
     let name = &model.item.ident;
     let s = model.scalar.ty();
@@ -45,22 +49,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
         show(law.control)
     );
 
-    let (statements, values, _) = straight_line(g, model, &[law.lie_g, law.control]);
-    let (lie_g, u) = (&values[0], &values[1]);
-    let checks = state_checks(n);
-    let try_control_body = quote! {{
-        #checks
-        #(#statements)*
-        let lie_g = #lie_g as f64;
-        if !(lie_g >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || lie_g <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
-            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularManifoldGain { value: lie_g });
-        }
-        if #u.is_finite() {
-            ::core::result::Result::Ok(#u)
-        } else {
-            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
-        }
-    }};
+    let try_control_body = checked(g, model, law.lie_g, law.control);
 
     let (stmts, values, _) = straight_line(g, model, &[law.phi]);
     let manifold_body = body(&stmts, values[0].clone());
@@ -83,6 +72,11 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate, tracking));
+    let (tracking_methods, tracker, track_ops) = match tracking {
+        Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
+        None => (quote!(), quote!(), None),
+    };
     let methods = quote! {
         #[doc = #manifold_doc]
         #[inline]
@@ -105,6 +99,8 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
         /// The storage function S(x) = ½ Φ(x)²; under `control`, S' = −α S.
         #[inline]
         pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
+
+        #tracking_methods
     };
     let design_trait = quote! {
         #[automatically_derived]
@@ -120,6 +116,82 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
             #[inline]
             fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
         }
+        #tracker
     };
-    assemble(model, common, methods, design_trait, control_ops)
+    let mut emitted = assemble(model, common, methods, design_trait, control_ops);
+    emitted.track_ops = track_ops;
+    emitted
+}
+
+/// The body of `try_control` (or `try_track`, for the tracking law `u`): the law, with the
+/// singular L_gΦ and a non-finite value reported.
+fn checked(g: &Graph, model: &Model, lie_g: NodeId, u: NodeId) -> proc_macro2::TokenStream {
+    let (statements, values, _) = straight_line(g, model, &[lie_g, u]);
+    let (lie_g, u) = (&values[0], &values[1]);
+    let checks = state_checks(model.n());
+    quote! {{
+        #checks
+        #(#statements)*
+        let lie_g = #lie_g as f64;
+        if !(lie_g >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || lie_g <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
+            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularManifoldGain { value: lie_g });
+        }
+        if #u.is_finite() {
+            ::core::result::Result::Ok(#u)
+        } else {
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
+        }
+    }}
+}
+
+/// `tracking_manifold`, the shared tracking items and the `Tracker` impl, and the op count of
+/// `track`.
+fn tracking_items(
+    g: &Graph,
+    model: &Model,
+    rate: &str,
+    law: &ManifoldLaw,
+) -> (proc_macro2::TokenStream, proc_macro2::TokenStream, usize) {
+    let s = model.scalar.ty();
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    let show = |id| formula(g, &model.symbols, id);
+    let (values, r_name) = model.reference.as_ref().map_or((2, String::new()), |r| (r.values, r.name.to_string()));
+    let k_lit = Literal::usize_unsuffixed(values);
+    let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
+
+    let (stmts, roots, track_ops) = straight_line(g, model, &[law.control]);
+    let track_body = body(&stmts, roots[0].clone());
+    let track_doc = format!(
+        "The P&I tracking law on the manifold Φ(x, r) = 0 (method.md §4), derived symbolically at compile time:\n\n\
+         - `Φ = {}`\n- `L_fΦ = {}`\n- `∂_tΦ = Σ_k (∂Φ/∂r_k)·r_(k+1) = {}`\n- `L_gΦ = {}`\n\
+         - `u = −(L_fΦ + ∂_tΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
+         with `r = [{}]` (the reference and its derivatives) and α = `self.{rate}`. Under this law \
+         Φ(x(t), r(t)) = Φ(x(0), r(0))·e^(−αt/2); `track(x, &[0.0; {values}])` is `control(x)`. \
+         Straight-line code, {track_ops} arithmetic operations. Where L_gΦ vanishes the value is not \
+         finite: use [`try_track`](Self::try_track) to get an error instead.",
+        show(law.phi),
+        show(law.lie_f),
+        show(law.partial_t),
+        show(law.lie_g),
+        show(law.control),
+        primes.join(", ")
+    );
+    let try_track_body = checked(g, model, law.lie_g, law.control);
+    let (stmts, roots, _) = straight_line(g, model, &[law.phi]);
+    let manifold_body = body(&stmts, roots[0].clone());
+    let manifold_doc = format!(
+        "The tracking manifold function `Φ(x, r) = {}`; under `track`, Φ' = −(α/2)Φ.",
+        show(law.phi)
+    );
+
+    let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
+    let (shared, tracker) = track_items(model, values, track);
+    let methods = quote! {
+        #shared
+
+        #[doc = #manifold_doc]
+        #[inline]
+        pub fn tracking_manifold(&self, x: &[#s; #n_lit], r: &[#s; #k_lit]) -> #s #manifold_body
+    };
+    (methods, tracker, track_ops)
 }

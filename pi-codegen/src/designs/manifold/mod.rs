@@ -26,10 +26,10 @@ impl Design for Manifold<'_> {
         cx.check()?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
         let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
-        let law = law::derive(cx, g, model, omega, phi, self.manifold);
+        let laws = law::derive(cx, g, model, omega, phi, self.manifold);
         cx.check()?;
-        let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
         overflow_check(g)?;
-        Ok(Designed { emitted: items::manifold(g, model, self.rate, &law), control: law.control })
+        Ok(Designed { emitted: items::manifold(g, model, self.rate, &laws), control: laws.regulation.control })
     }
 }

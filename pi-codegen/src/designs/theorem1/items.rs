@@ -4,17 +4,20 @@ use proc_macro2::Literal;
 use quote::quote;
 use syn::Ident;
 
-use super::law::Theorem1;
+use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, state_checks, Common, Emitted};
+use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track};
 use crate::model::Model;
 use crate::pretty::formula;
 
 const TRY_CONTROL_DOC: &str = "Theorem 1's control law, checked: an error for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1: &Theorem1) -> Emitted {
+const TRY_TRACK_DOC: &str = "Theorem 1's tracking law, checked: an error for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
+
+pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, laws: &Laws) -> Emitted {
+    let t1 = &laws.regulation;
     let n = model.n();
     let name = &model.item.ident;
     let s = model.scalar.ty();
@@ -51,41 +54,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1
         formula(g, symbols, t1.control)
     );
 
-    // try_control: the law plus its singular values, checked.
-    let mut roots: Vec<NodeId> = sf.theta.clone();
-    roots.push(sf.lambda);
-    roots.push(t1.control);
-    // All values first, then the checks: one straight line (so long bodies can be cut into
-    // blocks), and on a singular state the law's value is simply not used.
-    let (statements, values, _) = straight_line(g, model, &roots);
-    let (thetas, rest) = values.split_at(sf.theta.len());
-    let (lambda, u) = (&rest[0], &rest[1]);
-    let checks = thetas.iter().enumerate().map(|(m, v)| {
-        let equation = Literal::usize_unsuffixed(m + 1);
-        quote! {
-            if !is_regular(#v as f64) {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::SingularCoupling { equation: #equation, value: #v as f64 });
-            }
-        }
-    });
-    let state_checks = state_checks(n);
-    let try_control_body = quote! {{
-        #[inline(always)]
-        fn is_regular(v: f64) -> bool {
-            v >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || v <= -::pi_runtime::__private::SINGULARITY_TOLERANCE
-        }
-        #state_checks
-        #(#statements)*
-        #(#checks)*
-        if !is_regular(#lambda as f64) {
-            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularInputGain { value: #lambda as f64 });
-        }
-        if #u.is_finite() {
-            ::core::result::Result::Ok(#u)
-        } else {
-            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
-        }
-    }};
+    let try_control_body = checked(g, model, sf, t1.control);
 
     // virtual controls, zeta, storage
     let (stmts, values, _) = straight_line(g, model, &t1.virtual_controls);
@@ -139,6 +108,11 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1
     });
 
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, sf, tracking));
+    let (tracking_methods, tracker, track_ops) = match tracking {
+        Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
+        None => (quote!(), quote!(), None),
+    };
     let methods = quote! {
         #[doc = #virtual_doc]
         #[inline]
@@ -159,6 +133,8 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1
         /// A(x) of the closed loop ζ' = A(x) ζ: diagonal −α_m/2, superdiagonal ϑ_m(x).
         #[inline]
         pub fn zeta_matrix(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] #zeta_matrix_body
+
+        #tracking_methods
     };
     let design_trait = quote! {
         #[automatically_derived]
@@ -174,6 +150,128 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1
             #[inline]
             fn zeta_matrix(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::zeta_matrix(self, x) }
         }
+        #tracker
     };
-    assemble(model, common, methods, design_trait, control_ops)
+    let mut emitted = assemble(model, common, methods, design_trait, control_ops);
+    emitted.track_ops = track_ops;
+    emitted
+}
+
+/// The body of `try_control` (or `try_track`, for the tracking law `u`): the law plus its
+/// singular values, checked.
+fn checked(g: &Graph, model: &Model, sf: &StrictFeedback, u: NodeId) -> proc_macro2::TokenStream {
+    let mut roots: Vec<NodeId> = sf.theta.clone();
+    roots.push(sf.lambda);
+    roots.push(u);
+    // All values first, then the checks: one straight line (so long bodies can be cut into
+    // blocks), and on a singular state the law's value is simply not used.
+    let (statements, values, _) = straight_line(g, model, &roots);
+    let (thetas, rest) = values.split_at(sf.theta.len());
+    let (lambda, u) = (&rest[0], &rest[1]);
+    let checks = thetas.iter().enumerate().map(|(m, v)| {
+        let equation = Literal::usize_unsuffixed(m + 1);
+        quote! {
+            if !is_regular(#v as f64) {
+                return ::core::result::Result::Err(::pi_runtime::ControlError::SingularCoupling { equation: #equation, value: #v as f64 });
+            }
+        }
+    });
+    let state_checks = state_checks(model.n());
+    quote! {{
+        #[inline(always)]
+        fn is_regular(v: f64) -> bool {
+            v >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || v <= -::pi_runtime::__private::SINGULARITY_TOLERANCE
+        }
+        #state_checks
+        #(#statements)*
+        #(#checks)*
+        if !is_regular(#lambda as f64) {
+            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularInputGain { value: #lambda as f64 });
+        }
+        if #u.is_finite() {
+            ::core::result::Result::Ok(#u)
+        } else {
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
+        }
+    }}
+}
+
+/// The tracking methods (method.md §4) and the `Tracker` impl, and the op count of `track`.
+fn tracking_items(
+    g: &Graph,
+    model: &Model,
+    gains: &str,
+    sf: &StrictFeedback,
+    tracking: &Theorem1,
+) -> (proc_macro2::TokenStream, proc_macro2::TokenStream, usize) {
+    let n = model.n();
+    let s = model.scalar.ty();
+    let n_lit = Literal::usize_unsuffixed(n);
+    let symbols = &model.symbols;
+    let values = model.reference.as_ref().map_or(n + 1, |r| r.values);
+    let k_lit = Literal::usize_unsuffixed(values);
+    let r_name = model.reference.as_ref().map(|r| r.name.to_string()).unwrap_or_default();
+
+    let (stmts, roots, track_ops) = straight_line(g, model, &[tracking.control]);
+    let track_body = body(&stmts, roots[0].clone());
+    let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
+    let track_doc = format!(
+        "Theorem 1's tracking law (method.md §4): x_1 follows the reference `{r_name}`, derived symbolically at compile time          by the recursion from φ_0 = {r_name}, with the Lie derivative running over the states and the reference          (each r_k with time derivative r_(k+1)):
+
+         `u(x, r) = {}`
+
+         with `r = [{}]` (the reference and its derivatives) and α_m = `self.{gains}[m−1]`. Under this law the          tracking errors ζ (`tracking_zeta`, ζ_1 = x_1 − {r_name}) obey ζ' = A(x) ζ exactly, as in regulation;          `track(x, &[0.0; {values}])` is `control(x)`. Straight-line code, {track_ops} arithmetic operations          (`control`: see its doc). Where λ(x) or some ϑ_m(x) vanish the value is not finite: use          [`try_track`](Self::try_track) to get an error instead.",
+        formula(g, symbols, tracking.control),
+        primes.join(", ")
+    );
+    let try_track_body = checked(g, model, sf, tracking.control);
+
+    let (stmts, roots, _) = straight_line(g, model, &tracking.virtual_controls);
+    let virtual_body = body(&stmts, quote!([#(#roots),*]));
+    let mut virtual_doc = format!(
+        "The tracking virtual controls `[φ_0 = {r_name}, φ_1(x, r), …, φ_{{n−1}}(x, r)]`: φ_m is the value          x_{{m+1}} is steered to while x_1 follows `{r_name}`.
+
+"
+    );
+    for (m, &phi) in tracking.virtual_controls.iter().enumerate().skip(1) {
+        virtual_doc.push_str(&format!("- `φ_{m} = {}`
+", formula(g, symbols, phi)));
+    }
+    let (stmts, roots, _) = straight_line(g, model, &tracking.zeta);
+    let zeta_body = body(&stmts, quote!([#(#roots),*]));
+
+    // The desired trajectory by forward substitution: x_1 = r_0, x_{m+1} = φ_m(x, r).
+    let zero = literal(model.scalar, 0.0);
+    let assignments = (0..n).map(|m| {
+        let (stmts, roots, _) = straight_line(g, model, &[tracking.virtual_controls[m]]);
+        let v = &roots[0];
+        let m = Literal::usize_unsuffixed(m);
+        quote!(x[#m] = { #(#stmts)* #v };)
+    });
+    let reference_state_body = quote!({
+        let mut x: [#s; #n_lit] = [#zero; #n_lit];
+        #(#assignments)*
+        x
+    });
+
+    let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
+    let (shared, tracker) = track_items(model, values, track);
+    let methods = quote! {
+        #shared
+
+        #[doc = #virtual_doc]
+        #[inline]
+        pub fn tracking_virtual_controls(&self, x: &[#s; #n_lit], r: &[#s; #k_lit]) -> [#s; #n_lit] #virtual_body
+
+        /// The tracking errors ζ_m = x_m − φ_{m−1}(x, r), ζ_1 = x_1 − r_0; under `track` they obey
+        /// ζ' = A(x) ζ with the same A(x) as regulation (`zeta_matrix`).
+        #[inline]
+        pub fn tracking_zeta(&self, x: &[#s; #n_lit], r: &[#s; #k_lit]) -> [#s; #n_lit] #zeta_body
+
+        /// The desired trajectory x_d for the reference values `r`: the state where
+        /// `tracking_zeta` = 0 (`x_1 = r_0`, `x_{m+1} = φ_m(x, r)`).
+        #[inline]
+        pub fn reference_state(&self, r: &[#s; #k_lit]) -> [#s; #n_lit] #reference_state_body
+    };
+    (methods, tracker, track_ops)
 }

@@ -24,8 +24,8 @@ impl Design for Theorem1<'_> {
         let sf = structure::strict_feedback(cx, g, model, &omega);
         cx.check()?;
         let sf = sf.ok_or_else(|| syn::Error::new(Span::call_site(), "the dynamics are not in strict-feedback form"))?;
-        let t1 = law::theorem1(g, model, &sf);
+        let laws = law::theorem1(g, model, &sf);
         overflow_check(g)?;
-        Ok(Designed { emitted: items::theorem1(g, model, self.gains, &sf, &t1), control: t1.control })
+        Ok(Designed { emitted: items::theorem1(g, model, self.gains, &sf, &laws), control: laws.regulation.control })
     }
 }
