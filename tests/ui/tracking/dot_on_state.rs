@@ -1,0 +1,15 @@
+use pi_runtime::pi_system;
+
+#[pi_system(
+    state = [x1, x2],
+    input = u,
+    reference = r,
+    manifold = x2 - r.dot() + x1.dot(),
+    rate = alpha,
+    dynamics = [x2, u],
+)]
+pub struct Plant {
+    pub alpha: f64,
+}
+
+fn main() {}
