@@ -1,10 +1,10 @@
-//! `control` and `try_control` allocate nothing: a counting global allocator sees no allocation
+//! `control`, `try_control`, `track` and `try_track` allocate nothing: a counting global allocator sees no allocation
 //! across many calls (own binary, `harness = false`, so no test-runner thread allocates meanwhile).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use pi_control::paper::MagLev;
+use pi_control::paper::{MagLev, SlotineTracking};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
@@ -25,6 +25,7 @@ static GLOBAL: Counting = Counting;
 
 fn main() {
     let p = MagLev::paper();
+    let st = SlotineTracking::paper(100.0);
     let states: Vec<[f64; 3]> = (0..1000).map(|i| [0.001 * i as f64, -0.002 * i as f64, 1.0 + 0.3 * i as f64]).collect();
     let singular = [0.0, 0.0, 0.0];
     let mut sink = 0.0;
@@ -33,13 +34,19 @@ fn main() {
         sink += std::hint::black_box(p.control(std::hint::black_box(x)));
         sink += std::hint::black_box(p.try_control(std::hint::black_box(x))).unwrap_or(0.0);
         sink += std::hint::black_box(p.try_control(std::hint::black_box(&singular))).unwrap_or(1.0);
+        let r = [0.01 * x[0], 0.1, -0.2, 0.3];
+        sink += std::hint::black_box(p.track(std::hint::black_box(x), std::hint::black_box(&r)));
+        sink += std::hint::black_box(p.try_track(std::hint::black_box(x), &r)).unwrap_or(0.0);
+        sink += std::hint::black_box(p.try_track(std::hint::black_box(&singular), &r)).unwrap_or(1.0);
+        sink += std::hint::black_box(st.track(std::hint::black_box(x), std::hint::black_box(&[0.5, 0.1, -0.1])));
+        sink += std::hint::black_box(st.try_track(std::hint::black_box(x), &[0.5, 0.1, -0.1])).unwrap_or(0.0);
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(sink.is_finite());
-    assert_eq!(after - before, 0, "control/try_control allocated {} times", after - before);
+    assert_eq!(after - before, 0, "control/try_control/track/try_track allocated {} times", after - before);
     // The counter works: a Vec allocates.
     let v = std::hint::black_box(vec![1u8; 16]);
     assert!(ALLOCATIONS.load(Ordering::SeqCst) > after, "the counting allocator saw no allocation");
     drop(v);
-    println!("no_alloc: 3000 calls of control/try_control, 0 allocations");
+    println!("no_alloc: 8000 calls of control/try_control/track/try_track, 0 allocations");
 }

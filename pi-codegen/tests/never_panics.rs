@@ -1,5 +1,6 @@
 //! The macro never panics, whatever it is given (issue 4): random expressions from a grammar
-//! that mixes supported and unsupported constructs, random declarations around them, and random
+//! that mixes supported and unsupported constructs (the reference and `.dot()` included), random
+//! declarations around them (with good and bad `reference` keys), and random
 //! token trees, all fed to the codegen library. Each must give tokens (the expansion or the
 //! struct plus `compile_error!`), and every accepted input must expand to syntactically valid
 //! Rust. That accepted expansions also *compile* and compute what the DAG computes is checked
@@ -23,6 +24,13 @@ fn atom() -> impl Strategy<Value = String> {
         Just("zz".to_string()),
         Just("self.k".to_string()),
         Just("alpha[0]".to_string()),
+        Just("r".to_string()),
+        Just("r.dot()".to_string()),
+        Just("r.dot().dot()".to_string()),
+        Just("x1.dot()".to_string()),
+        Just("k.dot()".to_string()),
+        Just("(x1 - r).dot()".to_string()),
+        Just("r.dot(x1)".to_string()),
         Just("0".to_string()),
         Just("0.0".to_string()),
         Just("1e308".to_string()),
@@ -34,7 +42,7 @@ fn atom() -> impl Strategy<Value = String> {
 }
 
 const METHODS: &[&str] = &[
-    "sin", "cos", "tan", "tanh", "sinh", "cosh", "atan", "exp", "ln", "sqrt", "recip", "abs", "signum",
+    "dot", "sin", "cos", "tan", "tanh", "sinh", "cosh", "atan", "exp", "ln", "sqrt", "recip", "abs", "signum",
     "floor", "log10", "max", "min", "powi", "powf", "clamp",
 ];
 
@@ -71,9 +79,10 @@ fn smooth(states: usize) -> impl Strategy<Value = String> {
     })
 }
 
-/// A strict-feedback system: x_i' = γ_i(x_1..x_i) + (2 + cos(·))·x_{i+1}, x_n' = γ_n + (2 + cos(·))·u.
+/// A strict-feedback system: x_i' = γ_i(x_1..x_i) + (2 + cos(·))·x_{i+1}, x_n' = γ_n + (2 + cos(·))·u,
+/// with or without a reference to track.
 fn valid_system() -> impl Strategy<Value = (String, String)> {
-    (1usize..5).prop_flat_map(|n| {
+    (1usize..5, any::<bool>()).prop_flat_map(|(n, tracking)| {
         let equations: Vec<_> = (1..=n)
             .map(|i| {
                 let next = if i < n { format!("x{}", i + 1) } else { "u".to_string() };
@@ -82,8 +91,9 @@ fn valid_system() -> impl Strategy<Value = (String, String)> {
             .collect();
         equations.prop_map(move |eqs| {
             let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+            let reference = if tracking { "reference = r, " } else { "" };
             (
-                format!("state = [{}], input = u, gains = alpha, dynamics = [{}]", states.join(", "), eqs.join(", ")),
+                format!("state = [{}], input = u, gains = alpha, {reference}dynamics = [{}]", states.join(", "), eqs.join(", ")),
                 format!("pub struct P {{ pub k: f64, pub alpha: [f64; {n}] }}"),
             )
         })
@@ -113,6 +123,13 @@ fn any_declaration() -> impl Strategy<Value = (String, String)> {
         }
         if keys & 16 != 0 {
             parts.push("bogus = 1".into());
+        }
+        match keys >> 5 {
+            0 | 1 => parts.push("reference = r".into()),
+            2 => parts.push("reference = x1".into()),
+            3 => parts.push("reference = [r]".into()),
+            4 => parts.push("reference = k".into()),
+            _ => {}
         }
         parts.push(format!("dynamics = [{}]", exprs.join(", ")));
         let scalar = if keys & 8 != 0 { "f32" } else { "f64" };
@@ -173,7 +190,7 @@ proptest! {
 fn token_soup() -> impl Strategy<Value = String> {
     let token = prop_oneof![
         prop::sample::select(vec![
-            "state", "input", "gains", "dynamics", "manifold", "rate", "scalar", "=", ",", ":", ";", "[", "]",
+            "state", "input", "gains", "dynamics", "manifold", "rate", "scalar", "reference", "dot", "r", "=", ",", ":", ";", "[", "]",
             "x1", "x2", "u", "alpha", "f32", "1", "2.5", "-", "*", "/", "+", ".", "sin", "()", "(x1)", "{}",
             "pub", "struct", "enum", "P", "<T>", "#", "'a", "r#type", "\"str\"",
         ])
