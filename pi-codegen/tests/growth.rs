@@ -38,3 +38,22 @@ fn op_count_grows_polynomially() {
         assert!(w[1] > w[0], "op count must grow with n: {counts:?}");
     }
 }
+
+/// Tracking (method.md §4) differentiates the reference too, through the same memoised Lie
+/// derivative, so `track` grows like `control`: a bounded, shrinking overhead per n.
+#[test]
+fn tracking_adds_no_growth() {
+    let mut ratios = Vec::new();
+    for n in 1..=12 {
+        let (attr, item) = chain(n);
+        let attr: TokenStream = format!("{attr}, reference = r").parse().unwrap();
+        let d = pi_codegen::Derivation::from_tokens(attr, item).unwrap();
+        let (control, track) = (d.control_op_count(), d.track_op_count().unwrap());
+        println!("chain-{n}: control {control} ops, track {track} ops, {} DAG nodes", d.dag_size());
+        assert!(track >= control, "chain-{n}: track {track} < control {control}");
+        ratios.push(track as f64 / control as f64);
+    }
+    // The reference adds O(n²) feed-forward terms to an O(n^p) law: at n = 12 under 5 %.
+    assert!(ratios[11] <= 1.05, "chain-12 track/control = {}", ratios[11]);
+    assert!(ratios.iter().all(|r| *r <= 2.0), "track/control ratios {ratios:?}");
+}
