@@ -76,6 +76,12 @@ impl Derivation {
         self.emitted.control_ops
     }
 
+    /// Arithmetic operations and function calls in the emitted `track`, for a system with a
+    /// `reference`.
+    pub fn track_op_count(&self) -> Option<usize> {
+        self.emitted.track_ops
+    }
+
     /// Nodes in the expression DAG after the whole derivation.
     pub fn dag_size(&self) -> usize {
         self.graph.len()
@@ -95,6 +101,8 @@ impl Derivation {
                 SymbolKind::Parameter | SymbolKind::Rate => parameter(&symbol.name),
                 // The gain symbol is α_m/2.
                 SymbolKind::Gain(m) => gains.get(m).map_or(f64::NAN, |a| a / 2.0),
+                // The regulation law is the tracking law at r = 0.
+                SymbolKind::Reference(_) => 0.0,
             }
         })
     }
