@@ -1,5 +1,6 @@
 //! The paper's examples declared with `#[pi_system]` exactly as a user would: the Theorem 1
-//! systems E1–E3 and the manifold designs M1–M7 of examples.md, with constructors for the
+//! systems E1–E3, the manifold designs M1–M7, the relative-degree-2 designs W2a, W2b and NT, the
+//! damped FF2 and the interlaced IL of examples.md, with constructors for the
 //! paper's parameters. `cargo doc` on this module shows the
 //! laws the macro derived for them.
 
@@ -194,6 +195,72 @@ pub struct Wheel {
     dynamics = [x2.powi(3), -x2.powi(3) + (1.0 + x2 * x2) * u])]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct M7 {
+    /// The rate α.
+    pub alpha: f64,
+}
+
+// ---- Recursive designs of relative degree R, damping, interlaced (examples.md W2, NT, FF2, IL) --
+// `alpha: [f64; R]` holds the rates α_1..α_R of the chain Ψ_1..Ψ_R (docs/method.md §5).
+
+/// W2a, the paper's W2 Case 1: relative degree 2 on Ψ_1 = x1 + x2 (F1 = −x1 + x1² + x1x2).
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2, rate = alpha,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct W2a {
+    /// The rates `[α2, α]` of Ψ_1 and Ψ_2 (the paper's figure: 8, 12).
+    pub alpha: [f64; 2],
+}
+
+impl W2a {
+    /// The paper's figure gains α2 = 8, α = 12.
+    pub fn paper() -> W2a {
+        W2a { alpha: [8.0, 12.0] }
+    }
+}
+
+/// W2b, the paper's W2 Case 2: relative degree 2 on Ψ_1 = x1(x2 + x1); L_gΨ_2 = x1, so the law
+/// is singular at x1 = 0 (`try_control` reports it).
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 * (x2 + x1), rate = alpha,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct W2b {
+    /// The rates `[α2, α]` of Ψ_1 and Ψ_2.
+    pub alpha: [f64; 2],
+}
+
+/// NT, the paper's nontriangular (Olfati-Saber) normal form `z' = f(z) + g1(z)x1 + g2(z)x2`,
+/// `x1' = x2`, `x2' = u` with f = z², g1 = 1, g2 = z, on Ψ_1 = x1 − σ1(z), σ1 = −z − z²
+/// (relative degree 2, L_gΨ_2 = M = 1 + z + 2z² > 0). Zero dynamics z' = (f + g1σ1)/M.
+#[pi_system(state = [z, x1, x2], input = u, manifold = x1 + z + z * z, rate = alpha,
+    dynamics = [z * z + x1 + z * x2, x2, u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalForm {
+    /// The rates `[α1, α2]` (examples.md: 4, 6).
+    pub alpha: [f64; 2],
+}
+
+impl NormalForm {
+    /// Rates (4, 6).
+    pub fn paper() -> NormalForm {
+        NormalForm { alpha: [4.0, 6.0] }
+    }
+}
+
+/// FF2, Sepulchre's strict-feedforward example, damped (docs/method.md §6): storage
+/// S = ½x2² + ½W², W = x1 + x2 + x2³/3, nominal u0 = −x2; u = u0 − L_gS = −2x2 − W.
+#[pi_system(state = [x1, x2], input = u,
+    storage = 0.5 * x2 * x2 + 0.5 * (x1 + x2 + x2.powi(3) / 3.0).powi(2), nominal = -x2,
+    dynamics = [x2 - x2 * x2 * u, u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sepulchre {}
+
+/// IL, Sepulchre's interlaced system, on the manifold Φ = x3 + x2 + x2² + (1 − x2²)W with
+/// W = x1 + x2 − x2²/2 − x2³/3 (relative degree 1).
+#[pi_system(state = [x1, x2, x3], input = u,
+    manifold = x3 + x2 + x2 * x2 + (1.0 - x2 * x2) * (x1 + x2 - x2 * x2 / 2.0 - x2.powi(3) / 3.0), rate = alpha,
+    dynamics = [x2 + x2 * x3, x3 + x2 * x2, x1 * x2 * x3 + u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interlaced {
     /// The rate α.
     pub alpha: f64,
 }

@@ -7,7 +7,7 @@ use proc_macro2::{Ident, Literal, TokenStream, TokenTree};
 use quote::{format_ident, quote};
 
 use crate::dag::{Function, Graph, Node, NodeId};
-use crate::model::{Form, Model, Scalar, SymbolKind};
+use crate::model::{Model, Scalar, SymbolKind};
 
 /// Emits the bindings one method body needs; counts the arithmetic it emits.
 struct Emitter<'a> {
@@ -266,13 +266,13 @@ impl<'a> Emitter<'a> {
             SymbolKind::Gain(m) => {
                 let m = Literal::usize_unsuffixed(*m);
                 let half = self.literal(0.5);
-                match &self.model.form {
-                    Form::StrictFeedback { gains } => {
+                match self.model.gains_field() {
+                    Some(gains) => {
                         self.ops += 1;
                         self.bind(quote!(#half * self.#gains[#m]))
                     }
-                    // Gains exist only in the strict-feedback form.
-                    Form::Manifold { .. } => self.literal(f64::NAN),
+                    // Gain symbols exist only in designs with a gains array.
+                    None => self.literal(f64::NAN),
                 }
             }
         }

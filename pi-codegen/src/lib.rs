@@ -83,7 +83,8 @@ impl Derivation {
 
     /// Evaluates the derived law u(x) by interpreting the DAG (not the emitted code), for
     /// checking the emission against it. `parameter` gives each scalar field (and the rate) by
-    /// name; `gains` are α_1..α_n of the strict-feedback form.
+    /// name; `gains` are the entries of the gains array: α_1..α_n of the strict-feedback form,
+    /// α_1..α_R of the chain design.
     pub fn evaluate_control(&self, x: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
         use crate::model::SymbolKind;
         let symbols = &self.model.symbols;

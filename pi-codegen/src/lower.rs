@@ -55,7 +55,7 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
             match scope.symbols.lookup(&name) {
                 Some(id) => {
                     if scope.symbols.get(id).kind == SymbolKind::Input && !scope.allow_input {
-                        cx.error_spanned_by(ident, format!("the input `{name}` cannot appear in {}: Φ must be a function of the state only", scope.context));
+                        cx.error_spanned_by(ident, format!("the input `{name}` cannot appear in {}, which must be a function of the state only", scope.context));
                         return None;
                     }
                     Some(g.symbol(id))

@@ -31,12 +31,18 @@ impl Scalar {
     }
 }
 
-/// Which of the two P&I designs the attribute asks for.
+/// Which P&I design the attribute asks for (`designs::of` maps each to its module).
 pub enum Form {
     /// Theorem 1 on a strict-feedback system; `gains` names the `[f64; n]` field of α.
     StrictFeedback { gains: Ident },
-    /// The four steps on a designer's manifold Φ(x) = 0 with rate α (method.md §2).
+    /// The four steps on a designer's manifold Φ(x) = 0 with a scalar rate α (method.md §2).
     Manifold { manifold: Expr, rate: Ident },
+    /// The recursive design on a first manifold Ψ_1 of relative degree R (method.md §5): `rate`
+    /// names a field of type `rates_ty` = `[f64; R]`, and `order` is R as declared (0 when the
+    /// length is not a literal; the field check reports that).
+    Chain { manifold: Expr, rate: Ident, rates_ty: Type, order: usize },
+    /// Damping of a storage S around a nominal law u_0 (method.md §6).
+    Damping { storage: Expr, nominal: Expr },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -46,7 +52,8 @@ pub enum SymbolKind {
     Input,
     /// A scalar field of the struct: a constant for differentiation.
     Parameter,
-    /// α_m/2 for the gain α_m of `gains`, 0-based: the recursion only ever uses half gains.
+    /// α_m/2 for the entry α_m, 0-based, of the gains array ([`Model::gains_field`]): the
+    /// recursions only ever use half gains.
     Gain(usize),
     /// α of the manifold form.
     Rate,
@@ -122,9 +129,19 @@ impl Model {
     pub fn n(&self) -> usize {
         self.states.len()
     }
+
+    /// The array field the [`SymbolKind::Gain`] symbols index: `gains` of Theorem 1, or `rate`
+    /// of the chain design.
+    pub fn gains_field(&self) -> Option<&Ident> {
+        match &self.form {
+            Form::StrictFeedback { gains } => Some(gains),
+            Form::Chain { rate, .. } => Some(rate),
+            Form::Manifold { .. } | Form::Damping { .. } => None,
+        }
+    }
 }
 
-const KEYS: [&str; 7] = ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate"];
+const KEYS: [&str; 9] = ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate", "storage", "nominal"];
 
 /// Builds and validates the model. Returns `None` when errors were recorded in `cx`.
 pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
@@ -233,7 +250,37 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         }
     }
 
-    // The form: Theorem 1 (`gains`) or the manifold design (`manifold` + `rate`).
+    let form = select_form(cx, &values, attr_span, item.as_ref());
+
+    let item = item?;
+    let (states, input, dynamics, form) = (states?, input?, dynamics?, form?);
+    if states.is_empty() {
+        if let Some((_, value)) = values.get("state") {
+            cx.error_spanned_by(value, "`state` is empty: a system needs at least one state");
+        }
+        return None;
+    }
+    let symbols = fields(cx, &item, scalar, &states, &input, &form)?;
+    if states.len() != dynamics.len() {
+        return None;
+    }
+    // Field problems (recorded in `cx`) do not stop the caller from also checking the
+    // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
+    Some(Model { item, scalar, states, input, dynamics, form, symbols })
+}
+
+type Values = HashMap<&'static str, (Ident, Expr)>;
+
+/// The design the keys select: Theorem 1 (`gains`), the manifold designs (`manifold` + `rate`;
+/// a `[f64; R]` rate field selects the chain of relative degree R) or damping (`storage` +
+/// `nominal`). `None` after recording why not.
+fn select_form(cx: &mut Ctxt, values: &Values, attr_span: Span, item: Option<&ItemStruct>) -> Option<Form> {
+    if let Some((storage_key, storage)) = values.get("storage") {
+        return damping_form(cx, values, attr_span, storage_key, storage);
+    }
+    if let Some((nominal_key, _)) = values.get("nominal") {
+        cx.error_spanned_by(nominal_key, "`nominal` belongs to the damping design: give it together with `storage = S(x)` (u = u0 − L_gS)");
+    }
     let form = match (values.get("gains"), values.get("manifold")) {
         (Some((gk, _)), Some((mk, _))) => {
             let mut e = syn::Error::new_spanned(mk, "`manifold` and `gains` exclude each other: `gains` selects Theorem 1 (strict-feedback form), `manifold` the design on a chosen manifold Φ(x) = 0 with `rate`");
@@ -259,7 +306,7 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
                 None
             }
             Some((_, value)) => match single_ident(value) {
-                Some(r) => Some(Form::Manifold { manifold: manifold.clone(), rate: r.clone() }),
+                Some(r) => Some(manifold_or_chain(manifold, r, item)),
                 None => {
                     cx.error_spanned_by(value, "`rate` must name a scalar field, e.g. `rate = alpha`");
                     None
@@ -269,27 +316,61 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         (None, None) => {
             cx.error_at(
                 attr_span,
-                "missing key `gains`: name the `[f64; n]` field holding α_1..α_n, e.g. `gains = alpha` (or give `manifold = Φ(x)` and `rate` for the manifold design)",
+                "missing key `gains`: name the `[f64; n]` field holding α_1..α_n, e.g. `gains = alpha` (or give `manifold = Φ(x)` and `rate` for the manifold design, or `storage = S(x)` and `nominal = u0(x)` for the damping design)",
             );
             None
         }
     };
+    form
+}
 
-    let item = item?;
-    let (states, input, dynamics, form) = (states?, input?, dynamics?, form?);
-    if states.is_empty() {
-        if let Some((_, value)) = values.get("state") {
-            cx.error_spanned_by(value, "`state` is empty: a system needs at least one state");
+/// `storage = S, nominal = u0`, which no other design key may join.
+fn damping_form(cx: &mut Ctxt, values: &Values, attr_span: Span, storage_key: &Ident, storage: &Expr) -> Option<Form> {
+    let mut ok = true;
+    for other in ["gains", "manifold"] {
+        if let Some((key, _)) = values.get(other) {
+            let mut e = syn::Error::new_spanned(key, format!("`{other}` and `storage` exclude each other: `storage` selects the damping design u = u0 − L_gS on a storage function S, `{other}` another design"));
+            e.combine(syn::Error::new_spanned(storage_key, "`storage` given here"));
+            cx.push(e);
+            ok = false;
         }
-        return None;
     }
-    let symbols = fields(cx, &item, scalar, &states, &input, &form)?;
-    if states.len() != dynamics.len() {
-        return None;
+    if let Some((rate_key, _)) = values.get("rate") {
+        cx.error_spanned_by(rate_key, "`rate` belongs to the manifold form; the damping design has no rate: its damping term −L_gS is set by S (scale S to change it)");
+        ok = false;
     }
-    // Field problems (recorded in `cx`) do not stop the caller from also checking the
-    // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
-    Some(Model { item, scalar, states, input, dynamics, form, symbols })
+    let nominal = match values.get("nominal") {
+        Some((_, nominal)) => Some(nominal.clone()),
+        None => {
+            cx.error_at(attr_span, "missing key `nominal`: the damping design needs `nominal = u0(x)`, the law it adds the damping −L_gS to (`nominal = 0.0` for none)");
+            None
+        }
+    };
+    let nominal = nominal.filter(|_| ok)?;
+    Some(Form::Damping { storage: storage.clone(), nominal })
+}
+
+/// The manifold form for a scalar `rate` field, the chain of relative degree R for a
+/// `[f64; R]` one (the field's type is checked in `fields`).
+fn manifold_or_chain(manifold: &Expr, rate: &Ident, item: Option<&ItemStruct>) -> Form {
+    let rate_ty = item.and_then(|item| item.fields.iter().find(|f| f.ident.as_ref() == Some(rate))).map(|f| &f.ty);
+    match rate_ty.map(ungroup_type) {
+        Some(Type::Array(array)) => Form::Chain {
+            manifold: manifold.clone(),
+            rate: rate.clone(),
+            rates_ty: Type::Array(array.clone()),
+            order: literal_usize(&array.len).unwrap_or(0),
+        },
+        _ => Form::Manifold { manifold: manifold.clone(), rate: rate.clone() },
+    }
+}
+
+fn ungroup_type(ty: &Type) -> &Type {
+    match ty {
+        Type::Group(g) => ungroup_type(&g.elem),
+        Type::Paren(p) => ungroup_type(&p.elem),
+        other => other,
+    }
 }
 
 fn describe_item(item: &Item) -> (&'static str, Span) {
@@ -396,9 +477,21 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
             Form::Manifold { rate, .. } if rate == name => {
                 rate_found = true;
                 if !is_scalar(&field.ty, scalar) {
-                    cx.error_spanned_by(&field.ty, format!("the rate field `{name}` must have type `{}` (α > 0 in Φ' = −(α/2)Φ)", scalar.name()));
+                    cx.error_spanned_by(&field.ty, format!("the rate field `{name}` must have type `{0}` (α > 0 in Φ' = −(α/2)Φ), or `[{0}; R]` for a manifold of relative degree R", scalar.name()));
                 }
                 symbols.add(text, SymbolKind::Rate);
+                continue;
+            }
+            Form::Chain { rate, order, .. } if rate == name => {
+                rate_found = true;
+                // Not a parameter: using it in an expression gets the non-scalar-field error.
+                symbols.other_fields.insert(text.clone(), field.ty.clone());
+                if *order == 0 || !is_array_of(&field.ty, scalar, *order) {
+                    cx.error_spanned_by(
+                        &field.ty,
+                        format!("the rate field `{name}` must have type `[{0}; R]` with a literal R ≥ 1, one rate α_k > 0 per manifold Ψ_k of the chain (R = the relative degree of Ψ_1), or `{0}` for R = 1", scalar.name()),
+                    );
+                }
                 continue;
             }
             _ => {}
@@ -420,7 +513,7 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
                 scalar.name()
             ),
         ),
-        Form::Manifold { rate, .. } if !rate_found => cx.error_spanned_by(
+        Form::Manifold { rate, .. } | Form::Chain { rate, .. } if !rate_found => cx.error_spanned_by(
             rate,
             format!(
                 "`rate = {rate}` names no field of `{}`{}: add a field `{rate}: {}` holding α",
@@ -431,10 +524,13 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
         ),
         _ => {}
     }
-    if let Form::StrictFeedback { .. } = form {
-        for m in 0..n {
-            symbols.add(format!("(α_{}/2)", m + 1), SymbolKind::Gain(m));
-        }
+    let gains = match form {
+        Form::StrictFeedback { .. } => n,
+        Form::Chain { order, .. } => *order,
+        Form::Manifold { .. } | Form::Damping { .. } => 0,
+    };
+    for m in 0..gains {
+        symbols.add(format!("(α_{}/2)", m + 1), SymbolKind::Gain(m));
     }
     Some(symbols)
 }

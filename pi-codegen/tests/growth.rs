@@ -38,3 +38,22 @@ fn op_count_grows_polynomially() {
         assert!(w[1] > w[0], "op count must grow with n: {counts:?}");
     }
 }
+
+#[test]
+fn chain_design_grows_like_theorem1() {
+    // The same chain family under `manifold = x1, rate = alpha: [f64; n]` (relative degree n,
+    // docs/method.md §5): built with shared sums, like Theorem 1's recursion, it needs no more
+    // operations (chain-8: 700 vs 755; the 1/ϑ_k factors are what Theorem 1 adds).
+    let mut counts = Vec::new();
+    for n in 1..=8 {
+        let (attr, item) = chain(n);
+        let attr: TokenStream = attr.to_string().replace("gains = alpha", "manifold = x1, rate = alpha").parse().unwrap();
+        let d = pi_codegen::Derivation::from_tokens(attr, item).unwrap();
+        let (t_attr, t_item) = chain(n);
+        let theorem1 = pi_codegen::Derivation::from_tokens(t_attr, t_item).unwrap().control_op_count();
+        println!("chain design, chain-{n}: {} ops (Theorem 1: {theorem1})", d.control_op_count());
+        assert!(d.control_op_count() <= theorem1 + 5, "chain-{n}: {} ops, Theorem 1 {theorem1}", d.control_op_count());
+        counts.push(d.control_op_count());
+    }
+    assert!(counts[7] <= 1000, "chain-8 has {} ops", counts[7]);
+}

@@ -90,23 +90,43 @@ fn valid_system() -> impl Strategy<Value = (String, String)> {
     })
 }
 
+/// The same systems under the chain design (`manifold = x1`, `alpha: [f64; n]`: relative
+/// degree n) and the damping design (S with a `x_n²` term, so L_gS ≢ 0).
+fn valid_chain_or_damping() -> impl Strategy<Value = (String, String)> {
+    (valid_system(), any::<bool>(), smooth(1), smooth(1)).prop_map(|((attr, item), chain, s, u0)| {
+        if chain {
+            return (attr.replace("gains = alpha", "manifold = x1, rate = alpha"), item);
+        }
+        let n: usize = item.split("[f64; ").nth(1).and_then(|t| t.split(']').next()).and_then(|t| t.parse().ok()).unwrap_or(1);
+        let attr = attr.replace("gains = alpha", &format!("storage = 0.5 * x{n} * x{n} + {s}, nominal = {u0}"));
+        (attr, "pub struct P { pub k: f64 }".to_string())
+    })
+}
+
 fn declaration() -> impl Strategy<Value = (String, String)> {
-    prop_oneof![3 => any_declaration(), 1 => valid_system()]
+    prop_oneof![3 => any_declaration(), 1 => valid_system(), 1 => valid_chain_or_damping()]
 }
 
 fn any_declaration() -> impl Strategy<Value = (String, String)> {
     let n = 1usize..4;
-    (n, prop::collection::vec(expression(), 0..5), any::<u8>(), any::<u8>()).prop_map(|(n, exprs, keys, fields)| {
+    (n, prop::collection::vec(expression(), 0..5), any::<u8>(), any::<u8>(), 0u8..8).prop_map(|(n, exprs, keys, fields, design)| {
         let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
         let mut parts = vec![format!("state = [{}]", states.join(", "))];
         if keys & 1 == 0 {
             parts.push("input = u".into());
         }
-        match keys >> 1 & 3 {
+        let first = exprs.first().cloned().unwrap_or("x1".into());
+        let last = exprs.last().cloned().unwrap_or("x2".into());
+        match design {
             0 => parts.push("gains = alpha".into()),
-            1 => parts.push(format!("manifold = {}, rate = k", exprs.first().cloned().unwrap_or("x1".into()))),
+            1 => parts.push(format!("manifold = {first}, rate = k")),
             2 => parts.push("gains = alpha, rate = k".into()),
-            _ => parts.push("gains = beta".into()),
+            3 => parts.push("gains = beta".into()),
+            // The chain when `alpha` is an array, the plain manifold design when it is a scalar.
+            4 => parts.push(format!("manifold = {first}, rate = alpha")),
+            5 => parts.push(format!("storage = {first}, nominal = {last}")),
+            6 => parts.push(format!("storage = {first}, rate = k")),
+            _ => parts.push(format!("nominal = {last}, manifold = {first}, storage = x1")),
         }
         if keys & 8 != 0 {
             parts.push("scalar = f32".into());
@@ -169,11 +189,26 @@ proptest! {
     }
 }
 
+proptest! {
+    // Each accepted chain derives up to four symbolic steps: fewer cases keep this to seconds.
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(96),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn chain_and_damping_systems_are_accepted((attr, item) in valid_chain_or_damping()) {
+        let accepted = run(attr.parse().unwrap(), item.parse().unwrap());
+        prop_assert!(accepted, "rejected: {attr}");
+    }
+}
+
 /// Random token sequences: keys, punctuation, literals, groups, in any order.
 fn token_soup() -> impl Strategy<Value = String> {
     let token = prop_oneof![
         prop::sample::select(vec![
-            "state", "input", "gains", "dynamics", "manifold", "rate", "scalar", "=", ",", ":", ";", "[", "]",
+            "state", "input", "gains", "dynamics", "manifold", "rate", "scalar", "storage", "nominal", "=", ",", ":", ";", "[", "]",
             "x1", "x2", "u", "alpha", "f32", "1", "2.5", "-", "*", "/", "+", ".", "sin", "()", "(x1)", "{}",
             "pub", "struct", "enum", "P", "<T>", "#", "'a", "r#type", "\"str\"",
         ])

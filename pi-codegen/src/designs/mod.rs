@@ -5,6 +5,8 @@
 //! all designs share is written once. Adding a design: a module here, a `Form` variant in
 //! `model`, and its line in [`of`].
 
+mod chain;
+mod damping;
 mod manifold;
 mod theorem1;
 
@@ -12,6 +14,7 @@ use proc_macro2::Span;
 
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
+use crate::diff::Derivative;
 use crate::items::Emitted;
 use crate::model::{Form, Model};
 
@@ -34,7 +37,21 @@ pub fn of(form: &Form) -> Box<dyn Design + '_> {
     match form {
         Form::StrictFeedback { gains } => Box::new(theorem1::Theorem1 { gains }),
         Form::Manifold { manifold, rate } => Box::new(manifold::Manifold { manifold, rate }),
+        Form::Chain { manifold, rate, rates_ty, order } => Box::new(chain::Chain { manifold, rate, rates_ty, order: *order }),
+        Form::Damping { storage, nominal } => Box::new(damping::Damping { storage, nominal }),
     }
+}
+
+/// d/dt along the drift: the field `{x_j: f_j(x)}`, under which the derivative of Ψ is L_fΨ.
+/// The one place a design's time derivative is built: tracking references (method.md §4) join
+/// this field as the seeds `{r_k: r_{k+1}}`, and then every step's derivative is L_fΨ + ∂_tΨ.
+pub fn time_derivative(model: &Model, drift: &[NodeId]) -> Derivative {
+    Derivative::along(drift.iter().enumerate().map(|(j, &f)| (model.symbols.state(j), f)))
+}
+
+/// The derivative along the input field g: L_gΨ = ∇Ψ·g.
+pub fn along_input(model: &Model, input_field: &[NodeId]) -> Derivative {
+    Derivative::along(input_field.iter().enumerate().map(|(j, &g)| (model.symbols.state(j), g)))
 }
 
 /// An error when some integer power in the derivation overflowed i32.

@@ -8,7 +8,7 @@ use pi_runtime::pi_system;
     dynamics = [x2, u],
 )]
 pub struct Plant {
-    pub alpha: [f64; 2],
+    pub alpha: f32,
 }
 
 fn main() {}

@@ -1,12 +1,12 @@
 //! The methods and trait impls of a manifold-design system, with doc comments showing Φ, L_fΦ,
 //! L_gΦ and u.
 
-use proc_macro2::Literal;
+use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 use syn::Ident;
 
 use super::law::ManifoldLaw;
-use crate::dag::Graph;
+use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, state_checks, Common, Emitted};
 use crate::model::Model;
@@ -16,7 +16,6 @@ const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-fin
 
 pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Emitted {
     let n = model.n();
-    let name = &model.item.ident;
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
@@ -45,22 +44,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
         show(law.control)
     );
 
-    let (statements, values, _) = straight_line(g, model, &[law.lie_g, law.control]);
-    let (lie_g, u) = (&values[0], &values[1]);
-    let checks = state_checks(n);
-    let try_control_body = quote! {{
-        #checks
-        #(#statements)*
-        let lie_g = #lie_g as f64;
-        if !(lie_g >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || lie_g <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
-            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularManifoldGain { value: lie_g });
-        }
-        if #u.is_finite() {
-            ::core::result::Result::Ok(#u)
-        } else {
-            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
-        }
-    }};
+    let try_control_body = try_control_body(g, model, law.lie_g, law.control);
 
     let (stmts, values, _) = straight_line(g, model, &[law.phi]);
     let manifold_body = body(&stmts, values[0].clone());
@@ -68,18 +52,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
     let gradient_body = body(&stmts, quote!([#(#values),*]));
     let (stmts, values, _) = straight_line(g, model, &[law.storage]);
     let storage_body = body(&stmts, values[0].clone());
-    let zero = literal(model.scalar, 0.0);
-    // Unrolled: no index arithmetic, so no bounds-check panic path.
-    let entries = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| {
-        let (i, j) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-        quote!(r[#i][#j] = d[#i] * d[#j];)
-    });
-    let metric_body = quote!({
-        let d = self.manifold_gradient(x);
-        let mut r: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
-        #(#entries)*
-        r
-    });
+    let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
@@ -106,7 +79,55 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
         #[inline]
         pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
     };
-    let design_trait = quote! {
+    let design_trait = manifold_system_impl(model);
+    assemble(model, common, methods, design_trait, control_ops)
+}
+
+/// `try_control` of a manifold law `u = …/L_gΦ`: an error for a non-finite state, for
+/// |L_gΦ(x)| below the tolerance, or for a non-finite result.
+pub(in crate::designs) fn try_control_body(g: &Graph, model: &Model, lie_g: NodeId, control: NodeId) -> TokenStream {
+    let (statements, values, _) = straight_line(g, model, &[lie_g, control]);
+    let (lie_g, u) = (&values[0], &values[1]);
+    let checks = state_checks(model.n());
+    quote! {{
+        #checks
+        #(#statements)*
+        let lie_g = #lie_g as f64;
+        if !(lie_g >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || lie_g <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
+            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularManifoldGain { value: lie_g });
+        }
+        if #u.is_finite() {
+            ::core::result::Result::Ok(#u)
+        } else {
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
+        }
+    }}
+}
+
+/// `metric`'s body: R(x) = ∇Φ ∇Φᵀ from `self.manifold_gradient(x)`.
+pub(in crate::designs) fn metric_body(model: &Model) -> TokenStream {
+    let s = model.scalar.ty();
+    let n = model.n();
+    let n_lit = Literal::usize_unsuffixed(n);
+    let zero = literal(model.scalar, 0.0);
+    // Unrolled: no index arithmetic, so no bounds-check panic path.
+    let entries = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| {
+        let (i, j) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+        quote!(r[#i][#j] = d[#i] * d[#j];)
+    });
+    quote!({
+        let d = self.manifold_gradient(x);
+        let mut r: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
+        #(#entries)*
+        r
+    })
+}
+
+/// The `ManifoldSystem` impl, forwarding to the inherent methods.
+pub(in crate::designs) fn manifold_system_impl(model: &Model) -> TokenStream {
+    let name = &model.item.ident;
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    quote! {
         #[automatically_derived]
         impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
             #[inline]
@@ -120,6 +141,5 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
             #[inline]
             fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
         }
-    };
-    assemble(model, common, methods, design_trait, control_ops)
+    }
 }

@@ -1,7 +1,8 @@
 //! The four steps on a designer's manifold Φ(x) = 0 (method.md §2): `manifold = Φ, rate = alpha`
 //! with a scalar α, the input acting on Φ directly.
 
-mod items;
+/// Also the home of the items the chain design shares (`try_control`, `metric`, the trait impl).
+pub(super) mod items;
 mod law;
 
 use proc_macro2::Span;

@@ -1,0 +1,39 @@
+//! Recursive P&I on a first manifold Ψ_1 of relative degree R (method.md §5): `manifold = Ψ_1,
+//! rate = alpha` with `alpha: [f64; R]`; each step is the four-step procedure of the manifold
+//! design applied to Ψ_k, the next Ψ_{k+1} playing the input, and the input assigns Ψ_R.
+
+mod items;
+mod law;
+
+use proc_macro2::Span;
+use syn::{Expr, Ident, Type};
+
+use super::{overflow_check, Design, Designed};
+use crate::ctxt::Ctxt;
+use crate::dag::{Graph, NodeId};
+use crate::lower::{lower, Scope};
+use crate::model::Model;
+
+/// The declaration: Ψ_1 as written, the `[f64; R]` rates field (its name and type, for errors)
+/// and R.
+pub struct Chain<'a> {
+    pub manifold: &'a Expr,
+    pub rate: &'a Ident,
+    pub rates_ty: &'a Type,
+    pub order: usize,
+}
+
+impl Design for Chain<'_> {
+    fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
+        let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Ψ_1" };
+        let psi_1 = lower(cx, g, &scope, self.manifold);
+        cx.check()?;
+        let omega: Vec<_> = omega.into_iter().flatten().collect();
+        let psi_1 = psi_1.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
+        let law = law::derive(cx, g, model, self, omega, psi_1);
+        cx.check()?;
+        let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        overflow_check(g)?;
+        Ok(Designed { emitted: items::chain(g, model, self.rate, &law), control: law.control })
+    }
+}

@@ -1,0 +1,87 @@
+//! The methods and trait impls of a damping-design system, with doc comments showing S, u_0,
+//! L_gS, u and S'.
+
+use proc_macro2::Literal;
+use quote::quote;
+
+use super::law::DampingLaw;
+use crate::dag::Graph;
+use crate::emit::straight_line;
+use crate::items::{assemble, body, state_checks, Common, Emitted};
+use crate::model::Model;
+use crate::pretty::formula;
+
+const TRY_CONTROL_DOC: &str = "The damping law, checked: an error for a non-finite state or for a non-finite result (u = u0 − L_gS has no division of its own; one in S or u0 shows up here).";
+
+pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
+    let n = model.n();
+    let name = &model.item.ident;
+    let s = model.scalar.ty();
+    let n_lit = Literal::usize_unsuffixed(n);
+    let show = |id| formula(g, &model.symbols, id);
+
+    let (stmts, values, _) = straight_line(g, model, &law.omega);
+    let dynamics_body = body(&stmts, quote!([#(#values),*]));
+    let mut dynamics_doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
+    for (i, &o) in law.omega.iter().enumerate() {
+        dynamics_doc.push_str(&format!("- `{}' = {}`\n", model.states[i], show(o)));
+    }
+
+    let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
+    let control_body = body(&stmts, values[0].clone());
+    let control_doc = format!(
+        "The damping (forwarding) law u = u0 − L_gS (method.md §6), derived symbolically at compile time:\n\n\
+         - `S = {}`\n- `u0 = {}`\n- `L_fS = {}`\n- `L_gS = {}`\n- `u = {}`\n\n\
+         Along the closed loop S' = L_fS + L_gS·u0 − (L_gS)² ([`storage_rate`](Self::storage_rate)), so S \
+         decreases wherever L_fS + L_gS·u0 ≤ 0: that is the designer's part, to be checked along runs. \
+         Straight-line code, {control_ops} arithmetic operations.",
+        show(law.storage),
+        show(law.nominal),
+        show(law.lie_f),
+        show(law.lie_g),
+        show(law.control)
+    );
+    let (statements, values, _) = straight_line(g, model, &[law.control]);
+    let u = &values[0];
+    let checks = state_checks(n);
+    let try_control_body = quote! {{
+        #checks
+        #(#statements)*
+        if #u.is_finite() {
+            ::core::result::Result::Ok(#u)
+        } else {
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
+        }
+    }};
+
+    let (stmts, values, _) = straight_line(g, model, &[law.storage]);
+    let storage_body = body(&stmts, values[0].clone());
+    let (stmts, values, _) = straight_line(g, model, &[law.storage_rate]);
+    let rate_body = body(&stmts, values[0].clone());
+    let storage_doc = format!("The storage function `S(x) = {}`.", show(law.storage));
+    let rate_doc = format!(
+        "S' along the closed loop, `L_fS + L_gS·u0 − (L_gS)² = {}`: S decreases where this is negative.",
+        show(law.storage_rate)
+    );
+
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let methods = quote! {
+        #[doc = #storage_doc]
+        #[inline]
+        pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
+
+        #[doc = #rate_doc]
+        #[inline]
+        pub fn storage_rate(&self, x: &[#s; #n_lit]) -> #s #rate_body
+    };
+    let design_trait = quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::DampedSystem<#n_lit> for #name {
+            #[inline]
+            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+            #[inline]
+            fn storage_rate(&self, x: &[f64; #n_lit]) -> f64 { #name::storage_rate(self, x) }
+        }
+    };
+    assemble(model, common, methods, design_trait, control_ops)
+}

@@ -1,0 +1,38 @@
+//! The damping (forwarding) design (method.md §6): `storage = S, nominal = u0` gives
+//! u = u_0(x) − L_gS(x), so that S' = L_fS + L_gS·u_0 − (L_gS)² along the closed loop.
+
+mod items;
+mod law;
+
+use proc_macro2::Span;
+use syn::Expr;
+
+use super::{overflow_check, Design, Designed};
+use crate::ctxt::Ctxt;
+use crate::dag::{Graph, NodeId};
+use crate::lower::{lower, Scope};
+use crate::model::Model;
+
+/// The declaration: S and u_0 as written.
+pub struct Damping<'a> {
+    pub storage: &'a Expr,
+    pub nominal: &'a Expr,
+}
+
+impl Design for Damping<'_> {
+    fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
+        let symbols = &model.symbols;
+        let storage = lower(cx, g, &Scope { symbols, allow_input: false, context: "the storage S" }, self.storage);
+        let nominal = lower(cx, g, &Scope { symbols, allow_input: false, context: "the nominal law u0" }, self.nominal);
+        cx.check()?;
+        let omega: Vec<_> = omega.into_iter().flatten().collect();
+        let (Some(storage), Some(nominal)) = (storage, nominal) else {
+            return Err(syn::Error::new(Span::call_site(), "invalid damping design"));
+        };
+        let law = law::derive(cx, g, model, self, omega, storage, nominal);
+        cx.check()?;
+        let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid damping design"))?;
+        overflow_check(g)?;
+        Ok(Designed { emitted: items::damping(g, model, &law), control: law.control })
+    }
+}

@@ -1,0 +1,12 @@
+use pi_runtime::pi_system;
+
+#[pi_system(
+    state = [x1, x2],
+    input = u,
+    storage = 0.5 * x2 * x2,
+    nominal = -x2,
+    dynamics = [x2, u.sin()],
+)]
+pub struct Plant {}
+
+fn main() {}
