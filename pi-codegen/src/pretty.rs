@@ -55,7 +55,11 @@ fn write(g: &Graph, symbols: &Symbols, id: NodeId, prec: u8, out: &mut String) -
                     out.push('·');
                     write(g, symbols, t, 1, out)?;
                 } else {
-                    write(g, symbols, t, if first && c < 0.0 { 1 } else { 0 }, out)?;
+                    // A term after the first that is itself a sum is bracketed: `a − (b − c)`,
+                    // never `a − b − c`; a negated first term binds like a product operand.
+                    let nested_sum = matches!(g.node(t), Node::Sum { .. });
+                    let bracket = (first && c < 0.0) || (!first && nested_sum);
+                    write(g, symbols, t, u8::from(bracket), out)?;
                 }
                 first = false;
             }
@@ -173,6 +177,20 @@ mod tests {
         let e = g.mul(m, x_over_m_times_k);
         // Factors print in DAG order; what matters is the bracket around the quotient.
         assert_eq!(formula(&g, &symbols(), e), "m·k·(x / m)");
+    }
+
+    #[test]
+    fn a_subtracted_sum_is_bracketed() {
+        // k − (x³ − m + k), the inner sum kept nested as in the Theorem 1 recursion (ζ_2 = x_2 − φ_1
+        // with φ_1 shared): without brackets it would read k − x³ − m + k, a different value.
+        let mut g = Graph::new();
+        g.set_flattening(Flattening::Shared);
+        let (x, m, k) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)), g.symbol(SymbolId(2)));
+        let x3 = g.powi(x, 3);
+        let inner = g.sum(&[(1.0, x3), (-1.0, m), (1.0, k)]);
+        let shared_elsewhere = g.mul(inner, x);
+        let e = g.sum(&[(1.0, k), (-1.0, inner), (1.0, shared_elsewhere)]);
+        assert_eq!(formula(&g, &symbols(), e), "k − (−m + k + x³) + x·(−m + k + x³)");
     }
 
     #[test]

@@ -36,7 +36,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 
     let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
     let control_body = body(&stmts, values[0].clone());
-    let control_doc = format!(
+    let mut control_doc = format!(
         "The P&I control law on the manifold Φ(x) = 0 (method.md §2), derived symbolically at compile time:\n\n\
          - `Φ = {}`\n- `L_fΦ = {}`\n- `L_gΦ = {}`\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
          with α = `self.{rate}`. Under this law Φ(x(t)) = Φ(x(0))·e^(−αt/2): the manifold is \
@@ -48,6 +48,12 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         show(law.lie_g),
         show(law.control)
     );
+    if let Some(reference) = &model.reference {
+        control_doc.push_str(&format!(
+            "\n\nThis system also tracks `reference = {}`: this regulation law is derived on Φ at r = 0 (`Φ(x) = Φ(x, 0)` above); see [`track`](Self::track).",
+            reference.name
+        ));
+    }
 
     let try_control_body = checked(g, model, law.lie_g, law.control);
 

@@ -45,7 +45,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     // control
     let (stmts, values, control_ops) = straight_line(g, model, &[t1.control]);
     let control_body = body(&stmts, values[0].clone());
-    let control_doc = format!(
+    let mut control_doc = format!(
         "Theorem 1's control law (P&I on a strict-feedback system), derived symbolically at compile time:\n\n\
          `u(x) = −(γ_n + b_n)/λ = {}`\n\n\
          with α_m = `self.{gains}[m−1]`. Straight-line code, {control_ops} arithmetic operations; \
@@ -53,6 +53,12 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
          [`try_control`](Self::try_control) to get an error instead.",
         formula(g, symbols, t1.control)
     );
+    if let Some(reference) = &model.reference {
+        control_doc.push_str(&format!(
+            "\n\nThis system also tracks `reference = {}`: this regulation law is the law at r ≡ 0; see [`track`](Self::track).",
+            reference.name
+        ));
+    }
 
     let try_control_body = checked(g, model, sf, t1.control);
 
@@ -216,11 +222,15 @@ fn tracking_items(
     let track_body = body(&stmts, roots[0].clone());
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
     let track_doc = format!(
-        "Theorem 1's tracking law (method.md §4): x_1 follows the reference `{r_name}`, derived symbolically at compile time          by the recursion from φ_0 = {r_name}, with the Lie derivative running over the states and the reference          (each r_k with time derivative r_(k+1)):
-
-         `u(x, r) = {}`
-
-         with `r = [{}]` (the reference and its derivatives) and α_m = `self.{gains}[m−1]`. Under this law the          tracking errors ζ (`tracking_zeta`, ζ_1 = x_1 − {r_name}) obey ζ' = A(x) ζ exactly, as in regulation;          `track(x, &[0.0; {values}])` is `control(x)`. Straight-line code, {track_ops} arithmetic operations          (`control`: see its doc). Where λ(x) or some ϑ_m(x) vanish the value is not finite: use          [`try_track`](Self::try_track) to get an error instead.",
+        "Theorem 1's tracking law (method.md §4): x_1 follows the reference `{r_name}`. Derived symbolically at \
+         compile time by the recursion from φ_0 = {r_name}, the Lie derivative running over the states and the \
+         reference (each r_k with time derivative r_(k+1)):\n\n\
+         `u(x, r) = {}`\n\n\
+         with `r = [{}]` (the reference and its derivatives) and α_m = `self.{gains}[m−1]`. Under this law the \
+         tracking errors ζ (`tracking_zeta`, ζ_1 = x_1 − {r_name}) obey ζ' = A(x) ζ exactly, as in regulation; \
+         `track(x, &[0.0; {values}])` is `control(x)`. Straight-line code, {track_ops} arithmetic operations. \
+         Where λ(x) or some ϑ_m(x) vanish the value is not finite: use [`try_track`](Self::try_track) to get an \
+         error instead.",
         formula(g, symbols, tracking.control),
         primes.join(", ")
     );
@@ -229,9 +239,8 @@ fn tracking_items(
     let (stmts, roots, _) = straight_line(g, model, &tracking.virtual_controls);
     let virtual_body = body(&stmts, quote!([#(#roots),*]));
     let mut virtual_doc = format!(
-        "The tracking virtual controls `[φ_0 = {r_name}, φ_1(x, r), …, φ_{{n−1}}(x, r)]`: φ_m is the value          x_{{m+1}} is steered to while x_1 follows `{r_name}`.
-
-"
+        "The tracking virtual controls `[φ_0 = {r_name}, φ_1(x, r), …, φ_{{n−1}}(x, r)]`: φ_m is the value \
+         x_{{m+1}} is steered to while x_1 follows `{r_name}`.\n\n"
     );
     for (m, &phi) in tracking.virtual_controls.iter().enumerate().skip(1) {
         virtual_doc.push_str(&format!("- `φ_{m} = {}`
