@@ -360,3 +360,59 @@ fn sepulchre_storage_rate_is_s_dot_along_the_closed_loop() {
     // Companion: with the damping term −L_gS dropped (u = u0), storage_rate no longer is S'.
     assert!(storage_rate_residual(&s, |x| -x[1]) > 1e-3);
 }
+
+// ---- the chain with a reference (docs/method.md §4, §5) -----------------------------------
+
+/// W2a tracking r: Ψ_1 = x1 + x2 − r − r', so K = 1 + R + 1 = 4 reference values.
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2 - r - r.dot(), rate = alpha, reference = r,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+pub struct W2aTracker {
+    pub alpha: [f64; 2],
+}
+
+/// max |dΨ/dt − AΨ|/scale over 200 (x, t), along the closed loop x' = f(x, track(x, r(t))) with
+/// r = sin(ωt): the stencil runs in t, moving x along the closed-loop field and r exactly.
+fn tracking_residual(s: &W2aTracker, law: impl Fn(&[f64; 3], &[f64; 4]) -> f64) -> f64 {
+    let omega = 1.3;
+    let reference = |t: f64| [(omega * t).sin(), omega * (omega * t).cos(), -omega * omega * (omega * t).sin(), -omega.powi(3) * (omega * t).cos()];
+    let mut r = rng();
+    let a = s.manifold_matrix();
+    let mut worst: f64 = 0.0;
+    for _ in 0..200 {
+        let x: [f64; 3] = cube(&mut r, -2.0, 2.0);
+        let t0: f64 = r.random_range(0.0..10.0);
+        let f = s.dynamics(&x, law(&x, &reference(t0)));
+        let h = 1e-3 * (1.0 + x.iter().map(|v| v * v).sum::<f64>().sqrt()) / f.iter().map(|v| v * v).sum::<f64>().sqrt().max(1.0);
+        let at = |d: f64| s.tracking_manifolds(&core::array::from_fn(|i| x[i] + d * f[i]), &reference(t0 + d));
+        let (p2, p1, m1, m2) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+        let psi = s.tracking_manifolds(&x, &reference(t0));
+        for k in 0..2 {
+            let derivative = (-p2[k] + 8.0 * p1[k] - 8.0 * m1[k] + m2[k]) / (12.0 * h);
+            let want: f64 = (0..2).map(|j| a[k][j] * psi[j]).sum();
+            let scale = 1.0 + (0..2).map(|j| (a[k][j] * psi[j]).abs()).sum::<f64>() + derivative.abs();
+            worst = worst.max((derivative - want).abs() / scale);
+        }
+    }
+    worst
+}
+
+#[test]
+fn the_tracking_chain_obeys_psi_a_psi_along_the_reference() {
+    use pi_runtime::Tracker;
+    let s = W2aTracker { alpha: [8.0, 12.0] };
+    assert_eq!(W2aTracker::REFERENCE_ORDER, 3);
+    assert!(tracking_residual(&s, |x, r| s.track(x, r)) <= 1e-7);
+    // Companion: the regulation law does not track, and the check sees it.
+    assert!(tracking_residual(&s, |x, _| s.control(x)) > 1e-3);
+    let mut r = rng();
+    for _ in 0..50 {
+        let x: [f64; 3] = cube(&mut r, -2.0, 2.0);
+        assert_eq!(s.track(&x, &[0.0; 4]), s.control(&x));
+        let rv: [f64; 4] = cube(&mut r, -1.0, 1.0);
+        assert_eq!(Tracker::try_track(&s, &x, &rv), Ok(s.track(&x, &rv)));
+        // On W2a's own Ψ_1 at r = 0 the regulation chain is W2a's.
+        let w = W2a { alpha: s.alpha };
+        assert_close("regulation", s.control(&x), w.control(&x), 1.0 + w.control(&x).abs(), 1e-13);
+        assert_eq!(s.tracking_manifolds(&x, &[0.0; 4])[0], s.manifolds(&x)[0]);
+    }
+}

@@ -1,6 +1,7 @@
 //! Recursive P&I on a first manifold Ψ_1 of relative degree R (method.md §5): `manifold = Ψ_1,
 //! rate = alpha` with `alpha: [f64; R]`; each step is the four-step procedure of the manifold
-//! design applied to Ψ_k, the next Ψ_{k+1} playing the input, and the input assigns Ψ_R.
+//! design applied to Ψ_k, the next Ψ_{k+1} playing the input, and the input assigns Ψ_R. With
+//! `reference = r`, Ψ_1 may use r, r.dot(), … and the chain is also derived as a tracking law.
 
 mod items;
 mod law;
@@ -30,10 +31,10 @@ impl Design for Chain<'_> {
         cx.check()?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
         let psi_1 = psi_1.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
-        let law = law::derive(cx, g, model, self, omega, psi_1);
+        let laws = law::derive(cx, g, model, self, omega, psi_1);
         cx.check()?;
-        let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
         overflow_check(g)?;
-        Ok(Designed { emitted: items::chain(g, model, self.rate, &law), control: law.control })
+        Ok(Designed { emitted: items::chain(g, model, self.rate, &laws), control: laws.regulation.control })
     }
 }

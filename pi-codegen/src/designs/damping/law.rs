@@ -37,7 +37,7 @@ pub fn derive(
     nominal: NodeId,
 ) -> Option<DampingLaw> {
     let InputAffine { drift, input_field } = input_affine(cx, g, model, &omega, "the damping design")?;
-    let lie_f = time_derivative(model, &drift).of(g, storage);
+    let lie_f = time_derivative(g, model, &drift).of(g, storage);
     let lie_g = along_input(model, &input_field).of(g, storage);
     if g.as_const(lie_g) == Some(0.0) {
         let u = &model.input;
