@@ -4,7 +4,7 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use pi_control::paper::{MagLev, SlotineTracking};
+use pi_control::paper::{MagLev, Sepulchre, SlotineTracking, W2b};
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
@@ -26,6 +26,8 @@ static GLOBAL: Counting = Counting;
 fn main() {
     let p = MagLev::paper();
     let st = SlotineTracking::paper(100.0);
+    let w2b = W2b { alpha: [8.0, 12.0] };
+    let ff2 = Sepulchre {};
     let states: Vec<[f64; 3]> = (0..1000).map(|i| [0.001 * i as f64, -0.002 * i as f64, 1.0 + 0.3 * i as f64]).collect();
     let singular = [0.0, 0.0, 0.0];
     let mut sink = 0.0;
@@ -40,6 +42,10 @@ fn main() {
         sink += std::hint::black_box(p.try_track(std::hint::black_box(&singular), &r)).unwrap_or(1.0);
         sink += std::hint::black_box(st.track(std::hint::black_box(x), std::hint::black_box(&[0.5, 0.1, -0.1])));
         sink += std::hint::black_box(st.try_track(std::hint::black_box(x), &[0.5, 0.1, -0.1])).unwrap_or(0.0);
+        // The chain (singular at x1 = 0, as `singular` is) and the damping design.
+        sink += std::hint::black_box(w2b.try_control(std::hint::black_box(x))).unwrap_or(0.0);
+        sink += std::hint::black_box(w2b.try_control(std::hint::black_box(&singular))).unwrap_or(1.0);
+        sink += std::hint::black_box(ff2.try_control(std::hint::black_box(&[x[0], x[1]]))).unwrap_or(0.0);
     }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert!(sink.is_finite());
@@ -48,5 +54,5 @@ fn main() {
     let v = std::hint::black_box(vec![1u8; 16]);
     assert!(ALLOCATIONS.load(Ordering::SeqCst) > after, "the counting allocator saw no allocation");
     drop(v);
-    println!("no_alloc: 8000 calls of control/try_control/track/try_track, 0 allocations");
+    println!("no_alloc: 11000 calls of control/try_control/track/try_track, 0 allocations");
 }

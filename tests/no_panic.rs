@@ -6,6 +6,7 @@
 //!
 //! 1. its release build must link: every `#[no_panic]` wrapper of generated `control`,
 //!    `try_control`, `dynamics` and the certificate methods (E1–E3 in f64, E2 in `scalar = f32`,
+//!    the W2b chain and the damped FF2,
 //!    pi-runtime without `std` as in firmware) was proven free of panic paths by the linker;
 //! 2. running it must report zero heap allocations under a counting global allocator;
 //! 3. with `--features must-fail` (one deliberately panicking `#[no_panic]` function added) the

@@ -9,8 +9,8 @@
 //! * Allocation: a counting global allocator wraps the system one; after the wrappers have run on a
 //!   grid of states (including singular and non-finite ones), the count must still be zero.
 //!
-//! The plants are examples.md's E1–E3 in f64 and E2 in `scalar = f32`, with pi-runtime built
-//! without `std`, as in the firmware.
+//! The plants are examples.md's E1–E3 in f64 and E2 in `scalar = f32`, the W2b chain of
+//! relative degree 2 and the damped FF2, with pi-runtime built without `std`, as in the firmware.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
@@ -55,7 +55,41 @@ pub struct DcMotor {
     pub alpha: [f64; 3],
 }
 
+/// W2b: the chain of relative degree 2, singular at x1 = 0.
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 * (x2 + x1), rate = alpha,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+pub struct W2b {
+    pub alpha: [f64; 2],
+}
+
+/// FF2: the damping design.
+#[pi_system(state = [x1, x2], input = u,
+    storage = 0.5 * x2 * x2 + 0.5 * (x1 + x2 + x2.powi(3) / 3.0).powi(2), nominal = -x2,
+    dynamics = [x2 - x2 * x2 * u, u])]
+pub struct Sepulchre {}
+
 // ---- the wrappers: link fails if any of these can panic -------------------------------------
+
+#[no_panic]
+#[inline(never)]
+fn w2b_try_control(p: &W2b, x: &[f64; 3]) -> Result<f64, ControlError> {
+    p.try_control(x)
+}
+#[no_panic]
+#[inline(never)]
+fn w2b_certificate(p: &W2b, x: &[f64; 3]) -> (f64, [f64; 2], [[f64; 2]; 2], [[f64; 3]; 3], f64) {
+    (p.control(x), p.manifolds(x), p.manifold_matrix(), p.metric(x), p.storage(x))
+}
+#[no_panic]
+#[inline(never)]
+fn sepulchre_try_control(p: &Sepulchre, x: &[f64; 2]) -> Result<f64, ControlError> {
+    p.try_control(x)
+}
+#[no_panic]
+#[inline(never)]
+fn sepulchre_storage(p: &Sepulchre, x: &[f64; 2]) -> (f64, f64, f64) {
+    (p.control(x), p.storage(x), p.storage_rate(x))
+}
 
 #[no_panic]
 #[inline(never)]
@@ -143,6 +177,8 @@ fn main() {
     let cubic = black_box(Cubic { alpha: [12.0, 12.0, 4.0] });
     let maglev = black_box(MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] });
     let maglev32 = black_box(MagLev32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] });
+    let w2b = black_box(W2b { alpha: [8.0, 12.0] });
+    let sepulchre = black_box(Sepulchre {});
     let dc = black_box(DcMotor { theta_a: 35.5391, theta_b: 0.2821, theta_c: 2.3112, theta_d: 3110.0, alpha: [20.0; 3] });
 
     // Regular states, plus the edges: x3 = 0 (λ = 0), x3 < 0 (sqrt of a negative), NaN, ±∞.
@@ -175,6 +211,8 @@ fn main() {
             maglev_try_control(&maglev, x),
             dc_motor_try_control(&dc, x),
             maglev32_try_control(&maglev32, &x32).map(f64::from),
+            w2b_try_control(&w2b, x),
+            sepulchre_try_control(&sepulchre, &[x[0], x[1]]),
         ] {
             match r {
                 Ok(u) => {
@@ -189,6 +227,10 @@ fn main() {
         acc += maglev_dynamics(&maglev, x, 1.0)[2] + maglev32_dynamics(&maglev32, &x32, 1.0)[2] as f64;
         let (z, phi, s, a, e) = maglev_certificate(&maglev, x);
         acc += z[0] + phi[1] + s + a[0][1] + e[2];
+        let (u, psi, m, r, s) = w2b_certificate(&w2b, x);
+        acc += u + psi[1] + m[0][1] + r[1][2] + s;
+        let (u, s, rate) = sepulchre_storage(&sepulchre, &[x[0], x[1]]);
+        acc += u + s + rate;
     }
     #[cfg(feature = "must-fail")]
     {
@@ -198,7 +240,7 @@ fn main() {
     black_box(acc);
 
     println!(
-        "no-panic: 11 #[no_panic] wrappers of generated code (E1, E2, E3 f64; E2 f32) linked in an LTO release build"
+        "no-panic: 15 #[no_panic] wrappers of generated code (E1, E2, E3 f64; E2 f32; the W2b chain; FF2 damped) linked in an LTO release build"
     );
     println!(
         "no-alloc: {} states (incl. singular and non-finite), {} try_control Ok, {} Err, {} heap allocations",
