@@ -9,7 +9,10 @@ pub use tracking::{track_items, Track};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
+use crate::dag::{Graph, NodeId};
+use crate::emit::straight_line;
 use crate::model::{Model, Scalar};
+use crate::pretty::formula;
 
 /// The generated items of one system.
 pub struct Emitted {
@@ -22,6 +25,22 @@ pub struct Emitted {
 
 pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
     quote!({ #(#statements)* #value })
+}
+
+/// `dynamics` of an input-affine design: its doc (every equation as written) and body.
+pub fn affine_dynamics(g: &Graph, model: &Model, omega: &[NodeId]) -> (String, TokenStream) {
+    let (stmts, values, _) = straight_line(g, model, omega);
+    let mut doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
+    for (state, &o) in model.states.iter().zip(omega) {
+        doc.push_str(&format!("- `{state}' = {}`\n", formula(g, &model.symbols, o)));
+    }
+    (doc, body(&stmts, quote!([#(#values),*])))
+}
+
+/// The body computing one value, and its operation count.
+pub fn value_body(g: &Graph, model: &Model, root: NodeId) -> (TokenStream, usize) {
+    let (stmts, values, ops) = straight_line(g, model, &[root]);
+    (body(&stmts, values[0].clone()), ops)
 }
 
 /// `try_control`'s first step: an error for the first non-finite state component.

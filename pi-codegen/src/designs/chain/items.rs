@@ -9,7 +9,7 @@ use super::law::{ChainLaw, ChainLaws};
 use crate::dag::Graph;
 use crate::designs::manifold::items::{manifold_system_impl, metric_body, try_control_body};
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, track_items, Common, Emitted, Track};
+use crate::items::{affine_dynamics, assemble, body, track_items, value_body, Common, Emitted, Track};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -28,15 +28,9 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     let symbols = &model.symbols;
     let show = |id| formula(g, symbols, id);
 
-    let (stmts, values, _) = straight_line(g, model, &law.omega);
-    let dynamics_body = body(&stmts, quote!([#(#values),*]));
-    let mut dynamics_doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
-    for (i, &o) in law.omega.iter().enumerate() {
-        dynamics_doc.push_str(&format!("- `{}' = {}`\n", model.states[i], show(o)));
-    }
+    let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
-    let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
-    let control_body = body(&stmts, values[0].clone());
+    let (control_body, control_ops) = value_body(g, model, law.control);
     let chain_doc = chain_doc(g, model, law);
     let mut control_doc = format!(
         "Recursive P&I on the manifold Ψ_1(x) = 0 of relative degree R = {r} (method.md §5), derived \
@@ -68,8 +62,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     let output_body = body(&stmts, values[0].clone());
     let (stmts, values, _) = straight_line(g, model, &law.gradient);
     let gradient_body = body(&stmts, quote!([#(#values),*]));
-    let (stmts, values, _) = straight_line(g, model, &[law.storage]);
-    let storage_body = body(&stmts, values[0].clone());
+    let (storage_body, _) = value_body(g, model, law.storage);
     let metric_body = metric_body(model);
 
     // A: diagonal −α_k/2, superdiagonal 1.

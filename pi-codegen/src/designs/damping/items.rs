@@ -7,7 +7,7 @@ use quote::quote;
 use super::law::DampingLaw;
 use crate::dag::Graph;
 use crate::emit::straight_line;
-use crate::items::{assemble, body, state_checks, Common, Emitted};
+use crate::items::{affine_dynamics, assemble, state_checks, value_body, Common, Emitted};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -20,15 +20,9 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
     let n_lit = Literal::usize_unsuffixed(n);
     let show = |id| formula(g, &model.symbols, id);
 
-    let (stmts, values, _) = straight_line(g, model, &law.omega);
-    let dynamics_body = body(&stmts, quote!([#(#values),*]));
-    let mut dynamics_doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
-    for (i, &o) in law.omega.iter().enumerate() {
-        dynamics_doc.push_str(&format!("- `{}' = {}`\n", model.states[i], show(o)));
-    }
+    let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
-    let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
-    let control_body = body(&stmts, values[0].clone());
+    let (control_body, control_ops) = value_body(g, model, law.control);
     let control_doc = format!(
         "The damping (forwarding) law u = u0 − L_gS (method.md §6), derived symbolically at compile time:\n\n\
          - `S = {}`\n- `u0 = {}`\n- `L_fS = {}`\n- `L_gS = {}`\n- `u = {}`\n\n\
@@ -54,10 +48,8 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
         }
     }};
 
-    let (stmts, values, _) = straight_line(g, model, &[law.storage]);
-    let storage_body = body(&stmts, values[0].clone());
-    let (stmts, values, _) = straight_line(g, model, &[law.storage_rate]);
-    let rate_body = body(&stmts, values[0].clone());
+    let (storage_body, _) = value_body(g, model, law.storage);
+    let (rate_body, _) = value_body(g, model, law.storage_rate);
     let storage_doc = format!("The storage function `S(x) = {}`.", show(law.storage));
     let rate_doc = format!(
         "S' along the closed loop, `L_fS + L_gS·u0 − (L_gS)² = {}`: S decreases where this is negative.",

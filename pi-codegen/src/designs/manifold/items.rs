@@ -8,7 +8,7 @@ use syn::Ident;
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track};
+use crate::items::{affine_dynamics, assemble, body, state_checks, track_items, value_body, Common, Emitted, Track};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -25,15 +25,9 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let rate = rate.to_string();
     let show = |id| formula(g, symbols, id);
 
-    let (stmts, values, _) = straight_line(g, model, &law.omega);
-    let dynamics_body = body(&stmts, quote!([#(#values),*]));
-    let mut dynamics_doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
-    for (i, &o) in law.omega.iter().enumerate() {
-        dynamics_doc.push_str(&format!("- `{}' = {}`\n", model.states[i], show(o)));
-    }
+    let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
-    let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
-    let control_body = body(&stmts, values[0].clone());
+    let (control_body, control_ops) = value_body(g, model, law.control);
     let mut control_doc = format!(
         "The P&I control law on the manifold Φ(x) = 0 (method.md §2), derived symbolically at compile time:\n\n\
          - `Φ = {}`\n- `L_fΦ = {}`\n- `L_gΦ = {}`\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
@@ -55,12 +49,10 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 
     let try_control_body = try_control_body(g, model, law.lie_g, law.control);
 
-    let (stmts, values, _) = straight_line(g, model, &[law.phi]);
-    let manifold_body = body(&stmts, values[0].clone());
+    let (manifold_body, _) = value_body(g, model, law.phi);
     let (stmts, values, _) = straight_line(g, model, &law.gradient);
     let gradient_body = body(&stmts, quote!([#(#values),*]));
-    let (stmts, values, _) = straight_line(g, model, &[law.storage]);
-    let storage_body = body(&stmts, values[0].clone());
+    let (storage_body, _) = value_body(g, model, law.storage);
     let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
