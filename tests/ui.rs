@@ -6,7 +6,7 @@
 //! Also here (trybuild allows one set of cases per test binary): a sample of random accepted
 //! systems must compile, and their compiled `control` must equal the codegen library's own
 //! interpretation of the derived DAG — so the emitted code is faithful (precedence, powers,
-//! literals), not merely well-formed.
+//! literals), not merely well-formed; half of them also track a reference (`track` checked).
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -42,7 +42,8 @@ fn smooth(r: &mut StdRng, states: usize, depth: u32) -> String {
 }
 
 /// Writes `count` random strict-feedback systems with a `main` that checks each compiled law
-/// against `Derivation::evaluate_control`; returns the file's path.
+/// against `Derivation::evaluate_control` (and, for those with a reference, `track` against
+/// `Derivation::evaluate_track`); returns the file's path.
 fn random_accepted_systems(count: usize) -> String {
     let mut r = StdRng::seed_from_u64(0xacce_97ed);
     let mut items = String::new();
@@ -56,7 +57,10 @@ fn random_accepted_systems(count: usize) -> String {
                 format!("{} + (2.0 + ({}).cos()) * {next}", smooth(&mut r, i, 3), smooth(&mut r, i, 2))
             })
             .collect();
-        let attr = format!("state = [{}], input = u, gains = alpha, dynamics = [{}]", states.join(", "), equations.join(", "));
+        // Every other system also tracks a reference: its compiled `track` is checked too.
+        let tracking = j % 2 == 1;
+        let reference = if tracking { "reference = r, " } else { "" };
+        let attr = format!("state = [{}], input = u, gains = alpha, {reference}dynamics = [{}]", states.join(", "), equations.join(", "));
         let item = format!("pub struct S{j} {{ pub k: f64, pub alpha: [f64; {n}] }}");
         let derivation = pi_codegen::Derivation::from_tokens(attr.parse().unwrap(), item.parse().unwrap())
             .unwrap_or_else(|e| panic!("a strict-feedback system was rejected: {e}\n{attr}"));
@@ -68,6 +72,11 @@ fn random_accepted_systems(count: usize) -> String {
             let x: Vec<f64> = (0..n).map(|_| r.random_range(-1.0..1.0)).collect();
             let want = derivation.evaluate_control(&x, &|name| if name == "k" { k } else { f64::NAN }, &alpha);
             checks.push_str(&format!("    check(\"S{j}\", s.control(&{x:?}), {want:?});\n"));
+            if tracking {
+                let refs: Vec<f64> = (0..=n).map(|_| r.random_range(-1.0..1.0)).collect();
+                let want = derivation.evaluate_track(&x, &refs, &|name| if name == "k" { k } else { f64::NAN }, &alpha).unwrap();
+                checks.push_str(&format!("    check(\"S{j} track\", s.track(&{x:?}, &{refs:?}), {want:?});\n"));
+            }
         }
     }
     let source = format!(

@@ -79,7 +79,7 @@ impl Derivation {
     /// Arithmetic operations and function calls in the emitted `track`, for a system with a
     /// `reference`.
     pub fn track_op_count(&self) -> Option<usize> {
-        self.emitted.track_ops
+        self.emitted.tracking.as_ref().map(|t| t.ops)
     }
 
     /// Nodes in the expression DAG after the whole derivation.
@@ -91,9 +91,20 @@ impl Derivation {
     /// checking the emission against it. `parameter` gives each scalar field (and the rate) by
     /// name; `gains` are α_1..α_n of the strict-feedback form.
     pub fn evaluate_control(&self, x: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
+        self.evaluate(self.control, x, &[], parameter, gains)
+    }
+
+    /// Evaluates the derived tracking law u(x, r) by interpreting the DAG, for a system with a
+    /// `reference`; `r` = [r_0, r_1, …]. `None` without a reference.
+    pub fn evaluate_track(&self, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> Option<f64> {
+        let law = self.emitted.tracking.as_ref()?.law;
+        Some(self.evaluate(law, x, r, parameter, gains))
+    }
+
+    fn evaluate(&self, root: dag::NodeId, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
         use crate::model::SymbolKind;
         let symbols = &self.model.symbols;
-        self.graph.eval(self.control, &|s| {
+        self.graph.eval(root, &|s| {
             let symbol = symbols.get(s);
             match symbol.kind {
                 SymbolKind::State(j) => x.get(j).copied().unwrap_or(f64::NAN),
@@ -101,8 +112,8 @@ impl Derivation {
                 SymbolKind::Parameter | SymbolKind::Rate => parameter(&symbol.name),
                 // The gain symbol is α_m/2.
                 SymbolKind::Gain(m) => gains.get(m).map_or(f64::NAN, |a| a / 2.0),
-                // The regulation law is the tracking law at r = 0.
-                SymbolKind::Reference(_) => 0.0,
+                // Absent values are 0: the regulation law is the tracking law at r = 0.
+                SymbolKind::Reference(k) => r.get(k).copied().unwrap_or(0.0),
             }
         })
     }

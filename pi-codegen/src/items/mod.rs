@@ -9,6 +9,7 @@ pub use tracking::{track_items, Track};
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
+use crate::dag::NodeId;
 use crate::model::{Model, Scalar};
 
 /// The generated items of one system.
@@ -16,8 +17,16 @@ pub struct Emitted {
     pub tokens: TokenStream,
     /// Operations in the body of `control`.
     pub control_ops: usize,
-    /// Operations in the body of `track`, for a system with a reference.
-    pub track_ops: Option<usize>,
+    /// The tracking law, for a system with a reference.
+    pub tracking: Option<Tracked>,
+}
+
+/// The tracking law a design emitted as `track`.
+pub struct Tracked {
+    /// u(x, r) in the DAG.
+    pub law: NodeId,
+    /// Operations in the body of `track`.
+    pub ops: usize,
 }
 
 pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
@@ -68,7 +77,7 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
             quote!(#plant_and_controller #design_trait)
         }
     };
-    Emitted { tokens: quote!(#inherent #traits), control_ops, track_ops: None }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, tracking: None }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.

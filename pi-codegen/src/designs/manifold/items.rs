@@ -9,7 +9,7 @@ use super::law::{Laws, ManifoldLaw};
 use crate::dag::Graph;
 use crate::emit::{literal, straight_line};
 use crate::dag::NodeId;
-use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track};
+use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -125,7 +125,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         #tracker
     };
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
-    emitted.track_ops = track_ops;
+    emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
 }
 

@@ -8,7 +8,7 @@ use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track};
+use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -159,7 +159,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         #tracker
     };
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
-    emitted.track_ops = track_ops;
+    emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
 }
 
