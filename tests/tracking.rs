@@ -184,8 +184,32 @@ fn rk4_step<const N: usize, const K: usize>(
     core::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
-/// The worst ζ-identity residual over `runs` closed loops of 2 s (checked every 0.05 s) from
-/// the desired state perturbed by `perturbation`, under `law`.
+/// The worst of `residual(x, t, reference)` every 0.05 s along closed loops of 2 s under
+/// `law`, one per `(reference, start)` of `runs`.
+fn worst_along_runs<const N: usize, const K: usize>(
+    plant: &impl Plant<N>,
+    law: &impl Fn(&[f64; N], &[f64; K]) -> f64,
+    runs: impl IntoIterator<Item = (Sine, [f64; N])>,
+    residual: impl Fn(&[f64; N], f64, &Sine) -> f64,
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    let dt = 1e-3;
+    for (reference, start) in runs {
+        let mut x = start;
+        for step in 0..2000 {
+            let t = step as f64 * dt;
+            if step % 50 == 0 {
+                worst = worst.max(residual(&x, t, &reference));
+            }
+            x = rk4_step(plant, law, &reference, &x, t, dt);
+            assert!(x.iter().all(|v| v.is_finite()), "the closed loop diverged at t = {t}");
+        }
+    }
+    worst
+}
+
+/// The worst ζ-identity residual over `runs` closed loops from the desired state perturbed by
+/// up to `perturbation`, under `law`.
 fn worst_zeta_residual_along_runs<const N: usize, const K: usize, S: PiSystem<N> + TrackingZeta<N, K>>(
     sys: &S,
     law: impl Fn(&[f64; N], &[f64; K]) -> f64,
@@ -194,22 +218,14 @@ fn worst_zeta_residual_along_runs<const N: usize, const K: usize, S: PiSystem<N>
     runs: usize,
 ) -> f64 {
     let mut r = rng();
-    let mut worst: f64 = 0.0;
-    for _ in 0..runs {
-        let reference = Sine::random(&mut r, amplitude);
-        let start = sys.reference_state(&reference.at(0.0));
-        let mut x: [f64; N] = core::array::from_fn(|i| start[i] + perturbation[i] * r.random_range(-1.0..1.0));
-        let dt = 1e-3;
-        for step in 0..2000 {
-            let t = step as f64 * dt;
-            if step % 50 == 0 {
-                worst = worst.max(zeta_residual(sys, &law, &x, t, &reference));
-            }
-            x = rk4_step(sys, &law, &reference, &x, t, dt);
-            assert!(x.iter().all(|v| v.is_finite()), "the closed loop diverged at t = {t}");
-        }
-    }
-    worst
+    let starts: Vec<(Sine, [f64; N])> = (0..runs)
+        .map(|_| {
+            let reference = Sine::random(&mut r, amplitude);
+            let desired = sys.reference_state(&reference.at(0.0));
+            (reference, core::array::from_fn(|i| desired[i] + perturbation[i] * r.random_range(-1.0..1.0)))
+        })
+        .collect();
+    worst_along_runs(sys, &law, starts, |x, t, reference| zeta_residual(sys, &law, x, t, reference))
 }
 
 /// Every Theorem 1 tracking check on one system: the identity along closed loops, the
@@ -375,10 +391,10 @@ fn six_state_system_tracking_closed_loop_identity() {
 
 // ---------- manifold form: Φ' = −(α/2)Φ for ST -------------------------------------------------
 
-/// examples.md ST, corrected: u = −[tanh x2 − θc x3 − θd x1² + (α1 + 2x1)(x3 − θa x1)
-/// + α2(θb x1² + x2) − (α1 + θa) ẋd − ẍd + (α/2)Φ] with Φ = x3 − θa xd − ẋd + α1(x1 − xd) + x1²
-/// − α2 x2. `printed` drops the reference terms −(α1 + θa) ẋd − ẍd, which is the paper's printed
-/// (trackinglaw). Returns (u, condition scale).
+/// examples.md ST, corrected:
+/// `u = −[tanh x2 − θc x3 − θd x1² + (α1 + 2x1)(x3 − θa x1) + α2(θb x1² + x2) − (α1 + θa) ẋd − ẍd + (α/2)Φ]`
+/// with `Φ = x3 − θa xd − ẋd + α1(x1 − xd) + x1² − α2 x2`. `printed` drops the reference terms
+/// `−(α1 + θa) ẋd − ẍd`, which is the paper's printed (trackinglaw). Returns (u, condition scale).
 fn st_law(p: &SlotineTracking, x: [f64; 3], r: [f64; 3], printed: bool) -> (f64, f64) {
     let [x1, x2, x3] = x;
     let [xd, xd1, xd2] = r;
@@ -408,25 +424,13 @@ fn phi_residual(p: &SlotineTracking, law: &impl Fn(&[f64; 3], &[f64; 3]) -> f64,
     (derivative[0] - want).abs() / (1.0 + want.abs() + gradient_scale)
 }
 
-/// The worst Φ-identity residual over closed loops of 2 s from (0.5, −0.5, −0.2) (the paper's
-/// start) and from random starts, under `law`.
+/// The worst Φ-identity residual over closed loops of 2 s from (0.5, −0.5, −0.2) with
+/// x1d = sin t (examples.md ST) and from random starts and references, under `law`.
 fn worst_phi_residual_along_runs(p: &SlotineTracking, law: impl Fn(&[f64; 3], &[f64; 3]) -> f64) -> f64 {
     let mut r = rng();
-    let mut worst: f64 = 0.0;
-    for run in 0..4 {
-        let reference = if run == 0 { Sine { amplitude: 1.0, omega: 1.0, phase: 0.0, offset: 0.0 } } else { Sine::random(&mut r, 1.0) };
-        let mut x = if run == 0 { [0.5, -0.5, -0.2] } else { core::array::from_fn(|_| r.random_range(-1.0..1.0)) };
-        let dt = 1e-3;
-        for step in 0..2000 {
-            let t = step as f64 * dt;
-            if step % 50 == 0 {
-                worst = worst.max(phi_residual(p, &law, &x, t, &reference));
-            }
-            x = rk4_step(p, &law, &reference, &x, t, dt);
-            assert!(x.iter().all(|v| v.is_finite()), "the ST closed loop diverged at t = {t}");
-        }
-    }
-    worst
+    let mut runs = vec![(Sine { amplitude: 1.0, omega: 1.0, phase: 0.0, offset: 0.0 }, [0.5, -0.5, -0.2])];
+    runs.extend((0..3).map(|_| (Sine::random(&mut r, 1.0), core::array::from_fn(|_| r.random_range(-1.0..1.0)))));
+    worst_along_runs(p, &law, runs, |x, t, reference| phi_residual(p, &law, x, t, reference))
 }
 
 #[test]
