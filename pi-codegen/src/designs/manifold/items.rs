@@ -1,14 +1,13 @@
 //! The methods and trait impls of a manifold-design system, with doc comments showing Φ, L_fΦ,
 //! L_gΦ and u.
 
-use proc_macro2::Literal;
+use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 use syn::Ident;
 
 use super::law::{Laws, ManifoldLaw};
-use crate::dag::Graph;
+use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::dag::NodeId;
 use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
@@ -20,7 +19,6 @@ const TRY_TRACK_DOC: &str = "The manifold tracking law, checked: an error for a 
 pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted {
     let law = &laws.regulation;
     let n = model.n();
-    let name = &model.item.ident;
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
@@ -48,6 +46,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         show(law.lie_g),
         show(law.control)
     );
+
     if let Some(reference) = &model.reference {
         control_doc.push_str(&format!(
             "\n\nThis system also tracks `reference = {}`: this regulation law is derived on Φ at r = 0 (`Φ(x) = Φ(x, 0)` above); see [`track`](Self::track).",
@@ -55,7 +54,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         ));
     }
 
-    let try_control_body = checked(g, model, law.lie_g, law.control);
+    let try_control_body = try_control_body(g, model, law.lie_g, law.control);
 
     let (stmts, values, _) = straight_line(g, model, &[law.phi]);
     let manifold_body = body(&stmts, values[0].clone());
@@ -63,26 +62,15 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let gradient_body = body(&stmts, quote!([#(#values),*]));
     let (stmts, values, _) = straight_line(g, model, &[law.storage]);
     let storage_body = body(&stmts, values[0].clone());
-    let zero = literal(model.scalar, 0.0);
-    // Unrolled: no index arithmetic, so no bounds-check panic path.
-    let entries = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| {
-        let (i, j) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-        quote!(r[#i][#j] = d[#i] * d[#j];)
-    });
-    let metric_body = quote!({
-        let d = self.manifold_gradient(x);
-        let mut r: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
-        #(#entries)*
-        r
-    });
+    let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
     let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
     };
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
     let methods = quote! {
         #[doc = #manifold_doc]
         #[inline]
@@ -108,31 +96,17 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 
         #tracking_methods
     };
-    let design_trait = quote! {
-        #[automatically_derived]
-        impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
-            #[inline]
-            fn manifold(&self, x: &[f64; #n_lit]) -> f64 { #name::manifold(self, x) }
-            #[inline]
-            fn manifold_gradient(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::manifold_gradient(self, x) }
-            #[inline]
-            fn metric(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::metric(self, x) }
-            #[inline]
-            fn passive_output(&self, x: &[f64; #n_lit]) -> f64 { #name::passive_output(self, x) }
-            #[inline]
-            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
-        }
-        #tracker
-    };
+    let design_trait = manifold_system_impl(model);
+    let design_trait = quote!(#design_trait #tracker);
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
     emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
 }
 
-/// The body of `try_control` (or `try_track`, for the tracking law `u`): the law, with the
-/// singular L_gΦ and a non-finite value reported.
-fn checked(g: &Graph, model: &Model, lie_g: NodeId, u: NodeId) -> proc_macro2::TokenStream {
-    let (statements, values, _) = straight_line(g, model, &[lie_g, u]);
+/// `try_control` of a manifold law `u = …/L_gΦ`: an error for a non-finite state, for
+/// |L_gΦ(x)| below the tolerance, or for a non-finite result.
+pub(in crate::designs) fn try_control_body(g: &Graph, model: &Model, lie_g: NodeId, control: NodeId) -> TokenStream {
+    let (statements, values, _) = straight_line(g, model, &[lie_g, control]);
     let (lie_g, u) = (&values[0], &values[1]);
     let checks = state_checks(model.n());
     quote! {{
@@ -148,6 +122,46 @@ fn checked(g: &Graph, model: &Model, lie_g: NodeId, u: NodeId) -> proc_macro2::T
             ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
         }
     }}
+}
+
+/// `metric`'s body: R(x) = ∇Φ ∇Φᵀ from `self.manifold_gradient(x)`.
+pub(in crate::designs) fn metric_body(model: &Model) -> TokenStream {
+    let s = model.scalar.ty();
+    let n = model.n();
+    let n_lit = Literal::usize_unsuffixed(n);
+    let zero = literal(model.scalar, 0.0);
+    // Unrolled: no index arithmetic, so no bounds-check panic path.
+    let entries = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| {
+        let (i, j) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+        quote!(r[#i][#j] = d[#i] * d[#j];)
+    });
+    quote!({
+        let d = self.manifold_gradient(x);
+        let mut r: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
+        #(#entries)*
+        r
+    })
+}
+
+/// The `ManifoldSystem` impl, forwarding to the inherent methods.
+pub(in crate::designs) fn manifold_system_impl(model: &Model) -> TokenStream {
+    let name = &model.item.ident;
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
+            #[inline]
+            fn manifold(&self, x: &[f64; #n_lit]) -> f64 { #name::manifold(self, x) }
+            #[inline]
+            fn manifold_gradient(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::manifold_gradient(self, x) }
+            #[inline]
+            fn metric(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::metric(self, x) }
+            #[inline]
+            fn passive_output(&self, x: &[f64; #n_lit]) -> f64 { #name::passive_output(self, x) }
+            #[inline]
+            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+        }
+    }
 }
 
 /// `tracking_manifold`, the shared tracking items and the `Tracker` impl, and the op count of
@@ -182,7 +196,7 @@ fn tracking_items(
         show(law.control),
         primes.join(", ")
     );
-    let try_track_body = checked(g, model, law.lie_g, law.control);
+    let try_track_body = try_control_body(g, model, law.lie_g, law.control);
     let (stmts, roots, _) = straight_line(g, model, &[law.phi]);
     let manifold_body = body(&stmts, roots[0].clone());
     let manifold_doc = format!(
