@@ -160,7 +160,8 @@ impl Model {
     }
 }
 
-const KEYS: [&str; 10] = ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate", "reference", "storage", "nominal"];
+const KEYS: [&str; 10] =
+    ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate", "storage", "nominal", "reference"];
 
 /// Builds and validates the model. Returns `None` when errors were recorded in `cx`.
 pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
@@ -270,37 +271,7 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
     }
 
     let form = select_form(cx, &values, attr_span, item.as_ref());
-
-    let mut reference_name = values.get("reference").and_then(|(_, value)| match single_ident(value) {
-        Some(r) => Some(r.clone()),
-        None => {
-            cx.error_spanned_by(value, "`reference` must be a single name, e.g. `reference = r`: it stands for r(t); write its derivatives in the manifold as `r.dot()`, `r.dot().dot()`, …");
-            None
-        }
-    });
-    if let (Some(reference), Some(states)) = (&reference_name, &states) {
-        if let Some(s) = states.iter().find(|s| *s == reference) {
-            let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as state `{s}`: the state is what follows the reference; rename the reference, e.g. `reference = {reference}_ref`"));
-            e.combine(syn::Error::new_spanned(s, format!("state `{s}` declared here")));
-            cx.push(e);
-            // Dropped, so the clash is reported once and not again at every use of the name.
-            reference_name = None;
-        }
-    }
-    if let (Some(reference), Some(input)) = (&reference_name, &input) {
-        if reference == input {
-            cx.error_spanned_by(reference, format!("the reference `{reference}` has the same name as the input: rename one of them"));
-            reference_name = None;
-        }
-    }
-    if let (Some(reference), Some(item)) = (&reference_name, &item) {
-        if let Some(field) = item.fields.iter().filter_map(|f| f.ident.as_ref()).find(|f| *f == reference) {
-            let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as a field of `{}`: in expressions a name must mean one thing; rename the reference or the field", item.ident));
-            e.combine(syn::Error::new_spanned(field, format!("field `{field}` declared here")));
-            cx.push(e);
-            reference_name = None;
-        }
-    }
+    let reference_name = reference_name(cx, &values, states.as_deref(), input.as_ref(), item.as_ref(), form.as_ref());
 
     let item = item?;
     let (states, input, dynamics, form) = (states?, input?, dynamics?, form?);
@@ -314,24 +285,64 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
     if states.len() != dynamics.len() {
         return None;
     }
-    let reference = reference_name.and_then(|name| {
+    let reference = reference_name.map(|name| {
         let values = match &form {
-            Form::StrictFeedback { .. } => states.len() + 1,
             Form::Manifold { manifold, .. } => crate::lower::reference_order(manifold, &name) + 2,
             Form::Chain { manifold, order, .. } => crate::lower::reference_order(manifold, &name) + order + 1,
-            Form::Damping { .. } => {
-                cx.error_spanned_by(&name, "the damping design does not track a reference: `reference` belongs to the Theorem 1 (`gains`) and manifold (`manifold`) designs; remove it, or design on a manifold");
-                return None;
-            }
+            // Theorem 1 uses r_0..r_n (and damping, which does not track, derives nothing).
+            Form::StrictFeedback { .. } | Form::Damping { .. } => states.len() + 1,
         };
         for k in 0..values {
             symbols.add(format!("{name}{}", "'".repeat(k)), SymbolKind::Reference(k));
         }
-        Some(Reference { name, values })
+        Reference { name, values }
     });
     // Field problems (recorded in `cx`) do not stop the caller from also checking the
     // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
     Some(Model { item, scalar, states, input, dynamics, form, reference, symbols })
+}
+
+/// The name of `reference = r`, checked: a single name, unlike every state, the input and
+/// every field (`None` after recording why not, or without the key, so a bad reference is
+/// reported once and not again at every use of its name), with a design that tracks (not
+/// damping).
+fn reference_name(
+    cx: &mut Ctxt,
+    values: &Values,
+    states: Option<&[Ident]>,
+    input: Option<&Ident>,
+    item: Option<&ItemStruct>,
+    form: Option<&Form>,
+) -> Option<Ident> {
+    let (key, value) = values.get("reference")?;
+    let Some(reference) = single_ident(value) else {
+        cx.error_spanned_by(value, "`reference` must be a single name, e.g. `reference = r`: it stands for r(t); write its derivatives in the manifold as `r.dot()`, `r.dot().dot()`, …");
+        return None;
+    };
+    if let Some(s) = states.and_then(|states| states.iter().find(|s| *s == reference)) {
+        let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as state `{s}`: the state is what follows the reference; rename the reference, e.g. `reference = {reference}_ref`"));
+        e.combine(syn::Error::new_spanned(s, format!("state `{s}` declared here")));
+        cx.push(e);
+        return None;
+    }
+    if input == Some(reference) {
+        cx.error_spanned_by(reference, format!("the reference `{reference}` has the same name as the input: rename one of them"));
+        return None;
+    }
+    if let Some(item) = item {
+        if let Some(field) = item.fields.iter().filter_map(|f| f.ident.as_ref()).find(|f| *f == reference) {
+            let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as a field of `{}`: in expressions a name must mean one thing; rename the reference or the field", item.ident));
+            e.combine(syn::Error::new_spanned(field, format!("field `{field}` declared here")));
+            cx.push(e);
+            return None;
+        }
+    }
+    if let Some(Form::Damping { .. }) = form {
+        // Kept (nothing is derived after an error), so its uses in S are not reported again as
+        // unknown names.
+        cx.error_spanned_by(key, "the damping design does not track a reference: `reference` works with Theorem 1 (`gains`) and the manifold designs (`manifold`, with a scalar or `[f64; R]` rate); remove it, or design on a manifold");
+    }
+    Some(reference.clone())
 }
 
 type Values = HashMap<&'static str, (Ident, Expr)>;

@@ -104,6 +104,8 @@ fn valid_system() -> impl Strategy<Value = (String, String)> {
 /// degree n) and the damping design (S with a `x_n²` term, so L_gS ≢ 0).
 fn valid_chain_or_damping() -> impl Strategy<Value = (String, String)> {
     (valid_system(), any::<bool>(), smooth(1), smooth(1)).prop_map(|((attr, item), chain, s, u0)| {
+        // The chain keeps the reference when the system has one (Ψ_1 = x1 tracks nothing new,
+        // but derives the tracking chain too).
         if chain {
             return (attr.replace("gains = alpha", "manifold = x1, rate = alpha"), item);
         }
@@ -226,7 +228,7 @@ proptest! {
 fn token_soup() -> impl Strategy<Value = String> {
     let token = prop_oneof![
         prop::sample::select(vec![
-            "state", "input", "gains", "dynamics", "manifold", "rate", "scalar", "reference", "dot", "r", "storage", "nominal", "=", ",", ":", ";", "[", "]",
+            "state", "input", "gains", "dynamics", "manifold", "rate", "scalar", "storage", "nominal", "reference", "dot", "r", "=", ",", ":", ";", "[", "]",
             "x1", "x2", "u", "alpha", "f32", "1", "2.5", "-", "*", "/", "+", ".", "sin", "()", "(x1)", "{}",
             "pub", "struct", "enum", "P", "<T>", "#", "'a", "r#type", "\"str\"",
         ])

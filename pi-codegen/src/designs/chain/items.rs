@@ -9,7 +9,7 @@ use super::law::{ChainLaw, ChainLaws};
 use crate::dag::Graph;
 use crate::designs::manifold::items::{manifold_system_impl, metric_body, try_control_body};
 use crate::emit::{literal, straight_line};
-use crate::items::{affine_dynamics, assemble, body, track_items, value_body, Common, Emitted, Track};
+use crate::items::{affine_dynamics, assemble, body, track_items, value_body, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -144,7 +144,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
         }
     };
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
-    emitted.track_ops = track_ops;
+    emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
 }
 

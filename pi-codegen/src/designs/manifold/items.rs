@@ -8,7 +8,7 @@ use syn::Ident;
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{affine_dynamics, assemble, body, state_checks, track_items, value_body, Common, Emitted, Track};
+use crate::items::{affine_dynamics, assemble, body, state_checks, track_items, value_body, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -40,6 +40,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         show(law.lie_g),
         show(law.control)
     );
+
     if let Some(reference) = &model.reference {
         control_doc.push_str(&format!(
             "\n\nThis system also tracks `reference = {}`: this regulation law is derived on Φ at r = 0 (`Φ(x) = Φ(x, 0)` above); see [`track`](Self::track).",
@@ -56,12 +57,12 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
     let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
     };
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
     let methods = quote! {
         #[doc = #manifold_doc]
         #[inline]
@@ -87,10 +88,10 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 
         #tracking_methods
     };
-    let manifold_system = manifold_system_impl(model);
-    let design_trait = quote!(#manifold_system #tracker);
+    let design_trait = manifold_system_impl(model);
+    let design_trait = quote!(#design_trait #tracker);
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
-    emitted.track_ops = track_ops;
+    emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
 }
 
