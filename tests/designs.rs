@@ -416,3 +416,46 @@ fn the_tracking_chain_obeys_psi_a_psi_along_the_reference() {
         assert_eq!(s.tracking_manifolds(&x, &[0.0; 4])[0], s.manifolds(&x)[0]);
     }
 }
+
+// ---- closed loops: Ψ(t) = e^{At}Ψ(0), and the residual dynamics settle -------------------
+
+/// Runs `s` under its own law from `x0` for `duration` (RK4, dt = 1e-3) and returns the worst
+/// |Ψ(x(t)) − e^{At}Ψ(0)| relative to |Ψ(0)|, and ‖x(T)‖. For R = 2, A = [[−a1, 1], [0, −a2]]:
+/// Ψ2(t) = Ψ2(0)e^{−a2 t}, Ψ1(t) = Ψ1(0)e^{−a1 t} + Ψ2(0)(e^{−a2 t} − e^{−a1 t})/(a1 − a2).
+fn run_chain2<S: ManifoldChain<3, 2>>(s: &S, alpha: [f64; 2], x0: [f64; 3], duration: f64) -> (f64, f64) {
+    let (a1, a2) = (alpha[0] / 2.0, alpha[1] / 2.0);
+    let p0 = s.manifolds(&x0);
+    let traj = pi_runtime::simulate::Simulation::new().duration(duration).trajectory(s, s, x0).expect("the run fails");
+    let scale = 1.0 + p0[0].abs() + p0[1].abs();
+    let worst = traj
+        .samples
+        .iter()
+        .map(|sample| {
+            let t = sample.t;
+            let want = [
+                p0[0] * (-a1 * t).exp() + p0[1] * ((-a2 * t).exp() - (-a1 * t).exp()) / (a1 - a2),
+                p0[1] * (-a2 * t).exp(),
+            ];
+            let got = s.manifolds(&sample.x);
+            ((got[0] - want[0]).abs()).max((got[1] - want[1]).abs()) / scale
+        })
+        .fold(0.0, f64::max);
+    (worst, pi_runtime::simulate::norm(&traj.last().expect("samples").x))
+}
+
+#[test]
+fn closed_loops_follow_the_predicted_psi_and_the_residual_dynamics_settle() {
+    // RK4 at dt = 1e-3 on these smooth loops: Ψ stays within ~3e-12 of |Ψ(0)| of the prediction
+    // (measured), so 1e-9 leaves margin.
+    // NT's residual dynamics on Ψ = 0 are z' = (f + g1σ1)/M = −z/M, M = 1 + z + 2z² (rate ≈ 1
+    // near 0); W2a's are x1' = −x1 (x2 = −x1 there). After 20 s both states are below 1e-6.
+    let starts = [[0.5, -0.3, 0.2], [-0.4, 0.4, -0.6], [0.2, 0.1, 1.0], [-0.1, -0.5, 0.3]];
+    let nt = NormalForm::paper();
+    let w2a = W2a::paper();
+    for x0 in starts {
+        let (worst, last) = run_chain2(&nt, nt.alpha, x0, 20.0);
+        assert!(worst <= 1e-9 && last <= 1e-6, "NT from {x0:?}: Ψ off the prediction by {worst:e}, ‖x(20)‖ = {last:e}");
+        let (worst, last) = run_chain2(&w2a, w2a.alpha, x0, 20.0);
+        assert!(worst <= 1e-9 && last <= 1e-6, "W2a from {x0:?}: Ψ off the prediction by {worst:e}, ‖x(20)‖ = {last:e}");
+    }
+}
