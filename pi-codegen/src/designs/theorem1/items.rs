@@ -8,7 +8,7 @@ use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track};
+use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -45,7 +45,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     // control
     let (stmts, values, control_ops) = straight_line(g, model, &[t1.control]);
     let control_body = body(&stmts, values[0].clone());
-    let control_doc = format!(
+    let mut control_doc = format!(
         "Theorem 1's control law (P&I on a strict-feedback system), derived symbolically at compile time:\n\n\
          `u(x) = −(γ_n + b_n)/λ = {}`\n\n\
          with α_m = `self.{gains}[m−1]`. Straight-line code, {control_ops} arithmetic operations; \
@@ -53,6 +53,12 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
          [`try_control`](Self::try_control) to get an error instead.",
         formula(g, symbols, t1.control)
     );
+    if let Some(reference) = &model.reference {
+        control_doc.push_str(&format!(
+            "\n\nThis system also tracks `reference = {}`: this regulation law is the law at r ≡ 0; see [`track`](Self::track).",
+            reference.name
+        ));
+    }
 
     let try_control_body = checked(g, model, sf, t1.control);
 
@@ -72,18 +78,8 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let storage_body = body(&stmts, values[0].clone());
 
     // equilibrium by forward substitution: x*_1 = 0, x*_{m+1} = φ_m(x*).
+    let equilibrium_body = forward_substitution(g, model, &t1.virtual_controls, 1);
     let zero = literal(model.scalar, 0.0);
-    let assignments = (1..n).map(|m| {
-        let (stmts, values, _) = straight_line(g, model, &[t1.virtual_controls[m]]);
-        let v = &values[0];
-        let m = Literal::usize_unsuffixed(m);
-        quote!(x[#m] = { #(#stmts)* #v };)
-    });
-    let equilibrium_body = quote!({
-        let mut x: [#s; #n_lit] = [#zero; #n_lit];
-        #(#assignments)*
-        x
-    });
 
     // A(x): diagonal −α_m/2, superdiagonal ϑ_m(x).
     let mut roots = t1.diagonal.clone();
@@ -153,8 +149,27 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         #tracker
     };
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
-    emitted.track_ops = track_ops;
+    emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
+}
+
+/// A body returning the state where ζ = 0: `x_{m+1} = φ_m(x)` in order, for m ≥ `from` (the
+/// earlier components stay 0), each φ_m reading the components already set.
+fn forward_substitution(g: &Graph, model: &Model, virtual_controls: &[NodeId], from: usize) -> proc_macro2::TokenStream {
+    let s = model.scalar.ty();
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    let zero = literal(model.scalar, 0.0);
+    let assignments = (from..model.n()).map(|m| {
+        let (stmts, values, _) = straight_line(g, model, &[virtual_controls[m]]);
+        let v = &values[0];
+        let m = Literal::usize_unsuffixed(m);
+        quote!(x[#m] = { #(#stmts)* #v };)
+    });
+    quote!({
+        let mut x: [#s; #n_lit] = [#zero; #n_lit];
+        #(#assignments)*
+        x
+    })
 }
 
 /// The body of `try_control` (or `try_track`, for the tracking law `u`): the law plus its
@@ -216,11 +231,15 @@ fn tracking_items(
     let track_body = body(&stmts, roots[0].clone());
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
     let track_doc = format!(
-        "Theorem 1's tracking law (method.md §4): x_1 follows the reference `{r_name}`, derived symbolically at compile time          by the recursion from φ_0 = {r_name}, with the Lie derivative running over the states and the reference          (each r_k with time derivative r_(k+1)):
-
-         `u(x, r) = {}`
-
-         with `r = [{}]` (the reference and its derivatives) and α_m = `self.{gains}[m−1]`. Under this law the          tracking errors ζ (`tracking_zeta`, ζ_1 = x_1 − {r_name}) obey ζ' = A(x) ζ exactly, as in regulation;          `track(x, &[0.0; {values}])` is `control(x)`. Straight-line code, {track_ops} arithmetic operations          (`control`: see its doc). Where λ(x) or some ϑ_m(x) vanish the value is not finite: use          [`try_track`](Self::try_track) to get an error instead.",
+        "Theorem 1's tracking law (method.md §4): x_1 follows the reference `{r_name}`. Derived symbolically at \
+         compile time by the recursion from φ_0 = {r_name}, the Lie derivative running over the states and the \
+         reference (each r_k with time derivative r_(k+1)):\n\n\
+         `u(x, r) = {}`\n\n\
+         with `r = [{}]` (the reference and its derivatives) and α_m = `self.{gains}[m−1]`. Under this law the \
+         tracking errors ζ (`tracking_zeta`, ζ_1 = x_1 − {r_name}) obey ζ' = A(x) ζ exactly, as in regulation; \
+         `track(x, &[0.0; {values}])` is `control(x)`. Straight-line code, {track_ops} arithmetic operations. \
+         Where λ(x) or some ϑ_m(x) vanish the value is not finite: use [`try_track`](Self::try_track) to get an \
+         error instead.",
         formula(g, symbols, tracking.control),
         primes.join(", ")
     );
@@ -229,30 +248,17 @@ fn tracking_items(
     let (stmts, roots, _) = straight_line(g, model, &tracking.virtual_controls);
     let virtual_body = body(&stmts, quote!([#(#roots),*]));
     let mut virtual_doc = format!(
-        "The tracking virtual controls `[φ_0 = {r_name}, φ_1(x, r), …, φ_{{n−1}}(x, r)]`: φ_m is the value          x_{{m+1}} is steered to while x_1 follows `{r_name}`.
-
-"
+        "The tracking virtual controls `[φ_0 = {r_name}, φ_1(x, r), …, φ_{{n−1}}(x, r)]`: φ_m is the value \
+         x_{{m+1}} is steered to while x_1 follows `{r_name}`.\n\n"
     );
     for (m, &phi) in tracking.virtual_controls.iter().enumerate().skip(1) {
-        virtual_doc.push_str(&format!("- `φ_{m} = {}`
-", formula(g, symbols, phi)));
+        virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
     let (stmts, roots, _) = straight_line(g, model, &tracking.zeta);
     let zeta_body = body(&stmts, quote!([#(#roots),*]));
 
     // The desired trajectory by forward substitution: x_1 = r_0, x_{m+1} = φ_m(x, r).
-    let zero = literal(model.scalar, 0.0);
-    let assignments = (0..n).map(|m| {
-        let (stmts, roots, _) = straight_line(g, model, &[tracking.virtual_controls[m]]);
-        let v = &roots[0];
-        let m = Literal::usize_unsuffixed(m);
-        quote!(x[#m] = { #(#stmts)* #v };)
-    });
-    let reference_state_body = quote!({
-        let mut x: [#s; #n_lit] = [#zero; #n_lit];
-        #(#assignments)*
-        x
-    });
+    let reference_state_body = forward_substitution(g, model, &tracking.virtual_controls, 0);
 
     let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
     let (shared, tracker) = track_items(model, values, track);
