@@ -43,7 +43,7 @@ use nalgebra::{Cholesky, Complex, Const, DefaultAllocator, DimDiff, DimSub, SMat
 
 use crate::integrate::{Integrator, Rk4};
 use crate::scalar::{narrow, widen};
-use crate::simulate::{norm, Settling, SimError, Simulation};
+use crate::simulate::{norm, Sample, Settling, SimError, SimErrorKind, Simulation};
 use crate::{ControlError, Controller, PiSystem, Plant, Scalar};
 
 /// Why a check could not be carried out.
@@ -412,6 +412,54 @@ pub struct ZetaResidual<const N: usize> {
     pub skipped: usize,
 }
 
+/// How one run of the sweep ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunVerdict {
+    /// Inside the settling ball from its settling time to the end of the run.
+    Converged,
+    /// Ended outside the ball, but closer to x* than it started: a longer run may settle.
+    NotSettledYet,
+    /// Ended farther from x* than it started, or the state became non-finite.
+    Diverged,
+    /// The controller refused a state on the way (`try_control` failed or returned a
+    /// non-finite input): the run left the domain where the law is defined.
+    LeftDomain,
+    /// The simulation settings are unusable.
+    InvalidConfig,
+}
+
+impl RunVerdict {
+    fn label(self) -> &'static str {
+        match self {
+            RunVerdict::Converged => "converged",
+            RunVerdict::NotSettledYet => "not settled yet",
+            RunVerdict::Diverged => "diverged",
+            RunVerdict::LeftDomain => "left the domain",
+            RunVerdict::InvalidConfig => "invalid settings",
+        }
+    }
+}
+
+/// One run of the sweep, in f64 whatever the system's scalar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunRecord<const N: usize> {
+    /// Initial state.
+    pub x0: [f64; N],
+    /// How the run ended.
+    pub verdict: RunVerdict,
+    /// ‖x0 − x*‖.
+    pub start_distance: f64,
+    /// ‖x − x*‖ at the end of the run (at the last finite state for a failed run).
+    pub final_distance: f64,
+    /// Time at which the run ended.
+    pub end_time: f64,
+    /// Start of the final stay inside the settling ball, for a converged run.
+    pub settling_time: Option<f64>,
+}
+
+/// How many runs a [`SweepReport`] lists one by one (the counts cover every run).
+pub const LISTED_RUNS: usize = 32;
+
 /// Closed-loop runs from a grid of initial states.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepReport<const N: usize> {
@@ -425,20 +473,37 @@ pub struct SweepReport<const N: usize> {
     pub runs: usize,
     /// Runs that ended inside the settling ball.
     pub converged: usize,
-    /// Runs that failed with a [`SimError`].
+    /// Runs that ended outside the ball but closer to x* than they started.
+    pub not_settled: usize,
+    /// Runs that ended farther from x* than they started, or whose state became non-finite.
+    pub diverged: usize,
+    /// Runs stopped because the controller refused a state (outside the law's domain).
+    pub left_domain: usize,
+    /// Runs that failed with a [`SimError`] (of any kind: a subset of the three above, plus
+    /// invalid settings).
     pub failed: usize,
     /// The settling ball's radius `tol · (1 + ‖x*‖)`.
     pub radius: f64,
     /// Simulated time of each run.
     pub duration: f64,
+    /// Whether `duration` was chosen from the slowest assigned rate (see [`CertifyOptions`]).
+    pub duration_from_rates: bool,
+    /// Whether that choice hit the cap of [`MAX_AUTO_STEPS`] integration steps.
+    pub duration_capped: bool,
     /// Longest settling time among converged runs, with its initial state.
     pub worst_settling: Option<(f64, [f64; N])>,
+    /// Largest final distance ‖x − x*‖ over all runs, with its initial state.
+    pub worst_final_distance: (f64, [f64; N]),
     /// Largest |u| over all runs, with its initial state.
     pub peak_abs_u: (f64, [f64; N]),
     /// Initial states of a run that did not converge, if any (the first found).
     pub first_not_converged: Option<[f64; N]>,
     /// The error of the first failed run, if any.
     pub first_error: Option<SimError<N>>,
+    /// The first [`LISTED_RUNS`] runs, in grid order (`records[..listed]` are valid).
+    pub records: [RunRecord<N>; LISTED_RUNS],
+    /// How many of `records` are valid: `min(runs, LISTED_RUNS)`.
+    pub listed: usize,
 }
 
 impl<const N: usize> SweepReport<N> {
@@ -450,19 +515,147 @@ impl<const N: usize> SweepReport<N> {
             self.converged as f64 / self.runs as f64
         }
     }
+    /// Whether every run converged (and there was at least one).
+    pub fn all_converged(&self) -> bool {
+        self.runs > 0 && self.converged == self.runs
+    }
+    /// The runs listed one by one.
+    pub fn listed_runs(&self) -> &[RunRecord<N>] {
+        &self.records[..self.listed]
+    }
 }
 
-/// Everything [`certify`] found, in one value. `Display` prints it as a table.
+/// An assigned eigenvalue −α_m/2 and the computed eigenvalue of the linearisation matched to
+/// it (a minimum-cost assignment over all eigenvalues, not two independent sorts).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MatchedEigenvalue {
+    /// The value the design assigns (for Theorem 1, −α_m/2 in declaration order).
+    pub assigned: f64,
+    /// The eigenvalue of the finite-difference linearisation matched to it (NaN if none).
+    pub computed: Complex<f64>,
+    /// |computed − assigned|.
+    pub error: f64,
+    /// How many assigned values coincide with this one (to 1e-3 of the matrix scale): the
+    /// size of the Jordan block a repeated gain gives.
+    pub multiplicity: usize,
+    /// The accepted error: `scale · η^{1/multiplicity}` (see [`Certificate::eigenvalue_precision`]).
+    pub tolerance: f64,
+}
+
+impl MatchedEigenvalue {
+    /// Whether the computed eigenvalue is within the tolerance of the assigned one.
+    pub fn within(&self) -> bool {
+        self.error <= self.tolerance
+    }
+}
+
+/// One item a certificate checks; [`Failures`] holds those that failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Item {
+    /// x* is not an equilibrium of the closed loop (or the law refuses it).
+    Equilibrium,
+    /// A gain or rate is not > 0.
+    Gains,
+    /// The design's closed-loop identity (ζ' = A(x)ζ, Ψ' = AΨ, Φ' = −(α/2)Φ) is violated.
+    Identity,
+    /// An assigned eigenvalue is not matched within its tolerance.
+    AssignedEigenvalues,
+    /// A residual (unassigned) eigenvalue is not in the open left half plane.
+    ResidualEigenvalues,
+    /// No Lyapunov P ≻ 0 (the assigned matrix is not Hurwitz).
+    Lyapunov,
+    /// The storage function increases somewhere (S' > 0).
+    StorageRate,
+    /// A sweep run did not converge.
+    Sweep,
+}
+
+impl Item {
+    const ALL: [Item; 8] = [
+        Item::Equilibrium,
+        Item::Gains,
+        Item::Identity,
+        Item::AssignedEigenvalues,
+        Item::ResidualEigenvalues,
+        Item::Lyapunov,
+        Item::StorageRate,
+        Item::Sweep,
+    ];
+    /// Short name, for the verdict line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Item::Equilibrium => "equilibrium",
+            Item::Gains => "gains",
+            Item::Identity => "closed-loop identity",
+            Item::AssignedEigenvalues => "assigned eigenvalues",
+            Item::ResidualEigenvalues => "residual eigenvalues",
+            Item::Lyapunov => "Lyapunov P",
+            Item::StorageRate => "storage rate S' <= 0",
+            Item::Sweep => "sweep",
+        }
+    }
+}
+
+/// The items of a certificate that failed (a set of [`Item`]s); empty means certified.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Failures {
+    bits: u16,
+}
+
+impl Failures {
+    /// Adds `item` if `failed`.
+    pub(crate) fn note(&mut self, item: Item, failed: bool) {
+        if failed {
+            self.bits |= 1 << item as u16;
+        }
+    }
+    /// Whether `item` failed.
+    pub fn contains(&self, item: Item) -> bool {
+        self.bits & (1 << item as u16) != 0
+    }
+    /// Whether nothing failed.
+    pub fn is_empty(&self) -> bool {
+        self.bits == 0
+    }
+    /// The failed items, in a fixed order.
+    pub fn iter(&self) -> impl Iterator<Item = Item> + '_ {
+        Item::ALL.into_iter().filter(move |i| self.contains(*i))
+    }
+}
+
+impl fmt::Display for Failures {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (k, item) in self.iter().enumerate() {
+            if k > 0 {
+                write!(f, ", ")?;
+            }
+            write!(f, "{}", item.name())?;
+        }
+        Ok(())
+    }
+}
+
+/// Everything [`certify`] found, in one value, in f64 whatever the system's scalar.
+/// `Display` prints it as a table ending with one verdict line.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Certificate<const N: usize> {
+    /// The system's scalar ("f64" or "f32").
+    pub scalar: &'static str,
     /// x*, where ζ = 0.
     pub equilibrium: [f64; N],
     /// u(x*).
     pub u_at_equilibrium: Result<f64, ControlError>,
     /// ‖f(x*, u(x*))‖_∞: zero when x* really is an equilibrium of the closed loop.
     pub equilibrium_residual: f64,
+    /// The accepted `equilibrium_residual`: `1e3 · ε · (1 + ‖x*‖_∞) · scale`, ε the system's
+    /// machine epsilon and scale = max(1, max |J_ij|) of the linearisation.
+    pub equilibrium_tolerance: f64,
+    /// The first gain that is not > 0, as (0-based index, α_m), read from the diagonal of A(x*).
+    pub nonpositive_gain: Option<(usize, f64)>,
     /// ζ' = A(x)ζ checked over the grid.
     pub zeta: ZetaResidual<N>,
+    /// The accepted ζ residual ([`CertifyOptions::identity_tolerance`]).
+    pub zeta_tolerance: f64,
     /// A(x*).
     pub a_star: [[f64; N]; N],
     /// Closed-loop linearisation at x*.
@@ -471,9 +664,13 @@ pub struct Certificate<const N: usize> {
     pub eigenvalues: Result<[Complex<f64>; N], CheckError>,
     /// The theory's eigenvalues −α_m/2 (the diagonal of A(x*)), ascending.
     pub expected_eigenvalues: [f64; N],
-    /// Largest |λ_i − expected_i| after sorting. A repeated eigenvalue of a k×k Jordan block
-    /// moves like (perturbation)^{1/k}, so with equal gains this is ≈1e-5..1e-4 even when
-    /// all is right; `charpoly_error` is the well-conditioned comparison.
+    /// Each −α_m/2, in declaration order (m = 1..N), with the computed eigenvalue matched to it.
+    pub matched: [MatchedEigenvalue; N],
+    /// η, the relative accuracy assumed for the finite-difference Jacobian (the identity
+    /// tolerance): simple eigenvalues are accepted within `scale · η`, a k-fold repeated one
+    /// within `scale · η^{1/k}` (a k×k Jordan block turns a perturbation δ into ~δ^{1/k}).
+    pub eigenvalue_precision: f64,
+    /// Largest |matched error| (infinite if the eigenvalues could not be computed).
     pub eigenvalue_error: f64,
     /// Largest `|c_k − ĉ_k| / (1 + |ĉ_k|)` between the characteristic polynomial of the
     /// linearisation and `Π (s + α_m/2)`.
@@ -482,6 +679,29 @@ pub struct Certificate<const N: usize> {
     pub lyapunov: Result<LyapunovCertificate<N>, CheckError>,
     /// Initial-state sweep.
     pub sweep: SweepReport<N>,
+}
+
+impl<const N: usize> Certificate<N> {
+    /// The items that failed; empty when certified.
+    pub fn failures(&self) -> Failures {
+        let mut f = Failures::default();
+        f.note(
+            Item::Equilibrium,
+            self.u_at_equilibrium.is_err() || !(self.equilibrium_residual <= self.equilibrium_tolerance),
+        );
+        f.note(Item::Gains, self.nonpositive_gain.is_some());
+        f.note(Item::Identity, self.zeta.samples == 0 || !(self.zeta.max <= self.zeta_tolerance));
+        f.note(Item::AssignedEigenvalues, self.eigenvalues.is_err() || !self.matched.iter().all(|m| m.within()));
+        f.note(Item::Lyapunov, self.lyapunov.is_err());
+        f.note(Item::Sweep, !self.sweep.all_converged());
+        f
+    }
+    /// Certified: x* is an equilibrium, every gain > 0, the identity ζ' = A(x)ζ holds within
+    /// its tolerance over the grid, every −α_m/2 is matched within its tolerance, a Lyapunov
+    /// P ≻ 0 exists for A(x*), and every sweep run converged.
+    pub fn is_certified(&self) -> bool {
+        self.failures().is_empty()
+    }
 }
 
 /// Residual of ζ' = A(x)ζ at one state.
@@ -521,8 +741,18 @@ where
     Ok(worst)
 }
 
-/// Options of [`certify`]: the box of initial states and how to simulate from them, in the
-/// system's scalar T (f64 by default).
+/// Cap on the integration steps of a run whose duration is chosen from the rates.
+pub const MAX_AUTO_STEPS: f64 = 1e5;
+
+/// Options of [`certify`] (and the other certificates): the box of initial states and how to
+/// simulate from them, in the system's scalar T (f64 by default).
+///
+/// By default the duration of each run is chosen from the slowest assigned rate
+/// σ = min_m α_m/2: long enough for `e^{−σt}` to shrink the largest start distance d₀ below
+/// the settling radius r twice over, `t = 2 ln(max(d₀/r, e))/σ` (the factor 2 leaves room for
+/// transients: Jordan blocks of equal gains, couplings), capped at [`MAX_AUTO_STEPS`] steps.
+/// Setting a [`simulation`](Self::simulation) fixes its duration instead; call
+/// [`duration_from_rates`](Self::duration_from_rates) afterwards to keep the choice automatic.
 #[derive(Debug, Clone, Copy)]
 pub struct CertifyOptions<const N: usize, I = Rk4, T = f64> {
     /// Lower corner of the box of initial states.
@@ -533,15 +763,26 @@ pub struct CertifyOptions<const N: usize, I = Rk4, T = f64> {
     pub grid: usize,
     /// How each run is simulated.
     pub simulation: Simulation<I, T>,
+    /// Whether the run duration is chosen from the rates (see the type's documentation).
+    pub auto_duration: bool,
     /// Settling ball `‖x − x*‖ ≤ tolerance · (1 + ‖x*‖)`.
     pub tolerance: f64,
+    /// Accepted relative residual of the closed-loop identity, and the Jacobian accuracy η
+    /// assumed for the eigenvalue tolerances: `1e3 · ε^{4/5}` by default (ε the scalar's
+    /// machine epsilon; 3.1e-10 for f64, 2.9e-3 for f32), the finite differences' accuracy
+    /// with a thousandfold margin.
+    pub identity_tolerance: f64,
     /// Q of the Lyapunov equation (identity by default).
     pub q: [[f64; N]; N],
+    /// Start of the equilibrium search for designs without `equilibrium()` (the box's centre
+    /// by default).
+    pub equilibrium_guess: Option<[T; N]>,
 }
 
 impl<const N: usize> CertifyOptions<N, Rk4> {
-    /// A 3-point-per-axis grid over `[lower, upper]`, RK4 with dt = 1e-3 over 10 time units,
-    /// tolerance 1e-6, Q = I, for an f64 system ([`CertifyOptions::over`] for any scalar).
+    /// A 3-point-per-axis grid over `[lower, upper]`, RK4 with dt = 1e-3 over a duration chosen
+    /// from the rates, tolerance 1e-6, Q = I, for an f64 system ([`CertifyOptions::over`] for
+    /// any scalar).
     pub fn new(lower: [f64; N], upper: [f64; N]) -> Self {
         Self::over(lower, upper)
     }
@@ -549,15 +790,19 @@ impl<const N: usize> CertifyOptions<N, Rk4> {
 
 impl<const N: usize, T: Scalar> CertifyOptions<N, Rk4, T> {
     /// [`CertifyOptions::new`] in the scalar of the corners: `over([-1.0f32; 2], [1.0; 2])`
-    /// certifies an f32 system.
+    /// certifies an f32 system. The settling tolerance is `max(1e-6, 1e4 · ε)` (1.2e-3 for
+    /// f32, whose rounding alone moves an equilibrium by ~ε times the size of its terms).
     pub fn over(lower: [T; N], upper: [T; N]) -> Self {
         CertifyOptions {
             lower,
             upper,
             grid: 3,
             simulation: Simulation::<Rk4, T>::default().dt(T::narrow(1e-3)).duration(T::narrow(10.0)),
-            tolerance: 1e-6,
+            auto_duration: true,
+            tolerance: if 1e4 * T::EPS > 1e-6 { 1e4 * T::EPS } else { 1e-6 },
+            identity_tolerance: 1e3 * libm::pow(T::EPS, 0.8),
             q: core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 } else { 0.0 })),
+            equilibrium_guess: None,
         }
     }
 }
@@ -568,20 +813,33 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
         self.grid = k;
         self
     }
-    /// Sets the simulation used for the sweep.
+    /// Sets the simulation used for the sweep, including its duration.
     pub fn simulation<J: Integrator>(self, simulation: Simulation<J, T>) -> CertifyOptions<N, J, T> {
         CertifyOptions {
             lower: self.lower,
             upper: self.upper,
             grid: self.grid,
             simulation,
+            auto_duration: false,
             tolerance: self.tolerance,
+            identity_tolerance: self.identity_tolerance,
             q: self.q,
+            equilibrium_guess: self.equilibrium_guess,
         }
+    }
+    /// Chooses the run duration from the rates (the default; see the type's documentation).
+    pub fn duration_from_rates(mut self) -> Self {
+        self.auto_duration = true;
+        self
     }
     /// Sets the relative settling tolerance.
     pub fn tolerance(mut self, tol: f64) -> Self {
         self.tolerance = tol;
+        self
+    }
+    /// Sets the accepted identity residual and Jacobian accuracy η.
+    pub fn identity_tolerance(mut self, tol: f64) -> Self {
+        self.identity_tolerance = tol;
         self
     }
     /// Sets Q.
@@ -589,9 +847,14 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
         self.q = q;
         self
     }
+    /// Sets the start of the equilibrium search.
+    pub fn equilibrium_guess(mut self, x: [T; N]) -> Self {
+        self.equilibrium_guess = Some(x);
+        self
+    }
 
     /// Grid point number `idx` (0 ≤ idx < grid^N), first axis fastest.
-    fn grid_point(&self, mut idx: usize) -> [T; N] {
+    pub(crate) fn grid_point(&self, mut idx: usize) -> [T; N] {
         let k = self.grid.max(1);
         core::array::from_fn(|i| {
             let d = idx % k;
@@ -600,14 +863,282 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
             T::narrow(if k == 1 { 0.5 * (lo + hi) } else { lo + (hi - lo) * d as f64 / (k - 1) as f64 })
         })
     }
+
+    /// grid^N.
+    pub(crate) fn runs(&self) -> usize {
+        self.grid.max(1).checked_pow(N as u32).unwrap_or(usize::MAX)
+    }
+
+    /// The box's centre, or the configured guess.
+    pub(crate) fn guess(&self) -> [T; N] {
+        self.equilibrium_guess
+            .unwrap_or_else(|| core::array::from_fn(|i| T::narrow(0.5 * (self.lower[i].widen() + self.upper[i].widen()))))
+    }
+
+    /// Run duration and whether it was chosen from the rates and capped (type documentation).
+    fn sweep_duration(&self, x_star: &[f64; N], slowest_rate: f64) -> (f64, bool, bool) {
+        let fixed = self.simulation.get_duration().widen();
+        if !self.auto_duration || !(slowest_rate > 0.0 && slowest_rate.is_finite()) {
+            return (fixed, false, false);
+        }
+        let radius = self.tolerance * (1.0 + norm(x_star));
+        let d0 = (0..self.runs()).fold(0.0f64, |m, idx| m.max(crate::simulate::distance(&widen(&self.grid_point(idx)), x_star)));
+        let ratio = d0 / radius;
+        let ratio = if ratio > core::f64::consts::E { ratio } else { core::f64::consts::E };
+        let t = 2.0 * libm::log(ratio) / slowest_rate;
+        let cap = MAX_AUTO_STEPS * self.simulation.get_dt().widen();
+        if t > cap {
+            (cap, true, true)
+        } else {
+            (t, true, false)
+        }
+    }
 }
 
-/// Certifies a Theorem 1 closed loop: equilibrium, ζ' = A(x)ζ over a grid, linearisation
-/// eigenvalues against −α_m/2, a Lyapunov P for A(x*) with its decay rate, and a sweep of
-/// closed-loop runs from the grid.
+/// Runs the closed loop from every grid point of `options` and classifies each run (the
+/// sweep of every certificate). `observe` sees every sample of every run.
+pub(crate) fn run_sweep<const N: usize, T, P, C, I, F>(
+    plant: &P,
+    controller: &C,
+    x_star: &[T; N],
+    options: &CertifyOptions<N, I, T>,
+    slowest_rate: f64,
+    mut observe: F,
+) -> SweepReport<N>
+where
+    T: Scalar,
+    P: Plant<N, T> + ?Sized,
+    C: Controller<N, T> + ?Sized,
+    I: Integrator,
+    F: FnMut(&Sample<N, T>),
+{
+    let xs = widen(x_star);
+    let (duration, duration_from_rates, duration_capped) = options.sweep_duration(&xs, slowest_rate);
+    let runs = options.runs();
+    let none = RunRecord { x0: xs, verdict: RunVerdict::InvalidConfig, start_distance: 0.0, final_distance: 0.0, end_time: 0.0, settling_time: None };
+    let mut sweep = SweepReport {
+        lower: widen(&options.lower),
+        upper: widen(&options.upper),
+        grid: options.grid.max(1),
+        runs,
+        converged: 0,
+        not_settled: 0,
+        diverged: 0,
+        left_domain: 0,
+        failed: 0,
+        radius: options.tolerance * (1.0 + norm(&xs)),
+        duration,
+        duration_from_rates,
+        duration_capped,
+        worst_settling: None,
+        worst_final_distance: (0.0, xs),
+        peak_abs_u: (0.0, xs),
+        first_not_converged: None,
+        first_error: None,
+        records: [none; LISTED_RUNS],
+        listed: 0,
+    };
+    for idx in 0..runs {
+        let x0_t = options.grid_point(idx);
+        let x0 = widen(&x0_t);
+        let mut settle = Settling::around_relative(*x_star, T::narrow(options.tolerance));
+        sweep.radius = settle.radius().widen();
+        let start_distance = crate::simulate::distance(&x0, &xs);
+        let result = options.simulation.run_for(T::narrow(duration), plant, controller, x0_t, |s| {
+            settle.observe(s);
+            observe(s);
+            core::ops::ControlFlow::Continue(())
+        });
+        let record = match result {
+            Ok(out) => {
+                if out.peak_abs_u.widen() > sweep.peak_abs_u.0 {
+                    sweep.peak_abs_u = (out.peak_abs_u.widen(), x0);
+                }
+                let final_distance = settle.last_distance().widen();
+                let settling_time = settle.settling_time().map(|t| t.widen());
+                let verdict = match settling_time {
+                    Some(_) => RunVerdict::Converged,
+                    None if final_distance < start_distance => RunVerdict::NotSettledYet,
+                    None => RunVerdict::Diverged,
+                };
+                RunRecord { x0, verdict, start_distance, final_distance, end_time: out.last.t.widen(), settling_time }
+            }
+            Err(e) => {
+                sweep.failed += 1;
+                let e = e.widen();
+                if sweep.first_error.is_none() {
+                    sweep.first_error = Some(e);
+                }
+                let verdict = match e.kind {
+                    SimErrorKind::Control(_) | SimErrorKind::NonFiniteInput { .. } => RunVerdict::LeftDomain,
+                    SimErrorKind::NonFiniteState { .. } => RunVerdict::Diverged,
+                    SimErrorKind::InvalidConfig(_) => RunVerdict::InvalidConfig,
+                };
+                let final_distance = crate::simulate::distance(&e.x, &xs);
+                RunRecord { x0, verdict, start_distance, final_distance, end_time: e.t, settling_time: None }
+            }
+        };
+        match record.verdict {
+            RunVerdict::Converged => {
+                sweep.converged += 1;
+                let ts = record.settling_time.unwrap_or(0.0);
+                if sweep.worst_settling.map_or(true, |(w, _)| ts > w) {
+                    sweep.worst_settling = Some((ts, x0));
+                }
+            }
+            RunVerdict::NotSettledYet => sweep.not_settled += 1,
+            RunVerdict::Diverged => sweep.diverged += 1,
+            RunVerdict::LeftDomain => sweep.left_domain += 1,
+            RunVerdict::InvalidConfig => {}
+        }
+        if record.verdict != RunVerdict::Converged && sweep.first_not_converged.is_none() {
+            sweep.first_not_converged = Some(x0);
+        }
+        if !(record.final_distance <= sweep.worst_final_distance.0) {
+            sweep.worst_final_distance = (record.final_distance, x0);
+        }
+        if sweep.listed < LISTED_RUNS {
+            sweep.records[sweep.listed] = record;
+            sweep.listed += 1;
+        }
+    }
+    sweep
+}
+
+/// Largest dimension [`assign`] handles with the Hungarian method (nalgebra's eigen-solvers
+/// stop at 127 anyway).
+const MAX_ASSIGN: usize = 128;
+
+/// Minimum-cost assignment of K rows to distinct columns among N ≥ K (Hungarian method,
+/// O(K²N)): `result[i]` is row i's column. Costs must be finite.
+pub(crate) fn assign<const K: usize, const N: usize>(cost: impl Fn(usize, usize) -> f64) -> [usize; K] {
+    let mut out = [0usize; K];
+    if K == 0 || K > N || N >= MAX_ASSIGN {
+        // Not reachable through the certificates (K ≤ N ≤ 127); greedy as a panic-free fallback.
+        let mut taken = [false; MAX_ASSIGN];
+        for (i, o) in out.iter_mut().enumerate() {
+            let mut best = (f64::INFINITY, 0usize);
+            for j in 0..N.min(MAX_ASSIGN) {
+                if !taken[j] && cost(i, j) < best.0 {
+                    best = (cost(i, j), j);
+                }
+            }
+            taken[best.1] = true;
+            *o = best.1;
+        }
+        return out;
+    }
+    // Potentials u (rows) and v (columns), 1-based with a virtual column 0; p[j] = row on column j.
+    let mut u = [0.0f64; MAX_ASSIGN + 1];
+    let mut v = [0.0f64; MAX_ASSIGN + 1];
+    let mut p = [0usize; MAX_ASSIGN + 1];
+    let mut way = [0usize; MAX_ASSIGN + 1];
+    for i in 1..=K {
+        p[0] = i;
+        let mut j0 = 0usize;
+        let mut minv = [f64::INFINITY; MAX_ASSIGN + 1];
+        let mut used = [false; MAX_ASSIGN + 1];
+        loop {
+            used[j0] = true;
+            let i0 = p[j0];
+            let mut delta = f64::INFINITY;
+            let mut j1 = 0usize;
+            for j in 1..=N {
+                if !used[j] {
+                    let cur = cost(i0 - 1, j - 1) - u[i0] - v[j];
+                    if cur < minv[j] {
+                        minv[j] = cur;
+                        way[j] = j0;
+                    }
+                    if minv[j] < delta {
+                        delta = minv[j];
+                        j1 = j;
+                    }
+                }
+            }
+            for j in 0..=N {
+                if used[j] {
+                    u[p[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    minv[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if j0 == 0 || p[j0] == 0 {
+                break;
+            }
+        }
+        loop {
+            let j1 = way[j0];
+            p[j0] = p[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
+    }
+    for j in 1..=N {
+        if p[j] != 0 {
+            out[p[j] - 1] = j - 1;
+        }
+    }
+    out
+}
+
+/// Matches each assigned value to a computed eigenvalue (minimum total distance) and sets
+/// its Jordan-aware tolerance; also returns which computed eigenvalues were used.
+pub(crate) fn match_assigned<const K: usize, const N: usize>(
+    computed: &Result<[Complex<f64>; N], CheckError>,
+    assigned: &[f64; K],
+    scale: f64,
+    eta: f64,
+) -> ([MatchedEigenvalue; K], [bool; N]) {
+    let mut used = [false; N];
+    let multiplicity = |m: usize| assigned.iter().filter(|a| libm::fabs(**a - assigned[m]) <= 1e-3 * scale).count();
+    let tolerance = |k: usize| scale * libm::pow(eta, 1.0 / k as f64);
+    let nan = Complex::new(f64::NAN, f64::NAN);
+    let mut out: [MatchedEigenvalue; K] = core::array::from_fn(|m| {
+        let k = multiplicity(m);
+        MatchedEigenvalue { assigned: assigned[m], computed: nan, error: f64::INFINITY, multiplicity: k, tolerance: tolerance(k) }
+    });
+    if let Ok(ev) = computed {
+        let dist = |i: usize, j: usize| {
+            let d = ev[j] - Complex::new(assigned[i], 0.0);
+            let r = libm::sqrt(d.re * d.re + d.im * d.im);
+            if r.is_finite() {
+                r
+            } else {
+                f64::MAX
+            }
+        };
+        let columns = assign::<K, N>(dist);
+        for (m, &j) in columns.iter().enumerate() {
+            used[j] = true;
+            out[m].computed = ev[j];
+            out[m].error = dist(m, j);
+        }
+    }
+    (out, used)
+}
+
+/// max(1, max |a_ij|): the scale of a Jacobian, for absolute eigenvalue tolerances.
+pub(crate) fn matrix_scale<const N: usize>(a: &Result<[[f64; N]; N], CheckError>) -> f64 {
+    match a {
+        Ok(a) => a.iter().flatten().fold(1.0f64, |m, v| m.max(libm::fabs(*v))),
+        Err(_) => 1.0,
+    }
+}
+
+/// Certifies a Theorem 1 closed loop: equilibrium, every gain > 0, ζ' = A(x)ζ over a grid,
+/// each −α_m/2 matched to an eigenvalue of the linearisation, a Lyapunov P for A(x*) with its
+/// decay rate, and a sweep of closed-loop runs from the grid with a duration chosen from the
+/// slowest rate. [`Certificate::is_certified`] says whether everything passed; the printed
+/// table ends with that verdict and the failing items.
 ///
 /// The Lyapunov decay rate is exact for constant A (constant ϑ_m); when A depends on x it
-/// certifies the linearisation at x* only.
+/// certifies the linearisation at x* only. An f32 system is evaluated in f32, simulated in
+/// f32, and checked in f64 (module documentation).
 ///
 /// ```
 /// use pi_runtime::check::{certify, CertifyOptions};
@@ -632,7 +1163,8 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
 /// assert!((ev[0].re + 3.0).abs() < 1e-8 && (ev[1].re + 1.0).abs() < 1e-8);
 /// assert!(cert.lyapunov.unwrap().decay_rate > 0.0);
 /// assert_eq!(cert.sweep.converged, 9);
-/// println!("{cert}"); // a table
+/// assert!(cert.is_certified(), "{cert}");
+/// println!("{cert}"); // a table ending with the verdict
 /// ```
 pub fn certify<const N: usize, T, S, I>(system: &S, options: &CertifyOptions<N, I, T>) -> Certificate<N>
 where
@@ -643,131 +1175,66 @@ where
 {
     let x_star_t = system.equilibrium();
     let x_star = widen(&x_star_t);
-    let u_star = system.try_control(&x_star_t).map(|u| u.widen());
-    let equilibrium_residual = match system.try_control(&x_star_t) {
-        Ok(u) => system
-            .dynamics(&x_star_t, u)
-            .iter()
-            .fold(0.0f64, |m, v| m.max(libm::fabs(v.widen()))),
+    let u_star_t = system.try_control(&x_star_t);
+    let u_star = u_star_t.map(|u| u.widen());
+    let equilibrium_residual = match u_star_t {
+        Ok(u) => system.dynamics(&x_star_t, u).iter().fold(0.0f64, |m, v| m.max(libm::fabs(v.widen()))),
         Err(_) => f64::INFINITY,
     };
     let a_star = widen_matrix(&system.zeta_matrix(&x_star_t));
-    let mut expected: [f64; N] = core::array::from_fn(|i| a_star[i][i]);
+    let diagonal: [f64; N] = core::array::from_fn(|m| a_star[m][m]);
+    let nonpositive_gain = (0..N).map(|m| (m, -2.0 * diagonal[m])).find(|(_, a)| !(*a > 0.0 && a.is_finite()));
+    let mut expected = diagonal;
     expected.sort_unstable_by(|x, y| x.total_cmp(y));
 
     let jac = linearize(system, system, &x_star_t);
     let eigenvalues = jac.and_then(|j| eigenvalues(&j));
-    let eigenvalue_error = match &eigenvalues {
-        Ok(ev) => (0..N).fold(0.0f64, |m, i| {
-            let d = ev[i] - Complex::new(expected[i], 0.0);
-            m.max(libm::sqrt(d.re * d.re + d.im * d.im))
-        }),
-        Err(_) => f64::INFINITY,
-    };
+    let scale = matrix_scale(&jac);
+    let (matched, _) = match_assigned(&eigenvalues, &diagonal, scale, options.identity_tolerance);
+    let eigenvalue_error = matched.iter().fold(0.0f64, |m, e| if e.error > m { e.error } else { m });
     let charpoly_error = match &jac {
         Ok(j) => {
             let c = characteristic_polynomial(j);
             let c_hat = polynomial_from_roots(&expected);
-            (0..N).fold(0.0f64, |m, k| {
-                m.max(libm::fabs(c[k] - c_hat[k]) / (1.0 + libm::fabs(c_hat[k])))
-            })
+            (0..N).fold(0.0f64, |m, k| m.max(libm::fabs(c[k] - c_hat[k]) / (1.0 + libm::fabs(c_hat[k]))))
         }
         Err(_) => f64::INFINITY,
     };
+    let lyap = lyapunov_certificate(&a_star, &options.q);
 
-    let lyap = lyapunov(&a_star, &options.q).and_then(|p| {
-        let lq = <Const<N> as Spectrum<N>>::symmetric_eigenvalues(&options.q)?;
-        let lp = <Const<N> as Spectrum<N>>::symmetric_eigenvalues(&p)?;
-        let (lambda_min_q, lambda_max_p) = (lq[0], lp[N - 1]);
-        Ok(LyapunovCertificate {
-            q: options.q,
-            p,
-            lambda_min_q,
-            lambda_max_p,
-            decay_rate: lambda_min_q / lambda_max_p,
-        })
-    });
-
-    let k = options.grid.max(1);
-    let runs = k.checked_pow(N as u32).unwrap_or(usize::MAX);
-    let mut zeta = ZetaResidual {
-        max: 0.0,
-        at: x_star,
-        samples: 0,
-        skipped: 0,
-    };
-    let mut sweep = SweepReport {
-        lower: widen(&options.lower),
-        upper: widen(&options.upper),
-        grid: k,
-        runs,
-        converged: 0,
-        failed: 0,
-        radius: 0.0,
-        duration: options.simulation.get_duration().widen(),
-        worst_settling: None,
-        peak_abs_u: (0.0, x_star),
-        first_not_converged: None,
-        first_error: None,
-    };
-    // x* itself is part of the residual sample (ζ = 0 there, a corner case worth checking).
+    // ζ' = A(x)ζ over the grid and at x* itself (ζ = 0 there, a corner case worth checking).
+    let runs = options.runs();
+    let mut zeta = ZetaResidual { max: 0.0, at: x_star, samples: 0, skipped: 0 };
     for idx in 0..=runs {
         let x0_t = if idx == runs { x_star_t } else { options.grid_point(idx) };
-        let x0 = widen(&x0_t);
         match zeta_residual(system, &x0_t) {
             Ok(r) => {
                 zeta.samples += 1;
-                if r > zeta.max || (zeta.samples == 1) {
+                if r > zeta.max || zeta.samples == 1 {
                     zeta.max = zeta.max.max(r);
-                    zeta.at = x0;
+                    zeta.at = widen(&x0_t);
                 }
             }
             Err(_) => zeta.skipped += 1,
         }
-        if idx == runs {
-            break;
-        }
-        let mut settle = Settling::around_relative(x_star_t, T::narrow(options.tolerance));
-        sweep.radius = settle.radius().widen();
-        match options.simulation.run(system, system, x0_t, |s| settle.observe(s)) {
-            Ok(out) => {
-                if out.peak_abs_u.widen() > sweep.peak_abs_u.0 {
-                    sweep.peak_abs_u = (out.peak_abs_u.widen(), x0);
-                }
-                match settle.settling_time().map(|t| t.widen()) {
-                    Some(ts) => {
-                        sweep.converged += 1;
-                        if sweep.worst_settling.map_or(true, |(w, _)| ts > w) {
-                            sweep.worst_settling = Some((ts, x0));
-                        }
-                    }
-                    None => {
-                        if sweep.first_not_converged.is_none() {
-                            sweep.first_not_converged = Some(x0);
-                        }
-                    }
-                }
-            }
-            Err(e) => {
-                sweep.failed += 1;
-                if sweep.first_error.is_none() {
-                    sweep.first_error = Some(e.widen());
-                }
-                if sweep.first_not_converged.is_none() {
-                    sweep.first_not_converged = Some(x0);
-                }
-            }
-        }
     }
+    let slowest = diagonal.iter().fold(f64::INFINITY, |m, d| m.min(-d));
+    let sweep = run_sweep(system, system, &x_star_t, options, slowest, |_| {});
     Certificate {
+        scalar: T::NAME,
         equilibrium: x_star,
         u_at_equilibrium: u_star,
         equilibrium_residual,
+        equilibrium_tolerance: 1e3 * T::EPS * (1.0 + x_star.iter().fold(0.0f64, |m, v| m.max(libm::fabs(*v)))) * scale,
+        nonpositive_gain,
         zeta,
+        zeta_tolerance: options.identity_tolerance,
         a_star,
         jacobian: jac,
         eigenvalues,
         expected_eigenvalues: expected,
+        matched,
+        eigenvalue_precision: options.identity_tolerance,
         eigenvalue_error,
         charpoly_error,
         lyapunov: lyap,
@@ -775,7 +1242,47 @@ where
     }
 }
 
-struct Vector<'a, const N: usize>(&'a [f64; N]);
+/// P for `AᵀP + PA = −Q` with λ_min(Q), λ_max(P) and the decay rate of V = zᵀPz.
+pub(crate) fn lyapunov_certificate<const N: usize>(
+    a: &[[f64; N]; N],
+    q: &[[f64; N]; N],
+) -> Result<LyapunovCertificate<N>, CheckError>
+where
+    Const<N>: Spectrum<N>,
+{
+    lyapunov(a, q).and_then(|p| {
+        let lq = <Const<N> as Spectrum<N>>::symmetric_eigenvalues(q)?;
+        let lp = <Const<N> as Spectrum<N>>::symmetric_eigenvalues(&p)?;
+        let (lambda_min_q, lambda_max_p) = (lq[0], lp[N - 1]);
+        Ok(LyapunovCertificate { q: *q, p, lambda_min_q, lambda_max_p, decay_rate: lambda_min_q / lambda_max_p })
+    })
+}
+
+/// A value printed with 6 decimals, without a sign when it rounds to zero (an exact −0 or a
+/// −1e-16 of rounding is printed 0.000000).
+pub(crate) struct Fixed(pub f64);
+
+impl fmt::Display for Fixed {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = if libm::fabs(self.0) < 5e-7 { 0.0 } else { self.0 };
+        match f.width() {
+            Some(w) => write!(f, "{v:>w$.6}"),
+            None => write!(f, "{v:.6}"),
+        }
+    }
+}
+
+/// A value printed in scientific notation, 0 for an exact −0 or |v| < 1e-300.
+pub(crate) struct Sci(pub f64, pub usize);
+
+impl fmt::Display for Sci {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = if libm::fabs(self.0) < 1e-300 { 0.0 } else { self.0 };
+        write!(f, "{v:.*e}", self.1)
+    }
+}
+
+pub(crate) struct Vector<'a, const N: usize>(pub &'a [f64; N]);
 
 impl<const N: usize> fmt::Display for Vector<'_, N> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -784,56 +1291,259 @@ impl<const N: usize> fmt::Display for Vector<'_, N> {
             if i > 0 {
                 write!(f, ", ")?;
             }
-            write!(f, "{:.6}", v + 0.0)?; // + 0.0 turns −0 into 0
+            write!(f, "{}", Fixed(*v))?;
         }
         write!(f, ")")
     }
 }
 
+/// Width of the label column of the printed certificates.
+pub(crate) const LABEL: usize = 34;
+
+/// The matched-eigenvalue table (shared by the certificates).
+pub(crate) fn write_matched(f: &mut fmt::Formatter<'_>, matched: &[MatchedEigenvalue], label: &str) -> fmt::Result {
+    writeln!(f, "  {:>4}  {:>12}  {:>26}  {:>10}  {:>10}", "m", label, "matched eigenvalue", "|error|", "tolerance")?;
+    for (m, e) in matched.iter().enumerate() {
+        writeln!(
+            f,
+            "  {:>4}  {:>12}  {:>12} {:>+12.6}i  {:>10}  {:>10}{}",
+            m + 1,
+            Fixed(e.assigned),
+            Fixed(e.computed.re),
+            e.computed.im + 0.0,
+            Pad(Sci(e.error, 2)),
+            Pad(Sci(e.tolerance, 2)),
+            if e.within() { "" } else { "  <- off" }
+        )?;
+    }
+    Ok(())
+}
+
+/// The sweep section (shared by the certificates).
+pub(crate) fn write_sweep<const N: usize>(f: &mut fmt::Formatter<'_>, s: &SweepReport<N>) -> fmt::Result {
+    let w = LABEL;
+    writeln!(f, "sweep over {} .. {}:", Vector(&s.lower), Vector(&s.upper))?;
+    let how = match (s.duration_from_rates, s.duration_capped) {
+        (true, false) => " (from the slowest rate)",
+        (true, true) => " (from the slowest rate, capped)",
+        _ => "",
+    };
+    writeln!(f, "{:<w$}{}^{N} = {} runs of {:.4} time units{how}", "  grid", s.grid, s.runs, s.duration)?;
+    writeln!(
+        f,
+        "{:<w$}{}/{} ({:.1} %); {} not settled yet, {} diverged, {} left the domain",
+        "  converged",
+        s.converged,
+        s.runs,
+        100.0 * s.fraction_converged(),
+        s.not_settled,
+        s.diverged,
+        s.left_domain
+    )?;
+    writeln!(f, "{:<w$}{}", "  settling radius |x - x*|", Sci(s.radius, 3))?;
+    writeln!(f, "  {:>4}  {:<40} {:<16} {:>11} {:>11} {:>10}", "run", "x0", "verdict", "|x0 - x*|", "final dist", "settled at")?;
+    for (k, r) in s.listed_runs().iter().enumerate() {
+        let settled = match r.settling_time {
+            Some(t) => Fixed(t).to_short(),
+            None => ShortStr::dash(),
+        };
+        writeln!(
+            f,
+            "  {:>4}  {:<40} {:<16} {:>11} {:>11} {:>10}",
+            k + 1,
+            Pad(Vector(&r.x0)),
+            r.verdict.label(),
+            Pad(Sci(r.start_distance, 3)),
+            Pad(Sci(r.final_distance, 3)),
+            settled
+        )?;
+    }
+    if s.runs > s.listed {
+        writeln!(f, "  ... {} more runs (counted above)", s.runs - s.listed)?;
+    }
+    match s.worst_settling {
+        Some((t, x0)) => writeln!(f, "{:<w$}{t:.4} from {}", "  worst settling time", Vector(&x0))?,
+        None => writeln!(f, "{:<w$}-", "  worst settling time")?,
+    }
+    writeln!(f, "{:<w$}{} from {}", "  worst final distance", Sci(s.worst_final_distance.0, 3), Vector(&s.worst_final_distance.1))?;
+    writeln!(f, "{:<w$}{} from {}", "  peak |u|", Sci(s.peak_abs_u.0, 4), Vector(&s.peak_abs_u.1))?;
+    if let Some(e) = &s.first_error {
+        writeln!(f, "{:<w$}{e}", "  first error")?;
+    }
+    Ok(())
+}
+
+/// Formats a value into a fixed stack buffer so it can be padded like a string (no allocation).
+pub(crate) struct ShortStr {
+    buf: [u8; 96],
+    len: usize,
+}
+
+impl ShortStr {
+    fn dash() -> Self {
+        let mut s = ShortStr { buf: [0; 96], len: 1 };
+        s.buf[0] = b'-';
+        s
+    }
+    fn of(v: impl fmt::Display) -> Self {
+        use fmt::Write;
+        let mut s = ShortStr { buf: [0; 96], len: 0 };
+        let _ = write!(s, "{v}");
+        s
+    }
+    fn as_str(&self) -> &str {
+        core::str::from_utf8(&self.buf[..self.len]).unwrap_or("?")
+    }
+}
+
+impl fmt::Write for ShortStr {
+    fn write_str(&mut self, text: &str) -> fmt::Result {
+        // Truncates at a character boundary rather than failing.
+        for ch in text.chars() {
+            let mut tmp = [0u8; 4];
+            let bytes = ch.encode_utf8(&mut tmp).as_bytes();
+            if self.len + bytes.len() > self.buf.len() {
+                return Ok(());
+            }
+            self.buf[self.len..self.len + bytes.len()].copy_from_slice(bytes);
+            self.len += bytes.len();
+        }
+        Ok(())
+    }
+}
+
+impl fmt::Display for ShortStr {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
+impl Fixed {
+    fn to_short(&self) -> ShortStr {
+        ShortStr::of(Fixed(self.0))
+    }
+}
+
+/// Pads a Display value (written through [`ShortStr`]).
+pub(crate) struct Pad<D>(pub D);
+
+impl<D: fmt::Display> fmt::Display for Pad<D> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        ShortStr::of(&self.0).fmt(f)
+    }
+}
+
+/// The verdict line (shared by the certificates).
+pub(crate) fn write_verdict(f: &mut fmt::Formatter<'_>, failures: &Failures, details: impl fmt::Display) -> fmt::Result {
+    writeln!(f, "{:-<78}", "")?;
+    if failures.is_empty() {
+        writeln!(f, "verdict: CERTIFIED")
+    } else {
+        writeln!(f, "verdict: NOT certified: {details}")
+    }
+}
+
+impl<const N: usize> Certificate<N> {
+    /// The failing items with their numbers, for the verdict line.
+    fn failure_details(&self) -> impl fmt::Display + '_ {
+        FailureDetails(self)
+    }
+}
+
+struct FailureDetails<'a, const N: usize>(&'a Certificate<N>);
+
+impl<const N: usize> fmt::Display for FailureDetails<'_, N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let c = self.0;
+        let mut first = true;
+        for item in c.failures().iter() {
+            if !first {
+                write!(f, "; ")?;
+            }
+            first = false;
+            match item {
+                Item::Equilibrium => match c.u_at_equilibrium {
+                    Err(e) => write!(f, "equilibrium (u(x*) refused: {e})")?,
+                    Ok(_) => write!(
+                        f,
+                        "equilibrium (|f(x*, u(x*))| = {} > {})",
+                        Sci(c.equilibrium_residual, 2),
+                        Sci(c.equilibrium_tolerance, 2)
+                    )?,
+                },
+                Item::Gains => match c.nonpositive_gain {
+                    Some((m, a)) => write!(f, "gains (alpha[{m}] = {a} is not > 0)")?,
+                    None => write!(f, "gains")?,
+                },
+                Item::Identity => write!(
+                    f,
+                    "zeta' = A(x) zeta (residual {} > {}, {} states)",
+                    Sci(c.zeta.max, 2),
+                    Sci(c.zeta_tolerance, 2),
+                    c.zeta.samples
+                )?,
+                Item::AssignedEigenvalues => match &c.eigenvalues {
+                    Err(e) => write!(f, "assigned eigenvalues ({e})")?,
+                    Ok(_) => {
+                        write!(f, "assigned eigenvalues (off for m =")?;
+                        for (m, e) in c.matched.iter().enumerate().filter(|(_, e)| !e.within()) {
+                            write!(f, " {}: {} vs {}", m + 1, Fixed(e.computed.re), Fixed(e.assigned))?;
+                        }
+                        write!(f, ")")?
+                    }
+                },
+                Item::Lyapunov => match &c.lyapunov {
+                    Err(e) => write!(f, "Lyapunov P ({e})")?,
+                    Ok(_) => write!(f, "Lyapunov P")?,
+                },
+                Item::Sweep => write_sweep_failure(f, &c.sweep)?,
+                other => write!(f, "{}", other.name())?,
+            }
+        }
+        Ok(())
+    }
+}
+
+/// "sweep (converged 3/9: 2 not settled yet, …)".
+pub(crate) fn write_sweep_failure<const N: usize>(f: &mut fmt::Formatter<'_>, s: &SweepReport<N>) -> fmt::Result {
+    write!(
+        f,
+        "sweep (converged {}/{}: {} not settled yet, {} diverged, {} left the domain)",
+        s.converged, s.runs, s.not_settled, s.diverged, s.left_domain
+    )
+}
+
 impl<const N: usize> fmt::Display for Certificate<N> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let w = 34;
-        writeln!(f, "P&I closed-loop certificate (N = {N})")?;
+        let w = LABEL;
+        writeln!(f, "P&I closed-loop certificate (N = {N}, {} system, checked in f64)", self.scalar)?;
         writeln!(f, "{:-<78}", "")?;
         writeln!(f, "{:<w$}{}", "equilibrium x*", Vector(&self.equilibrium))?;
         match self.u_at_equilibrium {
-            Ok(u) => writeln!(f, "{:<w$}{:.6e}", "u(x*)", u + 0.0)?,
+            Ok(u) => writeln!(f, "{:<w$}{}", "u(x*)", Sci(u, 6))?,
             Err(e) => writeln!(f, "{:<w$}error: {e}", "u(x*)")?,
         }
-        writeln!(f, "{:<w$}{:.3e}", "|f(x*, u(x*))|_inf", self.equilibrium_residual)?;
+        writeln!(f, "{:<w$}{} (tolerance {})", "|f(x*, u(x*))|_inf", Sci(self.equilibrium_residual, 3), Sci(self.equilibrium_tolerance, 2))?;
+        if let Some((m, a)) = self.nonpositive_gain {
+            writeln!(f, "{:<w$}alpha[{m}] = {a} is not > 0", "gains")?;
+        }
         writeln!(
             f,
-            "{:<w$}{:.3e} at {} ({} states, {} skipped)",
+            "{:<w$}{} at {} ({} states, {} skipped; tolerance {})",
             "max residual zeta' = A(x) zeta",
-            self.zeta.max,
+            Sci(self.zeta.max, 3),
             Vector(&self.zeta.at),
             self.zeta.samples,
-            self.zeta.skipped
+            self.zeta.skipped,
+            Sci(self.zeta_tolerance, 2)
         )?;
-        writeln!(f, "linearisation at x*:")?;
-        writeln!(
-            f,
-            "  {:>4}  {:>26}  {:>14}",
-            "m", "eigenvalue (finite diff.)", "-alpha_m/2"
-        )?;
-        for m in 0..N {
-            match &self.eigenvalues {
-                Ok(ev) => {
-                    let e = ev[m];
-                    writeln!(
-                        f,
-                        "  {:>4}  {:>12.6} {:>+12.6}i  {:>14.6}",
-                        m + 1,
-                        e.re,
-                        e.im,
-                        self.expected_eigenvalues[m]
-                    )?
-                }
-                Err(err) => writeln!(f, "  {:>4}  {:>26}  {:>14.6}", m + 1, err, self.expected_eigenvalues[m])?,
-            }
+        writeln!(f, "linearisation at x*: each -alpha_m/2 (declaration order) and its matched eigenvalue")?;
+        match &self.eigenvalues {
+            Ok(_) => write_matched(f, &self.matched, "-alpha_m/2")?,
+            Err(e) => writeln!(f, "  eigenvalues: {e}")?,
         }
-        writeln!(f, "{:<w$}{:.3e}", "  max |eigenvalue error|", self.eigenvalue_error)?;
-        writeln!(f, "{:<w$}{:.3e}", "  char. polynomial rel. error", self.charpoly_error)?;
+        writeln!(f, "{:<w$}{}", "  max |eigenvalue error|", Sci(self.eigenvalue_error, 3))?;
+        writeln!(f, "{:<w$}{}", "  char. polynomial rel. error", Sci(self.charpoly_error, 3))?;
         match &self.lyapunov {
             Ok(l) => {
                 writeln!(f, "Lyapunov A(x*)^T P + P A(x*) = -Q:")?;
@@ -846,41 +1556,8 @@ impl<const N: usize> fmt::Display for Certificate<N> {
             }
             Err(e) => writeln!(f, "Lyapunov: {e}")?,
         }
-        let s = &self.sweep;
-        writeln!(f, "sweep over {} .. {}:", Vector(&s.lower), Vector(&s.upper))?;
-        writeln!(
-            f,
-            "{:<w$}{}^{N} = {} runs of {} time units",
-            "  grid", s.grid, s.runs, s.duration
-        )?;
-        writeln!(
-            f,
-            "{:<w$}{}/{} ({:.1} %), {} failed",
-            "  converged",
-            s.converged,
-            s.runs,
-            100.0 * s.fraction_converged(),
-            s.failed
-        )?;
-        writeln!(f, "{:<w$}{:.3e}", "  settling radius |x - x*|", s.radius)?;
-        match s.worst_settling {
-            Some((t, x0)) => writeln!(f, "{:<w$}{t:.4} from {}", "  worst settling time", Vector(&x0))?,
-            None => writeln!(f, "{:<w$}-", "  worst settling time")?,
-        }
-        writeln!(
-            f,
-            "{:<w$}{:.4e} from {}",
-            "  peak |u|",
-            s.peak_abs_u.0,
-            Vector(&s.peak_abs_u.1)
-        )?;
-        if let Some(x0) = s.first_not_converged {
-            writeln!(f, "{:<w$}{}", "  first non-converged start", Vector(&x0))?;
-        }
-        if let Some(e) = &s.first_error {
-            writeln!(f, "{:<w$}{e}", "  first error")?;
-        }
-        Ok(())
+        write_sweep(f, &self.sweep)?;
+        write_verdict(f, &self.failures(), self.failure_details())
     }
 }
 
@@ -893,6 +1570,68 @@ mod tests {
         // (s+1)(s+2)(s+3) = s³ + 6s² + 11s + 6
         assert_eq!(polynomial_from_roots(&[-1.0, -2.0, -3.0]), [6.0, 11.0, 6.0]);
         assert_eq!(polynomial_from_roots(&[2.0]), [-2.0]);
+    }
+
+    #[test]
+    fn the_assignment_is_the_cheapest_of_all_permutations() {
+        // Brute force over all 5! permutations of pseudo-random 5×5 costs, and a 3×5 case.
+        let mut seed = 12345u64;
+        let mut rand = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..50 {
+            let c: [[f64; 5]; 5] = core::array::from_fn(|_| core::array::from_fn(|_| rand()));
+            let best = assign::<5, 5>(|i, j| c[i][j]);
+            let total = |p: &[usize]| p.iter().enumerate().map(|(i, &j)| c[i][j]).sum::<f64>();
+            let mut min = f64::INFINITY;
+            permutations(&mut [0, 1, 2, 3, 4], 0, &mut |p| min = min.min(total(p)));
+            assert!((total(&best) - min).abs() < 1e-12, "{best:?}");
+            let mut seen = [false; 5];
+            best.iter().for_each(|&j| seen[j] = true);
+            assert!(seen.iter().all(|s| *s));
+            let rect = assign::<3, 5>(|i, j| c[i][j]);
+            let mut min3 = f64::INFINITY;
+            permutations(&mut [0, 1, 2, 3, 4], 0, &mut |p| min3 = min3.min(total(&p[..3])));
+            assert!((total(&rect) - min3).abs() < 1e-12);
+        }
+    }
+
+    fn permutations(v: &mut [usize; 5], k: usize, f: &mut impl FnMut(&[usize])) {
+        if k == v.len() {
+            f(v);
+            return;
+        }
+        for i in k..v.len() {
+            v.swap(k, i);
+            permutations(v, k + 1, f);
+            v.swap(k, i);
+        }
+    }
+
+    #[test]
+    fn two_sorts_would_mismatch_but_the_assignment_does_not() {
+        // Computed eigenvalues in any order are matched to −α_m/2 in declaration order.
+        let computed = Ok([Complex::new(-4.0, 0.0), Complex::new(-1.0, 0.0), Complex::new(-2.0, 0.0)]);
+        let (m, used) = match_assigned(&computed, &[-1.0, -4.0, -2.0], 4.0, 1e-10);
+        assert_eq!([m[0].computed.re, m[1].computed.re, m[2].computed.re], [-1.0, -4.0, -2.0]);
+        assert!(used.iter().all(|u| *u) && m.iter().all(|e| e.error == 0.0 && e.multiplicity == 1));
+        // A repeated value gets the Jordan tolerance scale·η^{1/k}.
+        let (m, _) = match_assigned(&computed, &[-1.0, -1.0], 4.0, 1e-9);
+        assert_eq!(m[0].multiplicity, 2);
+        assert!((m[0].tolerance - 4.0 * 1e-9f64.sqrt()).abs() < 1e-15);
+    }
+
+    #[cfg(feature = "std")]
+    #[test]
+    fn printed_zeros_are_clean() {
+        use std::format;
+        assert_eq!(format!("{}", Fixed(-0.0)), "0.000000");
+        assert_eq!(format!("{}", Fixed(-1.3e-16)), "0.000000");
+        assert_eq!(format!("{}", Fixed(-2.5)), "-2.500000");
+        assert_eq!(format!("{}", Sci(-0.0, 2)), "0.00e0");
+        assert_eq!(format!("{}", Sci(-1e-310, 2)), "0.00e0");
+        assert_eq!(format!("{}", Sci(-1.3e-16, 2)), "-1.30e-16");
     }
 
     #[test]

@@ -34,6 +34,16 @@ pub enum ControlError {
         /// L_gΦ(x) at the state given.
         value: f64,
     },
+    /// A gain α_m (or the manifold's rate) is zero, negative or not finite: the design needs
+    /// every gain > 0 (with α_m ≤ 0 the assigned eigenvalue −α_m/2 is not in the left half
+    /// plane, so the law would not stabilise).
+    NonPositiveGain {
+        /// 0-based index into the gains (or rates) array: `alpha[index]`, the paper's α_{index+1};
+        /// 0 for a scalar rate.
+        index: usize,
+        /// The gain's value.
+        value: f64,
+    },
 }
 
 impl fmt::Display for ControlError {
@@ -58,6 +68,11 @@ impl fmt::Display for ControlError {
             ControlError::NonFiniteOutput { value } => {
                 write!(f, "the control law evaluated to {value}")
             }
+            ControlError::NonPositiveGain { index, value } => write!(
+                f,
+                "gain alpha[{index}] = {value} (α_{}) is not > 0: every gain must be positive",
+                index + 1
+            ),
             ControlError::SingularManifoldGain { value } => write!(
                 f,
                 "L_gΦ(x) = {value:e} is {}: the input does not act on the manifold here",
@@ -78,6 +93,12 @@ mod tests {
         let nan = ControlError::SingularInputGain { value: f64::NAN }.to_string();
         assert!(zero.contains("(nearly) zero"), "{zero}");
         assert!(nan.contains("undefined (NaN)"), "{nan}");
+    }
+
+    #[test]
+    fn a_non_positive_gain_names_the_gain_and_the_rule() {
+        let m = ControlError::NonPositiveGain { index: 0, value: -2.0 }.to_string();
+        assert!(m.contains("alpha[0] = -2") && m.contains("α_1") && m.contains("> 0"), "{m}");
     }
 }
 

@@ -270,11 +270,11 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
     }
 
     /// Integration step and number of integration steps per input sample (1 for every-stage).
-    fn schedule(&self) -> Result<(S, usize, usize), &'static str> {
+    fn schedule(&self, duration: S) -> Result<(S, usize, usize), &'static str> {
         if !(self.dt.is_finite() && self.dt > S::zero()) {
             return Err("dt must be finite and > 0");
         }
-        if !(self.duration.is_finite() && self.duration >= S::zero()) {
+        if !(duration.is_finite() && duration >= S::zero()) {
             return Err("duration must be finite and >= 0");
         }
         if self.sample_every == 0 {
@@ -295,7 +295,7 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
                 (period / S::narrow(k as f64), k)
             }
         };
-        Ok((h, per_hold, round_up_count(self.duration / h)))
+        Ok((h, per_hold, round_up_count(duration / h)))
     }
 
     /// Runs the closed loop from `x0`, calling `on_sample` for each sample; see [`Self::run_until`]
@@ -327,6 +327,24 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
         plant: &P,
         controller: &C,
         x0: [S; N],
+        on_sample: F,
+    ) -> Result<Outcome<N, S>, SimError<N, S>>
+    where
+        P: Plant<N, S> + ?Sized,
+        C: Controller<N, S> + ?Sized,
+        F: FnMut(&Sample<N, S>) -> ControlFlow<()>,
+    {
+        self.run_for(self.duration, plant, controller, x0, on_sample)
+    }
+
+    /// [`Self::run_until`] over `duration` instead of the configured one (the certificates
+    /// choose it from the rates without copying the integrator).
+    pub(crate) fn run_for<const N: usize, P, C, F>(
+        &self,
+        duration: S,
+        plant: &P,
+        controller: &C,
+        x0: [S; N],
         mut on_sample: F,
     ) -> Result<Outcome<N, S>, SimError<N, S>>
     where
@@ -335,7 +353,7 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
         F: FnMut(&Sample<N, S>) -> ControlFlow<()>,
     {
         let fail = |t: S, x: [S; N], kind| Err(SimError { t, x, kind });
-        let (h, per_hold, n_steps) = match self.schedule() {
+        let (h, per_hold, n_steps) = match self.schedule(duration) {
             Ok(s) => s,
             Err(what) => return fail(S::zero(), x0, SimErrorKind::InvalidConfig(what)),
         };

@@ -239,3 +239,58 @@ impl PiSystem<3> for DcMotor {
         bidiagonal(&self.alpha, &[1.0, 1.0])
     }
 }
+
+/// The Moore–Greitzer compressor, two-state form in strict feedback: x1 = φ (mass flow),
+/// x2 = ψ (pressure rise): φ' = −ψ − 1.5φ² − 0.5φ³, ψ' = u. So γ1 = −1.5x1² − 0.5x1³,
+/// ϑ1 = −1, γ2 = 0, λ = 1, and with a_m = α_m/2 (method.md §1):
+/// φ1 = γ1 + a1 x1, b2 = a2 (x2 − φ1) − φ1'(x1)(γ1 − x2), u = −b2.
+#[derive(Clone, Copy, Debug)]
+pub struct MooreGreitzer {
+    pub alpha: [f64; 2],
+}
+
+impl MooreGreitzer {
+    fn gamma1(x1: f64) -> f64 {
+        -1.5 * x1 * x1 - 0.5 * x1 * x1 * x1
+    }
+    fn phi1(&self, x1: f64) -> f64 {
+        Self::gamma1(x1) + self.alpha[0] / 2.0 * x1
+    }
+}
+
+impl Plant<2> for MooreGreitzer {
+    fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] {
+        [-x[1] + Self::gamma1(x[0]), u]
+    }
+}
+
+impl Controller<2> for MooreGreitzer {
+    fn control(&self, x: &[f64; 2]) -> f64 {
+        let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
+        let dphi1 = -3.0 * x[0] - 1.5 * x[0] * x[0] + a1;
+        let b2 = a2 * (x[1] - self.phi1(x[0])) - dphi1 * (Self::gamma1(x[0]) - x[1]);
+        -b2
+    }
+    fn try_control(&self, x: &[f64; 2]) -> Result<f64, ControlError> {
+        finite_or(x)?;
+        checked(self.control(x))
+    }
+}
+
+impl PiSystem<2> for MooreGreitzer {
+    fn virtual_controls(&self, x: &[f64; 2]) -> [f64; 2] {
+        [0.0, self.phi1(x[0])]
+    }
+    fn zeta(&self, x: &[f64; 2]) -> [f64; 2] {
+        [x[0], x[1] - self.phi1(x[0])]
+    }
+    fn storage(&self, x: &[f64; 2]) -> f64 {
+        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f64>()
+    }
+    fn equilibrium(&self) -> [f64; 2] {
+        [0.0, 0.0]
+    }
+    fn zeta_matrix(&self, _x: &[f64; 2]) -> [[f64; 2]; 2] {
+        bidiagonal(&self.alpha, &[-1.0])
+    }
+}
