@@ -1,5 +1,5 @@
 //! Stability checks: Lyapunov equation, closed-loop linearisation, and a one-call
-//! [`certify`] for a [`PiSystem`] (method.md §1, "Error coordinates and the closed loop").
+//! [`certify`] for a [`PiSystem`] (docs/method.md §1, "Error coordinates and the closed loop").
 //!
 //! Everything works on fixed-size arrays (no allocation, `no_std`). Derivatives are taken by
 //! finite differences: these are *checks* of the generated code, independent of it, not part
@@ -93,7 +93,7 @@ impl From<ControlError> for CheckError {
 
 type Mat<const N: usize> = SMatrix<f64, N, N>;
 
-fn to_mat<const N: usize>(a: &[[f64; N]; N]) -> Mat<N> {
+pub(crate) fn to_mat<const N: usize>(a: &[[f64; N]; N]) -> Mat<N> {
     Mat::<N>::from_fn(|i, j| a[i][j])
 }
 
@@ -101,7 +101,7 @@ fn to_array<const N: usize>(m: &Mat<N>) -> [[f64; N]; N] {
     core::array::from_fn(|i| core::array::from_fn(|j| m[(i, j)]))
 }
 
-fn widen_matrix<const N: usize, const M: usize, T: Scalar>(a: &[[T; M]; N]) -> [[f64; M]; N] {
+pub(crate) fn widen_matrix<const N: usize, const M: usize, T: Scalar>(a: &[[T; M]; N]) -> [[f64; M]; N] {
     core::array::from_fn(|i| widen(&a[i]))
 }
 
@@ -229,7 +229,7 @@ pub fn lyapunov<const N: usize>(a: &[[f64; N]; N], q: &[[f64; N]; N]) -> Result<
 /// Finite-difference step for a component of size `v` of a function computed with machine
 /// epsilon `eps`: the power of two nearest above `b · max(1, |v|)`, b the power of two nearest
 /// to ε^{1/5} (2^{-10} for f64, 2^{-5} for f32; see the module documentation).
-fn fd_step(v: f64, eps: f64) -> f64 {
+pub(crate) fn fd_step(v: f64, eps: f64) -> f64 {
     let base = fd_base(eps);
     let scale = if libm::fabs(v) > 1.0 { libm::fabs(v) } else { 1.0 };
     let mut h = base;
@@ -250,7 +250,7 @@ fn fd_base(eps: f64) -> f64 {
 }
 
 /// `d/ds g(s)` at s = 0 by Richardson-extrapolated central differences with step `h`.
-fn derivative<const N: usize>(g: impl Fn(f64) -> Result<[f64; N], CheckError>, h: f64) -> Result<[f64; N], CheckError> {
+pub(crate) fn derivative<const N: usize>(g: impl Fn(f64) -> Result<[f64; N], CheckError>, h: f64) -> Result<[f64; N], CheckError> {
     let (p1, m1, p2, m2) = (g(h)?, g(-h)?, g(0.5 * h)?, g(-0.5 * h)?);
     Ok(core::array::from_fn(|i| {
         (8.0 * (p2[i] - m2[i]) - (p1[i] - m1[i])) / (6.0 * h)
@@ -267,7 +267,7 @@ where
 }
 
 /// [`jacobian`] for a function whose values carry relative rounding `eps` (the step follows it).
-fn jacobian_with_precision<const N: usize, F>(f: F, x: &[f64; N], eps: f64) -> Result<[[f64; N]; N], CheckError>
+pub(crate) fn jacobian_with_precision<const N: usize, F>(f: F, x: &[f64; N], eps: f64) -> Result<[[f64; N]; N], CheckError>
 where
     F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
 {
@@ -303,7 +303,7 @@ where
 
 /// The closed loop of a system in scalar T, as an f64 function: the state rounded to T, the
 /// result widened.
-fn closed_loop_f64<const N: usize, T, P, C>(plant: &P, controller: &C, x: &[f64; N]) -> Result<[f64; N], CheckError>
+pub(crate) fn closed_loop_f64<const N: usize, T, P, C>(plant: &P, controller: &C, x: &[f64; N]) -> Result<[f64; N], CheckError>
 where
     T: Scalar,
     P: Plant<N, T> + ?Sized,
@@ -704,6 +704,34 @@ impl<const N: usize> Certificate<N> {
     }
 }
 
+/// `d/dt g(x(t))` at `x` along the vector field value `f` = x'(t), by Richardson differences
+/// along f (step ≈ ε^{1/5}·max(1, ‖x‖) in state space, ε the scalar's), g evaluated in T.
+pub(crate) fn rate_along<const N: usize, const M: usize, T: Scalar>(
+    g: impl Fn(&[T; N]) -> [T; M],
+    x: &[f64; N],
+    f: &[f64; N],
+) -> Result<[f64; M], CheckError> {
+    let fnorm = norm(f);
+    if fnorm == 0.0 {
+        return Ok([0.0; M]);
+    }
+    let h = fd_step(norm(x), T::EPS) / fnorm;
+    derivative(|s| Ok(widen(&g(&narrow(&core::array::from_fn(|i| x[i] + s * f[i]))))), h)
+}
+
+/// `max_i |d_i − e_i| / (1 + |d_i| + |e_i|)`: relative for large values, absolute near zero.
+pub(crate) fn relative_residual<const M: usize>(d: &[f64; M], e: &[f64; M]) -> Result<f64, CheckError> {
+    let mut worst = 0.0f64;
+    for i in 0..M {
+        let r = libm::fabs(d[i] - e[i]) / (1.0 + libm::fabs(d[i]) + libm::fabs(e[i]));
+        if !r.is_finite() {
+            return Err(CheckError::NonFinite);
+        }
+        worst = worst.max(r);
+    }
+    Ok(worst)
+}
+
 /// Residual of ζ' = A(x)ζ at one state.
 ///
 /// `ζ'` is obtained by the chain rule, `(∂ζ/∂x) · f(x, u(x))`, as a finite-difference
@@ -716,29 +744,11 @@ where
 {
     let xw = widen(x);
     let f = closed_loop_f64(system, system, &xw)?;
-    let fnorm = norm(&f);
     let a = widen_matrix(&system.zeta_matrix(x));
     let z = widen(&system.zeta(x));
     let az: [f64; N] = core::array::from_fn(|i| (0..N).map(|j| a[i][j] * z[j]).sum());
-    let dz: [f64; N] = if fnorm == 0.0 {
-        [0.0; N]
-    } else {
-        // Step along f of length ≈ ε^{1/5}·max(1, ‖x‖) in state space.
-        let h = fd_step(norm(&xw), T::EPS) / fnorm;
-        derivative(
-            |s| Ok(widen(&system.zeta(&narrow(&core::array::from_fn(|i| xw[i] + s * f[i]))))),
-            h,
-        )?
-    };
-    let mut worst = 0.0f64;
-    for i in 0..N {
-        let r = libm::fabs(dz[i] - az[i]) / (1.0 + libm::fabs(dz[i]) + libm::fabs(az[i]));
-        if !r.is_finite() {
-            return Err(CheckError::NonFinite);
-        }
-        worst = worst.max(r);
-    }
-    Ok(worst)
+    let dz = rate_along(|y: &[T; N]| system.zeta(y), &xw, &f)?;
+    relative_residual(&dz, &az)
 }
 
 /// Cap on the integration steps of a run whose duration is chosen from the rates.
@@ -878,7 +888,7 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
     /// Run duration and whether it was chosen from the rates and capped (type documentation).
     fn sweep_duration(&self, x_star: &[f64; N], slowest_rate: f64) -> (f64, bool, bool) {
         let fixed = self.simulation.get_duration().widen();
-        if !self.auto_duration || !(slowest_rate > 0.0 && slowest_rate.is_finite()) {
+        if !(self.auto_duration && slowest_rate > 0.0 && slowest_rate.is_finite()) {
             return (fixed, false, false);
         }
         let radius = self.tolerance * (1.0 + norm(x_star));
@@ -1018,8 +1028,8 @@ pub(crate) fn assign<const K: usize, const N: usize>(cost: impl Fn(usize, usize)
         let mut taken = [false; MAX_ASSIGN];
         for (i, o) in out.iter_mut().enumerate() {
             let mut best = (f64::INFINITY, 0usize);
-            for j in 0..N.min(MAX_ASSIGN) {
-                if !taken[j] && cost(i, j) < best.0 {
+            for (j, t) in taken.iter().enumerate().take(N.min(MAX_ASSIGN)) {
+                if !t && cost(i, j) < best.0 {
                     best = (cost(i, j), j);
                 }
             }

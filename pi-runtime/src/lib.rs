@@ -36,6 +36,7 @@ extern crate std;
 extern crate self as pi_runtime;
 
 pub mod check;
+pub mod designs;
 mod error;
 pub mod integrate;
 pub mod invariance;

@@ -34,7 +34,7 @@ pub trait PiSystem<const N: usize, S = f64>: Plant<N, S> + Controller<N, S> {
     fn zeta_matrix(&self, x: &[S; N]) -> [[S; N]; N];
 }
 
-/// A plant with a P&I controller on a chosen implicit manifold Φ(x) = 0 (method.md §2).
+/// A plant with a P&I controller on a chosen implicit manifold Φ(x) = 0 (docs/method.md §2).
 pub trait ManifoldSystem<const N: usize, S = f64>: Plant<N, S> + Controller<N, S> {
     /// Φ(x).
     fn manifold(&self, x: &[S; N]) -> S;

@@ -17,16 +17,31 @@ fn negative_or_zero_gains_are_refused() {
         assert_eq!(cert.nonpositive_gain, Some((0, alpha[0])), "{cert}");
         assert!(!cert.is_certified());
         let failures = cert.failures();
-        assert!(failures.contains(Item::Gains) && failures.contains(Item::Lyapunov), "{failures}");
+        assert!(
+            failures.contains(Item::Gains) && failures.contains(Item::Lyapunov),
+            "{failures}"
+        );
         let text = cert.to_string();
         let verdict = text.lines().last().unwrap();
         assert!(verdict.starts_with("verdict: NOT certified"), "{verdict}");
-        assert!(verdict.contains(&format!("alpha[0] = {} is not > 0", alpha[0])), "{verdict}");
+        assert!(
+            verdict.contains(&format!("alpha[0] = {} is not > 0", alpha[0])),
+            "{verdict}"
+        );
     }
     // With α_1 = −2 the eigenvalue +1 is matched to its gain (not hidden by a sort): the
     // linearisation really has it, so the match is good, and the gain check is what fails.
-    let cert = certify(&Exa2 { alpha: [-2.0, 4.0, 8.0] }, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
-    assert!((cert.matched[0].computed.re - 1.0).abs() < 1e-8, "{:?}", cert.matched[0]);
+    let cert = certify(
+        &Exa2 {
+            alpha: [-2.0, 4.0, 8.0],
+        },
+        &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2),
+    );
+    assert!(
+        (cert.matched[0].computed.re - 1.0).abs() < 1e-8,
+        "{:?}",
+        cert.matched[0]
+    );
     assert!(cert.sweep.converged < cert.sweep.runs);
 }
 
@@ -39,7 +54,10 @@ fn each_assigned_eigenvalue_is_matched_to_its_own_gain() {
     for (m, want) in [-1.0, -2.0, -4.0].into_iter().enumerate() {
         let e = &cert.matched[m];
         assert_eq!(e.assigned, want);
-        assert!((e.computed.re - want).abs() < 1e-8 && e.computed.im.abs() < 1e-8, "{e:?}");
+        assert!(
+            (e.computed.re - want).abs() < 1e-8 && e.computed.im.abs() < 1e-8,
+            "{e:?}"
+        );
         assert!(e.within() && e.multiplicity == 1);
     }
     assert!(cert.is_certified(), "{cert}");
@@ -83,10 +101,21 @@ fn not_settled_yet_is_told_from_diverged_and_from_leaving_the_domain() {
     assert_eq!(s.diverged + s.left_domain, 0);
     assert!(!cert.is_certified());
     let verdict = cert.to_string().lines().last().unwrap().to_string();
-    let want = format!("sweep (converged {}/9: {} not settled yet, 0 diverged, 0 left the domain)", s.converged, s.not_settled);
+    let want = format!(
+        "sweep (converged {}/9: {} not settled yet, 0 diverged, 0 left the domain)",
+        s.converged, s.not_settled
+    );
     assert!(verdict.contains(&want), "{verdict}");
-    for r in cert.sweep.listed_runs().iter().filter(|r| r.verdict == RunVerdict::NotSettledYet) {
-        assert!(r.final_distance < r.start_distance && r.final_distance > cert.sweep.radius, "{r:?}");
+    for r in cert
+        .sweep
+        .listed_runs()
+        .iter()
+        .filter(|r| r.verdict == RunVerdict::NotSettledYet)
+    {
+        assert!(
+            r.final_distance < r.start_distance && r.final_distance > cert.sweep.radius,
+            "{r:?}"
+        );
     }
 
     // A law with the wrong sign drives the state away: diverged.
@@ -121,19 +150,30 @@ fn not_settled_yet_is_told_from_diverged_and_from_leaving_the_domain() {
             self.0.zeta_matrix(x)
         }
     }
-    let cert = certify(&Reversed(mg), &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]).simulation(Simulation::new().duration(10.0)));
+    let cert = certify(
+        &Reversed(mg),
+        &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]).simulation(Simulation::new().duration(10.0)),
+    );
     assert_eq!(cert.sweep.diverged, 8, "{cert}");
     let failures = cert.failures();
     for item in [Item::Identity, Item::AssignedEigenvalues, Item::Sweep] {
         assert!(failures.contains(item), "{item:?} in {failures}");
     }
-    assert!(!failures.contains(Item::Gains) && !failures.contains(Item::Lyapunov), "A itself is fine: {failures}");
+    assert!(
+        !failures.contains(Item::Gains) && !failures.contains(Item::Lyapunov),
+        "A itself is fine: {failures}"
+    );
 
     // Maglev from x3 ≤ 0: λ = 2√x3 vanishes, the law refuses: left the domain.
     let ml = MagLev::paper();
     let cert = certify(&ml, &CertifyOptions::new([-0.1, 0.0, -10.0], [0.1, 0.0, 50.0]).grid(2));
     assert_eq!(cert.sweep.left_domain, 4, "{cert}");
-    assert!(cert.sweep.listed_runs().iter().filter(|r| r.x0[2] <= 0.0).all(|r| r.verdict == RunVerdict::LeftDomain));
+    assert!(cert
+        .sweep
+        .listed_runs()
+        .iter()
+        .filter(|r| r.x0[2] <= 0.0)
+        .all(|r| r.verdict == RunVerdict::LeftDomain));
     assert!(cert.to_string().contains("left the domain"));
 }
 
@@ -186,11 +226,17 @@ fn maglev_with_the_papers_parameters_certifies_despite_its_jordan_block() {
             a
         }
     }
-    let cert = certify(&Claims(ml), &CertifyOptions::new([-0.3, -1.0, 60.0], [0.3, 1.0, 150.0]).grid(2));
+    let cert = certify(
+        &Claims(ml),
+        &CertifyOptions::new([-0.3, -1.0, 60.0], [0.3, 1.0, 150.0]).grid(2),
+    );
     assert!(cert.failures().contains(Item::AssignedEigenvalues), "{cert}");
     assert!(cert.failures().contains(Item::Identity), "{cert}");
     let text = cert.to_string();
-    assert!(text.contains("equilibrium x*                    (0.000000, 0.000000, 117.720000)"), "{text}");
+    assert!(
+        text.contains("equilibrium x*                    (0.000000, 0.000000, 117.720000)"),
+        "{text}"
+    );
     assert!(!text.contains("-0.000000"), "{text}");
 }
 

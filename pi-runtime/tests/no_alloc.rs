@@ -1,7 +1,6 @@
 //! The simulation loop, the Lyapunov solver and `certify` allocate nothing: counted with a
 //! global allocator wrapper (per thread, so the test harness's own threads do not interfere).
 
-#[allow(dead_code)]
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -62,6 +61,49 @@ fn runtime_paths_do_not_allocate() {
         let p = lyapunov(&[[-1.0, 2.0], [0.0, -3.0]], &[[1.0, 0.0], [0.0, 1.0]]).unwrap();
         std::hint::black_box(p);
         std::hint::black_box(certify(&ml, &opts));
+        // The design certificates (equilibrium search, split linearisation, sweeps) too.
+        let chain_opts = CertifyOptions::new([-0.5; 2], [0.5; 2])
+            .grid(2)
+            .simulation(Simulation::new().dt(1e-3).duration(1.0));
+        std::hint::black_box(pi_runtime::designs::certify_chain(&Chain, &chain_opts));
+        std::hint::black_box(pi_runtime::designs::certify_damped(&Chain, &chain_opts));
     });
     assert_eq!(n, 0, "allocations on the no_std paths");
+}
+
+/// x1' = x2, x2' = u with Ψ1 = x1 (R = 2), u = −3x2 − 2x1, and the storage ½(x1² + x2²)
+/// (its rate is what it is; the certificates only need to run here).
+struct Chain;
+
+impl pi_runtime::Plant<2> for Chain {
+    fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] {
+        [x[1], u]
+    }
+}
+
+impl pi_runtime::Controller<2> for Chain {
+    fn control(&self, x: &[f64; 2]) -> f64 {
+        -3.0 * x[1] - 2.0 * x[0]
+    }
+    fn try_control(&self, x: &[f64; 2]) -> Result<f64, pi_runtime::ControlError> {
+        Ok(self.control(x))
+    }
+}
+
+impl pi_runtime::ManifoldChain<2, 2> for Chain {
+    fn manifolds(&self, x: &[f64; 2]) -> [f64; 2] {
+        [x[0], x[1] + x[0]]
+    }
+    fn manifold_matrix(&self) -> [[f64; 2]; 2] {
+        [[-1.0, 1.0], [0.0, -2.0]]
+    }
+}
+
+impl pi_runtime::DampedSystem<2> for Chain {
+    fn storage(&self, x: &[f64; 2]) -> f64 {
+        0.5 * (x[0] * x[0] + x[1] * x[1])
+    }
+    fn storage_rate(&self, x: &[f64; 2]) -> f64 {
+        x[0] * x[1] + x[1] * pi_runtime::Controller::control(self, x)
+    }
 }

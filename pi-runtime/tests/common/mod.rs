@@ -1,5 +1,5 @@
 //! Hand-written Theorem 1 controllers for the paper's examples E1–E3 (examples.md), derived by
-//! hand from method.md §1, so the runtime can be tested independently of `#[pi_system]`.
+//! hand from docs/method.md §1, so the runtime can be tested independently of `#[pi_system]`.
 #![allow(dead_code, clippy::neg_cmp_op_on_partial_ord)]
 
 use pi_runtime::{ControlError, Controller, PiSystem, Plant};
@@ -242,7 +242,7 @@ impl PiSystem<3> for DcMotor {
 
 /// The Moore–Greitzer compressor, two-state form in strict feedback: x1 = φ (mass flow),
 /// x2 = ψ (pressure rise): φ' = −ψ − 1.5φ² − 0.5φ³, ψ' = u. So γ1 = −1.5x1² − 0.5x1³,
-/// ϑ1 = −1, γ2 = 0, λ = 1, and with a_m = α_m/2 (method.md §1):
+/// ϑ1 = −1, γ2 = 0, λ = 1, and with a_m = α_m/2 (docs/method.md §1):
 /// φ1 = γ1 + a1 x1, b2 = a2 (x2 − φ1) − φ1'(x1)(γ1 − x2), u = −b2.
 #[derive(Clone, Copy, Debug)]
 pub struct MooreGreitzer {
