@@ -643,6 +643,24 @@ fn write_equilibrium<const N: usize>(
     }
 }
 
+fn write_identity<const N: usize>(
+    f: &mut fmt::Formatter<'_>,
+    label: &str,
+    r: &IdentityResidual<N>,
+    tolerance: f64,
+) -> fmt::Result {
+    let w = LABEL;
+    writeln!(
+        f,
+        "{label:<w$}{} at {} ({} states, {} skipped; tolerance {})",
+        Sci(r.max, 3),
+        Vector(&r.at),
+        r.samples,
+        r.skipped,
+        Sci(tolerance, 2)
+    )
+}
+
 fn write_residual<const N: usize, const R: usize>(
     f: &mut fmt::Formatter<'_>,
     l: &SplitLinearisation<N, R>,
@@ -696,16 +714,7 @@ impl<const N: usize, const R: usize> fmt::Display for ChainCertificate<N, R> {
         if let Some((k, r)) = self.nonpositive_rate {
             writeln!(f, "{:<w$}rate alpha[{k}] = {r} is not > 0", "rates")?;
         }
-        writeln!(
-            f,
-            "{:<w$}{} at {} ({} states, {} skipped; tolerance {})",
-            "max residual Psi' = A Psi",
-            Sci(self.identity.max, 3),
-            Vector(&self.identity.at),
-            self.identity.samples,
-            self.identity.skipped,
-            Sci(self.identity_tolerance, 2)
-        )?;
+        write_identity(f, "max residual Psi' = A Psi", &self.identity, self.identity_tolerance)?;
         match &self.lyapunov {
             Ok(l) => writeln!(f, "{:<w$}{:.6}", "decay rate of V = Psi^T P Psi", l.decay_rate)?,
             Err(e) => writeln!(f, "Lyapunov: {e}")?,
@@ -754,16 +763,7 @@ impl<const N: usize> fmt::Display for DampingCertificate<N> {
         )?;
         writeln!(f, "{:-<78}", "")?;
         write_equilibrium(f, &self.equilibrium)?;
-        writeln!(
-            f,
-            "{:<w$}{} at {} ({} states, {} skipped; tolerance {})",
-            "max residual S' = storage_rate",
-            Sci(self.identity.max, 3),
-            Vector(&self.identity.at),
-            self.identity.samples,
-            self.identity.skipped,
-            Sci(self.identity_tolerance, 2)
-        )?;
+        write_identity(f, "max residual S' = storage_rate", &self.identity, self.identity_tolerance)?;
         writeln!(
             f,
             "{:<w$}{} at {}",
