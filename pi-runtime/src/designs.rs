@@ -214,7 +214,7 @@ pub struct SplitLinearisation<const N: usize, const R: usize> {
     pub residual: [Complex<f64>; N],
     /// Their verdict.
     pub stability: ResidualStability,
-    /// |Re λ| below which a residual eigenvalue is called marginal: `scale · √η`.
+    /// |Re λ| below which a residual eigenvalue is called marginal: `scale · η^{1/(n−R)}`.
     pub band: f64,
 }
 
@@ -250,7 +250,10 @@ where
     let eigenvalues = jacobian.and_then(|j| eigenvalues(&j));
     let scale = matrix_scale(&jacobian);
     let (matched, used) = match_assigned(&eigenvalues, assigned, scale, eta);
-    let band = scale * libm::sqrt(eta);
+    // The residual eigenvalues near 0 could form a Jordan block of up to n − R: as for the
+    // assigned ones, a k-fold value scatters by scale·η^{1/k}.
+    let left = if N > R { N - R } else { 1 };
+    let band = scale * libm::pow(eta, 1.0 / left as f64);
     let mut residual = [Complex::new(f64::NAN, f64::NAN); N];
     let stability = match &eigenvalues {
         Err(_) => ResidualStability::Unknown,
@@ -763,7 +766,12 @@ impl<const N: usize> fmt::Display for DampingCertificate<N> {
         )?;
         writeln!(f, "{:-<78}", "")?;
         write_equilibrium(f, &self.equilibrium)?;
-        write_identity(f, "max residual S' = storage_rate", &self.identity, self.identity_tolerance)?;
+        write_identity(
+            f,
+            "max residual S' = storage_rate",
+            &self.identity,
+            self.identity_tolerance,
+        )?;
         writeln!(
             f,
             "{:<w$}{} at {}",

@@ -305,13 +305,14 @@ fn nt_residual_eigenvalue_is_that_of_the_zero_dynamics() {
         .contains("residual dynamics                 stable (1 of them"));
 }
 
-/// x1' = x1 + x2, x2' = x3, x3' = u with Ψ1 = x2 (R = 2): Ψ decays as designed while x1,
-/// left to itself on Ψ = 0, grows like e^t. The residual eigenvalue +1 must be caught.
-struct UnstableZeroDynamics;
+/// x1' = c·x1 + x2, x2' = x3, x3' = u with Ψ1 = x2 (R = 2): Ψ decays as designed while x1,
+/// left to itself on Ψ = 0, follows x1' = c·x1. With c = 1 the residual eigenvalue +1 must be
+/// caught; with c = 0 (a line of equilibria) it is marginal.
+struct UnstableZeroDynamics(f64);
 
 impl Plant<3> for UnstableZeroDynamics {
     fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
-        [x[0] + x[1], x[2], u]
+        [self.0 * x[0] + x[1], x[2], u]
     }
 }
 
@@ -336,7 +337,7 @@ impl ManifoldChain<3, 2> for UnstableZeroDynamics {
 
 #[test]
 fn unstable_residual_dynamics_are_reported_although_psi_decays_exactly() {
-    let sys = UnstableZeroDynamics;
+    let sys = UnstableZeroDynamics(1.0);
     let cert = certify_chain(&sys, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
     println!("{cert}");
     assert!(cert.identity.max < 1e-10, "Ψ' = AΨ holds: {cert}");
@@ -351,6 +352,13 @@ fn unstable_residual_dynamics_are_reported_although_psi_decays_exactly() {
     // The same split by hand, through the public function.
     let split = split_linearisation(&sys, &sys, &[0.0; 3], &[-1.0, -2.0], 1e-9);
     assert_eq!(split.stability, ResidualStability::Unstable);
+    // c = 0: x1 stays where Ψ reaches 0, the residual eigenvalue is 0: marginal, not certified.
+    let line = UnstableZeroDynamics(0.0);
+    let split = split_linearisation(&line, &line, &[0.0; 3], &[-1.0, -2.0], 3e-10);
+    assert_eq!(split.stability, ResidualStability::Marginal);
+    assert!(split.residual_eigenvalues()[0].re.abs() <= split.band);
+    let cert = certify_chain(&line, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
+    assert!(cert.failures().contains(Item::ResidualEigenvalues), "{cert}");
 }
 
 #[test]

@@ -243,3 +243,56 @@ fn an_f32_system_is_certified_with_f32_tolerances_and_an_f32_sweep() {
         .failures()
         .contains(pi_runtime::check::Item::Identity));
 }
+
+/// W2a (relative degree 2) in f32: Ψ1 = x1 + x2, Ψ2 = F1 + x3 + a1Ψ1,
+/// u = −((−1 + 2x1 + x2 + a1)F1 + (x1 + a1)x3 + a2Ψ2).
+struct W2a32 {
+    alpha: [f32; 2],
+}
+
+impl W2a32 {
+    fn f1(x: &[f32; 3]) -> f32 {
+        -x[0] + x[0] * x[0] + x[0] * x[1]
+    }
+}
+
+impl Plant<3, f32> for W2a32 {
+    fn dynamics(&self, x: &[f32; 3], u: f32) -> [f32; 3] {
+        [Self::f1(x), x[2], u]
+    }
+}
+
+impl Controller<3, f32> for W2a32 {
+    fn control(&self, x: &[f32; 3]) -> f32 {
+        use pi_runtime::ManifoldChain;
+        let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
+        -((-1.0 + 2.0 * x[0] + x[1] + a1) * Self::f1(x) + (x[0] + a1) * x[2] + a2 * self.manifolds(x)[1])
+    }
+    fn try_control(&self, x: &[f32; 3]) -> Result<f32, ControlError> {
+        Ok(self.control(x))
+    }
+}
+
+impl pi_runtime::ManifoldChain<3, 2, f32> for W2a32 {
+    fn manifolds(&self, x: &[f32; 3]) -> [f32; 2] {
+        let psi1 = x[0] + x[1];
+        [psi1, Self::f1(x) + x[2] + self.alpha[0] / 2.0 * psi1]
+    }
+    fn manifold_matrix(&self) -> [[f32; 2]; 2] {
+        [[-self.alpha[0] / 2.0, 1.0], [0.0, -self.alpha[1] / 2.0]]
+    }
+}
+
+#[test]
+fn an_f32_manifold_chain_is_certified_with_its_residual_eigenvalue() {
+    use pi_runtime::check::CertifyOptions;
+    use pi_runtime::designs::certify_chain;
+    let w = W2a32 { alpha: [8.0, 12.0] };
+    let cert = certify_chain(&w, &CertifyOptions::over([-0.5f32; 3], [0.5; 3]));
+    println!("{cert}");
+    assert!(cert.is_certified(), "{cert}");
+    assert_eq!(cert.scalar, "f32");
+    // The residual eigenvalue −1 from f32 evaluations: ~scale·ε_f32^{4/5}.
+    let res = cert.linearisation.unwrap().residual_eigenvalues()[0];
+    assert!((res.re + 1.0).abs() < 1e-3, "{res:?}");
+}
