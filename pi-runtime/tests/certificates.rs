@@ -252,3 +252,17 @@ fn f32_systems_certify_with_f32_tolerances() {
     assert!((o64.identity_tolerance - 1e3 * f64::EPSILON.powf(0.8)).abs() < 1e-20);
     assert!(o32.identity_tolerance > 1e-3 && o32.identity_tolerance < 1e-2);
 }
+
+#[test]
+fn theorem1_is_the_split_with_r_equal_to_n() {
+    // For Theorem 1 every eigenvalue is assigned: no residual dynamics to judge.
+    use pi_runtime::designs::{split_linearisation, ResidualStability};
+    let sys = Exa2 { alpha: [2.0, 4.0, 8.0] };
+    let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0, -4.0], 3e-10);
+    assert_eq!(split.stability, ResidualStability::None);
+    assert!(split.residual_eigenvalues().is_empty() && split.assigned_within());
+    // Leaving out −4 makes it the one residual eigenvalue, judged stable.
+    let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0], 3e-10);
+    assert_eq!(split.stability, ResidualStability::Stable);
+    assert!((split.residual_eigenvalues()[0].re + 4.0).abs() < 1e-8);
+}
