@@ -8,7 +8,8 @@
 mod common;
 
 use pi_runtime::check::{certify, CertifyOptions};
-use pi_runtime::simulate::Simulation;
+use pi_runtime::plot::{Axis, Curve, Figure, Panel};
+use pi_runtime::simulate::{distance, Simulation};
 
 /// Declared once for the gallery, tests and benchmarks: see `pi_control::paper`.
 pub use pi_control::paper::DcMotor;
@@ -33,6 +34,31 @@ pub fn initial_states() -> Vec<[f64; 3]> {
         [3.0, -2.0, 5.0],
         [-6.0, 4.0, 30.0],
     ]
+}
+
+/// The states with their units.
+pub fn axes() -> [Axis; 3] {
+    [
+        Axis::new("x1: arm angle", "rad"),
+        Axis::new("x2: angular velocity", "rad/s"),
+        Axis::new("x3: motor current", "A"),
+    ]
+}
+
+/// Duration of the sweep (α = 2 needs all of it).
+pub const SWEEP_DURATION: f64 = 25.0;
+
+/// The sweep's figure: each state, and ‖x − x*‖ on a log scale (where the rates α/2 show as
+/// slopes), over the whole run, the legend right of the panels.
+pub fn sweep_figure(sweep: &[common::Run<3>], x_star: [f64; 3]) -> Figure {
+    let mut fig = Figure::new("E3: sweep of alpha (all alpha_m equal) from x0 = (1, 0, 0)").time_range(0.0, SWEEP_DURATION);
+    for (i, axis) in axes().into_iter().enumerate() {
+        fig = fig.panel(sweep.iter().fold(Panel::new(axis), |p, r| p.curve(common::curve(r, SWEEP_DURATION, |s| s.x[i]))));
+    }
+    let error = sweep.iter().fold(Panel::log(Axis::new("|x - x*|", "model units")), |p, r| {
+        p.curve(Curve::from_samples(r.label.as_str(), &r.trajectory.samples, |s| distance(&s.x, &x_star)))
+    });
+    fig.panel(error.floor(1e-12))
 }
 
 /// Relative settling tolerance: ‖x − x*‖ ≤ TOL·(1 + ‖x*‖).
@@ -77,8 +103,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let runs = runs(10.0);
     print!("{}", common::runs_table(&runs, &sys.equilibrium(), TOL));
-    println!("\nsweep of alpha (all alpha_m equal) from x0 = (1, 0, 0), 25 s:\n");
-    let sweep = sweep(25.0);
+    println!("\nsweep of alpha (all alpha_m equal) from x0 = (1, 0, 0), {SWEEP_DURATION} s:\n");
+    let sweep = sweep(SWEEP_DURATION);
     print!("{}", common::runs_table(&sweep, &sys.equilibrium(), TOL));
     let cert = certify(
         &sys,
@@ -88,36 +114,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("\n{cert}");
     let path = common::plot_path("dc_motor");
-    common::plot_runs(
-        &path,
-        "E3: DC motor + arm, alpha = 10",
-        &["x1 (angle)", "x2 (velocity)", "x3 (current)"],
-        &runs,
-        3.0,
-    )?;
+    let input = Axis::new("u: input", "model units");
+    common::state_figure("E3: DC motor + arm, alpha = 10", &axes(), input, &runs, 3.0).write_svg(&path)?;
     println!("wrote {}", path.display());
     let path = common::plot_path("dc_motor_alpha");
-    let panels: Vec<common::Panel> = (0..3)
-        .map(|i| {
-            let name = ["x1 (angle)", "x2 (velocity)", "x3 (current)"][i].to_string();
-            let series = sweep
-                .iter()
-                .map(|r| {
-                    (
-                        r.label.clone(),
-                        r.trajectory
-                            .samples
-                            .iter()
-                            .filter(|s| s.t <= 8.0)
-                            .map(|s| (s.t, s.x[i]))
-                            .collect(),
-                    )
-                })
-                .collect();
-            (name, series).into()
-        })
-        .collect();
-    common::plot_panels(&path, "E3: sweep of alpha from x0 = (1, 0, 0)", &panels, 220)?;
+    sweep_figure(&sweep, sys.equilibrium()).write_svg(&path)?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -55,7 +55,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("\n{cert}");
     let path = common::plot_path("exa2");
-    common::plot_runs(&path, "E1 (exa2): alpha = (12, 12, 4)", &["x1", "x2", "x3"], &runs, 5.0)?;
+    let axes = common::model_axes(&["x1", "x2", "x3"]);
+    common::state_figure("E1 (exa2): alpha = (12, 12, 4)", &axes, common::input_axis(), &runs, 5.0).write_svg(&path)?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -35,7 +35,8 @@
 //! control.)
 //!
 //! `cargo run --release --example m6` prints the tables and writes `target/plots/m6.svg`
-//! (phase portrait x1 against x3, and x1, x3 against time).
+//! (phase portrait of the pendulum: its angle x1 against its angular velocity x3; then x1 and
+//! x3 against time).
 
 #[path = "common/mod.rs"]
 pub mod common;
@@ -43,6 +44,7 @@ pub mod common;
 pub mod common_manifold;
 
 use pi_runtime::invariance::{Direction, OrbitDetector, OrbitReport};
+use pi_runtime::plot::Axis;
 use pi_runtime::simulate::Simulation;
 /// Declared once for the gallery and the tests: see `pi_control::paper`.
 pub use pi_control::paper::Wheel;
@@ -121,20 +123,23 @@ pub fn pendulum_period(a: f64, amplitude: f64) -> f64 {
     4.0 * elliptic_k((0.5 * amplitude).sin().powi(2)) / a.sqrt()
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let sys = system();
-    let a = target_a(&sys);
-    let duration = 80.0;
-    let runs = runs(duration);
-    println!(
-        "M6 (inertia-wheel pendulum): theta_m = {}, b = {}, k = {}, alpha = {}, target x1'' = -{a} sin x1, RK4 dt = {DT}, {duration} s\n",
-        sys.theta_m, sys.b, sys.k, sys.alpha
-    );
-    print!("{}", common_manifold::table(runs.iter().map(|r| &r.run)));
-    println!("(x* = 0 is not the target here: the aim is a periodic orbit, so |x(T)-x*| is not small.)\n");
+/// The states with their units (angles from the model's trigonometry; time in s).
+pub fn axes() -> [Axis; 4] {
+    [
+        Axis::new("x1: pendulum angle from upright", "rad"),
+        Axis::new("x2: wheel angle", "rad"),
+        Axis::new("x3: pendulum angular velocity", "rad/s"),
+        Axis::new("x4: wheel angular velocity", "rad/s"),
+    ]
+}
+
+/// The periodic-orbit table (runs numbered as in the manifold tables above it), within
+/// `common_manifold::MAX_TABLE_WIDTH` columns, with its legend.
+pub fn orbit_table(runs: &[WheelRun], a: f64) -> String {
     let rows: Vec<Vec<String>> = runs
         .iter()
-        .map(|r| {
+        .enumerate()
+        .map(|(k, r)| {
             let o = &r.orbit;
             let (period, max, min, predicted) = match o.last {
                 Some(c) => (
@@ -146,7 +151,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 None => ("-".into(), "-".into(), "-".into(), "-".into()),
             };
             vec![
-                r.run.run.label.clone(),
+                (k + 1).to_string(),
                 o.cycles.to_string(),
                 period,
                 predicted,
@@ -154,23 +159,48 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 min,
                 format!("{:.1e}", o.period_change),
                 format!("{:.1e}", o.amplitude_change),
-                if o.settled { format!("yes, since t = {:.2}", o.settled_since.unwrap_or(f64::NAN)) } else { "no".into() },
+                if o.settled { format!("{:.2}", o.settled_since.unwrap_or(f64::NAN)) } else { "no".into() },
             ]
         })
         .collect();
-    print!(
-        "{}",
-        common::table(
-            &["run", "cycles", "period T", "4K(sin^2(A/2))/sqrt(a)", "max x1", "min x1", "dT/T", "d(extremes)/range", "settled (tol 1e-6, 3 pairs)"],
-            &rows
-        )
+    let table = common::table(
+        &["#", "cycles", "period T", "T of target", "max x1", "min x1", "dT/T", "d(ext)/range", "settled at t"],
+        &rows,
     );
+    format!(
+        "{table}T of target: 4K(sin^2(A/2))/sqrt(a) for amplitude A; d(ext)/range: change of the x1 extremes\n\
+         relative to their range; settled: period and extremes agree to {ORBIT_TOL:e} over {ORBIT_CYCLES} cycle pairs.\n"
+    )
+}
+
+/// What the example prints: the parameters, the manifold tables and the orbit table, every
+/// line within `common_manifold::MAX_TABLE_WIDTH` columns.
+pub fn report(runs: &[WheelRun], duration: f64) -> String {
+    let sys = system();
+    let a = target_a(&sys);
+    format!(
+        "M6 (inertia-wheel pendulum): theta_m = {}, b = {}, k = {}, alpha = {}, RK4 dt = {DT}, {duration} s\n\
+         target dynamics on the manifold: x1'' = -{a} sin x1\n\n{}\
+         (x* = 0 is not the target here: the aim is a periodic orbit, so |x(T)-x*| is not small.)\n\n{}",
+        sys.theta_m,
+        sys.b,
+        sys.k,
+        sys.alpha,
+        common_manifold::table(runs.iter().map(|r| &r.run)),
+        orbit_table(runs, a)
+    )
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let duration = 80.0;
+    let runs = runs(duration);
+    print!("{}", report(&runs, duration));
     let series: Vec<(String, &[pi_runtime::simulate::Sample<4>])> =
         runs.iter().map(|r| (r.run.run.label.clone(), r.run.run.trajectory.samples.as_slice())).collect();
     let path = common_manifold::plot_phase(
         "m6",
-        "M6 inertia-wheel pendulum: x1 (angle from upright) against x3, k = -12, alpha = 20",
-        &["x1", "x2", "x3", "x4"],
+        "M6 inertia-wheel pendulum, k = -12, alpha = 20: the pendulum's phase portrait",
+        &axes(),
         (0, 2),
         &[0, 2],
         &series,

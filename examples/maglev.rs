@@ -6,7 +6,7 @@
 //! `cargo run --release --example maglev`
 
 #[path = "common/mod.rs"]
-mod common;
+pub mod common;
 
 use pi_runtime::check::{certify, CertifyOptions};
 use pi_runtime::simulate::Simulation;
@@ -63,13 +63,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("\n{cert}");
     let path = common::plot_path("maglev");
-    common::plot_runs(
-        &path,
+    common::state_figure(
         "E2: magnetic levitation, paper parameters, alpha = 2",
-        &["x1 (position)", "x2 (momentum)", "x3 (flux^2)"],
+        &common::maglev_axes(),
+        common::input_axis(),
         &runs,
         20.0,
-    )?;
+    )
+    .write_svg(&path)?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -9,7 +9,8 @@
 mod common;
 
 use pi_runtime::check::closed_loop_eigenvalues;
-use pi_runtime::simulate::{distance, Simulation};
+use pi_runtime::plot::{Axis, Figure, Panel};
+use pi_runtime::simulate::{distance, Sample, Simulation};
 
 /// Declared once for the gallery, tests and benchmarks: see `pi_control::paper`.
 pub use pi_control::paper::MagLev;
@@ -185,36 +186,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let runs: Vec<common::Run<3>> = cases.into_iter().map(|c| c.run).collect();
     let path = common::plot_path("robustness");
     // y ranges fitted to the runs that stay bounded; diverging curves leave through the edge.
-    let names = ["x1 (position)", "x2 (momentum)", "x3 (flux^2)", "u"];
-    let value = |s: &pi_runtime::simulate::Sample<3>, i: usize| if i < 3 { s.x[i] } else { s.u };
-    let panels: Vec<common::Panel> = (0..4)
-        .map(|i| {
-            let bounded = runs.iter().filter(|r| r.error.is_none() && r.final_distance < 100.0);
-            let (lo, hi) = bounded
-                .flat_map(|r| r.trajectory.samples.iter().map(move |s| value(s, i)))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-            let pad = 0.1 * (hi - lo).max(1e-9);
-            common::Panel {
-                label: names[i].to_string(),
-                series: runs
-                    .iter()
-                    .map(|r| {
-                        (
-                            r.label.clone(),
-                            r.trajectory.samples.iter().map(|s| (s.t, value(s, i))).collect(),
-                        )
-                    })
-                    .collect(),
-                y_range: Some((lo - pad, hi + pad)),
-            }
-        })
-        .collect();
-    common::plot_panels(
-        &path,
-        "E2 with a controller built for wrong m_b or c_c (y clipped to bounded runs)",
-        &panels,
-        200,
-    )?;
+    let [a1, a2, a3] = common::maglev_axes();
+    let mut fig = Figure::new("E2 with a controller built for wrong m_b or c_c (y clipped to bounded runs)");
+    for (i, axis) in [a1, a2, a3, Axis::new("u: input", "model units")].into_iter().enumerate() {
+        let value = |s: &Sample<3>| if i < 3 { s.x[i] } else { s.u };
+        let bounded = runs.iter().filter(|r| r.error.is_none() && r.final_distance < 100.0);
+        let (lo, hi) = bounded
+            .flat_map(|r| r.trajectory.samples.iter().map(value))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let pad = 0.1 * (hi - lo).max(1e-9);
+        let panel = runs.iter().fold(Panel::new(axis), |p, r| p.curve(common::curve(r, duration, value)));
+        fig = fig.panel(panel.range(lo - pad, hi + pad));
+    }
+    fig.write_svg(&path)?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -147,3 +147,35 @@ fn gallery_plots_are_svg_with_text_and_need_no_font_files() {
     assert!(svg.matches("<polyline").count() >= 4 * runs.len(), "one curve per run in each of 4 panels");
     assert!(svg.contains("<text"));
 }
+
+#[test]
+fn gallery_figures_carry_units_and_the_sweep_shows_all_of_it_with_its_legend_clear() {
+    use pi_runtime::plot::Legend;
+    // The sweep's figure covers the whole SWEEP_DURATION the table reports (not a cut-off
+    // first part), whatever the runs' length, with the legend in a column right of the
+    // panels (never over a curve).
+    assert_eq!(dc_motor::SWEEP_DURATION, 25.0);
+    let sweep = dc_motor::sweep(0.5);
+    let x_star = dc_motor::system(dc_motor::ALPHA).equilibrium();
+    let fig = dc_motor::sweep_figure(&sweep, x_star);
+    assert_eq!(fig.time_range, Some((0.0, dc_motor::SWEEP_DURATION)));
+    assert_eq!(fig.legend, Legend::Right);
+    let svg = fig.to_svg().unwrap();
+    for label in ["x1: arm angle (rad)", "x2: angular velocity (rad/s)", "x3: motor current (A)", "time (s)", "alpha = 2"] {
+        assert!(svg.contains(label), "{label}");
+    }
+    assert!(svg.matches("<polyline").count() >= 4 * sweep.len(), "one curve per run in each of 4 panels");
+    // The legacy helper labels what it cannot know as model units, still with time in s.
+    let runs = exa2::runs(0.5);
+    let path = std::env::temp_dir().join(format!("pi-control-gallery-units-{}.svg", std::process::id()));
+    exa2::common::plot_runs(&path, "units", &["x1", "x2", "x3"], &runs, 0.5).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    for label in ["x1 (model units)", "u: input (model units)", "time (s)"] {
+        assert!(svg.contains(label), "{label}");
+    }
+    // E2's states are in SI units where the model has them.
+    let axes = maglev::common::maglev_axes().map(|a| a.label());
+    assert_eq!(axes[0], "x1: ball position (m)");
+    assert_eq!(axes[1], "x2: ball momentum (kg m/s)");
+}

@@ -229,3 +229,25 @@ fn gallery_m6_settles_on_a_periodic_orbit_of_the_target_pendulum() {
     // The elliptic period reduces to 2π/√a for small amplitude.
     assert!((m6::pendulum_period(a, 1e-6) - 2.0 * std::f64::consts::PI / a.sqrt()).abs() < 1e-9);
 }
+
+#[test]
+fn gallery_m6_prints_within_100_columns_and_its_figure_says_what_each_axis_is() {
+    // Short runs: the layout, not the orbit, is under test.
+    let runs = m6::runs(12.0);
+    let report = m6::report(&runs, 12.0);
+    let widest = report.lines().map(|l| l.trim_end().chars().count()).max().unwrap();
+    assert!(widest <= m6::common_manifold::MAX_TABLE_WIDTH, "{widest} columns:\n{report}");
+    assert!(report.contains("T of target") && report.contains("max rel. residual"));
+    // x3 is named for what it is, with its unit, in the phase portrait and its time panel.
+    let axes = m6::axes().map(|a| a.label());
+    assert_eq!(axes[0], "x1: pendulum angle from upright (rad)");
+    assert_eq!(axes[2], "x3: pendulum angular velocity (rad/s)");
+    let series: Vec<(String, &[pi_runtime::simulate::Sample<4>])> =
+        runs.iter().map(|r| (r.run.run.label.clone(), r.run.run.trajectory.samples.as_slice())).collect();
+    let path = m6::common_manifold::plot_phase("m6-test", "m6 test", &m6::axes(), (0, 2), &[0, 2], &series, 12.0).unwrap();
+    let svg = std::fs::read_to_string(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(svg.matches(">x3: pendulum angular velocity (rad/s)<").count(), 2, "portrait and time panel");
+    assert!(svg.contains("time (s)"));
+    assert!(svg.matches("<circle").count() >= runs.len(), "each orbit's start is marked");
+}

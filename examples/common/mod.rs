@@ -1,14 +1,19 @@
 //! Shared code of the gallery examples: running a set of initial states, the per-run table,
-//! and SVG figures (plotters' SVG backend; text is emitted as SVG `<text>` and laid out with
-//! plotters' built-in size estimate, so no system font is read).
+//! and the figures, drawn with `pi_runtime::plot` (the runtime's `plot` feature): one panel
+//! per state and one for u against time, with units on every axis.
+//!
+//! Porting a figure to `pi_runtime::plot`: name each state with its unit
+//! (`Axis::new("x1: angle", "rad")`, or `model_axes(&["x1", ..])` when the model has none),
+//! then `state_figure(title, &axes, input_axis, &runs, t_max).write_svg(plot_path(name))?`;
+//! for anything else build a `Figure` of `Panel`s of `Curve`s directly.
 #![allow(dead_code, clippy::too_many_arguments, clippy::manual_is_multiple_of)]
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use pi_runtime::simulate::{distance, norm, Settling, SimError, Simulation, Trajectory};
+use pi_runtime::simulate::{distance, norm, Sample, Settling, SimError, Simulation, Trajectory};
 use pi_runtime::{Controller, Plant};
-use plotters::prelude::*;
+use pi_runtime::plot::{Axis, Curve, Figure};
 
 /// One closed-loop run: its label, what was recorded, and how it ended.
 pub struct Run<const N: usize> {
@@ -164,61 +169,58 @@ pub fn plot_path(name: &str) -> PathBuf {
     dir.join(format!("{name}.svg"))
 }
 
-const COLORS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-    RGBColor(23, 190, 207),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-];
-
-/// Color of curve `i`.
-pub fn color(i: usize) -> RGBColor {
-    COLORS[i % COLORS.len()]
+/// Axes `x1 (model units)`, … for a model whose states carry no physical unit.
+pub fn model_axes<const N: usize>(names: &[&str; N]) -> [Axis; N] {
+    names.map(|n| Axis::new(n, "model units"))
 }
 
-/// At most `max` evenly spaced points of a series (plus the last one).
-fn decimate(points: Vec<(f64, f64)>, max: usize) -> Vec<(f64, f64)> {
-    if points.len() <= max {
-        return points;
-    }
-    let step = points.len().div_ceil(max);
-    let last = *points.last().unwrap();
-    let mut out: Vec<(f64, f64)> = points.into_iter().step_by(step).collect();
-    if out.last() != Some(&last) {
-        out.push(last);
-    }
-    out
+/// E2's states with their units (maglev and robustness): g = 9.81 puts the model in SI units;
+/// the flux is left in the model's own.
+pub fn maglev_axes() -> [Axis; 3] {
+    [
+        Axis::new("x1: ball position", "m"),
+        Axis::new("x2: ball momentum", "kg m/s"),
+        Axis::new("x3: squared flux linkage", "model units"),
+    ]
 }
 
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    if !lo.is_finite() {
-        return (-1.0, 1.0);
-    }
-    let pad = if hi > lo {
-        0.05 * (hi - lo)
-    } else {
-        0.5 * (1.0 + lo.abs())
-    };
-    (lo - pad, hi + pad)
+/// The input axis of a model without a physical unit for u.
+pub fn input_axis() -> Axis {
+    Axis::new("u: input", "model units")
 }
 
-/// One panel of [`plot_panels`].
+/// `value(sample)` against time for the samples of `run` up to `t_max`.
+pub fn curve<const N: usize>(run: &Run<N>, t_max: f64, value: impl Fn(&Sample<N>) -> f64) -> Curve {
+    let within = run.trajectory.samples.iter().filter(|s| s.t <= t_max).copied();
+    Curve::new(run.label.clone(), within.map(|s| (s.t, value(&s))).collect())
+}
+
+/// One panel per state and one for u against time up to `t_max`, one curve per run, the
+/// legend right of the panels.
+pub fn state_figure<'a, const N: usize>(
+    title: &str,
+    axes: &[Axis; N],
+    input: Axis,
+    runs: impl IntoIterator<Item = &'a Run<N>> + Clone,
+    t_max: f64,
+) -> Figure {
+    let mut fig = Figure::new(title).time_range(0.0, t_max);
+    let value = |i: usize| move |s: &Sample<N>| if i < N { s.x[i] } else { s.u };
+    for (i, axis) in axes.iter().cloned().chain(std::iter::once(input)).enumerate() {
+        let panel = runs.clone().into_iter().fold(pi_runtime::plot::Panel::new(axis), |p, r| p.curve(curve(r, t_max, value(i))));
+        fig = fig.panel(panel);
+    }
+    fig
+}
+
+/// One panel of [`plot_panels`] (kept for examples written before `pi_runtime::plot`; new code
+/// builds a `pi_runtime::plot::Panel`, which carries the unit).
 pub struct Panel {
-    /// y-axis label.
+    /// y-axis label; shown with "(model units)".
     pub label: String,
     /// `(legend, points)` per curve.
     pub series: Vec<(String, Vec<(f64, f64)>)>,
-    /// Fixed y range; points outside are clamped to its edge (so a diverging curve is seen
-    /// leaving the frame instead of squashing the others). `None`: fit all points.
+    /// Fixed y range; curves are clipped at it. `None`: fit all points.
     pub y_range: Option<(f64, f64)>,
 }
 
@@ -232,71 +234,32 @@ impl From<(String, Vec<(String, Vec<(f64, f64)>)>)> for Panel {
     }
 }
 
-/// A column of panels against time, one curve per series in each panel.
-/// The legend is drawn in the first panel only.
+/// A column of panels against time (s), one curve per series in each panel, the legend right
+/// of the panels. Kept for examples written before `pi_runtime::plot`.
 pub fn plot_panels(
     path: &std::path::Path,
     title: &str,
     panels: &[Panel],
     height_per_panel: u32,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let width = 900u32;
-    let height = 60 + height_per_panel * panels.len() as u32;
-    let root = SVGBackend::new(path, (width, height)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let root = root.titled(title, ("sans-serif", 22))?;
-    let areas = root.split_evenly((panels.len(), 1));
-    for (p, (panel, area)) in panels.iter().zip(areas.iter()).enumerate() {
-        let (ylabel, series) = (&panel.label, &panel.series);
-        let (t0, t1) = range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.0)));
-        let (y0, y1) = panel
-            .y_range
-            .unwrap_or_else(|| range(series.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.1))));
-        let mut chart = ChartBuilder::on(area)
-            .margin(8)
-            .x_label_area_size(if p + 1 == panels.len() { 36 } else { 22 })
-            .y_label_area_size(70)
-            .build_cartesian_2d(t0.max(0.0)..t1, y0..y1)?;
-        let mut mesh = chart.configure_mesh();
-        mesh.y_desc(ylabel.as_str())
-            .label_style(("sans-serif", 13))
-            .light_line_style(WHITE.mix(0.0));
-        if p + 1 == panels.len() {
-            mesh.x_desc("t");
+    let mut fig = Figure::new(title).size(960, height_per_panel);
+    for p in panels {
+        let mut panel = pi_runtime::plot::Panel::new(Axis::new(p.label.as_str(), "model units"));
+        for (label, points) in &p.series {
+            panel = panel.curve(Curve::new(label.as_str(), points.clone()));
         }
-        mesh.draw()?;
-        for (i, (legend, pts)) in series.iter().enumerate() {
-            let c = color(i);
-            let pts = decimate(
-                pts.iter()
-                    .copied()
-                    .filter(|(a, b)| a.is_finite() && b.is_finite())
-                    .map(|(a, b)| (a, b.clamp(y0, y1)))
-                    .collect(),
-                1500,
-            );
-            let s = chart.draw_series(LineSeries::new(pts, c.stroke_width(2)))?;
-            if p == 0 {
-                s.label(legend.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
-            }
+        if let Some((lo, hi)) = p.y_range {
+            panel = panel.range(lo, hi);
         }
-        if p == 0 && series.len() > 1 {
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK.mix(0.4))
-                .label_font(("sans-serif", 12))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()?;
-        }
+        fig = fig.panel(panel);
     }
-    root.present()?;
+    fig.write_svg(path)?;
     Ok(())
 }
 
-/// States and input against time up to `t_max`, one panel per state plus one for u, one
-/// curve per run.
+/// States (in model units) and input against time up to `t_max`, one panel per state plus
+/// one for u, one curve per run. Kept for examples written before `pi_runtime::plot`: new code
+/// calls [`state_figure`] with the states' units.
 pub fn plot_runs<const N: usize>(
     path: &std::path::Path,
     title: &str,
@@ -304,23 +267,6 @@ pub fn plot_runs<const N: usize>(
     runs: &[Run<N>],
     t_max: f64,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let mut panels: Vec<Panel> = Vec::new();
-    let curve = |r: &Run<N>, f: &dyn Fn(&pi_runtime::simulate::Sample<N>) -> f64| -> (String, Vec<(f64, f64)>) {
-        (
-            r.label.clone(),
-            r.trajectory
-                .samples
-                .iter()
-                .filter(|s| s.t <= t_max)
-                .map(|s| (s.t, f(s)))
-                .collect(),
-        )
-    };
-    for (i, name) in names.iter().enumerate() {
-        let series = runs.iter().map(|r| curve(r, &|s| s.x[i])).collect();
-        panels.push((name.to_string(), series).into());
-    }
-    let series = runs.iter().map(|r| curve(r, &|s| s.u)).collect();
-    panels.push(("u".to_string(), series).into());
-    plot_panels(path, title, &panels, 200)
+    state_figure(title, &model_axes(names), input_axis(), runs, t_max).write_svg(path)?;
+    Ok(())
 }

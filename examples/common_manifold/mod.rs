@@ -1,14 +1,17 @@
 //! Shared code of the manifold-mode gallery examples (m1, m3, m4, m5, m6): a closed-loop run
-//! together with the invariance check of its samples, the per-run table, and a figure with a
-//! log|Φ| panel against the designed decay. Builds on `examples/common` (the including example
-//! declares it next to this module).
+//! together with the invariance check of its samples, the per-run tables, and a figure with a
+//! log-scale |Φ| panel against the designed decay. Builds on `examples/common` (the including
+//! example declares it next to this module).
 #![allow(dead_code, clippy::too_many_arguments)]
 
 use pi_runtime::invariance::{DecayMonitor, DecayReport, InvarianceError};
 use pi_runtime::simulate::{norm, Simulation};
 use pi_runtime::{Controller, ManifoldSystem, Plant};
 
-use super::common::{self, Panel, Run};
+use pi_runtime::plot::{Axis, Curve, Figure, Panel, PhasePortrait};
+use pi_runtime::simulate::Sample;
+
+use super::common::{self, Run};
 
 /// One closed-loop run and what the Φ-decay check found along it.
 pub struct ManifoldRun<const N: usize> {
@@ -56,31 +59,38 @@ pub fn decay<const N: usize, M: ManifoldSystem<N>>(
     Ok(monitor.report())
 }
 
-/// The per-run table: x0, Φ(x0), largest relative residual of Φ = Φ₀e^{−αt/2} (pointwise,
-/// floored) and largest departure relative to |Φ₀|, up to when the law was resolved, final distance to the manifold, ‖x(T) − x*‖, peak |u|, status.
+/// The per-run tables, each at most [`MAX_TABLE_WIDTH`] columns wide (runs numbered in the
+/// first): the runs; how Φ followed Φ₀e^{−αt/2} (Φ(x0), the largest pointwise relative residual
+/// (floored), the largest departure relative to |Φ₀|, up to when the law was resolved, and the
+/// final distance to the manifold); and the outcome (‖x(T) − x*‖, settling time, peak |u|,
+/// status).
 pub fn table<'a, const N: usize>(runs: impl IntoIterator<Item = &'a ManifoldRun<N>>) -> String {
-    let rows: Vec<Vec<String>> = runs
-        .into_iter()
-        .map(|m| {
+    let runs: Vec<&ManifoldRun<N>> = runs.into_iter().collect();
+    let number = |k: usize| (k + 1).to_string();
+    let who: Vec<Vec<String>> =
+        runs.iter().enumerate().map(|(k, m)| vec![number(k), m.run.label.clone(), common::vec_str(&m.run.x0)]).collect();
+    let decay: Vec<Vec<String>> = runs
+        .iter()
+        .enumerate()
+        .map(|(k, m)| match &m.decay {
+            Ok(d) => vec![
+                number(k),
+                format!("{:.4e}", d.phi0),
+                format!("{:.2e}", d.max_relative_residual),
+                format!("{:.2e}", d.max_residual_vs_phi0),
+                format!("{:.2}", d.resolved_until),
+                format!("{:.2e}", d.final_distance),
+            ],
+            Err(e) => vec![number(k), format!("check failed: {e}"), String::new(), String::new(), String::new(), String::new()],
+        })
+        .collect();
+    let outcome: Vec<Vec<String>> = runs
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
             let r = &m.run;
-            let (phi0, res, vs0, until, dist) = match &m.decay {
-                Ok(d) => (
-                    format!("{:.4e}", d.phi0),
-                    format!("{:.2e}", d.max_relative_residual),
-                    format!("{:.2e}", d.max_residual_vs_phi0),
-                    format!("{:.2}", d.resolved_until),
-                    format!("{:.2e}", d.final_distance),
-                ),
-                Err(e) => (format!("check failed: {e}"), String::new(), String::new(), String::new(), String::new()),
-            };
             vec![
-                r.label.clone(),
-                common::vec_str(&r.x0),
-                phi0,
-                res,
-                vs0,
-                until,
-                dist,
+                number(k),
                 format!("{:.2e}", r.final_distance),
                 r.settling_time.map_or("-".into(), |t| format!("{t:.3}")),
                 format!("{:.3e}", r.peak_abs_u),
@@ -91,27 +101,23 @@ pub fn table<'a, const N: usize>(runs: impl IntoIterator<Item = &'a ManifoldRun<
             ]
         })
         .collect();
-    common::table(
-        &[
-            "run",
-            "x0",
-            "Phi(x0)",
-            "max rel. residual",
-            "max |dPhi|/|Phi0|",
-            "resolved to t",
-            "dist(x(T), Phi=0)",
-            "|x(T)-x*|",
-            "settled at",
-            "peak |u|",
-            "status",
-        ],
-        &rows,
-    )
+    [
+        common::table(&["#", "run", "x0"], &who),
+        common::table(
+            &["#", "Phi(x0)", "max rel. residual", "max |dPhi|/|Phi0|", "resolved to t", "dist(x(T), Phi=0)"],
+            &decay,
+        ),
+        common::table(&["#", "|x(T)-x*|", "settled at", "peak |u|", "status"], &outcome),
+    ]
+    .join("\n")
 }
 
-/// Writes `target/plots/<name>.svg`: one panel per state and one for u against time up to
-/// `t_max`, and a last panel with log10|Φ(x(t))| per run next to the designed decay
-/// log10|Φ₀| − αt/(2 ln 10) of the first run.
+/// Width the gallery's tables keep within (a terminal or a report page).
+pub const MAX_TABLE_WIDTH: usize = 100;
+
+/// Writes `target/plots/<name>.svg`: one panel per state (in model units) and one for u
+/// against time up to `t_max`, and a log-scale panel of |Φ(x(t))| per run next to the
+/// designed decay |Φ₀|e^{−αt/2} of the first run. Units: see [`plot_with_units`].
 pub fn plot<const N: usize, M: ManifoldSystem<N>>(
     name: &str,
     title: &str,
@@ -121,72 +127,52 @@ pub fn plot<const N: usize, M: ManifoldSystem<N>>(
     alpha: f64,
     t_max: f64,
 ) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
+    plot_with_units(name, title, &common::model_axes(names), common::input_axis(), runs, manifold, alpha, t_max)
+}
+
+/// [`plot`] with the states' and the input's units.
+pub fn plot_with_units<const N: usize, M: ManifoldSystem<N>>(
+    name: &str,
+    title: &str,
+    axes: &[Axis; N],
+    input: Axis,
+    runs: &[ManifoldRun<N>],
+    manifold: &M,
+    alpha: f64,
+    t_max: f64,
+) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
     let path = common::plot_path(name);
-    let mut panels: Vec<Panel> = Vec::new();
-    let within = |r: &Run<N>| -> Vec<pi_runtime::simulate::Sample<N>> {
-        r.trajectory.samples.iter().filter(|s| s.t <= t_max).copied().collect()
-    };
-    for (i, n) in names.iter().enumerate() {
-        let series = runs
-            .iter()
-            .map(|m| (m.run.label.clone(), within(&m.run).iter().map(|s| (s.t, s.x[i])).collect()))
-            .collect();
-        panels.push((n.to_string(), series).into());
-    }
-    let series = runs
-        .iter()
-        .map(|m| (m.run.label.clone(), within(&m.run).iter().map(|s| (s.t, s.u)).collect()))
-        .collect();
-    panels.push(("u".to_string(), series).into());
-    panels.push(phi_panel(runs, manifold, alpha, t_max));
-    common::plot_panels(&path, title, &panels, 170)?;
+    let fig = common::state_figure(title, axes, input, runs.iter().map(|m| &m.run), t_max).size(960, 170);
+    fig.panel(phi_panel(runs, manifold, alpha, t_max)).write_svg(&path)?;
     Ok(path)
 }
 
-/// log10|Φ(x(t))| per run, and the designed decay of the first run as a reference curve.
-/// Values below 1e-18 are clamped to the frame (rounding level).
+/// |Φ(x(t))| per run on a log scale, and the designed decay of the first run as a dashed
+/// reference. Values below 1e-18 (rounding level) are drawn on the panel's lower edge.
 pub fn phi_panel<const N: usize, M: ManifoldSystem<N>>(
     runs: &[ManifoldRun<N>],
     manifold: &M,
     alpha: f64,
     t_max: f64,
 ) -> Panel {
-    let log = |v: f64| v.abs().max(1e-300).log10();
-    let mut series: Vec<(String, Vec<(f64, f64)>)> = runs
-        .iter()
-        .map(|m| {
-            (
-                m.run.label.clone(),
-                m.run
-                    .trajectory
-                    .samples
-                    .iter()
-                    .filter(|s| s.t <= t_max)
-                    .map(|s| (s.t, log(manifold.manifold(&s.x))))
-                    .collect(),
-            )
-        })
-        .collect();
+    let mut panel = Panel::log(Axis::new("|Phi(x)|", "model units"));
+    for m in runs {
+        panel = panel.curve(common::curve(&m.run, t_max, |s| manifold.manifold(&s.x)));
+    }
+    let mut hi = f64::NEG_INFINITY;
+    for m in runs {
+        for s in m.run.trajectory.samples.iter().filter(|s| s.t <= t_max) {
+            hi = hi.max(manifold.manifold(&s.x).abs());
+        }
+    }
     if let Some(first) = runs.first() {
-        let phi0 = manifold.manifold(&first.run.x0);
-        let pts = (0..=200)
-            .map(|k| {
-                let t = t_max * k as f64 / 200.0;
-                (t, log(phi0) - alpha * t / (2.0 * std::f64::consts::LN_10))
-            })
-            .collect();
-        series.push((format!("designed: Phi0 e^(-{alpha} t/2), {}", first.run.label), pts));
+        let phi0 = manifold.manifold(&first.run.x0).abs();
+        let pts = (0..=400).map(|k| t_max * k as f64 / 400.0).map(|t| (t, phi0 * (-0.5 * alpha * t).exp())).collect();
+        let label = format!("designed e^(-{alpha}t/2) from {}", first.run.label);
+        panel = panel.curve(Curve::new(label, pts).dashed().color(runs.len()));
     }
-    let hi = series
-        .iter()
-        .flat_map(|(_, p)| p.iter().map(|q| q.1))
-        .filter(|v| v.is_finite())
-        .fold(-18.0f64, f64::max);
-    Panel {
-        label: "log10 |Phi|".into(),
-        series,
-        y_range: Some((-18.0, hi + 0.5)),
-    }
+    let top = if hi.is_finite() && hi > 0.0 { 10f64.powf((hi.log10() + 0.25).ceil()) } else { 1.0 };
+    panel.range(1e-18, top)
 }
 
 /// ‖x‖ of the last sample of a run.
@@ -194,90 +180,31 @@ pub fn final_norm<const N: usize>(run: &Run<N>) -> f64 {
     run.trajectory.last().map_or(f64::NAN, |s| norm(&s.x))
 }
 
-/// A phase portrait (`x[i]` against `x[j]`, one curve per series, with a marker at each start)
-/// above a column of time panels (`x[k]` against t for each k in `time`), written to
-/// `target/plots/<name>.svg`. Text is SVG `<text>` (no font files), as in `examples/common`.
+/// A phase portrait (`x[i]` against `x[j]`, one orbit per series, with a dot at each start)
+/// above a column of time panels (`x[k]` against time for each k in `time`), written to
+/// `target/plots/<name>.svg`.
 pub fn plot_phase<const N: usize>(
     name: &str,
     title: &str,
-    names: &[&str; N],
+    axes: &[Axis; N],
     (i, j): (usize, usize),
     time: &[usize],
-    series: &[(String, &[pi_runtime::simulate::Sample<N>])],
+    series: &[(String, &[Sample<N>])],
     t_max: f64,
 ) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
-    use plotters::prelude::*;
     let path = common::plot_path(name);
-    let root = SVGBackend::new(&path, (900, 560 + 180 * time.len() as u32)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let root = root.titled(title, ("sans-serif", 22))?;
-    let (top, bottom) = root.split_vertically(520);
-    let span = |f: &dyn Fn(&pi_runtime::simulate::Sample<N>) -> f64| -> (f64, f64) {
-        let (lo, hi) = series
-            .iter()
-            .flat_map(|(_, s)| s.iter().filter(|s| s.t <= t_max).map(f))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-        let pad = 0.05 * (hi - lo).max(1e-9);
-        (lo - pad, hi + pad)
-    };
-    let thin = |s: &[pi_runtime::simulate::Sample<N>]| -> Vec<pi_runtime::simulate::Sample<N>> {
-        let s: Vec<_> = s.iter().filter(|s| s.t <= t_max).copied().collect();
-        let step = s.len().div_ceil(4000).max(1);
-        s.into_iter().step_by(step).collect()
-    };
-    let (x0, x1) = span(&|s| s.x[i]);
-    let (y0, y1) = span(&|s| s.x[j]);
-    let mut chart = ChartBuilder::on(&top)
-        .margin(10)
-        .x_label_area_size(36)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x0..x1, y0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc(names[i])
-        .y_desc(names[j])
-        .label_style(("sans-serif", 13))
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
-    for (k, (label, samples)) in series.iter().enumerate() {
-        let c = common::color(k);
-        let pts: Vec<(f64, f64)> = thin(samples).iter().map(|s| (s.x[i], s.x[j])).collect();
-        if let Some(&p) = pts.first() {
-            chart.draw_series(std::iter::once(Circle::new(p, 4, c.filled())))?;
-        }
-        chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(1)))?
-            .label(label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    let within = |s: &[Sample<N>]| -> Vec<Sample<N>> { s.iter().filter(|s| s.t <= t_max).copied().collect() };
+    let mut phase = PhasePortrait::new(axes[i].clone(), axes[j].clone());
+    for (label, samples) in series {
+        phase = phase.curve(Curve::phase(label.as_str(), &within(samples), |s| s.x[i], |s| s.x[j]));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font(("sans-serif", 12))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
-    let areas = bottom.split_evenly((time.len().max(1), 1));
-    for (&k, area) in time.iter().zip(areas.iter()) {
-        let (v0, v1) = span(&|s| s.x[k]);
-        let mut chart = ChartBuilder::on(area)
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..t_max, v0..v1)?;
-        chart
-            .configure_mesh()
-            .x_desc("t")
-            .y_desc(names[k])
-            .label_style(("sans-serif", 13))
-            .light_line_style(WHITE.mix(0.0))
-            .draw()?;
-        for (n, (_, samples)) in series.iter().enumerate() {
-            let pts: Vec<(f64, f64)> = thin(samples).iter().map(|s| (s.t, s.x[k])).collect();
-            chart.draw_series(LineSeries::new(pts, common::color(n).stroke_width(1)))?;
-        }
+    let mut fig = Figure::new(title).time_range(0.0, t_max).phase_portrait(phase);
+    for &k in time {
+        let panel = series.iter().fold(Panel::new(axes[k].clone()), |p, (label, samples)| {
+            p.curve(Curve::from_samples(label.as_str(), &within(samples), |s| s.x[k]))
+        });
+        fig = fig.panel(panel);
     }
-    root.present()?;
-    drop(root);
-    Ok(common::plot_path(name))
+    fig.write_svg(&path)?;
+    Ok(path)
 }

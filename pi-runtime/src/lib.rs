@@ -39,6 +39,8 @@ pub mod check;
 mod error;
 pub mod integrate;
 pub mod invariance;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod simulate;
 mod traits;
 
