@@ -51,9 +51,11 @@ pub const SWEEP_DURATION: f64 = 25.0;
 /// The sweep's figure: each state, and ‖x − x*‖ on a log scale (where the rates α/2 show as
 /// slopes), over the whole run, the legend right of the panels.
 pub fn sweep_figure(sweep: &[common::Run<3>], x_star: [f64; 3]) -> Figure {
-    let mut fig = Figure::new("E3: sweep of alpha (all alpha_m equal) from x0 = (1, 0, 0)").time_range(0.0, SWEEP_DURATION);
+    let title = "E3: sweep of alpha (all alpha_m equal) from x0 = (1, 0, 0)";
+    let mut fig = Figure::new(title).time_range(0.0, SWEEP_DURATION);
     for (i, axis) in axes().into_iter().enumerate() {
-        fig = fig.panel(sweep.iter().fold(Panel::new(axis), |p, r| p.curve(common::curve(r, SWEEP_DURATION, |s| s.x[i]))));
+        let panel = sweep.iter().fold(Panel::new(axis), |p, r| p.curve(common::curve(r, SWEEP_DURATION, |s| s.x[i])));
+        fig = fig.panel(panel);
     }
     let error = sweep.iter().fold(Panel::log(Axis::new("|x - x*|", "model units")), |p, r| {
         p.curve(Curve::from_samples(r.label.as_str(), &r.trajectory.samples, |s| distance(&s.x, &x_star)))

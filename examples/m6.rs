@@ -169,7 +169,8 @@ pub fn orbit_table(runs: &[WheelRun], a: f64) -> String {
     );
     format!(
         "{table}T of target: 4K(sin^2(A/2))/sqrt(a) for amplitude A; d(ext)/range: change of the x1 extremes\n\
-         relative to their range; settled: period and extremes agree to {ORBIT_TOL:e} over {ORBIT_CYCLES} cycle pairs.\n"
+         relative to their range; settled: period and extremes agree to {ORBIT_TOL:e} over {ORBIT_CYCLES}\n\
+         cycle pairs.\n"
     )
 }
 

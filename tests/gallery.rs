@@ -161,7 +161,8 @@ fn gallery_figures_carry_units_and_the_sweep_shows_all_of_it_with_its_legend_cle
     assert_eq!(fig.time_range, Some((0.0, dc_motor::SWEEP_DURATION)));
     assert_eq!(fig.legend, Legend::Right);
     let svg = fig.to_svg().unwrap();
-    for label in ["x1: arm angle (rad)", "x2: angular velocity (rad/s)", "x3: motor current (A)", "time (s)", "alpha = 2"] {
+    let labels = ["x1: arm angle (rad)", "x2: angular velocity (rad/s)", "x3: motor current (A)", "time (s)", "alpha = 2"];
+    for label in labels {
         assert!(svg.contains(label), "{label}");
     }
     assert!(svg.matches("<polyline").count() >= 4 * sweep.len(), "one curve per run in each of 4 panels");

@@ -244,7 +244,8 @@ fn gallery_m6_prints_within_100_columns_and_its_figure_says_what_each_axis_is() 
     assert_eq!(axes[2], "x3: pendulum angular velocity (rad/s)");
     let series: Vec<(String, &[pi_runtime::simulate::Sample<4>])> =
         runs.iter().map(|r| (r.run.run.label.clone(), r.run.run.trajectory.samples.as_slice())).collect();
-    let path = m6::common_manifold::plot_phase("m6-test", "m6 test", &m6::axes(), (0, 2), &[0, 2], &series, 12.0).unwrap();
+    let path = m6::common_manifold::plot_phase("m6-test", "m6 test", &m6::axes(), (0, 2), &[0, 2], &series, 12.0);
+    let path = path.unwrap();
     let svg = std::fs::read_to_string(&path).unwrap();
     let _ = std::fs::remove_file(&path);
     assert_eq!(svg.matches(">x3: pendulum angular velocity (rad/s)<").count(), 2, "portrait and time panel");

@@ -207,7 +207,8 @@ pub fn state_figure<'a, const N: usize>(
     let mut fig = Figure::new(title).time_range(0.0, t_max);
     let value = |i: usize| move |s: &Sample<N>| if i < N { s.x[i] } else { s.u };
     for (i, axis) in axes.iter().cloned().chain(std::iter::once(input)).enumerate() {
-        let panel = runs.clone().into_iter().fold(pi_runtime::plot::Panel::new(axis), |p, r| p.curve(curve(r, t_max, value(i))));
+        let panel = pi_runtime::plot::Panel::new(axis);
+        let panel = runs.clone().into_iter().fold(panel, |p, r| p.curve(curve(r, t_max, value(i))));
         fig = fig.panel(panel);
     }
     fig

@@ -67,8 +67,9 @@ pub fn decay<const N: usize, M: ManifoldSystem<N>>(
 pub fn table<'a, const N: usize>(runs: impl IntoIterator<Item = &'a ManifoldRun<N>>) -> String {
     let runs: Vec<&ManifoldRun<N>> = runs.into_iter().collect();
     let number = |k: usize| (k + 1).to_string();
-    let who: Vec<Vec<String>> =
-        runs.iter().enumerate().map(|(k, m)| vec![number(k), m.run.label.clone(), common::vec_str(&m.run.x0)]).collect();
+    let who =
+        runs.iter().enumerate().map(|(k, m)| vec![number(k), m.run.label.clone(), common::vec_str(&m.run.x0)]);
+    let who: Vec<Vec<String>> = who.collect();
     let decay: Vec<Vec<String>> = runs
         .iter()
         .enumerate()
@@ -81,7 +82,11 @@ pub fn table<'a, const N: usize>(runs: impl IntoIterator<Item = &'a ManifoldRun<
                 format!("{:.2}", d.resolved_until),
                 format!("{:.2e}", d.final_distance),
             ],
-            Err(e) => vec![number(k), format!("check failed: {e}"), String::new(), String::new(), String::new(), String::new()],
+            Err(e) => {
+                let mut row = vec![number(k), format!("check failed: {e}")];
+                row.resize(6, String::new());
+                row
+            }
         })
         .collect();
     let outcome: Vec<Vec<String>> = runs

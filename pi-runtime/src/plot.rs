@@ -23,7 +23,8 @@
 //!
 //! // Two "runs" of x' = −a x, sampled every 10 ms.
 //! let run = |a: f64| -> Vec<Sample<1>> {
-//!     (0..=500).map(|k| { let t = 0.01 * k as f64; Sample { t, x: [(-a * t).exp()], u: -a * (-a * t).exp() } }).collect()
+//!     let x = |t: f64| (-a * t).exp();
+//!     (0..=500).map(|k| 0.01 * k as f64).map(|t| Sample { t, x: [x(t)], u: -a * x(t) }).collect()
 //! };
 //! let (slow, fast) = (run(1.0), run(4.0));
 //! let mut state = Panel::new(Axis::new("x: position", "m"));
@@ -121,7 +122,10 @@ pub struct Axis {
 impl Axis {
     /// `name (unit)`.
     pub fn new(name: impl Into<String>, unit: impl Into<String>) -> Axis {
-        Axis { name: name.into(), unit: unit.into() }
+        Axis {
+            name: name.into(),
+            unit: unit.into(),
+        }
     }
 
     /// The time axis of every figure unless [`Figure::time_axis`] says otherwise: `time (s)`.
@@ -158,7 +162,13 @@ pub struct Curve {
 impl Curve {
     /// A solid curve through `points`.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>) -> Curve {
-        Curve { label: label.into(), points, color: None, dashed: false, mark_start: false }
+        Curve {
+            label: label.into(),
+            points,
+            color: None,
+            dashed: false,
+            mark_start: false,
+        }
     }
 
     /// `value(sample)` against the sample's time, for every sample.
@@ -228,13 +238,22 @@ pub struct Panel {
 impl Panel {
     /// A linear panel.
     pub fn new(axis: Axis) -> Panel {
-        Panel { axis, scale: Scale::Linear, curves: Vec::new(), range: None, floor: None }
+        Panel {
+            axis,
+            scale: Scale::Linear,
+            curves: Vec::new(),
+            range: None,
+            floor: None,
+        }
     }
 
     /// A log-scale panel. Fitted to the data it spans at most 18 decades below the largest
     /// value (the rounding floor of f64 errors); [`Panel::range`] overrides that.
     pub fn log(axis: Axis) -> Panel {
-        Panel { scale: Scale::Log, ..Panel::new(axis) }
+        Panel {
+            scale: Scale::Log,
+            ..Panel::new(axis)
+        }
     }
 
     /// Adds a curve.
@@ -272,7 +291,12 @@ pub struct PhasePortrait {
 impl PhasePortrait {
     /// An empty portrait, 480 pixels high.
     pub fn new(x: Axis, y: Axis) -> PhasePortrait {
-        PhasePortrait { x, y, curves: Vec::new(), height: 480 }
+        PhasePortrait {
+            x,
+            y,
+            curves: Vec::new(),
+            height: 480,
+        }
     }
 
     /// Adds an orbit.
@@ -295,7 +319,12 @@ pub enum Corner {
     LowerRight,
 }
 
-const CORNERS: [Corner; 4] = [Corner::UpperRight, Corner::UpperLeft, Corner::LowerRight, Corner::LowerLeft];
+const CORNERS: [Corner; 4] = [
+    Corner::UpperRight,
+    Corner::UpperLeft,
+    Corner::LowerRight,
+    Corner::LowerLeft,
+];
 
 /// Where the legend goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -427,7 +456,7 @@ struct Frame {
 }
 
 impl Frame {
-    fn to_px(&self, (x, y): (f64, f64)) -> (f64, f64) {
+    fn pixel(&self, (x, y): (f64, f64)) -> (f64, f64) {
         let y = if self.log { log_floor(y, self.y.0) } else { y };
         (
             self.left + (x - self.x.0) / (self.x.1 - self.x.0) * (self.right - self.left),
@@ -457,7 +486,11 @@ fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
-    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * (1.0 + lo.abs()) };
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.5 * (1.0 + lo.abs())
+    };
     (lo - pad, hi + pad)
 }
 
@@ -536,7 +569,11 @@ fn assign_colors(fig: &Figure) -> (Vec<usize>, Vec<Entry>) {
             Some(e) => c.color.unwrap_or(e.color),
             None => {
                 let color = c.color.unwrap_or(entries.len());
-                entries.push(Entry { label: c.label.clone(), color, dashed: c.dashed });
+                entries.push(Entry {
+                    label: c.label.clone(),
+                    color,
+                    dashed: c.dashed,
+                });
                 color
             }
         };
@@ -562,7 +599,10 @@ fn render(fig: &Figure) -> Result<String, PlotError> {
     let (colors, entries) = assign_colors(fig);
     let legend_width = match fig.legend {
         Legend::Right if !entries.is_empty() => {
-            let longest = entries.iter().map(|e| text_width(&e.label, LEGEND_FONT_PX)).fold(0.0, f64::max);
+            let longest = entries
+                .iter()
+                .map(|e| text_width(&e.label, LEGEND_FONT_PX))
+                .fold(0.0, f64::max);
             (longest + LEGEND_SWATCH_PX + 30.0).ceil() as u32
         }
         _ => 0,
@@ -626,7 +666,11 @@ fn render(fig: &Figure) -> Result<String, PlotError> {
     // tag. The y axis's label is a heading over its panel rather than rotated text beside it,
     // so a long label with its unit never runs into the next panel.
     let mut body = String::new();
-    let y_labels = fig.phase.iter().map(|p| p.y.label()).chain(fig.panels.iter().map(|p| p.axis.label()));
+    let y_labels = fig
+        .phase
+        .iter()
+        .map(|p| p.y.label())
+        .chain(fig.panels.iter().map(|p| p.axis.label()));
     for (frame, label) in frames.iter().zip(y_labels) {
         let _ = writeln!(
             body,
@@ -639,12 +683,14 @@ fn render(fig: &Figure) -> Result<String, PlotError> {
     let mut color_of = colors.into_iter();
     let mut drawn: Vec<Vec<Vec<(f64, f64)>>> = Vec::new(); // per frame: the pixel runs drawn
     let phase_curves = fig.phase.iter().map(|p| p.curves.as_slice());
-    let groups: Vec<&[Curve]> = phase_curves.chain(fig.panels.iter().map(|p| p.curves.as_slice())).collect();
+    let groups: Vec<&[Curve]> = phase_curves
+        .chain(fig.panels.iter().map(|p| p.curves.as_slice()))
+        .collect();
     for (frame, curves) in frames.iter().zip(groups) {
         let mut runs_here = Vec::new();
         for c in curves {
             let color = color_of.next().unwrap_or(0);
-            let pixels: Vec<(f64, f64)> = c.points.iter().map(|&p| frame.to_px(p)).collect();
+            let pixels: Vec<(f64, f64)> = c.points.iter().map(|&p| frame.pixel(p)).collect();
             for run in clip_to_frame(&pixels, frame) {
                 let run = simplify(&run, fig.tolerance);
                 polyline(&mut body, &run, color, c.dashed);
@@ -682,7 +728,9 @@ fn render(fig: &Figure) -> Result<String, PlotError> {
             Legend::Hidden => {}
         }
     }
-    let end = svg.rfind("</svg>").ok_or_else(|| PlotError::Draw("plotters wrote no closing </svg>".into()))?;
+    let end = svg
+        .rfind("</svg>")
+        .ok_or_else(|| PlotError::Draw("plotters wrote no closing </svg>".into()))?;
     svg.insert_str(end, &body);
     Ok(svg)
 }
@@ -775,12 +823,20 @@ fn clip_to_frame(pixels: &[(f64, f64)], f: &Frame) -> Vec<Vec<(f64, f64)>> {
     parts
 }
 
-/// The part of segment a→b inside the frame: its ends, whether it starts at a (a inside) and
-/// whether it is cut before b (b outside).
-fn clip_segment(a: (f64, f64), b: (f64, f64), f: &Frame) -> Option<((f64, f64), (f64, f64), bool, bool)> {
+/// The part of a segment inside a frame: its ends, whether it starts at the segment's start
+/// (which is inside) and whether it is cut before the segment's end (which is outside).
+type Clipped = ((f64, f64), (f64, f64), bool, bool);
+
+/// The part of segment a→b inside the frame.
+fn clip_segment(a: (f64, f64), b: (f64, f64), f: &Frame) -> Option<Clipped> {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for (p, q) in [(-dx, a.0 - f.left), (dx, f.right - a.0), (-dy, a.1 - f.top), (dy, f.bottom - a.1)] {
+    for (p, q) in [
+        (-dx, a.0 - f.left),
+        (dx, f.right - a.0),
+        (-dy, a.1 - f.top),
+        (dy, f.bottom - a.1),
+    ] {
         if p == 0.0 {
             if q < 0.0 {
                 return None;
@@ -805,7 +861,11 @@ fn clip_segment(a: (f64, f64), b: (f64, f64), f: &Frame) -> Option<((f64, f64), 
 fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 { (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if len2 > 0.0 {
+        (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     ((p.0 - a.0 - t * dx).powi(2) + (p.1 - a.1 - t * dy).powi(2)).sqrt()
 }
 
@@ -857,12 +917,21 @@ fn polyline(out: &mut String, run: &[(f64, f64)], color: usize, dashed: bool) {
 }
 
 fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 fn legend_size(entries: &[Entry]) -> (f64, f64) {
-    let longest = entries.iter().map(|e| text_width(&e.label, LEGEND_FONT_PX)).fold(0.0, f64::max);
-    (longest + LEGEND_SWATCH_PX + 22.0, LEGEND_LINE_PX * entries.len() as f64 + 10.0)
+    let longest = entries
+        .iter()
+        .map(|e| text_width(&e.label, LEGEND_FONT_PX))
+        .fold(0.0, f64::max);
+    (
+        longest + LEGEND_SWATCH_PX + 22.0,
+        LEGEND_LINE_PX * entries.len() as f64 + 10.0,
+    )
 }
 
 /// A boxed legend with its top-left corner at (x, y).
@@ -874,7 +943,12 @@ fn legend_box(out: &mut String, entries: &[Entry], x: f64, y: f64, width: f64) {
     );
     for (k, e) in entries.iter().enumerate() {
         let cy = y + 5.0 + LEGEND_LINE_PX * (k as f64 + 0.5);
-        polyline(out, &[(x + 8.0, cy), (x + 8.0 + LEGEND_SWATCH_PX - 6.0, cy)], e.color, e.dashed);
+        polyline(
+            out,
+            &[(x + 8.0, cy), (x + 8.0 + LEGEND_SWATCH_PX - 6.0, cy)],
+            e.color,
+            e.dashed,
+        );
         let _ = writeln!(
             out,
             r#"<text x="{:.1}" y="{:.1}" font-family="{FONT}" font-size="{LEGEND_FONT_PX}" dominant-baseline="middle">{}</text>"#,
@@ -903,7 +977,9 @@ fn freest_corner(f: &Frame, runs: &[Vec<(f64, f64)>], w: f64, h: f64) -> Corner 
         let mut n = 0usize;
         for run in runs {
             for s in run.windows(2) {
-                let steps = ((s[1].0 - s[0].0).abs().max((s[1].1 - s[0].1).abs()) / 2.0).ceil().max(1.0) as usize;
+                let steps = ((s[1].0 - s[0].0).abs().max((s[1].1 - s[0].1).abs()) / 2.0)
+                    .ceil()
+                    .max(1.0) as usize;
                 for k in 0..steps {
                     let t = k as f64 / steps as f64;
                     let p = (s[0].0 + t * (s[1].0 - s[0].0), s[0].1 + t * (s[1].1 - s[0].1));
@@ -933,7 +1009,15 @@ mod tests {
     use std::string::ToString;
 
     fn frame() -> Frame {
-        Frame { left: 100.0, right: 500.0, top: 50.0, bottom: 250.0, x: (0.0, 10.0), y: (-1.0, 1.0), log: false }
+        Frame {
+            left: 100.0,
+            right: 500.0,
+            top: 50.0,
+            bottom: 250.0,
+            x: (0.0, 10.0),
+            y: (-1.0, 1.0),
+            log: false,
+        }
     }
 
     #[test]
@@ -946,28 +1030,37 @@ mod tests {
     #[test]
     fn values_map_to_the_frame_edges() {
         let f = frame();
-        assert_eq!(f.to_px((0.0, -1.0)), (100.0, 250.0));
-        assert_eq!(f.to_px((10.0, 1.0)), (500.0, 50.0));
-        assert_eq!(f.to_px((5.0, 0.0)), (300.0, 150.0));
+        assert_eq!(f.pixel((0.0, -1.0)), (100.0, 250.0));
+        assert_eq!(f.pixel((10.0, 1.0)), (500.0, 50.0));
+        assert_eq!(f.pixel((5.0, 0.0)), (300.0, 150.0));
         // log: exponents, everything at or below the floor on the bottom edge
-        let log = Frame { y: (-6.0, 0.0), log: true, ..f };
-        assert!((log.to_px((0.0, 1e-3)).1 - 150.0).abs() < 1e-9);
-        assert_eq!(log.to_px((0.0, 0.0)).1, 250.0);
-        assert_eq!(log.to_px((0.0, -1e-9)).1, 250.0);
+        let log = Frame {
+            y: (-6.0, 0.0),
+            log: true,
+            ..f
+        };
+        assert!((log.pixel((0.0, 1e-3)).1 - 150.0).abs() < 1e-9);
+        assert_eq!(log.pixel((0.0, 0.0)).1, 250.0);
+        assert_eq!(log.pixel((0.0, -1e-9)).1, 250.0);
     }
 
     #[test]
     fn simplified_lines_pass_within_the_tolerance_of_every_sample() {
         // A sine over 20 000 samples spanning 400 pixels: far more points than pixels.
-        let run: Vec<(f64, f64)> =
-            (0..20_000).map(|k| (100.0 + 0.02 * k as f64, 150.0 + 80.0 * (k as f64 * 1e-3).sin())).collect();
+        let run: Vec<(f64, f64)> = (0..20_000)
+            .map(|k| (100.0 + 0.02 * k as f64, 150.0 + 80.0 * (k as f64 * 1e-3).sin()))
+            .collect();
         for tol in [0.02, 0.2] {
             let kept = simplify(&run, tol);
             assert!(kept.len() < run.len() / 4, "{} of {}", kept.len(), run.len());
             assert_eq!((kept[0], *kept.last().unwrap()), (run[0], *run.last().unwrap()));
             let worst = run
                 .iter()
-                .map(|&p| kept.windows(2).map(|s| segment_distance(p, s[0], s[1])).fold(f64::INFINITY, f64::min))
+                .map(|&p| {
+                    kept.windows(2)
+                        .map(|s| segment_distance(p, s[0], s[1]))
+                        .fold(f64::INFINITY, f64::min)
+                })
                 .fold(0.0, f64::max);
             assert!(worst <= tol, "tolerance {tol}: a sample {worst} px off the line");
         }
@@ -975,7 +1068,12 @@ mod tests {
         let stair: Vec<(f64, f64)> = run.iter().step_by(500).copied().collect();
         let worst = run
             .iter()
-            .map(|&p| stair.windows(2).map(|s| segment_distance(p, s[0], s[1])).fold(f64::INFINITY, f64::min))
+            .map(|&p| {
+                stair
+                    .windows(2)
+                    .map(|s| segment_distance(p, s[0], s[1]))
+                    .fold(f64::INFINITY, f64::min)
+            })
             .fold(0.0, f64::max);
         assert!(worst > 0.2);
     }
@@ -984,7 +1082,14 @@ mod tests {
     fn clipping_cuts_exactly_at_the_frame() {
         let f = frame();
         // In, out through the top edge at x = 300, back in, and a NaN gap.
-        let pts = [(200.0, 150.0), (400.0, -50.0), (450.0, 150.0), (f64::NAN, 0.0), (120.0, 100.0), (130.0, 110.0)];
+        let pts = [
+            (200.0, 150.0),
+            (400.0, -50.0),
+            (450.0, 150.0),
+            (f64::NAN, 0.0),
+            (120.0, 100.0),
+            (130.0, 110.0),
+        ];
         let parts = clip_to_frame(&pts, &f);
         assert_eq!(parts.len(), 3, "{parts:?}");
         assert_eq!(parts[0], vec![(200.0, 150.0), (300.0, 50.0)]);
@@ -999,18 +1104,38 @@ mod tests {
         let f = frame();
         // A drop from the upper left to a level near the bottom: only the upper-right corner is
         // free.
-        let run: Vec<(f64, f64)> = (0..=400).map(|k| (100.0 + k as f64, 220.0 - 170.0 * (-(k as f64) / 40.0).exp())).collect();
-        assert_eq!(freest_corner(&f, &[run.clone()], 120.0, 50.0), Corner::UpperRight);
+        let run: Vec<(f64, f64)> = (0..=400)
+            .map(|k| (100.0 + k as f64, 220.0 - 170.0 * (-(k as f64) / 40.0).exp()))
+            .collect();
+        assert_eq!(
+            freest_corner(&f, core::slice::from_ref(&run), 120.0, 50.0),
+            Corner::UpperRight
+        );
         // and its mirror image, a rise to a level near the top, leaves the lower right free
         let rise: Vec<(f64, f64)> = run.iter().map(|&(x, y)| (x, 300.0 - y)).collect();
         assert_eq!(freest_corner(&f, &[rise], 120.0, 50.0), Corner::LowerRight);
     }
 
     fn two_runs() -> Figure {
-        let curve = |label: &str, a: f64| Curve::new(label, (0..=1000).map(|k| (k as f64 * 0.01, (-a * k as f64 * 0.01).exp())).collect());
+        let curve = |label: &str, a: f64| {
+            Curve::new(
+                label,
+                (0..=1000)
+                    .map(|k| (k as f64 * 0.01, (-a * k as f64 * 0.01).exp()))
+                    .collect(),
+            )
+        };
         Figure::new("a & b <test>")
-            .panel(Panel::new(Axis::new("x", "m")).curve(curve("slow", 1.0)).curve(curve("fast", 3.0)))
-            .panel(Panel::log(Axis::new("|x|", "m")).curve(curve("slow", 1.0)).curve(curve("fast", 3.0)))
+            .panel(
+                Panel::new(Axis::new("x", "m"))
+                    .curve(curve("slow", 1.0))
+                    .curve(curve("fast", 3.0)),
+            )
+            .panel(
+                Panel::log(Axis::new("|x|", "m"))
+                    .curve(curve("slow", 1.0))
+                    .curve(curve("fast", 3.0)),
+            )
     }
 
     #[test]
@@ -1040,12 +1165,25 @@ mod tests {
         // the panels are fig.width wide; the legend column starts after them
         assert!(x >= fig.width as f64, "{x}");
         // every data curve lies left of the legend box
-        let data = svg.lines().filter(|l| l.starts_with(r##"<polyline fill="none" stroke="#"##) && !l.contains("stroke-dasharray"));
+        let data = svg
+            .lines()
+            .filter(|l| l.starts_with(r##"<polyline fill="none" stroke="#"##) && !l.contains("stroke-dasharray"));
         let xs: Vec<f64> = data
-            .flat_map(|l| l.split("points=\"").nth(1).unwrap().trim_end_matches("\"/>").split(' ').map(|p| p.split(',').next().unwrap().parse::<f64>().unwrap()).collect::<Vec<_>>())
+            .flat_map(|l| {
+                l.split("points=\"")
+                    .nth(1)
+                    .unwrap()
+                    .trim_end_matches("\"/>")
+                    .split(' ')
+                    .map(|p| p.split(',').next().unwrap().parse::<f64>().unwrap())
+                    .collect::<Vec<_>>()
+            })
             .collect();
         let swatches = xs.iter().filter(|&&v| v >= x).count();
-        assert_eq!(swatches, 4, "only the two legend swatches (two points each) are right of it");
+        assert_eq!(
+            swatches, 4,
+            "only the two legend swatches (two points each) are right of it"
+        );
     }
 
     /// Approximate boxes (left, top, right, bottom) of the SVG's `<text>` elements, from their
@@ -1095,10 +1233,27 @@ mod tests {
     #[test]
     fn no_two_labels_collide_in_a_phase_portrait_over_short_panels() {
         // Shaped like the inertia-wheel figure: long axis names with units, short panels.
-        let orbit: Vec<(f64, f64)> = (0..2000).map(|k| ((k as f64 * 0.01).cos() * 1.5, -(k as f64 * 0.01).sin() * 1.3)).collect();
-        let series = |i: usize| Curve::new("hanging (pi,0,0,0)", orbit.iter().enumerate().map(|(k, p)| (k as f64 * 0.04, if i == 0 { p.0 } else { p.1 })).collect());
+        let orbit: Vec<(f64, f64)> = (0..2000)
+            .map(|k| ((k as f64 * 0.01).cos() * 1.5, -(k as f64 * 0.01).sin() * 1.3))
+            .collect();
+        let series = |i: usize| {
+            Curve::new(
+                "hanging (pi,0,0,0)",
+                orbit
+                    .iter()
+                    .enumerate()
+                    .map(|(k, p)| (k as f64 * 0.04, if i == 0 { p.0 } else { p.1 }))
+                    .collect(),
+            )
+        };
         let fig = Figure::new("a phase portrait over two time panels")
-            .phase_portrait(PhasePortrait::new(Axis::new("x1: pendulum angle from upright", "rad"), Axis::new("x3: pendulum angular velocity", "rad/s")).curve(Curve::new("hanging (pi,0,0,0)", orbit.clone()).mark_start()))
+            .phase_portrait(
+                PhasePortrait::new(
+                    Axis::new("x1: pendulum angle from upright", "rad"),
+                    Axis::new("x3: pendulum angular velocity", "rad/s"),
+                )
+                .curve(Curve::new("hanging (pi,0,0,0)", orbit.clone()).mark_start()),
+            )
             .panel(Panel::new(Axis::new("x1: pendulum angle from upright", "rad")).curve(series(0)))
             .panel(Panel::new(Axis::new("x3: pendulum angular velocity", "rad/s")).curve(series(1)))
             .size(860, 120);
@@ -1106,7 +1261,9 @@ mod tests {
         assert!(text_boxes(&svg).len() > 30);
         assert_eq!(overlapping(&svg), vec![]);
         // Companion: the check does see a collision (two labels at one spot).
-        let doubled = svg.replacen("<text", r#"<text x="100" y="100" font-size="13">collides</text><text x="104" y="102" font-size="13">too</text><text"#, 1);
+        let two =
+            r#"<text x="100" y="100" font-size="13">collides</text><text x="104" y="102" font-size="13">too</text>"#;
+        let doubled = svg.replacen("<text", &format!("{two}<text"), 1);
         assert_eq!(overlapping(&doubled).len(), 1);
     }
 
@@ -1122,6 +1279,9 @@ mod tests {
         assert_eq!(power_label(-6.0), "1e-6");
         assert_eq!(power_label(0.5), "3.2e0");
         assert_eq!(linear_label(0.1 + 0.2), "0.3");
-        assert_eq!(y_range(&Panel::log(Axis::new("e", "")).curve(Curve::new("a", vec![(0.0, 1e-3), (1.0, 0.0), (2.0, 2e-9)]))), (-9.0, -2.0));
+        assert_eq!(
+            y_range(&Panel::log(Axis::new("e", "")).curve(Curve::new("a", vec![(0.0, 1e-3), (1.0, 0.0), (2.0, 2e-9)]))),
+            (-9.0, -2.0)
+        );
     }
 }
