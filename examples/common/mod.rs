@@ -159,7 +159,11 @@ pub fn runs_table<const N: usize>(runs: &[Run<N>], x_star: &[f64; N], tol: f64) 
 
 /// `<workspace>/target/plots/<name>.svg` (the directory is created).
 pub fn plot_path(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target").join("plots");
+    // The gallery's manifest is examples/Cargo.toml, the tests' the root one: the workspace root
+    // is the nearest directory with the lock file.
+    let manifest_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = manifest_dir.ancestors().find(|d| d.join("Cargo.lock").is_file()).unwrap_or(manifest_dir);
+    let dir = root.join("target").join("plots");
     std::fs::create_dir_all(&dir).expect("create target/plots");
     dir.join(format!("{name}.svg"))
 }
