@@ -582,9 +582,9 @@ fn assign_colors(fig: &Figure) -> (Vec<usize>, Vec<Entry>) {
     (colors, entries)
 }
 
-/// Width of `text` at `px` pixels, generously estimated (DejaVu Sans, the usual fallback, averages ~0.6 em).
+/// Width of `text` at `px` pixels, generously estimated (DejaVu Sans, the usual fallback, averages ~0.55 em).
 fn text_width(text: &str, px: u32) -> f64 {
-    text.chars().count() as f64 * 0.62 * px as f64 + 6.0
+    text.chars().count() as f64 * 0.57 * px as f64 + 10.0
 }
 
 fn render(fig: &Figure) -> Result<String, PlotError> {
