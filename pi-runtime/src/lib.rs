@@ -40,6 +40,8 @@ pub mod designs;
 mod error;
 pub mod integrate;
 pub mod invariance;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod scalar;
 pub mod simulate;
 mod traits;
