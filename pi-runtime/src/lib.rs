@@ -36,13 +36,16 @@ extern crate std;
 extern crate self as pi_runtime;
 
 pub mod check;
+pub mod designs;
 mod error;
 pub mod integrate;
 pub mod invariance;
+pub mod scalar;
 pub mod simulate;
 mod traits;
 
 pub use error::ControlError;
+pub use scalar::Scalar;
 pub use traits::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};
 
 /// Derives the P&I controller of a plant given in strict-feedback form.
