@@ -147,3 +147,38 @@ fn gallery_plots_are_svg_with_text_and_need_no_font_files() {
     assert!(svg.matches("<polyline").count() >= 4 * runs.len(), "one curve per run in each of 4 panels");
     assert!(svg.contains("<text"));
 }
+
+#[allow(dead_code)]
+#[path = "../examples/w2.rs"]
+mod w2;
+
+#[test]
+fn gallery_w2_designs_follow_psi_and_w2b_fails_typed_on_its_singular_plane() {
+    use pi_runtime::simulate::SimErrorKind;
+    use pi_runtime::ControlError;
+    // RK4 at dt = 1e-3: Ψ within ~4e-12 of e^{At}Ψ(0) (the example prints it), so 1e-9 leaves
+    // margin; every run that is not stopped settles to ‖x‖ ≤ 1e-6 within 20 s (slowest 14.7 s).
+    let (a, b, c) = (w2::w2a(), w2::w2b(), w2::w2c());
+    for r in &w2::runs("W2a", &a, 20.0) {
+        assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
+        assert!(r.final_distance <= w2::TOL, "{}: |x(T)| = {:e}", r.label, r.final_distance);
+        assert!(w2::psi_deviation(&a, a.alpha, r) <= 1e-9, "{}", r.label);
+    }
+    for r in &w2::runs("W2c", &c, 20.0) {
+        assert!(r.error.is_none() && r.final_distance <= w2::TOL, "{}: {:?}, {:e}", r.label, r.error, r.final_distance);
+    }
+    for r in &w2::runs("W2b", &b, 20.0) {
+        assert!(w2::psi_deviation(&b, b.alpha, r) <= 1e-9, "{}", r.label);
+        match &r.error {
+            None => assert!(r.final_distance <= w2::TOL, "{}: |x(T)| = {:e}", r.label, r.final_distance),
+            // Only on the singular plane x1 = 0: the start (0, 0.3, −0.2), or the equilibrium's
+            // neighbourhood a converging run reaches.
+            Some(e) => {
+                assert!(matches!(e.kind, SimErrorKind::Control(ControlError::SingularManifoldGain { .. })), "{}: {e}", r.label);
+                // (e.x is the state at the start of the failing step: within a step of 1e-9.)
+                assert!(e.x[0].abs() <= 2e-9, "{}: stopped off x1 = 0: {e}", r.label);
+                assert!(r.x0[0] == 0.0 || pi_runtime::simulate::norm(&e.x) <= w2::TOL, "{}: {e}", r.label);
+            }
+        }
+    }
+}
