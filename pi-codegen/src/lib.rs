@@ -14,6 +14,7 @@
 
 mod ctxt;
 mod dag;
+mod derivation;
 mod designs;
 mod diff;
 mod emit;
