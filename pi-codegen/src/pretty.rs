@@ -16,13 +16,13 @@ pub const MAX_LEN: usize = 700;
 /// Names of sub-expressions, in the notation of the printer they are given to.
 pub type Names = HashMap<NodeId, String>;
 
-/// `id` as a formula for a doc comment, or a note on where to find it when longer than
-/// [`MAX_LEN`].
+/// `id` as a formula for a doc comment (inside a code span), or a note on where to find it when
+/// longer than [`MAX_LEN`].
 pub fn formula(g: &Graph, symbols: &Symbols, id: NodeId) -> String {
     let names = Names::new();
     Text { g, symbols, names: &names, limit: MAX_LEN }
         .root(id)
-        .unwrap_or_else(|TooLong| "(too long for this page: see `derivation()`)".to_string())
+        .unwrap_or_else(|TooLong| "(too long for this page: the whole derivation is in Self::derivation())".to_string())
 }
 
 /// A markdown line `` `name = formula` `` for a doc comment; when the formula is longer than
@@ -95,12 +95,30 @@ impl Text<'_> {
         } else {
             out.push_str(if c < 0.0 { "− " } else { "+ " });
         }
-        if c.abs() != 1.0 {
+        if let (true, Some(denominator)) = (c.abs() != 1.0, reciprocal(self.g, self.names, t)) {
+            // `0.5 / c`, not `0.5·(1 / c)`.
+            out.push_str(&number(c.abs()));
+            out.push_str(" / ");
+            let wrap = denominator.len() > 1;
+            if wrap {
+                out.push('(');
+            }
+            self.factors(&denominator, out)?;
+            if wrap {
+                out.push(')');
+            }
+            Ok(())
+        } else if let Some(k) = integer_reciprocal(c.abs()) {
+            // `x³ / 3`, not `0.3333333333333333·x³`.
+            self.child(t, 1, out)?;
+            out.push_str(&format!(" / {k}"));
+            Ok(())
+        } else if c.abs() != 1.0 {
             out.push_str(&number(c.abs()));
             out.push('·');
             self.child(t, 1, out)
         } else {
-            self.child(t, if first && c < 0.0 { 1 } else { 0 }, out)
+            self.child(t, negated_prec(self.g, self.names, t, c, first), out)
         }
     }
 
@@ -245,12 +263,20 @@ impl Latex<'_> {
         } else {
             out.push_str(if c < 0.0 { "- " } else { "+ " });
         }
-        if c.abs() != 1.0 {
+        if let (true, Some(denominator)) = (c.abs() != 1.0, reciprocal(self.g, self.names, t)) {
+            let _ = write!(out, "\\frac{{{}}}{{", latex_number(c.abs()));
+            self.factors(&denominator, out);
+            out.push('}');
+        } else if let Some(k) = integer_reciprocal(c.abs()) {
+            out.push_str("\\frac{");
+            self.child(t, 0, out);
+            let _ = write!(out, "}}{{{k}}}");
+        } else if c.abs() != 1.0 {
             out.push_str(&latex_number(c.abs()));
             out.push_str(" \\cdot ");
             self.child(t, 1, out);
         } else {
-            self.child(t, if first && c < 0.0 { 1 } else { 0 }, out);
+            self.child(t, negated_prec(self.g, self.names, t, c, first), out);
         }
     }
 
@@ -353,8 +379,37 @@ impl Latex<'_> {
     }
 }
 
+/// The precedence a term `±t` of a sum is printed at: a subtracted sum needs brackets
+/// (`a − (b + c)`), and so does anything after a leading minus (`−(a / b)`, `−(b + c)`).
+fn negated_prec(g: &Graph, names: &Names, t: NodeId, c: f64, first: bool) -> u8 {
+    let sum = matches!(g.node(t), Node::Sum { .. }) && !names.contains_key(&t);
+    u8::from(c < 0.0 && (first || sum))
+}
+
+/// `k` when `v` is exactly the double nearest 1/k for an integer k ≥ 3 whose decimal is long
+/// (1/3, 1/6, 1/7, …): such a coefficient reads better as a division.
+fn integer_reciprocal(v: f64) -> Option<i64> {
+    let k = (1.0 / v).round();
+    (k >= 3.0 && k <= 1e6 && 1.0 / k == v && number(v).len() > 6).then_some(k as i64)
+}
+
+/// The factors of `id` when it is printed in full as `1 / (…)`: an unnamed product of negative
+/// powers only.
+fn reciprocal(g: &Graph, names: &Names, id: NodeId) -> Option<Vec<(NodeId, u32)>> {
+    match g.node(id) {
+        Node::Product(factors) if !names.contains_key(&id) => {
+            let (numerator, denominator) = split_powers(factors);
+            numerator.is_empty().then_some(denominator)
+        }
+        _ => None,
+    }
+}
+
+/// Factors with their (positive) powers.
+type Powers = Vec<(NodeId, u32)>;
+
 /// The factors with positive powers and those with negative powers (as positive powers).
-fn split_powers(factors: &[(NodeId, i32)]) -> (Vec<(NodeId, u32)>, Vec<(NodeId, u32)>) {
+fn split_powers(factors: &[(NodeId, i32)]) -> (Powers, Powers) {
     let numerator = factors.iter().filter(|(_, p)| *p > 0).map(|&(f, p)| (f, p.unsigned_abs())).collect();
     let denominator = factors.iter().filter(|(_, p)| *p < 0).map(|&(f, p)| (f, p.unsigned_abs())).collect();
     (numerator, denominator)
@@ -575,7 +630,8 @@ mod tests {
     #[test]
     fn latex_quotients_functions_and_half_gains() {
         let mut g = Graph::new();
-        let (x, m, k, half) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)), g.symbol(SymbolId(2)), g.symbol(SymbolId(3)));
+        let (x, m, k, half) =
+            (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)), g.symbol(SymbolId(2)), g.symbol(SymbolId(3)));
         let sum = g.add(x, k);
         let s = g.call(Function::Sin, x);
         let q = g.product(&[(s, 1), (sum, 1), (m, -2)]);
@@ -598,6 +654,31 @@ mod tests {
         let text = Text { g: &g, symbols: &symbols(), names: &names, limit: usize::MAX };
         assert_eq!(text.root(e).unwrap(), "x·w_1");
         assert_eq!(text.root(sum).unwrap(), "x + k");
+    }
+
+    #[test]
+    fn a_subtracted_sum_is_bracketed() {
+        let mut g = Graph::new();
+        g.set_flattening(Flattening::Shared);
+        let (x, m, k) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)), g.symbol(SymbolId(2)));
+        let inner = g.add(m, k);
+        let e = g.sub(x, inner);
+        assert_eq!(formula(&g, &symbols(), e), "x − (m + k)");
+        let names = Names::new();
+        assert_eq!(Latex { g: &g, symbols: &symbols(), names: &names }.root(e), "x - \\left(m + k\\right)");
+    }
+
+    #[test]
+    fn a_third_prints_as_a_division() {
+        let mut g = Graph::new();
+        let (x, m) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)));
+        let x3 = g.powi(x, 3);
+        let e = g.sum(&[(1.0 / 3.0, x3), (1.0, m)]);
+        assert_eq!(formula(&g, &symbols(), e), "m + x³ / 3");
+        let names = Names::new();
+        assert_eq!(Latex { g: &g, symbols: &symbols(), names: &names }.root(e), "m + \\frac{x^{3}}{3}");
+        let quarter = g.sum(&[(0.25, x3)]);
+        assert_eq!(formula(&g, &symbols(), quarter), "0.25·x³");
     }
 
     #[test]
