@@ -6,13 +6,14 @@
 //! step's name wherever a later step uses it, and a sub-expression gets a name `w_k` of its own
 //! (defined on its own line before its first use) when it is shared and not tiny, or too big to
 //! sit inside another line ([`Plan`]). The text therefore stays proportional to the DAG, where
-//! the expanded formula grows exponentially with the recursion depth (chain-12: see the tests).
+//! the expanded formula grows exponentially with the recursion depth (chain-12: 52 kB of text,
+//! where u written out as a tree has 9·10⁹ nodes).
 
 use std::collections::HashMap;
 
 use crate::dag::{Graph, Node, NodeId};
-use crate::model::Symbols;
-use crate::pretty::{Latex, Names, Text};
+use crate::model::{Model, SymbolKind, Symbols};
+use crate::pretty::{latex_identifier, Latex, Names, Text};
 
 /// A shared sub-expression with at least this many operations gets a name.
 const SHARED_MIN_OPS: usize = 3;
@@ -47,6 +48,57 @@ impl Step {
     }
 }
 
+/// The heading and the lines `x1' = Ω_1`, … of the dynamics as written, which every design's
+/// derivation starts from.
+pub fn dynamics_steps(model: &Model, omega: &[NodeId]) -> Vec<Step> {
+    let mut steps = vec![Step::heading(
+        format!("Dynamics as written, x' = f(x, {}):", model.input),
+        format!("Dynamics as written, $\\dot{{x}} = f(x, {})$:", latex_identifier(&model.input.to_string())),
+    )];
+    for (state, &o) in model.states.iter().zip(omega) {
+        let state = state.to_string();
+        // `\dot{x}_{1}`: the dot on the letter, not on the subscript.
+        let latex = latex_identifier(&state);
+        let dotted = match latex.split_once("_{") {
+            Some((base, sub)) => format!("\\dot{{{base}}}_{{{sub}"),
+            None => format!("\\dot{{{latex}}}"),
+        };
+        steps.push(Step::define(format!("{state}'"), dotted, o));
+    }
+    steps
+}
+
+/// The input's name in text and in LaTeX, for headings and the law's line.
+pub fn input_names(model: &Model) -> (String, String) {
+    let u = model.input.to_string();
+    let latex = latex_identifier(&u);
+    (u, latex)
+}
+
+/// The last step of every design: the law, named after the input.
+pub fn law_step(model: &Model, control: NodeId) -> Step {
+    let (u, latex) = input_names(model);
+    Step::define(u, latex, control)
+}
+
+/// `text` for LaTeX text mode: the characters that are special there escaped.
+pub fn latex_text(text: &str) -> String {
+    let mut out = String::new();
+    for c in text.chars() {
+        match c {
+            '_' | '&' | '%' | '$' | '#' | '{' | '}' => {
+                out.push('\\');
+                out.push(c);
+            }
+            '\\' => out.push_str("\\textbackslash{}"),
+            '^' => out.push_str("\\textasciicircum{}"),
+            '~' => out.push_str("\\textasciitilde{}"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
 /// The derivation in both notations.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Written {
@@ -60,6 +112,7 @@ pub struct Written {
 
 /// Writes `steps` out, naming shared sub-expressions once.
 pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
+    let steps = &distinct_from_symbols(symbols, steps);
     let roots: Vec<NodeId> = steps
         .iter()
         .filter_map(|s| match s {
@@ -69,14 +122,32 @@ pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
         .collect();
     let plan = Plan::new(g, &roots);
     let prefix = shared_prefix(symbols, steps);
-    let mut writer = Writer { g, symbols, plan, prefix, text_names: Names::new(), latex_names: Names::new(), next: 1, lines: Vec::new() };
+    let mut writer = Writer {
+        g,
+        symbols,
+        plan,
+        prefix,
+        text_names: Names::new(),
+        latex_names: Names::new(),
+        next: 1,
+        lines: Vec::new(),
+    };
     for step in steps {
         match step {
-            Step::Heading { text, latex } => writer.lines.push(Line::Heading { text: text.clone(), latex: latex.clone() }),
+            Step::Heading { text, latex } => {
+                writer.lines.push(Line::Heading { text: text.clone(), latex: latex.clone() })
+            }
             Step::Define { text, latex, node } => {
-                // A node already named (another step's) is not written out twice.
-                if let (Some(t), Some(l)) = (writer.text_names.get(node), writer.latex_names.get(node)) {
-                    let line = Line::Definition { text_name: text.clone(), latex_name: latex.clone(), text: vec![t.clone()], latex: vec![l.clone()] };
+                // A node already named (another step's) is not written out twice, unless it is
+                // tiny (`Φ_x3 = −k` reads better than `Φ_x3 = Φ_x1`).
+                let small = writer.plan.ops(*node) < SHARED_MIN_OPS;
+                if let (false, Some(t), Some(l)) = (small, writer.text_names.get(node), writer.latex_names.get(node)) {
+                    let line = Line::Definition {
+                        text_name: text.clone(),
+                        latex_name: latex.clone(),
+                        text: vec![t.clone()],
+                        latex: vec![l.clone()],
+                    };
                     writer.lines.push(line);
                     continue;
                 }
@@ -92,10 +163,28 @@ pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
     layout(&writer.lines)
 }
 
+/// The steps, with a step whose name is also a field or state of the model (a parameter `b_1`
+/// next to Theorem 1's b_1) renamed `b_1_step`, so every name in the text means one thing. The
+/// input's name is left alone: the last step is the law for it.
+fn distinct_from_symbols(symbols: &Symbols, steps: &[Step]) -> Vec<Step> {
+    let taken = |name: &str| symbols.list.iter().any(|s| s.name == name && s.kind != SymbolKind::Input);
+    steps
+        .iter()
+        .map(|step| match step {
+            Step::Define { text, latex, node } if taken(text) => {
+                Step::Define { text: format!("{text}_step"), latex: format!("{latex}^{{\\star}}"), node: *node }
+            }
+            other => other.clone(),
+        })
+        .collect()
+}
+
 /// Which nodes get a name: decided bottom-up (children have smaller ids than parents), counting
 /// each sub-expression's operations with named children as single symbols.
 pub struct Plan {
     named: HashMap<NodeId, bool>,
+    /// Operations of each node's formula, named children counted as symbols.
+    ops: HashMap<NodeId, usize>,
 }
 
 impl Plan {
@@ -122,15 +211,18 @@ impl Plan {
         let mut ops: HashMap<NodeId, usize> = HashMap::new();
         let mut named: HashMap<NodeId, bool> = HashMap::new();
         for id in reachable {
-            let inner: usize =
-                children(g, id).iter().map(|c| if named[c] { 0 } else { ops[c] }).sum();
+            let inner: usize = children(g, id).iter().map(|c| if named[c] { 0 } else { ops[c] }).sum();
             let own = own_ops(g.node(id)) + inner;
             let trivial = matches!(g.node(id), Node::Const(_) | Node::Symbol(_));
             let shared = uses[&id] >= 2 && own >= SHARED_MIN_OPS;
             named.insert(id, !trivial && (is_root.contains(&id) || shared || own >= LONE_MAX_OPS));
             ops.insert(id, own);
         }
-        Plan { named }
+        Plan { named, ops }
+    }
+
+    fn ops(&self, id: NodeId) -> usize {
+        self.ops.get(&id).copied().unwrap_or(0)
     }
 
     fn named(&self, id: NodeId) -> bool {
@@ -203,7 +295,8 @@ impl Writer<'_> {
                 continue;
             }
             self.define_references(id);
-            let (text, latex) = (format!("{}_{}", self.prefix, self.next), format!("{}_{{{}}}", self.prefix, self.next));
+            let (text, latex) =
+                (format!("{}_{}", self.prefix, self.next), format!("{}_{{{}}}", self.prefix, self.next));
             self.next += 1;
             self.push_definition(text.clone(), latex.clone(), id);
             self.text_names.insert(id, text);
@@ -250,6 +343,10 @@ fn layout(lines: &[Line]) -> Written {
                 }
                 if !text.is_empty() {
                     text.push('\n');
+                }
+                // Consecutive headings are separate paragraphs.
+                if !latex.is_empty() && !latex.ends_with("\\end{align*}\n") {
+                    latex.push('\n');
                 }
                 text.push_str(t);
                 text.push('\n');
@@ -345,7 +442,7 @@ mod tests {
     fn assert_defined_before_use(text: &str) {
         let mut defined: Vec<String> = Vec::new();
         for (name, formula) in definitions(text) {
-            for word in formula.split(|c: char| !(c.is_alphanumeric() || c == '_')) {
+            for word in formula.split(|c: char| !(c.is_alphabetic() || c.is_ascii_digit() || c == '_')) {
                 if word.starts_with("w_") {
                     assert!(defined.iter().any(|d| d == word), "{word} used before it is defined in\n{text}");
                 }
@@ -377,7 +474,11 @@ mod tests {
         assert!(defs[2].1.contains("a_1") && defs[2].1.contains("w_1"), "{}", written.text);
         assert_eq!(defs.len(), 3);
         assert_defined_before_use(&written.text);
-        assert!(written.latex.contains("w_{1} &= 2 \\cdot x + y \\cdot \\sin\\left(x\\right) + x \\cdot y"), "{}", written.latex);
+        assert!(
+            written.latex.contains("w_{1} &= 2 \\cdot x + y \\cdot \\sin\\left(x\\right) + x \\cdot y"),
+            "{}",
+            written.latex
+        );
     }
 
     #[test]
@@ -388,7 +489,8 @@ mod tests {
         let a = g.mul(sx, y);
         let b = g.add(sx, x);
         let zero = g.constant(0.0);
-        let steps = [Step::indexed("γ", "\\gamma", 1, zero), Step::indexed("a", "a", 1, a), Step::indexed("b", "b", 1, b)];
+        let steps =
+            [Step::indexed("γ", "\\gamma", 1, zero), Step::indexed("a", "a", 1, a), Step::indexed("b", "b", 1, b)];
         let written = write(&g, &symbols(&["x", "y"]), &steps);
         assert_eq!(
             definitions(&written.text),
@@ -411,7 +513,110 @@ mod tests {
         let lines: Vec<&str> = written.text.lines().collect();
         assert!(lines.len() > 2, "{}", written.text);
         assert!(lines.iter().all(|l| l.chars().count() <= WIDTH), "{}", written.text);
-        assert_eq!(definitions(&written.text)[0].1, Text { g: &g, symbols: &symbols(&refs), names: &Names::new(), limit: usize::MAX }.root(s).unwrap());
+        assert_eq!(
+            definitions(&written.text)[0].1,
+            Text { g: &g, symbols: &symbols(&refs), names: &Names::new(), limit: usize::MAX }.root(s).unwrap()
+        );
         assert_eq!(written.latex.matches("&\\quad +").count(), lines.len() - 1, "{}", written.latex);
+    }
+
+    /// The chain family of docs/method.md §3 (`chain-n`), through the whole pipeline.
+    fn chain(n: usize) -> crate::Derivation {
+        let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+        let dynamics: Vec<String> = (1..=n)
+            .map(|i| {
+                let next = if i < n { format!("x{}", i + 1) } else { "(2.0 + x1.cos()) * u".to_string() };
+                if i == 1 {
+                    format!("-x1.powi(3) + {next}")
+                } else {
+                    format!("x{} * x{i}.sin() + {next}", i - 1)
+                }
+            })
+            .collect();
+        let attr =
+            format!("state = [{}], input = u, gains = alpha, dynamics = [{}]", states.join(", "), dynamics.join(", "));
+        let item = format!("pub struct Chain{n} {{ pub alpha: [f64; {n}] }}");
+        crate::Derivation::from_tokens(attr.parse().unwrap(), item.parse().unwrap()).unwrap()
+    }
+
+    /// Nodes of `id` written out as a tree (every shared node copied at each use).
+    fn tree_size(g: &Graph, id: NodeId, memo: &mut HashMap<NodeId, f64>) -> f64 {
+        if let Some(&s) = memo.get(&id) {
+            return s;
+        }
+        let s = 1.0 + children(g, id).into_iter().map(|c| tree_size(g, c, memo)).sum::<f64>();
+        memo.insert(id, s);
+        s
+    }
+
+    #[test]
+    fn the_text_grows_with_the_dag_not_with_the_expanded_tree() {
+        let mut sizes = Vec::new();
+        for n in [3, 4, 5, 6, 8, 10, 12] {
+            let d = chain(n);
+            let text = d.derivation_text();
+            assert_defined_before_use(text);
+            let defs = definitions(text);
+            assert_eq!(defs.last().map(|(name, _)| name.as_str()), Some("u"), "{text}");
+            for m in 1..n {
+                assert!(defs.iter().any(|(name, _)| *name == format!("φ_{m}")), "chain-{n}: no φ_{m}");
+                assert!(defs.iter().any(|(name, _)| *name == format!("b_{m}")), "chain-{n}: no b_{m}");
+            }
+            let tree = tree_size(&d.graph, d.control, &mut HashMap::new());
+            // The expanded formula itself is printable only for small n.
+            let expanded = (n <= 5).then(|| {
+                let names = Names::new();
+                Text { g: &d.graph, symbols: &d.model.symbols, names: &names, limit: usize::MAX }
+                    .root(d.control)
+                    .unwrap()
+                    .len()
+            });
+            let shared = defs.iter().filter(|(name, _)| name.starts_with("w_")).count();
+            println!(
+                "chain-{n}: derivation {} bytes, {} lines ({shared} shared names), LaTeX {} bytes; u expanded: {tree:.3e} tree nodes{}",
+                text.len(),
+                text.lines().count(),
+                d.derivation_latex().len(),
+                expanded.map_or(String::new(), |e| format!(", {e} bytes"))
+            );
+            sizes.push((n, text.len(), tree));
+        }
+        let (_, text6, tree6) = sizes[3];
+        let (_, text12, tree12) = sizes[6];
+        // Measured: chain-6 4.1 kB, chain-12 52 kB of text (1,020 lines, 866 shared names), where u
+        // written out as a tree has 1.9e4 and 9.1e9 nodes (≈ 3.4 bytes per node printed: ~31 GB).
+        assert!(text12 <= 200_000, "chain-12 derivation is {text12} bytes");
+        assert!((text12 as f64) <= 20.0 * text6 as f64, "chain-12 / chain-6 = {}", text12 as f64 / text6 as f64);
+        assert!(tree12 / tree6 > 1000.0 * (text12 as f64 / text6 as f64), "the expanded tree should dwarf the text");
+    }
+
+    #[test]
+    fn docs_that_cut_a_formula_point_at_the_derivation_and_define_b() {
+        let tokens = chain(12).to_tokens().to_string();
+        assert!(!tokens.contains("see the generated code"), "the old dead-end note is back");
+        // u and the deep φ_m are too long for a doc page: their docs say where the full text is.
+        assert!(tokens.contains("(too long for this page: the whole derivation is in Self::derivation())"));
+        assert!(tokens.contains("[`derivation()`](Self::derivation) has it in full"));
+        // b_n is named only next to its definition.
+        assert!(tokens.contains("where `b_m = (α_m/2)·(x_m − φ_{m−1}) − φ_{m−1}'`"));
+        assert!(tokens.contains("pub fn derivation () -> & 'static str"), "no derivation() item");
+        assert!(tokens.contains("pub fn derivation_latex () -> & 'static str"), "no derivation_latex() item");
+        // A short law is shown in full.
+        let tokens = chain(2).to_tokens().to_string();
+        assert!(!tokens.contains("too long"), "chain-2's law fits on the page");
+    }
+
+    #[test]
+    fn a_step_named_like_a_parameter_is_renamed() {
+        let attr = "state = [x1, x2], input = v, gains = alpha, dynamics = [b_1 * x2, v]";
+        let item = "pub struct P { pub b_1: f64, pub alpha: [f64; 2] }";
+        let d = crate::Derivation::from_tokens(attr.parse().unwrap(), item.parse().unwrap()).unwrap();
+        let defs = definitions(d.derivation_text());
+        let names: Vec<&str> = defs.iter().map(|(n, _)| n.as_str()).collect();
+        assert!(names.contains(&"b_1_step") && !names.contains(&"b_1"), "{}", d.derivation_text());
+        assert!(defs.iter().any(|(n, f)| n == "ϑ_1" && f == "b_1"), "{}", d.derivation_text());
+        // The law is named after the input.
+        assert_eq!(names.last(), Some(&"v"));
+        assert!(d.derivation_latex().contains("b_{1}^{\\star} &= "), "{}", d.derivation_latex());
     }
 }

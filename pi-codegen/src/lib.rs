@@ -77,6 +77,16 @@ impl Derivation {
         self.emitted.control_ops
     }
 
+    /// What the generated `derivation()` returns: the design's steps as plain text.
+    pub fn derivation_text(&self) -> &str {
+        &self.emitted.derivation.text
+    }
+
+    /// What the generated `derivation_latex()` returns.
+    pub fn derivation_latex(&self) -> &str {
+        &self.emitted.derivation.latex
+    }
+
     /// Nodes in the expression DAG after the whole derivation.
     pub fn dag_size(&self) -> usize {
         self.graph.len()

@@ -390,7 +390,7 @@ fn negated_prec(g: &Graph, names: &Names, t: NodeId, c: f64, first: bool) -> u8 
 /// (1/3, 1/6, 1/7, …): such a coefficient reads better as a division.
 fn integer_reciprocal(v: f64) -> Option<i64> {
     let k = (1.0 / v).round();
-    (k >= 3.0 && k <= 1e6 && 1.0 / k == v && number(v).len() > 6).then_some(k as i64)
+    ((3.0..=1e6).contains(&k) && 1.0 / k == v && number(v).len() > 6).then_some(k as i64)
 }
 
 /// The factors of `id` when it is printed in full as `1 / (…)`: an unnamed product of negative

@@ -5,6 +5,7 @@
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
+use crate::derivation::Written;
 use crate::model::{Model, Scalar};
 
 /// The generated items of one system.
@@ -12,6 +13,8 @@ pub struct Emitted {
     pub tokens: TokenStream,
     /// Operations in the body of `control`.
     pub control_ops: usize,
+    /// What `derivation()` and `derivation_latex()` return.
+    pub derivation: Written,
 }
 
 pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
@@ -39,6 +42,8 @@ pub struct Common {
     pub control_body: TokenStream,
     pub try_control_doc: &'static str,
     pub try_control_body: TokenStream,
+    /// The design's named steps written out (`derivation::write`), for `derivation()`.
+    pub derivation: Written,
 }
 
 /// The generated items of a design: one inherent impl with the common methods and the design's
@@ -47,6 +52,7 @@ pub struct Common {
 /// inherent methods.
 pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
     let name = &model.item.ident;
+    let derivation = common.derivation.clone();
     let common = common_methods(model, common);
     let inherent = quote! {
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
@@ -62,14 +68,17 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
             quote!(#plant_and_controller #design_trait)
         }
     };
-    Emitted { tokens: quote!(#inherent #traits), control_ops }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, derivation }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
 fn common_methods(model: &Model, common: Common) -> TokenStream {
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
-    let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body } = common;
+    let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body, derivation } =
+        common;
+    let (derivation_doc, latex_doc) = derivation_docs(&derivation);
+    let Written { text, latex } = derivation;
     quote! {
         /// The number of states n.
         pub const STATE_DIM: usize = #n;
@@ -85,7 +94,49 @@ fn common_methods(model: &Model, common: Common) -> TokenStream {
         #[doc = #try_control_doc]
         #[inline]
         pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
+
+        #[doc = #derivation_doc]
+        pub fn derivation() -> &'static str {
+            #text
+        }
+
+        #[doc = #latex_doc]
+        pub fn derivation_latex() -> &'static str {
+            #latex
+        }
     }
+}
+
+/// A derivation this long or shorter is also shown on the doc page of `derivation()`.
+const DERIVATION_SHOWN_IN_DOCS: usize = 4000;
+
+/// The doc comments of `derivation()` and `derivation_latex()`.
+fn derivation_docs(derivation: &Written) -> (String, String) {
+    let mut text = String::from(
+        "The whole derivation of [`control`](Self::control), untruncated, as plain text: the design's \
+         steps in order, one `name = formula` each, every name defined before it is used. `w_k` names \
+         a sub-expression several steps share (written once instead of expanded); a line starting \
+         with `+` or `−` continues a long sum. The same as LaTeX: \
+         [`derivation_latex`](Self::derivation_latex).",
+    );
+    if derivation.text.len() <= DERIVATION_SHOWN_IN_DOCS {
+        text.push_str("\n\n```text\n");
+        text.push_str(&derivation.text);
+        text.push_str("```");
+    } else {
+        let lines = derivation.text.lines().count();
+        text.push_str(&format!("\n\nIt has {lines} lines ({} bytes): print it.", derivation.text.len()));
+    }
+    let mut latex = String::from(
+        "The same derivation as [`derivation`](Self::derivation), as LaTeX for the body of a document \
+         that loads `amsmath`: each heading a paragraph, each group of definitions an `align*` block.",
+    );
+    if derivation.latex.len() <= DERIVATION_SHOWN_IN_DOCS {
+        latex.push_str("\n\n```latex\n");
+        latex.push_str(&derivation.latex);
+        latex.push_str("```");
+    }
+    (text, latex)
 }
 
 /// The `Plant` and `Controller` impls (f64 only: the runtime traits are f64).

@@ -7,6 +7,7 @@ use syn::Ident;
 
 use super::law::ChainLaw;
 use crate::dag::Graph;
+use crate::derivation::write;
 use crate::designs::manifold::items::{manifold_system_impl, metric_body, try_control_body};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, Common, Emitted};
@@ -93,7 +94,8 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, law: &ChainLaw) -> Emitted 
     let metric_doc = format!("The rank-one pseudo-Riemannian metric R(x) = ∇{last}(x)ᵀ ∇{last}(x) of the last step.");
     let output_doc = format!("The passive output of the last step, y = `{last}(x) = {}`.", show(law.psi[r - 1]));
     let storage_doc = format!("The storage function of the last step, S(x) = ½ {last}(x)²; under `control`, S' = −α_{r} S.");
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let derivation = write(g, symbols, &super::steps::steps(model, &rate.to_string(), law));
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation };
     let methods = quote! {
         /// R, the relative degree of Ψ_1: the number of manifolds in the chain.
         pub const RELATIVE_DEGREE: usize = #r_lit;

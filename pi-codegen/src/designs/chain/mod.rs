@@ -4,6 +4,7 @@
 
 mod items;
 mod law;
+mod steps;
 
 use proc_macro2::Span;
 use syn::{Expr, Ident, Type};

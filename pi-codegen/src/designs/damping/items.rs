@@ -6,6 +6,7 @@ use quote::quote;
 
 use super::law::DampingLaw;
 use crate::dag::Graph;
+use crate::derivation::write;
 use crate::emit::straight_line;
 use crate::items::{assemble, body, state_checks, Common, Emitted};
 use crate::model::Model;
@@ -64,7 +65,8 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
         show(law.storage_rate)
     );
 
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let derivation = write(g, &model.symbols, &super::steps::steps(model, law));
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation };
     let methods = quote! {
         #[doc = #storage_doc]
         #[inline]

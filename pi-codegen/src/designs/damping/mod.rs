@@ -3,6 +3,7 @@
 
 mod items;
 mod law;
+mod steps;
 
 use proc_macro2::Span;
 use syn::Expr;

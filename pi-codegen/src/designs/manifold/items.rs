@@ -10,7 +10,8 @@ use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, state_checks, Common, Emitted};
 use crate::model::Model;
-use crate::pretty::formula;
+use crate::derivation::write;
+use crate::pretty::{doc_line, formula};
 
 const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
@@ -33,15 +34,16 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
     let control_body = body(&stmts, values[0].clone());
     let control_doc = format!(
         "The P&I control law on the manifold Φ(x) = 0 (method.md §2), derived symbolically at compile time:\n\n\
-         - `Φ = {}`\n- `L_fΦ = {}`\n- `L_gΦ = {}`\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
-         with α = `self.{rate}`. Under this law Φ(x(t)) = Φ(x(0))·e^(−αt/2): the manifold is \
+         - {}\n- {}\n- {}\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ`; written out, {}\n\n\
+         with α = `self.{rate}`. Every step (Φ, ∇Φ, L_fΦ, L_gΦ, u) in full, shared sub-expressions named \
+         once: [`derivation()`](Self::derivation), or as LaTeX [`derivation_latex()`](Self::derivation_latex). Under this law Φ(x(t)) = Φ(x(0))·e^(−αt/2): the manifold is \
          invariant and attractive; what happens on it is the designer's choice of Φ. \
          Straight-line code, {control_ops} arithmetic operations. Where L_gΦ(x) vanishes the value \
          is not finite: use [`try_control`](Self::try_control) to get an error instead.",
-        show(law.phi),
-        show(law.lie_f),
-        show(law.lie_g),
-        show(law.control)
+        doc_line("Φ", g, symbols, law.phi),
+        doc_line("L_fΦ", g, symbols, law.lie_f),
+        doc_line("L_gΦ", g, symbols, law.lie_g),
+        doc_line("u", g, symbols, law.control)
     );
 
     let try_control_body = try_control_body(g, model, law.lie_g, law.control);
@@ -55,7 +57,8 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
     let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let derivation = write(g, symbols, &super::steps::steps(model, &rate, law));
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation };
     let methods = quote! {
         #[doc = #manifold_doc]
         #[inline]

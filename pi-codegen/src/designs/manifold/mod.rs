@@ -4,6 +4,7 @@
 /// Also the home of the items the chain design shares (`try_control`, `metric`, the trait impl).
 pub(super) mod items;
 mod law;
+mod steps;
 
 use proc_macro2::Span;
 use syn::{Expr, Ident};

@@ -10,7 +10,8 @@ use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, state_checks, Common, Emitted};
 use crate::model::Model;
-use crate::pretty::formula;
+use crate::derivation::write;
+use crate::pretty::{doc_line, formula};
 
 const TRY_CONTROL_DOC: &str = "Theorem 1's control law, checked: an error for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
@@ -44,11 +45,15 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1
     let control_body = body(&stmts, values[0].clone());
     let control_doc = format!(
         "Theorem 1's control law (P&I on a strict-feedback system), derived symbolically at compile time:\n\n\
-         `u(x) = −(γ_n + b_n)/λ = {}`\n\n\
-         with α_m = `self.{gains}[m−1]`. Straight-line code, {control_ops} arithmetic operations; \
+         `u(x) = −(γ_n + b_n)/λ`, where `b_m = (α_m/2)·(x_m − φ_{{m−1}}) − φ_{{m−1}}'` (φ_0 = 0, φ' the time \
+         derivative along the open loop, γ and λ as in [`dynamics`](Self::dynamics), φ_m as in \
+         [`virtual_controls`](Self::virtual_controls)), with α_m = `self.{gains}[m−1]`. Written out:\n\n{}\n\n\
+         Every step (γ_i, ϑ_i, λ, each φ_m' and b_m and φ_m, u) in full, shared sub-expressions named once: \
+         [`derivation()`](Self::derivation), or as LaTeX [`derivation_latex()`](Self::derivation_latex).\n\n\
+         Straight-line code, {control_ops} arithmetic operations; \
          no allocation, no panic. Where λ(x) or some ϑ_m(x) vanish the value is not finite: use \
          [`try_control`](Self::try_control) to get an error instead.",
-        formula(g, symbols, t1.control)
+        doc_line("u", g, symbols, t1.control)
     );
 
     // try_control: the law plus its singular values, checked.
@@ -138,7 +143,8 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1
         a
     });
 
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let derivation = write(g, symbols, &super::steps::steps(model, &gains, sf, t1));
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation };
     let methods = quote! {
         #[doc = #virtual_doc]
         #[inline]

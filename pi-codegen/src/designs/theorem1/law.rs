@@ -25,6 +25,10 @@ pub struct Theorem1 {
     pub storage: NodeId,
     /// −α_m/2, the diagonal of A.
     pub diagonal: Vec<NodeId>,
+    /// b_1, …, b_n (for the written derivation).
+    pub b: Vec<NodeId>,
+    /// φ_0', …, φ_{n−1}': each virtual law's time derivative along the open loop.
+    pub phi_dot: Vec<NodeId>,
 }
 
 pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
@@ -41,6 +45,7 @@ pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
     let mut zeta = Vec::with_capacity(n);
     let mut diagonal = Vec::with_capacity(n);
     let mut control = phi;
+    let (mut b, mut phi_dots) = (Vec::with_capacity(n), Vec::with_capacity(n));
     for m in 0..n {
         let x_m = g.symbol(symbols.state(m));
         // The gain symbol stands for α_m/2 (see `model::SymbolKind::Gain`), which is what the
@@ -52,6 +57,8 @@ pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
         let damping = g.mul(half_alpha, zeta_m);
         let phi_dot = lie.of(g, phi);
         let b_m = g.sub(damping, phi_dot);
+        b.push(b_m);
+        phi_dots.push(phi_dot);
         let numerator = g.sum(&[(-1.0, sf.gamma[m]), (-1.0, b_m)]);
         if m + 1 < n {
             phi = g.div(numerator, sf.theta[m]);
@@ -62,5 +69,5 @@ pub fn theorem1(g: &mut Graph, model: &Model, sf: &StrictFeedback) -> Theorem1 {
     }
     let squares: Vec<(f64, NodeId)> = zeta.iter().map(|&z| (0.5, g.powi(z, 2))).collect();
     let storage = g.sum(&squares);
-    Theorem1 { virtual_controls, zeta, control, storage, diagonal }
+    Theorem1 { virtual_controls, zeta, control, storage, diagonal, b, phi_dot: phi_dots }
 }

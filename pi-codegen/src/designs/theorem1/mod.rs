@@ -2,6 +2,7 @@
 
 mod items;
 mod law;
+mod steps;
 mod structure;
 
 use proc_macro2::Span;
