@@ -243,7 +243,10 @@ fn named(pairs: &[(&str, f64)]) -> Vec<(String, f64)> {
 // ---- E2 (magnetic levitation) ----
 
 fn maglev_check(text: &str, sys: &MagLev, x: [f64; 3], u_in: f64) -> Result<(), String> {
+    // E2 also tracks r: its derivation ends with the tracking recursion, checked against `track`.
+    let r = [0.4, -0.3, 0.2, -0.1];
     let mut known = states(&x);
+    known.extend(references(&r));
     known.push(("u".into(), u_in));
     known.extend(gains(&sys.alpha));
     known.extend(named(&[("m_b", sys.m_b), ("g", sys.g), ("r_c", sys.r_c), ("c_c", sys.c_c)]));
@@ -255,7 +258,15 @@ fn maglev_check(text: &str, sys: &MagLev, x: [f64; 3], u_in: f64) -> Result<(), 
     compare(&env, &(0..3).map(|i| (format!("x{}'", i + 1), f[i])).collect::<Vec<_>>())?;
     let env = run(text, &known)?;
     let phi = sys.virtual_controls(&x);
-    compare(&env, &[("φ_1".into(), phi[1]), ("φ_2".into(), phi[2]), ("u".into(), sys.control(&x))])
+    compare(
+        &env,
+        &[
+            ("φ_1".into(), phi[1]),
+            ("φ_2".into(), phi[2]),
+            ("u".into(), sys.control(&x)),
+            ("uʳ".into(), sys.track(&x, &r)),
+        ],
+    )
 }
 
 /// E2 at α = 2 in the paper's printed closed form (examples.md: correct as printed).
@@ -291,6 +302,7 @@ fn e2_text_reproduces_the_generated_law_and_the_paper() {
     assert_eq!(sys.alpha, [2.0; 3]);
     let mut known = gains(&sys.alpha);
     known.extend(named(&[("m_b", sys.m_b), ("g", sys.g), ("r_c", sys.r_c), ("c_c", sys.c_c), ("u", 0.0)]));
+    known.extend(references(&[0.0; 4]));
     for _ in 0..50 {
         let x = random_maglev_state(&mut rng);
         let mut with_x = known.clone();
@@ -324,6 +336,7 @@ fn a_wrong_e2_text_fails_the_check() {
     // The paper's closed form rejects a law with a wrong gain on b_3.
     let mut known = gains(&[2.0, 2.0, 3.0]);
     known.extend(named(&[("m_b", sys.m_b), ("g", sys.g), ("r_c", sys.r_c), ("c_c", sys.c_c), ("u", 0.0)]));
+    known.extend(references(&[0.0; 4]));
     known.extend(states(&x));
     assert!(compare(&run(text, &known).unwrap(), &maglev_paper(&sys, x)).is_err());
 }
@@ -331,21 +344,25 @@ fn a_wrong_e2_text_fails_the_check() {
 // ---- the other Theorem 1 examples ----
 
 #[test]
-fn e1_and_e3_texts_reproduce_the_generated_virtual_laws_and_control() {
+fn e1_and_e3_texts_reproduce_the_generated_virtual_laws_control_and_track() {
     let mut rng = StdRng::seed_from_u64(7);
     let exa2 = Exa2::paper();
     let motor = DcMotor::paper([2.0, 4.0, 8.0]);
     for _ in 0..50 {
         let x: [f64; 3] = [rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)];
+        let r: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
         let mut known = states(&x);
         known.push(("u".into(), 0.0));
+        known.extend(references(&r));
         known.extend(gains(&exa2.alpha));
         let env = run(Exa2::derivation(), &known).unwrap();
         let phi = exa2.virtual_controls(&x);
-        compare(&env, &[("φ_1".into(), phi[1]), ("φ_2".into(), phi[2]), ("u".into(), exa2.control(&x))]).unwrap();
+        let expected = [("φ_1", phi[1]), ("φ_2", phi[2]), ("u", exa2.control(&x)), ("uʳ", exa2.track(&x, &r))];
+        compare(&env, &named(&expected)).unwrap();
 
         let mut known = states(&x);
         known.push(("u".into(), 0.0));
+        known.extend(references(&r));
         known.extend(gains(&motor.alpha));
         let p = [
             ("theta_a", motor.theta_a),
@@ -356,7 +373,8 @@ fn e1_and_e3_texts_reproduce_the_generated_virtual_laws_and_control() {
         known.extend(named(&p));
         let env = run(DcMotor::derivation(), &known).unwrap();
         let phi = motor.virtual_controls(&x);
-        compare(&env, &[("φ_1".into(), phi[1]), ("φ_2".into(), phi[2]), ("u".into(), motor.control(&x))]).unwrap();
+        let expected = [("φ_1", phi[1]), ("φ_2", phi[2]), ("u", motor.control(&x)), ("uʳ", motor.track(&x, &r))];
+        compare(&env, &named(&expected)).unwrap();
     }
 }
 
@@ -670,5 +688,77 @@ fn chain_and_damping_texts_reproduce_their_laws() {
     for latex in [ChainOfThree::derivation_latex(), Forwarding::derivation_latex()] {
         let problems = latex_problems(latex);
         assert!(problems.is_empty(), "{problems:?}\n{latex}");
+    }
+}
+
+// ---- tracking: the `track` law's steps ----
+
+#[pi_system(state = [x1, x2, x3], input = u, gains = alpha, reference = r,
+    dynamics = [x1.sin() + (2.0 + x1.cos()) * x2, x3 - k * x2, (1.0 + x3 * x3) * u])]
+pub struct TrackingChain {
+    pub k: f64,
+    pub alpha: [f64; 3],
+}
+
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2 - r - r.dot(), rate = alpha, reference = r,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+pub struct TrackingRelativeDegree2 {
+    pub alpha: [f64; 2],
+}
+
+#[pi_system(state = [x1, x2], input = u, manifold = x2 + x1 - r, rate = alpha, reference = r,
+    dynamics = [-x1 + x2, x1 * x1 + u])]
+pub struct TrackingManifold {
+    pub alpha: f64,
+}
+
+/// `r`, `r'`, `r''`, … as the text names them.
+fn references(r: &[f64]) -> Vec<(String, f64)> {
+    r.iter().enumerate().map(|(k, v)| (format!("r{}", "'".repeat(k)), *v)).collect()
+}
+
+#[test]
+fn tracking_texts_reproduce_track() {
+    let mut rng = StdRng::seed_from_u64(17);
+    let t1 = TrackingChain { k: 0.7, alpha: [2.0, 4.0, 6.0] };
+    let chain = TrackingRelativeDegree2 { alpha: [3.0, 5.0] };
+    let manifold = TrackingManifold { alpha: 4.0 };
+    for _ in 0..50 {
+        let x: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let r: [f64; 4] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+
+        let mut known = states(&x);
+        known.extend(named(&[("u", 0.0), ("k", t1.k)]));
+        known.extend(gains(&t1.alpha));
+        known.extend(references(&r));
+        let env = run(TrackingChain::derivation(), &known).unwrap();
+        let expected = named(&[("u", t1.control(&x)), ("uʳ", t1.track(&x, &r))]);
+        compare(&env, &expected).unwrap();
+
+        let mut known = states(&x);
+        known.push(("u".into(), 0.0));
+        known.extend(gains(&chain.alpha));
+        known.extend(references(&r));
+        let env = run(TrackingRelativeDegree2::derivation(), &known).unwrap();
+        compare(&env, &named(&[("u", chain.control(&x)), ("uʳ", chain.track(&x, &r))])).unwrap();
+
+        let y = [x[0], x[1]];
+        let mut known = states(&y);
+        known.extend(named(&[("u", 0.0), ("alpha", manifold.alpha)]));
+        known.extend(references(&r[..2]));
+        let env = run(TrackingManifold::derivation(), &known).unwrap();
+        let rr = [r[0], r[1]];
+        compare(&env, &named(&[("u", manifold.control(&y)), ("uʳ", manifold.track(&y, &rr))])).unwrap();
+    }
+    for latex in [
+        TrackingChain::derivation_latex(),
+        TrackingRelativeDegree2::derivation_latex(),
+        TrackingManifold::derivation_latex(),
+    ] {
+        let problems = latex_problems(latex);
+        assert!(problems.is_empty(), "{problems:?}\n{latex}");
+    }
+    if let Some(result) = pdflatex("tracking", TrackingChain::derivation_latex()) {
+        result.unwrap();
     }
 }

@@ -360,3 +360,102 @@ fn sepulchre_storage_rate_is_s_dot_along_the_closed_loop() {
     // Companion: with the damping term −L_gS dropped (u = u0), storage_rate no longer is S'.
     assert!(storage_rate_residual(&s, |x| -x[1]) > 1e-3);
 }
+
+// ---- the chain with a reference (docs/method.md §4, §5) -----------------------------------
+
+/// W2a tracking r: Ψ_1 = x1 + x2 − r − r', so K = 1 + R + 1 = 4 reference values.
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2 - r - r.dot(), rate = alpha, reference = r,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+pub struct W2aTracker {
+    pub alpha: [f64; 2],
+}
+
+/// max |dΨ/dt − AΨ|/scale over 200 (x, t), along the closed loop x' = f(x, track(x, r(t))) with
+/// r = sin(ωt): the stencil runs in t, moving x along the closed-loop field and r exactly.
+fn tracking_residual(s: &W2aTracker, law: impl Fn(&[f64; 3], &[f64; 4]) -> f64) -> f64 {
+    let omega = 1.3;
+    let reference = |t: f64| [(omega * t).sin(), omega * (omega * t).cos(), -omega * omega * (omega * t).sin(), -omega.powi(3) * (omega * t).cos()];
+    let mut r = rng();
+    let a = s.manifold_matrix();
+    let mut worst: f64 = 0.0;
+    for _ in 0..200 {
+        let x: [f64; 3] = cube(&mut r, -2.0, 2.0);
+        let t0: f64 = r.random_range(0.0..10.0);
+        let f = s.dynamics(&x, law(&x, &reference(t0)));
+        let h = 1e-3 * (1.0 + x.iter().map(|v| v * v).sum::<f64>().sqrt()) / f.iter().map(|v| v * v).sum::<f64>().sqrt().max(1.0);
+        let at = |d: f64| s.tracking_manifolds(&core::array::from_fn(|i| x[i] + d * f[i]), &reference(t0 + d));
+        let (p2, p1, m1, m2) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+        let psi = s.tracking_manifolds(&x, &reference(t0));
+        for k in 0..2 {
+            let derivative = (-p2[k] + 8.0 * p1[k] - 8.0 * m1[k] + m2[k]) / (12.0 * h);
+            let want: f64 = (0..2).map(|j| a[k][j] * psi[j]).sum();
+            let scale = 1.0 + (0..2).map(|j| (a[k][j] * psi[j]).abs()).sum::<f64>() + derivative.abs();
+            worst = worst.max((derivative - want).abs() / scale);
+        }
+    }
+    worst
+}
+
+#[test]
+fn the_tracking_chain_obeys_psi_a_psi_along_the_reference() {
+    use pi_runtime::Tracker;
+    let s = W2aTracker { alpha: [8.0, 12.0] };
+    assert_eq!(W2aTracker::REFERENCE_ORDER, 3);
+    assert!(tracking_residual(&s, |x, r| s.track(x, r)) <= 1e-7);
+    // Companion: the regulation law does not track, and the check sees it.
+    assert!(tracking_residual(&s, |x, _| s.control(x)) > 1e-3);
+    let mut r = rng();
+    for _ in 0..50 {
+        let x: [f64; 3] = cube(&mut r, -2.0, 2.0);
+        assert_eq!(s.track(&x, &[0.0; 4]), s.control(&x));
+        let rv: [f64; 4] = cube(&mut r, -1.0, 1.0);
+        assert_eq!(Tracker::try_track(&s, &x, &rv), Ok(s.track(&x, &rv)));
+        // On W2a's own Ψ_1 at r = 0 the regulation chain is W2a's.
+        let w = W2a { alpha: s.alpha };
+        assert_close("regulation", s.control(&x), w.control(&x), 1.0 + w.control(&x).abs(), 1e-13);
+        assert_eq!(s.tracking_manifolds(&x, &[0.0; 4])[0], s.manifolds(&x)[0]);
+    }
+}
+
+// ---- closed loops: Ψ(t) = e^{At}Ψ(0), and the residual dynamics settle -------------------
+
+/// Runs `s` under its own law from `x0` for `duration` (RK4, dt = 1e-3) and returns the worst
+/// |Ψ(x(t)) − e^{At}Ψ(0)| relative to |Ψ(0)|, and ‖x(T)‖. For R = 2, A = [[−a1, 1], [0, −a2]]:
+/// Ψ2(t) = Ψ2(0)e^{−a2 t}, Ψ1(t) = Ψ1(0)e^{−a1 t} + Ψ2(0)(e^{−a2 t} − e^{−a1 t})/(a1 − a2).
+fn run_chain2<S: ManifoldChain<3, 2>>(s: &S, alpha: [f64; 2], x0: [f64; 3], duration: f64) -> (f64, f64) {
+    let (a1, a2) = (alpha[0] / 2.0, alpha[1] / 2.0);
+    let p0 = s.manifolds(&x0);
+    let traj = pi_runtime::simulate::Simulation::new().duration(duration).trajectory(s, s, x0).expect("the run fails");
+    let scale = 1.0 + p0[0].abs() + p0[1].abs();
+    let worst = traj
+        .samples
+        .iter()
+        .map(|sample| {
+            let t = sample.t;
+            let want = [
+                p0[0] * (-a1 * t).exp() + p0[1] * ((-a2 * t).exp() - (-a1 * t).exp()) / (a1 - a2),
+                p0[1] * (-a2 * t).exp(),
+            ];
+            let got = s.manifolds(&sample.x);
+            ((got[0] - want[0]).abs()).max((got[1] - want[1]).abs()) / scale
+        })
+        .fold(0.0, f64::max);
+    (worst, pi_runtime::simulate::norm(&traj.last().expect("samples").x))
+}
+
+#[test]
+fn closed_loops_follow_the_predicted_psi_and_the_residual_dynamics_settle() {
+    // RK4 at dt = 1e-3 on these smooth loops: Ψ stays within ~3e-12 of |Ψ(0)| of the prediction
+    // (measured), so 1e-9 leaves margin.
+    // NT's residual dynamics on Ψ = 0 are z' = (f + g1σ1)/M = −z/M, M = 1 + z + 2z² (rate ≈ 1
+    // near 0); W2a's are x1' = −x1 (x2 = −x1 there). After 20 s both states are below 1e-6.
+    let starts = [[0.5, -0.3, 0.2], [-0.4, 0.4, -0.6], [0.2, 0.1, 1.0], [-0.1, -0.5, 0.3]];
+    let nt = NormalForm::paper();
+    let w2a = W2a::paper();
+    for x0 in starts {
+        let (worst, last) = run_chain2(&nt, nt.alpha, x0, 20.0);
+        assert!(worst <= 1e-9 && last <= 1e-6, "NT from {x0:?}: Ψ off the prediction by {worst:e}, ‖x(20)‖ = {last:e}");
+        let (worst, last) = run_chain2(&w2a, w2a.alpha, x0, 20.0);
+        assert!(worst <= 1e-9 && last <= 1e-6, "W2a from {x0:?}: Ψ off the prediction by {worst:e}, ‖x(20)‖ = {last:e}");
+    }
+}

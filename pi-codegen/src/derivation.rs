@@ -13,7 +13,7 @@ use std::collections::HashMap;
 
 use crate::dag::{Graph, Node, NodeId};
 use crate::model::{Model, SymbolKind, Symbols};
-use crate::pretty::{latex_identifier, Latex, Names, Text};
+use crate::pretty::{latex_identifier, latex_symbol, Latex, Names, Text};
 
 /// A shared sub-expression with at least this many operations gets a name.
 const SHARED_MIN_OPS: usize = 3;
@@ -73,6 +73,15 @@ pub fn input_names(model: &Model) -> (String, String) {
     let u = model.input.to_string();
     let latex = latex_identifier(&u);
     (u, latex)
+}
+
+/// The reference's name (`r`, the r_0 of `reference = r`) in text and in LaTeX; empty when the
+/// model tracks nothing.
+pub fn reference_names(model: &Model) -> (String, String) {
+    match model.symbols.reference(0) {
+        Some(r) => (model.symbols.get(r).name.clone(), latex_symbol(model.symbols.get(r))),
+        None => (String::new(), String::new()),
+    }
 }
 
 /// The last step of every design: the law, named after the input.
@@ -182,7 +191,9 @@ fn distinct_from_symbols(symbols: &Symbols, steps: &[Step]) -> Vec<Step> {
 /// Which nodes get a name: decided bottom-up (children have smaller ids than parents), counting
 /// each sub-expression's operations with named children as single symbols.
 pub struct Plan {
-    named: HashMap<NodeId, bool>,
+    /// Nodes that get a `w_k` when a formula uses them before any step defines them: shared and
+    /// not tiny, or big (a tiny step used early, `sin(x1)` in x1' before γ_1, stays inline).
+    own_name: std::collections::HashSet<NodeId>,
     /// Operations of each node's formula, named children counted as symbols.
     ops: HashMap<NodeId, usize>,
 }
@@ -210,23 +221,28 @@ impl Plan {
         let is_root: std::collections::HashSet<NodeId> = roots.iter().copied().collect();
         let mut ops: HashMap<NodeId, usize> = HashMap::new();
         let mut named: HashMap<NodeId, bool> = HashMap::new();
+        let mut own_name = std::collections::HashSet::new();
         for id in reachable {
             let inner: usize = children(g, id).iter().map(|c| if named[c] { 0 } else { ops[c] }).sum();
             let own = own_ops(g.node(id)) + inner;
             let trivial = matches!(g.node(id), Node::Const(_) | Node::Symbol(_));
             let shared = uses[&id] >= 2 && own >= SHARED_MIN_OPS;
-            named.insert(id, !trivial && (is_root.contains(&id) || shared || own >= LONE_MAX_OPS));
+            let worth_a_name = !trivial && (shared || own >= LONE_MAX_OPS);
+            if worth_a_name {
+                own_name.insert(id);
+            }
+            named.insert(id, worth_a_name || (!trivial && is_root.contains(&id)));
             ops.insert(id, own);
         }
-        Plan { named, ops }
+        Plan { own_name, ops }
     }
 
     fn ops(&self, id: NodeId) -> usize {
         self.ops.get(&id).copied().unwrap_or(0)
     }
 
-    fn named(&self, id: NodeId) -> bool {
-        self.named.get(&id).copied().unwrap_or(false)
+    fn own_name(&self, id: NodeId) -> bool {
+        self.own_name.contains(&id)
     }
 
     fn trivial(&self, g: &Graph, id: NodeId) -> bool {
@@ -308,7 +324,7 @@ impl Writer<'_> {
     /// unnamed children their descendants).
     fn collect_references(&self, id: NodeId, out: &mut Vec<NodeId>) {
         for c in children(self.g, id) {
-            if self.text_names.contains_key(&c) || self.plan.named(c) {
+            if self.text_names.contains_key(&c) || self.plan.own_name(c) {
                 if !out.contains(&c) {
                     out.push(c);
                 }

@@ -57,6 +57,9 @@ pub enum SymbolKind {
     Gain(usize),
     /// α of the manifold form.
     Rate,
+    /// r_k, the k-th time derivative of the reference (method.md §4): r_0 is the name the user
+    /// gave in `reference = r`, r_k (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
+    Reference(usize),
 }
 
 #[derive(Clone, Debug)]
@@ -77,7 +80,8 @@ pub struct Symbols {
 impl Symbols {
     fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
         let id = SymbolId(self.list.len() as u32);
-        if !matches!(kind, SymbolKind::Gain(_)) {
+        // Gains and the reference's derivatives have no name of their own in expressions.
+        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(1..)) {
             self.by_name.insert(name.clone(), id);
         }
         self.list.push(Symbol { name, kind });
@@ -96,7 +100,7 @@ impl Symbols {
     pub fn names(&self) -> Vec<&str> {
         self.list
             .iter()
-            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate))
+            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(1..)))
             .map(|s| s.name.as_str())
             .collect()
     }
@@ -112,6 +116,19 @@ impl Symbols {
     pub fn rate(&self) -> SymbolId {
         self.find_kind(&SymbolKind::Rate).unwrap_or(SymbolId(u32::MAX))
     }
+    /// r_k, if the model has a reference with at least k + 1 values.
+    pub fn reference(&self, k: usize) -> Option<SymbolId> {
+        self.find_kind(&SymbolKind::Reference(k))
+    }
+}
+
+/// The `reference = r` of a tracking controller (method.md §4).
+pub struct Reference {
+    pub name: Ident,
+    /// K, the number of reference values r_0..r_{K−1} the tracking law needs: n + 1 in the
+    /// Theorem 1 form, (highest order used in Φ) + 2 in the manifold form, (highest order used
+    /// in Ψ_1) + R + 1 in the chain.
+    pub values: usize,
 }
 
 /// The validated model of one `#[pi_system]` item.
@@ -122,6 +139,8 @@ pub struct Model {
     pub input: Ident,
     pub dynamics: Vec<Expr>,
     pub form: Form,
+    /// The reference to track, if any: then the law is derived as a tracking law too.
+    pub reference: Option<Reference>,
     pub symbols: Symbols,
 }
 
@@ -141,7 +160,8 @@ impl Model {
     }
 }
 
-const KEYS: [&str; 9] = ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate", "storage", "nominal"];
+const KEYS: [&str; 10] =
+    ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate", "storage", "nominal", "reference"];
 
 /// Builds and validates the model. Returns `None` when errors were recorded in `cx`.
 pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
@@ -251,6 +271,7 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
     }
 
     let form = select_form(cx, &values, attr_span, item.as_ref());
+    let reference_name = reference_name(cx, &values, states.as_deref(), input.as_ref(), item.as_ref(), form.as_ref());
 
     let item = item?;
     let (states, input, dynamics, form) = (states?, input?, dynamics?, form?);
@@ -260,13 +281,68 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         }
         return None;
     }
-    let symbols = fields(cx, &item, scalar, &states, &input, &form)?;
+    let mut symbols = fields(cx, &item, scalar, &states, &input, &form)?;
     if states.len() != dynamics.len() {
         return None;
     }
+    let reference = reference_name.map(|name| {
+        let values = match &form {
+            Form::Manifold { manifold, .. } => crate::lower::reference_order(manifold, &name) + 2,
+            Form::Chain { manifold, order, .. } => crate::lower::reference_order(manifold, &name) + order + 1,
+            // Theorem 1 uses r_0..r_n (and damping, which does not track, derives nothing).
+            Form::StrictFeedback { .. } | Form::Damping { .. } => states.len() + 1,
+        };
+        for k in 0..values {
+            symbols.add(format!("{name}{}", "'".repeat(k)), SymbolKind::Reference(k));
+        }
+        Reference { name, values }
+    });
     // Field problems (recorded in `cx`) do not stop the caller from also checking the
     // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
-    Some(Model { item, scalar, states, input, dynamics, form, symbols })
+    Some(Model { item, scalar, states, input, dynamics, form, reference, symbols })
+}
+
+/// The name of `reference = r`, checked: a single name, unlike every state, the input and
+/// every field (`None` after recording why not, or without the key, so a bad reference is
+/// reported once and not again at every use of its name), with a design that tracks (not
+/// damping).
+fn reference_name(
+    cx: &mut Ctxt,
+    values: &Values,
+    states: Option<&[Ident]>,
+    input: Option<&Ident>,
+    item: Option<&ItemStruct>,
+    form: Option<&Form>,
+) -> Option<Ident> {
+    let (key, value) = values.get("reference")?;
+    let Some(reference) = single_ident(value) else {
+        cx.error_spanned_by(value, "`reference` must be a single name, e.g. `reference = r`: it stands for r(t); write its derivatives in the manifold as `r.dot()`, `r.dot().dot()`, …");
+        return None;
+    };
+    if let Some(s) = states.and_then(|states| states.iter().find(|s| *s == reference)) {
+        let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as state `{s}`: the state is what follows the reference; rename the reference, e.g. `reference = {reference}_ref`"));
+        e.combine(syn::Error::new_spanned(s, format!("state `{s}` declared here")));
+        cx.push(e);
+        return None;
+    }
+    if input == Some(reference) {
+        cx.error_spanned_by(reference, format!("the reference `{reference}` has the same name as the input: rename one of them"));
+        return None;
+    }
+    if let Some(item) = item {
+        if let Some(field) = item.fields.iter().filter_map(|f| f.ident.as_ref()).find(|f| *f == reference) {
+            let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as a field of `{}`: in expressions a name must mean one thing; rename the reference or the field", item.ident));
+            e.combine(syn::Error::new_spanned(field, format!("field `{field}` declared here")));
+            cx.push(e);
+            return None;
+        }
+    }
+    if let Some(Form::Damping { .. }) = form {
+        // Kept (nothing is derived after an error), so its uses in S are not reported again as
+        // unknown names.
+        cx.error_spanned_by(key, "the damping design does not track a reference: `reference` works with Theorem 1 (`gains`) and the manifold designs (`manifold`, with a scalar or `[f64; R]` rate); remove it, or design on a manifold");
+    }
+    Some(reference.clone())
 }
 
 type Values = HashMap<&'static str, (Ident, Expr)>;

@@ -250,7 +250,7 @@ impl Latex<'_> {
 
     fn child(&self, id: NodeId, prec: u8, out: &mut String) {
         match self.names.get(&id) {
-            Some(name) => out.push_str(name),
+            Some(name) => push_base(name, prec, out),
             None => self.node(id, prec, out),
         }
     }
@@ -297,7 +297,7 @@ impl Latex<'_> {
                 if prec > 1 && name.starts_with("\\frac") {
                     let _ = write!(out, "\\left({name}\\right)");
                 } else {
-                    out.push_str(&name);
+                    push_base(&name, prec, out);
                 }
             }
             Node::Sum { constant, terms } => {
@@ -408,6 +408,16 @@ fn reciprocal(g: &Graph, names: &Names, id: NodeId) -> Option<Vec<(NodeId, u32)>
 /// Factors with their (positive) powers.
 type Powers = Vec<(NodeId, u32)>;
 
+/// A name, braced as a power base when it has a superscript of its own (`{b^{r}_{1}}^{2}`, not
+/// the double superscript `b^{r}_{1}^{2}`).
+fn push_base(name: &str, prec: u8, out: &mut String) {
+    if prec > 1 && name.contains('^') {
+        let _ = write!(out, "{{{name}}}");
+    } else {
+        out.push_str(name);
+    }
+}
+
 /// The factors with positive powers and those with negative powers (as positive powers).
 fn split_powers(factors: &[(NodeId, i32)]) -> (Powers, Powers) {
     let numerator = factors.iter().filter(|(_, p)| *p > 0).map(|&(f, p)| (f, p.unsigned_abs())).collect();
@@ -439,6 +449,10 @@ fn latex_function(function: Function) -> &'static str {
 pub fn latex_symbol(symbol: &Symbol) -> String {
     match symbol.kind {
         SymbolKind::Gain(m) => format!("\\frac{{\\alpha_{{{}}}}}{{2}}", m + 1),
+        // `r''` is the reference's second derivative: r^{(2)}.
+        SymbolKind::Reference(k) if k > 0 => {
+            format!("{}^{{({k})}}", latex_identifier(symbol.name.trim_end_matches('\'')))
+        }
         _ => latex_identifier(&symbol.name),
     }
 }
@@ -616,6 +630,20 @@ mod tests {
     }
 
     #[test]
+    fn a_subtracted_sum_is_bracketed() {
+        // k − (x³ − m + k), the inner sum kept nested as in the Theorem 1 recursion (ζ_2 = x_2 − φ_1
+        // with φ_1 shared): without brackets it would read k − x³ − m + k, a different value.
+        let mut g = Graph::new();
+        g.set_flattening(Flattening::Shared);
+        let (x, m, k) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)), g.symbol(SymbolId(2)));
+        let x3 = g.powi(x, 3);
+        let inner = g.sum(&[(1.0, x3), (-1.0, m), (1.0, k)]);
+        let shared_elsewhere = g.mul(inner, x);
+        let e = g.sum(&[(1.0, k), (-1.0, inner), (1.0, shared_elsewhere)]);
+        assert_eq!(formula(&g, &symbols(), e), "k − (−m + k + x³) + x·(−m + k + x³)");
+    }
+
+    #[test]
     fn sums_signs_and_powers() {
         let mut g = Graph::new();
         let (x, m) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)));
@@ -657,7 +685,7 @@ mod tests {
     }
 
     #[test]
-    fn a_subtracted_sum_is_bracketed() {
+    fn a_subtracted_sum_is_bracketed_in_latex_too() {
         let mut g = Graph::new();
         g.set_flattening(Flattening::Shared);
         let (x, m, k) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(1)), g.symbol(SymbolId(2)));

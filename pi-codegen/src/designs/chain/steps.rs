@@ -1,11 +1,13 @@
 //! The named steps of a relative-degree chain derivation, for the generated `derivation()` text.
 
-use super::law::ChainLaw;
-use crate::derivation::{dynamics_steps, input_names, latex_text, law_step, Step};
+use super::law::ChainLaws;
+use crate::derivation::{dynamics_steps, input_names, latex_text, law_step, reference_names, Step};
 use crate::model::Model;
 
-/// Dynamics, Ψ_1 … Ψ_R, the Lie derivatives of Ψ_R, then u: in order of use.
-pub fn steps(model: &Model, rate: &str, law: &ChainLaw) -> Vec<Step> {
+/// Dynamics, Ψ_1 … Ψ_R, the Lie derivatives of Ψ_R, then u: in order of use; with a reference,
+/// the tracking chain on Ψ_1(x, r) after them.
+pub fn steps(model: &Model, rate: &str, laws: &ChainLaws) -> Vec<Step> {
+    let law = &laws.regulation;
     let name = model.item.ident.to_string();
     let r = law.psi.len();
     let (u, u_latex) = input_names(model);
@@ -40,5 +42,32 @@ pub fn steps(model: &Model, rate: &str, law: &ChainLaw) -> Vec<Step> {
     steps.push(Step::define(format!("L_fΨ_{r}"), format!("L_{{f}}\\Psi_{{{r}}}"), law.lie_f));
     steps.push(Step::define(format!("L_gΨ_{r}"), format!("L_{{g}}\\Psi_{{{r}}}"), law.lie_g));
     steps.push(law_step(model, law.control));
+    if let Some(tracking) = &laws.tracking {
+        let (r, r_latex) = reference_names(model);
+        steps.push(Step::heading(
+            format!(
+                "Tracking (docs/method.md §4): the same chain on Ψ_1(x, {r}), where L_f also differentiates \
+                 through the reference ({r}_k' = {r}_(k+1)); ʳ marks its steps, and {u}ʳ is `track`:"
+            ),
+            format!(
+                "Tracking: the same chain on $\\Psi_1(x, {r_latex})$, where $L_f$ also differentiates through the \
+                 reference; ${u_latex}^{{r}}$ is \\texttt{{track}}:"
+            ),
+        ));
+        for (k, &psi) in tracking.psi.iter().enumerate() {
+            steps.push(Step::define(format!("Ψʳ_{}", k + 1), format!("\\Psi^{{r}}_{{{}}}", k + 1), psi));
+        }
+        steps.push(Step::define(
+            format!("L_fΨʳ_{}", tracking.psi.len()),
+            format!("L_{{f}}\\Psi^{{r}}_{{{}}}", tracking.psi.len()),
+            tracking.lie_f,
+        ));
+        steps.push(Step::define(
+            format!("L_gΨʳ_{}", tracking.psi.len()),
+            format!("L_{{g}}\\Psi^{{r}}_{{{}}}", tracking.psi.len()),
+            tracking.lie_g,
+        ));
+        steps.push(Step::define(format!("{u}ʳ"), format!("{u_latex}^{{r}}"), tracking.control));
+    }
     steps
 }

@@ -1,14 +1,15 @@
 //! The named steps of a Theorem 1 derivation, for the generated `derivation()` text.
 
-use super::law::Theorem1;
+use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
-use crate::derivation::{dynamics_steps, input_names, latex_text, law_step, Step};
+use crate::derivation::{dynamics_steps, input_names, latex_text, law_step, reference_names, Step};
 use crate::model::Model;
 
 /// Dynamics, strict-feedback structure, then per level the time derivative φ_{m−1}', b_m and φ_m,
-/// then u: in order of use.
-pub fn steps(model: &Model, gains: &str, sf: &StrictFeedback, t1: &Theorem1) -> Vec<Step> {
+/// then u: in order of use; with a reference, the tracking law's recursion after them.
+pub fn steps(model: &Model, gains: &str, sf: &StrictFeedback, laws: &Laws) -> Vec<Step> {
     let n = model.n();
+    let t1 = &laws.regulation;
     let name = model.item.ident.to_string();
     let mut steps = vec![Step::heading(
         format!(
@@ -42,24 +43,51 @@ pub fn steps(model: &Model, gains: &str, sf: &StrictFeedback, t1: &Theorem1) -> 
          of $\\varphi_m$ along the open loop: $b_m = \\frac{\\alpha_m}{2}(x_m - \\varphi_{m-1}) - \
          \\dot{\\varphi}_{m-1}$, $\\varphi_m = -(\\gamma_m + b_m)/\\vartheta_m$:",
     ));
-    for m in 1..=n {
-        if m > 1 {
-            steps.push(Step::define(
-                format!("φ_{}'", m - 1),
-                format!("\\dot{{\\varphi}}_{{{}}}", m - 1),
-                t1.phi_dot[m - 1],
-            ));
-        }
-        steps.push(Step::indexed("b", "b", m, t1.b[m - 1]));
-        if m < n {
-            steps.push(Step::indexed("φ", "\\varphi", m, t1.virtual_controls[m]));
-        }
-    }
+    steps.extend(recursion(n, t1, "", ""));
     let (u, u_latex) = input_names(model);
     steps.push(Step::heading(
         format!("Control law, {u} = −(γ_n + b_n)/λ:"),
         format!("Control law, ${u_latex} = -(\\gamma_n + b_n)/\\lambda$:"),
     ));
     steps.push(law_step(model, t1.control));
+    if let Some(tracking) = &laws.tracking {
+        let (r, r_latex) = reference_names(model);
+        steps.push(Step::heading(
+            format!(
+                "Tracking (docs/method.md §4): the same recursion from φʳ_0 = {r}, the reference, whose time \
+                 derivatives {r}', {r}'', … are inputs of the law; ʳ marks its steps, and {u}ʳ is `track`:"
+            ),
+            format!(
+                "Tracking: the same recursion from $\\varphi^{{r}}_0 = {r_latex}$, the reference, whose time \
+                 derivatives are inputs of the law; ${u_latex}^{{r}}$ is \\texttt{{track}}:"
+            ),
+        ));
+        steps.extend(recursion(n, tracking, "ʳ", "^{r}"));
+        steps.push(Step::define(format!("{u}ʳ"), format!("{u_latex}^{{r}}"), tracking.control));
+    }
+    steps
+}
+
+/// φ_{m−1}' (the first only when φ_0 is not zero), b_m and φ_m of one recursion, names marked
+/// with `mark`.
+fn recursion(n: usize, t1: &Theorem1, mark: &str, latex_mark: &str) -> Vec<Step> {
+    let mut steps = Vec::new();
+    for m in 1..=n {
+        if m > 1 || !mark.is_empty() {
+            steps.push(Step::define(
+                format!("φ{mark}_{}'", m - 1),
+                format!("\\dot{{\\varphi}}{latex_mark}_{{{}}}", m - 1),
+                t1.phi_dot[m - 1],
+            ));
+        }
+        steps.push(Step::define(format!("b{mark}_{m}"), format!("b{latex_mark}_{{{m}}}"), t1.b[m - 1]));
+        if m < n {
+            steps.push(Step::define(
+                format!("φ{mark}_{m}"),
+                format!("\\varphi{latex_mark}_{{{m}}}"),
+                t1.virtual_controls[m],
+            ));
+        }
+    }
     steps
 }
