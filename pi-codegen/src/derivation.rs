@@ -599,7 +599,7 @@ mod tests {
         }
         let (_, text6, tree6) = sizes[3];
         let (_, text12, tree12) = sizes[6];
-        // Measured: chain-6 4.1 kB, chain-12 52 kB of text (1,020 lines, 866 shared names), where u
+        // Measured: chain-6 4.1 kB, chain-12 52 kB of text (1,008 lines, 854 shared names), where u
         // written out as a tree has 1.9e4 and 9.1e9 nodes (≈ 3.4 bytes per node printed: ~31 GB).
         assert!(text12 <= 200_000, "chain-12 derivation is {text12} bytes");
         assert!((text12 as f64) <= 20.0 * text6 as f64, "chain-12 / chain-6 = {}", text12 as f64 / text6 as f64);
