@@ -14,6 +14,7 @@
 
 mod ctxt;
 mod dag;
+mod derivation;
 mod designs;
 mod diff;
 mod emit;
@@ -74,6 +75,16 @@ impl Derivation {
     /// Arithmetic operations and function calls in the emitted `control`.
     pub fn control_op_count(&self) -> usize {
         self.emitted.control_ops
+    }
+
+    /// What the generated `derivation()` returns: the design's steps as plain text.
+    pub fn derivation_text(&self) -> &str {
+        &self.emitted.derivation.text
+    }
+
+    /// What the generated `derivation_latex()` returns.
+    pub fn derivation_latex(&self) -> &str {
+        &self.emitted.derivation.latex
     }
 
     /// Arithmetic operations and function calls in the emitted `track`, for a system with a
