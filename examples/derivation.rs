@@ -18,9 +18,13 @@ pub fn document(title: &str, body: &str) -> String {
     )
 }
 
-/// Where the example writes the document.
+/// Where the example writes the document: `<workspace>/target/derivation/maglev.tex`.
 pub fn tex_path() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/derivation/maglev.tex")
+    // The gallery's manifest is examples/Cargo.toml, the tests' the root one: the workspace root
+    // is the nearest directory with the lock file.
+    let manifest_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = manifest_dir.ancestors().find(|d| d.join("Cargo.lock").is_file()).unwrap_or(manifest_dir);
+    root.join("target/derivation/maglev.tex")
 }
 
 pub fn main() -> std::io::Result<()> {
