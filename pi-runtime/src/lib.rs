@@ -39,7 +39,9 @@ pub mod check;
 mod error;
 pub mod integrate;
 pub mod invariance;
+pub mod reference;
 pub mod simulate;
+pub mod tracking;
 mod traits;
 
 pub use error::ControlError;

@@ -1,0 +1,1138 @@
+//! Tracking runs: a [`Tracker`] making a [`Plant`] follow a [`Reference`], how well it did
+//! ([`TrackingSummary`]), and the identities that check the generated tracking law
+//! (docs/method.md §4).
+//!
+//! A run is configured by the same [`Simulation`] as a regulation run (integrator, step,
+//! duration, every-stage or zero-order-hold input, saturation) and started through the
+//! [`TrackingRun`] extension trait. With the input re-evaluated at every integrator stage, the
+//! reference is evaluated at that stage's own time, so the closed loop integrated is exactly the
+//! non-autonomous `x' = f(x, k(x, r(t)))` of the theory at the integrator's full order; under a
+//! zero-order hold the reference is sampled with the state at `t = j · period`, as firmware does.
+//! Samples go to a callback, nothing is allocated: this runs in `no_std`. With `std`,
+//! [`TrackingTrajectory`] collects the samples and writes CSV with the reference and the error.
+//!
+//! The checks take the generated `tracking_zeta`/`zeta_matrix` (Theorem 1 form) or
+//! `tracking_manifold` (manifold form) as closures and test, at any state and reference values,
+//! the closed-loop identities `ζ' = A(x)ζ` and `Φ' = −(α/2)Φ`, differentiating along the closed
+//! loop with `r_k' = r_{k+1}` by finite differences: independent of the derivation.
+//!
+//! ```
+//! use pi_runtime::{ControlError, Plant, Tracker};
+//! use pi_runtime::reference::Sine;
+//! use pi_runtime::simulate::Simulation;
+//! use pi_runtime::tracking::{TrackingRun, TrackingSummary};
+//!
+//! // A double integrator x1' = x2, x2' = u following r = sin t: the Theorem 1 law with
+//! // α = (2, 2) by hand (docs/method.md §4): ζ1 = x1 − r0, ζ2 = x2 − r1 + ζ1, u = r2 − (x2 − r1) − ζ2.
+//! struct DoubleIntegrator;
+//! impl Plant<2> for DoubleIntegrator {
+//!     fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] { [x[1], u] }
+//! }
+//! struct Law;
+//! impl Tracker<2, 3> for Law {
+//!     fn track(&self, x: &[f64; 2], r: &[f64; 3]) -> f64 {
+//!         let z1 = x[0] - r[0];
+//!         let z2 = x[1] - (r[1] - z1);
+//!         r[2] - (x[1] - r[1]) - z2
+//!     }
+//!     fn try_track(&self, x: &[f64; 2], r: &[f64; 3]) -> Result<f64, ControlError> { Ok(self.track(x, r)) }
+//! }
+//!
+//! let sim = Simulation::new().dt(1e-3).duration(20.0);
+//! let mut summary = TrackingSummary::new(10.0, 1e-6);
+//! sim.run_tracking(&DoubleIntegrator, &Law, &Sine::new(1.0, 1.0, 0.0, 0.0), [1.0, 0.0], |s| summary.observe(s))?;
+//! assert!(summary.max_abs_error() < 1e-3);      // |e| over t ≥ 10
+//! assert!(summary.tube_entry_time().unwrap() < 20.0);
+//! # Ok::<(), pi_runtime::tracking::TrackingError<2>>(())
+//! ```
+
+// NaN must fail range checks, hence `!(a <= b)`; `%` rather than `is_multiple_of` for the
+// crate's rust-version (1.80).
+#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_is_multiple_of)]
+
+use core::cell::Cell;
+use core::fmt;
+use core::ops::ControlFlow;
+
+use crate::check::CheckError;
+use crate::integrate::Integrator;
+use crate::reference::Reference;
+use crate::simulate::{InputUpdate, Outcome, Sample, SimErrorKind, Simulation};
+use crate::{Plant, Tracker};
+
+/// One recorded instant of a tracking run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackingSample<const N: usize, const K: usize> {
+    /// Time.
+    pub t: f64,
+    /// State at `t`.
+    pub x: [f64; N],
+    /// Input applied from `t` on (after saturation; the held value under zero-order hold).
+    pub u: f64,
+    /// The reference values `[r_0, …, r_{K−1}]` at `t` (the true reference at `t`, also under a
+    /// zero-order hold, so that [`Self::error`] is the error the plant really has).
+    pub r: [f64; K],
+}
+
+impl<const N: usize, const K: usize> TrackingSample<N, K> {
+    /// The tracking error `e = x_1 − r_0`.
+    pub fn error(&self) -> f64 {
+        self.x[0] - self.r[0]
+    }
+    /// The plain simulation sample (time, state, input).
+    pub fn sample(&self) -> Sample<N> {
+        Sample {
+            t: self.t,
+            x: self.x,
+            u: self.u,
+        }
+    }
+}
+
+/// Why a tracking run failed: a simulation failure, or a reference value that is not finite.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TrackingErrorKind {
+    /// What a regulation run can report: bad configuration, the tracker's `try_track` error
+    /// (as [`SimErrorKind::Control`]), a non-finite input or state.
+    Simulation(SimErrorKind),
+    /// The reference returned NaN or an infinity for `r_order`.
+    NonFiniteReference {
+        /// k of the offending `r_k`.
+        order: usize,
+        /// The time at which it was evaluated (a stage time in every-stage mode).
+        at: f64,
+    },
+}
+
+/// A failed tracking run: when, at which state, and why.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackingError<const N: usize> {
+    /// Start time of the integration step that failed (0 for a bad initial state or config).
+    pub t: f64,
+    /// The last state known to be finite: the state at `t`.
+    pub x: [f64; N],
+    /// What went wrong.
+    pub kind: TrackingErrorKind,
+}
+
+impl fmt::Display for TrackingErrorKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TrackingErrorKind::Simulation(kind) => kind.fmt(f),
+            TrackingErrorKind::NonFiniteReference { order, at } => {
+                write!(f, "the reference returned a non-finite r_{order} at t = {at}")
+            }
+        }
+    }
+}
+
+impl<const N: usize> fmt::Display for TrackingError<N> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} (at t = {}, from x = {:?})", self.kind, self.t, self.x)
+    }
+}
+
+impl<const N: usize> core::error::Error for TrackingError<N> {}
+
+/// `ceil(r)` as a count, treating values within 1e-9 (relative) of an integer as that integer
+/// (`1.0 / 1e-4` is 10 000 steps, not 10 001): the step counting of [`Simulation`].
+fn round_up_count(r: f64) -> usize {
+    let n = libm::round(r);
+    let close = libm::fabs(r - n) <= 1e-9 * if n > 1.0 { n } else { 1.0 };
+    let n = if close { n } else { libm::ceil(r) };
+    if n >= 1.0 {
+        n as usize
+    } else if r > 0.0 {
+        1
+    } else {
+        0
+    }
+}
+
+/// The largest number of right-hand-side evaluations per step a tracking run supports.
+const MAX_STAGES: usize = 16;
+
+/// The stage-time offsets `c_i h` of one step of `integrator`, in the order it evaluates `f`.
+///
+/// Found by integrating the clock `τ' = 1` from τ = 0: an explicit Runge–Kutta method evaluates
+/// stage i at `τ = c_i h` exactly, and it evaluates its stages in the same order whatever the
+/// dimension, so stage i of the plant's step happens at `t + c_i h`.
+fn stage_offsets<I: Integrator>(integrator: &I, h: f64) -> Result<([f64; MAX_STAGES], usize), &'static str> {
+    let offsets: [Cell<f64>; MAX_STAGES] = core::array::from_fn(|_| Cell::new(0.0));
+    let calls = Cell::new(0usize);
+    integrator.step(
+        |tau: &[f64; 1]| {
+            let i = calls.get();
+            if i < MAX_STAGES {
+                offsets[i].set(tau[0]);
+            }
+            calls.set(i + 1);
+            [1.0]
+        },
+        &[0.0],
+        h,
+    );
+    if calls.get() > MAX_STAGES {
+        return Err("the integrator has more stages than a tracking run supports (16)");
+    }
+    Ok((offsets.map(|c| c.get()), calls.get()))
+}
+
+/// Tracking runs on a [`Simulation`]: `sim.run_tracking(&plant, &tracker, &reference, x0, …)`.
+///
+/// The callback sees every integration step (the simulation's `sample_every` applies to
+/// regulation runs only; a callback that wants fewer samples skips them itself).
+pub trait TrackingRun {
+    /// Runs the tracking loop from `x0`, calling `on_sample` after every step; see
+    /// [`Self::run_tracking_until`] for a callback that can stop the run.
+    fn run_tracking<const N: usize, const K: usize, P, T, R, F>(
+        &self,
+        plant: &P,
+        tracker: &T,
+        reference: &R,
+        x0: [f64; N],
+        mut on_sample: F,
+    ) -> Result<Outcome<N>, TrackingError<N>>
+    where
+        P: Plant<N> + ?Sized,
+        T: Tracker<N, K> + ?Sized,
+        R: Reference<K> + ?Sized,
+        F: FnMut(&TrackingSample<N, K>),
+    {
+        self.run_tracking_until(plant, tracker, reference, x0, |s| {
+            on_sample(s);
+            ControlFlow::Continue(())
+        })
+    }
+
+    /// Runs the tracking loop from `x0`; `on_sample` may return `ControlFlow::Break(())` to stop.
+    ///
+    /// Allocates nothing. The tracker is called through `try_track`; its error, a non-finite
+    /// input, state or reference value ends the run with a [`TrackingError`].
+    fn run_tracking_until<const N: usize, const K: usize, P, T, R, F>(
+        &self,
+        plant: &P,
+        tracker: &T,
+        reference: &R,
+        x0: [f64; N],
+        on_sample: F,
+    ) -> Result<Outcome<N>, TrackingError<N>>
+    where
+        P: Plant<N> + ?Sized,
+        T: Tracker<N, K> + ?Sized,
+        R: Reference<K> + ?Sized,
+        F: FnMut(&TrackingSample<N, K>) -> ControlFlow<()>;
+
+    /// Runs the tracking loop and collects every sample into a [`TrackingTrajectory`].
+    #[cfg(feature = "std")]
+    fn tracking_trajectory<const N: usize, const K: usize, P, T, R>(
+        &self,
+        plant: &P,
+        tracker: &T,
+        reference: &R,
+        x0: [f64; N],
+    ) -> Result<TrackingTrajectory<N, K>, TrackingError<N>>
+    where
+        P: Plant<N> + ?Sized,
+        T: Tracker<N, K> + ?Sized,
+        R: Reference<K> + ?Sized,
+    {
+        let (traj, result) = self.record_tracking(plant, tracker, reference, x0, 1);
+        result.map(|_| traj)
+    }
+
+    /// Like [`Self::tracking_trajectory`], keeping every `stride`-th step (and the last sample),
+    /// and the samples recorded before a failure.
+    #[cfg(feature = "std")]
+    fn record_tracking<const N: usize, const K: usize, P, T, R>(
+        &self,
+        plant: &P,
+        tracker: &T,
+        reference: &R,
+        x0: [f64; N],
+        stride: usize,
+    ) -> (TrackingTrajectory<N, K>, Result<Outcome<N>, TrackingError<N>>)
+    where
+        P: Plant<N> + ?Sized,
+        T: Tracker<N, K> + ?Sized,
+        R: Reference<K> + ?Sized,
+    {
+        let mut traj = TrackingTrajectory::new();
+        let (mut k, mut last) = (0usize, None);
+        let result = self.run_tracking(plant, tracker, reference, x0, |s| {
+            if k % stride.max(1) == 0 {
+                traj.push(*s);
+            }
+            last = Some(*s);
+            k += 1;
+        });
+        if let Some(s) = last {
+            if traj.last() != Some(&s) {
+                traj.push(s);
+            }
+        }
+        (traj, result)
+    }
+}
+
+/// Integrators are unit types; the run builds its own (`Simulation` keeps its integrator private).
+impl<I: Integrator + Default> TrackingRun for Simulation<I> {
+    fn run_tracking_until<const N: usize, const K: usize, P, T, R, F>(
+        &self,
+        plant: &P,
+        tracker: &T,
+        reference: &R,
+        x0: [f64; N],
+        mut on_sample: F,
+    ) -> Result<Outcome<N>, TrackingError<N>>
+    where
+        P: Plant<N> + ?Sized,
+        T: Tracker<N, K> + ?Sized,
+        R: Reference<K> + ?Sized,
+        F: FnMut(&TrackingSample<N, K>) -> ControlFlow<()>,
+    {
+        let fail = |t: f64, x: [f64; N], kind| Err(TrackingError { t, x, kind });
+        let sim_fail = |t: f64, x: [f64; N], kind| fail(t, x, TrackingErrorKind::Simulation(kind));
+        let integrator = I::default();
+        let (dt, duration, saturation) = (self.get_dt(), self.get_duration(), self.get_saturation());
+        // The checks and step counting of `Simulation::run_until`.
+        let config = |what| sim_fail(0.0, x0, SimErrorKind::InvalidConfig(what));
+        if !(dt.is_finite() && dt > 0.0) {
+            return config("dt must be finite and > 0");
+        }
+        if !(duration.is_finite() && duration >= 0.0) {
+            return config("duration must be finite and >= 0");
+        }
+        if let Some((lo, hi)) = saturation {
+            if !(lo <= hi) {
+                return config("saturation needs low <= high (and no NaN)");
+            }
+        }
+        let (h, per_hold, zoh) = match self.get_input() {
+            InputUpdate::EveryStage => (dt, 1usize, false),
+            InputUpdate::ZeroOrderHold { period } => {
+                if !(period.is_finite() && period > 0.0) {
+                    return config("the control period must be finite and > 0");
+                }
+                let k = round_up_count(period / dt);
+                (period / k as f64, k, true)
+            }
+        };
+        let n_steps = round_up_count(duration / h);
+        let (offsets, stages) = match stage_offsets(&integrator, h) {
+            Ok(o) => o,
+            Err(what) => return config(what),
+        };
+        if let Some(index) = x0.iter().position(|v| !v.is_finite()) {
+            return sim_fail(0.0, x0, SimErrorKind::NonFiniteState { index });
+        }
+        let peak = Cell::new(0.0f64);
+        let saturated = Cell::new(false);
+        let reference_at = |t: f64| -> Result<[f64; K], TrackingErrorKind> {
+            let r = reference.at(t);
+            match r.iter().position(|v| !v.is_finite()) {
+                Some(order) => Err(TrackingErrorKind::NonFiniteReference { order, at: t }),
+                None => Ok(r),
+            }
+        };
+        // The input law: try_track, finiteness check, saturation, bookkeeping.
+        let input = |x: &[f64; N], r: &[f64; K]| -> Result<f64, TrackingErrorKind> {
+            let u = tracker
+                .try_track(x, r)
+                .map_err(|e| TrackingErrorKind::Simulation(SimErrorKind::Control(e)))?;
+            if !u.is_finite() {
+                return Err(TrackingErrorKind::Simulation(SimErrorKind::NonFiniteInput { value: u }));
+            }
+            let u = match saturation {
+                Some((lo, hi)) if u < lo || u > hi => {
+                    saturated.set(true);
+                    if u < lo {
+                        lo
+                    } else {
+                        hi
+                    }
+                }
+                _ => u,
+            };
+            peak.set(peak.get().max(libm::fabs(u)));
+            Ok(u)
+        };
+        let mut x = x0;
+        let mut held = 0.0;
+        let mut stopped_early = false;
+        let mut last;
+        let mut k = 0usize;
+        loop {
+            let t = k as f64 * h;
+            let r = match reference_at(t) {
+                Ok(r) => r,
+                Err(kind) => return fail(t, x, kind),
+            };
+            // The input applied on [t, t + h) (every stage: the one of the first stage).
+            if !zoh || k % per_hold == 0 {
+                held = match input(&x, &r) {
+                    Ok(u) => u,
+                    Err(kind) => return fail(t, x, kind),
+                };
+            }
+            let sample = TrackingSample { t, x, u: held, r };
+            last = sample.sample();
+            if on_sample(&sample).is_break() {
+                stopped_early = k < n_steps;
+                break;
+            }
+            if k == n_steps {
+                break;
+            }
+            let failure: Cell<Option<TrackingErrorKind>> = Cell::new(None);
+            let stage = Cell::new(0usize);
+            let next = if zoh {
+                integrator.step(|x: &[f64; N]| plant.dynamics(x, held), &x, h)
+            } else {
+                integrator.step(
+                    |x: &[f64; N]| {
+                        let i = stage.get();
+                        stage.set(i + 1);
+                        let at = t + offsets[if i < stages { i } else { stages - 1 }];
+                        match reference_at(at).and_then(|r| input(x, &r)) {
+                            Ok(u) => plant.dynamics(x, u),
+                            Err(kind) => {
+                                if failure.get().is_none() {
+                                    failure.set(Some(kind));
+                                }
+                                [f64::NAN; N]
+                            }
+                        }
+                    },
+                    &x,
+                    h,
+                )
+            };
+            if let Some(kind) = failure.get() {
+                return fail(t, x, kind);
+            }
+            if let Some(index) = next.iter().position(|v| !v.is_finite()) {
+                return sim_fail(t, x, SimErrorKind::NonFiniteState { index });
+            }
+            x = next;
+            k += 1;
+        }
+        Ok(Outcome {
+            last,
+            steps: k,
+            step: h,
+            peak_abs_u: peak.get(),
+            saturated: saturated.get(),
+            stopped_early,
+        })
+    }
+}
+
+/// How well a run tracked: `max |e|` and the RMS of `e = x_1 − r_0` over the samples with
+/// `t ≥ after` (the transient excluded), and the time from which `|e| ≤ tube` holds to the end.
+///
+/// Feed it every sample ([`Self::observe`]). The RMS is the mean over samples, i.e. the time RMS
+/// for the equally spaced samples of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackingSummary {
+    after: f64,
+    tube: f64,
+    max_abs_error: f64,
+    max_abs_error_at: f64,
+    sum_of_squares: f64,
+    counted: usize,
+    entered: Option<f64>,
+    last_abs_error: f64,
+}
+
+impl TrackingSummary {
+    /// Statistics over `t ≥ after`; the tube `|e| ≤ tube`.
+    pub fn new(after: f64, tube: f64) -> Self {
+        TrackingSummary {
+            after,
+            tube,
+            max_abs_error: 0.0,
+            max_abs_error_at: f64::NAN,
+            sum_of_squares: 0.0,
+            counted: 0,
+            entered: None,
+            last_abs_error: f64::INFINITY,
+        }
+    }
+    /// Records one sample.
+    pub fn observe<const N: usize, const K: usize>(&mut self, s: &TrackingSample<N, K>) {
+        self.observe_error(s.t, s.error());
+    }
+    /// Records the error `e` at time `t` (for runs not made by [`TrackingRun`]).
+    pub fn observe_error(&mut self, t: f64, e: f64) {
+        let a = libm::fabs(e);
+        self.last_abs_error = a;
+        if a <= self.tube {
+            if self.entered.is_none() {
+                self.entered = Some(t);
+            }
+        } else {
+            self.entered = None; // also for NaN
+        }
+        if t >= self.after {
+            if !(a <= self.max_abs_error) {
+                self.max_abs_error = a;
+                self.max_abs_error_at = t;
+            }
+            self.sum_of_squares += e * e;
+            self.counted += 1;
+        }
+    }
+    /// `max |e|` over the samples with `t ≥ after` (0 before any).
+    pub fn max_abs_error(&self) -> f64 {
+        self.max_abs_error
+    }
+    /// When [`Self::max_abs_error`] occurred (NaN before any sample with `t ≥ after`).
+    pub fn max_abs_error_at(&self) -> f64 {
+        self.max_abs_error_at
+    }
+    /// `sqrt(mean e²)` over the samples with `t ≥ after` (NaN before any).
+    pub fn rms_error(&self) -> f64 {
+        if self.counted == 0 {
+            f64::NAN
+        } else {
+            libm::sqrt(self.sum_of_squares / self.counted as f64)
+        }
+    }
+    /// The time of the first sample of the final stretch with `|e| ≤ tube`; `None` if the last
+    /// sample is outside the tube.
+    pub fn tube_entry_time(&self) -> Option<f64> {
+        self.entered
+    }
+    /// |e| at the last sample (infinite before any).
+    pub fn last_abs_error(&self) -> f64 {
+        self.last_abs_error
+    }
+    /// The `after` of [`Self::new`].
+    pub fn after(&self) -> f64 {
+        self.after
+    }
+    /// The tube radius.
+    pub fn tube(&self) -> f64 {
+        self.tube
+    }
+}
+
+/// `d/ds g(s)` at s = 0 by Richardson-extrapolated central differences with step `h`:
+/// truncation O(h⁴), rounding about 3ε|g|/h (the scheme of [`crate::check`]).
+fn derivative<const M: usize>(g: impl Fn(f64) -> [f64; M], h: f64) -> [f64; M] {
+    let (p1, m1, p2, m2) = (g(h), g(-h), g(0.5 * h), g(-0.5 * h));
+    core::array::from_fn(|i| (8.0 * (p2[i] - m2[i]) - (p1[i] - m1[i])) / (6.0 * h))
+}
+
+/// `d/dt q(x, r)` along the tracking closed loop at `(x, r)`: the derivative in the direction
+/// `(f(x, k(x, r)), [r_1, …, r_{K−1}, 0])`, i.e. with `r_k' = r_{k+1}`. `q` must not depend on
+/// `r_{K−1}`, whose rate the K values do not give (true of ζ and of Φ: the law uses one more
+/// derivative of r than they do). The step is `2^{-10} · max(1, ‖(x, r)‖)` in `(x, r)`-space.
+fn rate_along_loop<const N: usize, const K: usize, const M: usize, P, T>(
+    plant: &P,
+    tracker: &T,
+    q: impl Fn(&[f64; N], &[f64; K]) -> [f64; M],
+    x: &[f64; N],
+    r: &[f64; K],
+) -> Result<[f64; M], CheckError>
+where
+    P: Plant<N> + ?Sized,
+    T: Tracker<N, K> + ?Sized,
+{
+    if x.iter().chain(r).any(|v| !v.is_finite()) {
+        return Err(CheckError::NonFinite);
+    }
+    let u = tracker.try_track(x, r)?;
+    let dx = plant.dynamics(x, u);
+    let dr: [f64; K] = core::array::from_fn(|k| if k + 1 < K { r[k + 1] } else { 0.0 });
+    let sq = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>();
+    let speed = libm::sqrt(sq(&dx) + sq(&dr));
+    if !speed.is_finite() {
+        return Err(CheckError::NonFinite);
+    }
+    if speed == 0.0 {
+        return Ok([0.0; M]);
+    }
+    let size = libm::sqrt(sq(x) + sq(r));
+    let h = (if size > 1.0 { size } else { 1.0 }) / 1024.0 / speed;
+    Ok(derivative(
+        |s| {
+            let xs: [f64; N] = core::array::from_fn(|i| x[i] + s * dx[i]);
+            let rs: [f64; K] = core::array::from_fn(|k| r[k] + s * dr[k]);
+            q(&xs, &rs)
+        },
+        h,
+    ))
+}
+
+/// `|a − b| / (1 + |a| + |b|)`: relative for large values, absolute near zero.
+fn scaled_gap(a: f64, b: f64) -> Result<f64, CheckError> {
+    let g = libm::fabs(a - b) / (1.0 + libm::fabs(a) + libm::fabs(b));
+    if g.is_finite() {
+        Ok(g)
+    } else {
+        Err(CheckError::NonFinite)
+    }
+}
+
+/// Residual of the Theorem 1 tracking identity `ζ' = A(x)ζ` at state `x` and reference values
+/// `r` (docs/method.md §4): `max_i |ζ'_i − (Aζ)_i| / (1 + |ζ'_i| + |(Aζ)_i|)`.
+///
+/// `zeta` is the generated `tracking_zeta` (ζ_1 = x_1 − r_0), `a` the generated `zeta_matrix(x)`;
+/// ζ' is the finite-difference rate of `zeta` along the closed loop under `tracker` with
+/// `r_k' = r_{k+1}`, so the check is independent of the derivation. Its accuracy is about
+/// `ε^{4/5} ≈ 3e-13` times the problem's scale, plus the O(h⁴) curvature term: well below 1e-6
+/// for a correct law, while a missing reference term leaves a residual of the size of that term.
+///
+/// ```
+/// # use pi_runtime::{ControlError, Plant, Tracker};
+/// use pi_runtime::tracking::tracking_zeta_residual;
+/// # struct DoubleIntegrator;
+/// # impl Plant<2> for DoubleIntegrator {
+/// #     fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] { [x[1], u] }
+/// # }
+/// # struct Law;
+/// # impl Tracker<2, 3> for Law {
+/// #     fn track(&self, x: &[f64; 2], r: &[f64; 3]) -> f64 {
+/// #         let z1 = x[0] - r[0];
+/// #         r[2] - (x[1] - r[1]) - (x[1] - r[1] + z1)
+/// #     }
+/// #     fn try_track(&self, x: &[f64; 2], r: &[f64; 3]) -> Result<f64, ControlError> { Ok(self.track(x, r)) }
+/// # }
+/// // x1' = x2, x2' = u with α = (2, 2): ζ1 = x1 − r0, ζ2 = x2 − (r1 − ζ1), A = [[−1, 1], [0, −1]].
+/// let zeta = |x: &[f64; 2], r: &[f64; 3]| [x[0] - r[0], x[1] - r[1] + x[0] - r[0]];
+/// let a = [[-1.0, 1.0], [0.0, -1.0]];
+/// let res = tracking_zeta_residual(&DoubleIntegrator, &Law, zeta, &a, &[0.3, -1.2], &[1.0, 0.5, -2.0])?;
+/// assert!(res < 1e-9);
+/// # Ok::<(), pi_runtime::check::CheckError>(())
+/// ```
+pub fn tracking_zeta_residual<const N: usize, const K: usize, P, T, Z>(
+    plant: &P,
+    tracker: &T,
+    zeta: Z,
+    a: &[[f64; N]; N],
+    x: &[f64; N],
+    r: &[f64; K],
+) -> Result<f64, CheckError>
+where
+    P: Plant<N> + ?Sized,
+    T: Tracker<N, K> + ?Sized,
+    Z: Fn(&[f64; N], &[f64; K]) -> [f64; N],
+{
+    let dz = rate_along_loop(plant, tracker, &zeta, x, r)?;
+    let z = zeta(x, r);
+    let mut worst = 0.0f64;
+    for i in 0..N {
+        let az: f64 = (0..N).map(|j| a[i][j] * z[j]).sum();
+        worst = worst.max(scaled_gap(dz[i], az)?);
+    }
+    Ok(worst)
+}
+
+/// Residual of the manifold-form tracking identity `Φ' = −(α/2)Φ` at `(x, r)`
+/// (docs/method.md §4): `|Φ' + (α/2)Φ| / (1 + |Φ'| + (α/2)|Φ|)`, Φ' being the finite-difference
+/// rate of `phi` (the generated `tracking_manifold`) along the closed loop with `r_k' = r_{k+1}`.
+/// Accuracy as for [`tracking_zeta_residual`].
+pub fn tracking_manifold_residual<const N: usize, const K: usize, P, T, F>(
+    plant: &P,
+    tracker: &T,
+    phi: F,
+    alpha: f64,
+    x: &[f64; N],
+    r: &[f64; K],
+) -> Result<f64, CheckError>
+where
+    P: Plant<N> + ?Sized,
+    T: Tracker<N, K> + ?Sized,
+    F: Fn(&[f64; N], &[f64; K]) -> f64,
+{
+    let [dphi] = rate_along_loop(plant, tracker, |x, r| [phi(x, r)], x, r)?;
+    scaled_gap(dphi, -0.5 * alpha * phi(x, r))
+}
+
+/// Follows `Φ(x(t), r(t))` along a run and compares it with `Φ(t₀) e^{−α(t−t₀)/2}`, t₀ the first
+/// observed time: under the manifold-form tracking law the two are equal (docs/method.md §4).
+///
+/// The deviation is reported relative to `|Φ(t₀)|` (dominated by the early part of the run) and
+/// relative to `max(|Φ_ref(t)|, floor)`: once `Φ_ref` has decayed to the rounding level of the
+/// state, only an absolute `floor` makes sense (choose it from the size of Φ's terms, e.g.
+/// `1e3 · ε · Σ|terms|`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ManifoldDecay {
+    alpha: f64,
+    floor: f64,
+    start: Option<(f64, f64)>,
+    max_vs_phi0: f64,
+    max_relative: f64,
+    max_relative_at: f64,
+}
+
+impl ManifoldDecay {
+    /// For the rate `alpha` of `Φ' = −(α/2)Φ` and an absolute `floor` of the relative deviation.
+    pub fn new(alpha: f64, floor: f64) -> Self {
+        ManifoldDecay {
+            alpha,
+            floor,
+            start: None,
+            max_vs_phi0: 0.0,
+            max_relative: 0.0,
+            max_relative_at: f64::NAN,
+        }
+    }
+    /// Records `Φ` at time `t` (times increasing). A non-finite Φ makes both deviations infinite.
+    pub fn observe(&mut self, t: f64, phi: f64) {
+        let (t0, phi0) = *self.start.get_or_insert((t, phi));
+        let reference = phi0 * libm::exp(-0.5 * self.alpha * (t - t0));
+        let gap = libm::fabs(phi - reference);
+        let gap = if gap.is_finite() { gap } else { f64::INFINITY };
+        let vs0 = gap / libm::fabs(phi0).max(self.floor);
+        let rel = gap / libm::fabs(reference).max(self.floor);
+        if gap > 0.0 {
+            self.max_vs_phi0 = self.max_vs_phi0.max(vs0);
+            if !(rel <= self.max_relative) {
+                self.max_relative = rel;
+                self.max_relative_at = t;
+            }
+        }
+    }
+    /// Largest `|Φ(t) − Φ_ref(t)| / max(|Φ(t₀)|, floor)`.
+    pub fn max_deviation_vs_phi0(&self) -> f64 {
+        self.max_vs_phi0
+    }
+    /// Largest `|Φ(t) − Φ_ref(t)| / max(|Φ_ref(t)|, floor)`.
+    pub fn max_relative_deviation(&self) -> f64 {
+        self.max_relative
+    }
+    /// When [`Self::max_relative_deviation`] occurred.
+    pub fn max_relative_deviation_at(&self) -> f64 {
+        self.max_relative_at
+    }
+    /// `(t₀, Φ(t₀))`, once a sample was observed.
+    pub fn start(&self) -> Option<(f64, f64)> {
+        self.start
+    }
+}
+
+#[cfg(feature = "std")]
+pub use self::trajectory::TrackingTrajectory;
+
+#[cfg(feature = "std")]
+mod trajectory {
+    use super::TrackingSample;
+    use std::io::{self, Write};
+    use std::vec::Vec;
+
+    /// Samples of one tracking run, in time order (`std` only); CSV with the reference and error.
+    #[derive(Debug, Clone, Default, PartialEq)]
+    pub struct TrackingTrajectory<const N: usize, const K: usize> {
+        /// The samples.
+        pub samples: Vec<TrackingSample<N, K>>,
+    }
+
+    impl<const N: usize, const K: usize> TrackingTrajectory<N, K> {
+        /// An empty trajectory.
+        pub fn new() -> Self {
+            TrackingTrajectory { samples: Vec::new() }
+        }
+        /// Appends a sample.
+        pub fn push(&mut self, s: TrackingSample<N, K>) {
+            self.samples.push(s);
+        }
+        /// Number of samples.
+        pub fn len(&self) -> usize {
+            self.samples.len()
+        }
+        /// Whether there is no sample.
+        pub fn is_empty(&self) -> bool {
+            self.samples.is_empty()
+        }
+        /// The last sample.
+        pub fn last(&self) -> Option<&TrackingSample<N, K>> {
+            self.samples.last()
+        }
+        /// Largest |u| over the samples.
+        pub fn peak_abs_u(&self) -> f64 {
+            self.samples.iter().map(|s| s.u.abs()).fold(0.0, f64::max)
+        }
+        /// Writes `t,x1,…,xN,u,r0,…,r{K−1},e` rows (e = x1 − r0) with a header line. `names`
+        /// overrides the state column names (it must then hold N names).
+        pub fn write_csv<W: Write>(&self, mut w: W, names: Option<&[&str]>) -> io::Result<()> {
+            write!(w, "t")?;
+            for i in 0..N {
+                match names {
+                    Some(n) if n.len() == N => write!(w, ",{}", n[i])?,
+                    _ => write!(w, ",x{}", i + 1)?,
+                }
+            }
+            write!(w, ",u")?;
+            for k in 0..K {
+                write!(w, ",r{k}")?;
+            }
+            writeln!(w, ",e")?;
+            for s in &self.samples {
+                write!(w, "{:e}", s.t)?;
+                for v in s.x.iter().chain([s.u].iter()).chain(s.r.iter()) {
+                    write!(w, ",{v:e}")?;
+                }
+                writeln!(w, ",{:e}", s.error())?;
+            }
+            Ok(())
+        }
+        /// Writes the CSV to a file (see [`Self::write_csv`]).
+        pub fn save_csv<P: AsRef<std::path::Path>>(&self, path: P, names: Option<&[&str]>) -> io::Result<()> {
+            let f = std::fs::File::create(path)?;
+            let mut w = io::BufWriter::new(f);
+            self.write_csv(&mut w, names)?;
+            w.flush()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::{Constant, RestToRest, Sine};
+    use crate::ControlError;
+
+    /// `x1' = −x1³ + x2`, `x2' = u` (E1 shortened to n = 2).
+    struct Cubic;
+    impl Plant<2> for Cubic {
+        fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] {
+            [-x[0] * x[0] * x[0] + x[1], u]
+        }
+    }
+
+    /// The Theorem 1 tracking law of [`Cubic`] by hand (docs/method.md §4), gains α:
+    /// φ_0 = r0, ζ1 = x1 − r0, φ_1 = x1³ − (α1/2)ζ1 + r1, ζ2 = x2 − φ_1,
+    /// b2 = (α2/2)ζ2 − (3x1² − α1/2)(−x1³ + x2) − (α1/2) r1 − r2, u = −b2.
+    /// `drop_r2` removes the `− r2` term: a law with one reference term missing.
+    struct CubicLaw {
+        alpha: [f64; 2],
+        drop_r2: bool,
+    }
+    impl CubicLaw {
+        fn zeta(&self, x: &[f64; 2], r: &[f64; 3]) -> [f64; 2] {
+            let z1 = x[0] - r[0];
+            [z1, x[1] - (x[0].powi(3) - 0.5 * self.alpha[0] * z1 + r[1])]
+        }
+        fn a(&self) -> [[f64; 2]; 2] {
+            [[-0.5 * self.alpha[0], 1.0], [0.0, -0.5 * self.alpha[1]]]
+        }
+    }
+    impl Tracker<2, 3> for CubicLaw {
+        fn track(&self, x: &[f64; 2], r: &[f64; 3]) -> f64 {
+            let [a1, a2] = self.alpha;
+            let z2 = self.zeta(x, r)[1];
+            let r2 = if self.drop_r2 { 0.0 } else { r[2] };
+            -(0.5 * a2 * z2 - (3.0 * x[0] * x[0] - 0.5 * a1) * (-x[0].powi(3) + x[1]) - 0.5 * a1 * r[1] - r2)
+        }
+        fn try_track(&self, x: &[f64; 2], r: &[f64; 3]) -> Result<f64, ControlError> {
+            if let Some(index) = x.iter().position(|v| !v.is_finite()) {
+                return Err(ControlError::NonFiniteState { index });
+            }
+            Ok(self.track(x, r))
+        }
+    }
+
+    const LAW: CubicLaw = CubicLaw {
+        alpha: [2.0, 6.0],
+        drop_r2: false,
+    };
+    const WRONG: CubicLaw = CubicLaw {
+        alpha: [2.0, 6.0],
+        drop_r2: true,
+    };
+
+    /// Deterministic pseudo-random numbers in [−1, 1) (a 64-bit LCG; no dependency).
+    fn uniform(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    #[test]
+    fn zeta_identity_holds_for_the_law_and_fails_without_a_reference_term() {
+        // 200 random (x, r) in [−2, 2]²×[−2, 2]³: the correct law's residual is finite-difference
+        // noise (ε^{4/5}-relative ≈ 1e-12 times a scale up to ~100, curvature O(h⁴) ≈ 1e-12):
+        // 1e-8 is far above it. Dropping −r2 changes ζ2' by r2, so the residual is
+        // |r2|/(1 + …) — at least 1e-3 whenever |r2| > 0.1.
+        let mut seed = 7u64;
+        let (mut worst, mut worst_wrong_min) = (0.0f64, f64::INFINITY);
+        for _ in 0..200 {
+            let x = [2.0 * uniform(&mut seed), 2.0 * uniform(&mut seed)];
+            let r = [
+                2.0 * uniform(&mut seed),
+                2.0 * uniform(&mut seed),
+                2.0 * uniform(&mut seed),
+            ];
+            let res = tracking_zeta_residual(&Cubic, &LAW, |x, r| LAW.zeta(x, r), &LAW.a(), &x, &r).unwrap();
+            worst = worst.max(res);
+            if r[2].abs() > 0.1 {
+                let bad = tracking_zeta_residual(&Cubic, &WRONG, |x, r| LAW.zeta(x, r), &LAW.a(), &x, &r).unwrap();
+                worst_wrong_min = worst_wrong_min.min(bad);
+            }
+        }
+        assert!(worst < 1e-8, "correct law: {worst:e}");
+        assert!(worst_wrong_min > 1e-3, "law without r2: {worst_wrong_min:e}");
+    }
+
+    /// `ζ(t) = e^{At} ζ(0)` for A = [[−1, 1], [0, −3]] (α = (2, 6)).
+    fn zeta_exact(z0: [f64; 2], t: f64) -> [f64; 2] {
+        let (e1, e3) = ((-t).exp(), (-3.0 * t).exp());
+        [z0[0] * e1 + z0[1] * (e1 - e3) / 2.0, z0[1] * e3]
+    }
+
+    /// Largest |ζ(x(t), r(t)) − e^{At}ζ(0)| over an every-stage run with step `dt`.
+    fn zeta_error_along_run(dt: f64) -> f64 {
+        let reference = Sine::new(0.8, 2.0, 0.3, 0.1);
+        let sim = Simulation::new().dt(dt).duration(4.0);
+        let x0 = [1.0, -0.5];
+        let z0 = LAW.zeta(&x0, &reference.at(0.0));
+        let mut worst = 0.0f64;
+        sim.run_tracking(&Cubic, &LAW, &reference, x0, |s| {
+            let (z, exact) = (LAW.zeta(&s.x, &s.r), zeta_exact(z0, s.t));
+            worst = worst.max((z[0] - exact[0]).abs().max((z[1] - exact[1]).abs()));
+        })
+        .unwrap();
+        worst
+    }
+
+    #[test]
+    fn every_stage_runs_integrate_the_time_varying_loop_at_full_order() {
+        // The tracking error coordinates obey the linear ζ' = Aζ exactly, so ζ(t) is known in
+        // closed form. RK4 with the reference at each stage's own time is fourth order: the
+        // error falls ~16× per halving of dt (with the reference frozen over a step it would be
+        // first order, about 1e-2 at dt = 1e-2).
+        let (coarse, fine) = (zeta_error_along_run(2e-2), zeta_error_along_run(1e-2));
+        assert!(fine < 1e-7, "{fine:e}");
+        let ratio = coarse / fine;
+        assert!(ratio > 12.0 && ratio < 20.0, "{coarse:e} / {fine:e} = {ratio}");
+    }
+
+    #[test]
+    fn stage_times_are_the_runge_kutta_nodes() {
+        let (o, n) = stage_offsets(&crate::integrate::Rk4, 0.1).unwrap();
+        assert_eq!(n, 4);
+        assert_eq!(&o[..4], &[0.0, 0.05, 0.05, 0.1]);
+        let (o, n) = stage_offsets(&crate::integrate::Heun, 0.1).unwrap();
+        assert_eq!((n, &o[..2]), (2, &[0.0, 0.1][..]));
+    }
+
+    #[test]
+    fn zero_order_hold_samples_state_and_reference_together() {
+        // Period 0.05 over dt = 0.01: u changes only every fifth step, and equals the law at the
+        // sampled state and reference; the recorded r is the true reference at every step.
+        let reference = Sine::new(1.0, 1.0, 0.0, 0.0);
+        let sim = Simulation::new().dt(0.01).duration(1.0).zero_order_hold(0.05);
+        let mut held = (f64::NAN, 0usize);
+        let mut k = 0usize;
+        let out = sim
+            .run_tracking(&Cubic, &LAW, &reference, [0.5, 0.0], |s| {
+                let r: [f64; 3] = reference.at(s.t);
+                assert_eq!(s.r, r);
+                if k % 5 == 0 {
+                    assert_eq!(s.u, LAW.track(&s.x, &r));
+                    held = (s.u, k);
+                } else {
+                    assert_eq!(s.u, held.0, "step {k}: the input changed between samples");
+                }
+                k += 1;
+            })
+            .unwrap();
+        assert_eq!((out.steps, k), (100, 101));
+    }
+
+    #[test]
+    fn saturation_clamps_the_tracking_input() {
+        let sim = Simulation::new().dt(1e-3).duration(2.0).saturation(-0.5, 0.5);
+        let mut seen = 0.0f64;
+        let out = sim
+            .run_tracking(&Cubic, &LAW, &Constant::new(1.0), [0.0, 0.0], |s| {
+                seen = seen.max(s.u.abs())
+            })
+            .unwrap();
+        assert!(out.saturated && out.peak_abs_u <= 0.5 && seen <= 0.5);
+    }
+
+    #[test]
+    fn failures_are_typed_and_located() {
+        let sim = Simulation::new().dt(0.01).duration(1.0);
+        // A reference that breaks at t = 0.5.
+        let broken = |t: f64| -> [f64; 3] { [if t < 0.5 { 0.0 } else { f64::NAN }, 0.0, 0.0] };
+        let e = sim.run_tracking(&Cubic, &LAW, &broken, [0.1, 0.0], |_| {}).unwrap_err();
+        assert_eq!(e.kind, TrackingErrorKind::NonFiniteReference { order: 0, at: 0.5 });
+        assert!((e.t - 0.49).abs() < 1e-12, "{}", e.t); // the step whose last stage hit t = 0.5
+                                                        // The tracker's own refusal, and a bad configuration.
+        let e = sim
+            .run_tracking(&Cubic, &LAW, &Constant::new(0.0), [f64::NAN, 0.0], |_| {})
+            .unwrap_err();
+        assert_eq!(
+            e.kind,
+            TrackingErrorKind::Simulation(SimErrorKind::NonFiniteState { index: 0 })
+        );
+        struct Refuses;
+        impl Tracker<2, 3> for Refuses {
+            fn track(&self, _: &[f64; 2], _: &[f64; 3]) -> f64 {
+                f64::NAN
+            }
+            fn try_track(&self, _: &[f64; 2], _: &[f64; 3]) -> Result<f64, ControlError> {
+                Err(ControlError::SingularInputGain { value: 0.0 })
+            }
+        }
+        let e = sim
+            .run_tracking(&Cubic, &Refuses, &Constant::new(0.0), [0.0, 0.0], |_| {})
+            .unwrap_err();
+        let refused = SimErrorKind::Control(ControlError::SingularInputGain { value: 0.0 });
+        assert_eq!(e.kind, TrackingErrorKind::Simulation(refused));
+        let e = Simulation::new()
+            .dt(-1.0)
+            .run_tracking(&Cubic, &LAW, &Constant::new(0.0), [0.0; 2], |_| {});
+        assert!(matches!(
+            e.unwrap_err().kind,
+            TrackingErrorKind::Simulation(SimErrorKind::InvalidConfig(_))
+        ));
+    }
+
+    #[test]
+    fn the_callback_can_stop_the_run() {
+        let sim = Simulation::new().dt(0.01).duration(10.0);
+        let out = sim
+            .run_tracking_until(&Cubic, &LAW, &Constant::new(0.0), [0.1, 0.0], |s| {
+                if s.t >= 1.0 {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            })
+            .unwrap();
+        assert!(out.stopped_early && (out.last.t - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn summary_statistics_on_a_known_error_signal() {
+        // e = 1, −1, 0.5, 0.1, 0.05, 0.2, 0.05 at t = 0..6, tube 0.1, after 2: max |e| over t ≥ 2
+        // is 0.5 (t = 2), RMS = sqrt((0.25 + 0.01 + 0.0025 + 0.04 + 0.0025)/5), and the error
+        // enters the tube for good at t = 6 (it left it at t = 5).
+        let mut s = TrackingSummary::new(2.0, 0.1);
+        for (t, e) in [1.0, -1.0, 0.5, 0.1, 0.05, 0.2, 0.05].into_iter().enumerate() {
+            s.observe_error(t as f64, e);
+        }
+        assert_eq!((s.max_abs_error(), s.max_abs_error_at()), (0.5, 2.0));
+        let rms = ((0.25 + 0.01 + 0.0025 + 0.04 + 0.0025) / 5.0f64).sqrt();
+        assert!((s.rms_error() - rms).abs() < 1e-15);
+        assert_eq!(s.tube_entry_time(), Some(6.0));
+        // A NaN error is outside every tube and is the worst error.
+        s.observe_error(7.0, f64::NAN);
+        assert_eq!(s.tube_entry_time(), None);
+        assert!(s.max_abs_error().is_nan());
+    }
+
+    /// `x1' = x2`, `x2' = u` on the tracking manifold Φ = x2 − r1 + c(x1 − r0) (uses r0, r1, so
+    /// K = 3): u = −(L_fΦ + ∂_tΦ + (α/2)Φ)/L_gΦ = −(c x2 − r2 − c r1 + (α/2)Φ) (docs/method.md §4).
+    struct DoubleIntegrator;
+    impl Plant<2> for DoubleIntegrator {
+        fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] {
+            [x[1], u]
+        }
+    }
+    struct ManifoldLaw {
+        c: f64,
+        alpha: f64,
+        drop_r2: bool,
+    }
+    impl ManifoldLaw {
+        fn phi(&self, x: &[f64; 2], r: &[f64; 3]) -> f64 {
+            x[1] - r[1] + self.c * (x[0] - r[0])
+        }
+    }
+    impl Tracker<2, 3> for ManifoldLaw {
+        fn track(&self, x: &[f64; 2], r: &[f64; 3]) -> f64 {
+            let r2 = if self.drop_r2 { 0.0 } else { r[2] };
+            -(self.c * x[1] - r2 - self.c * r[1] + 0.5 * self.alpha * self.phi(x, r))
+        }
+        fn try_track(&self, x: &[f64; 2], r: &[f64; 3]) -> Result<f64, ControlError> {
+            Ok(self.track(x, r))
+        }
+    }
+
+    #[test]
+    fn manifold_identity_and_decay_along_a_run() {
+        let law = ManifoldLaw {
+            c: 3.0,
+            alpha: 4.0,
+            drop_r2: false,
+        };
+        let wrong = ManifoldLaw { drop_r2: true, ..law };
+        let reference = Sine::new(1.0, 1.5, 0.0, 0.0);
+        // Pointwise, at states of a run (r2 = −2.25 sin 1.5t is rarely small): the correct law's
+        // residual is finite-difference noise (< 1e-9: Φ is affine here, only rounding remains);
+        // without r2 it is |r2|/(1 + …).
+        let sim = Simulation::new().dt(1e-3).duration(4.0);
+        let (mut good, mut bad) = (0.0f64, 0.0f64);
+        let mut decay = ManifoldDecay::new(law.alpha, 1e-12);
+        sim.run_tracking(&DoubleIntegrator, &law, &reference, [1.0, 1.0], |s| {
+            let phi = |x: &[f64; 2], r: &[f64; 3]| law.phi(x, r);
+            good = good.max(tracking_manifold_residual(&DoubleIntegrator, &law, phi, law.alpha, &s.x, &s.r).unwrap());
+            bad = bad.max(tracking_manifold_residual(&DoubleIntegrator, &wrong, phi, law.alpha, &s.x, &s.r).unwrap());
+            decay.observe(s.t, law.phi(&s.x, &s.r));
+        })
+        .unwrap();
+        assert!(good < 1e-9, "{good:e}");
+        assert!(bad > 0.1, "{bad:e}");
+        // Along the run Φ(t) = Φ(0) e^{−αt/2}: for affine Φ RK4 maps Φ like the scalar ODE, so
+        // the deviation is RK4's per-step error (z = αh/2 = 2e-3: n z⁵/120 ≈ 1e-12 relative) —
+        // here the stages see r at their own times, and Φ's reference part is smooth.
+        assert!(
+            decay.max_relative_deviation() < 1e-8,
+            "{:e}",
+            decay.max_relative_deviation()
+        );
+        let mut wrong_decay = ManifoldDecay::new(law.alpha, 1e-12);
+        sim.run_tracking(&DoubleIntegrator, &wrong, &reference, [1.0, 1.0], |s| {
+            wrong_decay.observe(s.t, law.phi(&s.x, &s.r))
+        })
+        .unwrap();
+        assert!(
+            wrong_decay.max_deviation_vs_phi0() > 0.1,
+            "{:e}",
+            wrong_decay.max_deviation_vs_phi0()
+        );
+    }
+
+    #[test]
+    fn rest_to_rest_is_followed_exactly_once_on_the_reference_state() {
+        // Starting on the desired trajectory (ζ(0) = 0), ζ stays 0: x1 follows the move to the
+        // integrator's accuracy (RK4, dt = 1e-3: ~1e-12).
+        let mv = RestToRest::<3>::new(0.0, 1.0, 0.5, 2.0);
+        let r0: [f64; 3] = mv.at(0.0);
+        let x0 = [r0[0], r0[0].powi(3) + r0[1]];
+        let mut summary = TrackingSummary::new(0.0, 1e-9);
+        Simulation::new()
+            .dt(1e-3)
+            .duration(4.0)
+            .run_tracking(&Cubic, &LAW, &mv, x0, |s| summary.observe(s))
+            .unwrap();
+        assert!(summary.max_abs_error() < 1e-10, "{:e}", summary.max_abs_error());
+        assert_eq!(summary.tube_entry_time(), Some(0.0));
+    }
+
+    #[cfg(feature = "std")]
+    #[test]
+    fn trajectory_csv_has_reference_and_error_columns() {
+        use std::string::String;
+        use std::vec::Vec;
+        let sim = Simulation::new().dt(0.1).duration(0.2);
+        let traj = sim
+            .tracking_trajectory(&Cubic, &LAW, &Constant::new(0.25), [1.0, 0.0])
+            .unwrap();
+        assert_eq!(traj.len(), 3);
+        let mut csv = Vec::new();
+        traj.write_csv(&mut csv, None).unwrap();
+        let csv = String::from_utf8(csv).unwrap();
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some("t,x1,x2,u,r0,r1,r2,e"));
+        let first: Vec<f64> = lines.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+        let u = LAW.track(&[1.0, 0.0], &[0.25, 0.0, 0.0]);
+        assert_eq!(first, [0.0, 1.0, 0.0, u, 0.25, 0.0, 0.0, 0.75]);
+    }
+}
