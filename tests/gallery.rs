@@ -20,6 +20,18 @@ mod dc_motor;
 #[path = "../examples/robustness.rs"]
 mod robustness;
 
+#[allow(dead_code)]
+#[path = "../examples/track_maglev.rs"]
+mod track_maglev;
+
+#[allow(dead_code)]
+#[path = "../examples/track_arm.rs"]
+mod track_arm;
+
+#[allow(dead_code)]
+#[path = "../examples/slotine_tracking.rs"]
+mod slotine_tracking;
+
 use pi_runtime::simulate::norm;
 
 #[test]
@@ -146,4 +158,185 @@ fn gallery_plots_are_svg_with_text_and_need_no_font_files() {
     assert!(svg.contains("gallery smoke title"));
     assert!(svg.matches("<polyline").count() >= 4 * runs.len(), "one curve per run in each of 4 panels");
     assert!(svg.contains("<text"));
+}
+
+#[test]
+fn gallery_track_maglev_follows_the_profile() {
+    // 12 s: the statistics window starts at 10 s and the transient envelope decreases, so its
+    // maximum over [10, 12] is the one over [10, 20] the example prints.
+    use pi_runtime::reference::Reference;
+    let runs = track_maglev::runs(12.0);
+    assert_eq!(runs.len(), 4);
+    for r in &runs {
+        assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
+        // the model's domain: λ = 2√x3 needs x3 > 0; the profile keeps x3_d near 117.72
+        assert!(
+            track_maglev::min_flux(r) > 50.0,
+            "{}: min x3 = {}",
+            r.label,
+            track_maglev::min_flux(r)
+        );
+    }
+    // ζ' = A(x)ζ along the continuous-input runs: finite-difference noise only (≈ 1e-12, the
+    // residual of tracking_zeta_residual is relative to 1 + |ζ'| + |Aζ|); 1e-9 is far above it
+    // and far below what a missing reference term leaves (|r_k| ~ 1e-2 and more).
+    for r in &runs[..3] {
+        assert!(r.identity_residual < 1e-9, "{}: {:e}", r.label, r.identity_residual);
+    }
+    // α = 2: a triple pole at −1, ζ ~ t²e^{−t}ζ(0); at t = 10 that is ≈ 5e-3·|ζ(0)| (ζ(0) ≈ 0.1
+    // from x*, ≈ 1 from (0.1, 0, 100) where ζ_3 carries the flux deficit): 1e-3 and 1e-2.
+    assert!(
+        runs[0].summary.max_abs_error() < 1e-3,
+        "{:e}",
+        runs[0].summary.max_abs_error()
+    );
+    assert!(
+        runs[1].summary.max_abs_error() < 1e-2,
+        "{:e}",
+        runs[1].summary.max_abs_error()
+    );
+    // α = 6: poles at −3, t²e^{−3t} ≈ 1e-11 at t = 10: 1e-9.
+    assert!(
+        runs[2].summary.max_abs_error() < 1e-9,
+        "{:e}",
+        runs[2].summary.max_abs_error()
+    );
+    // 1 kHz hold: the held input lags the law by up to one period T_s = 1e-3 while the reference
+    // still moves at |r'| ≤ 0.1 (the sine), an error of order T_s·|r'| = 1e-4 (measured 1.2e-4);
+    // bound 5e-4, the firmware's.
+    assert!(
+        runs[3].summary.max_abs_error() < 5e-4,
+        "{:e}",
+        runs[3].summary.max_abs_error()
+    );
+    assert!(runs[3].summary.max_abs_error() > runs[2].summary.max_abs_error());
+    // The desired trajectory: reference_state has ζ = 0 and x3_d = 2 c_c m_b (g + r'').
+    let sys = track_maglev::system([2.0; 3]);
+    for t in [0.0, 3.0, 4.0, 7.5] {
+        let r = track_maglev::reference().at(t);
+        let x_d = sys.reference_state(&r);
+        let z = sys.tracking_zeta(&x_d, &r);
+        assert!(z.iter().all(|v| v.abs() < 1e-12), "t = {t}: zeta = {z:?}");
+        let x3 = 2.0 * sys.c_c * sys.m_b * (sys.g + r[2]);
+        assert!((x_d[2] - x3).abs() < 1e-12 * x3, "t = {t}: {} vs {x3}", x_d[2]);
+    }
+}
+
+#[test]
+fn gallery_track_arm_follows_the_move_and_back() {
+    let runs = track_arm::runs(8.0);
+    assert_eq!(runs.len(), 3);
+    for r in &runs {
+        assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
+    }
+    // ζ' = A(x)ζ with u up to 1.1e5: finite-difference noise ≈ 3e-11 relative (larger than
+    // E2's because the law's terms are 1e5 times larger); 1e-9.
+    for r in &runs[..2] {
+        assert!(r.identity_residual < 1e-9, "{}: {:e}", r.label, r.identity_residual);
+    }
+    // From rest on the reference, ζ(0) = 0 and ζ stays at rounding level: 1e-12 rad over the
+    // whole run (measured 8e-15 during the moves).
+    let from_rest = &runs[0];
+    assert!(track_arm::max_error_during_moves(from_rest) < 1e-12);
+    assert!(from_rest.summary.max_abs_error() < 1e-12);
+    // From x1 = 0.3: a triple pole at −5, ζ ~ t²e^{−5t}·O(ζ(0)) ≈ 3e-14·O(1) at t = 7:
+    // below 1e-10; the 1e-6 tube is entered before the second move starts (4 s).
+    let offset = &runs[1];
+    assert!(
+        offset.summary.max_abs_error() < 1e-10,
+        "{:e}",
+        offset.summary.max_abs_error()
+    );
+    assert!(offset.summary.tube_entry_time().unwrap() < 4.0);
+    // 1 kHz hold on the stiff plant (h·θ_d = 3.1 per period, so the held input is far from the
+    // law it samples): the move is followed to 0.1 rad (measured 8.2e-2) and the error decays
+    // after it, below 5e-3 after 7 s (measured 1.4e-3).
+    let held = &runs[2];
+    assert!(track_arm::max_error_during_moves(held) < 0.1);
+    assert!(
+        held.summary.max_abs_error() < 5e-3,
+        "{:e}",
+        held.summary.max_abs_error()
+    );
+    // The move itself: the arm reaches π/2 and comes back (the reference is exact there).
+    let at = |t: f64| from_rest.trajectory.samples.iter().find(|s| s.t >= t).unwrap().x[0];
+    assert!((at(3.0) - core::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    assert!(at(7.0).abs() < 1e-12);
+}
+
+#[test]
+fn gallery_slotine_tracking_error_is_order_one_over_alpha1() {
+    use slotine_tracking::{law_by_hand, PrintedLaw, A1_SWEEP, THETA};
+    // The paper's window [10, 20] needs the full 20 s.
+    let sweep = slotine_tracking::sweep(20.0);
+    for (r, a1) in sweep.iter().zip(A1_SWEEP) {
+        assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
+        // Φ' = −(α/2)Φ pointwise along the run: finite-difference noise (measured ≤ 6e-11).
+        assert!(r.identity_residual < 1e-8, "{}: {:e}", r.label, r.identity_residual);
+        // O(1/α1): on Φ = 0, e1' = −(α1 + θ_a)e1 − (x1² − α2 x2), so (α1 + θ_a)·max|e1| is about
+        // max|x1² − α2 x2| ≈ 1 (measured 1.19, 0.97, 0.96; α1 = 10 is not yet quasi-static).
+        let scaled = slotine_tracking::scaled_error(r, a1);
+        assert!((0.8..1.3).contains(&scaled), "alpha1 = {a1}: {scaled}");
+        // The generated law against examples.md's closed form, at the recorded samples.
+        let sys = slotine_tracking::system(THETA, a1);
+        for s in r.trajectory.samples.iter().step_by(50) {
+            let (got, want) = (
+                pi_runtime::Tracker::track(&sys, &s.x, &s.r),
+                law_by_hand(&sys, &s.x, &s.r),
+            );
+            assert!(
+                (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                "t = {}: {got} vs {want}",
+                s.t
+            );
+        }
+    }
+    // examples.md: max|e1| on [10, 20] is 0.005 at α1 = 200 (measured 4.8e-3).
+    assert!(
+        sweep[2].summary.max_abs_error() < 6e-3,
+        "{:e}",
+        sweep[2].summary.max_abs_error()
+    );
+    assert!(sweep[0].summary.max_abs_error() > sweep[1].summary.max_abs_error());
+    assert!(sweep[1].summary.max_abs_error() > sweep[2].summary.max_abs_error());
+
+    // The printed law is the regulation law (`control`, r = 0), and it does not track: x1 → 0,
+    // so |e1| reaches |sin t| ≈ 1 in [10, 20]; the Φ' check flags it (residual O(1)).
+    let printed = slotine_tracking::printed(20.0);
+    for (r, a1) in printed.iter().zip(A1_SWEEP) {
+        assert!(r.error.is_none());
+        assert!(
+            r.summary.max_abs_error() > 0.9,
+            "{}: {:e}",
+            r.label,
+            r.summary.max_abs_error()
+        );
+        assert!(r.identity_residual > 0.1, "{}: {:e}", r.label, r.identity_residual);
+        let sys = slotine_tracking::system(THETA, a1);
+        for s in r.trajectory.samples.iter().step_by(200) {
+            let (law, control) = (
+                pi_runtime::Tracker::track(&PrintedLaw(sys), &s.x, &s.r),
+                sys.control(&s.x),
+            );
+            assert!(
+                (law - control).abs() <= 1e-12 * (1.0 + control.abs()),
+                "{law} vs {control}"
+            );
+        }
+    }
+
+    // Robustness: the controllers built with θ = 0 and θ = (−2, −3, −4, −6) keep the loop bounded
+    // but do not reach the nominal accuracy: the θ_a mismatch enters L_fΦ multiplied by α1, so
+    // Φ settles at O(α1·Δθ_a/α) and e1 at O(Δθ_a/α) whatever α1 (measured 0.25 to 0.68).
+    let robust = slotine_tracking::robustness(20.0);
+    assert_eq!(robust.len(), 6);
+    for r in &robust {
+        assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
+        let e = r.summary.max_abs_error();
+        assert!(
+            e < 1.0 && e > 10.0 * sweep[2].summary.max_abs_error(),
+            "{}: {e:e}",
+            r.label
+        );
+    }
 }

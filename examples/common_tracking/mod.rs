@@ -1,0 +1,192 @@
+//! Shared code of the tracking gallery examples (track_maglev, track_arm, slotine_tracking): a
+//! tracking run with its summary and the closed-loop identity checked along it, the per-run
+//! table, and a figure with reference and output, log10|e| and u. Builds on `examples/common`
+//! (the including example declares it next to this module).
+#![allow(dead_code, clippy::too_many_arguments)]
+
+use pi_runtime::reference::Reference;
+use pi_runtime::simulate::{InputUpdate, Simulation};
+use pi_runtime::tracking::{TrackingError, TrackingRun, TrackingSample, TrackingSummary, TrackingTrajectory};
+use pi_runtime::{Plant, Tracker};
+
+use super::common::{self, Panel};
+
+/// One tracking run: what was recorded, how well it tracked, and the identity check.
+pub struct TrackRun<const N: usize, const K: usize> {
+    /// Legend and table label.
+    pub label: String,
+    /// Initial state.
+    pub x0: [f64; N],
+    /// Every `record_every`-th sample (and the last).
+    pub trajectory: TrackingTrajectory<N, K>,
+    /// The failure, if the run did not reach the end.
+    pub error: Option<TrackingError<N>>,
+    /// max |e|, RMS over t ≥ `after`, and the tube entry time, over every integration step.
+    pub summary: TrackingSummary,
+    /// Largest |u| applied (every evaluation).
+    pub peak_abs_u: f64,
+    /// Largest residual of the closed-loop identity over the checked samples (NaN: not checked).
+    pub identity_residual: f64,
+}
+
+/// RK4 at step `dt` over `duration` with the given input update, and how often to check the
+/// closed-loop identity: every `check_every` steps with u at every stage, never (0) under a hold,
+/// where the loop is not the continuous one the identity is about.
+pub fn simulation(dt: f64, duration: f64, input: InputUpdate, check_every: usize) -> (Simulation, usize) {
+    let sim = Simulation::new().dt(dt).duration(duration);
+    match input {
+        InputUpdate::EveryStage => (sim, check_every),
+        InputUpdate::ZeroOrderHold { period } => (sim.zero_order_hold(period), 0),
+    }
+}
+
+/// Runs `sim` from `x0`, summarising every step (statistics over `t ≥ after`, tube `tube`),
+/// recording every `record_every`-th sample and evaluating `identity` (a residual of the
+/// closed-loop identity at a sample) on every `check_every`-th one (0: never).
+pub fn run<const N: usize, const K: usize, P, T, R>(
+    label: impl Into<String>,
+    sim: &Simulation,
+    plant: &P,
+    tracker: &T,
+    reference: &R,
+    x0: [f64; N],
+    (after, tube): (f64, f64),
+    record_every: usize,
+    (check_every, identity): (usize, &dyn Fn(&TrackingSample<N, K>) -> f64),
+) -> TrackRun<N, K>
+where
+    P: Plant<N>,
+    T: Tracker<N, K>,
+    R: Reference<K>,
+{
+    let mut summary = TrackingSummary::new(after, tube);
+    let mut trajectory = TrackingTrajectory::new();
+    let mut residual = if check_every == 0 { f64::NAN } else { 0.0f64 };
+    let (mut k, mut last) = (0usize, None);
+    let result = sim.run_tracking(plant, tracker, reference, x0, |s| {
+        summary.observe(s);
+        if k % record_every.max(1) == 0 {
+            trajectory.push(*s);
+        }
+        if check_every > 0 && k % check_every == 0 {
+            let r = identity(s);
+            residual = if r.is_nan() { r } else { residual.max(r) };
+        }
+        last = Some(*s);
+        k += 1;
+    });
+    if let Some(s) = last {
+        if trajectory.last() != Some(&s) {
+            trajectory.push(s);
+        }
+    }
+    let (error, peak_abs_u) = match result {
+        Ok(out) => (None, out.peak_abs_u),
+        Err(e) => (Some(e), trajectory.peak_abs_u()),
+    };
+    TrackRun {
+        label: label.into(),
+        x0,
+        trajectory,
+        error,
+        summary,
+        peak_abs_u,
+        identity_residual: residual,
+    }
+}
+
+/// The per-run table: label, x0, max |e| and RMS over t ≥ after, tube entry, peak |u|, the
+/// identity residual (`identity` names it), status.
+pub fn table<const N: usize, const K: usize>(runs: &[TrackRun<N, K>], identity: &str) -> String {
+    let Some(first) = runs.first() else {
+        return String::new();
+    };
+    let (after, tube) = (first.summary.after(), first.summary.tube());
+    let rows: Vec<Vec<String>> = runs
+        .iter()
+        .map(|r| {
+            vec![
+                r.label.clone(),
+                common::vec_str(&r.x0),
+                format!("{:.3e}", r.summary.max_abs_error()),
+                format!("{:.3e}", r.summary.rms_error()),
+                r.summary
+                    .tube_entry_time()
+                    .map_or("not within".into(), |t| format!("{t:.3}")),
+                format!("{:.4e}", r.peak_abs_u),
+                if r.identity_residual.is_nan() {
+                    "-".into()
+                } else {
+                    format!("{:.1e}", r.identity_residual)
+                },
+                match &r.error {
+                    None => "ok".into(),
+                    Some(e) => format!("FAILED: {e}"),
+                },
+            ]
+        })
+        .collect();
+    let max_e = format!("max|e|, t>={after}");
+    let rms = format!("rms e, t>={after}");
+    let entry = format!("t: |e| <= {tube:.0e}");
+    common::table(
+        &["run", "x0", &max_e, &rms, &entry, "peak |u|", identity, "status"],
+        &rows,
+    )
+}
+
+/// `(t, f(sample))` for the recorded samples with `t ≤ t_max`.
+pub fn series<const N: usize, const K: usize>(
+    run: &TrackRun<N, K>,
+    t_max: f64,
+    f: impl Fn(&TrackingSample<N, K>) -> f64,
+) -> Vec<(f64, f64)> {
+    run.trajectory
+        .samples
+        .iter()
+        .filter(|s| s.t <= t_max)
+        .map(|s| (s.t, f(s)))
+        .collect()
+}
+
+/// log10 |e|, clamped below at 1e-16 so a zero error stays on the plot.
+pub fn log_error<const N: usize, const K: usize>(s: &TrackingSample<N, K>) -> f64 {
+    s.error().abs().max(1e-16).log10()
+}
+
+/// The standard tracking figure up to `t_max`: reference r0 (from the first run) and x1 of every
+/// run, log10|e|, then `extra` panels, then u (in `u_range`, if given: an initial spike would
+/// flatten the rest). Series `i + 1` of every panel is run `i` (the
+/// other panels start with an empty series for the reference), so colors agree across panels;
+/// `extra` panels should follow the same layout (see [`run_panel`]).
+pub fn plot<const N: usize, const K: usize>(
+    path: &std::path::Path,
+    title: &str,
+    output: &str,
+    runs: &[TrackRun<N, K>],
+    t_max: f64,
+    extra: Vec<Panel>,
+    u_range: Option<(f64, f64)>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut tracked = vec![("reference r".to_string(), series(&runs[0], t_max, |s| s.r[0]))];
+    tracked.extend(runs.iter().map(|r| (r.label.clone(), series(r, t_max, |s| s.x[0]))));
+    let mut panels: Vec<Panel> = vec![(output.to_string(), tracked).into()];
+    panels.push(run_panel("log10 |e|", runs, t_max, log_error));
+    panels.extend(extra);
+    let mut inputs = run_panel("u", runs, t_max, |s| s.u);
+    inputs.y_range = u_range;
+    panels.push(inputs);
+    common::plot_panels(path, title, &panels, 200)
+}
+
+/// A panel with one curve `f` per run, after an empty reference slot (see [`plot`]).
+pub fn run_panel<const N: usize, const K: usize>(
+    label: &str,
+    runs: &[TrackRun<N, K>],
+    t_max: f64,
+    f: impl Fn(&TrackingSample<N, K>) -> f64,
+) -> Panel {
+    let mut curves = vec![(String::new(), Vec::new())];
+    curves.extend(runs.iter().map(|r| (r.label.clone(), series(r, t_max, &f))));
+    (label.to_string(), curves).into()
+}
