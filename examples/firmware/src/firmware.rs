@@ -87,6 +87,8 @@ fn main() -> ! {
         n64, n32, n3, n_sqrt64, n_sqrt32
     );
 
+    all_ok &= crate::tracking::run(&counter);
+
     if all_ok {
         hprintln!("all runs converged");
         debug::exit(debug::EXIT_SUCCESS);

@@ -11,6 +11,8 @@ mod reference;
 mod sim;
 #[cfg(target_os = "none")]
 mod systems;
+#[cfg(target_os = "none")]
+mod tracking;
 
 #[cfg(not(target_os = "none"))]
 mod host;
