@@ -1,5 +1,6 @@
 //! The macro never panics, whatever it is given (issue 4): random expressions from a grammar
-//! that mixes supported and unsupported constructs, random declarations around them, and random
+//! that mixes supported and unsupported constructs (the reference and `.dot()` included), random
+//! declarations around them (with good and bad `reference` keys), and random
 //! token trees, all fed to the codegen library. Each must give tokens (the expansion or the
 //! struct plus `compile_error!`), and every accepted input must expand to syntactically valid
 //! Rust. That accepted expansions also *compile* and compute what the DAG computes is checked
@@ -23,6 +24,13 @@ fn atom() -> impl Strategy<Value = String> {
         Just("zz".to_string()),
         Just("self.k".to_string()),
         Just("alpha[0]".to_string()),
+        Just("r".to_string()),
+        Just("r.dot()".to_string()),
+        Just("r.dot().dot()".to_string()),
+        Just("x1.dot()".to_string()),
+        Just("k.dot()".to_string()),
+        Just("(x1 - r).dot()".to_string()),
+        Just("r.dot(x1)".to_string()),
         Just("0".to_string()),
         Just("0.0".to_string()),
         Just("1e308".to_string()),
@@ -34,7 +42,7 @@ fn atom() -> impl Strategy<Value = String> {
 }
 
 const METHODS: &[&str] = &[
-    "sin", "cos", "tan", "tanh", "sinh", "cosh", "atan", "exp", "ln", "sqrt", "recip", "abs", "signum",
+    "dot", "sin", "cos", "tan", "tanh", "sinh", "cosh", "atan", "exp", "ln", "sqrt", "recip", "abs", "signum",
     "floor", "log10", "max", "min", "powi", "powf", "clamp",
 ];
 
@@ -71,9 +79,10 @@ fn smooth(states: usize) -> impl Strategy<Value = String> {
     })
 }
 
-/// A strict-feedback system: x_i' = γ_i(x_1..x_i) + (2 + cos(·))·x_{i+1}, x_n' = γ_n + (2 + cos(·))·u.
+/// A strict-feedback system: x_i' = γ_i(x_1..x_i) + (2 + cos(·))·x_{i+1}, x_n' = γ_n + (2 + cos(·))·u,
+/// with or without a reference to track.
 fn valid_system() -> impl Strategy<Value = (String, String)> {
-    (1usize..5).prop_flat_map(|n| {
+    (1usize..5, any::<bool>()).prop_flat_map(|(n, tracking)| {
         let equations: Vec<_> = (1..=n)
             .map(|i| {
                 let next = if i < n { format!("x{}", i + 1) } else { "u".to_string() };
@@ -82,37 +91,67 @@ fn valid_system() -> impl Strategy<Value = (String, String)> {
             .collect();
         equations.prop_map(move |eqs| {
             let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+            let reference = if tracking { "reference = r, " } else { "" };
             (
-                format!("state = [{}], input = u, gains = alpha, dynamics = [{}]", states.join(", "), eqs.join(", ")),
+                format!("state = [{}], input = u, gains = alpha, {reference}dynamics = [{}]", states.join(", "), eqs.join(", ")),
                 format!("pub struct P {{ pub k: f64, pub alpha: [f64; {n}] }}"),
             )
         })
     })
 }
 
+/// The same systems under the chain design (`manifold = x1`, `alpha: [f64; n]`: relative
+/// degree n) and the damping design (S with a `x_n²` term, so L_gS ≢ 0).
+fn valid_chain_or_damping() -> impl Strategy<Value = (String, String)> {
+    (valid_system(), any::<bool>(), smooth(1), smooth(1)).prop_map(|((attr, item), chain, s, u0)| {
+        // These designs do not track (yet): a reference is their error, tested elsewhere.
+        let attr = attr.replace("reference = r, ", "");
+        if chain {
+            return (attr.replace("gains = alpha", "manifold = x1, rate = alpha"), item);
+        }
+        let n: usize = item.split("[f64; ").nth(1).and_then(|t| t.split(']').next()).and_then(|t| t.parse().ok()).unwrap_or(1);
+        let attr = attr.replace("gains = alpha", &format!("storage = 0.5 * x{n} * x{n} + {s}, nominal = {u0}"));
+        (attr, "pub struct P { pub k: f64 }".to_string())
+    })
+}
+
 fn declaration() -> impl Strategy<Value = (String, String)> {
-    prop_oneof![3 => any_declaration(), 1 => valid_system()]
+    prop_oneof![3 => any_declaration(), 1 => valid_system(), 1 => valid_chain_or_damping()]
 }
 
 fn any_declaration() -> impl Strategy<Value = (String, String)> {
     let n = 1usize..4;
-    (n, prop::collection::vec(expression(), 0..5), any::<u8>(), any::<u8>()).prop_map(|(n, exprs, keys, fields)| {
+    (n, prop::collection::vec(expression(), 0..5), any::<u8>(), any::<u8>(), 0u8..8).prop_map(|(n, exprs, keys, fields, design)| {
         let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
         let mut parts = vec![format!("state = [{}]", states.join(", "))];
         if keys & 1 == 0 {
             parts.push("input = u".into());
         }
-        match keys >> 1 & 3 {
+        let first = exprs.first().cloned().unwrap_or("x1".into());
+        let last = exprs.last().cloned().unwrap_or("x2".into());
+        match design {
             0 => parts.push("gains = alpha".into()),
-            1 => parts.push(format!("manifold = {}, rate = k", exprs.first().cloned().unwrap_or("x1".into()))),
+            1 => parts.push(format!("manifold = {first}, rate = k")),
             2 => parts.push("gains = alpha, rate = k".into()),
-            _ => parts.push("gains = beta".into()),
+            3 => parts.push("gains = beta".into()),
+            // The chain when `alpha` is an array, the plain manifold design when it is a scalar.
+            4 => parts.push(format!("manifold = {first}, rate = alpha")),
+            5 => parts.push(format!("storage = {first}, nominal = {last}")),
+            6 => parts.push(format!("storage = {first}, rate = k")),
+            _ => parts.push(format!("nominal = {last}, manifold = {first}, storage = x1")),
         }
         if keys & 8 != 0 {
             parts.push("scalar = f32".into());
         }
         if keys & 16 != 0 {
             parts.push("bogus = 1".into());
+        }
+        match keys >> 5 {
+            0 | 1 => parts.push("reference = r".into()),
+            2 => parts.push("reference = x1".into()),
+            3 => parts.push("reference = [r]".into()),
+            4 => parts.push("reference = k".into()),
+            _ => {}
         }
         parts.push(format!("dynamics = [{}]", exprs.join(", ")));
         let scalar = if keys & 8 != 0 { "f32" } else { "f64" };
@@ -169,11 +208,26 @@ proptest! {
     }
 }
 
+proptest! {
+    // Each accepted chain derives up to four symbolic steps: fewer cases keep this to seconds.
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(96),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn chain_and_damping_systems_are_accepted((attr, item) in valid_chain_or_damping()) {
+        let accepted = run(attr.parse().unwrap(), item.parse().unwrap());
+        prop_assert!(accepted, "rejected: {attr}");
+    }
+}
+
 /// Random token sequences: keys, punctuation, literals, groups, in any order.
 fn token_soup() -> impl Strategy<Value = String> {
     let token = prop_oneof![
         prop::sample::select(vec![
-            "state", "input", "gains", "dynamics", "manifold", "rate", "scalar", "=", ",", ":", ";", "[", "]",
+            "state", "input", "gains", "dynamics", "manifold", "rate", "scalar", "storage", "nominal", "reference", "dot", "r", "=", ",", ":", ";", "[", "]",
             "x1", "x2", "u", "alpha", "f32", "1", "2.5", "-", "*", "/", "+", ".", "sin", "()", "(x1)", "{}",
             "pub", "struct", "enum", "P", "<T>", "#", "'a", "r#type", "\"str\"",
         ])
