@@ -36,15 +36,18 @@ extern crate std;
 extern crate self as pi_runtime;
 
 pub mod check;
+pub mod designs;
 mod error;
 pub mod integrate;
 pub mod invariance;
 pub mod reference;
+pub mod scalar;
 pub mod simulate;
 pub mod tracking;
 mod traits;
 
 pub use error::ControlError;
+pub use scalar::Scalar;
 pub use traits::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};
 
 /// Derives the P&I controller of a plant given in strict-feedback form.

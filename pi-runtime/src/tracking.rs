@@ -54,7 +54,7 @@ use core::cell::Cell;
 use core::fmt;
 use core::ops::ControlFlow;
 
-use crate::check::CheckError;
+use crate::check::{derivative, fd_step, CheckError};
 use crate::integrate::Integrator;
 use crate::reference::Reference;
 use crate::simulate::{InputUpdate, Outcome, Sample, SimErrorKind, Simulation};
@@ -518,17 +518,11 @@ impl TrackingSummary {
     }
 }
 
-/// `d/ds g(s)` at s = 0 by Richardson-extrapolated central differences with step `h`:
-/// truncation O(h⁴), rounding about 3ε|g|/h (the scheme of [`crate::check`]).
-fn derivative<const M: usize>(g: impl Fn(f64) -> [f64; M], h: f64) -> [f64; M] {
-    let (p1, m1, p2, m2) = (g(h), g(-h), g(0.5 * h), g(-0.5 * h));
-    core::array::from_fn(|i| (8.0 * (p2[i] - m2[i]) - (p1[i] - m1[i])) / (6.0 * h))
-}
-
 /// `d/dt q(x, r)` along the tracking closed loop at `(x, r)`: the derivative in the direction
 /// `(f(x, k(x, r)), [r_1, …, r_{K−1}, 0])`, i.e. with `r_k' = r_{k+1}`. `q` must not depend on
 /// `r_{K−1}`, whose rate the K values do not give (true of ζ and of Φ: the law uses one more
-/// derivative of r than they do). The step is `2^{-10} · max(1, ‖(x, r)‖)` in `(x, r)`-space.
+/// derivative of r than they do). Richardson-extrapolated central differences (the scheme of
+/// [`crate::check`]) with a step of `2^{-10} · max(1, ‖(x, r)‖)` in `(x, r)`-space.
 fn rate_along_loop<const N: usize, const K: usize, const M: usize, P, T>(
     plant: &P,
     tracker: &T,
@@ -554,16 +548,15 @@ where
     if speed == 0.0 {
         return Ok([0.0; M]);
     }
-    let size = libm::sqrt(sq(x) + sq(r));
-    let h = (if size > 1.0 { size } else { 1.0 }) / 1024.0 / speed;
-    Ok(derivative(
+    let h = fd_step(libm::sqrt(sq(x) + sq(r)), f64::EPSILON) / speed;
+    derivative(
         |s| {
             let xs: [f64; N] = core::array::from_fn(|i| x[i] + s * dx[i]);
             let rs: [f64; K] = core::array::from_fn(|k| r[k] + s * dr[k]);
-            q(&xs, &rs)
+            Ok(q(&xs, &rs))
         },
         h,
-    ))
+    )
 }
 
 /// `|a − b| / (1 + |a| + |b|)`: relative for large values, absolute near zero.
