@@ -22,7 +22,6 @@ use core::f64::consts::FRAC_PI_2;
 
 use pi_runtime::reference::{RestToRest, Sum};
 use pi_runtime::simulate::InputUpdate;
-use pi_runtime::tracking::{tracking_zeta_residual, TrackingSample};
 
 use common_tracking::TrackRun;
 
@@ -83,13 +82,9 @@ pub fn runs(duration: f64) -> Vec<TrackRun<3, 4>> {
         .into_iter()
         .map(|(label, alpha, x0, input)| {
             let sys = system(alpha);
-            let (sim, check_every) = common_tracking::simulation(DT, duration, input, 200);
-            let identity = |s: &TrackingSample<3, 4>| {
-                let zeta = |x: &[f64; 3], r: &[f64; 4]| sys.tracking_zeta(x, r);
-                tracking_zeta_residual(&sys, &sys, zeta, &sys.zeta_matrix(&s.x), &s.x, &s.r).unwrap_or(f64::NAN)
-            };
-            let checks = (check_every, &identity as &dyn Fn(&TrackingSample<3, 4>) -> f64);
-            common_tracking::run(label, &sim, &sys, &sys, &reference(), x0, (AFTER, TUBE), 20, checks)
+            let zeta = |x: &[f64; 3], r: &[f64; 4]| sys.tracking_zeta(x, r);
+            let setup = (DT, duration, input);
+            common_tracking::theorem1_run(label, &sys, zeta, &reference(), x0, setup, (AFTER, TUBE), (20, 200))
         })
         .collect()
 }

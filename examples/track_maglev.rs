@@ -18,7 +18,6 @@ pub mod common_tracking;
 
 use pi_runtime::reference::{Reference, RestToRest, Sine, Sum};
 use pi_runtime::simulate::InputUpdate;
-use pi_runtime::tracking::{tracking_zeta_residual, TrackingSample};
 
 use common_tracking::TrackRun;
 
@@ -89,22 +88,9 @@ pub fn runs(duration: f64) -> Vec<TrackRun<3, 4>> {
         .into_iter()
         .map(|(label, alpha, x0, input)| {
             let sys = system(alpha);
-            let (sim, check_every) = common_tracking::simulation(DT, duration, input, 100);
-            let identity = |s: &TrackingSample<3, 4>| {
-                let zeta = |x: &[f64; 3], r: &[f64; 4]| sys.tracking_zeta(x, r);
-                tracking_zeta_residual(&sys, &sys, zeta, &sys.zeta_matrix(&s.x), &s.x, &s.r).unwrap_or(f64::NAN)
-            };
-            common_tracking::run(
-                label,
-                &sim,
-                &sys,
-                &sys,
-                &reference(),
-                x0,
-                (AFTER, TUBE),
-                10,
-                (check_every, &identity),
-            )
+            let zeta = |x: &[f64; 3], r: &[f64; 4]| sys.tracking_zeta(x, r);
+            let setup = (DT, duration, input);
+            common_tracking::theorem1_run(label, &sys, zeta, &reference(), x0, setup, (AFTER, TUBE), (10, 100))
         })
         .collect()
 }

@@ -229,10 +229,11 @@ fn gallery_track_arm_follows_the_move_and_back() {
     for r in &runs {
         assert!(r.error.is_none(), "{}: {:?}", r.label, r.error);
     }
-    // ζ' = A(x)ζ with u up to 1.1e5: finite-difference noise ≈ 3e-11 relative (larger than
-    // E2's because the law's terms are 1e5 times larger); 1e-9.
+    // ζ' = A(x)ζ: the stencil's rounding is ≈ 3ε·1024·|ζ's terms|/max(1, ‖(x, r)‖) times the
+    // closed-loop speed ‖(x', r')‖, which reaches ~1e2 during the moves (the current x3 slews to
+    // θ_a ≈ 35 in about a second): ≈ 1e-10 (measured 1.4e-10). 1e-8 allows speeds up to ~1e4.
     for r in &runs[..2] {
-        assert!(r.identity_residual < 1e-9, "{}: {:e}", r.label, r.identity_residual);
+        assert!(r.identity_residual < 1e-8, "{}: {:e}", r.label, r.identity_residual);
     }
     // From rest on the reference, ζ(0) = 0 and ζ stays at rounding level: 1e-12 rad over the
     // whole run (measured 8e-15 during the moves).

@@ -6,8 +6,10 @@
 
 use pi_runtime::reference::Reference;
 use pi_runtime::simulate::{InputUpdate, Simulation};
-use pi_runtime::tracking::{TrackingError, TrackingRun, TrackingSample, TrackingSummary, TrackingTrajectory};
-use pi_runtime::{Plant, Tracker};
+use pi_runtime::tracking::{
+    tracking_zeta_residual, TrackingError, TrackingRun, TrackingSample, TrackingSummary, TrackingTrajectory,
+};
+use pi_runtime::{PiSystem, Plant, Tracker};
 
 use super::common::{self, Panel};
 
@@ -93,6 +95,40 @@ where
         peak_abs_u,
         identity_residual: residual,
     }
+}
+
+/// A Theorem 1 tracking run of `sys` (plant and tracker at once) under RK4 with step `dt` and the
+/// given input update, checking ζ' = A(x)ζ (`zeta` is the generated `tracking_zeta`) every
+/// `check_every` steps when u is evaluated at every stage.
+pub fn theorem1_run<const N: usize, const K: usize, S, R>(
+    label: String,
+    sys: &S,
+    zeta: impl Fn(&[f64; N], &[f64; K]) -> [f64; N],
+    reference: &R,
+    x0: [f64; N],
+    (dt, duration, input): (f64, f64, InputUpdate),
+    window: (f64, f64),
+    (record_every, check_every): (usize, usize),
+) -> TrackRun<N, K>
+where
+    S: PiSystem<N> + Tracker<N, K>,
+    R: Reference<K>,
+{
+    let (sim, check_every) = simulation(dt, duration, input, check_every);
+    let identity = |s: &TrackingSample<N, K>| {
+        tracking_zeta_residual(sys, sys, &zeta, &sys.zeta_matrix(&s.x), &s.x, &s.r).unwrap_or(f64::NAN)
+    };
+    run(
+        label,
+        &sim,
+        sys,
+        sys,
+        reference,
+        x0,
+        window,
+        record_every,
+        (check_every, &identity),
+    )
 }
 
 /// The per-run table: label, x0, max |e| and RMS over t ≥ after, tube entry, peak |u|, the
