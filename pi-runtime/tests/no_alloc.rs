@@ -107,3 +107,54 @@ impl pi_runtime::DampedSystem<2> for Chain {
         x[0] * x[1] + x[1] * pi_runtime::Controller::control(self, x)
     }
 }
+
+/// Chain as a tracker of x1 → r: u = r'' − 3(x2 − r') − 2(x1 − r), so e'' + 3e' + 2e = 0.
+impl pi_runtime::Tracker<2, 3> for Chain {
+    fn track(&self, x: &[f64; 2], r: &[f64; 3]) -> f64 {
+        r[2] - 3.0 * (x[1] - r[1]) - 2.0 * (x[0] - r[0])
+    }
+    fn try_track(&self, x: &[f64; 2], r: &[f64; 3]) -> Result<f64, pi_runtime::ControlError> {
+        Ok(self.track(x, r))
+    }
+}
+
+#[test]
+fn tracking_runs_and_checks_do_not_allocate() {
+    use pi_runtime::reference::{FilteredStep, Reference, RestToRest, Sine, Sum};
+    use pi_runtime::simulate::Simulation;
+    use pi_runtime::tracking::{tracking_manifold_residual, tracking_zeta_residual, ManifoldDecay};
+    use pi_runtime::tracking::{TrackingRun, TrackingSummary};
+
+    let reference = Sum(
+        Sum(Sine::new(1.0, 2.0, 0.1, 0.0), RestToRest::<3>::new(0.0, 1.0, 0.5, 1.0)),
+        FilteredStep::<3>::new(0.0, -1.0, 1.0, 0.2),
+    );
+    let zeta = |x: &[f64; 2], r: &[f64; 3]| [x[0] - r[0], x[1] - r[1] + x[0] - r[0]];
+    // The counter works on this thread: a Vec allocates.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+    let n = allocations_in(|| {
+        let mut summary = TrackingSummary::new(1.0, 1e-3);
+        let mut decay = ManifoldDecay::new(2.0, 1e-12);
+        let mut worst = 0.0f64;
+        for sim in [
+            Simulation::new().dt(1e-3).duration(2.0),
+            Simulation::new()
+                .dt(1e-3)
+                .duration(2.0)
+                .zero_order_hold(1e-2)
+                .saturation(-50.0, 50.0),
+        ] {
+            let out = sim.run_tracking(&Chain, &Chain, &reference, [0.5, 0.0], |s| {
+                summary.observe(s);
+                let a = [[-1.0, 1.0], [0.0, -2.0]];
+                worst = worst.max(tracking_zeta_residual(&Chain, &Chain, zeta, &a, &s.x, &s.r).unwrap());
+                let phi = |x: &[f64; 2], r: &[f64; 3]| zeta(x, r)[1];
+                worst = worst.max(tracking_manifold_residual(&Chain, &Chain, phi, 4.0, &s.x, &s.r).unwrap());
+                decay.observe(s.t, phi(&s.x, &s.r));
+            });
+            std::hint::black_box(out.unwrap());
+        }
+        std::hint::black_box((summary, decay, worst, reference.at(0.7)));
+    });
+    assert_eq!(n, 0, "allocations in tracking runs, summaries, checks and references");
+}
