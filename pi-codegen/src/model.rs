@@ -126,7 +126,8 @@ impl Symbols {
 pub struct Reference {
     pub name: Ident,
     /// K, the number of reference values r_0..r_{K−1} the tracking law needs: n + 1 in the
-    /// Theorem 1 form, (highest order used in Φ) + 2 in the manifold form.
+    /// Theorem 1 form, (highest order used in Φ) + 2 in the manifold form, (highest order used
+    /// in Ψ_1) + R + 1 in the chain.
     pub values: usize,
 }
 
@@ -286,9 +287,10 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
     }
     let reference = reference_name.map(|name| {
         let values = match &form {
-            Form::Manifold { manifold, .. } | Form::Chain { manifold, .. } => crate::lower::reference_order(manifold, &name) + 2,
-            // Theorem 1 uses r_0..r_n (and damping, which does not track yet, derives nothing).
-            _ => states.len() + 1,
+            Form::Manifold { manifold, .. } => crate::lower::reference_order(manifold, &name) + 2,
+            Form::Chain { manifold, order, .. } => crate::lower::reference_order(manifold, &name) + order + 1,
+            // Theorem 1 uses r_0..r_n (and damping, which does not track, derives nothing).
+            Form::StrictFeedback { .. } | Form::Damping { .. } => states.len() + 1,
         };
         for k in 0..values {
             symbols.add(format!("{name}{}", "'".repeat(k)), SymbolKind::Reference(k));
@@ -302,7 +304,8 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
 
 /// The name of `reference = r`, checked: a single name, unlike every state, the input and
 /// every field (`None` after recording why not, or without the key, so a bad reference is
-/// reported once and not again at every use of its name), with a design that tracks.
+/// reported once and not again at every use of its name), with a design that tracks (not
+/// damping).
 fn reference_name(
     cx: &mut Ctxt,
     values: &Values,
@@ -334,10 +337,10 @@ fn reference_name(
             return None;
         }
     }
-    if let Some(Form::Chain { .. } | Form::Damping { .. }) = form {
-        // Kept (nothing is derived after an error), so its uses in Ψ_1 or S are not reported
-        // again as unknown names.
-        cx.error_spanned_by(key, "`reference` works with Theorem 1 (`gains`) and the manifold form with a scalar `rate`; the relative-degree chain and the damping design do not track a reference yet");
+    if let Some(Form::Damping { .. }) = form {
+        // Kept (nothing is derived after an error), so its uses in S are not reported again as
+        // unknown names.
+        cx.error_spanned_by(key, "the damping design does not track a reference: `reference` works with Theorem 1 (`gains`) and the manifold designs (`manifold`, with a scalar or `[f64; R]` rate); remove it, or design on a manifold");
     }
     Some(reference.clone())
 }

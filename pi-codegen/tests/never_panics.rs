@@ -104,13 +104,14 @@ fn valid_system() -> impl Strategy<Value = (String, String)> {
 /// degree n) and the damping design (S with a `x_n²` term, so L_gS ≢ 0).
 fn valid_chain_or_damping() -> impl Strategy<Value = (String, String)> {
     (valid_system(), any::<bool>(), smooth(1), smooth(1)).prop_map(|((attr, item), chain, s, u0)| {
-        // These designs do not track (yet): a reference is their error, tested elsewhere.
-        let attr = attr.replace("reference = r, ", "");
+        // The chain keeps the reference when the system has one (Ψ_1 = x1 tracks nothing new,
+        // but derives the tracking chain too).
         if chain {
             return (attr.replace("gains = alpha", "manifold = x1, rate = alpha"), item);
         }
         let n: usize = item.split("[f64; ").nth(1).and_then(|t| t.split(']').next()).and_then(|t| t.parse().ok()).unwrap_or(1);
-        let attr = attr.replace("gains = alpha", &format!("storage = 0.5 * x{n} * x{n} + {s}, nominal = {u0}"));
+        // The damping design tracks no reference.
+        let attr = attr.replace("reference = r, ", "").replace("gains = alpha", &format!("storage = 0.5 * x{n} * x{n} + {s}, nominal = {u0}"));
         (attr, "pub struct P { pub k: f64 }".to_string())
     })
 }

@@ -42,11 +42,10 @@ pub fn of(form: &Form) -> Box<dyn Design + '_> {
     }
 }
 
-/// d/dt along the drift: the field `{x_j: f_j(x)}`, under which the derivative of Ψ is L_fΨ.
-/// The one place a design's time derivative is built: tracking references (method.md §4) join
-/// this field as the seeds `{r_k: r_{k+1}}`, and then every step's derivative is L_fΨ + ∂_tΨ.
-pub fn time_derivative(model: &Model, drift: &[NodeId]) -> Derivative {
-    Derivative::along(drift.iter().enumerate().map(|(j, &f)| (model.symbols.state(j), f)))
+/// d/dt along the drift and the reference: the field `{x_j: f_j(x), r_k: r_{k+1}}`, under which
+/// the derivative of Ψ is L_fΨ + ∂_tΨ (method.md §4; without a reference, L_fΨ).
+pub fn time_derivative(g: &mut Graph, model: &Model, drift: &[NodeId]) -> Derivative {
+    Derivative::in_time(g, &model.symbols, drift.iter().enumerate().map(|(j, &f)| (model.symbols.state(j), f)))
 }
 
 /// The derivative along the input field g: L_gΨ = ∇Ψ·g.

@@ -25,6 +25,12 @@ pub struct Damped32 {
     pub k: f32,
 }
 
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2 - r, rate = alpha, reference = r,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+pub struct W2aTracker {
+    pub alpha: [f64; 2],
+}
+
 fn chain<S: ManifoldChain<3, 2> + ManifoldSystem<3>>(s: &S, x: &[f64; 3]) -> f64 {
     s.manifolds(x)[1] + s.manifold_matrix()[0][1] + s.passive_output(x)
 }
@@ -40,6 +46,9 @@ fn main() {
     assert_eq!(W2a::RELATIVE_DEGREE, 2);
     let w32 = W2a32 { alpha: [8.0, 12.0] };
     assert!(w32.try_control(&[0.1, 0.2, 0.3]).is_ok() && w32.manifolds(&[0.1, 0.2, 0.3])[1].is_finite());
+    let t = W2aTracker { alpha: [8.0, 12.0] };
+    assert_eq!(W2aTracker::REFERENCE_ORDER, 2);
+    assert!(pi_runtime::Tracker::try_track(&t, &x, &[0.1, 0.0, 0.0]).is_ok() && t.tracking_manifolds(&x, &[0.1, 0.0, 0.0])[1].is_finite());
     let s = Sepulchre {};
     assert!(damped(&s, &[0.5, -0.5]) <= s.storage(&[0.5, -0.5]) && s.try_control(&[0.5, -0.5]).is_ok());
     let d = Damped32 { k: 2.0 };

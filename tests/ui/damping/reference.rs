@@ -3,13 +3,11 @@ use pi_runtime::pi_system;
 #[pi_system(
     state = [x1, x2],
     input = u,
+    storage = 0.5 * x2 * x2 + 0.5 * x1 * x1,
+    nominal = -x2,
     reference = r,
-    manifold = x1 - r,
-    rate = alpha,
     dynamics = [x2, u],
 )]
-pub struct Plant {
-    pub alpha: [f64; 2],
-}
+pub struct Plant {}
 
 fn main() {}
