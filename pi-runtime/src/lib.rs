@@ -42,8 +42,10 @@ pub mod integrate;
 pub mod invariance;
 #[cfg(feature = "plot")]
 pub mod plot;
+pub mod reference;
 pub mod scalar;
 pub mod simulate;
+pub mod tracking;
 mod traits;
 
 pub use error::ControlError;
