@@ -41,12 +41,15 @@ impl Ctxt {
 
 /// The closest of `candidates` to `name` by edit distance, if it is close enough to be a likely typo.
 pub fn closest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
-    let limit = (name.chars().count() / 3).max(1) + usize::from(name.len() > 4);
+    // The allowance grows with the longer of the two names, so a short misspelling of a longer
+    // name (`alfa` for `alpha`: two edits) is still caught.
+    let limit = |len: usize| (len / 3).max(1) + usize::from(len > 4);
+    let len = name.chars().count();
     candidates
         .into_iter()
         .map(|c| (edit_distance(name, c), c))
         // A distance as long as the name itself (`k` vs `u`) is no typo.
-        .filter(|(d, _)| *d <= limit && *d < name.chars().count())
+        .filter(|(d, c)| *d <= limit(len.max(c.chars().count())) && *d < len)
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
 }
@@ -85,5 +88,7 @@ mod tests {
         assert_eq!(closest("dynamic", ["state", "dynamics", "input"]), Some("dynamics"));
         assert_eq!(closest("zzz", ["state", "dynamics"]), None);
         assert_eq!(closest("k", ["u", "x1"]), None);
+        assert_eq!(closest("alfa", ["m_b", "alpha"]), Some("alpha"));
+        assert_eq!(closest("gain", ["alpha", "m_b"]), None);
     }
 }

@@ -25,6 +25,50 @@ fn method_names() -> Vec<&'static str> {
     Function::ALL.iter().map(|(n, _)| *n).chain(OTHER_METHODS.iter().map(|(n, _)| *n)).collect()
 }
 
+/// Why field `name` of type `ty` cannot appear in an expression, and the fix for the usual cases:
+/// the other float type (the `scalar` key decides which one is the parameters') and integers.
+fn non_scalar_field_message(name: &str, ty: &str) -> String {
+    const INTEGERS: [&str; 12] = ["i8", "i16", "i32", "i64", "i128", "isize", "u8", "u16", "u32", "u64", "u128", "usize"];
+    match ty {
+        "f32" => format!("field `{name}` has type `f32`, but this system computes in f64: add `scalar = f32` to the attribute (the state, every field and the generated law are then f32), or declare `{name}: f64`"),
+        "f64" => format!("field `{name}` has type `f64`, but this system computes in f32 (`scalar = f32`): declare `{name}: f32`, or remove `scalar = f32`"),
+        _ if INTEGERS.contains(&ty) => format!("field `{name}` has type `{ty}`, but parameters are real numbers: declare `{name}` with the system's scalar type (`{name}: f64`, or `f32` with `scalar = f32`) and convert where you build the struct"),
+        _ => format!("field `{name}` has type `{ty}`, but only scalar fields can appear in expressions (they are the plant's parameters); give it the scalar type or compute it outside"),
+    }
+}
+
+/// `a ^ k` meant as a power. `^` binds looser than `+ - * /`, so `x1 + x2^2` parses as
+/// `(x1 + x2) ^ 2` and `x1^2 + x2` as `x1 ^ (2 + x2)`: the operands the user meant are the
+/// innermost ones next to the `^`.
+fn xor_as_power_message(left: &Expr, right: &Expr) -> String {
+    let (mut base, mut exponent) = (left, right);
+    while let Expr::Binary(b) = base {
+        base = &b.right;
+    }
+    while let Expr::Binary(b) = exponent {
+        exponent = &b.left;
+    }
+    let text = |e: &Expr| quote::ToTokens::to_token_stream(e).to_string().replace(' ', "");
+    let base_text = match base {
+        Expr::Path(_) | Expr::Paren(_) | Expr::MethodCall(_) | Expr::Lit(_) => text(base),
+        _ => format!("({})", text(base)),
+    };
+    let fix = match integer_literal(exponent) {
+        Some(k) => format!("`{base_text}.powi({k})`"),
+        None => format!("`{base_text}.powf({})` (or `powi` with an integer literal)", text(exponent)),
+    };
+    let note = if std::ptr::eq(base, left) && std::ptr::eq(exponent, right) {
+        String::new()
+    } else {
+        let operand = |e: &Expr| match e {
+            Expr::Binary(_) => format!("({})", quote::ToTokens::to_token_stream(e)),
+            _ => quote::ToTokens::to_token_stream(e).to_string(),
+        };
+        format!("; note that `^` binds looser than `+ - * /`, so as written it reads `{} ^ {}`", operand(left), operand(right))
+    };
+    format!("`^` is bitwise XOR in Rust, not a power: write {fix}{note}")
+}
+
 /// What an expression may refer to.
 pub struct Scope<'a> {
     pub symbols: &'a Symbols,
@@ -63,10 +107,7 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
                 None => {
                     if let Some(ty) = scope.symbols.other_fields.get(&name) {
                         let ty = quote::ToTokens::to_token_stream(ty).to_string().replace(' ', "");
-                        cx.error_spanned_by(
-                            ident,
-                            format!("field `{name}` has type `{ty}`, but only scalar fields can appear in expressions (they are the plant's parameters); give it the scalar type or compute it outside"),
-                        );
+                        cx.error_spanned_by(ident, non_scalar_field_message(&name, &ty));
                     } else {
                         let names = scope.symbols.names();
                         cx.error_spanned_by(
@@ -102,7 +143,11 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
                 _ => None,
             };
             let Some(op) = op else {
-                cx.error_spanned_by(b.op, "unsupported operator: expressions use `+ - * /` (and methods such as `powi` for powers)");
+                let message = match b.op {
+                    BinOp::BitXor(_) => xor_as_power_message(&b.left, &b.right),
+                    _ => "unsupported operator: expressions use `+ - * /` (and methods such as `powi` for powers)".to_string(),
+                };
+                cx.error_spanned_by(b.op, message);
                 return None;
             };
             let (left, right) = (left?, right?);
@@ -192,6 +237,18 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
         }
         Expr::Index(index) => {
             cx.error_spanned_by(index, "indexing is not supported in expressions: give each gain or parameter its own scalar field");
+            None
+        }
+        Expr::Cast(cast) => {
+            let field = match &*cast.expr {
+                Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()).filter(|n| scope.symbols.other_fields.contains_key(n)),
+                _ => None,
+            };
+            let message = match field {
+                Some(n) => format!("casts are not supported in expressions: declare the field as `{n}: f64` (or `f32` with `scalar = f32`), convert where you build the struct, and write `{n}` here"),
+                None => "casts are not supported in expressions: every state, input and parameter already has the system's scalar type; write the expression without `as`".to_string(),
+            };
+            cx.error_spanned_by(cast, message);
             None
         }
         other => {

@@ -388,7 +388,11 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
                 if !is_array_of(&field.ty, scalar, n) {
                     cx.error_spanned_by(
                         &field.ty,
-                        format!("the gains field `{name}` must have type `[{}; {n}]` (one gain α_m > 0 per state, n = {n})", scalar.name()),
+                        format!(
+                            "the gains field `{name}` must have type `[{}; {n}]` (one gain α_m > 0 per state, n = {n}){}",
+                            scalar.name(),
+                            other_scalar_hint(&field.ty, scalar)
+                        ),
                     );
                 }
                 continue;
@@ -396,7 +400,14 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
             Form::Manifold { rate, .. } if rate == name => {
                 rate_found = true;
                 if !is_scalar(&field.ty, scalar) {
-                    cx.error_spanned_by(&field.ty, format!("the rate field `{name}` must have type `{}` (α > 0 in Φ' = −(α/2)Φ)", scalar.name()));
+                    cx.error_spanned_by(
+                        &field.ty,
+                        format!(
+                            "the rate field `{name}` must have type `{}` (α > 0 in Φ' = −(α/2)Φ){}",
+                            scalar.name(),
+                            other_scalar_hint(&field.ty, scalar)
+                        ),
+                    );
                 }
                 symbols.add(text, SymbolKind::Rate);
                 continue;
@@ -437,6 +448,16 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
         }
     }
     Some(symbols)
+}
+
+/// For a field written in the other float type: how to switch the whole system to it.
+fn other_scalar_hint(ty: &Type, scalar: Scalar) -> &'static str {
+    let ty = quote::ToTokens::to_token_stream(ty).to_string();
+    match scalar {
+        Scalar::F64 if ty.contains("f32") => "; for a single-precision system add `scalar = f32` to the attribute",
+        Scalar::F32 if ty.contains("f64") => "; or remove `scalar = f32` for a double-precision system",
+        _ => "",
+    }
 }
 
 fn is_scalar(ty: &Type, scalar: Scalar) -> bool {

@@ -1,0 +1,14 @@
+use pi_runtime::pi_system;
+
+#[pi_system(
+    state = [x1, x2],
+    input = u,
+    gains = alpha,
+    dynamics = [x2, -n * x1 + u],
+)]
+pub struct Plant {
+    pub n: u32,
+    pub alpha: [f64; 2],
+}
+
+fn main() {}
