@@ -92,8 +92,8 @@ def main():
       "python3 benches/anchors/gen_sympy.py            # regenerate the SymPy anchor (~45 s)\n"
       "```\n")
     w("What is compared, all in the same binary (`benches/compare.rs`, shared code in `benches/support/`):\n")
-    w("- **hand**: the paper's closed-form laws for E1–E3 (`support/hand.rs`, examples.md; E3's b₂ typo does not enter u; E2's law is printed for α = 2, so E2 runs at α = (2, 2, 2); E1 at α = (12, 12, 4); E3 at α = (4, 6, 8)).\n"
-      "- **SymPy**: chain-n (method.md §3, all α = 2), Theorem 1 with `diff`, then `cse`, printed by the fully parenthesised printer of `benches/anchors/gen_sympy.py` into `benches/anchors/sympy_chain.rs` (α baked in as constants).\n"
+    w("- **hand**: the paper's closed-form laws for E1–E3 (`support/hand.rs`, docs/examples.md; E3's b₂ typo does not enter u; E2's law is printed for α = 2, so E2 runs at α = (2, 2, 2); E1 at α = (12, 12, 4); E3 at α = (4, 6, 8)).\n"
+      "- **SymPy**: chain-n (docs/method.md §3, all α = 2), Theorem 1 with `diff`, then `cse`, printed by the fully parenthesised printer of `benches/anchors/gen_sympy.py` into `benches/anchors/sympy_chain.rs` (α baked in as constants).\n"
       "- **run-time AD**: the same recursion evaluated at run time with nested `num_dual::Dual` (`support/ad.rs`): φ_{m−1} and its Lie derivative come from one evaluation at x + εΩ(x), so u of chain-n evaluates φ₁ in an (n−1)-fold nested dual.\n"
       "- **pi-control**: `#[pi_system]` structs (`support/systems.rs`), gains read from the struct at run time.\n")
     w("Every measured function is one non-inlined call; an iteration evaluates it at 8 fixed points, "
@@ -169,7 +169,7 @@ def main():
     w("## chain-n: size of the emitted code and cost of the derivation\n")
     w("Op count = arithmetic operations and function calls in the emitted straight-line `control` "
       "(`Derivation::control_op_count`); for SymPy the same count over the printed code (`count_ops` "
-      "in brackets, the number method.md §3 quotes). Derivation time: pi-control "
+      "in brackets, the number docs/method.md §3 quotes). Derivation time: pi-control "
       "`Derivation::from_tokens` (min over repetitions; `expand` = everything the proc-macro does, "
       "including all generated items); SymPy: the recursion with `diff`, plus `cse`.\n")
     w("| n | pi-control ops | growth | SymPy ops [count_ops] | growth | SymPy/pi ops | DAG nodes | `let`s in control | derive ms | expand ms | SymPy diff s | SymPy cse s | SymPy/pi time |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|")
@@ -239,7 +239,7 @@ def main():
       "`Dual` and multiplies the compile time (n = 10..12 added ~2 minutes to the bench build). "
       "Its cost per call grows about ×3 per order (each nesting level triples the work of a product).\n"
       "- **SymPy op counts**: the printed-code count treats `powi` as one call, like pi-control's count; "
-      "SymPy's own `count_ops` (in brackets) is the number quoted in method.md §3 (2,742 at n = 8).\n"
+      "SymPy's own `count_ops` (in brackets) is the number quoted in docs/method.md §3 (2,742 at n = 8).\n"
       "- **CI** (`benches/ci_smoke.sh`: `cargo bench --no-run`, `derive --smoke`, `compare --check`): "
       "about 1 min 10 s with the dependencies already built; from a cold target directory it took "
       "7 min 13 s on this loaded VM (5 min 15 s CPU), almost all of it compiling the dev-dependencies "

@@ -5,7 +5,7 @@
 //! ```
 //!
 //! The derived law equals the paper's `u = −½(α−4)x1² − (α/2)x2 − 2θ_a x1⁴x2` (marked correct
-//! in `../shared/spec/examples.md`; `tests/manifold.rs` checks it at 300 random points). On
+//! in `docs/examples.md`; `tests/manifold.rs` checks it at 300 random points). On
 //! the manifold x2 = −x1², so x1' = −x1 − θ_a x1⁵: globally exponentially stable for θ_a > 0.
 //! Off it, x1' = −x1 − θ_a x1⁵ + θ_a x1³ Φ(t) with Φ(t) = Φ₀e^{−αt/2}, which stays bounded.
 //! The paper gives no numbers for this example: θ_a = 1, α = 6 and a spread of starts.

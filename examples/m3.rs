@@ -6,7 +6,7 @@
 //!
 //! The law is the one `#[pi_system]` derives, `u = −(L_fΦ + (α/2)Φ)/L_gΦ` with L_gΦ = 1 and
 //! `L_fΦ = −x1 + x1² + x1x2 + x1x3 + x3 − x3`: the paper's printed law has an extra `+x3`
-//! (a typo, see `../shared/spec/examples.md`), so the method is used, not the print.
+//! (a typo, see `docs/examples.md`), so the method is used, not the print.
 //!
 //! On the manifold x1' = x1(Φ − 1) = −x1 and x2' = x3 = −x1 − x2: the zero dynamics are
 //! globally exponentially stable. Off it, `x1(t) = x1(0) exp(−t + (2Φ₀/α)(1 − e^{−αt/2}))`

@@ -8,7 +8,7 @@
 //! with the paper's α1 = 2, α2 = 10, α = 20 and both of its initial states, (0.5, 0.5, 0.5)
 //! and (9, 9, 9). The law is the one `#[pi_system]` derives (L_gΦ = 1 − α2 = −9). The paper's
 //! printed law has a typo (its `− x2` should be `− (1 − α2) x2`, see
-//! `../shared/spec/examples.md`): the method is used, not the print. The struct fields `a1`,
+//! `docs/examples.md`): the method is used, not the print. The struct fields `a1`,
 //! `a2` hold the paper's α1, α2; `alpha` is the rate α of Φ' = −(α/2)Φ.
 //!
 //! On the manifold x2 = (α2 − 1)x3 − α1x1 = 9x3 − 2x1, and differentiating that relation

@@ -8,7 +8,7 @@
 //!
 //! with the paper's θ = (−0.3, −0.8, −0.25, −0.75), α1 = 10, α2 = 0.1, α = 20 and
 //! x0 = (0.5, −0.5, −0.2). The derived law equals the paper's (marked correct in
-//! `../shared/spec/examples.md`). The struct fields `a1`, `a2` hold α1, α2; `alpha` is α.
+//! `docs/examples.md`). The struct fields `a1`, `a2` hold α1, α2; `alpha` is α.
 //!
 //! On the manifold x3 = −α1x1 − x1² + α2x2, so `x1' = −(α1 + θ_a)x1 − x1² + α2x2`,
 //! `x2' = −θ_b x1² − x2`: locally exponentially stable (rates α1 + θ_a = 9.7 and 1), not

@@ -8,7 +8,7 @@
 //! x1 is the pendulum angle from the upright position (θ_m sin x1 pushes it away from 0),
 //! x2 the wheel angle, x3, x4 their velocities. The derived law equals the paper's
 //! `u = −(x4 − k x3 − k θ_m sin x1 + (α/2)Φ)/(1 + k b)` (marked correct in
-//! `../shared/spec/examples.md`).
+//! `docs/examples.md`).
 //!
 //! What the manifold does (derived here, not in the paper): with ψ = x2 − k x1, Φ = ψ + ψ',
 //! so Φ → 0 at rate α/2 drives ψ → 0 too, and on ψ ≡ 0 the input is u = kθ_m sin x1/(1 + kb),

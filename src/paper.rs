@@ -1,5 +1,5 @@
 //! The paper's examples declared with `#[pi_system]` exactly as a user would: the Theorem 1
-//! systems E1–E3 and the manifold designs M1–M7 of examples.md, with constructors for the
+//! systems E1–E3 and the manifold designs M1–M7 of docs/examples.md, with constructors for the
 //! paper's parameters. `cargo doc` on this module shows the
 //! laws the macro derived for them.
 
@@ -90,7 +90,7 @@ impl DcMotor {
     }
 }
 
-// ---- The P&I design on a chosen manifold (examples.md M1–M7; paper §3.2, §5, §7) ----------
+// ---- The P&I design on a chosen manifold (docs/examples.md M1–M7; paper §3.2, §5, §7) ----------
 // The paper's α1, α2 inside Φ are the fields `a1`, `a2`; `alpha` is the rate α of Φ' = −(α/2)Φ.
 
 /// M1: `x1' = −x1 + θ_a x1³ x2`, `x2' = u` on Φ = x2 + x1².

@@ -1,5 +1,5 @@
-//! The manifold design (method.md §2) against independent references: the paper's closed forms
-//! for M1, M2, M5, M6 (marked correct in examples.md) at 300 random points, and for all of
+//! The manifold design (docs/method.md §2) against independent references: the paper's closed forms
+//! for M1, M2, M5, M6 (marked correct in docs/examples.md) at 300 random points, and for all of
 //! M1–M7 the defining identity Φ' = −(α/2)Φ along the closed loop, with Φ' taken by a
 //! five-point central difference of `manifold` along the closed-loop field (not from the
 //! generated gradient). Tolerances as in tests/theorem1.rs: closed forms 1e-12 relative to the

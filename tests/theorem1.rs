@@ -1,6 +1,6 @@
 //! The derived Theorem 1 laws against independent references:
-//! - E1–E3 (examples.md, declared in `pi_control::paper`): `control` against closed forms
-//!   derived by hand from method.md §1 and typed in below (and E2's law as printed in the paper,
+//! - E1–E3 (docs/examples.md, declared in `pi_control::paper`): `control` against closed forms
+//!   derived by hand from docs/method.md §1 and typed in below (and E2's law as printed in the paper,
 //!   valid for α = (2, 2, 2));
 //! - every system, including an n = 1 and an n = 7 one with state-dependent ϑ and λ: the
 //!   closed-loop identity d/dt ζ(x) = A(x) ζ(x), the equilibrium, and internal consistency.
@@ -48,7 +48,7 @@ pub struct Chain7 {
     pub alpha: [f64; 7],
 }
 
-/// chain-12 of method.md §3: 3,329 operations in `control` and some 9,000 `let`s over all
+/// chain-12 of docs/method.md §3: 3,329 operations in `control` and some 9,000 `let`s over all
 /// generated items, which also checks that long bodies compile with debuginfo (the emitter cuts
 /// them into blocks, see `pi_codegen::emit`).
 #[pi_system(state = [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12], input = u, gains = alpha, dynamics = [-x1.powi(3) + x2, x1 * x2.sin() + x3, x2 * x3.sin() + x4, x3 * x4.sin() + x5, x4 * x5.sin() + x6, x5 * x6.sin() + x7, x6 * x7.sin() + x8, x7 * x8.sin() + x9, x8 * x9.sin() + x10, x9 * x10.sin() + x11, x10 * x11.sin() + x12, x11 * x12.sin() + (2.0 + x1.cos()) * u])]
@@ -170,7 +170,7 @@ fn e2_matches_hand_derived_law_for_any_gains() {
 
 // ---------- E3 -------------------------------------------------------------------------------
 
-/// Theorem 1 by hand for E3 (with examples.md's correction of the paper's b_2).
+/// Theorem 1 by hand for E3 (with docs/examples.md's correction of the paper's b_2).
 fn dc_motor_reference(p: &DcMotor, x: [f64; 3]) -> (f64, f64) {
     let (ta, tb, tc, td) = (p.theta_a, p.theta_b, p.theta_c, p.theta_d);
     let [a1, a2, a3] = p.alpha.map(|a| a / 2.0);

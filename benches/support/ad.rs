@@ -1,4 +1,4 @@
-//! Run-time AD: Theorem 1's recursion (spec/method.md §1) evaluated at run time with nested
+//! Run-time AD: Theorem 1's recursion (docs/method.md §1) evaluated at run time with nested
 //! forward-mode dual numbers (`num-dual`), generic over the plant and over n.  This is what a
 //! Rust user without the macro would write.
 //!
@@ -102,7 +102,7 @@ pub type L9 = Succ<L8>;
 pub type L10 = Succ<L9>;
 pub type L11 = Succ<L10>;
 
-/// chain-n of method.md §3 (all α = 2 unless changed), as a user would type it for AD.
+/// chain-n of docs/method.md §3 (all α = 2 unless changed), as a user would type it for AD.
 pub struct Chain<const N: usize> {
     pub alpha: [f64; N],
 }

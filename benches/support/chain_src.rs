@@ -1,4 +1,4 @@
-//! The `#[pi_system]` attribute arguments of chain-n (spec/method.md §3) as source text, for the
+//! The `#[pi_system]` attribute arguments of chain-n (docs/method.md §3) as source text, for the
 //! derivation benchmark (the same text `systems.rs` spells out by hand for n = 1..12).
 
 /// The dynamics of chain-n, one Rust expression per state.

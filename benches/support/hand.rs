@@ -1,4 +1,4 @@
-//! The paper's closed-form laws for E1–E3 (spec/examples.md), typed in by hand as printed,
+//! The paper's closed-form laws for E1–E3 (docs/examples.md), typed in by hand as printed,
 //! with E3's b_2 typo fixed (b_2 is not needed by u, so the fix does not change u).
 //! Parameters and gains are read from the struct, as the generated code does.
 

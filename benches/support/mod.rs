@@ -39,7 +39,7 @@ pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1.0)
 }
 
-// The paper's parameters (spec/examples.md).
+// The paper's parameters (docs/examples.md).
 pub const E1_ALPHA: [f64; 3] = [12.0, 12.0, 4.0];
 pub const E2_PARAMS: (f64, f64, f64, f64) = (3.0, 9.81, 10.0, 2.0); // m_b, g, R_c, c_c
 pub const E3_PARAMS: (f64, f64, f64, f64) = (35.5391, 0.2821, 2.3112, 3.11e3);

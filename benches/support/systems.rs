@@ -1,5 +1,5 @@
 //! The systems of the benchmarks, defined with `#[pi_system]` exactly as a user would: E1–E3
-//! (spec/examples.md, from `pi_control::paper`) and chain-n (spec/method.md §3) for n = 1..12, written out (an attribute
+//! (docs/examples.md, from `pi_control::paper`) and chain-n (docs/method.md §3) for n = 1..12, written out (an attribute
 //! cannot be produced by a loop; `chain_src.rs` holds the same dynamics as text for the
 //! derivation benchmark).  `check` verifies the generated laws against every alternative.
 //!
@@ -141,7 +141,7 @@ pub fn check(out: &mut String) {
     writeln!(out, "pi-control chain-1..9 vs run-time AD: {count} values, worst rel {worst:.1e}").unwrap();
 
     // chain-10..12 have no SymPy or AD counterpart in the build (AD beyond n = 9 makes the
-    // benches too slow to compile), so check the exact closed loop of method.md §1 instead:
+    // benches too slow to compile), so check the exact closed loop of docs/method.md §1 instead:
     // d/dt ζ(x) along x' = f(x, u(x)) equals A(x) ζ(x), by central differences.
     let mut worst = 0.0f64;
     macro_rules! zeta_oracle {

@@ -1,6 +1,6 @@
 //! The expression DAG: hash-consed nodes in canonical form, so equal expressions are one node.
 //!
-//! Canonical form (method.md §3): n-ary sums with like terms collected and one folded constant,
+//! Canonical form (docs/method.md §3): n-ary sums with like terms collected and one folded constant,
 //! n-ary products with powers collected (a product never carries a numeric factor: `3·x·y` is the
 //! sum term `(x·y, 3)`), constants folded. Products of sums are never expanded, which is what keeps
 //! the Theorem 1 recursion polynomial in the number of states.

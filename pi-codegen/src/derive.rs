@@ -1,4 +1,4 @@
-//! Phase 5, derivation: Theorem 1's recursion (method.md §1) on the DAG.
+//! Phase 5, derivation: Theorem 1's recursion (docs/method.md §1) on the DAG.
 //!
 //! ```text
 //! b_m = (α_m/2)(x_m − φ_{m−1}) − L_Ω φ_{m−1}      φ_m = −(γ_m + b_m)/ϑ_m      u = −(γ_n + b_n)/λ

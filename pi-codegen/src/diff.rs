@@ -4,7 +4,7 @@
 //! (`d symbol = seed`); a partial derivative is the field `{s: 1}`, the Lie derivative along the
 //! open-loop dynamics is `{x_j: Ω_j}`. The memo lives as long as the `Derivative`, so every
 //! level of the Theorem 1 recursion reuses the derivatives of the levels before it. Exogenous
-//! signals (tracking references, method.md §4) are just more seeds: `{r^(k): r^(k+1)}`.
+//! signals (tracking references, docs/method.md §4) are just more seeds: `{r^(k): r^(k+1)}`.
 
 use std::collections::HashMap;
 

@@ -1,4 +1,4 @@
-//! Phases 4–5 for the manifold design (method.md §2): checks that the dynamics are affine in u,
+//! Phases 4–5 for the manifold design (docs/method.md §2): checks that the dynamics are affine in u,
 //! splits them into f(x) + g(x)·u, and derives u = −(L_fΦ + (α/2)Φ)/L_gΦ for the designer's Φ.
 
 use syn::Expr;

@@ -35,7 +35,7 @@ impl Scalar {
 pub enum Form {
     /// Theorem 1 on a strict-feedback system; `gains` names the `[f64; n]` field of α.
     StrictFeedback { gains: Ident },
-    /// The four steps on a designer's manifold Φ(x) = 0 with rate α (method.md §2).
+    /// The four steps on a designer's manifold Φ(x) = 0 with rate α (docs/method.md §2).
     Manifold { manifold: Expr, rate: Ident },
 }
 

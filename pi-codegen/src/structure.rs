@@ -1,5 +1,5 @@
 //! Phase 4, structure: decides whether the lowered dynamics are in strict-feedback form and
-//! extracts γ_i, ϑ_i and λ (method.md §1), or reports which sub-expression breaks which rule.
+//! extracts γ_i, ϑ_i and λ (docs/method.md §1), or reports which sub-expression breaks which rule.
 //!
 //! Affinity in a symbol s is decided exactly on the canonical DAG: `e` is affine in s when
 //! ∂e/∂s does not depend on s. Then the coefficient is ∂e/∂s and the rest is e with s = 0.

@@ -1,10 +1,10 @@
-//! The engine does not explode with n (method.md §3): op counts of `control` for chain-n.
+//! The engine does not explode with n (docs/method.md §3): op counts of `control` for chain-n.
 //! Op counts are deterministic, so this is a behavioural bound, not a timing test; the
 //! timings live in the benchmarks.
 
 use proc_macro2::TokenStream;
 
-/// The chain family of method.md §3 as `#[pi_system]` tokens.
+/// The chain family of docs/method.md §3 as `#[pi_system]` tokens.
 pub fn chain(n: usize) -> (TokenStream, TokenStream) {
     let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
     let mut dynamics = Vec::new();
@@ -30,7 +30,7 @@ fn op_count_grows_polynomially() {
         counts.push(d.control_op_count());
         println!("chain-{n}: {} ops, {} DAG nodes", d.control_op_count(), d.dag_size());
     }
-    // method.md §3: a canonical hash-consed DAG stays under 8,000 operations at n = 12,
+    // docs/method.md §3: a canonical hash-consed DAG stays under 8,000 operations at n = 12,
     // where SymPy's tree grows ×2.3 per order.
     assert!(counts[11] <= 8000, "chain-12 has {} ops", counts[11]);
     assert!(counts[11] <= 25 * counts[5], "chain-12 / chain-6 = {}", counts[11] as f64 / counts[5] as f64);

@@ -1,5 +1,5 @@
 //! Stability checks: Lyapunov equation, closed-loop linearisation, and a one-call
-//! [`certify`] for a [`PiSystem`] (method.md §1, "Error coordinates and the closed loop").
+//! [`certify`] for a [`PiSystem`] (docs/method.md §1, "Error coordinates and the closed loop").
 //!
 //! Everything works on fixed-size arrays (no allocation, `no_std`). Derivatives are taken by
 //! finite differences: these are *checks* of the generated code, independent of it, not part

@@ -1,4 +1,4 @@
-//! Run-time checks of the manifold design (method.md §2): is Φ(x) = 0 invariant and
+//! Run-time checks of the manifold design (docs/method.md §2): is Φ(x) = 0 invariant and
 //! attractive at the designed rate along a simulated closed loop, and what does the motion do
 //! once it is there?
 //!

@@ -30,7 +30,7 @@ pub trait PiSystem<const N: usize>: Plant<N> + Controller<N> {
     fn zeta_matrix(&self, x: &[f64; N]) -> [[f64; N]; N];
 }
 
-/// A plant with a P&I controller on a chosen implicit manifold Φ(x) = 0 (method.md §2).
+/// A plant with a P&I controller on a chosen implicit manifold Φ(x) = 0 (docs/method.md §2).
 pub trait ManifoldSystem<const N: usize>: Plant<N> + Controller<N> {
     /// Φ(x).
     fn manifold(&self, x: &[f64; N]) -> f64;

@@ -1,7 +1,7 @@
-//! Hand-derived P&I laws of E2 and E3 (method.md §1 worked out by hand for any gains). The firmware
+//! Hand-derived P&I laws of E2 and E3 (docs/method.md §1 worked out by hand for any gains). The firmware
 //! checks the `#[pi_system]`-generated `control` against these on the chip before the runs.
 
-/// E2 magnetic levitation, p = (m_b, g, R_c, c_c). For α = 2 this is examples.md's closed form.
+/// E2 magnetic levitation, p = (m_b, g, R_c, c_c). For α = 2 this is docs/examples.md's closed form.
 pub fn maglev_control(p: &[f64; 4], alpha: &[f64; 3], x: &[f64; 3]) -> f64 {
     let [m_b, g, r_c, c_c] = *p;
     let (a1, a2, a3) = (alpha[0] / 2.0, alpha[1] / 2.0, alpha[2] / 2.0);
@@ -17,7 +17,7 @@ pub fn maglev_control(p: &[f64; 4], alpha: &[f64; 3], x: &[f64; 3]) -> f64 {
     -(gamma3 + b3) / (2.0 * libm::sqrt(x3))
 }
 
-/// E3 DC motor, p = (θ_a, θ_b, θ_c, θ_d), with examples.md's corrected b_2.
+/// E3 DC motor, p = (θ_a, θ_b, θ_c, θ_d), with docs/examples.md's corrected b_2.
 pub fn dc_motor_control(p: &[f64; 4], alpha: &[f64; 3], x: &[f64; 3]) -> f64 {
     let [ta, tb, tc, td] = *p;
     let (a1, a2, a3) = (alpha[0] / 2.0, alpha[1] / 2.0, alpha[2] / 2.0);

@@ -8,7 +8,7 @@
 
 use pi_runtime::pi_system;
 
-/// E2 magnetic levitation (examples.md): m_b = 3, g = 9.81, R_c = 10, c_c = 2, α = (2, 2, 2).
+/// E2 magnetic levitation (docs/examples.md): m_b = 3, g = 9.81, R_c = 10, c_c = 2, α = (2, 2, 2).
 #[pi_system(
     state = [x1, x2, x3],
     input = u,

@@ -9,7 +9,7 @@
 //! * Allocation: a counting global allocator wraps the system one; after the wrappers have run on a
 //!   grid of states (including singular and non-finite ones), the count must still be zero.
 //!
-//! The plants are examples.md's E1–E3 in f64 and E2 in `scalar = f32`, with pi-runtime built
+//! The plants are docs/examples.md's E1–E3 in f64 and E2 in `scalar = f32`, with pi-runtime built
 //! without `std`, as in the firmware.
 
 use std::alloc::{GlobalAlloc, Layout, System};

@@ -35,7 +35,7 @@ pub fn manifold(g: &Graph, model: &Model, law: &ManifoldLaw) -> Emitted {
     let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
     let control_body = body(&stmts, values[0].clone());
     let control_doc = format!(
-        "The P&I control law on the manifold Φ(x) = 0 (method.md §2), derived symbolically at compile time:\n\n\
+        "The P&I control law on the manifold Φ(x) = 0 (docs/method.md §2), derived symbolically at compile time:\n\n\
          - `Φ = {}`\n- `L_fΦ = {}`\n- `L_gΦ = {}`\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
          with α = `self.{rate}`. Under this law Φ(x(t)) = Φ(x(0))·e^(−αt/2): the manifold is \
          invariant and attractive; what happens on it is the designer's choice of Φ. \

@@ -1,5 +1,5 @@
-//! Hand-written Theorem 1 controllers for the paper's examples E1–E3 (examples.md), derived by
-//! hand from method.md §1, so the runtime can be tested independently of `#[pi_system]`.
+//! Hand-written Theorem 1 controllers for the paper's examples E1–E3 (docs/examples.md), derived by
+//! hand from docs/method.md §1, so the runtime can be tested independently of `#[pi_system]`.
 #![allow(dead_code, clippy::neg_cmp_op_on_partial_ord)]
 
 use pi_runtime::{ControlError, Controller, PiSystem, Plant};
