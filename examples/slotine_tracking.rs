@@ -75,7 +75,7 @@ pub fn reference() -> Sine {
     Sine::new(1.0, 1.0, 0.0, 0.0)
 }
 
-/// The law of examples.md (ST, "Right"), written by hand from docs/method.md §4:
+/// The law of docs/examples.md (ST, "Right"), written by hand from docs/method.md §4:
 /// `u = −[tanh x2 − θc x3 − θd x1² + (α1 + 2x1)(x3 − θa x1) + α2(θb x1² + x2) − (α1 + θa) x1d'
 /// − x1d'' + (α/2)Φ]`.
 pub fn law_by_hand(s: &SlotineTracking, x: &[f64; 3], r: &[f64; 3]) -> f64 {

@@ -1,14 +1,14 @@
 //! The paper's examples declared with `#[pi_system]` exactly as a user would: the Theorem 1
 //! systems E1–E3 (each also a tracker of `reference = r`), the manifold designs M1–M7, the
 //! tracking manifold ST, the relative-degree-2 designs W2a, W2b and NT, the damped FF2 and the
-//! interlaced IL of examples.md, with constructors for the
+//! interlaced IL of docs/examples.md, with constructors for the
 //! paper's parameters. `cargo doc` on this module shows the
 //! laws the macro derived for them.
 
 use pi_runtime::pi_system;
 
 /// E1, the paper's "exa2" (from Jouffroy): an integrator-augmented cubic system. With
-/// `reference = r`, `track` makes x1 follow r (method.md §4); `control` regulates to 0.
+/// `reference = r`, `track` makes x1 follow r (docs/method.md §4); `control` regulates to 0.
 #[pi_system(
     state = [x1, x2, x3],
     input = u,
@@ -98,7 +98,7 @@ impl DcMotor {
     }
 }
 
-// ---- The P&I design on a chosen manifold (examples.md M1–M7; paper §3.2, §5, §7) ----------
+// ---- The P&I design on a chosen manifold (docs/examples.md M1–M7; paper §3.2, §5, §7) ----------
 // The paper's α1, α2 inside Φ are the fields `a1`, `a2`; `alpha` is the rate α of Φ' = −(α/2)Φ.
 
 /// M1: `x1' = −x1 + θ_a x1³ x2`, `x2' = u` on Φ = x2 + x1².
@@ -182,7 +182,7 @@ impl Slotine {
     }
 }
 
-/// ST: M5's plant tracking x1d(t) (Slotine's tracking example, method.md §4) on the tracking
+/// ST: M5's plant tracking x1d(t) (Slotine's tracking example, docs/method.md §4) on the tracking
 /// manifold Φ = x3 − θ_a·xd − xd' + α1 (x1 − xd) + x1² − α2 x2; the error is O(1/α1) on Φ = 0.
 #[pi_system(
     state = [x1, x2, x3],
@@ -212,7 +212,7 @@ pub struct SlotineTracking {
 
 impl SlotineTracking {
     /// The nominal θ = (−0.3, −0.8, −0.25, −0.75) with α2 = 0.1, α = 2 and the given α1
-    /// (examples.md ST uses α1 ∈ {10, 100, 200}).
+    /// (docs/examples.md ST uses α1 ∈ {10, 100, 200}).
     pub fn paper(a1: f64) -> SlotineTracking {
         SlotineTracking { theta_a: -0.3, theta_b: -0.8, theta_c: -0.25, theta_d: -0.75, a1, a2: 0.1, alpha: 2.0 }
     }
@@ -242,7 +242,7 @@ pub struct M7 {
     pub alpha: f64,
 }
 
-// ---- Recursive designs of relative degree R, damping, interlaced (examples.md W2, NT, FF2, IL) --
+// ---- Recursive designs of relative degree R, damping, interlaced (docs/examples.md W2, NT, FF2, IL) --
 // `alpha: [f64; R]` holds the rates α_1..α_R of the chain Ψ_1..Ψ_R (docs/method.md §5).
 
 /// W2a, the paper's W2 Case 1: relative degree 2 on Ψ_1 = x1 + x2 (F1 = −x1 + x1² + x1x2).
@@ -278,7 +278,7 @@ pub struct W2b {
     dynamics = [z * z + x1 + z * x2, x2, u])]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NormalForm {
-    /// The rates `[α1, α2]` (examples.md: 4, 6).
+    /// The rates `[α1, α2]` (docs/examples.md: 4, 6).
     pub alpha: [f64; 2],
 }
 

@@ -269,7 +269,7 @@ fn maglev_check(text: &str, sys: &MagLev, x: [f64; 3], u_in: f64) -> Result<(), 
     )
 }
 
-/// E2 at α = 2 in the paper's printed closed form (examples.md: correct as printed).
+/// E2 at α = 2 in the paper's printed closed form (docs/examples.md: correct as printed).
 fn maglev_paper(sys: &MagLev, x: [f64; 3]) -> Vec<(String, f64)> {
     let (m_b, g, r_c, c_c) = (sys.m_b, sys.g, sys.r_c, sys.c_c);
     let [x1, x2, x3] = x;
@@ -427,7 +427,7 @@ fn manifold_texts_reproduce_phi_its_gradient_and_the_law() {
         let env = run(M1::derivation(), &known).unwrap();
         let grad = m1.manifold_gradient(&x2);
         let [x1, x2v] = x2;
-        // examples.md M1: u = −½(α−4)x1² − (α/2)x2 − 2θ_a x1⁴x2, correct as printed.
+        // docs/examples.md M1: u = −½(α−4)x1² − (α/2)x2 − 2θ_a x1⁴x2, correct as printed.
         let paper_u = -0.5 * (m1.alpha - 4.0) * x1 * x1 - m1.alpha / 2.0 * x2v - 2.0 * m1.theta_a * x1.powi(4) * x2v;
         let expected = named(&[("Φ", m1.manifold(&x2)), ("Φ_x1", grad[0]), ("Φ_x2", grad[1]), ("u", m1.control(&x2))]);
         compare(&env, &expected).unwrap();

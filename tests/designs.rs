@@ -92,7 +92,7 @@ fn w2a_closed_form_check_catches_a_law_with_one_term_off() {
     assert!(failures > 290, "only {failures} of 300 states told the wrong law apart");
 }
 
-/// W2b, corrected (examples.md): Ψ2 and u = −(1/x1)[…].
+/// W2b, corrected (docs/examples.md): Ψ2 and u = −(1/x1)[…].
 fn w2b_reference(alpha: [f64; 2], [x1, x2, x3]: [f64; 3]) -> (Terms, Terms) {
     let (a2, a) = (alpha[0] / 2.0, alpha[1] / 2.0);
     let f = f1(x1, x2);

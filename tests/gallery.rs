@@ -311,7 +311,7 @@ fn gallery_slotine_tracking_error_is_order_one_over_alpha1() {
         // max|x1² − α2 x2| ≈ 1 (measured 1.19, 0.97, 0.96; α1 = 10 is not yet quasi-static).
         let scaled = slotine_tracking::scaled_error(r, a1);
         assert!((0.8..1.3).contains(&scaled), "alpha1 = {a1}: {scaled}");
-        // The generated law against examples.md's closed form, at the recorded samples.
+        // The generated law against docs/examples.md's closed form, at the recorded samples.
         let sys = slotine_tracking::system(THETA, a1);
         for s in r.trajectory.samples.iter().step_by(50) {
             let (got, want) = (
@@ -325,7 +325,7 @@ fn gallery_slotine_tracking_error_is_order_one_over_alpha1() {
             );
         }
     }
-    // examples.md: max|e1| on [10, 20] is 0.005 at α1 = 200 (measured 4.8e-3).
+    // docs/examples.md: max|e1| on [10, 20] is 0.005 at α1 = 200 (measured 4.8e-3).
     assert!(
         sweep[2].summary.max_abs_error() < 6e-3,
         "{:e}",

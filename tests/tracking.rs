@@ -1,6 +1,6 @@
-//! The derived tracking laws (`reference = r`, method.md §4) against independent references:
-//! - E1: `track` against the tracking law derived by hand from method.md §4 and typed in below;
-//!   ST (examples.md): `track` against the corrected closed form of examples.md;
+//! The derived tracking laws (`reference = r`, docs/method.md §4) against independent references:
+//! - E1: `track` against the tracking law derived by hand from docs/method.md §4 and typed in below;
+//!   ST (docs/examples.md): `track` against the corrected closed form of docs/examples.md;
 //! - Theorem 1 form (E1–E3, an n = 1 and an n = 6 system): along closed loops driven by a
 //!   time-varying reference, d/dt ζ(x(t), r(t)) = A(x) ζ with ζ = `tracking_zeta`;
 //! - manifold form (ST): along closed loops, d/dt Φ(x(t), r(t)) = −(α/2) Φ;
@@ -278,7 +278,7 @@ fn check_theorem1<const N: usize, const K: usize, S: PiSystem<N> + TrackingZeta<
 
 // ---------- E1: the hand-derived tracking law ------------------------------------------------
 
-/// method.md §4 by hand for E1 (x1' = −x1³ + x2, x2' = x3, x3' = u), with k_m = α_m/2 and
+/// docs/method.md §4 by hand for E1 (x1' = −x1³ + x2, x2' = x3, x3' = u), with k_m = α_m/2 and
 /// r = (r0, r1, r2, r3):
 ///   φ0 = r0,  φ1 = x1³ − k1 (x1 − r0) + r1,
 ///   φ2 = −k2 (x2 − φ1) + (3x1² − k1)(x2 − x1³) + k1 r1 + r2,
@@ -391,7 +391,7 @@ fn six_state_system_tracking_closed_loop_identity() {
 
 // ---------- manifold form: Φ' = −(α/2)Φ for ST -------------------------------------------------
 
-/// examples.md ST, corrected:
+/// docs/examples.md ST, corrected:
 /// `u = −[tanh x2 − θc x3 − θd x1² + (α1 + 2x1)(x3 − θa x1) + α2(θb x1² + x2) − (α1 + θa) ẋd − ẍd + (α/2)Φ]`
 /// with `Φ = x3 − θa xd − ẋd + α1(x1 − xd) + x1² − α2 x2`. `printed` drops the reference terms
 /// `−(α1 + θa) ẋd − ẍd`, which is the paper's printed (trackinglaw). Returns (u, condition scale).
@@ -425,7 +425,7 @@ fn phi_residual(p: &SlotineTracking, law: &impl Fn(&[f64; 3], &[f64; 3]) -> f64,
 }
 
 /// The worst Φ-identity residual over closed loops of 2 s from (0.5, −0.5, −0.2) with
-/// x1d = sin t (examples.md ST) and from random starts and references, under `law`.
+/// x1d = sin t (docs/examples.md ST) and from random starts and references, under `law`.
 fn worst_phi_residual_along_runs(p: &SlotineTracking, law: impl Fn(&[f64; 3], &[f64; 3]) -> f64) -> f64 {
     let mut r = rng();
     let mut runs = vec![(Sine { amplitude: 1.0, omega: 1.0, phase: 0.0, offset: 0.0 }, [0.5, -0.5, -0.2])];
@@ -477,7 +477,7 @@ fn st_identity_check_detects_the_printed_law() {
 // ---------- op counts ------------------------------------------------------------------------
 
 /// The cost of tracking, printed for the record (`cargo test --test tracking -- --nocapture`):
-/// `track` against `control` for E1–E3, ST and chain-9 (method.md §3). Bounded so that tracking
+/// `track` against `control` for E1–E3, ST and chain-9 (docs/method.md §3). Bounded so that tracking
 /// costs no more growth than regulation: the extra reference terms are a small multiple.
 #[test]
 fn track_costs_a_small_multiple_of_control() {

@@ -4,7 +4,7 @@
 //! (`d symbol = seed`); a partial derivative is the field `{s: 1}`, the Lie derivative along the
 //! open-loop dynamics is `{x_j: Ω_j}`. The memo lives as long as the `Derivative`, so every
 //! level of the Theorem 1 recursion reuses the derivatives of the levels before it. Exogenous
-//! signals (tracking references, method.md §4) are just more seeds: `{r^(k): r^(k+1)}`.
+//! signals (tracking references, docs/method.md §4) are just more seeds: `{r^(k): r^(k+1)}`.
 
 use std::collections::HashMap;
 
@@ -28,7 +28,7 @@ impl Derivative {
 
     /// d/dt of the controller's expressions: along `states` (`x_j ↦ ẋ_j`, as the design
     /// chooses which states to seed) and along the reference (`r_k ↦ r_{k+1}` for every r_k
-    /// whose successor the model has, method.md §4). One such `Derivative` serves a whole
+    /// whose successor the model has, docs/method.md §4). One such `Derivative` serves a whole
     /// recursion, so tracking shares the memo, and the growth, of regulation. Every design that
     /// accepts `reference = r` differentiates in time through this.
     pub fn in_time(g: &mut Graph, symbols: &Symbols, states: impl IntoIterator<Item = (SymbolId, NodeId)>) -> Derivative {
@@ -147,7 +147,7 @@ fn outer_derivative(g: &mut Graph, function: Function, a: NodeId, node: NodeId) 
 }
 
 /// `id` at r ≡ 0: every reference value r_k replaced by 0 (the regulation counterpart of a
-/// tracking expression, method.md §4).
+/// tracking expression, docs/method.md §4).
 pub fn at_zero_reference(g: &mut Graph, symbols: &Symbols, id: NodeId) -> NodeId {
     let zero = g.constant(0.0);
     let mut result = id;

@@ -35,13 +35,13 @@ impl Scalar {
 pub enum Form {
     /// Theorem 1 on a strict-feedback system; `gains` names the `[f64; n]` field of α.
     StrictFeedback { gains: Ident },
-    /// The four steps on a designer's manifold Φ(x) = 0 with a scalar rate α (method.md §2).
+    /// The four steps on a designer's manifold Φ(x) = 0 with a scalar rate α (docs/method.md §2).
     Manifold { manifold: Expr, rate: Ident },
-    /// The recursive design on a first manifold Ψ_1 of relative degree R (method.md §5): `rate`
+    /// The recursive design on a first manifold Ψ_1 of relative degree R (docs/method.md §5): `rate`
     /// names a field of type `rates_ty` = `[f64; R]`, and `order` is R as declared (0 when the
     /// length is not a literal; the field check reports that).
     Chain { manifold: Expr, rate: Ident, rates_ty: Type, order: usize },
-    /// Damping of a storage S around a nominal law u_0 (method.md §6).
+    /// Damping of a storage S around a nominal law u_0 (docs/method.md §6).
     Damping { storage: Expr, nominal: Expr },
 }
 
@@ -57,7 +57,7 @@ pub enum SymbolKind {
     Gain(usize),
     /// α of the manifold form.
     Rate,
-    /// r_k, the k-th time derivative of the reference (method.md §4): r_0 is the name the user
+    /// r_k, the k-th time derivative of the reference (docs/method.md §4): r_0 is the name the user
     /// gave in `reference = r`, r_k (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
     Reference(usize),
 }
@@ -122,7 +122,7 @@ impl Symbols {
     }
 }
 
-/// The `reference = r` of a tracking controller (method.md §4).
+/// The `reference = r` of a tracking controller (docs/method.md §4).
 pub struct Reference {
     pub name: Ident,
     /// K, the number of reference values r_0..r_{K−1} the tracking law needs: n + 1 in the
@@ -545,7 +545,11 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
                 if !is_array_of(&field.ty, scalar, n) {
                     cx.error_spanned_by(
                         &field.ty,
-                        format!("the gains field `{name}` must have type `[{}; {n}]` (one gain α_m > 0 per state, n = {n})", scalar.name()),
+                        format!(
+                            "the gains field `{name}` must have type `[{}; {n}]` (one gain α_m > 0 per state, n = {n}){}",
+                            scalar.name(),
+                            other_scalar_hint(&field.ty, scalar)
+                        ),
                     );
                 }
                 continue;
@@ -553,7 +557,14 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
             Form::Manifold { rate, .. } if rate == name => {
                 rate_found = true;
                 if !is_scalar(&field.ty, scalar) {
-                    cx.error_spanned_by(&field.ty, format!("the rate field `{name}` must have type `{0}` (α > 0 in Φ' = −(α/2)Φ), or `[{0}; R]` for a manifold of relative degree R", scalar.name()));
+                    cx.error_spanned_by(
+                        &field.ty,
+                        format!(
+                            "the rate field `{name}` must have type `{0}` (α > 0 in Φ' = −(α/2)Φ), or `[{0}; R]` for a manifold of relative degree R{1}",
+                            scalar.name(),
+                            other_scalar_hint(&field.ty, scalar)
+                        ),
+                    );
                 }
                 symbols.add(text, SymbolKind::Rate);
                 continue;
@@ -609,6 +620,16 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
         symbols.add(format!("(α_{}/2)", m + 1), SymbolKind::Gain(m));
     }
     Some(symbols)
+}
+
+/// For a field written in the other float type: how to switch the whole system to it.
+fn other_scalar_hint(ty: &Type, scalar: Scalar) -> &'static str {
+    let ty = quote::ToTokens::to_token_stream(ty).to_string();
+    match scalar {
+        Scalar::F64 if ty.contains("f32") => "; for a single-precision system add `scalar = f32` to the attribute",
+        Scalar::F32 if ty.contains("f64") => "; or remove `scalar = f32` for a double-precision system",
+        _ => "",
+    }
 }
 
 fn is_scalar(ty: &Type, scalar: Scalar) -> bool {

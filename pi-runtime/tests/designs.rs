@@ -18,7 +18,7 @@ fn checked(u: f64) -> Result<f64, ControlError> {
 }
 
 /// W2a: x1' = F1 = −x1 + x1² + x1x2, x2' = x3, x3' = u; Ψ1 = x1 + x2, rates [α_1, α_2].
-/// Ψ2 = F1 + x3 + a1Ψ1; u = −((−1 + 2x1 + x2 + a1)F1 + (x1 + a1)x3 + a2Ψ2) (examples.md,
+/// Ψ2 = F1 + x3 + a1Ψ1; u = −((−1 + 2x1 + x2 + a1)F1 + (x1 + a1)x3 + a2Ψ2) (docs/examples.md,
 /// "correct"), a_k = α_k/2. `typo` drops the a1 from the F1 coefficient (one term off).
 struct W2a {
     alpha: [f64; 2],
@@ -59,7 +59,7 @@ impl ManifoldChain<3, 2> for W2a {
     }
 }
 
-/// NT (examples.md): z' = z² + x1 + z·x2, x1' = x2, x2' = u; Ψ1 = x1 − σ1(z), σ1 = −z − z².
+/// NT (docs/examples.md): z' = z² + x1 + z·x2, x1' = x2, x2' = u; Ψ1 = x1 − σ1(z), σ1 = −z − z².
 /// Ψ2 = L_fΨ1 + a1Ψ1 = x2 + (1 + 2z)ż + a1Ψ1, L_gΨ2 = M = 1 + z + 2z²,
 /// u = −(L_fΨ2 + a2Ψ2)/M; zero dynamics z' = −z/M, so the residual eigenvalue at 0 is −1.
 struct Nt {
@@ -369,7 +369,7 @@ fn ff2_damping_certifies_and_its_eigenvalues_are_the_papers() {
     assert!(cert.is_certified(), "{cert}");
     assert!(cert.identity.max < 1e-10);
     assert!(cert.along_runs.samples > 1000 && cert.along_runs.violations == 0);
-    // Closed loop linear in (x2, W) with eigenvalues (−3 ± √5)/2 (examples.md FF2).
+    // Closed loop linear in (x2, W) with eigenvalues (−3 ± √5)/2 (docs/examples.md FF2).
     let lin = cert.linearisation.unwrap();
     let mut re: Vec<f64> = lin.residual_eigenvalues().iter().map(|e| e.re).collect();
     re.sort_by(f64::total_cmp);

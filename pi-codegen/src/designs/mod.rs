@@ -43,7 +43,7 @@ pub fn of(form: &Form) -> Box<dyn Design + '_> {
 }
 
 /// d/dt along the drift and the reference: the field `{x_j: f_j(x), r_k: r_{k+1}}`, under which
-/// the derivative of Ψ is L_fΨ + ∂_tΨ (method.md §4; without a reference, L_fΨ).
+/// the derivative of Ψ is L_fΨ + ∂_tΨ (docs/method.md §4; without a reference, L_fΨ).
 pub fn time_derivative(g: &mut Graph, model: &Model, drift: &[NodeId]) -> Derivative {
     Derivative::in_time(g, &model.symbols, drift.iter().enumerate().map(|(j, &f)| (model.symbols.state(j), f)))
 }

@@ -1,4 +1,4 @@
-//! The items every tracking design shares (method.md §4): `REFERENCE_ORDER`, `track`,
+//! The items every tracking design shares (docs/method.md §4): `REFERENCE_ORDER`, `track`,
 //! `try_track` and the `pi_runtime::Tracker` impl; each design adds its own (ζ, Φ, …).
 
 use proc_macro2::{Literal, TokenStream};

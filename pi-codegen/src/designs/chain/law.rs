@@ -1,11 +1,11 @@
-//! The chain's derivation (method.md §5): the relative degree of Ψ_1, decided exactly on the
+//! The chain's derivation (docs/method.md §5): the relative degree of Ψ_1, decided exactly on the
 //! canonical DAG (L_gΨ_k identically zero), then
 //!
 //! ```text
 //! Ψ_{k+1} = L_fΨ_k + ∂_tΨ_k + (α_k/2)Ψ_k  (k < R)      u = −(L_fΨ_R + ∂_tΨ_R + (α_R/2)Ψ_R)/L_gΨ_R
 //! ```
 //! with one memoised time derivative (`designs::time_derivative`, which carries the reference's
-//! ∂_t, method.md §4) for every step, so Ψ_{k+1} reuses the derivatives already taken for Ψ_k.
+//! ∂_t, docs/method.md §4) for every step, so Ψ_{k+1} reuses the derivatives already taken for Ψ_k.
 
 use quote::ToTokens;
 

@@ -1,4 +1,4 @@
-//! Recursive P&I on a first manifold Ψ_1 of relative degree R (method.md §5): `manifold = Ψ_1,
+//! Recursive P&I on a first manifold Ψ_1 of relative degree R (docs/method.md §5): `manifold = Ψ_1,
 //! rate = alpha` with `alpha: [f64; R]`; each step is the four-step procedure of the manifold
 //! design applied to Ψ_k, the next Ψ_{k+1} playing the input, and the input assigns Ψ_R. With
 //! `reference = r`, Ψ_1 may use r, r.dot(), … and the chain is also derived as a tracking law.

@@ -1,4 +1,4 @@
-//! The damping (forwarding) design (method.md §6): `storage = S, nominal = u0` gives
+//! The damping (forwarding) design (docs/method.md §6): `storage = S, nominal = u0` gives
 //! u = u_0(x) − L_gS(x), so that S' = L_fS + L_gS·u_0 − (L_gS)² along the closed loop.
 
 mod items;

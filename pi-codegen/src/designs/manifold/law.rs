@@ -1,6 +1,6 @@
-//! The manifold design's derivation (method.md §2): splits the dynamics into f(x) + g(x)·u and
+//! The manifold design's derivation (docs/method.md §2): splits the dynamics into f(x) + g(x)·u and
 //! derives u = −(L_fΦ + (α/2)Φ)/L_gΦ for the designer's Φ; with a reference, also the tracking
-//! law u = −(L_fΦ + ∂_tΦ + (α/2)Φ)/L_gΦ on Φ(x, r) (method.md §4).
+//! law u = −(L_fΦ + ∂_tΦ + (α/2)Φ)/L_gΦ on Φ(x, r) (docs/method.md §4).
 
 use syn::Expr;
 
@@ -60,7 +60,7 @@ pub fn derive(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<NodeId>, p
     Some(Laws { regulation, tracking })
 }
 
-/// u = −(L_fΦ + ∂_tΦ + (α/2)Φ)/L_gΦ (method.md §2, §4) for one Φ.
+/// u = −(L_fΦ + ∂_tΦ + (α/2)Φ)/L_gΦ (docs/method.md §2, §4) for one Φ.
 fn law_on(g: &mut Graph, model: &Model, omega: &[NodeId], drift: &[NodeId], input_field: &[NodeId], phi: NodeId) -> ManifoldLaw {
     let symbols = &model.symbols;
     let gradient: Vec<NodeId> =

@@ -1,4 +1,4 @@
-//! The four steps on a designer's manifold Φ(x) = 0 (method.md §2): `manifold = Φ, rate = alpha`
+//! The four steps on a designer's manifold Φ(x) = 0 (docs/method.md §2): `manifold = Φ, rate = alpha`
 //! with a scalar α, the input acting on Φ directly.
 
 /// Also the home of the items the chain design shares (`try_control`, `metric`, the trait impl).

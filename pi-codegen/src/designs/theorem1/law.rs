@@ -1,9 +1,9 @@
-//! Theorem 1's recursion (method.md §1) on the DAG.
+//! Theorem 1's recursion (docs/method.md §1) on the DAG.
 //!
 //! ```text
 //! b_m = (α_m/2)(x_m − φ_{m−1}) − L_Ω φ_{m−1}      φ_m = −(γ_m + b_m)/ϑ_m      u = −(γ_n + b_n)/λ
 //! ```
-//! With `reference = r` the same recursion runs a second time from φ_0 = r_0 (method.md §4),
+//! With `reference = r` the same recursion runs a second time from φ_0 = r_0 (docs/method.md §4),
 //! the Lie derivative then also running over the reference: `L φ = Σ_j ∂φ/∂x_j Ω_j +
 //! Σ_k ∂φ/∂r_k r_{k+1}`.
 //! One [`Derivative`] along the open-loop field `{x_j: Ω_j, j < n}` serves every level, so the
@@ -34,7 +34,7 @@ pub struct Theorem1 {
     pub phi_dot: Vec<NodeId>,
 }
 
-/// The regulation law, and with `reference = r` also the tracking law (method.md §4).
+/// The regulation law, and with `reference = r` also the tracking law (docs/method.md §4).
 pub struct Laws {
     pub regulation: Theorem1,
     /// φ_0 = r_0; the Lie derivative also runs over the reference.

@@ -1,4 +1,4 @@
-//! Theorem 1 on a strict-feedback system (method.md §1): `gains = alpha`, one α_m per state.
+//! Theorem 1 on a strict-feedback system (docs/method.md §1): `gains = alpha`, one α_m per state.
 
 mod items;
 mod law;

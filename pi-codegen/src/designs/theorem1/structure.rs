@@ -1,5 +1,5 @@
 //! Theorem 1's structure check: decides whether the lowered dynamics are in strict-feedback form
-//! and extracts γ_i, ϑ_i and λ (method.md §1), or reports which sub-expression breaks which rule.
+//! and extracts γ_i, ϑ_i and λ (docs/method.md §1), or reports which sub-expression breaks which rule.
 
 use syn::Expr;
 
