@@ -203,9 +203,7 @@ pub use nalgebra;
 /// −α_k/2, superdiagonal 1). Generated besides the common items: `manifolds` (Ψ_1..Ψ_R),
 /// `manifold_matrix` (A) and an impl of [`ManifoldChain`].
 ///
-/// <!-- LEAD: remove `ignore` from this example once the relative-degree design is merged. -->
-/// ```ignore
-/// // NOT COMPILED YET (relative degree R > 1 is being merged): the paper's W2a, R = 2.
+/// ```
 /// use pi_runtime::pi_system;
 ///
 /// #[pi_system(
@@ -236,9 +234,7 @@ pub use nalgebra;
 /// exact. The constant reference `[c, 0.0, …]` is a set point for x_1; `r = [0.0; K]` gives the
 /// regulation law.
 ///
-/// <!-- LEAD: remove `ignore` from this example once tracking is merged. -->
-/// ```ignore
-/// // NOT COMPILED YET (the `reference` key is being merged).
+/// ```
 /// use pi_runtime::pi_system;
 ///
 /// #[pi_system(
@@ -263,9 +259,7 @@ pub use nalgebra;
 /// wherever L_fS + L_gS·u_0 ≤ 0, which the choice of S and u_0 must ensure. Generated besides the
 /// common items: `storage` (S), `storage_rate` (S' under the law) and an impl of [`DampedSystem`].
 ///
-/// <!-- LEAD: remove `ignore` from this example once the damping design is merged. -->
-/// ```ignore
-/// // NOT COMPILED YET (the damping design is being merged): Sepulchre's example FF2.
+/// ```
 /// use pi_runtime::pi_system;
 ///
 /// #[pi_system(
@@ -278,7 +272,7 @@ pub use nalgebra;
 /// pub struct Ff2 {}
 ///
 /// let sys = Ff2 {};
-/// let x = [0.5, -0.2];
+/// let x = [0.5f64, -0.2];
 /// let w = x[0] + x[1] + x[1].powi(3) / 3.0;
 /// assert!((sys.control(&x) - (-2.0 * x[1] - w)).abs() < 1e-12); // u_0 − L_gS = −x2 − (x2 + w)
 /// assert!(sys.storage_rate(&x) <= 0.0);
