@@ -11,7 +11,7 @@ use quote::quote;
 
 use crate::dag::{Graph, NodeId};
 use crate::emit::straight_line;
-use crate::model::{Model, Scalar};
+use crate::model::Model;
 use crate::pretty::formula;
 
 /// The generated items of one system.
@@ -75,9 +75,8 @@ pub struct Common {
 }
 
 /// The generated items of a design: one inherent impl with the common methods and the design's
-/// own `methods`, and — for f64, since the runtime traits are f64 — the `Plant` and `Controller`
-/// impls and the design's trait impl `design_trait`. An f32 system is used through its
-/// inherent methods.
+/// own `methods`, the `Plant` and `Controller` impls and the design's trait impl `design_trait`,
+/// all at the system's scalar (`Plant<N, f32>` for `scalar = f32`; `Plant<N, f64>` is `Plant<N>`).
 pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
     let name = &model.item.ident;
     let common = common_methods(model, common);
@@ -88,13 +87,8 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
             #methods
         }
     };
-    let traits = match model.scalar {
-        Scalar::F32 => quote!(),
-        Scalar::F64 => {
-            let plant_and_controller = plant_and_controller(model);
-            quote!(#plant_and_controller #design_trait)
-        }
-    };
+    let plant_and_controller = plant_and_controller(model);
+    let traits = quote!(#plant_and_controller #design_trait);
     Emitted { tokens: quote!(#inherent #traits), control_ops, tracking: None }
 }
 
@@ -121,22 +115,23 @@ fn common_methods(model: &Model, common: Common) -> TokenStream {
     }
 }
 
-/// The `Plant` and `Controller` impls (f64 only: the runtime traits are f64).
+/// The `Plant` and `Controller` impls, at the system's scalar.
 fn plant_and_controller(model: &Model) -> TokenStream {
     let name = &model.item.ident;
+    let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
     quote! {
         #[automatically_derived]
-        impl ::pi_runtime::Plant<#n> for #name {
+        impl ::pi_runtime::Plant<#n, #s> for #name {
             #[inline]
-            fn dynamics(&self, x: &[f64; #n], u: f64) -> [f64; #n] { #name::dynamics(self, x, u) }
+            fn dynamics(&self, x: &[#s; #n], u: #s) -> [#s; #n] { #name::dynamics(self, x, u) }
         }
         #[automatically_derived]
-        impl ::pi_runtime::Controller<#n> for #name {
+        impl ::pi_runtime::Controller<#n, #s> for #name {
             #[inline]
-            fn control(&self, x: &[f64; #n]) -> f64 { #name::control(self, x) }
+            fn control(&self, x: &[#s; #n]) -> #s { #name::control(self, x) }
             #[inline]
-            fn try_control(&self, x: &[f64; #n]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #name::try_control(self, x) }
+            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #name::try_control(self, x) }
         }
     }
 }

@@ -4,7 +4,7 @@
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-use crate::model::{Model, Scalar};
+use crate::model::Model;
 
 /// Bodies and docs of `track` and `try_track`, built by the design.
 pub struct Track {
@@ -14,8 +14,7 @@ pub struct Track {
     pub try_track_body: TokenStream,
 }
 
-/// `(methods for the inherent impl, the Tracker impl)`; the impl is empty for f32, since the
-/// runtime traits are f64.
+/// `(methods for the inherent impl, the Tracker impl at the system's scalar)`.
 pub fn track_items(model: &Model, values: usize, track: Track) -> (TokenStream, TokenStream) {
     let name = &model.item.ident;
     let s = model.scalar.ty();
@@ -36,17 +35,14 @@ pub fn track_items(model: &Model, values: usize, track: Track) -> (TokenStream, 
         #[inline]
         pub fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_track_body
     };
-    let tracker = match model.scalar {
-        Scalar::F32 => quote!(),
-        Scalar::F64 => quote! {
-            #[automatically_derived]
-            impl ::pi_runtime::Tracker<#n, #k> for #name {
-                #[inline]
-                fn track(&self, x: &[f64; #n], r: &[f64; #k]) -> f64 { #name::track(self, x, r) }
-                #[inline]
-                fn try_track(&self, x: &[f64; #n], r: &[f64; #k]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #name::try_track(self, x, r) }
-            }
-        },
+    let tracker = quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::Tracker<#n, #k, #s> for #name {
+            #[inline]
+            fn track(&self, x: &[#s; #n], r: &[#s; #k]) -> #s { #name::track(self, x, r) }
+            #[inline]
+            fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #name::try_track(self, x, r) }
+        }
     };
     (methods, tracker)
 }

@@ -1,7 +1,7 @@
 use pi_runtime::{pi_system, DampedSystem, ManifoldChain, ManifoldSystem};
 
-// The chain of relative degree 2 and the damping design, f64 through their traits and f32
-// through their inherent methods.
+// The chain of relative degree 2 and the damping design, through their traits at f64 and at
+// f32 (`ManifoldChain<3, 2, f32>`, `DampedSystem<2, f32>`) and their inherent methods.
 #[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2, rate = alpha,
     dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
 pub struct W2a {
@@ -46,6 +46,9 @@ fn main() {
     assert_eq!(W2a::RELATIVE_DEGREE, 2);
     let w32 = W2a32 { alpha: [8.0, 12.0] };
     assert!(w32.try_control(&[0.1, 0.2, 0.3]).is_ok() && w32.manifolds(&[0.1, 0.2, 0.3])[1].is_finite());
+    let x32 = [0.1f32, 0.2, 0.3];
+    assert_eq!(ManifoldChain::<3, 2, f32>::manifolds(&w32, &x32), w32.manifolds(&x32));
+    assert_eq!(ManifoldSystem::<3, f32>::manifold(&w32, &x32), w32.manifold(&x32));
     let t = W2aTracker { alpha: [8.0, 12.0] };
     assert_eq!(W2aTracker::REFERENCE_ORDER, 2);
     assert!(pi_runtime::Tracker::try_track(&t, &x, &[0.1, 0.0, 0.0]).is_ok() && t.tracking_manifolds(&x, &[0.1, 0.0, 0.0])[1].is_finite());
@@ -53,4 +56,5 @@ fn main() {
     assert!(damped(&s, &[0.5, -0.5]) <= s.storage(&[0.5, -0.5]) && s.try_control(&[0.5, -0.5]).is_ok());
     let d = Damped32 { k: 2.0 };
     assert!(d.storage_rate(&[0.5, -0.5]) < 0.0 && d.try_control(&[0.5, -0.5]).is_ok());
+    assert_eq!(DampedSystem::<2, f32>::storage_rate(&d, &[0.5, -0.5]), d.storage_rate(&[0.5, -0.5]));
 }

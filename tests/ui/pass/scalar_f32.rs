@@ -19,4 +19,7 @@ fn main() {
     let p = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
     let u: f32 = p.control(&p.equilibrium());
     assert!(u.is_finite());
+    // The runtime traits at f32.
+    let c: &dyn pi_runtime::PiSystem<3, f32> = &p;
+    assert_eq!(c.try_control(&p.equilibrium()), Ok(u));
 }

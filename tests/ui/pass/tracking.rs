@@ -1,5 +1,5 @@
-// Tracking in both designs: a Theorem 1 f32 system (inherent methods only), a manifold using
-// the reference's second derivative inside a function, and the Tracker trait for f64.
+// Tracking in both designs: a Theorem 1 f32 system (also through `Tracker<2, 3, f32>`), a
+// manifold using the reference's second derivative inside a function, and the Tracker trait for f64.
 use pi_runtime::{pi_system, Tracker};
 
 #[pi_system(scalar = f32, state = [x1, x2], input = u, gains = alpha, reference = r, dynamics = [x2 - x1.powi(3), (2.0 + x1.cos()) * u])]
@@ -30,6 +30,7 @@ fn main() {
     assert_eq!(Light::REFERENCE_ORDER, 2);
     let r = [0.5f32, 0.1, -0.2];
     assert!(light.track(&x, &r).is_finite());
+    assert_eq!(Tracker::<2, 3, f32>::try_track(&light, &x, &r), Ok(light.track(&x, &r)));
     assert_eq!(light.tracking_zeta(&light.reference_state(&r), &r)[0], 0.0);
     assert!((light.track(&x, &[0.0; 3]) - light.control(&x)).abs() <= 1e-5 * (1.0 + light.control(&x).abs()));
 

@@ -136,11 +136,11 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
         #manifold_system
         #tracker
         #[automatically_derived]
-        impl ::pi_runtime::ManifoldChain<#n_lit, #r_lit> for #name {
+        impl ::pi_runtime::ManifoldChain<#n_lit, #r_lit, #s> for #name {
             #[inline]
-            fn manifolds(&self, x: &[f64; #n_lit]) -> [f64; #r_lit] { #name::manifolds(self, x) }
+            fn manifolds(&self, x: &[#s; #n_lit]) -> [#s; #r_lit] { #name::manifolds(self, x) }
             #[inline]
-            fn manifold_matrix(&self) -> [[f64; #r_lit]; #r_lit] { #name::manifold_matrix(self) }
+            fn manifold_matrix(&self) -> [[#s; #r_lit]; #r_lit] { #name::manifold_matrix(self) }
         }
     };
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);

@@ -68,11 +68,11 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
     };
     let design_trait = quote! {
         #[automatically_derived]
-        impl ::pi_runtime::DampedSystem<#n_lit> for #name {
+        impl ::pi_runtime::DampedSystem<#n_lit, #s> for #name {
             #[inline]
-            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+            fn storage(&self, x: &[#s; #n_lit]) -> #s { #name::storage(self, x) }
             #[inline]
-            fn storage_rate(&self, x: &[f64; #n_lit]) -> f64 { #name::storage_rate(self, x) }
+            fn storage_rate(&self, x: &[#s; #n_lit]) -> #s { #name::storage_rate(self, x) }
         }
     };
     assemble(model, common, methods, design_trait, control_ops)

@@ -136,23 +136,24 @@ pub(in crate::designs) fn metric_body(model: &Model) -> TokenStream {
     })
 }
 
-/// The `ManifoldSystem` impl, forwarding to the inherent methods.
+/// The `ManifoldSystem` impl at the system's scalar, forwarding to the inherent methods.
 pub(in crate::designs) fn manifold_system_impl(model: &Model) -> TokenStream {
     let name = &model.item.ident;
+    let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(model.n());
     quote! {
         #[automatically_derived]
-        impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
+        impl ::pi_runtime::ManifoldSystem<#n_lit, #s> for #name {
             #[inline]
-            fn manifold(&self, x: &[f64; #n_lit]) -> f64 { #name::manifold(self, x) }
+            fn manifold(&self, x: &[#s; #n_lit]) -> #s { #name::manifold(self, x) }
             #[inline]
-            fn manifold_gradient(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::manifold_gradient(self, x) }
+            fn manifold_gradient(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] { #name::manifold_gradient(self, x) }
             #[inline]
-            fn metric(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::metric(self, x) }
+            fn metric(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] { #name::metric(self, x) }
             #[inline]
-            fn passive_output(&self, x: &[f64; #n_lit]) -> f64 { #name::passive_output(self, x) }
+            fn passive_output(&self, x: &[#s; #n_lit]) -> #s { #name::passive_output(self, x) }
             #[inline]
-            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+            fn storage(&self, x: &[#s; #n_lit]) -> #s { #name::storage(self, x) }
         }
     }
 }

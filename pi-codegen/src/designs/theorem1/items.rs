@@ -134,17 +134,17 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     };
     let design_trait = quote! {
         #[automatically_derived]
-        impl ::pi_runtime::PiSystem<#n_lit> for #name {
+        impl ::pi_runtime::PiSystem<#n_lit, #s> for #name {
             #[inline]
-            fn virtual_controls(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::virtual_controls(self, x) }
+            fn virtual_controls(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] { #name::virtual_controls(self, x) }
             #[inline]
-            fn zeta(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::zeta(self, x) }
+            fn zeta(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] { #name::zeta(self, x) }
             #[inline]
-            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+            fn storage(&self, x: &[#s; #n_lit]) -> #s { #name::storage(self, x) }
             #[inline]
-            fn equilibrium(&self) -> [f64; #n_lit] { #name::equilibrium(self) }
+            fn equilibrium(&self) -> [#s; #n_lit] { #name::equilibrium(self) }
             #[inline]
-            fn zeta_matrix(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::zeta_matrix(self, x) }
+            fn zeta_matrix(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] { #name::zeta_matrix(self, x) }
         }
         #tracker
     };
