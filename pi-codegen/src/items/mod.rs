@@ -8,6 +8,7 @@ pub use tracking::{track_items, Track};
 
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
+use syn::Ident;
 
 use crate::dag::{Graph, NodeId};
 use crate::emit::straight_line;
@@ -58,6 +59,30 @@ pub fn state_checks(n: usize) -> TokenStream {
         quote! {
             if !x[#i].is_finite() {
                 return ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteState { index: #i });
+            }
+        }
+    });
+    quote!(#(#checks)*)
+}
+
+/// `try_control`'s gain check: an error for the first gain (or rate) `self.<field>[m]` (or the
+/// scalar `self.<field>`, for `len = None`) that is not > 0 and finite — NaN included, hence
+/// `!(α > 0)`: with α ≤ 0 the assigned eigenvalue −α/2 is not stable.
+pub fn gain_checks(field: &Ident, len: Option<usize>) -> TokenStream {
+    let gains: Vec<(usize, TokenStream)> = match len {
+        Some(len) => (0..len)
+            .map(|m| {
+                let i = Literal::usize_unsuffixed(m);
+                (m, quote!(self.#field[#i]))
+            })
+            .collect(),
+        None => vec![(0, quote!(self.#field))],
+    };
+    let checks = gains.into_iter().map(|(m, gain)| {
+        let index = Literal::usize_unsuffixed(m);
+        quote! {
+            if !(#gain > 0.0 && #gain.is_finite()) {
+                return ::core::result::Result::Err(::pi_runtime::ControlError::NonPositiveGain { index: #index, value: #gain as f64 });
             }
         }
     });

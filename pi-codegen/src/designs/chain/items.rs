@@ -9,13 +9,13 @@ use super::law::{ChainLaw, ChainLaws};
 use crate::dag::Graph;
 use crate::designs::manifold::items::{manifold_system_impl, metric_body, try_control_body};
 use crate::emit::{literal, straight_line};
-use crate::items::{affine_dynamics, assemble, body, track_items, value_body, Common, Emitted, Track, Tracked};
+use crate::items::{affine_dynamics, assemble, body, gain_checks, track_items, value_body, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
-const TRY_CONTROL_DOC: &str = "The chain's law, checked: an error for a non-finite state, for |L_gΨ_R(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`] (`ControlError::SingularManifoldGain`), or for a non-finite result.";
+const TRY_CONTROL_DOC: &str = "The chain's law, checked: an error for a rate α_k that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |L_gΨ_R(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`] (`ControlError::SingularManifoldGain`), or for a non-finite result.";
 
-const TRY_TRACK_DOC: &str = "The chain's tracking law, checked: an error for a non-finite state, for |L_gΨ_R(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`] (`ControlError::SingularManifoldGain`), or for a non-finite result (e.g. a non-finite reference value).";
+const TRY_TRACK_DOC: &str = "The chain's tracking law, checked: an error for a rate α_k that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |L_gΨ_R(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`] (`ControlError::SingularManifoldGain`), or for a non-finite result (e.g. a non-finite reference value).";
 
 pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitted {
     let law = &laws.regulation;
@@ -27,6 +27,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     let r_lit = Literal::usize_unsuffixed(r);
     let symbols = &model.symbols;
     let show = |id| formula(g, symbols, id);
+    let rate_checks = gain_checks(rate, Some(r));
 
     let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
@@ -52,7 +53,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
             reference.name
         ));
     }
-    let try_control_body = try_control_body(g, model, law.lie_g, law.control);
+    let try_control_body = try_control_body(g, model, &rate_checks, law.lie_g, law.control);
 
     let (stmts, values, _) = straight_line(g, model, &law.psi);
     let manifolds_body = body(&stmts, quote!([#(#values),*]));
@@ -125,7 +126,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
         #[inline]
         pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
     };
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate.to_string(), tracking));
+    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate.to_string(), &rate_checks, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -159,7 +160,7 @@ fn chain_doc(g: &Graph, model: &Model, law: &ChainLaw) -> String {
 
 /// `tracking_manifolds`, the shared tracking items and the `Tracker` impl, and the op count of
 /// `track`.
-fn tracking_items(g: &Graph, model: &Model, rate: &str, law: &ChainLaw) -> (TokenStream, TokenStream, usize) {
+fn tracking_items(g: &Graph, model: &Model, rate: &str, rate_checks: &TokenStream, law: &ChainLaw) -> (TokenStream, TokenStream, usize) {
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(model.n());
     let r = law.psi.len();
@@ -187,7 +188,7 @@ fn tracking_items(g: &Graph, model: &Model, rate: &str, law: &ChainLaw) -> (Toke
         show(law.control),
         primes.join(", ")
     );
-    let try_track_body = try_control_body(g, model, law.lie_g, law.control);
+    let try_track_body = try_control_body(g, model, rate_checks, law.lie_g, law.control);
     let (stmts, roots, _) = straight_line(g, model, &law.psi);
     let manifolds_body = body(&stmts, quote!([#(#roots),*]));
     let manifolds_doc = format!("The tracking chain `[Ψ_1(x, r), …, Ψ_{r}(x, r)]`; under `track`, Ψ' = AΨ:\n\n{chain_doc}");

@@ -8,13 +8,13 @@ use syn::Ident;
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{affine_dynamics, assemble, body, state_checks, track_items, value_body, Common, Emitted, Track, Tracked};
+use crate::items::{affine_dynamics, assemble, body, gain_checks, state_checks, track_items, value_body, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
-const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
+const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a rate α that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-const TRY_TRACK_DOC: &str = "The manifold tracking law, checked: an error for a non-finite state, for |L_gΦ(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
+const TRY_TRACK_DOC: &str = "The manifold tracking law, checked: an error for a rate α that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |L_gΦ(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
 
 pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted {
     let law = &laws.regulation;
@@ -22,6 +22,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
+    let rate_check = gain_checks(rate, None);
     let rate = rate.to_string();
     let show = |id| formula(g, symbols, id);
 
@@ -48,7 +49,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         ));
     }
 
-    let try_control_body = try_control_body(g, model, law.lie_g, law.control);
+    let try_control_body = try_control_body(g, model, &rate_check, law.lie_g, law.control);
 
     let (manifold_body, _) = value_body(g, model, law.phi);
     let (stmts, values, _) = straight_line(g, model, &law.gradient);
@@ -57,7 +58,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate, tracking));
+    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate, &rate_check, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -96,13 +97,14 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 }
 
 /// The body of `try_control` (or `try_track`, for a tracking law) of a manifold law
-/// `u = …/L_gΦ`: an error for a non-finite state, for |L_gΦ| below the tolerance, or for a
-/// non-finite result.
-pub(in crate::designs) fn try_control_body(g: &Graph, model: &Model, lie_g: NodeId, control: NodeId) -> TokenStream {
+/// `u = …/L_gΦ`: an error for a rate not > 0 (`rate_checks`, from `gain_checks`), for a
+/// non-finite state, for |L_gΦ| below the tolerance, or for a non-finite result.
+pub(in crate::designs) fn try_control_body(g: &Graph, model: &Model, rate_checks: &TokenStream, lie_g: NodeId, control: NodeId) -> TokenStream {
     let (statements, values, _) = straight_line(g, model, &[lie_g, control]);
     let (lie_g, u) = (&values[0], &values[1]);
     let checks = state_checks(model.n());
     quote! {{
+        #rate_checks
         #checks
         #(#statements)*
         let lie_g = #lie_g as f64;
@@ -164,6 +166,7 @@ fn tracking_items(
     g: &Graph,
     model: &Model,
     rate: &str,
+    rate_check: &TokenStream,
     law: &ManifoldLaw,
 ) -> (TokenStream, TokenStream, usize) {
     let s = model.scalar.ty();
@@ -190,7 +193,7 @@ fn tracking_items(
         show(law.control),
         primes.join(", ")
     );
-    let try_track_body = try_control_body(g, model, law.lie_g, law.control);
+    let try_track_body = try_control_body(g, model, rate_check, law.lie_g, law.control);
     let (stmts, roots, _) = straight_line(g, model, &[law.phi]);
     let manifold_body = body(&stmts, roots[0].clone());
     let manifold_doc = format!(

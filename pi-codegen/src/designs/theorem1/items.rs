@@ -8,13 +8,13 @@ use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track, Tracked};
+use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
-const TRY_CONTROL_DOC: &str = "Theorem 1's control law, checked: an error for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
+const TRY_CONTROL_DOC: &str = "Theorem 1's control law, checked: an error for a gain α_m that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-const TRY_TRACK_DOC: &str = "Theorem 1's tracking law, checked: an error for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
+const TRY_TRACK_DOC: &str = "Theorem 1's tracking law, checked: an error for a gain α_m that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
 
 pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, laws: &Laws) -> Emitted {
     let t1 = &laws.regulation;
@@ -24,6 +24,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
     let state_names: Vec<String> = model.states.iter().map(|s| s.to_string()).collect();
+    let gain_checks = gain_checks(gains, Some(n));
     let gains = gains.to_string();
 
     // dynamics
@@ -60,7 +61,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         ));
     }
 
-    let try_control_body = checked(g, model, sf, t1.control);
+    let try_control_body = checked(g, model, sf, &gain_checks, t1.control);
 
     // virtual controls, zeta, storage
     let (stmts, values, _) = straight_line(g, model, &t1.virtual_controls);
@@ -104,7 +105,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     });
 
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, sf, tracking));
+    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, &gain_checks, sf, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -172,9 +173,9 @@ fn forward_substitution(g: &Graph, model: &Model, virtual_controls: &[NodeId], f
     })
 }
 
-/// The body of `try_control` (or `try_track`, for the tracking law `u`): the law plus its
-/// singular values, checked.
-fn checked(g: &Graph, model: &Model, sf: &StrictFeedback, u: NodeId) -> proc_macro2::TokenStream {
+/// The body of `try_control` (or `try_track`, for the tracking law `u`): the gains, then the
+/// law plus its singular values, checked.
+fn checked(g: &Graph, model: &Model, sf: &StrictFeedback, gain_checks: &proc_macro2::TokenStream, u: NodeId) -> proc_macro2::TokenStream {
     let mut roots: Vec<NodeId> = sf.theta.clone();
     roots.push(sf.lambda);
     roots.push(u);
@@ -197,6 +198,7 @@ fn checked(g: &Graph, model: &Model, sf: &StrictFeedback, u: NodeId) -> proc_mac
         fn is_regular(v: f64) -> bool {
             v >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || v <= -::pi_runtime::__private::SINGULARITY_TOLERANCE
         }
+        #gain_checks
         #state_checks
         #(#statements)*
         #(#checks)*
@@ -216,6 +218,7 @@ fn tracking_items(
     g: &Graph,
     model: &Model,
     gains: &str,
+    gain_checks: &proc_macro2::TokenStream,
     sf: &StrictFeedback,
     tracking: &Theorem1,
 ) -> (proc_macro2::TokenStream, proc_macro2::TokenStream, usize) {
@@ -243,7 +246,7 @@ fn tracking_items(
         formula(g, symbols, tracking.control),
         primes.join(", ")
     );
-    let try_track_body = checked(g, model, sf, tracking.control);
+    let try_track_body = checked(g, model, sf, gain_checks, tracking.control);
 
     let (stmts, roots, _) = straight_line(g, model, &tracking.virtual_controls);
     let virtual_body = body(&stmts, quote!([#(#roots),*]));
