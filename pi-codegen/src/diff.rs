@@ -161,52 +161,64 @@ pub fn at_zero_reference(g: &mut Graph, symbols: &Symbols, id: NodeId) -> NodeId
 
 /// `id` with `symbol` replaced by `value` everywhere, re-canonicalised.
 pub fn substitute(g: &mut Graph, id: NodeId, symbol: SymbolId, value: NodeId) -> NodeId {
-    let mut memo = HashMap::new();
-    substitute_memo(g, id, symbol, value, &mut memo)
+    let mut substitution = Substitution::default();
+    substitution.set(g, symbol, value);
+    substitution.of(g, id)
 }
 
-fn substitute_memo(
-    g: &mut Graph,
-    id: NodeId,
-    symbol: SymbolId,
-    value: NodeId,
-    memo: &mut HashMap<NodeId, NodeId>,
-) -> NodeId {
-    if !g.depends_on(id, symbol) {
-        return id;
+/// A memoised substitution of several symbols at once, re-canonicalising as it rebuilds, so
+/// constants fold (a product with a factor 0 is the constant 0). Symbols can be added between
+/// uses ([`set`](Self::set)): the memo keeps what does not depend on the new symbol, so a
+/// forward substitution `x_{m+1} = φ_m(x*)` reuses the work of the earlier steps.
+#[derive(Default)]
+pub struct Substitution {
+    values: HashMap<SymbolId, NodeId>,
+    substituted: SymbolSet,
+    memo: HashMap<NodeId, NodeId>,
+}
+
+impl Substitution {
+    /// Replaces `symbol` by `value` from now on (`value` is inserted as is, not substituted).
+    pub fn set(&mut self, g: &Graph, symbol: SymbolId, value: NodeId) {
+        self.values.insert(symbol, value);
+        self.substituted.insert(symbol);
+        self.memo.retain(|&id, _| !g.depends_on(id, symbol));
     }
-    if let Some(&r) = memo.get(&id) {
-        return r;
+
+    /// `id` with every symbol set replaced by its value.
+    pub fn of(&mut self, g: &mut Graph, id: NodeId) -> NodeId {
+        if !g.deps(id).intersects(&self.substituted) {
+            return id;
+        }
+        if let Some(&r) = self.memo.get(&id) {
+            return r;
+        }
+        let r = match g.node(id).clone() {
+            Node::Const(_) => id,
+            Node::Symbol(s) => self.values.get(&s).copied().unwrap_or(id),
+            Node::Sum { constant, terms } => {
+                let mut parts: Vec<(f64, NodeId)> = terms.iter().map(|&(t, c)| (c.get(), self.of(g, t))).collect();
+                let k = g.constant(constant.get());
+                parts.push((1.0, k));
+                g.sum(&parts)
+            }
+            Node::Product(factors) => {
+                let parts: Vec<(NodeId, i32)> = factors.iter().map(|&(f, p)| (self.of(g, f), p)).collect();
+                g.product(&parts)
+            }
+            Node::Call(function, a) => {
+                let a = self.of(g, a);
+                g.call(function, a)
+            }
+            Node::Powf(a, b) => {
+                let a = self.of(g, a);
+                let b = self.of(g, b);
+                g.powf(a, b)
+            }
+        };
+        self.memo.insert(id, r);
+        r
     }
-    let r = match g.node(id).clone() {
-        Node::Const(_) => id,
-        Node::Symbol(_) => value,
-        Node::Sum { constant, terms } => {
-            let mut parts: Vec<(f64, NodeId)> = terms
-                .iter()
-                .map(|&(t, c)| (c.get(), substitute_memo(g, t, symbol, value, memo)))
-                .collect();
-            let k = g.constant(constant.get());
-            parts.push((1.0, k));
-            g.sum(&parts)
-        }
-        Node::Product(factors) => {
-            let parts: Vec<(NodeId, i32)> =
-                factors.iter().map(|&(f, p)| (substitute_memo(g, f, symbol, value, memo), p)).collect();
-            g.product(&parts)
-        }
-        Node::Call(function, a) => {
-            let a = substitute_memo(g, a, symbol, value, memo);
-            g.call(function, a)
-        }
-        Node::Powf(a, b) => {
-            let a = substitute_memo(g, a, symbol, value, memo);
-            let b = substitute_memo(g, b, symbol, value, memo);
-            g.powf(a, b)
-        }
-    };
-    memo.insert(id, r);
-    r
 }
 
 #[cfg(test)]
@@ -268,5 +280,33 @@ mod tests {
         let e = g.add(s, xy);
         let zero = g.constant(0.0);
         assert_eq!(substitute(&mut g, e, y_sym, zero), s);
+    }
+
+    #[test]
+    fn forward_substitution_folds_exact_zeros_and_keeps_a_valid_memo() {
+        // φ_1 = −k·x, φ_2 = sin(y) + x·y + k: with x ↦ 0, then y ↦ φ_1(0) = 0, φ_2 is k.
+        let (x_sym, y_sym, k_sym) = (SymbolId(0), SymbolId(1), SymbolId(2));
+        let mut g = Graph::new();
+        let (x, y, k) = (g.symbol(x_sym), g.symbol(y_sym), g.symbol(k_sym));
+        let kx = g.mul(k, x);
+        let phi_1 = g.neg(kx);
+        let sin_y = g.call(Function::Sin, y);
+        let xy = g.mul(x, y);
+        let phi_2 = g.sum(&[(1.0, sin_y), (1.0, xy), (1.0, k)]);
+        let zero = g.constant(0.0);
+        let mut s = Substitution::default();
+        s.set(&g, x_sym, zero);
+        // Before y is set, y stays: x·y folds to 0, sin(y) + k remains (and is memoised).
+        let partial = s.of(&mut g, phi_2);
+        let expected = g.add(sin_y, k);
+        assert_eq!(partial, expected);
+        let y_star = s.of(&mut g, phi_1);
+        assert_eq!(y_star, zero, "−k·0 is the constant 0, not a product evaluated to −0.0");
+        s.set(&g, y_sym, y_star);
+        // The memo entries that depend on y were dropped: sin(0) + k is k.
+        assert_eq!(s.of(&mut g, phi_2), k);
+        // Nodes not depending on a set symbol are returned as they are.
+        assert_eq!(s.of(&mut g, k), k);
+        assert_eq!(g.eval(phi_2, &|sym| if sym == k_sym { 2.5 } else { 0.0 }), 2.5);
     }
 }

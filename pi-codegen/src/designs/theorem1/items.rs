@@ -78,8 +78,9 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let (stmts, values, _) = straight_line(g, model, &[t1.storage]);
     let storage_body = body(&stmts, values[0].clone());
 
-    // equilibrium by forward substitution: x*_1 = 0, x*_{m+1} = φ_m(x*).
-    let equilibrium_body = forward_substitution(g, model, &t1.virtual_controls, 1);
+    // equilibrium by forward substitution, x*_1 = 0, x*_{m+1} = φ_m(x*), done in the DAG.
+    let (stmts, values, _) = straight_line(g, model, &t1.equilibrium);
+    let equilibrium_body = body(&stmts, quote!([#(#values),*]));
     let zero = literal(model.scalar, 0.0);
 
     // A(x): diagonal −α_m/2, superdiagonal ϑ_m(x).
@@ -152,25 +153,6 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
     emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
-}
-
-/// A body returning the state where ζ = 0: `x_{m+1} = φ_m(x)` in order, for m ≥ `from` (the
-/// earlier components stay 0), each φ_m reading the components already set.
-fn forward_substitution(g: &Graph, model: &Model, virtual_controls: &[NodeId], from: usize) -> proc_macro2::TokenStream {
-    let s = model.scalar.ty();
-    let n_lit = Literal::usize_unsuffixed(model.n());
-    let zero = literal(model.scalar, 0.0);
-    let assignments = (from..model.n()).map(|m| {
-        let (stmts, values, _) = straight_line(g, model, &[virtual_controls[m]]);
-        let v = &values[0];
-        let m = Literal::usize_unsuffixed(m);
-        quote!(x[#m] = { #(#stmts)* #v };)
-    });
-    quote!({
-        let mut x: [#s; #n_lit] = [#zero; #n_lit];
-        #(#assignments)*
-        x
-    })
 }
 
 /// The body of `try_control` (or `try_track`, for the tracking law `u`): the gains, then the
@@ -260,8 +242,9 @@ fn tracking_items(
     let (stmts, roots, _) = straight_line(g, model, &tracking.zeta);
     let zeta_body = body(&stmts, quote!([#(#roots),*]));
 
-    // The desired trajectory by forward substitution: x_1 = r_0, x_{m+1} = φ_m(x, r).
-    let reference_state_body = forward_substitution(g, model, &tracking.virtual_controls, 0);
+    // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the DAG.
+    let (stmts, roots, _) = straight_line(g, model, &tracking.equilibrium);
+    let reference_state_body = body(&stmts, quote!([#(#roots),*]));
 
     let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
     let (shared, tracker) = track_items(model, values, track);

@@ -12,7 +12,7 @@
 //! polynomial in n.
 
 use crate::dag::{Flattening, Graph, NodeId};
-use crate::diff::Derivative;
+use crate::diff::{Derivative, Substitution};
 use crate::model::Model;
 use super::structure::StrictFeedback;
 
@@ -28,6 +28,8 @@ pub struct Theorem1 {
     pub storage: NodeId,
     /// −α_m/2, the diagonal of A.
     pub diagonal: Vec<NodeId>,
+    /// The state where ζ = 0 (x*, or x_d(r) when tracking), by forward substitution.
+    pub equilibrium: Vec<NodeId>,
 }
 
 /// The regulation law, and with `reference = r` also the tracking law (method.md §4).
@@ -88,5 +90,20 @@ fn recursion(g: &mut Graph, model: &Model, sf: &StrictFeedback, lie: &mut Deriva
     }
     let squares: Vec<(f64, NodeId)> = zeta.iter().map(|&z| (0.5, g.powi(z, 2))).collect();
     let storage = g.sum(&squares);
-    Theorem1 { virtual_controls, zeta, control, storage, diagonal }
+    let equilibrium = forward_substitution(g, model, &virtual_controls);
+    Theorem1 { virtual_controls, zeta, control, storage, diagonal, equilibrium }
+}
+
+/// The state where ζ = 0, symbolically: `x_1 = φ_0`, `x_{m+1} = φ_m(x)` with the components
+/// already found substituted for the states (φ_m depends on x_1..x_m only), so what is exactly
+/// zero folds to the constant 0 instead of being computed as `−0.0` or a rounding residue.
+fn forward_substitution(g: &mut Graph, model: &Model, virtual_controls: &[NodeId]) -> Vec<NodeId> {
+    let mut substitution = Substitution::default();
+    let mut state = Vec::with_capacity(virtual_controls.len());
+    for (m, &phi) in virtual_controls.iter().enumerate() {
+        let x_m = substitution.of(g, phi);
+        substitution.set(g, model.symbols.state(m), x_m);
+        state.push(x_m);
+    }
+    state
 }
