@@ -34,7 +34,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     let (control_body, control_ops) = value_body(g, model, law.control);
     let chain_doc = chain_doc(g, model, law);
     let mut control_doc = format!(
-        "Recursive P&I on the manifold Ψ_1(x) = 0 of relative degree R = {r} (method.md §5), derived \
+        "Recursive P&I on the manifold Ψ_1(x) = 0 of relative degree R = {r} (docs/method.md §5), derived \
          symbolically at compile time: `Ψ_(k+1) = L_fΨ_k + (α_k/2)·Ψ_k` for k < R, and the input \
          assigns the last one:\n\n{chain_doc}- `L_fΨ_{r} = {}`\n- `L_gΨ_{r} = {}`\n\
          - `u = −(L_fΨ_{r} + (α_{r}/2)·Ψ_{r})/L_gΨ_{r} = {}`\n\n\
@@ -174,7 +174,7 @@ fn tracking_items(g: &Graph, model: &Model, rate: &str, rate_checks: &TokenStrea
     let track_body = body(&stmts, roots[0].clone());
     let chain_doc = chain_doc(g, model, law);
     let track_doc = format!(
-        "The recursive P&I tracking law on Ψ_1(x, r) = 0 of relative degree R = {r} (method.md §4, §5), \
+        "The recursive P&I tracking law on Ψ_1(x, r) = 0 of relative degree R = {r} (docs/method.md §4, §5), \
          derived symbolically at compile time: `Ψ_(k+1) = L_fΨ_k + ∂_tΨ_k + (α_k/2)·Ψ_k` for k < R, \
          ∂_t = Σ_j r_(j+1)·∂/∂r_j:\n\n{chain_doc}- `L_fΨ_{r} + ∂_tΨ_{r} = {}`\n- `L_gΨ_{r} = {}`\n\
          - `u = −(L_fΨ_{r} + ∂_tΨ_{r} + (α_{r}/2)·Ψ_{r})/L_gΨ_{r} = {}`\n\n\

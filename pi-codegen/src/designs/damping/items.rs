@@ -24,7 +24,7 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
 
     let (control_body, control_ops) = value_body(g, model, law.control);
     let control_doc = format!(
-        "The damping (forwarding) law u = u0 − L_gS (method.md §6), derived symbolically at compile time:\n\n\
+        "The damping (forwarding) law u = u0 − L_gS (docs/method.md §6), derived symbolically at compile time:\n\n\
          - `S = {}`\n- `u0 = {}`\n- `L_fS = {}`\n- `L_gS = {}`\n- `u = {}`\n\n\
          Along the closed loop S' = L_fS + L_gS·u0 − (L_gS)² ([`storage_rate`](Self::storage_rate)), so S \
          decreases wherever L_fS + L_gS·u0 ≤ 0: that is the designer's part, to be checked along runs. \

@@ -30,7 +30,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 
     let (control_body, control_ops) = value_body(g, model, law.control);
     let mut control_doc = format!(
-        "The P&I control law on the manifold Φ(x) = 0 (method.md §2), derived symbolically at compile time:\n\n\
+        "The P&I control law on the manifold Φ(x) = 0 (docs/method.md §2), derived symbolically at compile time:\n\n\
          - `Φ = {}`\n- `L_fΦ = {}`\n- `L_gΦ = {}`\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
          with α = `self.{rate}`. Under this law Φ(x(t)) = Φ(x(0))·e^(−αt/2): the manifold is \
          invariant and attractive; what happens on it is the designer's choice of Φ. \
@@ -179,7 +179,7 @@ fn tracking_items(
     let (stmts, roots, track_ops) = straight_line(g, model, &[law.control]);
     let track_body = body(&stmts, roots[0].clone());
     let track_doc = format!(
-        "The P&I tracking law on the manifold Φ(x, r) = 0 (method.md §4), derived symbolically at compile time:\n\n\
+        "The P&I tracking law on the manifold Φ(x, r) = 0 (docs/method.md §4), derived symbolically at compile time:\n\n\
          - `Φ = {}`\n- `L_fΦ = {}`\n- `∂_tΦ = Σ_k (∂Φ/∂r_k)·r_(k+1) = {}`\n- `L_gΦ = {}`\n\
          - `u = −(L_fΦ + ∂_tΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
          with `r = [{}]` (the reference and its derivatives) and α = `self.{rate}`. Under this law \

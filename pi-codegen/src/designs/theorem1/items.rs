@@ -195,7 +195,7 @@ fn checked(g: &Graph, model: &Model, sf: &StrictFeedback, gain_checks: &proc_mac
     }}
 }
 
-/// The tracking methods (method.md §4) and the `Tracker` impl, and the op count of `track`.
+/// The tracking methods (docs/method.md §4) and the `Tracker` impl, and the op count of `track`.
 fn tracking_items(
     g: &Graph,
     model: &Model,
@@ -216,7 +216,7 @@ fn tracking_items(
     let track_body = body(&stmts, roots[0].clone());
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
     let track_doc = format!(
-        "Theorem 1's tracking law (method.md §4): x_1 follows the reference `{r_name}`. Derived symbolically at \
+        "Theorem 1's tracking law (docs/method.md §4): x_1 follows the reference `{r_name}`. Derived symbolically at \
          compile time by the recursion from φ_0 = {r_name}, the Lie derivative running over the states and the \
          reference (each r_k with time derivative r_(k+1)):\n\n\
          `u(x, r) = {}`\n\n\
