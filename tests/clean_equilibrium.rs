@@ -1,20 +1,9 @@
 //! `equilibrium()` (and `reference_state(r)`) are derived by forward substitution in the DAG,
 //! x*_1 = 0, x*_{m+1} = φ_m(x*), so a component that is exactly zero folds to the constant 0
 //! and is returned as `+0.0`, not as the `−0.0` or ±1e-16 residue of evaluating φ_m at x* in
-//! floating point.
+//! floating point. (The f32 E2's equilibrium is checked in tests/f32_runtime.rs.)
 
 use pi_control::paper::{DcMotor, Exa2, MagLev};
-use pi_runtime::pi_system;
-
-#[pi_system(scalar = f32, state = [x1, x2, x3], input = u, gains = alpha,
-    dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u])]
-pub struct MagLev32 {
-    pub m_b: f32,
-    pub g: f32,
-    pub r_c: f32,
-    pub c_c: f32,
-    pub alpha: [f32; 3],
-}
 
 /// `v` is exactly +0.0: `== 0.0` alone would accept −0.0.
 fn clean_zero(what: &str, v: f64) {
@@ -41,9 +30,6 @@ fn zero_components_of_the_equilibrium_are_positive_zeros() {
             assert!((x[2] - want).abs() <= 2.0 * f64::EPSILON * want, "E2 x*_3 = {} vs {want}", x[2]);
         }
     }
-    let x = MagLev32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0, 3.0, 5.0] }.equilibrium();
-    assert!(x[0] == 0.0 && x[0].is_sign_positive() && x[1] == 0.0 && x[1].is_sign_positive(), "{x:?}");
-    assert!((x[2] - 117.72f32).abs() <= 2.0 * f32::EPSILON * 117.72, "{}", x[2]);
 }
 
 #[test]

@@ -62,6 +62,10 @@ fn the_f32_traits_forward_to_the_generated_f32_methods() {
     assert_eq!(dx.map(f32::to_bits), MagLev32::dynamics(&e2, &x, u).map(f32::to_bits));
     assert_eq!(Controller::try_control(&e2, &x), Ok(u));
     assert_eq!(PiSystem::equilibrium(&e2), MagLev32::equilibrium(&e2));
+    // x* = (0, 0, 2 c_c m_b g) with clean zeros, as in f64 (tests/clean_equilibrium.rs).
+    let x_star = e2.equilibrium();
+    assert!(x_star[..2].iter().all(|v| *v == 0.0 && v.is_sign_positive()), "{x_star:?}");
+    assert!((x_star[2] - 117.72).abs() <= 2.0 * f32::EPSILON * 117.72, "{}", x_star[2]);
     assert_eq!(PiSystem::zeta(&e2, &x), MagLev32::zeta(&e2, &x));
     let r = [0.05f32, 0.0, 0.0, 0.0];
     assert_eq!(Tracker::<3, 4, f32>::track(&e2, &x, &r).to_bits(), MagLev32::track(&e2, &x, &r).to_bits());

@@ -9,7 +9,9 @@ use super::law::{ChainLaw, ChainLaws};
 use crate::dag::Graph;
 use crate::designs::manifold::items::{manifold_system_impl, metric_body, try_control_body};
 use crate::emit::{literal, straight_line};
-use crate::items::{affine_dynamics, assemble, body, gain_checks, track_items, value_body, Common, Emitted, Track, Tracked};
+use crate::items::{
+    affine_dynamics, assemble, body, gain_checks, track_items, value_body, Common, Emitted, Track, Tracked,
+};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -126,7 +128,8 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
         #[inline]
         pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
     };
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate.to_string(), &rate_checks, tracking));
+    let tracking =
+        laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate.to_string(), &rate_checks, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -160,7 +163,13 @@ fn chain_doc(g: &Graph, model: &Model, law: &ChainLaw) -> String {
 
 /// `tracking_manifolds`, the shared tracking items and the `Tracker` impl, and the op count of
 /// `track`.
-fn tracking_items(g: &Graph, model: &Model, rate: &str, rate_checks: &TokenStream, law: &ChainLaw) -> (TokenStream, TokenStream, usize) {
+fn tracking_items(
+    g: &Graph,
+    model: &Model,
+    rate: &str,
+    rate_checks: &TokenStream,
+    law: &ChainLaw,
+) -> (TokenStream, TokenStream, usize) {
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(model.n());
     let r = law.psi.len();

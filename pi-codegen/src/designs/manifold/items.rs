@@ -8,7 +8,9 @@ use syn::Ident;
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{affine_dynamics, assemble, body, gain_checks, state_checks, track_items, value_body, Common, Emitted, Track, Tracked};
+use crate::items::{
+    affine_dynamics, assemble, body, gain_checks, state_checks, track_items, value_body, Common, Emitted, Track, Tracked,
+};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -99,7 +101,13 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 /// The body of `try_control` (or `try_track`, for a tracking law) of a manifold law
 /// `u = …/L_gΦ`: an error for a rate not > 0 (`rate_checks`, from `gain_checks`), for a
 /// non-finite state, for |L_gΦ| below the tolerance, or for a non-finite result.
-pub(in crate::designs) fn try_control_body(g: &Graph, model: &Model, rate_checks: &TokenStream, lie_g: NodeId, control: NodeId) -> TokenStream {
+pub(in crate::designs) fn try_control_body(
+    g: &Graph,
+    model: &Model,
+    rate_checks: &TokenStream,
+    lie_g: NodeId,
+    control: NodeId,
+) -> TokenStream {
     let (statements, values, _) = straight_line(g, model, &[lie_g, control]);
     let (lie_g, u) = (&values[0], &values[1]);
     let checks = state_checks(model.n());

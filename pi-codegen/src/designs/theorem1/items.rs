@@ -157,7 +157,13 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
 
 /// The body of `try_control` (or `try_track`, for the tracking law `u`): the gains, then the
 /// law plus its singular values, checked.
-fn checked(g: &Graph, model: &Model, sf: &StrictFeedback, gain_checks: &proc_macro2::TokenStream, u: NodeId) -> proc_macro2::TokenStream {
+fn checked(
+    g: &Graph,
+    model: &Model,
+    sf: &StrictFeedback,
+    gain_checks: &proc_macro2::TokenStream,
+    u: NodeId,
+) -> proc_macro2::TokenStream {
     let mut roots: Vec<NodeId> = sf.theta.clone();
     roots.push(sf.lambda);
     roots.push(u);
