@@ -8,11 +8,12 @@ pub use tracking::{track_items, Track};
 
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
+use syn::Ident;
 
 use crate::dag::{Graph, NodeId};
 use crate::derivation::Written;
 use crate::emit::straight_line;
-use crate::model::{Model, Scalar};
+use crate::model::Model;
 use crate::pretty::formula;
 
 /// The generated items of one system.
@@ -67,6 +68,30 @@ pub fn state_checks(n: usize) -> TokenStream {
     quote!(#(#checks)*)
 }
 
+/// `try_control`'s gain check: an error for the first gain (or rate) `self.<field>[m]` (or the
+/// scalar `self.<field>`, for `len = None`) that is not > 0 and finite — NaN included, hence
+/// `!(α > 0)`: with α ≤ 0 the assigned eigenvalue −α/2 is not stable.
+pub fn gain_checks(field: &Ident, len: Option<usize>) -> TokenStream {
+    let gains: Vec<(usize, TokenStream)> = match len {
+        Some(len) => (0..len)
+            .map(|m| {
+                let i = Literal::usize_unsuffixed(m);
+                (m, quote!(self.#field[#i]))
+            })
+            .collect(),
+        None => vec![(0, quote!(self.#field))],
+    };
+    let checks = gains.into_iter().map(|(m, gain)| {
+        let index = Literal::usize_unsuffixed(m);
+        quote! {
+            if !(#gain > 0.0 && #gain.is_finite()) {
+                return ::core::result::Result::Err(::pi_runtime::ControlError::NonPositiveGain { index: #index, value: #gain as f64 });
+            }
+        }
+    });
+    quote!(#(#checks)*)
+}
+
 /// Bodies and docs of the methods every design generates.
 pub struct Common {
     pub dynamics_doc: String,
@@ -80,9 +105,8 @@ pub struct Common {
 }
 
 /// The generated items of a design: one inherent impl with the common methods and the design's
-/// own `methods`, and — for f64, since the runtime traits are f64 — the `Plant` and `Controller`
-/// impls and the design's trait impl `design_trait`. An f32 system is used through its
-/// inherent methods.
+/// own `methods`, the `Plant` and `Controller` impls and the design's trait impl `design_trait`,
+/// all at the system's scalar (`Plant<N, f32>` for `scalar = f32`; `Plant<N, f64>` is `Plant<N>`).
 pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
     let name = &model.item.ident;
     let derivation = common.derivation.clone();
@@ -94,13 +118,8 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
             #methods
         }
     };
-    let traits = match model.scalar {
-        Scalar::F32 => quote!(),
-        Scalar::F64 => {
-            let plant_and_controller = plant_and_controller(model);
-            quote!(#plant_and_controller #design_trait)
-        }
-    };
+    let plant_and_controller = plant_and_controller(model);
+    let traits = quote!(#plant_and_controller #design_trait);
     Emitted { tokens: quote!(#inherent #traits), control_ops, derivation, tracking: None }
 }
 
@@ -172,22 +191,23 @@ fn derivation_docs(derivation: &Written) -> (String, String) {
     (text, latex)
 }
 
-/// The `Plant` and `Controller` impls (f64 only: the runtime traits are f64).
+/// The `Plant` and `Controller` impls, at the system's scalar.
 fn plant_and_controller(model: &Model) -> TokenStream {
     let name = &model.item.ident;
+    let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
     quote! {
         #[automatically_derived]
-        impl ::pi_runtime::Plant<#n> for #name {
+        impl ::pi_runtime::Plant<#n, #s> for #name {
             #[inline]
-            fn dynamics(&self, x: &[f64; #n], u: f64) -> [f64; #n] { #name::dynamics(self, x, u) }
+            fn dynamics(&self, x: &[#s; #n], u: #s) -> [#s; #n] { #name::dynamics(self, x, u) }
         }
         #[automatically_derived]
-        impl ::pi_runtime::Controller<#n> for #name {
+        impl ::pi_runtime::Controller<#n, #s> for #name {
             #[inline]
-            fn control(&self, x: &[f64; #n]) -> f64 { #name::control(self, x) }
+            fn control(&self, x: &[#s; #n]) -> #s { #name::control(self, x) }
             #[inline]
-            fn try_control(&self, x: &[f64; #n]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #name::try_control(self, x) }
+            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #name::try_control(self, x) }
         }
     }
 }

@@ -10,13 +10,15 @@ use crate::dag::Graph;
 use crate::derivation::write;
 use crate::designs::manifold::items::{manifold_system_impl, metric_body, try_control_body};
 use crate::emit::{literal, straight_line};
-use crate::items::{affine_dynamics, assemble, body, track_items, value_body, Common, Emitted, Track, Tracked};
+use crate::items::{
+    affine_dynamics, assemble, body, gain_checks, track_items, value_body, Common, Emitted, Track, Tracked,
+};
 use crate::model::Model;
 use crate::pretty::formula;
 
-const TRY_CONTROL_DOC: &str = "The chain's law, checked: an error for a non-finite state, for |L_gΨ_R(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`] (`ControlError::SingularManifoldGain`), or for a non-finite result.";
+const TRY_CONTROL_DOC: &str = "The chain's law, checked: an error for a rate α_k that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |L_gΨ_R(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`] (`ControlError::SingularManifoldGain`), or for a non-finite result.";
 
-const TRY_TRACK_DOC: &str = "The chain's tracking law, checked: an error for a non-finite state, for |L_gΨ_R(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`] (`ControlError::SingularManifoldGain`), or for a non-finite result (e.g. a non-finite reference value).";
+const TRY_TRACK_DOC: &str = "The chain's tracking law, checked: an error for a rate α_k that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |L_gΨ_R(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`] (`ControlError::SingularManifoldGain`), or for a non-finite result (e.g. a non-finite reference value).";
 
 pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitted {
     let law = &laws.regulation;
@@ -28,6 +30,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     let r_lit = Literal::usize_unsuffixed(r);
     let symbols = &model.symbols;
     let show = |id| formula(g, symbols, id);
+    let rate_checks = gain_checks(rate, Some(r));
 
     let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
@@ -53,7 +56,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
             reference.name
         ));
     }
-    let try_control_body = try_control_body(g, model, law.lie_g, law.control);
+    let try_control_body = try_control_body(g, model, &rate_checks, law.lie_g, law.control);
 
     let (stmts, values, _) = straight_line(g, model, &law.psi);
     let manifolds_body = body(&stmts, quote!([#(#values),*]));
@@ -127,7 +130,8 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
         #[inline]
         pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
     };
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate.to_string(), tracking));
+    let tracking =
+        laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate.to_string(), &rate_checks, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -138,11 +142,11 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
         #manifold_system
         #tracker
         #[automatically_derived]
-        impl ::pi_runtime::ManifoldChain<#n_lit, #r_lit> for #name {
+        impl ::pi_runtime::ManifoldChain<#n_lit, #r_lit, #s> for #name {
             #[inline]
-            fn manifolds(&self, x: &[f64; #n_lit]) -> [f64; #r_lit] { #name::manifolds(self, x) }
+            fn manifolds(&self, x: &[#s; #n_lit]) -> [#s; #r_lit] { #name::manifolds(self, x) }
             #[inline]
-            fn manifold_matrix(&self) -> [[f64; #r_lit]; #r_lit] { #name::manifold_matrix(self) }
+            fn manifold_matrix(&self) -> [[#s; #r_lit]; #r_lit] { #name::manifold_matrix(self) }
         }
     };
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
@@ -161,7 +165,13 @@ fn chain_doc(g: &Graph, model: &Model, law: &ChainLaw) -> String {
 
 /// `tracking_manifolds`, the shared tracking items and the `Tracker` impl, and the op count of
 /// `track`.
-fn tracking_items(g: &Graph, model: &Model, rate: &str, law: &ChainLaw) -> (TokenStream, TokenStream, usize) {
+fn tracking_items(
+    g: &Graph,
+    model: &Model,
+    rate: &str,
+    rate_checks: &TokenStream,
+    law: &ChainLaw,
+) -> (TokenStream, TokenStream, usize) {
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(model.n());
     let r = law.psi.len();
@@ -189,7 +199,7 @@ fn tracking_items(g: &Graph, model: &Model, rate: &str, law: &ChainLaw) -> (Toke
         show(law.control),
         primes.join(", ")
     );
-    let try_track_body = try_control_body(g, model, law.lie_g, law.control);
+    let try_track_body = try_control_body(g, model, rate_checks, law.lie_g, law.control);
     let (stmts, roots, _) = straight_line(g, model, &law.psi);
     let manifolds_body = body(&stmts, quote!([#(#roots),*]));
     let manifolds_doc = format!("The tracking chain `[Ψ_1(x, r), …, Ψ_{r}(x, r)]`; under `track`, Ψ' = AΨ:\n\n{chain_doc}");

@@ -8,14 +8,16 @@ use syn::Ident;
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{affine_dynamics, assemble, body, state_checks, track_items, value_body, Common, Emitted, Track, Tracked};
+use crate::items::{
+    affine_dynamics, assemble, body, gain_checks, state_checks, track_items, value_body, Common, Emitted, Track, Tracked,
+};
 use crate::model::Model;
 use crate::derivation::write;
 use crate::pretty::{doc_line, formula};
 
-const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
+const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a rate α that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-const TRY_TRACK_DOC: &str = "The manifold tracking law, checked: an error for a non-finite state, for |L_gΦ(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
+const TRY_TRACK_DOC: &str = "The manifold tracking law, checked: an error for a rate α that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |L_gΦ(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
 
 pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted {
     let law = &laws.regulation;
@@ -23,6 +25,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
+    let rate_check = gain_checks(rate, None);
     let rate = rate.to_string();
     let show = |id| formula(g, symbols, id);
 
@@ -50,7 +53,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         ));
     }
 
-    let try_control_body = try_control_body(g, model, law.lie_g, law.control);
+    let try_control_body = try_control_body(g, model, &rate_check, law.lie_g, law.control);
 
     let (manifold_body, _) = value_body(g, model, law.phi);
     let (stmts, values, _) = straight_line(g, model, &law.gradient);
@@ -59,7 +62,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate, tracking));
+    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate, &rate_check, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -99,13 +102,20 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 }
 
 /// The body of `try_control` (or `try_track`, for a tracking law) of a manifold law
-/// `u = …/L_gΦ`: an error for a non-finite state, for |L_gΦ| below the tolerance, or for a
-/// non-finite result.
-pub(in crate::designs) fn try_control_body(g: &Graph, model: &Model, lie_g: NodeId, control: NodeId) -> TokenStream {
+/// `u = …/L_gΦ`: an error for a rate not > 0 (`rate_checks`, from `gain_checks`), for a
+/// non-finite state, for |L_gΦ| below the tolerance, or for a non-finite result.
+pub(in crate::designs) fn try_control_body(
+    g: &Graph,
+    model: &Model,
+    rate_checks: &TokenStream,
+    lie_g: NodeId,
+    control: NodeId,
+) -> TokenStream {
     let (statements, values, _) = straight_line(g, model, &[lie_g, control]);
     let (lie_g, u) = (&values[0], &values[1]);
     let checks = state_checks(model.n());
     quote! {{
+        #rate_checks
         #checks
         #(#statements)*
         let lie_g = #lie_g as f64;
@@ -139,23 +149,24 @@ pub(in crate::designs) fn metric_body(model: &Model) -> TokenStream {
     })
 }
 
-/// The `ManifoldSystem` impl, forwarding to the inherent methods.
+/// The `ManifoldSystem` impl at the system's scalar, forwarding to the inherent methods.
 pub(in crate::designs) fn manifold_system_impl(model: &Model) -> TokenStream {
     let name = &model.item.ident;
+    let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(model.n());
     quote! {
         #[automatically_derived]
-        impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
+        impl ::pi_runtime::ManifoldSystem<#n_lit, #s> for #name {
             #[inline]
-            fn manifold(&self, x: &[f64; #n_lit]) -> f64 { #name::manifold(self, x) }
+            fn manifold(&self, x: &[#s; #n_lit]) -> #s { #name::manifold(self, x) }
             #[inline]
-            fn manifold_gradient(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::manifold_gradient(self, x) }
+            fn manifold_gradient(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] { #name::manifold_gradient(self, x) }
             #[inline]
-            fn metric(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::metric(self, x) }
+            fn metric(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] { #name::metric(self, x) }
             #[inline]
-            fn passive_output(&self, x: &[f64; #n_lit]) -> f64 { #name::passive_output(self, x) }
+            fn passive_output(&self, x: &[#s; #n_lit]) -> #s { #name::passive_output(self, x) }
             #[inline]
-            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+            fn storage(&self, x: &[#s; #n_lit]) -> #s { #name::storage(self, x) }
         }
     }
 }
@@ -166,6 +177,7 @@ fn tracking_items(
     g: &Graph,
     model: &Model,
     rate: &str,
+    rate_check: &TokenStream,
     law: &ManifoldLaw,
 ) -> (TokenStream, TokenStream, usize) {
     let s = model.scalar.ty();
@@ -192,7 +204,7 @@ fn tracking_items(
         show(law.control),
         primes.join(", ")
     );
-    let try_track_body = try_control_body(g, model, law.lie_g, law.control);
+    let try_track_body = try_control_body(g, model, rate_check, law.lie_g, law.control);
     let (stmts, roots, _) = straight_line(g, model, &[law.phi]);
     let manifold_body = body(&stmts, roots[0].clone());
     let manifold_doc = format!(

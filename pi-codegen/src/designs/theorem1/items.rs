@@ -8,14 +8,14 @@ use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, state_checks, track_items, Common, Emitted, Track, Tracked};
+use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::derivation::write;
 use crate::pretty::{doc_line, formula};
 
-const TRY_CONTROL_DOC: &str = "Theorem 1's control law, checked: an error for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
+const TRY_CONTROL_DOC: &str = "Theorem 1's control law, checked: an error for a gain α_m that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-const TRY_TRACK_DOC: &str = "Theorem 1's tracking law, checked: an error for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
+const TRY_TRACK_DOC: &str = "Theorem 1's tracking law, checked: an error for a gain α_m that is not > 0 (`ControlError::NonPositiveGain`), for a non-finite state, for |ϑ_m(x)| or |λ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
 
 pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, laws: &Laws) -> Emitted {
     let t1 = &laws.regulation;
@@ -25,6 +25,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
     let state_names: Vec<String> = model.states.iter().map(|s| s.to_string()).collect();
+    let gain_checks = gain_checks(gains, Some(n));
     let gains = gains.to_string();
 
     // dynamics
@@ -65,7 +66,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         ));
     }
 
-    let try_control_body = checked(g, model, sf, t1.control);
+    let try_control_body = checked(g, model, sf, &gain_checks, t1.control);
 
     // virtual controls, zeta, storage
     let (stmts, values, _) = straight_line(g, model, &t1.virtual_controls);
@@ -82,8 +83,9 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let (stmts, values, _) = straight_line(g, model, &[t1.storage]);
     let storage_body = body(&stmts, values[0].clone());
 
-    // equilibrium by forward substitution: x*_1 = 0, x*_{m+1} = φ_m(x*).
-    let equilibrium_body = forward_substitution(g, model, &t1.virtual_controls, 1);
+    // equilibrium by forward substitution, x*_1 = 0, x*_{m+1} = φ_m(x*), done in the DAG.
+    let (stmts, values, _) = straight_line(g, model, &t1.equilibrium);
+    let equilibrium_body = body(&stmts, quote!([#(#values),*]));
     let zero = literal(model.scalar, 0.0);
 
     // A(x): diagonal −α_m/2, superdiagonal ϑ_m(x).
@@ -108,7 +110,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         a
     });
 
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, sf, tracking));
+    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, &gain_checks, sf, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -140,17 +142,17 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     };
     let design_trait = quote! {
         #[automatically_derived]
-        impl ::pi_runtime::PiSystem<#n_lit> for #name {
+        impl ::pi_runtime::PiSystem<#n_lit, #s> for #name {
             #[inline]
-            fn virtual_controls(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::virtual_controls(self, x) }
+            fn virtual_controls(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] { #name::virtual_controls(self, x) }
             #[inline]
-            fn zeta(&self, x: &[f64; #n_lit]) -> [f64; #n_lit] { #name::zeta(self, x) }
+            fn zeta(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] { #name::zeta(self, x) }
             #[inline]
-            fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
+            fn storage(&self, x: &[#s; #n_lit]) -> #s { #name::storage(self, x) }
             #[inline]
-            fn equilibrium(&self) -> [f64; #n_lit] { #name::equilibrium(self) }
+            fn equilibrium(&self) -> [#s; #n_lit] { #name::equilibrium(self) }
             #[inline]
-            fn zeta_matrix(&self, x: &[f64; #n_lit]) -> [[f64; #n_lit]; #n_lit] { #name::zeta_matrix(self, x) }
+            fn zeta_matrix(&self, x: &[#s; #n_lit]) -> [[#s; #n_lit]; #n_lit] { #name::zeta_matrix(self, x) }
         }
         #tracker
     };
@@ -159,28 +161,15 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     emitted
 }
 
-/// A body returning the state where ζ = 0: `x_{m+1} = φ_m(x)` in order, for m ≥ `from` (the
-/// earlier components stay 0), each φ_m reading the components already set.
-fn forward_substitution(g: &Graph, model: &Model, virtual_controls: &[NodeId], from: usize) -> proc_macro2::TokenStream {
-    let s = model.scalar.ty();
-    let n_lit = Literal::usize_unsuffixed(model.n());
-    let zero = literal(model.scalar, 0.0);
-    let assignments = (from..model.n()).map(|m| {
-        let (stmts, values, _) = straight_line(g, model, &[virtual_controls[m]]);
-        let v = &values[0];
-        let m = Literal::usize_unsuffixed(m);
-        quote!(x[#m] = { #(#stmts)* #v };)
-    });
-    quote!({
-        let mut x: [#s; #n_lit] = [#zero; #n_lit];
-        #(#assignments)*
-        x
-    })
-}
-
-/// The body of `try_control` (or `try_track`, for the tracking law `u`): the law plus its
-/// singular values, checked.
-fn checked(g: &Graph, model: &Model, sf: &StrictFeedback, u: NodeId) -> proc_macro2::TokenStream {
+/// The body of `try_control` (or `try_track`, for the tracking law `u`): the gains, then the
+/// law plus its singular values, checked.
+fn checked(
+    g: &Graph,
+    model: &Model,
+    sf: &StrictFeedback,
+    gain_checks: &proc_macro2::TokenStream,
+    u: NodeId,
+) -> proc_macro2::TokenStream {
     let mut roots: Vec<NodeId> = sf.theta.clone();
     roots.push(sf.lambda);
     roots.push(u);
@@ -203,6 +192,7 @@ fn checked(g: &Graph, model: &Model, sf: &StrictFeedback, u: NodeId) -> proc_mac
         fn is_regular(v: f64) -> bool {
             v >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || v <= -::pi_runtime::__private::SINGULARITY_TOLERANCE
         }
+        #gain_checks
         #state_checks
         #(#statements)*
         #(#checks)*
@@ -222,6 +212,7 @@ fn tracking_items(
     g: &Graph,
     model: &Model,
     gains: &str,
+    gain_checks: &proc_macro2::TokenStream,
     sf: &StrictFeedback,
     tracking: &Theorem1,
 ) -> (proc_macro2::TokenStream, proc_macro2::TokenStream, usize) {
@@ -249,7 +240,7 @@ fn tracking_items(
         formula(g, symbols, tracking.control),
         primes.join(", ")
     );
-    let try_track_body = checked(g, model, sf, tracking.control);
+    let try_track_body = checked(g, model, sf, gain_checks, tracking.control);
 
     let (stmts, roots, _) = straight_line(g, model, &tracking.virtual_controls);
     let virtual_body = body(&stmts, quote!([#(#roots),*]));
@@ -263,8 +254,9 @@ fn tracking_items(
     let (stmts, roots, _) = straight_line(g, model, &tracking.zeta);
     let zeta_body = body(&stmts, quote!([#(#roots),*]));
 
-    // The desired trajectory by forward substitution: x_1 = r_0, x_{m+1} = φ_m(x, r).
-    let reference_state_body = forward_substitution(g, model, &tracking.virtual_controls, 0);
+    // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the DAG.
+    let (stmts, roots, _) = straight_line(g, model, &tracking.equilibrium);
+    let reference_state_body = body(&stmts, quote!([#(#roots),*]));
 
     let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
     let (shared, tracker) = track_items(model, values, track);
