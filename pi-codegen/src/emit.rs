@@ -23,6 +23,8 @@ struct Emitter<'a> {
     next: usize,
     /// Arithmetic operations and function calls emitted so far.
     ops: usize,
+    /// Symbols from this id up are the precomputed fields `pre<k>` of a staged law (`crate::stage`).
+    statics_base: Option<u32>,
 }
 
 impl<'a> Emitter<'a> {
@@ -36,6 +38,7 @@ impl<'a> Emitter<'a> {
             statements: Vec::new(),
             next: 0,
             ops: 0,
+            statics_base: None,
         }
     }
 
@@ -251,6 +254,10 @@ impl<'a> Emitter<'a> {
     }
 
     fn leaf(&mut self, symbol: crate::dag::SymbolId) -> TokenStream {
+        if let Some(base) = self.statics_base.filter(|&base| symbol.0 >= base) {
+            let field = static_field(symbol.0 - base);
+            return quote!(self.#field);
+        }
         let sym = self.model.symbols.get(symbol);
         match &sym.kind {
             SymbolKind::State(j) => {
@@ -328,6 +335,26 @@ pub fn straight_line(g: &Graph, model: &Model, roots: &[NodeId]) -> (Vec<TokenSt
     let values: Vec<TokenStream> = roots.iter().map(|&r| e.value(r)).collect();
     let ops = e.ops;
     (e.finish(&values), values, ops)
+}
+
+/// Emits the per-call `roots` of a staged law (`crate::stage`): symbols from `statics_base` up
+/// are the law's precomputed fields, read as `self.pre<k>`.
+pub fn straight_line_staged(
+    g: &Graph,
+    model: &Model,
+    roots: &[NodeId],
+    statics_base: u32,
+) -> (Vec<TokenStream>, Vec<TokenStream>, usize) {
+    let mut e = Emitter::new(g, model);
+    e.statics_base = Some(statics_base);
+    let values: Vec<TokenStream> = roots.iter().map(|&r| e.value(r)).collect();
+    let ops = e.ops;
+    (e.finish(&values), values, ops)
+}
+
+/// The name of a staged law's precomputed field k.
+pub fn static_field(k: u32) -> Ident {
+    format_ident!("pre{}", k)
 }
 
 /// Most `let`s emitted in one block. Every `let` opens a lexical scope nested in the previous

@@ -23,6 +23,7 @@ mod lower;
 mod model;
 mod parse;
 mod pretty;
+mod stage;
 mod structure;
 
 use proc_macro2::{Span, TokenStream};
@@ -74,6 +75,21 @@ impl Derivation {
     /// Arithmetic operations and function calls in the emitted `control`.
     pub fn control_op_count(&self) -> usize {
         self.emitted.control_ops
+    }
+
+    /// Arithmetic operations and function calls in the staged law's `control` (the per-call part;
+    /// `crate::stage` at its full level).
+    pub fn staged_op_count(&self) -> usize {
+        self.emitted.staged_ops
+    }
+
+    /// Per-call operations of the staged `control` at each staging level — split, cancel,
+    /// collect — to show what each part buys.
+    pub fn staged_op_counts(&self) -> [usize; 3] {
+        [stage::Level::Split, stage::Level::Cancel, stage::Level::Collect].map(|level| {
+            let staged = stage::stage(&self.graph, &self.model, &[self.control], level);
+            emit::straight_line_staged(&staged.graph, &self.model, &staged.roots, staged.base).2
+        })
     }
 
     /// Nodes in the expression DAG after the whole derivation.

@@ -2,6 +2,8 @@
 //! `designs`) builds its [`Common`] methods and its own methods, documented with the derived
 //! laws so `cargo doc` shows users what their controller is, and hands them to [`assemble`].
 
+pub mod law;
+
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
@@ -12,6 +14,8 @@ pub struct Emitted {
     pub tokens: TokenStream,
     /// Operations in the body of `control`.
     pub control_ops: usize,
+    /// Operations in the body of the staged law's `control`.
+    pub staged_ops: usize,
 }
 
 pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
@@ -39,6 +43,8 @@ pub struct Common {
     pub control_body: TokenStream,
     pub try_control_doc: &'static str,
     pub try_control_body: TokenStream,
+    /// The staged law (`law()` and `<Name>Law`), from [`law::law`].
+    pub law: law::Law,
 }
 
 /// The generated items of a design: one inherent impl with the common methods and the design's
@@ -47,13 +53,17 @@ pub struct Common {
 /// inherent methods.
 pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
     let name = &model.item.ident;
+    let staged_ops = common.law.control_ops;
+    let (law_method, law_items) = (common.law.method.clone(), common.law.items.clone());
     let common = common_methods(model, common);
     let inherent = quote! {
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
         impl #name {
             #common
+            #law_method
             #methods
         }
+        #law_items
     };
     let traits = match model.scalar {
         Scalar::F32 => quote!(),
@@ -62,14 +72,14 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
             quote!(#plant_and_controller #design_trait)
         }
     };
-    Emitted { tokens: quote!(#inherent #traits), control_ops }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
 fn common_methods(model: &Model, common: Common) -> TokenStream {
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
-    let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body } = common;
+    let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body, .. } = common;
     quote! {
         /// The number of states n.
         pub const STATE_DIM: usize = #n;

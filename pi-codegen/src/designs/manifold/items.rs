@@ -6,6 +6,7 @@ use quote::quote;
 use syn::Ident;
 
 use super::law::ManifoldLaw;
+use crate::items::law::{law as staged_law, Singular};
 use crate::dag::Graph;
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, state_checks, Common, Emitted};
@@ -82,7 +83,8 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
     });
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let staged = staged_law(g, model, law.control, &[(law.lie_g, Singular::ManifoldGain)]);
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, law: staged };
     let methods = quote! {
         #[doc = #manifold_doc]
         #[inline]

@@ -7,6 +7,7 @@ use syn::Ident;
 use super::law::Theorem1;
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
+use crate::items::law::{law, Singular};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, state_checks, Common, Emitted};
 use crate::model::Model;
@@ -138,7 +139,11 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, t1
         a
     });
 
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body };
+    let mut singular: Vec<(NodeId, Singular)> =
+        sf.theta.iter().enumerate().map(|(m, &theta)| (theta, Singular::Coupling(m + 1))).collect();
+    singular.push((sf.lambda, Singular::InputGain));
+    let law = law(g, model, t1.control, &singular);
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, law };
     let methods = quote! {
         #[doc = #virtual_doc]
         #[inline]

@@ -1,0 +1,164 @@
+//! The staged law of every design: `<Name>Law`, a `Copy` struct of the parameter-only values
+//! (computed once by the plant's `law()`), with per-call `control` and `try_control` over them
+//! and, for f64, the `Controller` impl. The split itself is `crate::stage`.
+
+use proc_macro2::{Ident, Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use super::state_checks;
+use crate::dag::{Graph, NodeId};
+use crate::emit::{literal, static_field, straight_line, straight_line_staged};
+use crate::model::{Model, Scalar};
+use crate::stage::{stage, Level};
+
+/// A value the law divides by, checked by `try_control` (in this order, after the state).
+#[derive(Clone, Copy)]
+pub enum Singular {
+    /// ϑ_m of Theorem 1, m 1-based: `ControlError::SingularCoupling`.
+    Coupling(usize),
+    /// λ of Theorem 1: `ControlError::SingularInputGain`.
+    InputGain,
+    /// L_gΦ of the manifold design: `ControlError::SingularManifoldGain`.
+    ManifoldGain,
+}
+
+/// The staged-law items of one system.
+pub struct Law {
+    /// `pub fn law(&self) -> <Name>Law`, for the plant's inherent impl.
+    pub method: TokenStream,
+    /// The struct, its inherent impl and (f64) its `Controller` impl.
+    pub items: TokenStream,
+    /// Operations in the staged `control`.
+    pub control_ops: usize,
+}
+
+/// The name of the staged law of `model`'s struct.
+pub fn law_name(model: &Model) -> Ident {
+    format_ident!("{}Law", model.item.ident)
+}
+
+/// Stages `control` (and the singular values `singular` that `try_control` checks).
+pub fn law(g: &Graph, model: &Model, control: NodeId, singular: &[(NodeId, Singular)]) -> Law {
+    let name = &model.item.ident;
+    let law_name = law_name(model);
+    let vis = &model.item.vis;
+    let s = model.scalar.ty();
+    let n = Literal::usize_unsuffixed(model.n());
+
+    let mut roots: Vec<NodeId> = singular.iter().map(|(r, _)| *r).collect();
+    roots.push(control);
+    let staged = stage(g, model, &roots, Level::Split);
+    let fields: Vec<Ident> = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
+
+    // law(): the precomputed values, and whether every one is finite and no divisor vanished.
+    let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
+    law_roots.extend(&staged.denominators);
+    let (statements, values, _) = straight_line(&staged.graph, model, &law_roots);
+    let (field_values, denominators) = values.split_at(fields.len());
+    let zero = literal(model.scalar, 0.0);
+    let regular = field_values
+        .iter()
+        .map(|v| quote!(#v.is_finite()))
+        .chain(denominators.iter().map(|d| quote!(#d != #zero)))
+        .fold(quote!(true), |acc, c| quote!(#acc && #c));
+    let law_doc = format!(
+        "The staged control law: the parameter- and gain-only parts of [`control`](Self::control), \
+         computed once. Build it again after changing a field. `law().control(x)` equals \
+         `control(x)` up to rounding; [`{law_name}::try_control`] returns an error wherever \
+         [`try_control`](Self::try_control) does."
+    );
+    let method = quote! {
+        #[doc = #law_doc]
+        #[inline]
+        pub fn law(&self) -> #law_name {
+            #(#statements)*
+            #law_name { #(#fields: #field_values,)* regular: #regular }
+        }
+    };
+
+    // control: the per-call part only.
+    let control_root = staged.roots[singular.len()];
+    let (statements, values, control_ops) = straight_line_staged(&staged.graph, model, &[control_root], staged.base);
+    let u = &values[0];
+    let control_body = quote!({ #(#statements)* #u });
+
+    // try_control: the same checks, in the same order, as the plant's.
+    let (statements, values, _) = straight_line_staged(&staged.graph, model, &staged.roots, staged.base);
+    let (checked, u) = values.split_at(singular.len());
+    let u = &u[0];
+    let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
+        let error = match kind {
+            Singular::Coupling(m) => {
+                let m = Literal::usize_unsuffixed(*m);
+                quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
+            }
+            Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
+            Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
+        };
+        quote! {
+            if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
+                return ::core::result::Result::Err(#error);
+            }
+        }
+    });
+    let state_checks = state_checks(model.n());
+    let nan = literal(model.scalar, f64::NAN);
+    let try_control_body = quote! {{
+        #state_checks
+        #(#statements)*
+        #(#checks)*
+        // A parameter-only divisor that vanished makes the unstaged law non-finite even where
+        // staging cancelled the division.
+        if #u.is_finite() && self.regular {
+            ::core::result::Result::Ok(#u)
+        } else {
+            let value = if self.regular { #u } else { #nan };
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
+        }
+    }};
+
+    let struct_doc = format!(
+        "The staged control law of [`{name}`], from [`{name}::law`]: the values that depend only on \
+         the struct's fields, precomputed, so a call of `control` does only the state-dependent \
+         work ({control_ops} arithmetic operations)."
+    );
+    let controller = match model.scalar {
+        Scalar::F32 => quote!(),
+        Scalar::F64 => quote! {
+            #[automatically_derived]
+            impl ::pi_runtime::Controller<#n> for #law_name {
+                #[inline]
+                fn control(&self, x: &[f64; #n]) -> f64 { #law_name::control(self, x) }
+                #[inline]
+                fn try_control(&self, x: &[f64; #n]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
+            }
+        },
+    };
+    let items = quote! {
+        #[doc = #struct_doc]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        #[allow(dead_code)]
+        #vis struct #law_name {
+            #(#fields: #s,)*
+            regular: bool,
+        }
+
+        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables, dead_code)]
+        impl #law_name {
+            /// The number of states n.
+            pub const STATE_DIM: usize = #n;
+
+            /// The control law u(x), as the plant's `control`, over the precomputed values.
+            #[inline]
+            pub fn control(&self, x: &[#s; #n]) -> #s #control_body
+
+            /// The control law, checked as the plant's `try_control`: an error for a non-finite
+            /// state, for a singular value the law divides by, or for a non-finite result.
+            #[inline]
+            pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
+        }
+
+        #controller
+    };
+    Law { method, items, control_ops }
+}

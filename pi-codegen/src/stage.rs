@@ -1,0 +1,511 @@
+//! Binding-time staging of a derived law: what depends only on the struct's fields (parameters,
+//! gains, rate) is computed once, by the generated `law()`; what depends on the state is computed
+//! per call, over those precomputed values.
+//!
+//! The law's DAG is rebuilt into a second graph in which every parameter-only value the per-call
+//! code needs is one opaque *static symbol* (a field of the generated `<Name>Law`), so the
+//! per-call code is an expression over the state and the static symbols only. Each node is
+//! carried as a linear form `offset + Σ coefficient · rest` with parameter-only `offset` and
+//! coefficients and state-dependent `rest` (see [`Lin`]); how far those forms are propagated is
+//! the [`Level`]:
+//!
+//! - [`Level::Split`]: parameter-only sub-expressions, and the parameter-only factors of a product
+//!   or terms of a sum, are grouped into one precomputed value each, so a division by a parameter
+//!   becomes a multiplication by a precomputed reciprocal;
+//! - [`Level::Cancel`]: a product also absorbs the parameter-only coefficients of its factors
+//!   across shared nodes, so `m · ((x/m) · a)` is `a · x` — one precomputed coefficient, one
+//!   multiplication; a sum folds its numeric coefficients into them;
+//! - [`Level::Collect`]: a sum also merges the linear forms of its terms (collecting like terms of
+//!   the state over precomputed coefficients), and a product distributes its coefficient over a
+//!   sum used nowhere else; a sum used by several nodes stays one shared value (merging it would
+//!   repeat its additions in every user).
+//!
+//! Exactness: every rewrite is an identity of real arithmetic that regroups sums and products of
+//! finitely many terms (no cancellation is assumed that the canonical form did not prove
+//! symbolically), so the staged law differs from the unstaged one by rounding only; a division
+//! `x / m` becomes `x · (1/m)` with one extra rounding of at most half an ulp of `1/m`.
+//! `tests/staged.rs` bounds the difference at random states.
+
+use std::collections::HashMap;
+
+use crate::dag::{Flattening, Graph, Node, NodeId, SymbolId, SymbolSet};
+use crate::model::{Model, SymbolKind};
+
+/// How far the staging goes (each level includes the ones before).
+#[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Debug)]
+pub enum Level {
+    /// Parameter-only sub-expressions precomputed, grouped per sum and product.
+    Split,
+    /// Parameter-only coefficients carried through products and into sum coefficients.
+    Cancel,
+    /// Linear forms merged across sums (collection over precomputed coefficients).
+    Collect,
+}
+
+/// A law split into precomputed values and per-call code.
+pub struct Staged {
+    /// The staged graph: parameter-only expressions, and per-call expressions over the state and
+    /// the static symbols.
+    pub graph: Graph,
+    /// The precomputed values the per-call code uses: `(field index, expression over the
+    /// struct's fields)`, by field index. Field k is the static symbol `base + k`.
+    pub statics: Vec<(usize, NodeId)>,
+    /// The symbol id of static field 0 (all model symbols are below it).
+    pub base: u32,
+    /// The per-call roots, one per requested root.
+    pub roots: Vec<NodeId>,
+    /// Parameter-only values the source law divides by. When one is zero the staged law may
+    /// cancel the division that made the unstaged law non-finite, so `law()` records whether all
+    /// are non-zero.
+    pub denominators: Vec<NodeId>,
+}
+
+/// `offset + Σ coefficient · rest`: `offset` and each coefficient are parameter-only nodes of the
+/// staged graph, each `rest` a state-dependent one (distinct, in insertion order).
+#[derive(Clone)]
+struct Lin {
+    offset: NodeId,
+    terms: Vec<(NodeId, NodeId)>,
+}
+
+/// Stages `roots` of `source` (a law of `model`) at `level`.
+pub fn stage(source: &Graph, model: &Model, roots: &[NodeId], level: Level) -> Staged {
+    let mut dynamic = SymbolSet::default();
+    for (i, symbol) in model.symbols.list.iter().enumerate() {
+        if matches!(symbol.kind, SymbolKind::State(_) | SymbolKind::Input) {
+            dynamic.insert(SymbolId(i as u32));
+        }
+    }
+    let mut graph = Graph::new();
+    // As in the derivation: flattening would copy shared sums into every user.
+    graph.set_flattening(Flattening::Shared);
+    let (zero, one) = (graph.constant(0.0), graph.constant(1.0));
+    let mut s = Stager {
+        src: source,
+        level,
+        g: graph,
+        dynamic,
+        zero,
+        one,
+        base: model.symbols.list.len() as u32,
+        uses: HashMap::new(),
+        imported: HashMap::new(),
+        lin: HashMap::new(),
+        materialized: HashMap::new(),
+        statics: Vec::new(),
+        static_of: HashMap::new(),
+        denominators: Vec::new(),
+        deferred: HashMap::new(),
+    };
+    s.count_uses(roots);
+    let staged_roots: Vec<NodeId> = roots.iter().map(|&r| s.materialize(r)).collect();
+    let used = s.used_statics(&staged_roots);
+    let statics = used.into_iter().map(|k| (k, s.statics[k])).collect();
+    Staged { statics, base: s.base, roots: staged_roots, denominators: s.denominators, graph: s.g }
+}
+
+struct Stager<'a> {
+    src: &'a Graph,
+    level: Level,
+    g: Graph,
+    /// State (and input) symbols: a node is per-call work iff it depends on one.
+    dynamic: SymbolSet,
+    zero: NodeId,
+    one: NodeId,
+    base: u32,
+    /// How many state-dependent source nodes (or roots) use each state-dependent source node.
+    uses: HashMap<NodeId, usize>,
+    /// Source node → the same expression in the staged graph.
+    imported: HashMap<NodeId, NodeId>,
+    lin: HashMap<NodeId, Lin>,
+    /// Source node → its per-call value in the staged graph.
+    materialized: HashMap<NodeId, NodeId>,
+    /// Static field k → its expression.
+    statics: Vec<NodeId>,
+    static_of: HashMap<NodeId, usize>,
+    denominators: Vec<NodeId>,
+    /// Per-call products `rest · sum` (each with one user) by the parts they were built from, so
+    /// a user's scale factor can go into the sum's coefficients instead of costing a product.
+    deferred: HashMap<NodeId, (NodeId, Lin)>,
+}
+
+impl Stager<'_> {
+    fn is_dynamic(&self, id: NodeId) -> bool {
+        self.src.deps(id).intersects(&self.dynamic)
+    }
+
+    fn count_uses(&mut self, roots: &[NodeId]) {
+        let mut stack: Vec<NodeId> = Vec::new();
+        for &r in roots {
+            if self.is_dynamic(r) {
+                *self.uses.entry(r).or_insert(0) += 1;
+                stack.push(r);
+            }
+        }
+        let mut visited = std::collections::HashSet::new();
+        while let Some(id) = stack.pop() {
+            if !visited.insert(id) {
+                continue;
+            }
+            for child in children(self.src.node(id)) {
+                if self.is_dynamic(child) {
+                    *self.uses.entry(child).or_insert(0) += 1;
+                    stack.push(child);
+                }
+            }
+        }
+    }
+
+    fn uses(&self, id: NodeId) -> usize {
+        self.uses.get(&id).copied().unwrap_or(0)
+    }
+
+    /// The source expression `id`, rebuilt in the staged graph.
+    fn import(&mut self, id: NodeId) -> NodeId {
+        if let Some(&n) = self.imported.get(&id) {
+            return n;
+        }
+        let src = self.src;
+        let n = match src.node(id) {
+            Node::Const(c) => self.g.constant(c.get()),
+            Node::Symbol(s) => self.g.symbol(*s),
+            Node::Sum { constant, terms } => {
+                let mut items: Vec<(f64, NodeId)> = terms.iter().map(|&(t, c)| (c.get(), self.import(t))).collect();
+                items.push((constant.get(), self.one));
+                self.g.sum(&items)
+            }
+            Node::Product(factors) => {
+                let items: Vec<(NodeId, i32)> = factors.iter().map(|&(f, p)| (self.import(f), p)).collect();
+                self.g.product(&items)
+            }
+            Node::Call(function, a) => {
+                let a = self.import(*a);
+                self.g.call(*function, a)
+            }
+            Node::Powf(a, b) => {
+                let (a, b) = (self.import(*a), self.import(*b));
+                self.g.powf(a, b)
+            }
+        };
+        self.imported.insert(id, n);
+        n
+    }
+
+    /// A parameter-only expression of the staged graph as a per-call leaf: a constant stays a
+    /// literal, a negation is folded into the user, anything else becomes a static field.
+    fn hoist(&mut self, e: NodeId) -> NodeId {
+        if self.g.as_const(e).is_some() {
+            return e;
+        }
+        if let Node::Sum { constant, terms } = self.g.node(e) {
+            if constant.get() == 0.0 && terms.len() == 1 && terms[0].1.get() == -1.0 {
+                let inner = terms[0].0;
+                let h = self.hoist(inner);
+                return self.g.neg(h);
+            }
+        }
+        let k = match self.static_of.get(&e) {
+            Some(&k) => k,
+            None => {
+                self.statics.push(e);
+                self.static_of.insert(e, self.statics.len() - 1);
+                self.statics.len() - 1
+            }
+        };
+        self.g.symbol(SymbolId(self.base + k as u32))
+    }
+
+    fn note_denominator(&mut self, e: NodeId) {
+        if self.g.as_const(e).is_none() && !self.denominators.contains(&e) {
+            self.denominators.push(e);
+        }
+    }
+
+    /// The parameter-only expression of source node `id`, if it has one: `id` does not depend on
+    /// the state, or its dependence cancelled in staging. Per-call nodes never enter it (they
+    /// would make `law()` read the state).
+    fn parameter_only(&mut self, id: NodeId) -> Option<NodeId> {
+        if !self.is_dynamic(id) {
+            return Some(self.import(id));
+        }
+        let lin = self.lin(id);
+        lin.terms.is_empty().then_some(lin.offset)
+    }
+
+    /// The per-call value of source node `id`.
+    fn materialize(&mut self, id: NodeId) -> NodeId {
+        if let Some(&n) = self.materialized.get(&id) {
+            return n;
+        }
+        let lin = self.lin(id);
+        let n = self.emit(&lin);
+        self.materialized.insert(id, n);
+        n
+    }
+
+    /// A linear form as one per-call node: `offset + Σ coefficient · rest`, numeric coefficients
+    /// as literals, the others as static fields.
+    fn emit(&mut self, lin: &Lin) -> NodeId {
+        let mut items: Vec<(f64, NodeId)> = Vec::new();
+        if lin.offset != self.zero {
+            let h = self.hoist(lin.offset);
+            items.push((1.0, h));
+        }
+        for &(rest, coefficient) in &lin.terms {
+            let unit = matches!(self.g.as_const(coefficient), Some(c) if c.abs() == 1.0);
+            if let (false, Some((factor, sum))) = (unit, self.deferred.get(&rest).cloned()) {
+                let offset = self.g.mul(coefficient, sum.offset);
+                let terms = sum.terms.iter().map(|&(r, k)| (r, self.g.mul(coefficient, k))).collect();
+                let sum = self.emit(&Lin { offset, terms });
+                let product = self.g.mul(factor, sum);
+                items.push((1.0, product));
+                continue;
+            }
+            match self.g.as_const(coefficient) {
+                Some(c) => items.push((c, rest)),
+                None => {
+                    let h = self.hoist(coefficient);
+                    let term = self.g.mul(h, rest);
+                    items.push((1.0, term));
+                }
+            }
+        }
+        self.g.sum(&items)
+    }
+
+    /// `rest` as `c · rest'` with a numeric c taken out of a scaled single term.
+    fn unscale(&self, rest: NodeId) -> (f64, NodeId) {
+        match self.g.node(rest) {
+            Node::Sum { constant, terms } if constant.get() == 0.0 && terms.len() == 1 => (terms[0].1.get(), terms[0].0),
+            _ => (1.0, rest),
+        }
+    }
+
+    /// The linear form of `rest · coefficient`, with a numeric factor of `rest` moved into the
+    /// coefficient and a parameter-only `rest` moved into the offset.
+    fn monomial(&mut self, coefficient: NodeId, rest: NodeId) -> Lin {
+        let (c, rest) = self.unscale(rest);
+        let coefficient = self.g.scale(c, coefficient);
+        if self.g.as_const(coefficient) == Some(0.0) {
+            return Lin { offset: self.zero, terms: Vec::new() };
+        }
+        // Per-call factors that cancelled: `rest` is a number.
+        if let Some(value) = self.g.as_const(rest) {
+            let offset = self.g.scale(value, coefficient);
+            return Lin { offset, terms: Vec::new() };
+        }
+        Lin { offset: self.zero, terms: vec![(rest, coefficient)] }
+    }
+
+    fn lin(&mut self, id: NodeId) -> Lin {
+        if let Some(l) = self.lin.get(&id) {
+            return l.clone();
+        }
+        let lin = if !self.is_dynamic(id) {
+            Lin { offset: self.import(id), terms: Vec::new() }
+        } else {
+            let src = self.src;
+            match src.node(id) {
+                Node::Symbol(s) => {
+                    let x = self.g.symbol(*s);
+                    Lin { offset: self.zero, terms: vec![(x, self.one)] }
+                }
+                Node::Sum { constant, terms } => self.sum(constant.get(), terms),
+                Node::Product(factors) => self.product(id, factors),
+                Node::Call(function, a) => match self.parameter_only(*a) {
+                    Some(a) => Lin { offset: self.g.call(*function, a), terms: Vec::new() },
+                    None => {
+                        let a = self.materialize(*a);
+                        let call = self.g.call(*function, a);
+                        self.monomial(self.one, call)
+                    }
+                },
+                Node::Powf(a, b) => match (self.parameter_only(*a), self.parameter_only(*b)) {
+                    (Some(a), Some(b)) => Lin { offset: self.g.powf(a, b), terms: Vec::new() },
+                    _ => {
+                        let (a, b) = (self.materialize(*a), self.materialize(*b));
+                        let p = self.g.powf(a, b);
+                        self.monomial(self.one, p)
+                    }
+                },
+                // Constants are parameter-only (handled above).
+                Node::Const(c) => Lin { offset: self.g.constant(c.get()), terms: Vec::new() },
+            }
+        };
+        self.lin.insert(id, lin.clone());
+        lin
+    }
+
+    fn sum(&mut self, constant: f64, terms: &[(NodeId, crate::dag::Real)]) -> Lin {
+        let mut offset: Vec<(f64, NodeId)> = vec![(constant, self.one)];
+        // rest → the coefficients to add up, in first-seen order.
+        let mut order: Vec<NodeId> = Vec::new();
+        let mut parts: HashMap<NodeId, Vec<(f64, NodeId)>> = HashMap::new();
+        let mut add = |rest: NodeId, c: f64, k: NodeId| {
+            parts
+                .entry(rest)
+                .or_insert_with(|| {
+                    order.push(rest);
+                    Vec::new()
+                })
+                .push((c, k));
+        };
+        for &(t, c) in terms {
+            let c = c.get();
+            if !self.is_dynamic(t) {
+                offset.push((c, self.import(t)));
+                continue;
+            }
+            let lin = self.lin(t);
+            if lin.terms.is_empty() {
+                offset.push((c, lin.offset));
+                continue;
+            }
+            let single = lin.offset == self.zero && lin.terms.len() == 1;
+            let merge = match self.level {
+                Level::Split => false,
+                Level::Cancel => single,
+                Level::Collect => single || lin.terms.len() <= 1 || self.uses(t) == 1,
+            };
+            if merge {
+                offset.push((c, lin.offset));
+                for &(rest, k) in &lin.terms {
+                    add(rest, c, k);
+                }
+            } else {
+                let m = self.materialize(t);
+                add(m, c, self.one);
+            }
+        }
+        let offset = self.g.sum(&offset);
+        let mut out = Lin { offset, terms: Vec::new() };
+        for rest in order {
+            let k = self.g.sum(&parts[&rest]);
+            if self.g.as_const(k) != Some(0.0) {
+                out.terms.push((rest, k));
+            }
+        }
+        out
+    }
+
+    fn product(&mut self, id: NodeId, factors: &[(NodeId, i32)]) -> Lin {
+        let mut coefficient: Vec<(NodeId, i32)> = Vec::new();
+        let mut rests: Vec<(NodeId, i32)> = Vec::new();
+        // A sum factor (power 1, used only here) the coefficient may be distributed over.
+        let mut spread: Option<Lin> = None;
+        for &(f, p) in factors {
+            if let Some(e) = self.parameter_only(f) {
+                if p < 0 {
+                    self.note_denominator(e);
+                }
+                coefficient.push((e, p));
+                continue;
+            }
+            if self.level >= Level::Cancel {
+                let lin = self.lin(f);
+                if lin.offset == self.zero && lin.terms.len() == 1 {
+                    let (rest, k) = lin.terms[0];
+                    if p < 0 {
+                        self.note_denominator(k);
+                    }
+                    coefficient.push((k, p));
+                    rests.push((rest, p));
+                    continue;
+                }
+                if self.level >= Level::Collect && p == 1 && spread.is_none() && (self.uses(f) == 1 || lin.terms.len() <= 1) {
+                    spread = Some(lin);
+                    continue;
+                }
+            }
+            let m = self.materialize(f);
+            rests.push((m, p));
+        }
+        let coefficient = self.g.product(&coefficient);
+        let rest = self.g.product(&rests);
+        let Some(spread) = spread else {
+            return self.monomial(coefficient, rest);
+        };
+        // coefficient · rest · (offset + Σ k·r): the coefficient goes into the sum's.
+        let (c, rest) = self.unscale(rest);
+        let coefficient = self.g.scale(c, coefficient);
+        let offset = self.g.mul(coefficient, spread.offset);
+        let terms: Vec<(NodeId, NodeId)> =
+            spread.terms.iter().map(|&(r, k)| (r, self.g.mul(coefficient, k))).collect();
+        let scaled = Lin { offset, terms };
+        if rest == self.one {
+            return scaled;
+        }
+        if scaled.terms.len() <= 1 {
+            // rest · (o + k·r) = o·rest + k·(rest·r): one more product, but the terms can
+            // collect with their likes in the user (γ_3 = c·(1 − x1)·x3 of E2 against b_3's x3).
+            let mut terms = vec![(rest, scaled.offset)];
+            for &(r, k) in &scaled.terms {
+                terms.push((self.g.mul(rest, r), k));
+            }
+            return Lin { offset: self.zero, terms };
+        }
+        let sum = self.emit(&scaled);
+        let product = self.g.mul(rest, sum);
+        if self.uses(id) == 1 {
+            // Its one user may scale it: then the scale goes into the sum's coefficients.
+            self.deferred.insert(product, (rest, scaled));
+        }
+        self.monomial(self.one, product)
+    }
+
+    /// The static fields reachable from `roots`, ascending.
+    fn used_statics(&self, roots: &[NodeId]) -> Vec<usize> {
+        let mut seen = std::collections::HashSet::new();
+        let mut stack: Vec<NodeId> = roots.to_vec();
+        let mut used = Vec::new();
+        while let Some(id) = stack.pop() {
+            if !seen.insert(id) {
+                continue;
+            }
+            if let Node::Symbol(s) = self.g.node(id) {
+                if s.0 >= self.base {
+                    used.push((s.0 - self.base) as usize);
+                }
+            }
+            stack.extend(children(self.g.node(id)));
+        }
+        used.sort_unstable();
+        used
+    }
+}
+
+fn children(node: &Node) -> Vec<NodeId> {
+    match node {
+        Node::Const(_) | Node::Symbol(_) => Vec::new(),
+        Node::Sum { terms, .. } => terms.iter().map(|(t, _)| *t).collect(),
+        Node::Product(factors) => factors.iter().map(|(f, _)| *f).collect(),
+        Node::Call(_, a) => vec![*a],
+        Node::Powf(a, b) => vec![*a, *b],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use quote::quote;
+
+    use crate::Derivation;
+
+    fn maglev() -> Derivation {
+        let attr = quote!(
+            state = [x1, x2, x3], input = u, gains = alpha,
+            dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u]
+        );
+        let item = quote!(pub struct MagLev { pub m_b: f64, pub g: f64, pub r_c: f64, pub c_c: f64, pub alpha: [f64; 3] });
+        Derivation::from_tokens(attr, item).expect("maglev derives")
+    }
+
+    #[test]
+    fn each_level_removes_per_call_work_from_maglev() {
+        let d = maglev();
+        let [split, cancel, collect] = d.staged_op_counts();
+        // Unstaged: 38. Collected over precomputed coefficients, E2's law is
+        // (k0 + k1·x1 + k2·x2 + k3·x3 + k4·x1·x3) / √x3: 5 products, 4 sums, a quotient and a root.
+        assert!(split < d.control_op_count() && cancel < split && collect < cancel, "{split} {cancel} {collect}");
+        assert!(collect <= 11, "collected E2 law: {collect} operations");
+    }
+}
