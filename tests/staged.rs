@@ -67,7 +67,11 @@ fn errors_agree<const N: usize>(name: &str, plant: &impl Controller<N>, law: &im
             (Ok(u), Ok(v)) => assert!((u - v).abs() <= TOLERANCE * u.abs().max(1.0), "{name} at {x:?}: {u} vs {v}"),
             (Err(e), Err(f)) => {
                 assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&f), "{name} at {x:?}: {e:?} vs {f:?}");
-                if let (ControlError::SingularCoupling { equation: a, .. }, ControlError::SingularCoupling { equation: b, .. }) = (e, f) {
+                if let (
+                    ControlError::SingularCoupling { equation: a, .. },
+                    ControlError::SingularCoupling { equation: b, .. },
+                ) = (e, f)
+                {
                     assert_eq!(a, b, "{name} at {x:?}");
                 }
             }

@@ -60,12 +60,37 @@ pub struct Staged {
     pub denominators: Vec<NodeId>,
 }
 
-/// `offset + Σ coefficient · rest`: `offset` and each coefficient are parameter-only nodes of the
-/// staged graph, each `rest` a state-dependent one (distinct, in insertion order).
-#[derive(Clone)]
+/// `offset + Σ coefficient · rest + Σ coefficient · shared`: `offset` and each coefficient are
+/// parameter-only nodes of the staged graph, each `rest` a distinct state-dependent one, and each
+/// `shared` a source sum used by several nodes, kept by reference until the form is emitted
+/// (then merged where its terms collect with the others, else used whole).
+#[derive(Clone, Default)]
 struct Lin {
-    offset: NodeId,
+    offset: Option<NodeId>,
     terms: Vec<(NodeId, NodeId)>,
+    shared: Vec<(NodeId, NodeId)>,
+}
+
+impl Lin {
+    fn parameter_only(offset: NodeId) -> Lin {
+        Lin { offset: Some(offset), ..Lin::default() }
+    }
+    fn term(rest: NodeId, coefficient: NodeId) -> Lin {
+        Lin { terms: vec![(rest, coefficient)], ..Lin::default() }
+    }
+    /// One term and nothing else.
+    fn single(&self) -> Option<(NodeId, NodeId)> {
+        match (self.offset, self.terms.as_slice(), self.shared.is_empty()) {
+            (None, [t], true) => Some(*t),
+            _ => None,
+        }
+    }
+    fn is_parameter_only(&self) -> bool {
+        self.terms.is_empty() && self.shared.is_empty()
+    }
+    fn width(&self) -> usize {
+        self.terms.len() + self.shared.len()
+    }
 }
 
 /// Stages `roots` of `source` (a law of `model`) at `level`.
@@ -229,7 +254,7 @@ impl Stager<'_> {
             return Some(self.import(id));
         }
         let lin = self.lin(id);
-        lin.terms.is_empty().then_some(lin.offset)
+        lin.is_parameter_only().then(|| lin.offset.unwrap_or(self.zero))
     }
 
     /// The per-call value of source node `id`.
@@ -244,24 +269,64 @@ impl Stager<'_> {
     }
 
     /// A linear form as one per-call node: `offset + Σ coefficient · rest`, numeric coefficients
-    /// as literals, the others as static fields.
+    /// as literals, the others as static fields. A shared sum is merged when at most one of its
+    /// terms is new here (merging then costs no more than using it whole, and the sum itself
+    /// may not be needed at all), else used whole.
     fn emit(&mut self, lin: &Lin) -> NodeId {
+        let mut acc = Accumulator::default();
+        let mut offset: Vec<(f64, NodeId)> = lin.offset.iter().map(|&o| (1.0, o)).collect();
+        for &(rest, k) in &lin.terms {
+            acc.add(rest, 1.0, k);
+        }
+        let mut pending: Vec<(NodeId, NodeId)> = lin.shared.clone();
+        let mut used_whole: Vec<(NodeId, Vec<(f64, NodeId)>)> = Vec::new();
+        while let Some((sum, k)) = pending.pop() {
+            let inner = self.lin(sum);
+            let new = inner.terms.iter().filter(|(rest, _)| !acc.parts.contains_key(rest)).count();
+            if new + inner.shared.len() <= 1 {
+                if let Some(o) = inner.offset {
+                    offset.push((1.0, self.g.mul(k, o)));
+                }
+                for &(rest, c) in &inner.terms {
+                    let c = self.g.mul(k, c);
+                    acc.add(rest, 1.0, c);
+                }
+                for &(s, c) in &inner.shared {
+                    pending.push((s, self.g.mul(k, c)));
+                }
+            } else {
+                match used_whole.iter_mut().find(|(s, _)| *s == sum) {
+                    Some((_, ks)) => ks.push((1.0, k)),
+                    None => used_whole.push((sum, vec![(1.0, k)])),
+                }
+            }
+        }
+        for (sum, ks) in used_whole {
+            let m = self.materialize(sum);
+            let k = self.g.sum(&ks);
+            acc.add(m, 1.0, k);
+        }
         let mut items: Vec<(f64, NodeId)> = Vec::new();
-        if lin.offset != self.zero {
-            let h = self.hoist(lin.offset);
+        let offset = self.g.sum(&offset);
+        if offset != self.zero {
+            let h = self.hoist(offset);
             items.push((1.0, h));
         }
-        for &(rest, coefficient) in &lin.terms {
-            let unit = matches!(self.g.as_const(coefficient), Some(c) if c.abs() == 1.0);
+        for rest in acc.order.clone() {
+            let coefficient = self.g.sum(&acc.parts[&rest]);
+            let value = self.g.as_const(coefficient);
+            if value == Some(0.0) {
+                continue;
+            }
+            let unit = matches!(value, Some(c) if c.abs() == 1.0);
             if let (false, Some((factor, sum))) = (unit, self.deferred.get(&rest).cloned()) {
-                let offset = self.g.mul(coefficient, sum.offset);
-                let terms = sum.terms.iter().map(|&(r, k)| (r, self.g.mul(coefficient, k))).collect();
-                let sum = self.emit(&Lin { offset, terms });
+                let scaled = self.scaled(&sum, coefficient);
+                let sum = self.emit(&scaled);
                 let product = self.g.mul(factor, sum);
                 items.push((1.0, product));
                 continue;
             }
-            match self.g.as_const(coefficient) {
+            match value {
                 Some(c) => items.push((c, rest)),
                 None => {
                     let h = self.hoist(coefficient);
@@ -273,28 +338,38 @@ impl Stager<'_> {
         self.g.sum(&items)
     }
 
+    /// `coefficient · lin`.
+    fn scaled(&mut self, lin: &Lin, coefficient: NodeId) -> Lin {
+        Lin {
+            offset: lin.offset.map(|o| self.g.mul(coefficient, o)),
+            terms: lin.terms.iter().map(|&(r, k)| (r, self.g.mul(coefficient, k))).collect(),
+            shared: lin.shared.iter().map(|&(s, k)| (s, self.g.mul(coefficient, k))).collect(),
+        }
+    }
+
     /// `rest` as `c · rest'` with a numeric c taken out of a scaled single term.
     fn unscale(&self, rest: NodeId) -> (f64, NodeId) {
         match self.g.node(rest) {
-            Node::Sum { constant, terms } if constant.get() == 0.0 && terms.len() == 1 => (terms[0].1.get(), terms[0].0),
+            Node::Sum { constant, terms } if constant.get() == 0.0 && terms.len() == 1 => {
+                (terms[0].1.get(), terms[0].0)
+            }
             _ => (1.0, rest),
         }
     }
 
     /// The linear form of `rest · coefficient`, with a numeric factor of `rest` moved into the
-    /// coefficient and a parameter-only `rest` moved into the offset.
+    /// coefficient and a numeric `rest` into the offset.
     fn monomial(&mut self, coefficient: NodeId, rest: NodeId) -> Lin {
         let (c, rest) = self.unscale(rest);
         let coefficient = self.g.scale(c, coefficient);
         if self.g.as_const(coefficient) == Some(0.0) {
-            return Lin { offset: self.zero, terms: Vec::new() };
+            return Lin::default();
         }
         // Per-call factors that cancelled: `rest` is a number.
         if let Some(value) = self.g.as_const(rest) {
-            let offset = self.g.scale(value, coefficient);
-            return Lin { offset, terms: Vec::new() };
+            return Lin::parameter_only(self.g.scale(value, coefficient));
         }
-        Lin { offset: self.zero, terms: vec![(rest, coefficient)] }
+        Lin::term(rest, coefficient)
     }
 
     fn lin(&mut self, id: NodeId) -> Lin {
@@ -302,18 +377,18 @@ impl Stager<'_> {
             return l.clone();
         }
         let lin = if !self.is_dynamic(id) {
-            Lin { offset: self.import(id), terms: Vec::new() }
+            Lin::parameter_only(self.import(id))
         } else {
             let src = self.src;
             match src.node(id) {
                 Node::Symbol(s) => {
                     let x = self.g.symbol(*s);
-                    Lin { offset: self.zero, terms: vec![(x, self.one)] }
+                    Lin::term(x, self.one)
                 }
                 Node::Sum { constant, terms } => self.sum(constant.get(), terms),
                 Node::Product(factors) => self.product(id, factors),
                 Node::Call(function, a) => match self.parameter_only(*a) {
-                    Some(a) => Lin { offset: self.g.call(*function, a), terms: Vec::new() },
+                    Some(a) => Lin::parameter_only(self.g.call(*function, a)),
                     None => {
                         let a = self.materialize(*a);
                         let call = self.g.call(*function, a);
@@ -321,7 +396,7 @@ impl Stager<'_> {
                     }
                 },
                 Node::Powf(a, b) => match (self.parameter_only(*a), self.parameter_only(*b)) {
-                    (Some(a), Some(b)) => Lin { offset: self.g.powf(a, b), terms: Vec::new() },
+                    (Some(a), Some(b)) => Lin::parameter_only(self.g.powf(a, b)),
                     _ => {
                         let (a, b) = (self.materialize(*a), self.materialize(*b));
                         let p = self.g.powf(a, b);
@@ -329,60 +404,68 @@ impl Stager<'_> {
                     }
                 },
                 // Constants are parameter-only (handled above).
-                Node::Const(c) => Lin { offset: self.g.constant(c.get()), terms: Vec::new() },
+                Node::Const(c) => Lin::parameter_only(self.g.constant(c.get())),
             }
         };
         self.lin.insert(id, lin.clone());
         lin
     }
 
+    /// Whether the linear form of source node `t` may be copied into its users without
+    /// repeating work: it has at most one part, or `t` has one user.
+    fn owned(&self, t: NodeId, lin: &Lin) -> bool {
+        lin.width() <= 1 || self.uses(t) == 1
+    }
+
     fn sum(&mut self, constant: f64, terms: &[(NodeId, crate::dag::Real)]) -> Lin {
         let mut offset: Vec<(f64, NodeId)> = vec![(constant, self.one)];
-        // rest → the coefficients to add up, in first-seen order.
-        let mut order: Vec<NodeId> = Vec::new();
-        let mut parts: HashMap<NodeId, Vec<(f64, NodeId)>> = HashMap::new();
-        let mut add = |rest: NodeId, c: f64, k: NodeId| {
-            parts
-                .entry(rest)
-                .or_insert_with(|| {
-                    order.push(rest);
-                    Vec::new()
-                })
-                .push((c, k));
+        let mut acc = Accumulator::default();
+        let mut shared: Vec<(NodeId, Vec<(f64, NodeId)>)> = Vec::new();
+        let mut share = |sum: NodeId, c: f64, k: NodeId| match shared.iter_mut().find(|(s, _)| *s == sum) {
+            Some((_, ks)) => ks.push((c, k)),
+            None => shared.push((sum, vec![(c, k)])),
         };
         for &(t, c) in terms {
             let c = c.get();
-            if !self.is_dynamic(t) {
-                offset.push((c, self.import(t)));
+            if let Some(e) = self.parameter_only(t) {
+                offset.push((c, e));
                 continue;
             }
             let lin = self.lin(t);
-            if lin.terms.is_empty() {
-                offset.push((c, lin.offset));
-                continue;
-            }
-            let single = lin.offset == self.zero && lin.terms.len() == 1;
             let merge = match self.level {
                 Level::Split => false,
-                Level::Cancel => single,
-                Level::Collect => single || lin.terms.len() <= 1 || self.uses(t) == 1,
+                Level::Cancel => lin.single().is_some(),
+                Level::Collect => self.owned(t, &lin),
             };
             if merge {
-                offset.push((c, lin.offset));
-                for &(rest, k) in &lin.terms {
-                    add(rest, c, k);
+                if let Some(o) = lin.offset {
+                    offset.push((c, o));
                 }
+                for &(rest, k) in &lin.terms {
+                    acc.add(rest, c, k);
+                }
+                for &(s, k) in &lin.shared {
+                    share(s, c, k);
+                }
+            } else if self.level >= Level::Collect {
+                share(t, c, self.one);
             } else {
                 let m = self.materialize(t);
-                add(m, c, self.one);
+                acc.add(m, c, self.one);
             }
         }
         let offset = self.g.sum(&offset);
-        let mut out = Lin { offset, terms: Vec::new() };
-        for rest in order {
-            let k = self.g.sum(&parts[&rest]);
+        let mut out = Lin { offset: (offset != self.zero).then_some(offset), ..Lin::default() };
+        for rest in acc.order {
+            let k = self.g.sum(&acc.parts[&rest]);
             if self.g.as_const(k) != Some(0.0) {
                 out.terms.push((rest, k));
+            }
+        }
+        for (s, ks) in shared {
+            let k = self.g.sum(&ks);
+            if self.g.as_const(k) != Some(0.0) {
+                out.shared.push((s, k));
             }
         }
         out
@@ -391,8 +474,8 @@ impl Stager<'_> {
     fn product(&mut self, id: NodeId, factors: &[(NodeId, i32)]) -> Lin {
         let mut coefficient: Vec<(NodeId, i32)> = Vec::new();
         let mut rests: Vec<(NodeId, i32)> = Vec::new();
-        // A sum factor (power 1, used only here) the coefficient may be distributed over.
-        let mut spread: Option<Lin> = None;
+        // A sum factor (power 1) the coefficient may be distributed over.
+        let mut spread: Option<(NodeId, Lin)> = None;
         for &(f, p) in factors {
             if let Some(e) = self.parameter_only(f) {
                 if p < 0 {
@@ -403,8 +486,7 @@ impl Stager<'_> {
             }
             if self.level >= Level::Cancel {
                 let lin = self.lin(f);
-                if lin.offset == self.zero && lin.terms.len() == 1 {
-                    let (rest, k) = lin.terms[0];
+                if let Some((rest, k)) = lin.single() {
                     if p < 0 {
                         self.note_denominator(k);
                     }
@@ -412,8 +494,8 @@ impl Stager<'_> {
                     rests.push((rest, p));
                     continue;
                 }
-                if self.level >= Level::Collect && p == 1 && spread.is_none() && (self.uses(f) == 1 || lin.terms.len() <= 1) {
-                    spread = Some(lin);
+                if self.level >= Level::Collect && p == 1 && spread.is_none() {
+                    spread = Some((f, lin));
                     continue;
                 }
             }
@@ -422,27 +504,34 @@ impl Stager<'_> {
         }
         let coefficient = self.g.product(&coefficient);
         let rest = self.g.product(&rests);
-        let Some(spread) = spread else {
+        let Some((f, spread)) = spread else {
             return self.monomial(coefficient, rest);
         };
-        // coefficient · rest · (offset + Σ k·r): the coefficient goes into the sum's.
         let (c, rest) = self.unscale(rest);
         let coefficient = self.g.scale(c, coefficient);
-        let offset = self.g.mul(coefficient, spread.offset);
-        let terms: Vec<(NodeId, NodeId)> =
-            spread.terms.iter().map(|&(r, k)| (r, self.g.mul(coefficient, k))).collect();
-        let scaled = Lin { offset, terms };
+        if !self.owned(f, &spread) {
+            if rest == self.one {
+                // A scaled shared sum: resolved by whoever emits it.
+                return Lin { shared: vec![(f, coefficient)], ..Lin::default() };
+            }
+            // A shared sum times a per-call factor: used whole.
+            let m = self.materialize(f);
+            let rest = self.g.mul(rest, m);
+            return self.monomial(coefficient, rest);
+        }
+        // coefficient · rest · (offset + Σ k·r): the coefficient goes into the sum's.
+        let scaled = self.scaled(&spread, coefficient);
         if rest == self.one {
             return scaled;
         }
-        if scaled.terms.len() <= 1 {
+        if scaled.width() <= 1 && scaled.shared.is_empty() {
             // rest · (o + k·r) = o·rest + k·(rest·r): one more product, but the terms can
             // collect with their likes in the user (γ_3 = c·(1 − x1)·x3 of E2 against b_3's x3).
-            let mut terms = vec![(rest, scaled.offset)];
+            let mut terms: Vec<(NodeId, NodeId)> = scaled.offset.map(|o| (rest, o)).into_iter().collect();
             for &(r, k) in &scaled.terms {
                 terms.push((self.g.mul(rest, r), k));
             }
-            return Lin { offset: self.zero, terms };
+            return Lin { terms, ..Lin::default() };
         }
         let sum = self.emit(&scaled);
         let product = self.g.mul(rest, sum);
@@ -474,6 +563,26 @@ impl Stager<'_> {
     }
 }
 
+/// Coefficients per per-call node, in first-seen order (so the output is deterministic).
+#[derive(Default)]
+struct Accumulator {
+    order: Vec<NodeId>,
+    parts: HashMap<NodeId, Vec<(f64, NodeId)>>,
+}
+
+impl Accumulator {
+    fn add(&mut self, rest: NodeId, c: f64, k: NodeId) {
+        let order = &mut self.order;
+        self.parts
+            .entry(rest)
+            .or_insert_with(|| {
+                order.push(rest);
+                Vec::new()
+            })
+            .push((c, k));
+    }
+}
+
 fn children(node: &Node) -> Vec<NodeId> {
     match node {
         Node::Const(_) | Node::Symbol(_) => Vec::new(),
@@ -492,10 +601,20 @@ mod tests {
 
     fn maglev() -> Derivation {
         let attr = quote!(
-            state = [x1, x2, x3], input = u, gains = alpha,
+            state = [x1, x2, x3],
+            input = u,
+            gains = alpha,
             dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u]
         );
-        let item = quote!(pub struct MagLev { pub m_b: f64, pub g: f64, pub r_c: f64, pub c_c: f64, pub alpha: [f64; 3] });
+        let item = quote!(
+            pub struct MagLev {
+                pub m_b: f64,
+                pub g: f64,
+                pub r_c: f64,
+                pub c_c: f64,
+                pub alpha: [f64; 3],
+            }
+        );
         Derivation::from_tokens(attr, item).expect("maglev derives")
     }
 
