@@ -18,13 +18,17 @@ struct Emitter<'a> {
     negations: HashMap<NodeId, TokenStream>,
     /// Bound integer powers of nodes.
     powers: HashMap<(NodeId, u32), TokenStream>,
-    /// `let name = expr;` in emission order (children before parents).
-    statements: Vec<(Ident, TokenStream)>,
+    /// `let name: type = expr;` in emission order (children before parents).
+    statements: Vec<(Ident, TokenStream, TokenStream)>,
     next: usize,
     /// Arithmetic operations and function calls emitted so far.
     ops: usize,
     /// Symbols from this id up are the precomputed fields `pre<k>` of a staged law (`crate::stage`).
     statics_base: Option<u32>,
+    /// Arguments whose sine and cosine the body both needs: computed by one `sincos` call.
+    sincos_arguments: HashSet<NodeId>,
+    /// The bound `(sin a, cos a)` pair of each such argument.
+    sincos: HashMap<NodeId, TokenStream>,
 }
 
 impl<'a> Emitter<'a> {
@@ -39,13 +43,22 @@ impl<'a> Emitter<'a> {
             next: 0,
             ops: 0,
             statics_base: None,
+            sincos_arguments: HashSet::new(),
+            sincos: HashMap::new(),
         }
+    }
+
+    /// An emitter for a body computing `roots`.
+    fn for_roots(g: &'a Graph, model: &'a Model, roots: &[NodeId]) -> Emitter<'a> {
+        let mut e = Emitter::new(g, model);
+        e.sincos_arguments = sincos_arguments(g, roots);
+        e
     }
 
     /// The statements to put before `tail`, the expressions returned by [`Self::value`] that the
     /// body goes on to use.
     fn finish(self, tail: &[TokenStream]) -> Vec<TokenStream> {
-        chunked(self.model.scalar.ty(), self.statements, tail)
+        chunked(self.statements, tail)
     }
 
     fn math(&self) -> TokenStream {
@@ -63,7 +76,8 @@ impl<'a> Emitter<'a> {
     fn bind(&mut self, expr: TokenStream) -> TokenStream {
         let name = format_ident!("t{}", self.next);
         self.next += 1;
-        self.statements.push((name.clone(), expr));
+        let ty = self.model.scalar.ty();
+        self.statements.push((name.clone(), quote!(#ty), expr));
         quote!(#name)
     }
 
@@ -175,6 +189,26 @@ impl<'a> Emitter<'a> {
                     }
                 };
                 Signed { tokens: self.bind(expr), negated }
+            }
+            Node::Call(function @ (Function::Sin | Function::Cos), a) if self.sincos_arguments.contains(&a) => {
+                // sin(−a) = −sin a and cos(−a) = cos a, so the pair of a's magnitude serves both.
+                let v = self.signed(a);
+                let pair = match self.sincos.get(&a) {
+                    Some(pair) => pair.clone(),
+                    None => {
+                        self.ops += 1;
+                        let (math, s, argument) = (self.math(), self.model.scalar.ty(), v.tokens);
+                        let name = format_ident!("t{}", self.next);
+                        self.next += 1;
+                        self.statements.push((name.clone(), quote!((#s, #s)), quote!(#math::sincos(#argument))));
+                        self.sincos.insert(a, quote!(#name));
+                        quote!(#name)
+                    }
+                };
+                match function {
+                    Function::Sin => Signed { tokens: quote!(#pair.0), negated: v.negated },
+                    _ => Signed { tokens: quote!(#pair.1), negated: false },
+                }
             }
             Node::Call(function, a) => {
                 let (argument, negated) = match parity(function) {
@@ -331,10 +365,37 @@ pub fn literal(scalar: Scalar, value: f64) -> TokenStream {
 
 /// Emits `roots` into one block body: `(statements, value expressions, op count)`.
 pub fn straight_line(g: &Graph, model: &Model, roots: &[NodeId]) -> (Vec<TokenStream>, Vec<TokenStream>, usize) {
-    let mut e = Emitter::new(g, model);
+    let mut e = Emitter::for_roots(g, model, roots);
     let values: Vec<TokenStream> = roots.iter().map(|&r| e.value(r)).collect();
     let ops = e.ops;
     (e.finish(&values), values, ops)
+}
+
+/// Arguments of both a sine and a cosine among the nodes `roots` need.
+fn sincos_arguments(g: &Graph, roots: &[NodeId]) -> HashSet<NodeId> {
+    let (mut sines, mut cosines) = (HashSet::new(), HashSet::new());
+    let mut seen = HashSet::new();
+    let mut stack: Vec<NodeId> = roots.to_vec();
+    while let Some(id) = stack.pop() {
+        if !seen.insert(id) {
+            continue;
+        }
+        match g.node(id) {
+            Node::Const(_) | Node::Symbol(_) => {}
+            Node::Sum { terms, .. } => stack.extend(terms.iter().map(|(t, _)| *t)),
+            Node::Product(factors) => stack.extend(factors.iter().map(|(f, _)| *f)),
+            Node::Call(function, a) => {
+                match function {
+                    Function::Sin => sines.insert(*a),
+                    Function::Cos => cosines.insert(*a),
+                    _ => false,
+                };
+                stack.push(*a);
+            }
+            Node::Powf(a, b) => stack.extend([*a, *b]),
+        }
+    }
+    sines.intersection(&cosines).copied().collect()
 }
 
 /// Emits the per-call `roots` of a staged law (`crate::stage`): symbols from `statics_base` up
@@ -345,7 +406,7 @@ pub fn straight_line_staged(
     roots: &[NodeId],
     statics_base: u32,
 ) -> (Vec<TokenStream>, Vec<TokenStream>, usize) {
-    let mut e = Emitter::new(g, model);
+    let mut e = Emitter::for_roots(g, model, roots);
     e.statics_base = Some(statics_base);
     let values: Vec<TokenStream> = roots.iter().map(|&r| e.value(r)).collect();
     let ops = e.ops;
@@ -363,21 +424,22 @@ pub fn static_field(k: u32) -> Ident {
 /// many lets that hand on, as one tuple, the values used later, so the nesting stays shallow.
 const LETS_PER_BLOCK: usize = 128;
 
-fn chunked(scalar: Ident, statements: Vec<(Ident, TokenStream)>, tail: &[TokenStream]) -> Vec<TokenStream> {
-    let lets = |chunk: &[(Ident, TokenStream)]| -> Vec<TokenStream> {
-        chunk.iter().map(|(name, expr)| quote!(let #name: #scalar = #expr;)).collect()
+fn chunked(statements: Vec<(Ident, TokenStream, TokenStream)>, tail: &[TokenStream]) -> Vec<TokenStream> {
+    type Statement = (Ident, TokenStream, TokenStream);
+    let lets = |chunk: &[Statement]| -> Vec<TokenStream> {
+        chunk.iter().map(|(name, ty, expr)| quote!(let #name: #ty = #expr;)).collect()
     };
     if statements.len() <= LETS_PER_BLOCK {
         return lets(&statements);
     }
-    let chunks: Vec<&[(Ident, TokenStream)]> = statements.chunks(LETS_PER_BLOCK).collect();
+    let chunks: Vec<&[Statement]> = statements.chunks(LETS_PER_BLOCK).collect();
     // used_after[k]: names mentioned by chunks after k or by the tail.
     let mut used_after: Vec<HashSet<String>> = vec![HashSet::new(); chunks.len()];
     let mut seen: HashSet<String> = HashSet::new();
     tail.iter().for_each(|t| collect_idents(t, &mut seen));
     for k in (0..chunks.len()).rev() {
         used_after[k] = seen.clone();
-        for (_, expr) in chunks[k] {
+        for (_, _, expr) in chunks[k] {
             collect_idents(expr, &mut seen);
         }
     }
@@ -385,10 +447,12 @@ fn chunked(scalar: Ident, statements: Vec<(Ident, TokenStream)>, tail: &[TokenSt
         .iter()
         .zip(&used_after)
         .map(|(chunk, used)| {
-            let exports: Vec<&Ident> = chunk.iter().map(|(n, _)| n).filter(|n| used.contains(&n.to_string())).collect();
+            let exports: Vec<&Statement> = chunk.iter().filter(|(n, _, _)| used.contains(&n.to_string())).collect();
             let body = lets(chunk);
-            let types = exports.iter().map(|_| scalar.clone());
-            quote!(let (#(#exports,)*): (#(#types,)*) = { #(#body)* (#(#exports,)*) };)
+            let names = exports.iter().map(|(n, _, _)| n);
+            let names2 = names.clone();
+            let types = exports.iter().map(|(_, ty, _)| ty);
+            quote!(let (#(#names,)*): (#(#types,)*) = { #(#body)* (#(#names2,)*) };)
         })
         .collect()
 }

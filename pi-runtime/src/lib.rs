@@ -97,6 +97,14 @@ pub mod __private {
             sinh => sinh, sinh; cosh => cosh, cosh; tanh => tanh, tanh;
             atan => atan, atan; exp => exp, exp; ln => ln, log; sqrt => sqrt, sqrt;
         }
+        /// `(sin x, cos x)` in one call, for a law that needs both of one argument.
+        #[inline(always)]
+        pub fn sincos(x: f64) -> (f64, f64) {
+            #[cfg(feature = "std")]
+            { f64::sin_cos(x) }
+            #[cfg(not(feature = "std"))]
+            { libm::sincos(x) }
+        }
         /// `x^y` for a real exponent.
         #[inline(always)]
         pub fn powf(x: f64, y: f64) -> f64 {
@@ -123,7 +131,45 @@ pub mod __private {
         unary! {
             sin => sin, sinf; cos => cos, cosf; tan => tan, tanf;
             sinh => sinh, sinhf; cosh => cosh, coshf; tanh => tanh, tanhf;
-            atan => atan, atanf; exp => exp, expf; ln => ln, logf; sqrt => sqrt, sqrtf;
+            atan => atan, atanf; exp => exp, expf; ln => ln, logf;
+        }
+        /// `√x`: the FPU's `vsqrt.f32` on hard-float Arm targets without `std` (every `eabihf`
+        /// target has a VFP, whose square root is correctly rounded like libm's, in 14 cycles
+        /// instead of a software routine), else the platform's or libm's.
+        #[inline(always)]
+        pub fn sqrt(x: f32) -> f32 {
+            #[cfg(feature = "std")]
+            { f32::sqrt(x) }
+            #[cfg(all(not(feature = "std"), target_arch = "arm", target_abi = "eabihf"))]
+            {
+                let root: u32;
+                // Stable Rust gives no register class for single-precision-only VFPs (`sreg`
+                // needs `vfp2`), so the value goes through a core register and s0, saved around.
+                // SAFETY: s0 is restored; only the stack slot pushed here is touched.
+                unsafe {
+                    ::core::arch::asm!(
+                        "vpush {{s0}}",
+                        "vmov s0, {x}",
+                        "vsqrt.f32 s0, s0",
+                        "vmov {root}, s0",
+                        "vpop {{s0}}",
+                        x = in(reg) x.to_bits(),
+                        root = lateout(reg) root,
+                        options(pure, readonly, preserves_flags),
+                    );
+                }
+                f32::from_bits(root)
+            }
+            #[cfg(all(not(feature = "std"), not(all(target_arch = "arm", target_abi = "eabihf"))))]
+            { libm::sqrtf(x) }
+        }
+        /// `(sin x, cos x)` in one call, for a law that needs both of one argument.
+        #[inline(always)]
+        pub fn sincos(x: f32) -> (f32, f32) {
+            #[cfg(feature = "std")]
+            { f32::sin_cos(x) }
+            #[cfg(not(feature = "std"))]
+            { libm::sincosf(x) }
         }
         /// `x^y` for a real exponent.
         #[inline(always)]

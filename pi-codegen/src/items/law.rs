@@ -47,17 +47,16 @@ pub fn law(g: &Graph, model: &Model, control: NodeId, singular: &[(NodeId, Singu
 
     let mut roots: Vec<NodeId> = singular.iter().map(|(r, _)| *r).collect();
     roots.push(control);
-    // Each level is meant to save work over the one before; keep whichever emits the least
-    // (ties to the higher level), so no heuristic of `stage` can make a law slower.
+    // Collection is meant to save work over the plain split, but its local rules can lose on
+    // deep shared DAGs (chain-n: +4 %); keep whichever emits the least (ties to collection).
+    // `Level::Cancel` is skipped: it never beat both on the benchmark systems, and every level
+    // costs one more emission of the law at compile time.
     let ops = |staged: &crate::stage::Staged| straight_line_staged(&staged.graph, model, &staged.roots, staged.base).2;
     let mut staged = stage(g, model, &roots, Level::Collect);
-    let mut least = ops(&staged);
-    for level in [Level::Cancel, Level::Split] {
-        let candidate = stage(g, model, &roots, level);
-        let candidate_ops = ops(&candidate);
-        if candidate_ops < least {
-            (staged, least) = (candidate, candidate_ops);
-        }
+    let least = ops(&staged);
+    let split = stage(g, model, &roots, Level::Split);
+    if ops(&split) < least {
+        staged = split;
     }
     let fields: Vec<Ident> = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
 
