@@ -1,7 +1,8 @@
 //! Side-by-side timing of every alternative, in one run (criterion):
 //!   E1–E3:   hand-written closed form vs pi-control's generated `control`;
 //!   chain-n: SymPy-generated code (n = 2..9) vs run-time nested-dual AD (n = 2..9) vs
-//!            pi-control (n = 1..12).
+//!            pi-control (n = 1..12);
+//!   both:    the staged law (`law()` built once, `control` called through a reference).
 //! Each measured function is one non-inlined call; an iteration evaluates it at POINTS fixed
 //! points, so ns/call = criterion's time / POINTS.  All implementations are cross-checked
 //! numerically before anything is timed.
@@ -49,14 +50,20 @@ fn all_cases(v: &mut impl Visitor) {
     let p = &leak(support::e1_points())[..];
     v.visit("E1", "hand", None, p, move |x| black_box(h).control(x));
     v.visit("E1", "pi-control", None, p, move |x| gen::gen_e1(black_box(g), x));
+    let l = leak(g.law());
+    v.visit("E1", "staged", None, p, move |x| gen::staged_e1(black_box(l), x));
     let (g, h) = leak(gen::e2([2.0; 3]));
     let p = &leak(support::e2_points())[..];
     v.visit("E2", "hand", None, p, move |x| black_box(h).control(x));
     v.visit("E2", "pi-control", None, p, move |x| gen::gen_e2(black_box(g), x));
+    let l = leak(g.law());
+    v.visit("E2", "staged", None, p, move |x| gen::staged_e2(black_box(l), x));
     let (g, h) = leak(gen::e3(support::E3_ALPHA));
     let p = &leak(support::e3_points())[..];
     v.visit("E3", "hand", None, p, move |x| black_box(h).control(x));
     v.visit("E3", "pi-control", None, p, move |x| gen::gen_e3(black_box(g), x));
+    let l = leak(g.law());
+    v.visit("E3", "staged", None, p, move |x| gen::staged_e3(black_box(l), x));
 
     // chain-n
     macro_rules! chain {
@@ -68,6 +75,8 @@ fn all_cases(v: &mut impl Visitor) {
             )?
             let s = leak(<gen::$ty as gen::GenChain<$n>>::new());
             v.visit("chain", "pi-control", Some($n), p, move |x| gen::GenChain::call(black_box(s), x));
+            let l = leak(gen::GenChain::law(s));
+            v.visit("chain", "staged", Some($n), p, move |x| <gen::$ty as gen::GenChain<$n>>::call_law(black_box(l), x));
         )*};
     }
     chain! {
@@ -107,7 +116,9 @@ fn paired(write: Option<String>) {
         .iter()
         .map(|e| (format!("{e}/hand"), format!("{e}/pi-control")))
         .collect();
+    pairs.extend(["E1", "E2", "E3"].iter().map(|e| (format!("{e}/hand"), format!("{e}/staged"))));
     for n in 2..=9 {
+        pairs.push((format!("chain/sympy/{n}"), format!("chain/staged/{n}")));
         pairs.push((format!("chain/sympy/{n}"), format!("chain/pi-control/{n}")));
         pairs.push((format!("chain/ad/{n}"), format!("chain/pi-control/{n}")));
     }

@@ -113,11 +113,62 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
+/// E1–E3 (pi_control::paper) as attribute and item tokens.
+fn paper_tokens() -> Vec<(&'static str, proc_macro2::TokenStream, proc_macro2::TokenStream)> {
+    let parse = |s: &str| -> proc_macro2::TokenStream { s.parse().unwrap() };
+    vec![
+        ("E1", parse("state = [x1, x2, x3], input = u, gains = alpha, dynamics = [-x1.powi(3) + x2, x3, u]"), parse("pub struct E1 { pub alpha: [f64; 3] }")),
+        (
+            "E2",
+            parse("state = [x1, x2, x3], input = u, gains = alpha, dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u]"),
+            parse("pub struct E2 { pub m_b: f64, pub g: f64, pub r_c: f64, pub c_c: f64, pub alpha: [f64; 3] }"),
+        ),
+        (
+            "E3",
+            parse("state = [x1, x2, x3], input = u, gains = alpha, dynamics = [x2, x3 - theta_a * x1.sin() - theta_b * x2, -theta_c * x2 - theta_d * x3 + u]"),
+            parse("pub struct E3 { pub theta_a: f64, pub theta_b: f64, pub theta_c: f64, pub theta_d: f64, pub alpha: [f64; 3] }"),
+        ),
+    ]
+}
+
+/// `--staged`: per-call operations of `control` unstaged and after each staging level, for
+/// E1–E3 and chain-1..12, and the time of the whole expansion (which now includes staging).
+fn staged_table(write: Option<String>) {
+    let mut cases = paper_tokens();
+    for n in 1..=12 {
+        let (a, i) = chain_src::tokens(n);
+        cases.push((Box::leak(format!("chain-{n}").into_boxed_str()), a, i));
+    }
+    let mut tsv = String::from("system\tunstaged\tsplit\tcancel\tcollect\tstaged\texpand_ms\n");
+    println!("{:<9} {:>9} {:>7} {:>7} {:>8} {:>7} {:>10}", "system", "unstaged", "split", "cancel", "collect", "staged", "expand ms");
+    for (name, attr, item) in cases {
+        let d = pi_codegen::Derivation::from_tokens(attr.clone(), item.clone()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let [split, cancel, collect] = d.staged_op_counts();
+        let mut best = Duration::MAX;
+        for _ in 0..5 {
+            let t = Instant::now();
+            let ts = pi_codegen::expand(attr.clone(), item.clone());
+            best = best.min(t.elapsed());
+            assert!(!ts.to_string().contains("compile_error"), "{name}: expand reported an error");
+        }
+        let (unstaged, staged) = (d.control_op_count(), d.staged_op_count());
+        println!("{name:<9} {unstaged:>9} {split:>7} {cancel:>7} {collect:>8} {staged:>7} {:>10.2}", ms(best));
+        tsv += &format!("{name}\t{unstaged}\t{split}\t{cancel}\t{collect}\t{staged}\t{:.2}\n", ms(best));
+    }
+    if let Some(path) = write {
+        std::fs::write(&path, tsv).unwrap_or_else(|e| panic!("writing {path}: {e}"));
+        println!("wrote {path}");
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let smoke = args.iter().any(|a| a == "--smoke");
     let opt = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
     let write = opt("--write");
+    if args.iter().any(|a| a == "--staged") {
+        return staged_table(write);
+    }
     let max: usize = opt("--max").map(|s| s.parse().expect("--max N")).unwrap_or(if smoke { 12 } else { 40 });
     let limit = Duration::from_secs(3); // stop once one derivation takes longer than this
 

@@ -10,7 +10,7 @@ use pi_runtime::pi_system;
 use std::fmt::Write;
 
 // E1–E3 as declared once for the whole package (examples, tests, benchmarks).
-pub use pi_control::paper::{DcMotor as E3, Exa2 as E1, MagLev as E2};
+pub use pi_control::paper::{DcMotor as E3, DcMotorLaw as E3Law, Exa2 as E1, Exa2Law as E1Law, MagLev as E2, MagLevLaw as E2Law};
 
 #[inline(never)]
 pub fn gen_e1(s: &E1, x: &[f64; 3]) -> f64 {
@@ -23,6 +23,21 @@ pub fn gen_e2(s: &E2, x: &[f64; 3]) -> f64 {
 #[inline(never)]
 pub fn gen_e3(s: &E3, x: &[f64; 3]) -> f64 {
     s.control(x)
+}
+
+// The staged laws, built once with `law()` and called through a reference, as a firmware loop
+// calls them (so the compiler cannot fold the gains into the code).
+#[inline(never)]
+pub fn staged_e1(l: &E1Law, x: &[f64; 3]) -> f64 {
+    l.control(x)
+}
+#[inline(never)]
+pub fn staged_e2(l: &E2Law, x: &[f64; 3]) -> f64 {
+    l.control(x)
+}
+#[inline(never)]
+pub fn staged_e3(l: &E3Law, x: &[f64; 3]) -> f64 {
+    l.control(x)
 }
 
 pub fn e1(alpha: [f64; 3]) -> (E1, hand::E1) {
@@ -42,30 +57,48 @@ pub fn e3(alpha: [f64; 3]) -> (E3, hand::E3) {
 
 /// A generated chain-n system, its gains all 2.
 pub trait GenChain<const N: usize> {
+    /// The staged law (`law()`).
+    type Law: 'static;
     fn new() -> Self;
     fn call(&self, x: &[f64; N]) -> f64;
+    fn law(&self) -> Self::Law;
+    fn call_law(law: &Self::Law, x: &[f64; N]) -> f64;
 }
 
 macro_rules! gen_chain {
-    ($($n:literal $ty:ident $shim:ident;)*) => {$(
+    ($($n:literal $ty:ident $law:ident $shim:ident $staged:ident;)*) => {$(
         #[inline(never)]
         pub fn $shim(s: &$ty, x: &[f64; $n]) -> f64 {
             s.control(x)
         }
+        #[inline(never)]
+        pub fn $staged(l: &$law, x: &[f64; $n]) -> f64 {
+            l.control(x)
+        }
         impl GenChain<$n> for $ty {
+            type Law = $law;
             fn new() -> Self {
                 $ty { alpha: [2.0; $n] }
             }
             fn call(&self, x: &[f64; $n]) -> f64 {
                 $shim(self, x)
             }
+            fn law(&self) -> $law {
+                $ty::law(self)
+            }
+            fn call_law(law: &$law, x: &[f64; $n]) -> f64 {
+                $staged(law, x)
+            }
         }
     )*};
 }
 gen_chain! {
-    1 Chain1 gen_chain_1; 2 Chain2 gen_chain_2; 3 Chain3 gen_chain_3; 4 Chain4 gen_chain_4;
-    5 Chain5 gen_chain_5; 6 Chain6 gen_chain_6; 7 Chain7 gen_chain_7; 8 Chain8 gen_chain_8;
-    9 Chain9 gen_chain_9; 10 Chain10 gen_chain_10; 11 Chain11 gen_chain_11; 12 Chain12 gen_chain_12;
+    1 Chain1 Chain1Law gen_chain_1 staged_chain_1; 2 Chain2 Chain2Law gen_chain_2 staged_chain_2;
+    3 Chain3 Chain3Law gen_chain_3 staged_chain_3; 4 Chain4 Chain4Law gen_chain_4 staged_chain_4;
+    5 Chain5 Chain5Law gen_chain_5 staged_chain_5; 6 Chain6 Chain6Law gen_chain_6 staged_chain_6;
+    7 Chain7 Chain7Law gen_chain_7 staged_chain_7; 8 Chain8 Chain8Law gen_chain_8 staged_chain_8;
+    9 Chain9 Chain9Law gen_chain_9 staged_chain_9; 10 Chain10 Chain10Law gen_chain_10 staged_chain_10;
+    11 Chain11 Chain11Law gen_chain_11 staged_chain_11; 12 Chain12 Chain12Law gen_chain_12 staged_chain_12;
 }
 
 fn expect(what: &str, got: f64, want: f64, worst: &mut f64) {
@@ -82,17 +115,20 @@ pub fn check(out: &mut String) {
         let (g, h) = e1(alpha);
         for x in super::e1_points() {
             expect("E1 generated vs hand", gen_e1(&g, &x), h.control(&x), &mut worst);
+            expect("E1 staged vs hand", staged_e1(&g.law(), &x), h.control(&x), &mut worst);
         }
         let (g, h) = e3(alpha);
         for x in super::e3_points() {
             expect("E3 generated vs hand", gen_e3(&g, &x), h.control(&x), &mut worst);
+            expect("E3 staged vs hand", staged_e3(&g.law(), &x), h.control(&x), &mut worst);
         }
     }
     let (g, h) = e2([2.0; 3]);
     for x in super::e2_points() {
         expect("E2 generated vs hand", gen_e2(&g, &x), h.control(&x), &mut worst);
+        expect("E2 staged vs hand", staged_e2(&g.law(), &x), h.control(&x), &mut worst);
     }
-    writeln!(out, "pi-control E1–E3 vs hand-written: worst rel {worst:.1e}").unwrap();
+    writeln!(out, "pi-control E1–E3 (generated and staged) vs hand-written: worst rel {worst:.1e}").unwrap();
 
     let mut worst = 0.0f64;
     let mut count = 0;
@@ -101,7 +137,8 @@ pub fn check(out: &mut String) {
             let s = <$ty as GenChain<$n>>::new();
             for x in super::chain_points::<$n>() {
                 expect(concat!("chain-", $n, " generated vs SymPy"), s.call(&x), $sy(&x), &mut worst);
-                count += 1;
+                expect(concat!("chain-", $n, " staged vs SymPy"), <$ty as GenChain<$n>>::call_law(&s.law(), &x), $sy(&x), &mut worst);
+                count += 2;
             }
             for &(n, refs) in super::sympy_ref::REFS {
                 if n == $n {
