@@ -44,7 +44,15 @@ fn name(group: &str, id: &str, n: Option<usize>) -> String {
     }
 }
 
+/// The harness alone: a non-inlined call returning a state component, so the cost of the call
+/// and the loop around it can be subtracted from the others (callgrind).
+#[inline(never)]
+fn empty(x: &[f64; 3]) -> f64 {
+    x[0]
+}
+
 fn all_cases(v: &mut impl Visitor) {
+    v.visit("harness", "empty", None, &leak(support::e2_points())[..], |x| empty(black_box(x)));
     // E1–E3: hand-written vs generated, same struct contents, same points.
     let (g, h) = leak(gen::e1(support::E1_ALPHA));
     let p = &leak(support::e1_points())[..];

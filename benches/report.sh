@@ -41,5 +41,6 @@ fi
 echo "load avg:  $(cut -d' ' -f1-3 /proc/loadavg) (after criterion)" >>"$R/machine.txt"
 benches/callgrind.sh "$R/callgrind.tsv"
 python3 benches/report.py
+benches/staged.sh # the staged-law section (issue 12); report.py rewrites the file, so it runs after
 cargo bench --bench chart -- "$R/summary.tsv" "$R/chart.svg"
 echo "done: BENCHMARKS.md, $R/"
