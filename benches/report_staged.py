@@ -145,9 +145,9 @@ def section():
       "That is what limits the chain-9 ratio against SymPy.\n"
       "- Compile time: `law()` stages and emits the law twice (collect and split) to keep the cheaper, "
       "which roughly doubles `expand` for chain-12. The times above were taken on the shared 2-core VM "
-      "under heavy load from other jobs (load average about 12); on the same machine under the same load "
-      "the unstaged macro (before this work) took 423 ms for chain-12's derive + emit, so the 63 ms of the "
-      "quiet run above corresponds to roughly 130 ms staged.\n"
+      "under heavy load from other jobs (load average about 12); under that load the macro before this "
+      "work took 423 ms for chain-12's derive + emit (one run, `Derivation::from_tokens`), against 531 ms "
+      "here: about 1.3×, so roughly 80 ms on a quiet machine (an estimate, not a measurement).\n"
       "- The f32 hand law is not on the chip (the hand-derived laws of the firmware are f64); the f32 "
       "column compares the generated law with the staged one.\n")
     w(END)
