@@ -95,9 +95,11 @@ impl Lin {
 
 /// Stages `roots` of `source` (a law of `model`) at `level`.
 pub fn stage(source: &Graph, model: &Model, roots: &[NodeId], level: Level) -> Staged {
+    // Only the struct's fields are known when `law()` runs; every other symbol (states, the
+    // input, and any per-call quantity a design adds, such as a reference) is per-call work.
     let mut dynamic = SymbolSet::default();
     for (i, symbol) in model.symbols.list.iter().enumerate() {
-        if matches!(symbol.kind, SymbolKind::State(_) | SymbolKind::Input) {
+        if !matches!(symbol.kind, SymbolKind::Parameter | SymbolKind::Gain(_) | SymbolKind::Rate) {
             dynamic.insert(SymbolId(i as u32));
         }
     }
