@@ -1,15 +1,19 @@
 //! The paper's examples declared with `#[pi_system]` exactly as a user would: the Theorem 1
-//! systems E1–E3 and the manifold designs M1–M7 of examples.md, with constructors for the
+//! systems E1–E3 (each also a tracker of `reference = r`), the manifold designs M1–M7, the
+//! tracking manifold ST, the relative-degree-2 designs W2a, W2b and NT, the damped FF2 and the
+//! interlaced IL of examples.md, with constructors for the
 //! paper's parameters. `cargo doc` on this module shows the
 //! laws the macro derived for them.
 
 use pi_runtime::pi_system;
 
-/// E1, the paper's "exa2" (from Jouffroy): an integrator-augmented cubic system.
+/// E1, the paper's "exa2" (from Jouffroy): an integrator-augmented cubic system. With
+/// `reference = r`, `track` makes x1 follow r (method.md §4); `control` regulates to 0.
 #[pi_system(
     state = [x1, x2, x3],
     input = u,
     gains = alpha,
+    reference = r,
     dynamics = [-x1.powi(3) + x2, x3, u],
 )]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,11 +30,13 @@ impl Exa2 {
 }
 
 /// E2, magnetic levitation: ball position x1, momentum x2, squared flux linkage x3 (> 0, since
-/// λ = 2√x3). The equilibrium is not the origin: x* = (0, 0, 2 c_c m_b g).
+/// λ = 2√x3). The equilibrium is not the origin: x* = (0, 0, 2 c_c m_b g). `track` makes the ball
+/// position x1 follow r.
 #[pi_system(
     state = [x1, x2, x3],
     input = u,
     gains = alpha,
+    reference = r,
     dynamics = [
         x2 / m_b,
         x3 / (2.0 * c_c) - m_b * g,
@@ -58,11 +64,13 @@ impl MagLev {
     }
 }
 
-/// E3, a DC motor driving a manipulator arm with a load (θ_d makes the open loop stiff).
+/// E3, a DC motor driving a manipulator arm with a load (θ_d makes the open loop stiff). `track`
+/// makes the arm angle x1 follow r.
 #[pi_system(
     state = [x1, x2, x3],
     input = u,
     gains = alpha,
+    reference = r,
     dynamics = [
         x2,
         x3 - theta_a * x1.sin() - theta_b * x2,
@@ -174,6 +182,42 @@ impl Slotine {
     }
 }
 
+/// ST: M5's plant tracking x1d(t) (Slotine's tracking example, method.md §4) on the tracking
+/// manifold Φ = x3 − θ_a·xd − xd' + α1 (x1 − xd) + x1² − α2 x2; the error is O(1/α1) on Φ = 0.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    reference = xd,
+    manifold = x3 - theta_a * xd - xd.dot() + a1 * (x1 - xd) + x1 * x1 - a2 * x2,
+    rate = alpha,
+    dynamics = [x3 - theta_a * x1, -theta_b * x1 * x1 - x2, x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineTracking {
+    /// θ_a.
+    pub theta_a: f64,
+    /// θ_b.
+    pub theta_b: f64,
+    /// θ_c.
+    pub theta_c: f64,
+    /// θ_d.
+    pub theta_d: f64,
+    /// The paper's α1 (the tracking error is O(1/α1)).
+    pub a1: f64,
+    /// The paper's α2.
+    pub a2: f64,
+    /// The rate α.
+    pub alpha: f64,
+}
+
+impl SlotineTracking {
+    /// The nominal θ = (−0.3, −0.8, −0.25, −0.75) with α2 = 0.1, α = 2 and the given α1
+    /// (examples.md ST uses α1 ∈ {10, 100, 200}).
+    pub fn paper(a1: f64) -> SlotineTracking {
+        SlotineTracking { theta_a: -0.3, theta_b: -0.8, theta_c: -0.25, theta_d: -0.75, a1, a2: 0.1, alpha: 2.0 }
+    }
+}
+
 /// M6: the inertia-wheel pendulum, on Φ = x2 − k x1 + x4 − k x3 (an attractive periodic orbit).
 #[pi_system(state = [x1, x2, x3, x4], input = u, manifold = x2 - k * x1 + x4 - k * x3, rate = alpha,
     dynamics = [x3, x4, theta_m * x1.sin() - b * u, u])]
@@ -194,6 +238,72 @@ pub struct Wheel {
     dynamics = [x2.powi(3), -x2.powi(3) + (1.0 + x2 * x2) * u])]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct M7 {
+    /// The rate α.
+    pub alpha: f64,
+}
+
+// ---- Recursive designs of relative degree R, damping, interlaced (examples.md W2, NT, FF2, IL) --
+// `alpha: [f64; R]` holds the rates α_1..α_R of the chain Ψ_1..Ψ_R (docs/method.md §5).
+
+/// W2a, the paper's W2 Case 1: relative degree 2 on Ψ_1 = x1 + x2 (F1 = −x1 + x1² + x1x2).
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2, rate = alpha,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct W2a {
+    /// The rates `[α2, α]` of Ψ_1 and Ψ_2 (the paper's figure: 8, 12).
+    pub alpha: [f64; 2],
+}
+
+impl W2a {
+    /// The paper's figure gains α2 = 8, α = 12.
+    pub fn paper() -> W2a {
+        W2a { alpha: [8.0, 12.0] }
+    }
+}
+
+/// W2b, the paper's W2 Case 2: relative degree 2 on Ψ_1 = x1(x2 + x1); L_gΨ_2 = x1, so the law
+/// is singular at x1 = 0 (`try_control` reports it).
+#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 * (x2 + x1), rate = alpha,
+    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct W2b {
+    /// The rates `[α2, α]` of Ψ_1 and Ψ_2.
+    pub alpha: [f64; 2],
+}
+
+/// NT, the paper's nontriangular (Olfati-Saber) normal form `z' = f(z) + g1(z)x1 + g2(z)x2`,
+/// `x1' = x2`, `x2' = u` with f = z², g1 = 1, g2 = z, on Ψ_1 = x1 − σ1(z), σ1 = −z − z²
+/// (relative degree 2, L_gΨ_2 = M = 1 + z + 2z² > 0). Zero dynamics z' = (f + g1σ1)/M.
+#[pi_system(state = [z, x1, x2], input = u, manifold = x1 + z + z * z, rate = alpha,
+    dynamics = [z * z + x1 + z * x2, x2, u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalForm {
+    /// The rates `[α1, α2]` (examples.md: 4, 6).
+    pub alpha: [f64; 2],
+}
+
+impl NormalForm {
+    /// Rates (4, 6).
+    pub fn paper() -> NormalForm {
+        NormalForm { alpha: [4.0, 6.0] }
+    }
+}
+
+/// FF2, Sepulchre's strict-feedforward example, damped (docs/method.md §6): storage
+/// S = ½x2² + ½W², W = x1 + x2 + x2³/3, nominal u0 = −x2; u = u0 − L_gS = −2x2 − W.
+#[pi_system(state = [x1, x2], input = u,
+    storage = 0.5 * x2 * x2 + 0.5 * (x1 + x2 + x2.powi(3) / 3.0).powi(2), nominal = -x2,
+    dynamics = [x2 - x2 * x2 * u, u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sepulchre {}
+
+/// IL, Sepulchre's interlaced system, on the manifold Φ = x3 + x2 + x2² + (1 − x2²)W with
+/// W = x1 + x2 − x2²/2 − x2³/3 (relative degree 1).
+#[pi_system(state = [x1, x2, x3], input = u,
+    manifold = x3 + x2 + x2 * x2 + (1.0 - x2 * x2) * (x1 + x2 - x2 * x2 / 2.0 - x2.powi(3) / 3.0), rate = alpha,
+    dynamics = [x2 + x2 * x3, x3 + x2 * x2, x1 * x2 * x3 + u])]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interlaced {
     /// The rate α.
     pub alpha: f64,
 }

@@ -4,10 +4,17 @@
 
 pub mod law;
 
+mod tracking;
+
+pub use tracking::{track_items, Track};
+
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
+use crate::dag::{Graph, NodeId};
+use crate::emit::straight_line;
 use crate::model::{Model, Scalar};
+use crate::pretty::formula;
 
 /// The generated items of one system.
 pub struct Emitted {
@@ -16,10 +23,36 @@ pub struct Emitted {
     pub control_ops: usize,
     /// Operations in the body of the staged law's `control`.
     pub staged_ops: usize,
+    /// The tracking law, for a system with a reference.
+    pub tracking: Option<Tracked>,
+}
+
+/// The tracking law a design emitted as `track`.
+pub struct Tracked {
+    /// u(x, r) in the DAG.
+    pub law: NodeId,
+    /// Operations in the body of `track`.
+    pub ops: usize,
 }
 
 pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
     quote!({ #(#statements)* #value })
+}
+
+/// `dynamics` of an input-affine design: its doc (every equation as written) and body.
+pub fn affine_dynamics(g: &Graph, model: &Model, omega: &[NodeId]) -> (String, TokenStream) {
+    let (stmts, values, _) = straight_line(g, model, omega);
+    let mut doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
+    for (state, &o) in model.states.iter().zip(omega) {
+        doc.push_str(&format!("- `{state}' = {}`\n", formula(g, &model.symbols, o)));
+    }
+    (doc, body(&stmts, quote!([#(#values),*])))
+}
+
+/// The body computing one value, and its operation count.
+pub fn value_body(g: &Graph, model: &Model, root: NodeId) -> (TokenStream, usize) {
+    let (stmts, values, ops) = straight_line(g, model, &[root]);
+    (body(&stmts, values[0].clone()), ops)
 }
 
 /// `try_control`'s first step: an error for the first non-finite state component.
@@ -72,7 +105,7 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
             quote!(#plant_and_controller #design_trait)
         }
     };
-    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, tracking: None }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.

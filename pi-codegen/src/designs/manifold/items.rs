@@ -1,39 +1,35 @@
 //! The methods and trait impls of a manifold-design system, with doc comments showing Φ, L_fΦ,
 //! L_gΦ and u.
 
-use proc_macro2::Literal;
+use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 use syn::Ident;
 
-use super::law::ManifoldLaw;
+use super::law::{Laws, ManifoldLaw};
+use crate::dag::{Graph, NodeId};
 use crate::items::law::{law as staged_law, Singular};
-use crate::dag::Graph;
 use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, state_checks, Common, Emitted};
+use crate::items::{affine_dynamics, assemble, body, state_checks, track_items, value_body, Common, Emitted, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
 const TRY_CONTROL_DOC: &str = "The manifold law, checked: an error for a non-finite state, for |L_gΦ(x)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result.";
 
-pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Emitted {
+const TRY_TRACK_DOC: &str = "The manifold tracking law, checked: an error for a non-finite state, for |L_gΦ(x, r)| below [`pi_runtime::SINGULARITY_TOLERANCE`], or for a non-finite result (e.g. a non-finite reference value).";
+
+pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted {
+    let law = &laws.regulation;
     let n = model.n();
-    let name = &model.item.ident;
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(n);
     let symbols = &model.symbols;
     let rate = rate.to_string();
     let show = |id| formula(g, symbols, id);
 
-    let (stmts, values, _) = straight_line(g, model, &law.omega);
-    let dynamics_body = body(&stmts, quote!([#(#values),*]));
-    let mut dynamics_doc = String::from("The plant's dynamics as written, `x' = f(x) + g(x)·u`:\n\n");
-    for (i, &o) in law.omega.iter().enumerate() {
-        dynamics_doc.push_str(&format!("- `{}' = {}`\n", model.states[i], show(o)));
-    }
+    let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
-    let (stmts, values, control_ops) = straight_line(g, model, &[law.control]);
-    let control_body = body(&stmts, values[0].clone());
-    let control_doc = format!(
+    let (control_body, control_ops) = value_body(g, model, law.control);
+    let mut control_doc = format!(
         "The P&I control law on the manifold Φ(x) = 0 (method.md §2), derived symbolically at compile time:\n\n\
          - `Φ = {}`\n- `L_fΦ = {}`\n- `L_gΦ = {}`\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
          with α = `self.{rate}`. Under this law Φ(x(t)) = Φ(x(0))·e^(−αt/2): the manifold is \
@@ -46,43 +42,27 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
         show(law.control)
     );
 
-    let (statements, values, _) = straight_line(g, model, &[law.lie_g, law.control]);
-    let (lie_g, u) = (&values[0], &values[1]);
-    let checks = state_checks(n);
-    let try_control_body = quote! {{
-        #checks
-        #(#statements)*
-        let lie_g = #lie_g as f64;
-        if !(lie_g >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || lie_g <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
-            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularManifoldGain { value: lie_g });
-        }
-        if #u.is_finite() {
-            ::core::result::Result::Ok(#u)
-        } else {
-            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
-        }
-    }};
+    if let Some(reference) = &model.reference {
+        control_doc.push_str(&format!(
+            "\n\nThis system also tracks `reference = {}`: this regulation law is derived on Φ at r = 0 (`Φ(x) = Φ(x, 0)` above); see [`track`](Self::track).",
+            reference.name
+        ));
+    }
 
-    let (stmts, values, _) = straight_line(g, model, &[law.phi]);
-    let manifold_body = body(&stmts, values[0].clone());
+    let try_control_body = try_control_body(g, model, law.lie_g, law.control);
+
+    let (manifold_body, _) = value_body(g, model, law.phi);
     let (stmts, values, _) = straight_line(g, model, &law.gradient);
     let gradient_body = body(&stmts, quote!([#(#values),*]));
-    let (stmts, values, _) = straight_line(g, model, &[law.storage]);
-    let storage_body = body(&stmts, values[0].clone());
-    let zero = literal(model.scalar, 0.0);
-    // Unrolled: no index arithmetic, so no bounds-check panic path.
-    let entries = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| {
-        let (i, j) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
-        quote!(r[#i][#j] = d[#i] * d[#j];)
-    });
-    let metric_body = quote!({
-        let d = self.manifold_gradient(x);
-        let mut r: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
-        #(#entries)*
-        r
-    });
+    let (storage_body, _) = value_body(g, model, law.storage);
+    let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
+    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &rate, tracking));
+    let (tracking_methods, tracker, track_ops) = match tracking {
+        Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
+        None => (quote!(), quote!(), None),
+    };
     let staged = staged_law(g, model, law.control, &[(law.lie_g, Singular::ManifoldGain)]);
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, law: staged };
     let methods = quote! {
@@ -107,8 +87,62 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
         /// The storage function S(x) = ½ Φ(x)²; under `control`, S' = −α S.
         #[inline]
         pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body
+
+        #tracking_methods
     };
-    let design_trait = quote! {
+    let design_trait = manifold_system_impl(model);
+    let design_trait = quote!(#design_trait #tracker);
+    let mut emitted = assemble(model, common, methods, design_trait, control_ops);
+    emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
+    emitted
+}
+
+/// The body of `try_control` (or `try_track`, for a tracking law) of a manifold law
+/// `u = …/L_gΦ`: an error for a non-finite state, for |L_gΦ| below the tolerance, or for a
+/// non-finite result.
+pub(in crate::designs) fn try_control_body(g: &Graph, model: &Model, lie_g: NodeId, control: NodeId) -> TokenStream {
+    let (statements, values, _) = straight_line(g, model, &[lie_g, control]);
+    let (lie_g, u) = (&values[0], &values[1]);
+    let checks = state_checks(model.n());
+    quote! {{
+        #checks
+        #(#statements)*
+        let lie_g = #lie_g as f64;
+        if !(lie_g >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || lie_g <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
+            return ::core::result::Result::Err(::pi_runtime::ControlError::SingularManifoldGain { value: lie_g });
+        }
+        if #u.is_finite() {
+            ::core::result::Result::Ok(#u)
+        } else {
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
+        }
+    }}
+}
+
+/// `metric`'s body: R(x) = ∇Φ ∇Φᵀ from `self.manifold_gradient(x)`.
+pub(in crate::designs) fn metric_body(model: &Model) -> TokenStream {
+    let s = model.scalar.ty();
+    let n = model.n();
+    let n_lit = Literal::usize_unsuffixed(n);
+    let zero = literal(model.scalar, 0.0);
+    // Unrolled: no index arithmetic, so no bounds-check panic path.
+    let entries = (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| {
+        let (i, j) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+        quote!(r[#i][#j] = d[#i] * d[#j];)
+    });
+    quote!({
+        let d = self.manifold_gradient(x);
+        let mut r: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
+        #(#entries)*
+        r
+    })
+}
+
+/// The `ManifoldSystem` impl, forwarding to the inherent methods.
+pub(in crate::designs) fn manifold_system_impl(model: &Model) -> TokenStream {
+    let name = &model.item.ident;
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    quote! {
         #[automatically_derived]
         impl ::pi_runtime::ManifoldSystem<#n_lit> for #name {
             #[inline]
@@ -122,6 +156,57 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, law: &ManifoldLaw) -> Em
             #[inline]
             fn storage(&self, x: &[f64; #n_lit]) -> f64 { #name::storage(self, x) }
         }
+    }
+}
+
+/// `tracking_manifold`, the shared tracking items and the `Tracker` impl, and the op count of
+/// `track`.
+fn tracking_items(
+    g: &Graph,
+    model: &Model,
+    rate: &str,
+    law: &ManifoldLaw,
+) -> (TokenStream, TokenStream, usize) {
+    let s = model.scalar.ty();
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    let show = |id| formula(g, &model.symbols, id);
+    let (values, r_name) = model.reference.as_ref().map_or((2, String::new()), |r| (r.values, r.name.to_string()));
+    let k_lit = Literal::usize_unsuffixed(values);
+    let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
+
+    let (stmts, roots, track_ops) = straight_line(g, model, &[law.control]);
+    let track_body = body(&stmts, roots[0].clone());
+    let track_doc = format!(
+        "The P&I tracking law on the manifold Φ(x, r) = 0 (method.md §4), derived symbolically at compile time:\n\n\
+         - `Φ = {}`\n- `L_fΦ = {}`\n- `∂_tΦ = Σ_k (∂Φ/∂r_k)·r_(k+1) = {}`\n- `L_gΦ = {}`\n\
+         - `u = −(L_fΦ + ∂_tΦ + (α/2)·Φ)/L_gΦ = {}`\n\n\
+         with `r = [{}]` (the reference and its derivatives) and α = `self.{rate}`. Under this law \
+         Φ(x(t), r(t)) = Φ(x(0), r(0))·e^(−αt/2); `track(x, &[0.0; {values}])` is `control(x)`. \
+         Straight-line code, {track_ops} arithmetic operations. Where L_gΦ vanishes the value is not \
+         finite: use [`try_track`](Self::try_track) to get an error instead.",
+        show(law.phi),
+        show(law.lie_f),
+        show(law.partial_t),
+        show(law.lie_g),
+        show(law.control),
+        primes.join(", ")
+    );
+    let try_track_body = try_control_body(g, model, law.lie_g, law.control);
+    let (stmts, roots, _) = straight_line(g, model, &[law.phi]);
+    let manifold_body = body(&stmts, roots[0].clone());
+    let manifold_doc = format!(
+        "The tracking manifold function `Φ(x, r) = {}`; under `track`, Φ' = −(α/2)Φ.",
+        show(law.phi)
+    );
+
+    let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
+    let (shared, tracker) = track_items(model, values, track);
+    let methods = quote! {
+        #shared
+
+        #[doc = #manifold_doc]
+        #[inline]
+        pub fn tracking_manifold(&self, x: &[#s; #n_lit], r: &[#s; #k_lit]) -> #s #manifold_body
     };
-    assemble(model, common, methods, design_trait, control_ops)
+    (methods, tracker, track_ops)
 }

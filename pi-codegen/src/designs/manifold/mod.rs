@@ -1,7 +1,8 @@
 //! The four steps on a designer's manifold Φ(x) = 0 (method.md §2): `manifold = Φ, rate = alpha`
 //! with a scalar α, the input acting on Φ directly.
 
-mod items;
+/// Also the home of the items the chain design shares (`try_control`, `metric`, the trait impl).
+pub(super) mod items;
 mod law;
 
 use proc_macro2::Span;
@@ -26,10 +27,10 @@ impl Design for Manifold<'_> {
         cx.check()?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
         let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
-        let law = law::derive(cx, g, model, omega, phi, self.manifold);
+        let laws = law::derive(cx, g, model, omega, phi, self.manifold);
         cx.check()?;
-        let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
         overflow_check(g)?;
-        Ok(Designed { emitted: items::manifold(g, model, self.rate, &law), control: law.control })
+        Ok(Designed { emitted: items::manifold(g, model, self.rate, &laws), control: laws.regulation.control })
     }
 }
