@@ -109,3 +109,26 @@ fn the_chain_rates_must_be_positive_each_at_its_index() {
     let t = W2aTracker { alpha: [8.0, 12.0] };
     assert_eq!(t.try_track(&x, &r), Ok(t.track(&x, &r)));
 }
+
+#[test]
+fn the_staged_law_refuses_the_same_gains_as_the_plant() {
+    // law() precomputes α_m/2 and its products, so the staged try_control must carry the plant's
+    // gain check with it: the same error, for every design with gains or rates.
+    let x = [0.3, -0.2, 0.1];
+    for bad in BAD {
+        for m in 0..3 {
+            let mut alpha = [2.0, 4.0, 8.0];
+            alpha[m] = bad;
+            let plant = Exa2 { alpha };
+            refused(plant.law().try_control(&x), m, bad);
+            // (Debug text: NaN values are equal as text, not as f64.)
+            assert_eq!(format!("{:?}", plant.law().try_control(&x)), format!("{:?}", plant.try_control(&x)));
+        }
+        refused(M1 { theta_a: 1.0, alpha: bad }.law().try_control(&[0.3, -0.2]), 0, bad);
+        refused(W2a { alpha: [8.0, bad] }.law().try_control(&x), 1, bad);
+    }
+    // Positive gains: the staged law is the plant's law.
+    let plant = Exa2 { alpha: [2.0, 4.0, 8.0] };
+    let (staged, direct) = (plant.law().try_control(&x).unwrap(), plant.try_control(&x).unwrap());
+    assert!((staged - direct).abs() <= 1e-12 * direct.abs().max(1.0));
+}

@@ -24,6 +24,7 @@ mod lower;
 mod model;
 mod parse;
 mod pretty;
+mod stage;
 mod structure;
 
 use proc_macro2::{Span, TokenStream};
@@ -85,6 +86,21 @@ impl Derivation {
     /// What the generated `derivation_latex()` returns.
     pub fn derivation_latex(&self) -> &str {
         &self.emitted.derivation.latex
+    }
+
+    /// Arithmetic operations and function calls in the staged law's `control` (the per-call part;
+    /// `crate::stage` at its full level).
+    pub fn staged_op_count(&self) -> usize {
+        self.emitted.staged_ops
+    }
+
+    /// Per-call operations of the staged `control` at each staging level — split, cancel,
+    /// collect — to show what each part buys.
+    pub fn staged_op_counts(&self) -> [usize; 3] {
+        [stage::Level::Split, stage::Level::Cancel, stage::Level::Collect].map(|level| {
+            let staged = stage::stage(&self.graph, &self.model, &[self.control], level);
+            emit::straight_line_staged(&staged.graph, &self.model, &staged.roots, staged.base).2
+        })
     }
 
     /// Arithmetic operations and function calls in the emitted `track`, for a system with a

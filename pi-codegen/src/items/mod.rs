@@ -2,6 +2,8 @@
 //! `designs`) builds its [`Common`] methods and its own methods, documented with the derived
 //! laws so `cargo doc` shows users what their controller is, and hands them to [`assemble`].
 
+pub mod law;
+
 mod tracking;
 
 pub use tracking::{track_items, Track};
@@ -23,6 +25,8 @@ pub struct Emitted {
     pub control_ops: usize,
     /// What `derivation()` and `derivation_latex()` return.
     pub derivation: Written,
+    /// Operations in the body of the staged law's `control`.
+    pub staged_ops: usize,
     /// The tracking law, for a system with a reference.
     pub tracking: Option<Tracked>,
 }
@@ -102,6 +106,8 @@ pub struct Common {
     pub try_control_body: TokenStream,
     /// The design's named steps written out (`derivation::write`), for `derivation()`.
     pub derivation: Written,
+    /// The staged law (`law()` and `<Name>Law`), from [`law::law`].
+    pub law: law::Law,
 }
 
 /// The generated items of a design: one inherent impl with the common methods and the design's
@@ -110,24 +116,28 @@ pub struct Common {
 pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
     let name = &model.item.ident;
     let derivation = common.derivation.clone();
+    let staged_ops = common.law.control_ops;
+    let (law_method, law_items) = (common.law.method.clone(), common.law.items.clone());
     let common = common_methods(model, common);
     let inherent = quote! {
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
         impl #name {
             #common
+            #law_method
             #methods
         }
+        #law_items
     };
     let plant_and_controller = plant_and_controller(model);
     let traits = quote!(#plant_and_controller #design_trait);
-    Emitted { tokens: quote!(#inherent #traits), control_ops, derivation, tracking: None }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, derivation, tracking: None }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
 fn common_methods(model: &Model, common: Common) -> TokenStream {
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
-    let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body, derivation } =
+    let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body, derivation, .. } =
         common;
     let (derivation_doc, latex_doc) = derivation_docs(&derivation);
     let Written { text, latex } = derivation;

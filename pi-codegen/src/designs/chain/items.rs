@@ -97,7 +97,8 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     let output_doc = format!("The passive output of the last step, y = `{last}(x) = {}`.", show(law.psi[r - 1]));
     let storage_doc = format!("The storage function of the last step, S(x) = ½ {last}(x)²; under `control`, S' = −α_{r} S.");
     let derivation = write(g, symbols, &super::steps::steps(model, &rate.to_string(), laws));
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation };
+    let staged = crate::items::law::law(g, model, law.control, &[(law.lie_g, crate::items::law::Singular::ManifoldGain)], &rate_checks);
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law: staged };
     let methods = quote! {
         /// R, the relative degree of Ψ_1: the number of manifolds in the chain.
         pub const RELATIVE_DEGREE: usize = #r_lit;

@@ -7,6 +7,7 @@ use syn::Ident;
 
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
+use crate::items::law::{law as staged_law, Singular};
 use crate::emit::{literal, straight_line};
 use crate::items::{
     affine_dynamics, assemble, body, gain_checks, state_checks, track_items, value_body, Common, Emitted, Track, Tracked,
@@ -68,7 +69,8 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         None => (quote!(), quote!(), None),
     };
     let derivation = write(g, symbols, &super::steps::steps(model, &rate, laws));
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation };
+    let staged = staged_law(g, model, law.control, &[(law.lie_g, Singular::ManifoldGain)], &rate_check);
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law: staged };
     let methods = quote! {
         #[doc = #manifold_doc]
         #[inline]

@@ -7,6 +7,7 @@ use syn::Ident;
 use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
+use crate::items::law::{law, Singular};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Track, Tracked};
 use crate::model::Model;
@@ -110,13 +111,17 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         a
     });
 
+    let mut singular: Vec<(NodeId, Singular)> =
+        sf.theta.iter().enumerate().map(|(m, &theta)| (theta, Singular::Coupling(m + 1))).collect();
+    singular.push((sf.lambda, Singular::InputGain));
+    let law = law(g, model, t1.control, &singular, &gain_checks);
     let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, &gain_checks, sf, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
     };
     let derivation = write(g, symbols, &super::steps::steps(model, &gains, sf, laws));
-    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation };
+    let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law };
     let methods = quote! {
         #[doc = #virtual_doc]
         #[inline]
