@@ -97,8 +97,17 @@ pub use nalgebra;
 /// Generated for every design (N = n): `STATE_DIM`; `dynamics(&x, u)`; `control(&x)`, the law;
 /// `try_control(&x)`, the law or a [`ControlError`] where it would divide by a value below
 /// [`SINGULARITY_TOLERANCE`] or meets a non-finite number; and impls of [`Plant`] and
-/// [`Controller`], which [`simulate`] and [`check`] work with. `cargo doc` on the user's crate shows
-/// the derived formulas on each generated method.
+/// [`Controller`] (at the system's scalar, f64 or f32), which [`simulate`] and [`check`] work with;
+/// `try_control` also refuses a gain or rate that is not > 0 ([`ControlError::NonPositiveGain`]).
+/// `cargo doc` on the user's crate shows the derived formulas on each generated method, and
+/// `Name::derivation()` / `Name::derivation_latex()` return the whole derivation untruncated, as
+/// text and as LaTeX, with shared sub-expressions named once.
+///
+/// For firmware loops, `law(&self) -> NameLaw` computes once every value that depends only on the
+/// struct's fields (α/2, products, quotients and reciprocals of parameters) and returns a `Copy`
+/// struct whose `control` and `try_control` do only the state-dependent work (E2 on a Cortex-M4F:
+/// 1,168 instructions per call instead of 3,814). It equals `control` up to rounding and refuses
+/// exactly where `try_control` does; build it again after changing a field.
 ///
 /// # `gains`: Theorem 1 for strict-feedback plants (§1)
 ///
