@@ -268,16 +268,22 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
     pub fn get_saturation(&self) -> Option<(S, S)> {
         self.saturation
     }
+    /// The configured integrator (tracking runs step with it too).
+    pub(crate) fn get_integrator(&self) -> &I {
+        &self.integrator
+    }
 
-    /// Integration step and number of integration steps per input sample (1 for every-stage).
-    fn schedule(&self, duration: S) -> Result<(S, usize, usize), &'static str> {
+    /// Integration step, integration steps per input sample (1 for every-stage) and number of
+    /// steps over `duration`, once the settings are checked; `sample_every` is the sampling the
+    /// run uses (tracking runs sample every step, whatever is configured).
+    pub(crate) fn schedule(&self, duration: S, sample_every: usize) -> Result<(S, usize, usize), &'static str> {
         if !(self.dt.is_finite() && self.dt > S::zero()) {
             return Err("dt must be finite and > 0");
         }
         if !(duration.is_finite() && duration >= S::zero()) {
             return Err("duration must be finite and >= 0");
         }
-        if self.sample_every == 0 {
+        if sample_every == 0 {
             return Err("sample_every must be >= 1");
         }
         if let Some((lo, hi)) = self.saturation {
@@ -353,108 +359,49 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
         F: FnMut(&Sample<N, S>) -> ControlFlow<()>,
     {
         let fail = |t: S, x: [S; N], kind| Err(SimError { t, x, kind });
-        let (h, per_hold, n_steps) = match self.schedule(duration) {
+        let (h, per_hold, n_steps) = match self.schedule(duration, self.sample_every) {
             Ok(s) => s,
             Err(what) => return fail(S::zero(), x0, SimErrorKind::InvalidConfig(what)),
         };
         if let Some(index) = x0.iter().position(|v| !v.is_finite()) {
             return fail(S::zero(), x0, SimErrorKind::NonFiniteState { index });
         }
-        let peak = Cell::new(S::zero());
-        let saturated = Cell::new(false);
-        // The input law: try_control, finiteness check, saturation, bookkeeping.
-        let input = |x: &[S; N]| -> Result<S, SimErrorKind> {
-            let u = controller.try_control(x).map_err(SimErrorKind::Control)?;
-            if !u.is_finite() {
-                return Err(SimErrorKind::NonFiniteInput { value: u.widen() });
-            }
-            let u = match self.saturation {
-                Some((lo, hi)) if u < lo || u > hi => {
-                    saturated.set(true);
-                    if u < lo {
-                        lo
-                    } else {
-                        hi
-                    }
-                }
-                _ => u,
-            };
-            let a = if u < S::zero() { -u } else { u };
-            if a > peak.get() {
-                peak.set(a);
-            }
-            Ok(u)
-        };
+        let limiter = InputLimiter::new(self.saturation);
+        let input = |x: &[S; N]| limiter.apply(controller.try_control(x).map_err(SimErrorKind::Control)?);
         let zoh = matches!(self.input, InputUpdate::ZeroOrderHold { .. });
-        let mut x = x0;
-        let mut held = S::zero();
-        let mut stopped_early = false;
-        let mut last = Sample { t: S::zero(), x, u: S::zero() };
-        let mut k = 0usize;
-        loop {
-            let t = S::narrow(k as f64) * h;
+        let sample_every = self.sample_every;
+        let held = Cell::new(S::zero());
+        let mut last = Sample { t: S::zero(), x: x0, u: S::zero() };
+        let at_step = |k: usize, t: S, x: &[S; N]| {
+            let sampled = k % sample_every == 0 || k == n_steps;
             // The input applied on [t, t + h).
             let u_now = if zoh {
                 if k % per_hold == 0 {
-                    held = match input(&x) {
-                        Ok(u) => u,
-                        Err(kind) => return fail(t, x, kind),
-                    };
+                    held.set(input(x)?);
                 }
-                held
-            } else if k % self.sample_every == 0 || k == n_steps {
-                match input(&x) {
-                    Ok(u) => u,
-                    Err(kind) => return fail(t, x, kind),
-                }
+                held.get()
+            } else if sampled {
+                input(x)?
             } else {
                 S::zero() // not recorded: every stage evaluates its own input
             };
-            if k % self.sample_every == 0 || k == n_steps {
-                last = Sample { t, x, u: u_now };
-                if on_sample(&last).is_break() {
-                    stopped_early = k < n_steps;
-                    break;
-                }
+            if !sampled {
+                return Ok(ControlFlow::Continue(()));
             }
-            if k == n_steps {
-                break;
-            }
-            let failure: Cell<Option<SimErrorKind>> = Cell::new(None);
-            let next = if zoh {
-                self.integrator.step(|x: &[S; N]| plant.dynamics(x, held), &x, h)
+            last = Sample { t, x: *x, u: u_now };
+            Ok(on_sample(&last))
+        };
+        let rhs = |_t: S, x: &[S; N]| {
+            if zoh {
+                Ok(plant.dynamics(x, held.get()))
             } else {
-                self.integrator.step(
-                    |x: &[S; N]| match input(x) {
-                        Ok(u) => plant.dynamics(x, u),
-                        Err(kind) => {
-                            if failure.get().is_none() {
-                                failure.set(Some(kind));
-                            }
-                            [S::nan(); N]
-                        }
-                    },
-                    &x,
-                    h,
-                )
-            };
-            if let Some(kind) = failure.get() {
-                return fail(t, x, kind);
+                input(x).map(|u| plant.dynamics(x, u))
             }
-            if let Some(index) = next.iter().position(|v| !v.is_finite()) {
-                return fail(t, x, SimErrorKind::NonFiniteState { index });
-            }
-            x = next;
-            k += 1;
+        };
+        match step_loop(&self.integrator, h, n_steps, x0, at_step, rhs) {
+            Ok((steps, stopped_early)) => Ok(limiter.outcome(last, steps, h, stopped_early)),
+            Err((t, x, kind)) => fail(t, x, kind),
         }
-        Ok(Outcome {
-            last,
-            steps: k,
-            step: h,
-            peak_abs_u: peak.get(),
-            saturated: saturated.get(),
-            stopped_early,
-        })
     }
 
     /// Runs the closed loop and collects every sample into a [`Trajectory`].
@@ -488,6 +435,130 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
         let mut traj = Trajectory::new();
         let result = self.run(plant, controller, x0, |s| traj.push(*s));
         (traj, result)
+    }
+}
+
+/// The input bookkeeping of a run: the finiteness check, the saturation, the largest |u| and
+/// whether the saturation was ever active.
+pub(crate) struct InputLimiter<S> {
+    saturation: Option<(S, S)>,
+    peak: Cell<S>,
+    saturated: Cell<bool>,
+}
+
+impl<S: Scalar> InputLimiter<S> {
+    pub(crate) fn new(saturation: Option<(S, S)>) -> Self {
+        InputLimiter {
+            saturation,
+            peak: Cell::new(S::zero()),
+            saturated: Cell::new(false),
+        }
+    }
+    /// The input applied for the law's value `u`: refused if not finite, else clamped, and counted.
+    pub(crate) fn apply(&self, u: S) -> Result<S, SimErrorKind> {
+        if !u.is_finite() {
+            return Err(SimErrorKind::NonFiniteInput { value: u.widen() });
+        }
+        let u = match self.saturation {
+            Some((lo, hi)) if u < lo || u > hi => {
+                self.saturated.set(true);
+                if u < lo {
+                    lo
+                } else {
+                    hi
+                }
+            }
+            _ => u,
+        };
+        let a = if u < S::zero() { -u } else { u };
+        if a > self.peak.get() {
+            self.peak.set(a);
+        }
+        Ok(u)
+    }
+    /// What a run that took `steps` steps of `step` reports.
+    pub(crate) fn outcome<const N: usize>(
+        &self,
+        last: Sample<N, S>,
+        steps: usize,
+        step: S,
+        stopped_early: bool,
+    ) -> Outcome<N, S> {
+        Outcome {
+            last,
+            steps,
+            step,
+            peak_abs_u: self.peak.get(),
+            saturated: self.saturated.get(),
+            stopped_early,
+        }
+    }
+}
+
+/// The stepping loop of every run. At each step boundary k (`t = k h`, k = 0 ..= `n_steps`)
+/// `at_step(k, t, x)` updates the input, samples, and may stop the run (`Break`); then one
+/// integration step of `rhs(t, ·)`, the closed loop of the step starting at t. Reports the steps
+/// taken and whether `at_step` stopped the run early; a failure comes with its step's t and x.
+#[allow(clippy::type_complexity)]
+pub(crate) fn step_loop<const N: usize, I, S, E>(
+    integrator: &I,
+    h: S,
+    n_steps: usize,
+    x0: [S; N],
+    mut at_step: impl FnMut(usize, S, &[S; N]) -> Result<ControlFlow<()>, E>,
+    rhs: impl Fn(S, &[S; N]) -> Result<[S; N], E>,
+) -> Result<(usize, bool), (S, [S; N], E)>
+where
+    I: Integrator,
+    S: Scalar,
+    E: Copy + From<SimErrorKind>,
+{
+    let mut x = x0;
+    let mut k = 0usize;
+    loop {
+        let t = S::narrow(k as f64) * h;
+        match at_step(k, t, &x) {
+            Ok(ControlFlow::Continue(())) => {}
+            Ok(ControlFlow::Break(())) => return Ok((k, k < n_steps)),
+            Err(kind) => return Err((t, x, kind)),
+        }
+        if k == n_steps {
+            return Ok((k, false));
+        }
+        x = checked_step(integrator, |x: &[S; N]| rhs(t, x), &x, h).map_err(|kind| (t, x, kind))?;
+        k += 1;
+    }
+}
+
+/// One step of `integrator` over a right-hand side that may fail at a stage: the first stage
+/// failure (the later stages see NaN), else a non-finite component of the new state.
+fn checked_step<const N: usize, I, S, E, F>(integrator: &I, f: F, x: &[S; N], h: S) -> Result<[S; N], E>
+where
+    I: Integrator,
+    S: Scalar,
+    E: Copy + From<SimErrorKind>,
+    F: Fn(&[S; N]) -> Result<[S; N], E>,
+{
+    let failure: Cell<Option<E>> = Cell::new(None);
+    let next = integrator.step(
+        |x: &[S; N]| match f(x) {
+            Ok(dx) => dx,
+            Err(kind) => {
+                if failure.get().is_none() {
+                    failure.set(Some(kind));
+                }
+                [S::nan(); N]
+            }
+        },
+        x,
+        h,
+    );
+    if let Some(kind) = failure.get() {
+        return Err(kind);
+    }
+    match next.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(SimErrorKind::NonFiniteState { index }.into()),
+        None => Ok(next),
     }
 }
 
@@ -592,6 +663,8 @@ impl<const N: usize, S: Scalar> Settling<N, S> {
 
 #[cfg(feature = "std")]
 pub use self::trajectory::Trajectory;
+#[cfg(feature = "std")]
+pub(crate) use self::trajectory::{save_csv_with, write_time_and_state_header};
 
 #[cfg(feature = "std")]
 mod trajectory {
@@ -657,13 +730,7 @@ mod trajectory {
         /// Writes `t,x1,…,xN,u` rows with a header line. `names` overrides the state
         /// column names (it must then hold N names).
         pub fn write_csv<W: Write>(&self, mut w: W, names: Option<&[&str]>) -> io::Result<()> {
-            write!(w, "t")?;
-            for i in 0..N {
-                match names {
-                    Some(n) if n.len() == N => write!(w, ",{}", n[i])?,
-                    _ => write!(w, ",x{}", i + 1)?,
-                }
-            }
+            write_time_and_state_header(&mut w, N, names)?;
             writeln!(w, ",u")?;
             for s in &self.samples {
                 write!(w, "{:e}", s.t)?;
@@ -676,11 +743,31 @@ mod trajectory {
         }
         /// Writes the CSV to a file (see [`Self::write_csv`]).
         pub fn save_csv<P: AsRef<std::path::Path>>(&self, path: P, names: Option<&[&str]>) -> io::Result<()> {
-            let f = std::fs::File::create(path)?;
-            let mut w = io::BufWriter::new(f);
-            self.write_csv(&mut w, names)?;
-            w.flush()
+            save_csv_with(path, |w| self.write_csv(w, names))
         }
+    }
+
+    /// The start of a CSV header: `t`, then the `n` state columns, named by `names` if it holds
+    /// `n` names, else `x1,…,xn` (no line end: the caller's columns follow).
+    pub(crate) fn write_time_and_state_header<W: Write>(w: &mut W, n: usize, names: Option<&[&str]>) -> io::Result<()> {
+        write!(w, "t")?;
+        for i in 0..n {
+            match names {
+                Some(names) if names.len() == n => write!(w, ",{}", names[i])?,
+                _ => write!(w, ",x{}", i + 1)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// Creates the file at `path` and fills it with `write`, buffered.
+    pub(crate) fn save_csv_with<P: AsRef<std::path::Path>>(
+        path: P,
+        write: impl FnOnce(&mut io::BufWriter<std::fs::File>) -> io::Result<()>,
+    ) -> io::Result<()> {
+        let mut w = io::BufWriter::new(std::fs::File::create(path)?);
+        write(&mut w)?;
+        w.flush()
     }
 }
 

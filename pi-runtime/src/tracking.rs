@@ -57,7 +57,7 @@ use core::ops::ControlFlow;
 use crate::check::{derivative, fd_step, CheckError};
 use crate::integrate::Integrator;
 use crate::reference::Reference;
-use crate::simulate::{InputUpdate, Outcome, Sample, SimErrorKind, Simulation};
+use crate::simulate::{step_loop, InputLimiter, InputUpdate, Outcome, Sample, SimErrorKind, Simulation};
 use crate::{Plant, Tracker};
 
 /// One recorded instant of a tracking run.
@@ -134,18 +134,9 @@ impl<const N: usize> fmt::Display for TrackingError<N> {
 
 impl<const N: usize> core::error::Error for TrackingError<N> {}
 
-/// `ceil(r)` as a count, treating values within 1e-9 (relative) of an integer as that integer
-/// (`1.0 / 1e-4` is 10 000 steps, not 10 001): the step counting of [`Simulation`].
-fn round_up_count(r: f64) -> usize {
-    let n = libm::round(r);
-    let close = libm::fabs(r - n) <= 1e-9 * if n > 1.0 { n } else { 1.0 };
-    let n = if close { n } else { libm::ceil(r) };
-    if n >= 1.0 {
-        n as usize
-    } else if r > 0.0 {
-        1
-    } else {
-        0
+impl From<SimErrorKind> for TrackingErrorKind {
+    fn from(kind: SimErrorKind) -> Self {
+        TrackingErrorKind::Simulation(kind)
     }
 }
 
@@ -183,6 +174,13 @@ fn stage_offsets<I: Integrator>(integrator: &I, h: f64) -> Result<([f64; MAX_STA
 /// The callback sees every integration step (the simulation's `sample_every` applies to
 /// regulation runs only; a callback that wants fewer samples skips them itself).
 pub trait TrackingRun {
+    /// The integrator of the run (the trait is implemented by [`Simulation`] only).
+    #[doc(hidden)]
+    type Integrator: Integrator;
+    /// The configuration the run uses.
+    #[doc(hidden)]
+    fn simulation(&self) -> &Simulation<Self::Integrator>;
+
     /// Runs the tracking loop from `x0`, calling `on_sample` after every step; see
     /// [`Self::run_tracking_until`] for a callback that can stop the run.
     fn run_tracking<const N: usize, const K: usize, P, T, R, F>(
@@ -215,13 +213,78 @@ pub trait TrackingRun {
         tracker: &T,
         reference: &R,
         x0: [f64; N],
-        on_sample: F,
+        mut on_sample: F,
     ) -> Result<Outcome<N>, TrackingError<N>>
     where
         P: Plant<N> + ?Sized,
         T: Tracker<N, K> + ?Sized,
         R: Reference<K> + ?Sized,
-        F: FnMut(&TrackingSample<N, K>) -> ControlFlow<()>;
+        F: FnMut(&TrackingSample<N, K>) -> ControlFlow<()>,
+    {
+        let sim = self.simulation();
+        let fail = |t: f64, x: [f64; N], kind| Err(TrackingError { t, x, kind });
+        let sim_fail = |t: f64, x: [f64; N], kind| fail(t, x, TrackingErrorKind::Simulation(kind));
+        let integrator = sim.get_integrator();
+        // The checks and step counting of `Simulation::run_until`, sampling every step.
+        let config = |what| sim_fail(0.0, x0, SimErrorKind::InvalidConfig(what));
+        let (h, per_hold, n_steps) = match sim.schedule(sim.get_duration(), 1) {
+            Ok(s) => s,
+            Err(what) => return config(what),
+        };
+        let zoh = matches!(sim.get_input(), InputUpdate::ZeroOrderHold { .. });
+        let (offsets, stages) = match stage_offsets(integrator, h) {
+            Ok(o) => o,
+            Err(what) => return config(what),
+        };
+        if let Some(index) = x0.iter().position(|v| !v.is_finite()) {
+            return sim_fail(0.0, x0, SimErrorKind::NonFiniteState { index });
+        }
+        let limiter = InputLimiter::new(sim.get_saturation());
+        let reference_at = |t: f64| -> Result<[f64; K], TrackingErrorKind> {
+            let r = reference.at(t);
+            match r.iter().position(|v| !v.is_finite()) {
+                Some(order) => Err(TrackingErrorKind::NonFiniteReference { order, at: t }),
+                None => Ok(r),
+            }
+        };
+        let input = |x: &[f64; N], r: &[f64; K]| -> Result<f64, TrackingErrorKind> {
+            Ok(limiter.apply(tracker.try_track(x, r).map_err(SimErrorKind::Control)?)?)
+        };
+        let held = Cell::new(0.0);
+        let stage = Cell::new(0usize);
+        let mut last = Sample { t: 0.0, x: x0, u: 0.0 };
+        let at_step = |k: usize, t: f64, x: &[f64; N]| {
+            let r = reference_at(t)?;
+            // The input applied on [t, t + h) (every stage: the one of the first stage).
+            if !zoh || k % per_hold == 0 {
+                held.set(input(x, &r)?);
+            }
+            stage.set(0);
+            let sample = TrackingSample {
+                t,
+                x: *x,
+                u: held.get(),
+                r,
+            };
+            last = sample.sample();
+            Ok(on_sample(&sample))
+        };
+        let rhs = |t: f64, x: &[f64; N]| {
+            if zoh {
+                return Ok(plant.dynamics(x, held.get()));
+            }
+            let i = stage.get();
+            stage.set(i + 1);
+            let at = t + offsets[if i < stages { i } else { stages - 1 }];
+            reference_at(at)
+                .and_then(|r| input(x, &r))
+                .map(|u| plant.dynamics(x, u))
+        };
+        match step_loop(integrator, h, n_steps, x0, at_step, rhs) {
+            Ok((steps, stopped_early)) => Ok(limiter.outcome(last, steps, h, stopped_early)),
+            Err((t, x, kind)) => fail(t, x, kind),
+        }
+    }
 
     /// Runs the tracking loop and collects every sample into a [`TrackingTrajectory`].
     #[cfg(feature = "std")]
@@ -275,156 +338,10 @@ pub trait TrackingRun {
     }
 }
 
-/// Integrators are unit types; the run builds its own (`Simulation` keeps its integrator private).
-impl<I: Integrator + Default> TrackingRun for Simulation<I> {
-    fn run_tracking_until<const N: usize, const K: usize, P, T, R, F>(
-        &self,
-        plant: &P,
-        tracker: &T,
-        reference: &R,
-        x0: [f64; N],
-        mut on_sample: F,
-    ) -> Result<Outcome<N>, TrackingError<N>>
-    where
-        P: Plant<N> + ?Sized,
-        T: Tracker<N, K> + ?Sized,
-        R: Reference<K> + ?Sized,
-        F: FnMut(&TrackingSample<N, K>) -> ControlFlow<()>,
-    {
-        let fail = |t: f64, x: [f64; N], kind| Err(TrackingError { t, x, kind });
-        let sim_fail = |t: f64, x: [f64; N], kind| fail(t, x, TrackingErrorKind::Simulation(kind));
-        let integrator = I::default();
-        let (dt, duration, saturation) = (self.get_dt(), self.get_duration(), self.get_saturation());
-        // The checks and step counting of `Simulation::run_until`.
-        let config = |what| sim_fail(0.0, x0, SimErrorKind::InvalidConfig(what));
-        if !(dt.is_finite() && dt > 0.0) {
-            return config("dt must be finite and > 0");
-        }
-        if !(duration.is_finite() && duration >= 0.0) {
-            return config("duration must be finite and >= 0");
-        }
-        if let Some((lo, hi)) = saturation {
-            if !(lo <= hi) {
-                return config("saturation needs low <= high (and no NaN)");
-            }
-        }
-        let (h, per_hold, zoh) = match self.get_input() {
-            InputUpdate::EveryStage => (dt, 1usize, false),
-            InputUpdate::ZeroOrderHold { period } => {
-                if !(period.is_finite() && period > 0.0) {
-                    return config("the control period must be finite and > 0");
-                }
-                let k = round_up_count(period / dt);
-                (period / k as f64, k, true)
-            }
-        };
-        let n_steps = round_up_count(duration / h);
-        let (offsets, stages) = match stage_offsets(&integrator, h) {
-            Ok(o) => o,
-            Err(what) => return config(what),
-        };
-        if let Some(index) = x0.iter().position(|v| !v.is_finite()) {
-            return sim_fail(0.0, x0, SimErrorKind::NonFiniteState { index });
-        }
-        let peak = Cell::new(0.0f64);
-        let saturated = Cell::new(false);
-        let reference_at = |t: f64| -> Result<[f64; K], TrackingErrorKind> {
-            let r = reference.at(t);
-            match r.iter().position(|v| !v.is_finite()) {
-                Some(order) => Err(TrackingErrorKind::NonFiniteReference { order, at: t }),
-                None => Ok(r),
-            }
-        };
-        // The input law: try_track, finiteness check, saturation, bookkeeping.
-        let input = |x: &[f64; N], r: &[f64; K]| -> Result<f64, TrackingErrorKind> {
-            let u = tracker
-                .try_track(x, r)
-                .map_err(|e| TrackingErrorKind::Simulation(SimErrorKind::Control(e)))?;
-            if !u.is_finite() {
-                return Err(TrackingErrorKind::Simulation(SimErrorKind::NonFiniteInput { value: u }));
-            }
-            let u = match saturation {
-                Some((lo, hi)) if u < lo || u > hi => {
-                    saturated.set(true);
-                    if u < lo {
-                        lo
-                    } else {
-                        hi
-                    }
-                }
-                _ => u,
-            };
-            peak.set(peak.get().max(libm::fabs(u)));
-            Ok(u)
-        };
-        let mut x = x0;
-        let mut held = 0.0;
-        let mut stopped_early = false;
-        let mut last;
-        let mut k = 0usize;
-        loop {
-            let t = k as f64 * h;
-            let r = match reference_at(t) {
-                Ok(r) => r,
-                Err(kind) => return fail(t, x, kind),
-            };
-            // The input applied on [t, t + h) (every stage: the one of the first stage).
-            if !zoh || k % per_hold == 0 {
-                held = match input(&x, &r) {
-                    Ok(u) => u,
-                    Err(kind) => return fail(t, x, kind),
-                };
-            }
-            let sample = TrackingSample { t, x, u: held, r };
-            last = sample.sample();
-            if on_sample(&sample).is_break() {
-                stopped_early = k < n_steps;
-                break;
-            }
-            if k == n_steps {
-                break;
-            }
-            let failure: Cell<Option<TrackingErrorKind>> = Cell::new(None);
-            let stage = Cell::new(0usize);
-            let next = if zoh {
-                integrator.step(|x: &[f64; N]| plant.dynamics(x, held), &x, h)
-            } else {
-                integrator.step(
-                    |x: &[f64; N]| {
-                        let i = stage.get();
-                        stage.set(i + 1);
-                        let at = t + offsets[if i < stages { i } else { stages - 1 }];
-                        match reference_at(at).and_then(|r| input(x, &r)) {
-                            Ok(u) => plant.dynamics(x, u),
-                            Err(kind) => {
-                                if failure.get().is_none() {
-                                    failure.set(Some(kind));
-                                }
-                                [f64::NAN; N]
-                            }
-                        }
-                    },
-                    &x,
-                    h,
-                )
-            };
-            if let Some(kind) = failure.get() {
-                return fail(t, x, kind);
-            }
-            if let Some(index) = next.iter().position(|v| !v.is_finite()) {
-                return sim_fail(t, x, SimErrorKind::NonFiniteState { index });
-            }
-            x = next;
-            k += 1;
-        }
-        Ok(Outcome {
-            last,
-            steps: k,
-            step: h,
-            peak_abs_u: peak.get(),
-            saturated: saturated.get(),
-            stopped_early,
-        })
+impl<I: Integrator> TrackingRun for Simulation<I> {
+    type Integrator = I;
+    fn simulation(&self) -> &Simulation<I> {
+        self
     }
 }
 
@@ -713,6 +630,7 @@ pub use self::trajectory::TrackingTrajectory;
 #[cfg(feature = "std")]
 mod trajectory {
     use super::TrackingSample;
+    use crate::simulate::{save_csv_with, write_time_and_state_header};
     use std::io::{self, Write};
     use std::vec::Vec;
 
@@ -751,13 +669,7 @@ mod trajectory {
         /// Writes `t,x1,…,xN,u,r0,…,r{K−1},e` rows (e = x1 − r0) with a header line. `names`
         /// overrides the state column names (it must then hold N names).
         pub fn write_csv<W: Write>(&self, mut w: W, names: Option<&[&str]>) -> io::Result<()> {
-            write!(w, "t")?;
-            for i in 0..N {
-                match names {
-                    Some(n) if n.len() == N => write!(w, ",{}", n[i])?,
-                    _ => write!(w, ",x{}", i + 1)?,
-                }
-            }
+            write_time_and_state_header(&mut w, N, names)?;
             write!(w, ",u")?;
             for k in 0..K {
                 write!(w, ",r{k}")?;
@@ -774,10 +686,7 @@ mod trajectory {
         }
         /// Writes the CSV to a file (see [`Self::write_csv`]).
         pub fn save_csv<P: AsRef<std::path::Path>>(&self, path: P, names: Option<&[&str]>) -> io::Result<()> {
-            let f = std::fs::File::create(path)?;
-            let mut w = io::BufWriter::new(f);
-            self.write_csv(&mut w, names)?;
-            w.flush()
+            save_csv_with(path, |w| self.write_csv(w, names))
         }
     }
 }
