@@ -78,15 +78,9 @@ pub const DT: f64 = 1e-4;
 /// All runs over `duration`, checking ζ' = A(x)ζ every 200 steps (continuous-input runs only:
 /// under a hold the identity is not meant to hold).
 pub fn runs(duration: f64) -> Vec<TrackRun<3, 4>> {
-    cases()
-        .into_iter()
-        .map(|(label, alpha, x0, input)| {
-            let sys = system(alpha);
-            let zeta = |x: &[f64; 3], r: &[f64; 4]| sys.tracking_zeta(x, r);
-            let setup = (DT, duration, input);
-            common_tracking::theorem1_run(label, &sys, zeta, &reference(), x0, setup, (AFTER, TUBE), (20, 200))
-        })
-        .collect()
+    let zeta = |sys: &DcMotor, x: &[f64; 3], r: &[f64; 4]| sys.tracking_zeta(x, r);
+    let (window, strides) = ((AFTER, TUBE), (20, 200));
+    common_tracking::theorem1_runs(cases(), system, zeta, &reference(), (DT, duration), window, strides)
 }
 
 /// max |e| over the moves, t ∈ [0.5, 6] (the table's statistics start after them).

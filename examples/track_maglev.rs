@@ -84,15 +84,9 @@ pub const DT: f64 = 1e-3;
 /// All runs over `duration`, checking ζ' = A(x)ζ every 100 steps (continuous input only: under
 /// a hold the identity is not meant to hold).
 pub fn runs(duration: f64) -> Vec<TrackRun<3, 4>> {
-    cases()
-        .into_iter()
-        .map(|(label, alpha, x0, input)| {
-            let sys = system(alpha);
-            let zeta = |x: &[f64; 3], r: &[f64; 4]| sys.tracking_zeta(x, r);
-            let setup = (DT, duration, input);
-            common_tracking::theorem1_run(label, &sys, zeta, &reference(), x0, setup, (AFTER, TUBE), (10, 100))
-        })
-        .collect()
+    let zeta = |sys: &MagLev, x: &[f64; 3], r: &[f64; 4]| sys.tracking_zeta(x, r);
+    let (window, strides) = ((AFTER, TUBE), (10, 100));
+    common_tracking::theorem1_runs(cases(), system, zeta, &reference(), (DT, duration), window, strides)
 }
 
 /// min x3 over the recorded samples of a run (the domain needs x3 > 0).

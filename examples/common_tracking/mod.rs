@@ -131,6 +131,33 @@ where
     )
 }
 
+/// The Theorem 1 runs of the gallery `cases` (label, gains, initial state, input update), over
+/// `duration` with step `dt`: the system of each made by `system` from its gains, its ζ by
+/// `zeta` (the generated `tracking_zeta`), the rest as in [`theorem1_run`].
+pub fn theorem1_runs<const N: usize, const K: usize, const M: usize, S, R>(
+    cases: Vec<(String, [f64; M], [f64; N], InputUpdate)>,
+    system: impl Fn([f64; M]) -> S,
+    zeta: impl Fn(&S, &[f64; N], &[f64; K]) -> [f64; N],
+    reference: &R,
+    (dt, duration): (f64, f64),
+    window: (f64, f64),
+    strides: (usize, usize),
+) -> Vec<TrackRun<N, K>>
+where
+    S: PiSystem<N> + Tracker<N, K>,
+    R: Reference<K>,
+{
+    cases
+        .into_iter()
+        .map(|(label, alpha, x0, input)| {
+            let sys = system(alpha);
+            let setup = (dt, duration, input);
+            let sys_zeta = |x: &[f64; N], r: &[f64; K]| zeta(&sys, x, r);
+            theorem1_run(label, &sys, sys_zeta, reference, x0, setup, window, strides)
+        })
+        .collect()
+}
+
 /// The per-run table: label, x0, max |e| and RMS over t ≥ after, tube entry, peak |u|, the
 /// identity residual (`identity` names it), status.
 pub fn table<const N: usize, const K: usize>(runs: &[TrackRun<N, K>], identity: &str) -> String {
