@@ -26,6 +26,7 @@ pub mod common;
 #[path = "common_tracking/mod.rs"]
 pub mod common_tracking;
 
+use pi_runtime::plot::Axis;
 use pi_runtime::reference::Sine;
 use pi_runtime::simulate::Simulation;
 use pi_runtime::tracking::tracking_manifold_residual;
@@ -206,10 +207,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     common_tracking::plot(
         &path,
         "ST: Slotine's tracking example, x1d = sin t (nominal sweep, theta = 0 controller, printed law)",
-        "x1 and x1d",
+        Axis::new("x1 against x1d", "model units"),
         &shown,
         20.0,
         vec![],
+        common::input_axis(),
         Some((-10.0, 10.0)),
     )?;
     println!("\nwrote {}", path.display());

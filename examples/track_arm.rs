@@ -20,6 +20,7 @@ pub mod common_tracking;
 
 use core::f64::consts::FRAC_PI_2;
 
+use pi_runtime::plot::Axis;
 use pi_runtime::reference::{RestToRest, Sum};
 use pi_runtime::simulate::InputUpdate;
 
@@ -102,14 +103,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     let path = common::plot_path("track_arm");
-    let x3 = common_tracking::run_panel("x3 (current)", &runs, 8.0, |s| s.x[2]);
+    let current = Axis::new("x3: motor current", "A");
+    let x3 = common_tracking::run_panel(current, &runs, 8.0, |s| s.x[2]);
     common_tracking::plot(
         &path,
-        "E3 tracking: arm angle and reference, log10|e|, current, u",
-        "angle x1, r",
+        "E3 tracking: arm angle x1 against r, |e|, current, u",
+        Axis::new("x1: arm angle", "rad"),
         &runs,
         8.0,
         vec![x3],
+        common::input_axis(),
         None,
     )?;
     println!("wrote {}", path.display());

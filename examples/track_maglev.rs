@@ -109,14 +109,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let x_d: [f64; 3] = system([2.0; 3]).reference_state(&reference().at(4.0));
     println!("\ndesired state at t = 4 (mid-move): {}", common::vec_str(&x_d));
     let path = common::plot_path("track_maglev");
-    let flux = common_tracking::run_panel("x3 (flux^2)", &runs, 20.0, |s| s.x[2]);
+    let [position, _, flux_axis] = common::maglev_axes();
+    let flux = common_tracking::run_panel(flux_axis, &runs, 20.0, |s| s.x[2]);
     common_tracking::plot(
         &path,
-        "E2 tracking: ball position r and x1, log10|e|, flux, u",
-        "x1 and r",
+        "E2 tracking: ball position x1 against r, |e|, flux, u",
+        position,
         &runs,
         20.0,
         vec![flux],
+        common::input_axis(),
         None,
     )?;
     println!("wrote {}", path.display());

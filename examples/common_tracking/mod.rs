@@ -11,7 +11,9 @@ use pi_runtime::tracking::{
 };
 use pi_runtime::{PiSystem, Plant, Tracker};
 
-use super::common::{self, Panel};
+use pi_runtime::plot::{Axis, Curve, Figure, Panel as PlotPanel};
+
+use super::common;
 
 /// One tracking run: what was recorded, how well it tracked, and the identity check.
 pub struct TrackRun<const N: usize, const K: usize> {
@@ -212,44 +214,47 @@ pub fn series<const N: usize, const K: usize>(
         .collect()
 }
 
-/// log10 |e|, clamped below at 1e-16 so a zero error stays on the plot.
-pub fn log_error<const N: usize, const K: usize>(s: &TrackingSample<N, K>) -> f64 {
-    s.error().abs().max(1e-16).log10()
-}
-
-/// The standard tracking figure up to `t_max`: reference r0 (from the first run) and x1 of every
-/// run, log10|e|, then `extra` panels, then u (in `u_range`, if given: an initial spike would
-/// flatten the rest). Series `i + 1` of every panel is run `i` (the
-/// other panels start with an empty series for the reference), so colors agree across panels;
-/// `extra` panels should follow the same layout (see [`run_panel`]).
+/// The standard tracking figure up to `t_max`: the reference r0 (from the first run, dashed) and
+/// x1 of every run in `output`'s unit, |e| = |x1 − r0| on a log scale, then `extra` panels, then u
+/// (in `u_range`, if given: an initial spike would flatten the rest). A run keeps its colour in
+/// every panel (colours follow the labels), and the legend sits right of the panels.
 pub fn plot<const N: usize, const K: usize>(
     path: &std::path::Path,
     title: &str,
-    output: &str,
+    output: Axis,
     runs: &[TrackRun<N, K>],
     t_max: f64,
-    extra: Vec<Panel>,
+    extra: Vec<PlotPanel>,
+    input: Axis,
     u_range: Option<(f64, f64)>,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let mut tracked = vec![("reference r".to_string(), series(&runs[0], t_max, |s| s.r[0]))];
-    tracked.extend(runs.iter().map(|r| (r.label.clone(), series(r, t_max, |s| s.x[0]))));
-    let mut panels: Vec<Panel> = vec![(output.to_string(), tracked).into()];
-    panels.push(run_panel("log10 |e|", runs, t_max, log_error));
-    panels.extend(extra);
-    let mut inputs = run_panel("u", runs, t_max, |s| s.u);
-    inputs.y_range = u_range;
-    panels.push(inputs);
-    common::plot_panels(path, title, &panels, 200)
+    let error_axis = Axis::new("|e| = |x1 - r|", output.unit.clone());
+    let mut tracked = PlotPanel::new(output).curve(Curve::new("reference r", series(&runs[0], t_max, |s| s.r[0])).dashed());
+    for r in runs {
+        tracked = tracked.curve(Curve::new(r.label.clone(), series(r, t_max, |s| s.x[0])));
+    }
+    // Exact zeros (a run started on the reference) are drawn on the panel's lower edge.
+    let error = runs.iter().fold(PlotPanel::log(error_axis), |panel, r| {
+        panel.curve(Curve::new(r.label.clone(), series(r, t_max, |s| s.error().abs())))
+    });
+    let mut figure = Figure::new(title).time_range(0.0, t_max).size(960, 190).panel(tracked).panel(error.floor(1e-16));
+    for panel in extra {
+        figure = figure.panel(panel);
+    }
+    let mut inputs = run_panel(input, runs, t_max, |s| s.u);
+    if let Some((lo, hi)) = u_range {
+        inputs = inputs.range(lo, hi);
+    }
+    figure.panel(inputs).write_svg(path)?;
+    Ok(())
 }
 
-/// A panel with one curve `f` per run, after an empty reference slot (see [`plot`]).
+/// A panel with one curve `f` per run, against time up to `t_max`.
 pub fn run_panel<const N: usize, const K: usize>(
-    label: &str,
+    axis: Axis,
     runs: &[TrackRun<N, K>],
     t_max: f64,
     f: impl Fn(&TrackingSample<N, K>) -> f64,
-) -> Panel {
-    let mut curves = vec![(String::new(), Vec::new())];
-    curves.extend(runs.iter().map(|r| (r.label.clone(), series(r, t_max, &f))));
-    (label.to_string(), curves).into()
+) -> PlotPanel {
+    runs.iter().fold(PlotPanel::new(axis), |panel, r| panel.curve(Curve::new(r.label.clone(), series(r, t_max, &f))))
 }
