@@ -30,6 +30,8 @@ fn main() {
     let ff2 = Sepulchre {};
     let states: Vec<[f64; 3]> = (0..1000).map(|i| [0.001 * i as f64, -0.002 * i as f64, 1.0 + 0.3 * i as f64]).collect();
     let singular = [0.0, 0.0, 0.0];
+    // The staged laws, built before counting (as a firmware loop builds them once).
+    let (p_law, st_law) = (p.law(), st.law());
     let mut sink = 0.0;
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     for x in &states {
@@ -42,6 +44,9 @@ fn main() {
         sink += std::hint::black_box(p.try_track(std::hint::black_box(&singular), &r)).unwrap_or(1.0);
         sink += std::hint::black_box(st.track(std::hint::black_box(x), std::hint::black_box(&[0.5, 0.1, -0.1])));
         sink += std::hint::black_box(st.try_track(std::hint::black_box(x), &[0.5, 0.1, -0.1])).unwrap_or(0.0);
+        sink += std::hint::black_box(p_law.track(std::hint::black_box(x), std::hint::black_box(&r)));
+        sink += std::hint::black_box(p_law.try_track(std::hint::black_box(&singular), &r)).unwrap_or(1.0);
+        sink += std::hint::black_box(st_law.try_track(std::hint::black_box(x), &[0.5, 0.1, -0.1])).unwrap_or(0.0);
         // The chain (singular at x1 = 0, as `singular` is) and the damping design.
         sink += std::hint::black_box(w2b.try_control(std::hint::black_box(x))).unwrap_or(0.0);
         sink += std::hint::black_box(w2b.try_control(std::hint::black_box(&singular))).unwrap_or(1.0);
@@ -54,5 +59,5 @@ fn main() {
     let v = std::hint::black_box(vec![1u8; 16]);
     assert!(ALLOCATIONS.load(Ordering::SeqCst) > after, "the counting allocator saw no allocation");
     drop(v);
-    println!("no_alloc: 11000 calls of control/try_control/track/try_track, 0 allocations");
+    println!("no_alloc: 14000 calls of control/try_control/track/try_track (plant and staged law), 0 allocations");
 }

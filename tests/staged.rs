@@ -1,5 +1,6 @@
 //! The staged law `plant.law()` against the plant's own `control` and `try_control`, for E1–E3,
-//! M1–M7 (`pi_control::paper`) and the 7-state system of tests/theorem1.rs.
+//! M1–M7 (`pi_control::paper`) and the 7-state system of tests/theorem1.rs, and its `track` and
+//! `try_track` against the plant's for the trackers E1–E3 and ST (`SlotineTracking`).
 //!
 //! Tolerance. Staging regroups the same real arithmetic (parameter-only parts precomputed, like
 //! terms of the state collected over precomputed coefficients, `x/m` as `x·(1/m)`), so the two
@@ -9,9 +10,11 @@
 //! (`a_law_from_other_parameters_is_detected`), so the check sees errors far below any that
 //! matters for control.
 
-use pi_control::paper::{DcMotor, Exa2, MagLev, Slotine, Wheel, M1, M2, M3, M4, M7};
+use pi_control::paper::{DcMotor, Exa2, MagLev, Slotine, SlotineTracking, Wheel, M1, M2, M3, M4, M7};
+use pi_runtime::reference::Sine;
 use pi_runtime::simulate::Simulation;
-use pi_runtime::{pi_system, ControlError, Controller};
+use pi_runtime::tracking::TrackingRun;
+use pi_runtime::{pi_system, ControlError, Controller, Tracker};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -65,18 +68,23 @@ fn errors_agree<const N: usize>(name: &str, plant: &impl Controller<N>, law: &im
     for x in xs {
         match (plant.try_control(x), law.try_control(x)) {
             (Ok(u), Ok(v)) => assert!((u - v).abs() <= TOLERANCE * u.abs().max(1.0), "{name} at {x:?}: {u} vs {v}"),
-            (Err(e), Err(f)) => {
-                assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&f), "{name} at {x:?}: {e:?} vs {f:?}");
-                if let (
-                    ControlError::SingularCoupling { equation: a, .. },
-                    ControlError::SingularCoupling { equation: b, .. },
-                ) = (e, f)
-                {
-                    assert_eq!(a, b, "{name} at {x:?}");
-                }
-            }
+            (Err(e), Err(f)) => same_error(&format!("{name} at {x:?}"), e, f),
             (p, l) => panic!("{name} at {x:?}: plant {p:?}, staged {l:?}"),
         }
+    }
+}
+
+/// The plant's error `e` and the staged law's `f` are the same variant, at the same equation or
+/// state index.
+fn same_error(at: &str, e: ControlError, f: ControlError) {
+    assert_eq!(std::mem::discriminant(&e), std::mem::discriminant(&f), "{at}: {e:?} vs {f:?}");
+    match (e, f) {
+        (ControlError::SingularCoupling { equation: a, .. }, ControlError::SingularCoupling { equation: b, .. })
+        | (ControlError::NonFiniteState { index: a }, ControlError::NonFiniteState { index: b })
+        | (ControlError::NonPositiveGain { index: a, .. }, ControlError::NonPositiveGain { index: b, .. }) => {
+            assert_eq!(a, b, "{at}: {e:?} vs {f:?}")
+        }
+        _ => {}
     }
 }
 
@@ -202,4 +210,142 @@ fn the_law_is_a_copy_controller_for_simulation() {
         assert!((a[i] - b[i]).abs() <= 1e-9, "{a:?} vs {b:?}");
     }
     assert!(a.iter().all(|v| v.abs() < 1e-3), "did not converge: {a:?}");
+}
+
+/// (largest |a(x, r) − b(x, r)|, largest |b(x, r)|) over the pairs; both laws finite everywhere.
+fn track_gap<const N: usize, const K: usize>(
+    a: &impl Tracker<N, K>,
+    b: &impl Tracker<N, K>,
+    pairs: &[([f64; N], [f64; K])],
+) -> (f64, f64) {
+    pairs.iter().fold((0.0f64, 0.0f64), |(gap, scale), (x, r)| {
+        let (u, v) = (a.track(x, r), b.track(x, r));
+        assert!(u.is_finite() && v.is_finite(), "non-finite tracking law at {x:?}, {r:?}: {u} vs {v}");
+        (gap.max((u - v).abs()), scale.max(v.abs()))
+    })
+}
+
+/// `track` agrees as `agree` does, and `try_track` errors as `errors_agree` does, over random
+/// (x, r) plus bad states and bad reference values.
+fn tracks_agree<const N: usize, const K: usize>(
+    name: &str,
+    plant: &impl Tracker<N, K>,
+    law: &impl Tracker<N, K>,
+    pairs: &[([f64; N], [f64; K])],
+    singular: &[([f64; N], [f64; K])],
+) {
+    let (gap, scale) = track_gap(law, plant, pairs);
+    assert!(scale > 0.0, "{name}: the tracking law is zero on the whole sample");
+    eprintln!("{name}: max |staged track − unstaged track| / max |u| = {:.1e}", gap / scale);
+    assert!(gap <= TOLERANCE * scale, "{name}: staged − unstaged = {gap:e}, over {TOLERANCE:e} · max|u| = {scale:e}");
+
+    let mut checked = pairs.to_vec();
+    checked.extend_from_slice(singular);
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        for i in 0..N {
+            let (mut x, r) = pairs[i];
+            x[i] = bad;
+            checked.push((x, r));
+        }
+        for k in 0..K {
+            let (x, mut r) = pairs[k];
+            r[k] = bad;
+            checked.push((x, r));
+        }
+    }
+    for (x, r) in &checked {
+        match (plant.try_track(x, r), law.try_track(x, r)) {
+            (Ok(u), Ok(v)) => assert!((u - v).abs() <= TOLERANCE * scale.max(1.0), "{name} at {x:?}, {r:?}: {u} vs {v}"),
+            (Err(e), Err(f)) => same_error(&format!("{name} at {x:?}, {r:?}"), e, f),
+            (p, l) => panic!("{name} at {x:?}, {r:?}: plant {p:?}, staged {l:?}"),
+        }
+    }
+}
+
+/// `SAMPLES` random (x, r): x in the box [low, high], every reference value in ±`reference`.
+fn pairs<const N: usize, const K: usize>(
+    seed: u64,
+    low: [f64; N],
+    high: [f64; N],
+    reference: f64,
+) -> Vec<([f64; N], [f64; K])> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    (0..SAMPLES)
+        .map(|_| {
+            let x = core::array::from_fn(|i| rng.random_range(low[i]..high[i]));
+            let r = core::array::from_fn(|_| rng.random_range(-reference..reference));
+            (x, r)
+        })
+        .collect()
+}
+
+#[test]
+fn tracking_examples_staged_equal_unstaged() {
+    let e1 = Exa2::paper();
+    tracks_agree::<3, 4>("E1 track", &e1, &e1.law(), &pairs(21, [-1.5; 3], [1.5; 3], 1.5), &[]);
+
+    for alpha in [[2.0; 3], [3.0, 5.0, 7.0]] {
+        let e2 = MagLev { alpha, ..MagLev::paper() };
+        let sample = pairs(22, [-0.5, -0.5, 50.0], [0.5, 0.5, 200.0], 0.5);
+        // λ = 2√x3 vanishes at x3 = 0 and is NaN below.
+        let singular = [([0.1, 0.2, 0.0], [0.1; 4]), ([0.1, 0.2, -1.0], [0.1; 4]), ([0.0, 0.0, 1e-20], [0.0; 4])];
+        tracks_agree::<3, 4>("E2 track", &e2, &e2.law(), &sample, &singular);
+    }
+
+    for alpha in [[4.0, 6.0, 8.0], [20.0; 3]] {
+        let e3 = DcMotor::paper(alpha);
+        tracks_agree::<3, 4>("E3 track", &e3, &e3.law(), &pairs(23, [-2.0; 3], [2.0; 3], 2.0), &[]);
+    }
+
+    for a1 in [10.0, 100.0] {
+        let st = SlotineTracking::paper(a1);
+        tracks_agree::<3, 3>("ST track", &st, &st.law(), &pairs(24, [-1.5; 3], [1.5; 3], 1.5), &[]);
+    }
+}
+
+#[test]
+fn bad_gains_are_refused_by_the_staged_track_as_by_the_plant() {
+    let e2 = MagLev { alpha: [2.0, -1.0, 2.0], ..MagLev::paper() };
+    let (x, r) = ([0.1, 0.2, 100.0], [0.1; 4]);
+    assert!(matches!(e2.try_track(&x, &r), Err(ControlError::NonPositiveGain { index: 1, .. })));
+    assert!(matches!(e2.law().try_track(&x, &r), Err(ControlError::NonPositiveGain { index: 1, .. })));
+    let st = SlotineTracking { alpha: 0.0, ..SlotineTracking::paper(10.0) };
+    let (x, r) = ([0.1, 0.2, 0.3], [0.1; 3]);
+    assert!(matches!(st.try_track(&x, &r), Err(ControlError::NonPositiveGain { index: 0, .. })));
+    assert!(matches!(st.law().try_track(&x, &r), Err(ControlError::NonPositiveGain { index: 0, .. })));
+}
+
+#[test]
+fn a_tracking_law_from_other_parameters_is_detected() {
+    // The companion of `tracks_agree`: a tracking law one part in 10⁹ off must fail it.
+    let e2 = MagLev::paper();
+    let off = MagLev { m_b: e2.m_b * (1.0 + 1e-9), ..e2 };
+    let sample: Vec<([f64; 3], [f64; 4])> = pairs(22, [-0.5, -0.5, 50.0], [0.5, 0.5, 200.0], 0.5);
+    let (difference, scale) = track_gap(&off.law(), &e2, &sample);
+    assert!(difference > TOLERANCE * scale, "a wrong tracking law passed: {difference:e} vs {scale:e}");
+    let result = std::panic::catch_unwind(|| tracks_agree("E2 with m_b off", &e2, &off.law(), &sample, &[]));
+    assert!(result.is_err());
+
+    let st = SlotineTracking::paper(10.0);
+    let off = SlotineTracking { theta_c: st.theta_c * (1.0 + 1e-9), ..st };
+    let sample: Vec<([f64; 3], [f64; 3])> = pairs(24, [-1.5; 3], [1.5; 3], 1.5);
+    let (difference, scale) = track_gap(&off.law(), &st, &sample);
+    assert!(difference > TOLERANCE * scale, "a wrong tracking law passed: {difference:e} vs {scale:e}");
+}
+
+#[test]
+fn the_law_is_a_tracker_for_tracking_runs() {
+    let e3 = DcMotor::paper([20.0; 3]);
+    let law = e3.law();
+    let reference = Sine::new(0.5, 1.0, 0.0, 0.0);
+    let sim = Simulation::new().dt(1e-4).duration(2.0);
+    let staged = sim.run_tracking(&e3, &law, &reference, [0.5, 0.0, 0.0], |_| {}).expect("staged tracking run");
+    let unstaged = sim.run_tracking(&e3, &e3, &reference, [0.5, 0.0, 0.0], |_| {}).expect("unstaged tracking run");
+    let (a, b) = (staged.last.x, unstaged.last.x);
+    for i in 0..3 {
+        assert!((a[i] - b[i]).abs() <= 1e-9, "{a:?} vs {b:?}");
+    }
+    // x1 follows r = 0.5 sin t: at t = 2 the error has decayed far below the reference's size.
+    let error = a[0] - 0.5 * 2.0f64.sin();
+    assert!(error.abs() < 1e-3, "did not track: x1 − r = {error:e}");
 }

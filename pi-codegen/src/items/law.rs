@@ -9,7 +9,7 @@ use super::state_checks;
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, static_field, straight_line, straight_line_staged};
 use crate::model::{Model, Scalar};
-use crate::stage::{stage, Level};
+use crate::stage::{stage, Level, Staged};
 
 /// A value the law divides by, checked by `try_control` (in this order, after the state).
 #[derive(Clone, Copy)]
@@ -20,6 +20,16 @@ pub enum Singular {
     InputGain,
     /// L_gΦ of the manifold design: `ControlError::SingularManifoldGain`.
     ManifoldGain,
+}
+
+/// The tracking law of a system with a reference, staged with its control law.
+pub struct TrackLaw {
+    /// u(x, r) in the DAG.
+    pub control: NodeId,
+    /// The values the plant's `try_track` checks, in its order.
+    pub singular: Vec<(NodeId, Singular)>,
+    /// K, the number of reference values `track` takes.
+    pub values: usize,
 }
 
 /// The staged-law items of one system.
@@ -37,24 +47,37 @@ pub fn law_name(model: &Model) -> Ident {
     format_ident!("{}Law", model.item.ident)
 }
 
-/// Stages `control` (and the singular values `singular` that `try_control` checks).
+/// Stages `control` (and the singular values `singular` that `try_control` checks), and with it
+/// `track`'s law, if any, for `track` and `try_track` (and, f64, the `Tracker` impl).
 /// `gain_checks` are the plant's checks of its gains or rates (`items::gain_checks`, written
 /// against `self`): `law()` runs them once and the staged `try_control` returns their error, so
 /// it refuses exactly where the plant's does.
-pub fn law(g: &Graph, model: &Model, control: NodeId, singular: &[(NodeId, Singular)], gain_checks: &TokenStream) -> Law {
+pub fn law(
+    g: &Graph,
+    model: &Model,
+    control: NodeId,
+    singular: &[(NodeId, Singular)],
+    gain_checks: &TokenStream,
+    track: Option<TrackLaw>,
+) -> Law {
     let name = &model.item.ident;
     let law_name = law_name(model);
     let vis = &model.item.vis;
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
 
+    // Control and tracking are staged together, so both read one set of precomputed fields.
     let mut roots: Vec<NodeId> = singular.iter().map(|(r, _)| *r).collect();
     roots.push(control);
+    if let Some(track) = &track {
+        roots.extend(track.singular.iter().map(|(r, _)| *r));
+        roots.push(track.control);
+    }
     // Collection is meant to save work over the plain split, but its local rules can lose on
     // deep shared DAGs (chain-n: +4 %); keep whichever emits the least (ties to collection).
     // `Level::Cancel` is skipped: it never beat both on the benchmark systems, and every level
     // costs one more emission of the law at compile time.
-    let ops = |staged: &crate::stage::Staged| straight_line_staged(&staged.graph, model, &staged.roots, staged.base).2;
+    let ops = |staged: &Staged| straight_line_staged(&staged.graph, model, &staged.roots, staged.base).2;
     let mut staged = stage(g, model, &roots, Level::Collect);
     let least = ops(&staged);
     let split = stage(g, model, &roots, Level::Split);
@@ -94,49 +117,12 @@ pub fn law(g: &Graph, model: &Model, control: NodeId, singular: &[(NodeId, Singu
         }
     };
 
-    // control: the per-call part only.
-    let control_root = staged.roots[singular.len()];
-    let (statements, values, control_ops) = straight_line_staged(&staged.graph, model, &[control_root], staged.base);
-    let u = &values[0];
-    let control_body = quote!({ #(#statements)* #u });
-
-    // try_control: the same checks, in the same order, as the plant's.
-    let (statements, values, _) = straight_line_staged(&staged.graph, model, &staged.roots, staged.base);
-    let (checked, u) = values.split_at(singular.len());
-    let u = &u[0];
-    let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
-        let error = match kind {
-            Singular::Coupling(m) => {
-                let m = Literal::usize_unsuffixed(*m);
-                quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
-            }
-            Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
-            Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
-        };
-        quote! {
-            if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
-                return ::core::result::Result::Err(#error);
-            }
-        }
+    let (control_body, try_control_body, control_ops) = per_call(&staged, model, 0, singular);
+    let track = track.map(|track| {
+        let offset = singular.len() + 1;
+        let (body, try_body, _) = per_call(&staged, model, offset, &track.singular);
+        (Literal::usize_unsuffixed(track.values), body, try_body)
     });
-    let state_checks = state_checks(model.n());
-    let nan = literal(model.scalar, f64::NAN);
-    let try_control_body = quote! {{
-        if let ::core::option::Option::Some(error) = self.gain_error {
-            return ::core::result::Result::Err(error);
-        }
-        #state_checks
-        #(#statements)*
-        #(#checks)*
-        // A parameter-only divisor that vanished makes the unstaged law non-finite even where
-        // staging cancelled the division.
-        if #u.is_finite() && self.regular {
-            ::core::result::Result::Ok(#u)
-        } else {
-            let value = if self.regular { #u } else { #nan };
-            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
-        }
-    }};
 
     let struct_doc = format!(
         "The staged control law of [`{name}`], from [`{name}::law`]: the values that depend only on \
@@ -145,16 +131,43 @@ pub fn law(g: &Graph, model: &Model, control: NodeId, singular: &[(NodeId, Singu
     );
     let controller = match model.scalar {
         Scalar::F32 => quote!(),
-        Scalar::F64 => quote! {
-            #[automatically_derived]
-            impl ::pi_runtime::Controller<#n> for #law_name {
-                #[inline]
-                fn control(&self, x: &[f64; #n]) -> f64 { #law_name::control(self, x) }
-                #[inline]
-                fn try_control(&self, x: &[f64; #n]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
+        Scalar::F64 => {
+            let tracker = track.as_ref().map(|(k, _, _)| {
+                quote! {
+                    #[automatically_derived]
+                    impl ::pi_runtime::Tracker<#n, #k> for #law_name {
+                        #[inline]
+                        fn track(&self, x: &[f64; #n], r: &[f64; #k]) -> f64 { #law_name::track(self, x, r) }
+                        #[inline]
+                        fn try_track(&self, x: &[f64; #n], r: &[f64; #k]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #law_name::try_track(self, x, r) }
+                    }
+                }
+            });
+            quote! {
+                #[automatically_derived]
+                impl ::pi_runtime::Controller<#n> for #law_name {
+                    #[inline]
+                    fn control(&self, x: &[f64; #n]) -> f64 { #law_name::control(self, x) }
+                    #[inline]
+                    fn try_control(&self, x: &[f64; #n]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
+                }
+                #tracker
             }
-        },
+        }
     };
+    let track_methods = track.map(|(k, track_body, try_track_body)| {
+        quote! {
+            /// The tracking law u(x, r), as the plant's `track`, over the same precomputed values
+            /// (the reference values `r` are per-call inputs).
+            #[inline]
+            pub fn track(&self, x: &[#s; #n], r: &[#s; #k]) -> #s #track_body
+
+            /// The tracking law, checked as the plant's `try_track`: the same errors, in the same
+            /// order, as [`try_control`](Self::try_control), for the tracking law's values.
+            #[inline]
+            pub fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_track_body
+        }
+    });
     let items = quote! {
         #[doc = #struct_doc]
         #[derive(Clone, Copy, Debug, PartialEq)]
@@ -179,9 +192,65 @@ pub fn law(g: &Graph, model: &Model, control: NodeId, singular: &[(NodeId, Singu
             /// or for a non-finite result.
             #[inline]
             pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
+
+            #track_methods
         }
 
         #controller
     };
     Law { method, items, control_ops }
+}
+
+/// The bodies of the per-call law at `staged.roots[offset..]` (its `singular` values, then u),
+/// unchecked and checked as the plant's `try_control`/`try_track`, and the unchecked op count.
+fn per_call(
+    staged: &Staged,
+    model: &Model,
+    offset: usize,
+    singular: &[(NodeId, Singular)],
+) -> (TokenStream, TokenStream, usize) {
+    let u_root = staged.roots[offset + singular.len()];
+    let (statements, values, ops) = straight_line_staged(&staged.graph, model, &[u_root], staged.base);
+    let u = &values[0];
+    let body = quote!({ #(#statements)* #u });
+
+    // The same checks, in the same order, as the plant's.
+    let roots = &staged.roots[offset..=offset + singular.len()];
+    let (statements, values, _) = straight_line_staged(&staged.graph, model, roots, staged.base);
+    let (checked, u) = values.split_at(singular.len());
+    let u = &u[0];
+    let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
+        let error = match kind {
+            Singular::Coupling(m) => {
+                let m = Literal::usize_unsuffixed(*m);
+                quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
+            }
+            Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
+            Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
+        };
+        quote! {
+            if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
+                return ::core::result::Result::Err(#error);
+            }
+        }
+    });
+    let state_checks = state_checks(model.n());
+    let nan = literal(model.scalar, f64::NAN);
+    let try_body = quote! {{
+        if let ::core::option::Option::Some(error) = self.gain_error {
+            return ::core::result::Result::Err(error);
+        }
+        #state_checks
+        #(#statements)*
+        #(#checks)*
+        // A parameter-only divisor that vanished makes the unstaged law non-finite even where
+        // staging cancelled the division.
+        if #u.is_finite() && self.regular {
+            ::core::result::Result::Ok(#u)
+        } else {
+            let value = if self.regular { #u } else { #nan };
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
+        }
+    }};
+    (body, try_body, ops)
 }

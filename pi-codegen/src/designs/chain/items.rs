@@ -10,6 +10,7 @@ use crate::dag::Graph;
 use crate::derivation::write;
 use crate::designs::manifold::items::{manifold_system_impl, metric_body, try_control_body};
 use crate::emit::{literal, straight_line};
+use crate::items::law::{law as staged_law, Singular, TrackLaw};
 use crate::items::{
     affine_dynamics, assemble, body, gain_checks, track_items, value_body, Common, Emitted, Track, Tracked,
 };
@@ -97,7 +98,10 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     let output_doc = format!("The passive output of the last step, y = `{last}(x) = {}`.", show(law.psi[r - 1]));
     let storage_doc = format!("The storage function of the last step, S(x) = ½ {last}(x)²; under `control`, S' = −α_{r} S.");
     let derivation = write(g, symbols, &super::steps::steps(model, &rate.to_string(), laws));
-    let staged = crate::items::law::law(g, model, law.control, &[(law.lie_g, crate::items::law::Singular::ManifoldGain)], &rate_checks);
+    let values = model.reference.as_ref().map_or(1, |r| r.values);
+    let singular = |lie_g| vec![(lie_g, Singular::ManifoldGain)];
+    let track = laws.tracking.as_ref().map(|t| TrackLaw { control: t.control, singular: singular(t.lie_g), values });
+    let staged = staged_law(g, model, law.control, &[(law.lie_g, Singular::ManifoldGain)], &rate_checks, track);
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law: staged };
     let methods = quote! {
         /// R, the relative degree of Ψ_1: the number of manifolds in the chain.

@@ -58,7 +58,7 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
     );
 
     let derivation = write(g, &model.symbols, &super::steps::steps(model, law));
-    let staged = crate::items::law::law(g, model, law.control, &[], &quote::quote!());
+    let staged = crate::items::law::law(g, model, law.control, &[], &quote::quote!(), None);
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law: staged };
     let methods = quote! {
         #[doc = #storage_doc]

@@ -7,7 +7,7 @@ use syn::Ident;
 
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
-use crate::items::law::{law as staged_law, Singular};
+use crate::items::law::{law as staged_law, Singular, TrackLaw};
 use crate::emit::{literal, straight_line};
 use crate::items::{
     affine_dynamics, assemble, body, gain_checks, state_checks, track_items, value_body, Common, Emitted, Track, Tracked,
@@ -69,7 +69,10 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         None => (quote!(), quote!(), None),
     };
     let derivation = write(g, symbols, &super::steps::steps(model, &rate, laws));
-    let staged = staged_law(g, model, law.control, &[(law.lie_g, Singular::ManifoldGain)], &rate_check);
+    let values = model.reference.as_ref().map_or(2, |r| r.values);
+    let singular = |lie_g| vec![(lie_g, Singular::ManifoldGain)];
+    let track = laws.tracking.as_ref().map(|t| TrackLaw { control: t.control, singular: singular(t.lie_g), values });
+    let staged = staged_law(g, model, law.control, &[(law.lie_g, Singular::ManifoldGain)], &rate_check, track);
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law: staged };
     let methods = quote! {
         #[doc = #manifold_doc]

@@ -7,7 +7,7 @@ use syn::Ident;
 use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
-use crate::items::law::{law, Singular};
+use crate::items::law::{law, Singular, TrackLaw};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Track, Tracked};
 use crate::model::Model;
@@ -114,7 +114,11 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let mut singular: Vec<(NodeId, Singular)> =
         sf.theta.iter().enumerate().map(|(m, &theta)| (theta, Singular::Coupling(m + 1))).collect();
     singular.push((sf.lambda, Singular::InputGain));
-    let law = law(g, model, t1.control, &singular, &gain_checks);
+    // The plant's `try_track` checks the same ϑ_m and λ as `try_control` (they depend on x only).
+    let values = model.reference.as_ref().map_or(n + 1, |r| r.values);
+    let track =
+        laws.tracking.as_ref().map(|tracking| TrackLaw { control: tracking.control, singular: singular.clone(), values });
+    let law = law(g, model, t1.control, &singular, &gain_checks, track);
     let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, &gain_checks, sf, tracking));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
