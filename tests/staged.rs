@@ -11,6 +11,7 @@
 //! matters for control.
 
 use pi_control::paper::{DcMotor, Exa2, MagLev, Slotine, SlotineTracking, Wheel, M1, M2, M3, M4, M7};
+use pi_runtime::check::{certify, certify_with, CertifyOptions};
 use pi_runtime::reference::Sine;
 use pi_runtime::simulate::Simulation;
 use pi_runtime::tracking::TrackingRun;
@@ -348,4 +349,25 @@ fn the_law_is_a_tracker_for_tracking_runs() {
     // x1 follows r = 0.5 sin t: at t = 2 the error has decayed far below the reference's size.
     let error = a[0] - 0.5 * 2.0f64.sin();
     assert!(error.abs() < 1e-3, "did not track: x1 − r = {error:e}");
+}
+
+#[test]
+fn the_staged_e2_law_certifies_as_the_plant_does() {
+    let e2 = MagLev::paper();
+    let options = CertifyOptions::new([-0.3, -1.0, 60.0], [0.3, 1.0, 150.0])
+        .grid(3)
+        .simulation(Simulation::new().dt(1e-3).duration(30.0));
+    let staged = certify_with(&e2, &e2.law(), &options);
+    assert!(staged.is_certified(), "{staged}");
+    let unstaged = certify(&e2, &options);
+    assert!(unstaged.is_certified(), "{unstaged}");
+    assert_eq!(staged.sweep.converged, unstaged.sweep.converged);
+    assert!(staged.zeta.max < staged.zeta_tolerance, "{}", staged.zeta.max);
+    eprintln!("E2 certify: zeta residual staged {:.1e}, unstaged {:.1e}", staged.zeta.max, unstaged.zeta.max);
+
+    // The companion: the law of other gains is a different closed loop, so the check of the
+    // system's design (−α_m/2 matched, ζ' = A(x)ζ) must refuse it.
+    let other = MagLev { alpha: [3.0, 5.0, 7.0], ..e2 };
+    let wrong = certify_with(&e2, &other.law(), &options);
+    assert!(!wrong.is_certified(), "a law of other gains was certified: {wrong}");
 }

@@ -742,8 +742,18 @@ where
     T: Scalar,
     S: PiSystem<N, T> + ?Sized,
 {
+    zeta_residual_under(system, system, x)
+}
+
+/// [`zeta_residual`] with the input from `controller` instead of the system's own law.
+fn zeta_residual_under<const N: usize, T, S, C>(system: &S, controller: &C, x: &[T; N]) -> Result<f64, CheckError>
+where
+    T: Scalar,
+    S: PiSystem<N, T> + ?Sized,
+    C: Controller<N, T> + ?Sized,
+{
     let xw = widen(x);
-    let f = closed_loop_f64(system, system, &xw)?;
+    let f = closed_loop_f64(system, controller, &xw)?;
     let a = widen_matrix(&system.zeta_matrix(x));
     let z = widen(&system.zeta(x));
     let az: [f64; N] = core::array::from_fn(|i| (0..N).map(|j| a[i][j] * z[j]).sum());
@@ -1183,9 +1193,28 @@ where
     I: Integrator,
     Const<N>: Spectrum<N>,
 {
+    certify_with(system, system, options)
+}
+
+/// [`certify`] with the input from a separate `controller`, e.g. the staged law
+/// `system.law()`: `system` supplies the plant and the design's objects (x*, ζ, A(x)), and every
+/// closed-loop quantity (u*, the linearisation, ζ' along the flow, the sweep) uses `controller`.
+/// So the certificate says whether `controller` realises the system's design.
+pub fn certify_with<const N: usize, T, S, C, I>(
+    system: &S,
+    controller: &C,
+    options: &CertifyOptions<N, I, T>,
+) -> Certificate<N>
+where
+    T: Scalar,
+    S: PiSystem<N, T> + ?Sized,
+    C: Controller<N, T> + ?Sized,
+    I: Integrator,
+    Const<N>: Spectrum<N>,
+{
     let x_star_t = system.equilibrium();
     let x_star = widen(&x_star_t);
-    let u_star_t = system.try_control(&x_star_t);
+    let u_star_t = controller.try_control(&x_star_t);
     let u_star = u_star_t.map(|u| u.widen());
     let equilibrium_residual = match u_star_t {
         Ok(u) => system.dynamics(&x_star_t, u).iter().fold(0.0f64, |m, v| m.max(libm::fabs(v.widen()))),
@@ -1197,7 +1226,7 @@ where
     let mut expected = diagonal;
     expected.sort_unstable_by(|x, y| x.total_cmp(y));
 
-    let jac = linearize(system, system, &x_star_t);
+    let jac = linearize(system, controller, &x_star_t);
     let eigenvalues = jac.and_then(|j| eigenvalues(&j));
     let scale = matrix_scale(&jac);
     let (matched, _) = match_assigned(&eigenvalues, &diagonal, scale, options.identity_tolerance);
@@ -1217,7 +1246,7 @@ where
     let mut zeta = ZetaResidual { max: 0.0, at: x_star, samples: 0, skipped: 0 };
     for idx in 0..=runs {
         let x0_t = if idx == runs { x_star_t } else { options.grid_point(idx) };
-        match zeta_residual(system, &x0_t) {
+        match zeta_residual_under(system, controller, &x0_t) {
             Ok(r) => {
                 zeta.samples += 1;
                 if r > zeta.max || zeta.samples == 1 {
@@ -1229,7 +1258,7 @@ where
         }
     }
     let slowest = diagonal.iter().fold(f64::INFINITY, |m, d| m.min(-d));
-    let sweep = run_sweep(system, system, &x_star_t, options, slowest, |_| {});
+    let sweep = run_sweep(system, controller, &x_star_t, options, slowest, |_| {});
     Certificate {
         scalar: T::NAME,
         equilibrium: x_star,
