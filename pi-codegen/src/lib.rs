@@ -109,6 +109,12 @@ impl Derivation {
         self.emitted.tracking.as_ref().map(|t| t.ops)
     }
 
+    /// Arithmetic operations and function calls in the staged law's `track` (the per-call part),
+    /// for a system with a `reference`.
+    pub fn staged_track_op_count(&self) -> Option<usize> {
+        self.emitted.staged_track_ops
+    }
+
     /// Nodes in the expression DAG after the whole derivation.
     pub fn dag_size(&self) -> usize {
         self.graph.len()

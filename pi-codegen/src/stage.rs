@@ -93,8 +93,18 @@ impl Lin {
     }
 }
 
-/// Stages `roots` of `source` (a law of `model`) at `level`.
+/// Stages `roots` of `source` (a law of `model`) at `level`, emitted as one body.
 pub fn stage(source: &Graph, model: &Model, roots: &[NodeId], level: Level) -> Staged {
+    stage_bodies(source, model, &[roots], level)
+}
+
+/// Stages the roots of several bodies (`control` and `track`) together, over one set of static
+/// fields; [`Staged::roots`] are the bodies' roots in order. Whether a sum is shared (kept whole
+/// rather than merged into its user) is decided per body — the most users it has in any one —
+/// since work repeated across two bodies is not repeated within a call.
+pub fn stage_bodies(source: &Graph, model: &Model, bodies: &[&[NodeId]], level: Level) -> Staged {
+    let roots: Vec<NodeId> = bodies.concat();
+    let roots = &roots[..];
     // Only the struct's fields are known when `law()` runs; every other symbol (states, the
     // input, and any per-call quantity a design adds, such as a reference) is per-call work.
     let mut dynamic = SymbolSet::default();
@@ -124,7 +134,13 @@ pub fn stage(source: &Graph, model: &Model, roots: &[NodeId], level: Level) -> S
         denominators: Vec::new(),
         deferred: HashMap::new(),
     };
-    s.count_uses(roots);
+    for body in bodies {
+        let uses = s.count_uses(body);
+        for (id, n) in uses {
+            let most = s.uses.entry(id).or_insert(0);
+            *most = (*most).max(n);
+        }
+    }
     let staged_roots: Vec<NodeId> = roots.iter().map(|&r| s.materialize(r)).collect();
     let used = s.used_statics(&staged_roots);
     let statics = used.into_iter().map(|k| (k, s.statics[k])).collect();
@@ -161,11 +177,13 @@ impl Stager<'_> {
         self.src.deps(id).intersects(&self.dynamic)
     }
 
-    fn count_uses(&mut self, roots: &[NodeId]) {
+    /// The users of each per-call node within the DAG of `roots` (a root counts as one).
+    fn count_uses(&self, roots: &[NodeId]) -> HashMap<NodeId, usize> {
+        let mut uses: HashMap<NodeId, usize> = HashMap::new();
         let mut stack: Vec<NodeId> = Vec::new();
         for &r in roots {
             if self.is_dynamic(r) {
-                *self.uses.entry(r).or_insert(0) += 1;
+                *uses.entry(r).or_insert(0) += 1;
                 stack.push(r);
             }
         }
@@ -176,11 +194,12 @@ impl Stager<'_> {
             }
             for child in children(self.src.node(id)) {
                 if self.is_dynamic(child) {
-                    *self.uses.entry(child).or_insert(0) += 1;
+                    *uses.entry(child).or_insert(0) += 1;
                     stack.push(child);
                 }
             }
         }
+        uses
     }
 
     fn uses(&self, id: NodeId) -> usize {
@@ -602,10 +621,16 @@ mod tests {
     use crate::Derivation;
 
     fn maglev() -> Derivation {
+        maglev_with(quote!())
+    }
+
+    /// E2, with `extra` attribute arguments (each followed by a comma).
+    fn maglev_with(extra: proc_macro2::TokenStream) -> Derivation {
         let attr = quote!(
             state = [x1, x2, x3],
             input = u,
             gains = alpha,
+            #extra
             dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u]
         );
         let item = quote!(
@@ -628,5 +653,29 @@ mod tests {
         // (k0 + k1·x1 + k2·x2 + k3·x3 + k4·x1·x3) / √x3: 5 products, 4 sums, a quotient and a root.
         assert!(split < d.control_op_count() && cancel < split && collect < cancel, "{split} {cancel} {collect}");
         assert!(collect <= 11, "collected E2 law: {collect} operations");
+    }
+
+    #[test]
+    fn the_staged_track_does_less_per_call_work_than_track() {
+        let d = maglev_with(quote!(reference = r,));
+        let (track, staged) = (d.track_op_count().unwrap(), d.staged_track_op_count().unwrap());
+        println!("E2 track: {track} operations unstaged, {staged} staged");
+        assert!(staged < track, "staged track {staged} vs track {track}");
+        assert_eq!(maglev().staged_track_op_count(), None, "no reference, no staged track");
+    }
+
+    #[test]
+    fn staging_track_with_control_costs_control_nothing() {
+        // E3: a sum used once by `control` and once by `track` must still be merged into
+        // `control`'s collected form (per-body use counts; joint counts gave 17 operations).
+        let attr = "state = [x1, x2, x3], input = u, gains = alpha, \
+                    dynamics = [x2, x3 - theta_a * x1.sin() - theta_b * x2, -theta_c * x2 - theta_d * x3 + u]";
+        let item = "pub struct E3 { pub theta_a: f64, pub theta_b: f64, pub theta_c: f64, pub theta_d: f64, pub alpha: [f64; 3] }";
+        let derive = |attr: String| Derivation::from_tokens(attr.parse().unwrap(), item.parse().unwrap()).unwrap();
+        let (alone, tracking) = (derive(attr.to_string()), derive(format!("{attr}, reference = r")));
+        assert_eq!(tracking.staged_op_count(), alone.staged_op_count());
+        assert_eq!(tracking.staged_op_count(), tracking.staged_op_counts()[2]);
+        let e2 = maglev_with(quote!(reference = r,));
+        assert_eq!(e2.staged_op_count(), maglev().staged_op_count());
     }
 }

@@ -9,7 +9,7 @@ use super::state_checks;
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, static_field, straight_line, straight_line_staged};
 use crate::model::{Model, Scalar};
-use crate::stage::{stage, Level, Staged};
+use crate::stage::{stage_bodies, Level, Staged};
 
 /// A value the law divides by, checked by `try_control` (in this order, after the state).
 #[derive(Clone, Copy)]
@@ -40,6 +40,8 @@ pub struct Law {
     pub items: TokenStream,
     /// Operations in the staged `control`.
     pub control_ops: usize,
+    /// Operations in the staged `track`, for a system with a reference.
+    pub track_ops: Option<usize>,
 }
 
 /// The name of the staged law of `model`'s struct.
@@ -67,20 +69,26 @@ pub fn law(
     let n = Literal::usize_unsuffixed(model.n());
 
     // Control and tracking are staged together, so both read one set of precomputed fields.
-    let mut roots: Vec<NodeId> = singular.iter().map(|(r, _)| *r).collect();
-    roots.push(control);
-    if let Some(track) = &track {
-        roots.extend(track.singular.iter().map(|(r, _)| *r));
-        roots.push(track.control);
-    }
+    let body = |singular: &[(NodeId, Singular)], u: NodeId| {
+        let mut roots: Vec<NodeId> = singular.iter().map(|(r, _)| *r).collect();
+        roots.push(u);
+        roots
+    };
+    let mut bodies = vec![body(singular, control)];
+    bodies.extend(track.as_ref().map(|track| body(&track.singular, track.control)));
+    let bodies: Vec<&[NodeId]> = bodies.iter().map(Vec::as_slice).collect();
     // Collection is meant to save work over the plain split, but its local rules can lose on
     // deep shared DAGs (chain-n: +4 %); keep whichever emits the least (ties to collection).
     // `Level::Cancel` is skipped: it never beat both on the benchmark systems, and every level
-    // costs one more emission of the law at compile time.
-    let ops = |staged: &Staged| straight_line_staged(&staged.graph, model, &staged.roots, staged.base).2;
-    let mut staged = stage(g, model, &roots, Level::Collect);
+    // costs one more emission of the law at compile time. The cost is `control`'s first (the law
+    // a regulation loop runs), then all roots: staged with `track`, the shared sums differ.
+    let ops = |staged: &Staged| {
+        let of = |roots: &[NodeId]| straight_line_staged(&staged.graph, model, roots, staged.base).2;
+        (of(&staged.roots[..=singular.len()]), of(&staged.roots))
+    };
+    let mut staged = stage_bodies(g, model, &bodies, Level::Collect);
     let least = ops(&staged);
-    let split = stage(g, model, &roots, Level::Split);
+    let split = stage_bodies(g, model, &bodies, Level::Split);
     if ops(&split) < least {
         staged = split;
     }
@@ -120,9 +128,10 @@ pub fn law(
     let (control_body, try_control_body, control_ops) = per_call(&staged, model, 0, singular);
     let track = track.map(|track| {
         let offset = singular.len() + 1;
-        let (body, try_body, _) = per_call(&staged, model, offset, &track.singular);
-        (Literal::usize_unsuffixed(track.values), body, try_body)
+        let (body, try_body, ops) = per_call(&staged, model, offset, &track.singular);
+        (Literal::usize_unsuffixed(track.values), body, try_body, ops)
     });
+    let track_ops = track.as_ref().map(|t| t.3);
 
     let struct_doc = format!(
         "The staged control law of [`{name}`], from [`{name}::law`]: the values that depend only on \
@@ -132,7 +141,7 @@ pub fn law(
     let controller = match model.scalar {
         Scalar::F32 => quote!(),
         Scalar::F64 => {
-            let tracker = track.as_ref().map(|(k, _, _)| {
+            let tracker = track.as_ref().map(|(k, _, _, _)| {
                 quote! {
                     #[automatically_derived]
                     impl ::pi_runtime::Tracker<#n, #k> for #law_name {
@@ -155,7 +164,7 @@ pub fn law(
             }
         }
     };
-    let track_methods = track.map(|(k, track_body, try_track_body)| {
+    let track_methods = track.map(|(k, track_body, try_track_body, _)| {
         quote! {
             /// The tracking law u(x, r), as the plant's `track`, over the same precomputed values
             /// (the reference values `r` are per-call inputs).
@@ -198,7 +207,7 @@ pub fn law(
 
         #controller
     };
-    Law { method, items, control_ops }
+    Law { method, items, control_ops, track_ops }
 }
 
 /// The bodies of the per-call law at `staged.roots[offset..]` (its `singular` values, then u),

@@ -27,6 +27,8 @@ pub struct Emitted {
     pub derivation: Written,
     /// Operations in the body of the staged law's `control`.
     pub staged_ops: usize,
+    /// Operations in the body of the staged law's `track`, for a system with a reference.
+    pub staged_track_ops: Option<usize>,
     /// The tracking law, for a system with a reference.
     pub tracking: Option<Tracked>,
 }
@@ -116,7 +118,7 @@ pub struct Common {
 pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trait: TokenStream, control_ops: usize) -> Emitted {
     let name = &model.item.ident;
     let derivation = common.derivation.clone();
-    let staged_ops = common.law.control_ops;
+    let (staged_ops, staged_track_ops) = (common.law.control_ops, common.law.track_ops);
     let (law_method, law_items) = (common.law.method.clone(), common.law.items.clone());
     let common = common_methods(model, common);
     let inherent = quote! {
@@ -130,7 +132,7 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
     };
     let plant_and_controller = plant_and_controller(model);
     let traits = quote!(#plant_and_controller #design_trait);
-    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, derivation, tracking: None }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
