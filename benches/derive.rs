@@ -10,9 +10,6 @@
 //!   cargo bench --bench derive -- --max N            # stop at n = N
 use std::time::{Duration, Instant};
 
-#[path = "support/chain_src.rs"]
-mod chain_src;
-
 struct Row {
     n: usize,
     ops: usize,
@@ -68,7 +65,7 @@ fn control_shape(ts: &proc_macro2::TokenStream) -> (usize, usize) {
 }
 
 fn measure(n: usize, smoke: bool) -> Row {
-    let (attr, item) = chain_src::tokens(n);
+    let (attr, item) = pi_codegen::chain_family(n);
     let mut times = Vec::new();
     let mut first = None;
     let start = Instant::now();
@@ -136,7 +133,7 @@ fn paper_tokens() -> Vec<(&'static str, proc_macro2::TokenStream, proc_macro2::T
 fn staged_table(write: Option<String>) {
     let mut cases = paper_tokens();
     for n in 1..=12 {
-        let (a, i) = chain_src::tokens(n);
+        let (a, i) = pi_codegen::chain_family(n);
         cases.push((Box::leak(format!("chain-{n}").into_boxed_str()), a, i));
     }
     let mut tsv = String::from("system\tunstaged\tsplit\tcancel\tcollect\tstaged\texpand_ms\n");

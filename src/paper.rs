@@ -1,9 +1,9 @@
 //! The paper's examples declared with `#[pi_system]` exactly as a user would: the Theorem 1
 //! systems E1–E3 (each also a tracker of `reference = r`), the manifold designs M1–M7, the
 //! tracking manifold ST, the relative-degree-2 designs W2a, W2b and NT, the damped FF2 and the
-//! interlaced IL of docs/examples.md, with constructors for the
-//! paper's parameters. `cargo doc` on this module shows the
-//! laws the macro derived for them.
+//! interlaced IL of docs/examples.md, with constructors for the paper's parameters; and `Chain7`,
+//! a 7-state test system whose couplings and input gain all depend on the state. `cargo doc` on
+//! this module shows the laws the macro derived for them.
 
 use pi_runtime::pi_system;
 
@@ -306,4 +306,29 @@ pub struct Sepulchre {}
 pub struct Interlaced {
     /// The rate α.
     pub alpha: f64,
+}
+
+// ---- A 7-state strict-feedback test system shared by the Theorem 1 and staged-law tests ------
+
+/// n = 7, every ϑ_i state dependent (2 + cos x_i ≥ 1), λ state dependent, a parameter in the
+/// couplings (`c`, also a divisor: `x7 / c`), and most supported functions.
+#[pi_system(
+    state = [x1, x2, x3, x4, x5, x6, x7],
+    input = u,
+    gains = alpha,
+    dynamics = [
+        -x1.powi(3) + (2.0 + x1.cos()) * x2,
+        x1 * x2.sin() + (1.5 + x1.tanh()) * x3,
+        x2.atan() * x3 + c * (1 + x3.powi(2)) * x4,
+        x3 * x4.cos() + (x4.exp() + 1.0).recip() * 4 * x5,
+        (1.0 + x5 * x5).ln() + (1.0 + x4.powi(2)).sqrt() * x6,
+        x5.sinh() / (1.0 + x6.cosh()) + x7 / c,
+        x6 * x7.sin() + (2.0 + x1.cos()) * u,
+    ],
+)]
+pub struct Chain7 {
+    /// A coupling parameter (must be ≠ 0: the law divides by it).
+    pub c: f64,
+    /// The gains α_1..α_7.
+    pub alpha: [f64; 7],
 }

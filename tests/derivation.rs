@@ -382,21 +382,8 @@ fn e1_and_e3_texts_reproduce_the_generated_virtual_laws_control_and_track() {
 fn a_long_derivation_with_many_shared_names_evaluates_to_the_law() {
     // chain-7 through the library: dozens of `w_k`, wrapped sums; checked against the DAG.
     let n = 7;
-    let states_list: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
-    let dynamics: Vec<String> = (1..=n)
-        .map(|i| {
-            let next = if i < n { format!("x{}", i + 1) } else { "(2.0 + x1.cos()) * u".to_string() };
-            if i == 1 {
-                format!("-x1.powi(3) + {next}")
-            } else {
-                format!("x{} * x{i}.sin() + {next}", i - 1)
-            }
-        })
-        .collect();
-    let attr =
-        format!("state = [{}], input = u, gains = alpha, dynamics = [{}]", states_list.join(", "), dynamics.join(", "));
-    let item = format!("pub struct Chain{n} {{ pub alpha: [f64; {n}] }}");
-    let d = pi_codegen::Derivation::from_tokens(attr.parse().unwrap(), item.parse().unwrap()).unwrap();
+    let (attr, item) = pi_codegen::chain_family(n);
+    let d = pi_codegen::Derivation::from_tokens(attr, item).unwrap();
     let text = d.derivation_text();
     assert!(definitions(text).iter().filter(|(name, _)| name.starts_with("w_")).count() > 30, "{text}");
     let alpha: Vec<f64> = (1..=n).map(|m| m as f64).collect();

@@ -1,5 +1,5 @@
 //! The staged law `plant.law()` against the plant's own `control` and `try_control`, for E1–E3,
-//! M1–M7 (`pi_control::paper`) and the 7-state system of tests/theorem1.rs, and its `track` and
+//! M1–M7 (`pi_control::paper`) and the 7-state system `pi_control::paper::Chain7`, and its `track` and
 //! `try_track` against the plant's for the trackers E1–E3 and ST (`SlotineTracking`).
 //!
 //! Tolerance. Staging regroups the same real arithmetic (parameter-only parts precomputed, like
@@ -10,34 +10,15 @@
 //! (`a_law_from_other_parameters_is_detected`), so the check sees errors far below any that
 //! matters for control.
 
-use pi_control::paper::{DcMotor, Exa2, MagLev, Slotine, SlotineTracking, Wheel, M1, M2, M3, M4, M7};
+use pi_control::paper::{Chain7, DcMotor, Exa2, MagLev, Slotine, SlotineTracking, Wheel, M1, M2, M3, M4, M7};
 use pi_runtime::check::{certify, certify_with, CertifyOptions};
 use pi_runtime::reference::Sine;
 use pi_runtime::simulate::Simulation;
 use pi_runtime::tracking::TrackingRun;
-use pi_runtime::{pi_system, ControlError, Controller, Tracker};
+use pi_runtime::{ControlError, Controller, Tracker};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
-/// The 7-state system of tests/theorem1.rs (every ϑ_i and λ state dependent, `x7 / c`).
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6, x7],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + (2.0 + x1.cos()) * x2,
-        x1 * x2.sin() + (1.5 + x1.tanh()) * x3,
-        x2.atan() * x3 + c * (1 + x3.powi(2)) * x4,
-        x3 * x4.cos() + (x4.exp() + 1.0).recip() * 4 * x5,
-        (1.0 + x5 * x5).ln() + (1.0 + x4.powi(2)).sqrt() * x6,
-        x5.sinh() / (1.0 + x6.cosh()) + x7 / c,
-        x6 * x7.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain7 {
-    pub c: f64,
-    pub alpha: [f64; 7],
-}
 
 const SAMPLES: usize = 256;
 const TOLERANCE: f64 = 1e-12;

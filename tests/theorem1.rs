@@ -15,7 +15,7 @@
 //! a safe bound that a wrong law (residual O(1), see `identity_check_detects_a_wrong_law`)
 //! exceeds by orders of magnitude.
 
-use pi_control::paper::{DcMotor, Exa2, MagLev};
+use pi_control::paper::{Chain7, DcMotor, Exa2, MagLev};
 use pi_runtime::{pi_system, Controller, PiSystem};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -27,26 +27,6 @@ pub struct Scalar1 {
     pub alpha: [f64; 1],
 }
 
-/// n = 7, every ϑ_i state dependent (2 + cos x_i ≥ 1), λ state dependent, a parameter in the
-/// couplings, and most supported functions.
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6, x7],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + (2.0 + x1.cos()) * x2,
-        x1 * x2.sin() + (1.5 + x1.tanh()) * x3,
-        x2.atan() * x3 + c * (1 + x3.powi(2)) * x4,
-        x3 * x4.cos() + (x4.exp() + 1.0).recip() * 4 * x5,
-        (1.0 + x5 * x5).ln() + (1.0 + x4.powi(2)).sqrt() * x6,
-        x5.sinh() / (1.0 + x6.cosh()) + x7 / c,
-        x6 * x7.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain7 {
-    pub c: f64,
-    pub alpha: [f64; 7],
-}
 
 /// chain-12 of docs/method.md §3: 3,329 operations in `control` and some 9,000 `let`s over all
 /// generated items, which also checks that long bodies compile with debuginfo (the emitter cuts

@@ -1,6 +1,6 @@
 //! The systems of the benchmarks, defined with `#[pi_system]` exactly as a user would: E1–E3
 //! (docs/examples.md, from `pi_control::paper`) and chain-n (docs/method.md §3) for n = 1..12, written out (an attribute
-//! cannot be produced by a loop; `chain_src.rs` holds the same dynamics as text for the
+//! cannot be produced by a loop; `pi_codegen::chain_family` builds the same declaration as tokens for the
 //! derivation benchmark).  `check` verifies the generated laws against every alternative.
 //!
 //! Every measured function is one non-inlined call: `gen_*` shims wrap the generated `control`

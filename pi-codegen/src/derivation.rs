@@ -538,21 +538,8 @@ mod tests {
 
     /// The chain family of docs/method.md §3 (`chain-n`), through the whole pipeline.
     fn chain(n: usize) -> crate::Derivation {
-        let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
-        let dynamics: Vec<String> = (1..=n)
-            .map(|i| {
-                let next = if i < n { format!("x{}", i + 1) } else { "(2.0 + x1.cos()) * u".to_string() };
-                if i == 1 {
-                    format!("-x1.powi(3) + {next}")
-                } else {
-                    format!("x{} * x{i}.sin() + {next}", i - 1)
-                }
-            })
-            .collect();
-        let attr =
-            format!("state = [{}], input = u, gains = alpha, dynamics = [{}]", states.join(", "), dynamics.join(", "));
-        let item = format!("pub struct Chain{n} {{ pub alpha: [f64; {n}] }}");
-        crate::Derivation::from_tokens(attr.parse().unwrap(), item.parse().unwrap()).unwrap()
+        let (attr, item) = crate::chain_family(n);
+        crate::Derivation::from_tokens(attr, item).unwrap()
     }
 
     /// Nodes of `id` written out as a tree (every shared node copied at each use).

@@ -160,6 +160,28 @@ impl Derivation {
     }
 }
 
+/// The `#[pi_system]` attribute and item of chain-n, the benchmark family of docs/method.md §3:
+/// `x_1' = −x_1³ + x_2`, `x_i' = x_{i−1}·sin(x_i) + x_{i+1}`, `x_n' = x_{n−1}·sin(x_n) +
+/// (2 + cos x_1)·u`, gains `alpha: [f64; n]`. One definition for the growth tests, the
+/// derivation tests and the benchmarks.
+pub fn chain_family(n: usize) -> (TokenStream, TokenStream) {
+    let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
+    let dynamics: Vec<String> = (1..=n)
+        .map(|i| {
+            let next = if i < n { format!("x{}", i + 1) } else { "(2.0 + x1.cos()) * u".to_string() };
+            if i == 1 {
+                format!("-x1.powi(3) + {next}")
+            } else {
+                format!("x{} * x{i}.sin() + {next}", i - 1)
+            }
+        })
+        .collect();
+    let attr = format!("state = [{}], input = u, gains = alpha, dynamics = [{}]", states.join(", "), dynamics.join(", "));
+    let item = format!("pub struct Chain{n} {{ pub alpha: [f64; {n}] }}");
+    // Both strings are valid Rust token text by construction.
+    (attr.parse().unwrap_or_default(), item.parse().unwrap_or_default())
+}
+
 /// Expands `#[pi_system(attr)] item`: the struct and its controller, or the struct and the errors.
 pub fn expand(attr: TokenStream, item: TokenStream) -> TokenStream {
     match Derivation::from_tokens(attr, item.clone()) {

@@ -6,19 +6,7 @@ use proc_macro2::TokenStream;
 
 /// The chain family of docs/method.md §3 as `#[pi_system]` tokens.
 pub fn chain(n: usize) -> (TokenStream, TokenStream) {
-    let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
-    let mut dynamics = Vec::new();
-    for i in 1..=n {
-        let next = if i < n { format!("x{}", i + 1) } else { "(2.0 + x1.cos()) * u".to_string() };
-        if i == 1 {
-            dynamics.push(format!("-x1.powi(3) + {next}"));
-        } else {
-            dynamics.push(format!("x{} * x{i}.sin() + {next}", i - 1));
-        }
-    }
-    let attr = format!("state = [{}], input = u, gains = alpha, dynamics = [{}]", states.join(", "), dynamics.join(", "));
-    let item = format!("pub struct Chain{n} {{ pub alpha: [f64; {n}] }}");
-    (attr.parse().unwrap(), item.parse().unwrap())
+    pi_codegen::chain_family(n)
 }
 
 #[test]
