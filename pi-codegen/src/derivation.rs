@@ -12,7 +12,8 @@
 use std::collections::HashMap;
 
 use crate::dag::{Graph, Node, NodeId};
-use crate::model::{Model, SymbolKind, Symbols};
+use crate::model::Model;
+use crate::symbols::{SymbolKind, Symbols};
 use crate::pretty::{latex_identifier, latex_symbol, Latex, Names, Text};
 
 /// A shared sub-expression with at least this many operations gets a name.
@@ -52,8 +53,8 @@ impl Step {
 /// derivation starts from.
 pub fn dynamics_steps(model: &Model, omega: &[NodeId]) -> Vec<Step> {
     let mut steps = vec![Step::heading(
-        format!("Dynamics as written, x' = f(x, {}):", model.input),
-        format!("Dynamics as written, $\\dot{{x}} = f(x, {})$:", latex_identifier(&model.input.to_string())),
+        format!("Dynamics as written, x' = f(x, {}):", model.input()),
+        format!("Dynamics as written, $\\dot{{x}} = f(x, {})$:", latex_identifier(&model.input().to_string())),
     )];
     for (state, &o) in model.states.iter().zip(omega) {
         let state = state.to_string();
@@ -70,7 +71,7 @@ pub fn dynamics_steps(model: &Model, omega: &[NodeId]) -> Vec<Step> {
 
 /// The input's name in text and in LaTeX, for headings and the law's line.
 pub fn input_names(model: &Model) -> (String, String) {
-    let u = model.input.to_string();
+    let u = model.input().to_string();
     let latex = latex_identifier(&u);
     (u, latex)
 }
@@ -176,7 +177,7 @@ pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
 /// next to Theorem 1's b_1) renamed `b_1_step`, so every name in the text means one thing. The
 /// input's name is left alone: the last step is the law for it.
 fn distinct_from_symbols(symbols: &Symbols, steps: &[Step]) -> Vec<Step> {
-    let taken = |name: &str| symbols.list.iter().any(|s| s.name == name && s.kind != SymbolKind::Input);
+    let taken = |name: &str| symbols.list.iter().any(|s| s.name == name && !matches!(s.kind, SymbolKind::Input(_)));
     steps
         .iter()
         .map(|step| match step {
@@ -427,7 +428,7 @@ fn wrap(lead: usize, parts: &[String]) -> Vec<usize> {
 mod tests {
     use super::*;
     use crate::dag::{Flattening, Function, SymbolId};
-    use crate::model::{Symbol, SymbolKind};
+    use crate::symbols::{Symbol, SymbolKind};
 
     fn symbols(names: &[&str]) -> Symbols {
         let mut s = Symbols::default();

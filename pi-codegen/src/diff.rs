@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 
 use crate::dag::{Function, Graph, Node, NodeId, SymbolId, SymbolSet};
-use crate::model::Symbols;
+use crate::symbols::Symbols;
 
 pub struct Derivative {
     seeds: HashMap<SymbolId, NodeId>,

@@ -7,7 +7,8 @@ use proc_macro2::{Ident, Literal, TokenStream, TokenTree};
 use quote::{format_ident, quote};
 
 use crate::dag::{Function, Graph, Node, NodeId};
-use crate::model::{Model, Scalar, SymbolKind};
+use crate::model::{Model, Scalar};
+use crate::symbols::SymbolKind;
 
 /// Emits the bindings one method body needs; counts the arithmetic it emits.
 struct Emitter<'a> {
@@ -298,7 +299,7 @@ impl<'a> Emitter<'a> {
                 let j = Literal::usize_unsuffixed(*j);
                 quote!(x[#j])
             }
-            SymbolKind::Input => quote!(u),
+            SymbolKind::Input(_) => quote!(u),
             // The tracking methods take the reference values as `r: &[_; K]`.
             SymbolKind::Reference(k) => {
                 let k = Literal::usize_unsuffixed(*k);

@@ -1,14 +1,16 @@
 //! The derivation behind `#[pi_system]`, as a plain library on `proc_macro2` so it can be unit
 //! tested and benchmarked without a compiler round trip.
 //!
-//! Phases, one module each: `parse` (attribute and item) → `model` (validated declaration,
-//! keeping the user's syn nodes for spans) → `lower` (expressions into the hash-consed `dag`) →
-//! `designs` (one module per P&I design behind one seam: its structure check, e.g. Theorem 1's
+//! Phases, one module each: `parse` (attribute and item) → `model` (the validated declaration
+//! every design shares, keeping the user's syn nodes for spans; names in `symbols`, syn reading
+//! in `syntax`) → `lower` (expressions into the hash-consed `dag`) → `designs` (one folder per
+//! P&I design behind one seam: its declaration, its structure check, e.g. Theorem 1's
 //! strict-feedback form, its derivation with the memoised Lie derivative of `diff`, and its
-//! items) → `emit` / `items` (straight-line code; the items every design shares). Errors from every phase are collected in one `ctxt::Ctxt`; on error the
-//! struct is still emitted (`fallback`), so users see the real error and nothing else. The
-//! public surface is [`expand`] (what the proc-macro calls) and [`Derivation`] (for tests and
-//! benchmarks: op counts, sizes, and an interpreter of the derived law).
+//! items) → `emit` / `items` (straight-line code; the items every design shares). Errors from
+//! every phase are collected in one `ctxt::Ctxt`; on error the struct is still emitted
+//! (`fallback`), so users see the real error and nothing else. The public surface is [`expand`]
+//! (what the proc-macro calls) and [`Derivation`] (for tests and benchmarks: op counts, sizes,
+//! and an interpreter of the derived law).
 
 #![warn(missing_docs)]
 
@@ -26,6 +28,8 @@ mod parse;
 mod pretty;
 mod stage;
 mod structure;
+mod symbols;
+mod syntax;
 
 use proc_macro2::{Span, TokenStream};
 
@@ -56,14 +60,14 @@ impl Derivation {
             }
             (Err(e), _) | (_, Err(e)) => return Err(e),
         };
-        let Some(model) = model::build(&mut cx, args, item) else {
+        let Some((model, design)) = model::build(&mut cx, args, item, &designs::Registry) else {
             cx.check()?;
             return Err(syn::Error::new(Span::call_site(), "invalid #[pi_system] declaration"));
         };
         let mut graph = Graph::new();
         let scope = Scope { symbols: &model.symbols, allow_input: true, context: "the dynamics" };
         let omega: Vec<_> = model.dynamics.iter().map(|e| lower(&mut cx, &mut graph, &scope, e)).collect();
-        let designed = designs::of(&model.form).derive(&mut cx, &mut graph, &model, omega)?;
+        let designed = design.derive(&mut cx, &mut graph, &model, omega)?;
         let designs::Designed { emitted, control } = designed;
         Ok(Derivation { model, graph, emitted, control })
     }
@@ -136,13 +140,13 @@ impl Derivation {
     }
 
     fn evaluate(&self, root: dag::NodeId, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
-        use crate::model::SymbolKind;
+        use crate::symbols::SymbolKind;
         let symbols = &self.model.symbols;
         self.graph.eval(root, &|s| {
             let symbol = symbols.get(s);
             match symbol.kind {
                 SymbolKind::State(j) => x.get(j).copied().unwrap_or(f64::NAN),
-                SymbolKind::Input => f64::NAN,
+                SymbolKind::Input(_) => f64::NAN,
                 SymbolKind::Parameter | SymbolKind::Rate => parameter(&symbol.name),
                 // The gain symbol is α_m/2.
                 SymbolKind::Gain(m) => gains.get(m).map_or(f64::NAN, |a| a / 2.0),
@@ -163,7 +167,8 @@ impl Derivation {
 /// The `#[pi_system]` attribute and item of chain-n, the benchmark family of docs/method.md §3:
 /// `x_1' = −x_1³ + x_2`, `x_i' = x_{i−1}·sin(x_i) + x_{i+1}`, `x_n' = x_{n−1}·sin(x_n) +
 /// (2 + cos x_1)·u`, gains `alpha: [f64; n]`. One definition for the growth tests, the
-/// derivation tests and the benchmarks.
+/// derivation tests and the benchmarks; not part of the API (hidden, and free to change).
+#[doc(hidden)]
 pub fn chain_family(n: usize) -> (TokenStream, TokenStream) {
     let states: Vec<String> = (1..=n).map(|i| format!("x{i}")).collect();
     let dynamics: Vec<String> = (1..=n)

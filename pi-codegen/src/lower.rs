@@ -5,7 +5,8 @@ use syn::{BinOp, Expr, Lit, UnOp};
 
 use crate::ctxt::{suggestion, Ctxt};
 use crate::dag::{Function, Graph, NodeId};
-use crate::model::{Symbols, SymbolKind};
+use crate::symbols::{SymbolKind, Symbols};
+use crate::syntax::{dot_chain, integer_literal};
 
 /// Functions that exist on f64 but are not smooth, so the method (which differentiates the
 /// dynamics up to n times) cannot use them.
@@ -86,34 +87,6 @@ impl Scope<'_> {
     }
 }
 
-/// `receiver` and k for `receiver.dot().dot()…` with k ≥ 1 `.dot()`s (parentheses looked through).
-fn dot_chain(expr: &Expr) -> Option<(&Expr, usize)> {
-    let mut depth = 0;
-    let mut current = expr;
-    loop {
-        match current {
-            Expr::MethodCall(call) if call.method == "dot" => {
-                depth += 1;
-                current = &call.receiver;
-            }
-            Expr::Paren(p) if depth > 0 => current = &p.expr,
-            Expr::Group(p) if depth > 0 => current = &p.expr,
-            _ => break,
-        }
-    }
-    (depth > 0).then_some((current, depth))
-}
-
-/// The highest k such that `reference` followed by k `.dot()`s appears in `expr` (0 if only
-/// the reference itself, or nothing, appears): the law then needs r_0..r_{k+1}.
-pub fn reference_order(expr: &Expr, reference: &syn::Ident) -> usize {
-    if let Some((base, depth)) = dot_chain(expr) {
-        let on_reference = matches!(base, Expr::Path(p) if p.path.is_ident(reference));
-        return if on_reference { depth } else { reference_order(base, reference) };
-    }
-    sub_expressions(expr).into_iter().map(|e| reference_order(e, reference)).max().unwrap_or(0)
-}
-
 /// Lowers `call` = `receiver.dot()…`: a derivative r_k of the reference, where one is allowed.
 fn reference_derivative(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, call: &syn::ExprMethodCall) -> Option<NodeId> {
     let whole = Expr::MethodCall(call.clone());
@@ -180,7 +153,7 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
             let name = ident.to_string();
             match scope.symbols.lookup(&name) {
                 Some(id) => {
-                    if scope.symbols.get(id).kind == SymbolKind::Input && !scope.allow_input {
+                    if matches!(scope.symbols.get(id).kind, SymbolKind::Input(_)) && !scope.allow_input {
                         cx.error_spanned_by(ident, format!("the input `{name}` cannot appear in {}, which must be a function of the state only", scope.context));
                         return None;
                     }
@@ -359,42 +332,5 @@ fn number(cx: &mut Ctxt, g: &mut Graph, value: syn::Result<f64>, suffix: &str, l
             cx.error_spanned_by(lit, "this number is not a finite f64");
             None
         }
-    }
-}
-
-fn integer_literal(expr: &Expr) -> Option<i32> {
-    match expr {
-        Expr::Lit(syn::ExprLit { lit: Lit::Int(i), .. }) => i.base10_parse::<i32>().ok(),
-        Expr::Unary(syn::ExprUnary { op: UnOp::Neg(_), expr, .. }) => integer_literal(expr).and_then(i32::checked_neg),
-        Expr::Paren(p) => integer_literal(&p.expr),
-        Expr::Group(p) => integer_literal(&p.expr),
-        _ => None,
-    }
-}
-
-/// Direct sub-expressions of a supported expression (for locating the culprit of a structural
-/// error: the smallest sub-expression that breaks a rule while its parts do not).
-pub fn sub_expressions(expr: &Expr) -> Vec<&Expr> {
-    match expr {
-        Expr::Paren(p) => vec![&*p.expr],
-        Expr::Group(p) => vec![&*p.expr],
-        Expr::Unary(u) => vec![&*u.expr],
-        Expr::Binary(b) => vec![&*b.left, &*b.right],
-        Expr::MethodCall(c) => std::iter::once(&*c.receiver).chain(c.args.iter()).collect(),
-        _ => Vec::new(),
-    }
-}
-
-/// Every occurrence of the identifier `name` in `expr`, in source order.
-pub fn occurrences<'e>(expr: &'e Expr, name: &str, out: &mut Vec<&'e syn::Ident>) {
-    if let Expr::Path(p) = expr {
-        if let Some(i) = p.path.get_ident() {
-            if i == name {
-                out.push(i);
-            }
-        }
-    }
-    for sub in sub_expressions(expr) {
-        occurrences(sub, name, out);
     }
 }

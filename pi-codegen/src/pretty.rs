@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use std::fmt::Write as _;
 
 use crate::dag::{Function, Graph, Node, NodeId};
-use crate::model::{Symbol, SymbolKind, Symbols};
+use crate::symbols::{Symbol, SymbolKind, Symbols};
 
 /// Longest formula printed in full in a doc comment, in characters.
 pub const MAX_LEN: usize = 700;
@@ -604,14 +604,14 @@ fn latex_number(v: f64) -> String {
 mod tests {
     use super::*;
     use crate::dag::{Flattening, SymbolId};
-    use crate::model::{SymbolKind, Symbols};
+    use crate::symbols::{SymbolKind, Symbols};
 
     fn symbols() -> Symbols {
         let mut s = Symbols::default();
-        s.list.push(crate::model::Symbol { name: "x".into(), kind: SymbolKind::State(0) });
-        s.list.push(crate::model::Symbol { name: "m".into(), kind: SymbolKind::Parameter });
-        s.list.push(crate::model::Symbol { name: "k".into(), kind: SymbolKind::Parameter });
-        s.list.push(crate::model::Symbol { name: "(α_1/2)".into(), kind: SymbolKind::Gain(0) });
+        s.list.push(crate::symbols::Symbol { name: "x".into(), kind: SymbolKind::State(0) });
+        s.list.push(crate::symbols::Symbol { name: "m".into(), kind: SymbolKind::Parameter });
+        s.list.push(crate::symbols::Symbol { name: "k".into(), kind: SymbolKind::Parameter });
+        s.list.push(crate::symbols::Symbol { name: "(α_1/2)".into(), kind: SymbolKind::Gain(0) });
         s
     }
 

@@ -29,7 +29,8 @@
 use std::collections::HashMap;
 
 use crate::dag::{Flattening, Graph, Node, NodeId, SymbolId, SymbolSet};
-use crate::model::{Model, SymbolKind};
+use crate::model::Model;
+use crate::symbols::SymbolKind;
 
 /// How far the staging goes (each level includes the ones before).
 #[derive(Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Debug)]

@@ -10,8 +10,9 @@ use syn::Expr;
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId, SymbolId};
 use crate::diff::{substitute, Derivative};
-use crate::lower::{lower, sub_expressions, Scope};
+use crate::lower::{lower, Scope};
 use crate::model::Model;
+use crate::syntax::sub_expressions;
 
 /// The coefficient and rest of `e` in `symbol`, if `e` is affine in it.
 pub fn affine_split(g: &mut Graph, e: NodeId, symbol: SymbolId) -> Option<(NodeId, NodeId)> {
@@ -30,7 +31,7 @@ pub fn affine_split(g: &mut Graph, e: NodeId, symbol: SymbolId) -> Option<(NodeI
 pub fn input_affine(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[NodeId], design: &str) -> Option<InputAffine> {
     let symbols = &model.symbols;
     let input = symbols.input();
-    let u_name = model.input.to_string();
+    let u_name = model.input().to_string();
     let scope = Scope { symbols, allow_input: true, context: "the dynamics" };
     let mut drift = Vec::new();
     let mut input_field = Vec::new();

@@ -325,105 +325,96 @@ pub mod __private {
     pub use crate::SINGULARITY_TOLERANCE;
     pub use ::core::{array, result::Result};
 
-    /// f64 elementary functions: the platform's with `std`, the `libm` crate without.
-    pub mod math {
-        macro_rules! unary {
-            ($($name:ident => $std:ident, $libm:ident;)*) => {$(
+    /// One module of elementary functions on the float type `$t`: the platform's with `std`,
+    /// the `libm` crate's (the names after each `=>`) without; `sqrt` without `std` is `$sqrt`.
+    macro_rules! elementary {
+        (
+            $(#[$doc:meta])* $module:ident: $t:ident,
+            { $($name:ident => $libm:ident;)* },
+            sincos => $sincos:ident, powf => $powf:ident, sqrt => $sqrt:path $(,)?
+        ) => {
+            $(#[$doc])*
+            pub mod $module {
+                $(
+                    #[inline(always)]
+                    pub fn $name(x: $t) -> $t {
+                        #[cfg(feature = "std")]
+                        { $t::$name(x) }
+                        #[cfg(not(feature = "std"))]
+                        { libm::$libm(x) }
+                    }
+                )*
+                /// `√x`.
                 #[inline(always)]
-                pub fn $name(x: f64) -> f64 {
+                pub fn sqrt(x: $t) -> $t {
                     #[cfg(feature = "std")]
-                    { f64::$std(x) }
+                    { $t::sqrt(x) }
                     #[cfg(not(feature = "std"))]
-                    { libm::$libm(x) }
+                    { $sqrt(x) }
                 }
-            )*};
-        }
-        unary! {
-            sin => sin, sin; cos => cos, cos; tan => tan, tan;
-            sinh => sinh, sinh; cosh => cosh, cosh; tanh => tanh, tanh;
-            atan => atan, atan; exp => exp, exp; ln => ln, log; sqrt => sqrt, sqrt;
-        }
-        /// `(sin x, cos x)` in one call, for a law that needs both of one argument.
-        #[inline(always)]
-        pub fn sincos(x: f64) -> (f64, f64) {
-            #[cfg(feature = "std")]
-            { f64::sin_cos(x) }
-            #[cfg(not(feature = "std"))]
-            { libm::sincos(x) }
-        }
-        /// `x^y` for a real exponent.
-        #[inline(always)]
-        pub fn powf(x: f64, y: f64) -> f64 {
-            #[cfg(feature = "std")]
-            { f64::powf(x, y) }
-            #[cfg(not(feature = "std"))]
-            { libm::pow(x, y) }
-        }
+                /// `(sin x, cos x)` in one call, for a law that needs both of one argument.
+                #[inline(always)]
+                pub fn sincos(x: $t) -> ($t, $t) {
+                    #[cfg(feature = "std")]
+                    { $t::sin_cos(x) }
+                    #[cfg(not(feature = "std"))]
+                    { libm::$sincos(x) }
+                }
+                /// `x^y` for a real exponent.
+                #[inline(always)]
+                pub fn powf(x: $t, y: $t) -> $t {
+                    #[cfg(feature = "std")]
+                    { $t::powf(x, y) }
+                    #[cfg(not(feature = "std"))]
+                    { libm::$powf(x, y) }
+                }
+            }
+        };
     }
 
-    /// f32 elementary functions, for `scalar = f32`.
-    pub mod math32 {
-        macro_rules! unary {
-            ($($name:ident => $std:ident, $libm:ident;)*) => {$(
-                #[inline(always)]
-                pub fn $name(x: f32) -> f32 {
-                    #[cfg(feature = "std")]
-                    { f32::$std(x) }
-                    #[cfg(not(feature = "std"))]
-                    { libm::$libm(x) }
-                }
-            )*};
-        }
-        unary! {
-            sin => sin, sinf; cos => cos, cosf; tan => tan, tanf;
-            sinh => sinh, sinhf; cosh => cosh, coshf; tanh => tanh, tanhf;
-            atan => atan, atanf; exp => exp, expf; ln => ln, logf;
-        }
-        /// `√x`: the FPU's `vsqrt.f32` on hard-float Arm targets without `std` (every `eabihf`
-        /// target has a VFP, whose square root is correctly rounded like libm's, in 14 cycles
-        /// instead of a software routine), else the platform's or libm's.
-        #[inline(always)]
-        pub fn sqrt(x: f32) -> f32 {
-            #[cfg(feature = "std")]
-            { f32::sqrt(x) }
-            #[cfg(all(not(feature = "std"), target_arch = "arm", target_abi = "eabihf"))]
-            {
-                let root: u32;
-                // Stable Rust gives no register class for single-precision-only VFPs (`sreg`
-                // needs `vfp2`), so the value goes through a core register and s0, saved around.
-                // SAFETY: s0 is restored; only the stack slot pushed here is touched.
-                unsafe {
-                    ::core::arch::asm!(
-                        "vpush {{s0}}",
-                        "vmov s0, {x}",
-                        "vsqrt.f32 s0, s0",
-                        "vmov {root}, s0",
-                        "vpop {{s0}}",
-                        x = in(reg) x.to_bits(),
-                        root = lateout(reg) root,
-                        options(pure, readonly, preserves_flags),
-                    );
-                }
-                f32::from_bits(root)
+    elementary! {
+        /// f64 elementary functions: the platform's with `std`, the `libm` crate without.
+        math: f64,
+        { sin => sin; cos => cos; tan => tan; sinh => sinh; cosh => cosh; tanh => tanh; atan => atan; exp => exp; ln => log; },
+        sincos => sincos, powf => pow, sqrt => libm::sqrt,
+    }
+
+    elementary! {
+        /// f32 elementary functions, for `scalar = f32`.
+        math32: f32,
+        { sin => sinf; cos => cosf; tan => tanf; sinh => sinhf; cosh => coshf; tanh => tanhf; atan => atanf; exp => expf; ln => logf; },
+        sincos => sincosf, powf => powf, sqrt => super::sqrt_f32,
+    }
+
+    /// `√x` in f32 without `std`: the FPU's `vsqrt.f32` on hard-float Arm targets (every
+    /// `eabihf` target has a VFP, whose square root is correctly rounded like libm's, in 14
+    /// cycles instead of a software routine), else libm's.
+    #[cfg(not(feature = "std"))]
+    #[inline(always)]
+    fn sqrt_f32(x: f32) -> f32 {
+        #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+        {
+            let root: u32;
+            // Stable Rust gives no register class for single-precision-only VFPs (`sreg`
+            // needs `vfp2`), so the value goes through a core register and s0, saved around.
+            // SAFETY: s0 is restored; only the stack slot pushed here is touched.
+            unsafe {
+                ::core::arch::asm!(
+                    "vpush {{s0}}",
+                    "vmov s0, {x}",
+                    "vsqrt.f32 s0, s0",
+                    "vmov {root}, s0",
+                    "vpop {{s0}}",
+                    x = in(reg) x.to_bits(),
+                    root = lateout(reg) root,
+                    options(pure, readonly, preserves_flags),
+                );
             }
-            #[cfg(all(not(feature = "std"), not(all(target_arch = "arm", target_abi = "eabihf"))))]
-            { libm::sqrtf(x) }
+            f32::from_bits(root)
         }
-        /// `(sin x, cos x)` in one call, for a law that needs both of one argument.
-        #[inline(always)]
-        pub fn sincos(x: f32) -> (f32, f32) {
-            #[cfg(feature = "std")]
-            { f32::sin_cos(x) }
-            #[cfg(not(feature = "std"))]
-            { libm::sincosf(x) }
-        }
-        /// `x^y` for a real exponent.
-        #[inline(always)]
-        pub fn powf(x: f32, y: f32) -> f32 {
-            #[cfg(feature = "std")]
-            { f32::powf(x, y) }
-            #[cfg(not(feature = "std"))]
-            { libm::powf(x, y) }
+        #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+        {
+            libm::sqrtf(x)
         }
     }
 }

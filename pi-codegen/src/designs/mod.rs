@@ -1,9 +1,21 @@
-//! The P&I designs, one module each behind the [`Design`] seam: a design owns its structure
-//! check, its derivation and its items; `lib.rs` lowers the dynamics and calls [`of`] once.
+//! The P&I designs, one folder each behind one seam: a design owns its declaration (its keys, its
+//! fields, its reference count and their checks, in `<name>/declaration.rs`), its structure check,
+//! its derivation and its items. The model consults [`Registry`] to declare the design the keys
+//! select; `lib.rs` lowers the dynamics and calls [`Design::derive`] once.
 //!
 //! Every design emits through `items::assemble` (the common methods and trait impls), so what
-//! all designs share is written once. Adding a design: a module here, a `Form` variant in
-//! `model`, and its line in [`of`].
+//! all designs share is written once.
+//!
+//! A new design is a folder here (`mod.rs` with its [`Design`], `declaration.rs` with its
+//! [`Entry`] and [`Declared`], then its structure check, law, steps and items) and its line in
+//! [`ALL`], which [`of`] reads; `model.rs` and `lib.rs` stay as they are. Besides that it needs:
+//! - in `pi-runtime`: the trait its emitted impl names (exported at the crate root) and a
+//!   certificate for it among the runtime's checks;
+//! - its system in `pi_control::paper` (`src/paper.rs`), a gallery example under `examples/`
+//!   asserted by the gallery tests, and, if it runs on a microcontroller, a law in
+//!   `examples/firmware`;
+//! - ui cases under `tests/ui/<name>/` for its messages, and its section and keys in
+//!   docs/method.md and the README.
 
 mod chain;
 mod damping;
@@ -11,12 +23,13 @@ mod manifold;
 mod theorem1;
 
 use proc_macro2::Span;
+use syn::ItemStruct;
 
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
 use crate::diff::Derivative;
 use crate::items::Emitted;
-use crate::model::{Form, Model};
+use crate::model::{Declared, Designs, Keys, Model};
 
 /// A derived design: its emitted items and the DAG root of u(x) (for `Derivation::evaluate_control`).
 pub struct Designed {
@@ -24,21 +37,73 @@ pub struct Designed {
     pub control: NodeId,
 }
 
-/// One P&I design.
-pub trait Design {
+/// One P&I design, declared ([`Declared`]) and derived.
+pub trait Design: Declared {
     /// Lowers the design's own expressions, checks what it needs of the dynamics `omega` (lowered
     /// from `model.dynamics`; `None` where lowering failed), derives the law and emits the items.
     /// Errors go into `cx`, which is checked before anything is derived from a broken model.
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed>;
 }
 
-/// The design the attribute asks for: the one dispatch from `Form` to design.
-pub fn of(form: &Form) -> Box<dyn Design + '_> {
-    match form {
-        Form::StrictFeedback { gains } => Box::new(theorem1::Theorem1 { gains }),
-        Form::Manifold { manifold, rate } => Box::new(manifold::Manifold { manifold, rate }),
-        Form::Chain { manifold, rate, rates_ty, order } => Box::new(chain::Chain { manifold, rate, rates_ty, order: *order }),
-        Form::Damping { storage, nominal } => Box::new(damping::Damping { storage, nominal }),
+/// A design's entry in the registry: which keys are its own, whether the keys given select it,
+/// and the check of those keys that declares it.
+pub trait Entry {
+    /// The design's folder name, which also tells entries apart.
+    fn name(&self) -> &'static str;
+    /// The keys this design reads besides `model::SHARED_KEYS`.
+    fn keys(&self) -> &'static [&'static str];
+    /// Whether the keys given (and the struct, for a field's type) select this design. Designs
+    /// are tried in the order of [`ALL`]; [`DEFAULT`] is declared when none is selected.
+    fn selects(&self, keys: &Keys, item: Option<&ItemStruct>) -> bool;
+    /// Checks the design's keys; the design, or `None` after recording why not.
+    fn declare(&self, cx: &mut Ctxt, keys: &Keys, item: Option<&ItemStruct>) -> Option<Box<dyn Design>>;
+    /// Errors for this design's keys when another design is declared.
+    fn stray(&self, _cx: &mut Ctxt, _keys: &Keys) {}
+    /// Whether this design takes a list of inputs `input = [u1, …, um]`.
+    fn several_inputs(&self) -> bool {
+        false
+    }
+}
+
+/// Every design, in the order the keys are tried: the first that [`Entry::selects`] is declared.
+pub const ALL: [&dyn Entry; 4] = [&damping::Entry, &theorem1::Entry, &chain::Entry, &manifold::Entry];
+
+/// The design declared when no design's keys are given: its check says which keys are missing.
+const DEFAULT: &dyn Entry = &theorem1::Entry;
+
+/// The design the keys select.
+pub fn of(keys: &Keys, item: Option<&ItemStruct>) -> &'static dyn Entry {
+    ALL.into_iter().find(|entry| entry.selects(keys, item)).unwrap_or(DEFAULT)
+}
+
+/// The registry the model consults ([`model::Designs`](crate::model::Designs)).
+pub struct Registry;
+
+impl Designs for Registry {
+    type Design = dyn Design;
+
+    fn keys(&self) -> Vec<&'static str> {
+        let mut keys: Vec<&'static str> = Vec::new();
+        for key in ALL.iter().flat_map(|entry| entry.keys()) {
+            if !keys.contains(key) {
+                keys.push(key);
+            }
+        }
+        keys
+    }
+
+    fn several_inputs(&self, keys: &Keys, item: Option<&ItemStruct>) -> bool {
+        of(keys, item).several_inputs()
+    }
+
+    fn declare(&self, cx: &mut Ctxt, keys: &Keys, item: Option<&ItemStruct>) -> Option<Box<dyn Design>> {
+        let selected = of(keys, item);
+        for entry in ALL {
+            if entry.name() != selected.name() {
+                entry.stray(cx, keys);
+            }
+        }
+        selected.declare(cx, keys, item)
     }
 }
 

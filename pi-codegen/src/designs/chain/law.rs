@@ -136,7 +136,7 @@ fn chain_on(cx: &mut Ctxt, g: &mut Graph, model: &Model, chain: &Chain, split: &
 
 /// The declared R is not Ψ_1's relative degree: say which it is and what to write.
 fn wrong_order(cx: &mut Ctxt, model: &Model, chain: &Chain, degree: usize, which: &str) {
-    let rate = chain.rate;
+    let rate = &chain.rate;
     let scalar = model.scalar.name();
     let declared = chain.rates_ty.to_token_stream().to_string().replace(" ;", ";");
     let why = if degree == 1 {
@@ -151,7 +151,7 @@ fn wrong_order(cx: &mut Ctxt, model: &Model, chain: &Chain, degree: usize, which
         format!("declare `{rate}: [{scalar}; {degree}]`, one rate α_k per manifold Ψ_1..Ψ_{degree}")
     };
     cx.error_spanned_by(
-        chain.rates_ty,
+        &chain.rates_ty,
         format!(
             "`{rate}: {declared}` declares relative degree {}, but Ψ_1{which} has relative degree {degree} for these dynamics: {why}; {fix}",
             chain.order
@@ -162,10 +162,10 @@ fn wrong_order(cx: &mut Ctxt, model: &Model, chain: &Chain, degree: usize, which
 /// L_gΨ_k ≡ 0 for every k ≤ n: no chain of rates makes the input assign Ψ.
 fn never_reaches(cx: &mut Ctxt, model: &Model, chain: &Chain, which: &str) {
     let n = model.n();
-    let u = &model.input;
+    let u = model.input();
     let zeros = if n == 1 { "L_gΨ_1".to_string() } else { format!("L_gΨ_1 ≡ … ≡ L_gΨ_{n}") };
     cx.error_spanned_by(
-        chain.manifold,
+        &chain.manifold,
         format!(
             "the input `{u}` never reaches Ψ_1{which} within n = {n} steps: {zeros} ≡ 0 for these dynamics, so no rates assign Ψ'; choose a Ψ_1 that depends, through the dynamics, on a state `{u}` drives"
         ),

@@ -3,9 +3,12 @@
 //! design applied to Ψ_k, the next Ψ_{k+1} playing the input, and the input assigns Ψ_R. With
 //! `reference = r`, Ψ_1 may use r, r.dot(), … and the chain is also derived as a tracking law.
 
+mod declaration;
 mod items;
 mod law;
 mod steps;
+
+pub use declaration::Entry;
 
 use proc_macro2::Span;
 use syn::{Expr, Ident, Type};
@@ -18,17 +21,17 @@ use crate::model::Model;
 
 /// The declaration: Ψ_1 as written, the `[f64; R]` rates field (its name and type, for errors)
 /// and R.
-pub struct Chain<'a> {
-    pub manifold: &'a Expr,
-    pub rate: &'a Ident,
-    pub rates_ty: &'a Type,
+pub struct Chain {
+    pub manifold: Expr,
+    pub rate: Ident,
+    pub rates_ty: Type,
     pub order: usize,
 }
 
-impl Design for Chain<'_> {
+impl Design for Chain {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
         let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Ψ_1" };
-        let psi_1 = lower(cx, g, &scope, self.manifold);
+        let psi_1 = lower(cx, g, &scope, &self.manifold);
         cx.check()?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
         let psi_1 = psi_1.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
@@ -36,6 +39,6 @@ impl Design for Chain<'_> {
         cx.check()?;
         let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
         overflow_check(g)?;
-        Ok(Designed { emitted: items::chain(g, model, self.rate, &laws), control: laws.regulation.control })
+        Ok(Designed { emitted: items::chain(g, model, &self.rate, &laws), control: laws.regulation.control })
     }
 }

@@ -40,9 +40,9 @@ pub fn derive(
     let lie_f = time_derivative(g, model, &drift).of(g, storage);
     let lie_g = along_input(model, &input_field).of(g, storage);
     if g.as_const(lie_g) == Some(0.0) {
-        let u = &model.input;
+        let u = model.input();
         cx.error_spanned_by(
-            damping.storage,
+            &damping.storage,
             format!(
                 "the input does not act on S: L_gS = ∇S·g ≡ 0 for these dynamics, so the damping term −L_gS is zero and u would be u0 alone; choose S with ∇S·g ≠ 0 (S must involve a state that `{u}` drives)"
             ),

@@ -39,7 +39,7 @@ pub struct Laws {
 /// Checks and derives; `None` when errors were recorded.
 pub fn derive(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<NodeId>, phi: NodeId, manifold: &Expr) -> Option<Laws> {
     let symbols = &model.symbols;
-    let u_name = model.input.to_string();
+    let u_name = model.input().to_string();
     let InputAffine { drift, input_field } = input_affine(cx, g, model, &omega, "the manifold design")?;
     // The regulation items keep their meaning: Φ at r = 0 (Φ itself without a reference),
     // derived first so its nodes are what they are without a reference.

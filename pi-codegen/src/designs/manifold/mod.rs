@@ -2,9 +2,12 @@
 //! with a scalar α, the input acting on Φ directly.
 
 /// Also the home of the items the chain design shares (`try_control`, `metric`, the trait impl).
+mod declaration;
 pub(super) mod items;
 mod law;
 mod steps;
+
+pub use declaration::Entry;
 
 use proc_macro2::Span;
 use syn::{Expr, Ident};
@@ -16,22 +19,22 @@ use crate::lower::{lower, Scope};
 use crate::model::Model;
 
 /// The declaration: Φ as written and the scalar field holding α.
-pub struct Manifold<'a> {
-    pub manifold: &'a Expr,
-    pub rate: &'a Ident,
+pub struct Manifold {
+    pub manifold: Expr,
+    pub rate: Ident,
 }
 
-impl Design for Manifold<'_> {
+impl Design for Manifold {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
         let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Φ" };
-        let phi = lower(cx, g, &scope, self.manifold);
+        let phi = lower(cx, g, &scope, &self.manifold);
         cx.check()?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
         let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
-        let laws = law::derive(cx, g, model, omega, phi, self.manifold);
+        let laws = law::derive(cx, g, model, omega, phi, &self.manifold);
         cx.check()?;
         let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
         overflow_check(g)?;
-        Ok(Designed { emitted: items::manifold(g, model, self.rate, &laws), control: laws.regulation.control })
+        Ok(Designed { emitted: items::manifold(g, model, &self.rate, &laws), control: laws.regulation.control })
     }
 }

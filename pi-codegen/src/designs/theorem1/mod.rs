@@ -1,9 +1,12 @@
 //! Theorem 1 on a strict-feedback system (docs/method.md §1): `gains = alpha`, one α_m per state.
 
+mod declaration;
 mod items;
 mod law;
 mod steps;
 mod structure;
+
+pub use declaration::Entry;
 
 use proc_macro2::Span;
 use syn::Ident;
@@ -14,11 +17,11 @@ use crate::dag::{Graph, NodeId};
 use crate::model::Model;
 
 /// The declaration: the `[f64; n]` field holding α_1..α_n.
-pub struct Theorem1<'a> {
-    pub gains: &'a Ident,
+pub struct Theorem1 {
+    pub gains: Ident,
 }
 
-impl Design for Theorem1<'_> {
+impl Design for Theorem1 {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
         // Structure is checked even when some equation failed to lower, so one compile reports
         // every problem.
@@ -27,6 +30,6 @@ impl Design for Theorem1<'_> {
         let sf = sf.ok_or_else(|| syn::Error::new(Span::call_site(), "the dynamics are not in strict-feedback form"))?;
         let laws = law::theorem1(g, model, &sf);
         overflow_check(g)?;
-        Ok(Designed { emitted: items::theorem1(g, model, self.gains, &sf, &laws), control: laws.regulation.control })
+        Ok(Designed { emitted: items::theorem1(g, model, &self.gains, &sf, &laws), control: laws.regulation.control })
     }
 }

@@ -5,9 +5,10 @@ use syn::Expr;
 
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
-use crate::lower::{occurrences, Scope};
+use crate::lower::Scope;
 use crate::model::Model;
 use crate::structure::{affine_split, at_culprit};
+use crate::syntax::occurrences;
 
 /// `Ω_i = γ_i + ϑ_i x_{i+1}` (i < n), `Ω_n = γ_n + λ u`.
 pub struct StrictFeedback {
@@ -27,7 +28,7 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
     let n = model.n();
     let symbols = &model.symbols;
     let input = symbols.input();
-    let u_name = model.input.to_string();
+    let u_name = model.input().to_string();
     let scope = Scope { symbols, allow_input: true, context: "the dynamics" };
     let mut gamma = Vec::with_capacity(n);
     let mut theta = Vec::with_capacity(n.saturating_sub(1));
