@@ -991,8 +991,8 @@ where
                 }
                 let verdict = match e.kind {
                     SimErrorKind::Control(_) | SimErrorKind::NonFiniteInput { .. } => RunVerdict::LeftDomain,
-                    SimErrorKind::NonFiniteState { .. } => RunVerdict::Diverged,
-                    SimErrorKind::InvalidConfig(_) => RunVerdict::InvalidConfig,
+                    SimErrorKind::NonFiniteState { .. } | SimErrorKind::NonFiniteLawState { .. } => RunVerdict::Diverged,
+                    SimErrorKind::InvalidConfig(_) | SimErrorKind::NonFiniteReference { .. } => RunVerdict::InvalidConfig,
                 };
                 let final_distance = crate::simulate::distance(&e.x, &xs);
                 RunRecord { x0, verdict, start_distance, final_distance, end_time: e.t, settling_time: None }

@@ -1,7 +1,8 @@
-//! Fixed-step explicit Runge–Kutta integrators for `x' = f(x)` on `[S; N]`, for any
-//! [`Scalar`] S (`f64` or `f32`): the f32 step is the one firmware would take.
+//! Fixed-step explicit Runge–Kutta integrators for `x' = f(x)` on any [`Signal`] of a
+//! [`Scalar`] S (`f64` or `f32`): a state `[S; N]`, or the pair `([S; N], [S; Q])` of a plant's
+//! and a law's state advanced in the same stages. The f32 step is the one firmware would take.
 //!
-//! `no_std`, no allocation: every stage is a stack array. Time does not appear in the
+//! `no_std`, no allocation: every stage is a stack value. Time does not appear in the
 //! signature because a closed loop under static state feedback is autonomous; a
 //! time-varying right-hand side can capture the time in its closure.
 //!
@@ -16,7 +17,7 @@
 //! assert!((x[0] - (-1.0f64).exp()).abs() < 1e-6);
 //! ```
 
-use crate::Scalar;
+use crate::{Scalar, Signal};
 
 /// One step of a fixed-step integration method.
 pub trait Integrator {
@@ -27,14 +28,14 @@ pub trait Integrator {
     /// Short name, for tables.
     const NAME: &'static str;
 
-    /// Advances `x' = f(x)` from `x` by `dt`, in the scalar of `x`.
-    fn step<const N: usize, S: Scalar, F: Fn(&[S; N]) -> [S; N]>(&self, f: F, x: &[S; N], dt: S) -> [S; N];
+    /// Advances `x' = f(x)` from `x` by `dt`, in the scalar of `x`, component by component.
+    fn step<S: Scalar, V: Signal<S>, F: Fn(&V) -> V>(&self, f: F, x: &V, dt: S) -> V;
 }
 
 /// `x + h · k`, element-wise.
 #[inline(always)]
-fn axpy<const N: usize, S: Scalar>(x: &[S; N], h: S, k: &[S; N]) -> [S; N] {
-    core::array::from_fn(|i| x[i] + h * k[i])
+fn axpy<S: Scalar, V: Signal<S>>(x: &V, h: S, k: &V) -> V {
+    V::from_fn(|i| x.component(i) + h * k.component(i))
 }
 
 /// Forward Euler: first order, one evaluation per step.
@@ -55,7 +56,7 @@ impl Integrator for Euler {
     const NAME: &'static str = "Euler";
 
     #[inline]
-    fn step<const N: usize, S: Scalar, F: Fn(&[S; N]) -> [S; N]>(&self, f: F, x: &[S; N], dt: S) -> [S; N] {
+    fn step<S: Scalar, V: Signal<S>, F: Fn(&V) -> V>(&self, f: F, x: &V, dt: S) -> V {
         axpy(x, dt, &f(x))
     }
 }
@@ -66,11 +67,11 @@ impl Integrator for Heun {
     const NAME: &'static str = "Heun";
 
     #[inline]
-    fn step<const N: usize, S: Scalar, F: Fn(&[S; N]) -> [S; N]>(&self, f: F, x: &[S; N], dt: S) -> [S; N] {
+    fn step<S: Scalar, V: Signal<S>, F: Fn(&V) -> V>(&self, f: F, x: &V, dt: S) -> V {
         let k1 = f(x);
         let k2 = f(&axpy(x, dt, &k1));
         let half = S::narrow(0.5);
-        core::array::from_fn(|i| x[i] + half * dt * (k1[i] + k2[i]))
+        V::from_fn(|i| x.component(i) + half * dt * (k1.component(i) + k2.component(i)))
     }
 }
 
@@ -80,14 +81,15 @@ impl Integrator for Rk4 {
     const NAME: &'static str = "RK4";
 
     #[inline]
-    fn step<const N: usize, S: Scalar, F: Fn(&[S; N]) -> [S; N]>(&self, f: F, x: &[S; N], dt: S) -> [S; N] {
+    fn step<S: Scalar, V: Signal<S>, F: Fn(&V) -> V>(&self, f: F, x: &V, dt: S) -> V {
         let (half, two, six) = (S::narrow(0.5), S::narrow(2.0), S::narrow(6.0));
         let h2 = half * dt;
         let k1 = f(x);
         let k2 = f(&axpy(x, h2, &k1));
         let k3 = f(&axpy(x, h2, &k2));
         let k4 = f(&axpy(x, dt, &k3));
-        core::array::from_fn(|i| x[i] + dt / six * (k1[i] + two * k2[i] + two * k3[i] + k4[i]))
+        let c = |k: &V, i| k.component(i);
+        V::from_fn(|i| c(x, i) + dt / six * (c(&k1, i) + two * c(&k2, i) + two * c(&k3, i) + c(&k4, i)))
     }
 }
 

@@ -186,7 +186,8 @@ pub struct DecayReport {
     /// The last sample time at which |Φ_ref| was above the floor: up to there the law was
     /// resolved; after it Φ is at rounding level.
     pub resolved_until: f64,
-    /// Largest distance `|Φ(x)|/‖∇Φ(x)‖` to the manifold over the samples.
+    /// Largest distance `|Φ(x)|/‖∇Φ(x)‖` to the manifold over the samples (0 when fed by
+    /// [`DecayMonitor::observe_value`]).
     pub max_distance: f64,
     /// The distance to the manifold at the last sample.
     pub final_distance: f64,
@@ -258,17 +259,18 @@ impl DecayMonitor {
         self.floor_factor * T::EPS * scale * (1.0 + 2.0 / (self.rate * self.step))
     }
 
-    /// Takes one sample into account. The first sample fixes t₀ and Φ₀.
-    pub fn observe<const N: usize, T, S>(&mut self, system: &S, sample: &Sample<N, T>) -> Result<(), InvarianceError>
+    /// Takes one sample of a run of `system` into account. The first sample fixes t₀ and Φ₀.
+    pub fn observe<const N: usize, T, S, U, R, X>(
+        &mut self,
+        system: &S,
+        sample: &Sample<N, T, U, R, X>,
+    ) -> Result<(), InvarianceError>
     where
         T: Scalar,
         S: ManifoldSystem<N, T> + ?Sized,
     {
         let t = sample.t.widen();
-        let r = &mut self.report;
-        if !t.is_finite() || (r.samples > 0 && !(t > r.final_t)) {
-            return Err(InvarianceError::TimeNotIncreasing { previous: r.final_t, t });
-        }
+        self.check_time(t)?;
         if let Some(index) = sample.x.iter().position(|v| !v.is_finite()) {
             return Err(InvarianceError::NonFiniteState { t, index });
         }
@@ -291,6 +293,43 @@ impl DecayMonitor {
             return Err(InvarianceError::ZeroGradient { t });
         };
         let floor = self.floor(&sample.x, phi_t, &grad_t);
+        self.record(t, phi, floor);
+        let r = &mut self.report;
+        if distance > r.max_distance {
+            r.max_distance = distance;
+        }
+        r.final_distance = distance;
+        Ok(())
+    }
+
+    /// Takes the value `phi` of Φ at time `t` into account, with the absolute `floor` of the
+    /// relative residual: for a Φ the monitor cannot evaluate from a [`ManifoldSystem`], such as
+    /// a tracking manifold Φ(x, r) (docs/method.md §4). Choose the floor from the size of Φ's
+    /// terms, e.g. `1e3 · ε · Σ|terms|`. The distance to the manifold is not measured: the
+    /// report's distances stay 0.
+    pub fn observe_value(&mut self, t: f64, phi: f64, floor: f64) -> Result<(), InvarianceError> {
+        self.check_time(t)?;
+        if !phi.is_finite() {
+            return Err(InvarianceError::NonFiniteManifold { t, value: phi });
+        }
+        if !(floor.is_finite() && floor >= 0.0) {
+            return Err(InvarianceError::InvalidSetting("the floor must be finite and >= 0"));
+        }
+        self.record(t, phi, floor);
+        Ok(())
+    }
+
+    /// A finite time after the previous sample's.
+    fn check_time(&self, t: f64) -> Result<(), InvarianceError> {
+        let r = &self.report;
+        if !t.is_finite() || (r.samples > 0 && !(t > r.final_t)) {
+            return Err(InvarianceError::TimeNotIncreasing { previous: r.final_t, t });
+        }
+        Ok(())
+    }
+
+    /// The residuals of Φ = `phi` at time `t` against the law, with the floor `floor`.
+    fn record(&mut self, t: f64, phi: f64, floor: f64) {
         let r = &mut self.report;
         if r.samples == 0 {
             r.t0 = t;
@@ -313,14 +352,9 @@ impl DecayMonitor {
         if abs(reference) > floor {
             r.resolved_until = t;
         }
-        if distance > r.max_distance {
-            r.max_distance = distance;
-        }
-        r.final_distance = distance;
         r.final_t = t;
         r.final_phi = phi;
         r.samples += 1;
-        Ok(())
     }
 
     /// What was found so far.
@@ -448,7 +482,7 @@ pub struct OrbitReport {
 /// let mut d = OrbitDetector::<2>::new(0, 0.0, Direction::Downward, 0, 1e-6, 3)?;
 /// for k in 0..=40_000 {
 ///     let t = k as f64 * 1e-3;
-///     d.observe(&Sample { t, x: [2.0 * t.cos(), -2.0 * t.sin()], u: 0.0 })?;
+///     d.observe(&Sample::<2> { t, x: [2.0 * t.cos(), -2.0 * t.sin()], u: 0.0, r: [], xi: [] })?;
 /// }
 /// let r = d.report();
 /// assert!(r.settled);
@@ -530,7 +564,7 @@ impl<const N: usize> OrbitDetector<N> {
     }
 
     /// Takes one sample into account (an f32 sample is widened to f64, exactly).
-    pub fn observe<T: Scalar>(&mut self, sample: &Sample<N, T>) -> Result<(), InvarianceError> {
+    pub fn observe<T: Scalar, U, R, X>(&mut self, sample: &Sample<N, T, U, R, X>) -> Result<(), InvarianceError> {
         let t = sample.t.widen();
         let x = crate::scalar::widen(&sample.x);
         if let Some((tp, _)) = self.previous {
@@ -779,7 +813,7 @@ mod tests {
         assert_eq!(DecayMonitor::new(1.0, -1.0), Err(InvarianceError::InvalidStep { value: -1.0 }));
         assert!(DecayMonitor::new(1.0, 1.0).unwrap().floor_factor(f64::INFINITY).is_err());
         let mut m = DecayMonitor::new(1.0, 1e-3).unwrap();
-        let s = |t: f64, x: f64| Sample { t, x: [x], u: 0.0 };
+        let s = |t: f64, x: f64| Sample::<1> { t, x: [x], u: 0.0, r: [], xi: [] };
         assert_eq!(m.observe(&Bowl, &s(0.0, 0.0)), Err(InvarianceError::ZeroGradient { t: 0.0 }));
         assert_eq!(m.observe(&Bowl, &s(0.0, 1.0)), Ok(()));
         assert_eq!(
@@ -799,9 +833,9 @@ mod tests {
         assert!(OrbitDetector::<2>::new(0, 0.0, Direction::Upward, 0, 0.0, 3).is_err());
         assert!(OrbitDetector::<2>::new(0, 0.0, Direction::Upward, 0, 1e-6, 0).is_err());
         let mut d = OrbitDetector::<2>::new(0, 0.0, Direction::Upward, 0, 1e-6, 1).unwrap();
-        d.observe(&Sample { t: 1.0, x: [0.0, 0.0], u: 0.0 }).unwrap();
-        assert!(d.observe(&Sample { t: 0.5, x: [0.0, 0.0], u: 0.0 }).is_err());
-        assert!(d.observe(&Sample { t: 2.0, x: [0.0, f64::INFINITY], u: 0.0 }).is_err());
+        d.observe(&Sample::<2> { t: 1.0, x: [0.0, 0.0], u: 0.0, r: [], xi: [] }).unwrap();
+        assert!(d.observe(&Sample::<2> { t: 0.5, x: [0.0, 0.0], u: 0.0, r: [], xi: [] }).is_err());
+        assert!(d.observe(&Sample::<2> { t: 2.0, x: [0.0, f64::INFINITY], u: 0.0, r: [], xi: [] }).is_err());
     }
 
     /// x1' = x2, x2' = −ω² x1 − 2ζω x2 + μ(1 − x1²) x2 (u unused): harmonic, damped, Van der Pol.

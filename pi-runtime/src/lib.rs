@@ -40,6 +40,7 @@ pub mod designs;
 mod error;
 pub mod integrate;
 pub mod invariance;
+pub mod law;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;
@@ -50,7 +51,7 @@ mod traits;
 
 pub use error::ControlError;
 pub use scalar::Scalar;
-pub use traits::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};
+pub use traits::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Signal, Tracker};
 
 /// The nalgebra this crate is built on. Generic code that calls [`check::certify`] or the
 /// eigenvalue functions needs the bound `Const<N>: check::Spectrum<N>`, with nalgebra's `Const`

@@ -24,7 +24,7 @@
 //! // Two "runs" of x' = −a x, sampled every 10 ms.
 //! let run = |a: f64| -> Vec<Sample<1>> {
 //!     let x = |t: f64| (-a * t).exp();
-//!     (0..=500).map(|k| 0.01 * k as f64).map(|t| Sample { t, x: [x(t)], u: -a * x(t) }).collect()
+//!     (0..=500).map(|k| 0.01 * k as f64).map(|t| Sample { t, x: [x(t)], u: -a * x(t), r: [], xi: [] }).collect()
 //! };
 //! let (slow, fast) = (run(1.0), run(4.0));
 //! let mut state = Panel::new(Axis::new("x: position", "m"));
@@ -51,6 +51,7 @@ use std::{format, vec};
 use plotters::prelude::*;
 
 use crate::simulate::Sample;
+use crate::Scalar;
 
 /// The curve colours, in the order labels are first seen (matplotlib's "tab10").
 pub const PALETTE: [(u8, u8, u8); 10] = [
@@ -171,21 +172,22 @@ impl Curve {
         }
     }
 
-    /// `value(sample)` against the sample's time, for every sample.
-    pub fn from_samples<const N: usize>(
+    /// `value(sample)` against the sample's time (widened to f64), for every sample of a run of
+    /// any law and scalar.
+    pub fn from_samples<const N: usize, S: Scalar, U, R, X>(
         label: impl Into<String>,
-        samples: &[Sample<N>],
-        value: impl Fn(&Sample<N>) -> f64,
+        samples: &[Sample<N, S, U, R, X>],
+        value: impl Fn(&Sample<N, S, U, R, X>) -> f64,
     ) -> Curve {
-        Curve::new(label, samples.iter().map(|s| (s.t, value(s))).collect())
+        Curve::new(label, samples.iter().map(|s| (s.t.widen(), value(s))).collect())
     }
 
     /// `x(sample)` against `y(sample)`, for every sample: one orbit of a phase portrait.
-    pub fn phase<const N: usize>(
+    pub fn phase<const N: usize, S, U, R, X>(
         label: impl Into<String>,
-        samples: &[Sample<N>],
-        x: impl Fn(&Sample<N>) -> f64,
-        y: impl Fn(&Sample<N>) -> f64,
+        samples: &[Sample<N, S, U, R, X>],
+        x: impl Fn(&Sample<N, S, U, R, X>) -> f64,
+        y: impl Fn(&Sample<N, S, U, R, X>) -> f64,
     ) -> Curve {
         Curve::new(label, samples.iter().map(|s| (x(s), y(s))).collect()).mark_start()
     }

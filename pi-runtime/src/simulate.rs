@@ -1,20 +1,26 @@
-//! Closed-loop simulation of a [`Plant`] under a [`Controller`].
+//! Closed-loop runs of a [`Plant`] under a [`Law`]: one [`Simulation::run`] for a static
+//! [`Controller`](crate::Controller), a law with its own state, or a tracker following a
+//! reference ([`law::Tracking`](crate::law::Tracking)), in any [`Scalar`].
 //!
-//! Plant and controller are separate values, so a controller built for wrong parameter
-//! values can drive the true plant (robustness studies). The input is either re-evaluated
-//! at every integrator stage (the continuous-time closed loop of the theory) or sampled
-//! with a zero-order hold (what firmware does), and may be saturated. Samples go to a
-//! callback: nothing is allocated in the loop, so this runs in `no_std`. With `std`,
-//! [`Trajectory`] collects the samples and writes CSV.
+//! Plant and law are separate values, so a law built for wrong parameter values can drive the
+//! true plant (robustness studies). The input is either re-evaluated at every integrator stage
+//! (the continuous-time closed loop of the theory), with the law's state ξ integrated together
+//! with the plant's in the same stages and the reference read at each stage's own time, or
+//! sampled with a zero-order hold (what firmware does; see [`InputUpdate::ZeroOrderHold`] for
+//! what is held), and may be saturated. Samples ([`Sample`]: t, x, u, and r and ξ where the law
+//! has them) go to a callback that may stop the run: nothing is allocated in the loop, so this
+//! runs in `no_std`. With `std`, [`Simulation::record`] collects them into a [`Trajectory`],
+//! which writes CSV.
 //!
-//! A non-finite state or input stops the run with a [`SimError`] telling when, where, and
-//! why (the controller's own [`ControlError`] when `try_control` refuses).
+//! A non-finite state, law state, reference value or input stops the run with a [`SimError`]
+//! telling when, where, and why (the law's own [`ControlError`] when it refuses).
 //!
 //! Everything is generic over the [`Scalar`] (`f64` by default): a `Simulation<Rk4, f32>`
 //! runs an f32 plant under its f32 law with f32 arithmetic throughout, as firmware would, so
 //! it can be compared with the f64 run of the same design (see [`Simulation::scalar`]).
 //!
 //! ```
+//! use core::ops::ControlFlow;
 //! use pi_runtime::{ControlError, Controller, Plant};
 //! use pi_runtime::simulate::{Simulation, Settling};
 //!
@@ -39,6 +45,12 @@
 //! assert!(outcome.last.x[0].abs() < 1e-6);
 //! assert!(settle.settling_time().unwrap() < 20.0);
 //! assert!(outcome.peak_abs_u <= 1.0 + 1e-12);
+//!
+//! // A callback that returns `ControlFlow::Break(())` stops the run.
+//! let early = sim.run(&DoubleIntegrator, &Pd, [1.0, 0.0], |s| {
+//!     if s.x[0].abs() < 0.5 { ControlFlow::Break(()) } else { ControlFlow::Continue(()) }
+//! })?;
+//! assert!(early.stopped_early && early.last.t < 20.0);
 //! # Ok::<(), pi_runtime::simulate::SimError<2>>(())
 //! ```
 
@@ -51,17 +63,26 @@ use core::fmt;
 use core::ops::ControlFlow;
 
 use crate::integrate::{Integrator, Rk4};
-use crate::{ControlError, Controller, Plant, Scalar};
+use crate::law::Law;
+use crate::{ControlError, Plant, Scalar, Signal};
 
 /// How the input is updated during a run.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum InputUpdate<S = f64> {
-    /// `u = k(x)` at every stage of every integration step: the continuous-time closed loop.
+    /// `u = k(x, ξ, r)` at every stage of every integration step: the continuous-time closed
+    /// loop, with the law's state ξ integrated together with x and the reference read at each
+    /// stage's own time.
     EveryStage,
-    /// `u` sampled at `t = j · period` and held constant until the next sample, as firmware
+    /// `u` sampled at `t_j = j · T` and held constant until the next sample, as firmware
     /// does. The integration step is shortened, if needed, so that it divides the period.
+    ///
+    /// The law's state is held too, as firmware stores it: at `t_j` the law reads x(t_j), its
+    /// state ξ_j and r(t_j), applies `u_j = k(x_j, ξ_j, r_j)` on `[t_j, t_{j+1})`, and computes
+    /// ξ_{j+1} by one step of the run's integrator of length T (the time between samples) on
+    /// `ξ' = h(x_j, ξ, r_j)`, with x_j and r_j held over the step. ξ_{j+1} takes effect at
+    /// t_{j+1}: on `[t_j, t_{j+1})` the samples show ξ_j, the state u_j was computed from.
     ZeroOrderHold {
-        /// The control period, in the model's time unit.
+        /// The control period T, in the model's time unit.
         period: S,
     },
 }
@@ -102,27 +123,41 @@ impl Simulation<Rk4> {
     }
 }
 
-/// One recorded instant of a run.
+/// One recorded instant of a run: time, plant state, input, and the law's reference values
+/// `r` and state `ξ` (`[S; 0]` for a law without them, the defaults of `R` and `X`).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample<const N: usize, S = f64> {
+pub struct Sample<const N: usize, S = f64, U = S, R = [S; 0], X = [S; 0]> {
     /// Time.
     pub t: S,
     /// State at `t`.
     pub x: [S; N],
     /// Input applied from `t` on (after saturation; the held value under zero-order hold).
-    pub u: S,
+    pub u: U,
+    /// The reference values `[r_0, …, r_{K−1}]` at `t` (the true reference at `t`, also under
+    /// a zero-order hold, so that [`Self::error`] is the error the plant really has).
+    pub r: R,
+    /// The law's state ξ at `t` (under a zero-order hold, the one `u` was computed from).
+    pub xi: X,
+}
+
+impl<const N: usize, S: Scalar, U, const K: usize, X> Sample<N, S, U, [S; K], X> {
+    /// The tracking error `e = x_1 − r_0` (`x_1` for a law without reference).
+    pub fn error(&self) -> S {
+        let first = |v: &[S]| v.first().copied().unwrap_or_else(S::zero);
+        first(&self.x) - first(&self.r)
+    }
 }
 
 /// What a run that did not fail reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Outcome<const N: usize, S = f64> {
+pub struct Outcome<const N: usize, S = f64, U = S, R = [S; 0], X = [S; 0]> {
     /// The last sample (the final state when the run was not stopped by the callback).
-    pub last: Sample<N, S>,
+    pub last: Sample<N, S, U, R, X>,
     /// Integration steps taken.
     pub steps: usize,
     /// The integration step used (≤ the configured `dt`; see [`InputUpdate::ZeroOrderHold`]).
     pub step: S,
-    /// Largest |u| applied, over every evaluation of the input.
+    /// Largest |u_i| applied, over every component and every evaluation of the input.
     pub peak_abs_u: S,
     /// Whether the saturation was ever active.
     pub saturated: bool,
@@ -135,17 +170,30 @@ pub struct Outcome<const N: usize, S = f64> {
 pub enum SimErrorKind {
     /// The configuration is unusable (the message says which setting).
     InvalidConfig(&'static str),
-    /// The controller refused to produce an input (`try_control` returned an error).
+    /// The law refused to produce an input (`try_control`, `try_track` or `try_input` returned
+    /// an error).
     Control(ControlError),
-    /// The controller returned a non-finite input.
+    /// The law returned a non-finite input.
     NonFiniteInput {
-        /// The value returned (widened to f64 for an f32 run).
+        /// The first non-finite component (widened to f64 for an f32 run).
         value: f64,
     },
     /// State component `index` (0-based) became NaN or infinite.
     NonFiniteState {
         /// 0-based index into the state array.
         index: usize,
+    },
+    /// Component `index` of the law's state ξ became NaN or infinite.
+    NonFiniteLawState {
+        /// 0-based index into ξ.
+        index: usize,
+    },
+    /// The reference returned NaN or an infinity for `r_order`.
+    NonFiniteReference {
+        /// k of the offending `r_k`.
+        order: usize,
+        /// The time at which it was evaluated (a stage time in every-stage mode).
+        at: f64,
     },
 }
 
@@ -169,6 +217,12 @@ impl fmt::Display for SimErrorKind {
             SimErrorKind::NonFiniteState { index } => {
                 write!(f, "state component x[{index}] became non-finite")
             }
+            SimErrorKind::NonFiniteLawState { index } => {
+                write!(f, "the law's state component ξ[{index}] became non-finite")
+            }
+            SimErrorKind::NonFiniteReference { order, at } => {
+                write!(f, "the reference returned a non-finite r_{order} at t = {at}")
+            }
         }
     }
 }
@@ -187,6 +241,31 @@ impl<const N: usize, S: Scalar> SimError<N, S> {
         SimError { t: self.t.widen(), x: crate::scalar::widen(&self.x), kind: self.kind }
     }
 }
+
+/// What a sample callback returns: `()` to go on, or a [`ControlFlow`] whose `Break(())` stops
+/// the run.
+pub trait SampleFlow {
+    /// Whether the run goes on.
+    fn flow(self) -> ControlFlow<()>;
+}
+
+impl SampleFlow for () {
+    #[inline(always)]
+    fn flow(self) -> ControlFlow<()> {
+        ControlFlow::Continue(())
+    }
+}
+
+impl SampleFlow for ControlFlow<()> {
+    #[inline(always)]
+    fn flow(self) -> ControlFlow<()> {
+        self
+    }
+}
+
+/// What a run of `law` reports: its [`Outcome`] or the [`SimError`] that ended it.
+type RunResult<const N: usize, S, U, L> =
+    Result<Outcome<N, S, U, <L as Law<N, S, U>>::Reference, <L as Law<N, S, U>>::State>, SimError<N, S>>;
 
 impl<I: Integrator, S: Scalar> Simulation<I, S> {
     /// The same configuration in another scalar (settings rounded to it): e.g. the f32 run of
@@ -236,7 +315,7 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
         self.input = InputUpdate::EveryStage;
         self
     }
-    /// Clamps the input to `[low, high]` (infinite bounds allowed).
+    /// Clamps every component of the input to `[low, high]` (infinite bounds allowed).
     pub fn saturation(mut self, low: S, high: S) -> Self {
         self.saturation = Some((low, high));
         self
@@ -268,22 +347,17 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
     pub fn get_saturation(&self) -> Option<(S, S)> {
         self.saturation
     }
-    /// The configured integrator (tracking runs step with it too).
-    pub(crate) fn get_integrator(&self) -> &I {
-        &self.integrator
-    }
 
     /// Integration step, integration steps per input sample (1 for every-stage) and number of
-    /// steps over `duration`, once the settings are checked; `sample_every` is the sampling the
-    /// run uses (tracking runs sample every step, whatever is configured).
-    pub(crate) fn schedule(&self, duration: S, sample_every: usize) -> Result<(S, usize, usize), &'static str> {
+    /// steps over `duration`, once the settings are checked.
+    pub(crate) fn schedule(&self, duration: S) -> Result<(S, usize, usize), &'static str> {
         if !(self.dt.is_finite() && self.dt > S::zero()) {
             return Err("dt must be finite and > 0");
         }
         if !(duration.is_finite() && duration >= S::zero()) {
             return Err("duration must be finite and >= 0");
         }
-        if sample_every == 0 {
+        if self.sample_every == 0 {
             return Err("sample_every must be >= 1");
         }
         if let Some((lo, hi)) = self.saturation {
@@ -304,141 +378,202 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
         Ok((h, per_hold, round_up_count(duration / h)))
     }
 
-    /// Runs the closed loop from `x0`, calling `on_sample` for each sample; see [`Self::run_until`]
-    /// for a callback that can stop the run.
-    pub fn run<const N: usize, P, C, F>(
-        &self,
-        plant: &P,
-        controller: &C,
-        x0: [S; N],
-        mut on_sample: F,
-    ) -> Result<Outcome<N, S>, SimError<N, S>>
-    where
-        P: Plant<N, S> + ?Sized,
-        C: Controller<N, S> + ?Sized,
-        F: FnMut(&Sample<N, S>),
-    {
-        self.run_until(plant, controller, x0, |s| {
-            on_sample(s);
-            ControlFlow::Continue(())
-        })
-    }
-
-    /// Runs the closed loop from `x0`; `on_sample` may return `ControlFlow::Break(())` to stop.
+    /// Runs the closed loop of `plant` under `law` from `x0` (and the law's
+    /// [`initial_state`](Law::initial_state)), calling `on_sample` for each sample; the
+    /// callback may return `()`, or a [`ControlFlow`] whose `Break(())` stops the run.
     ///
-    /// Allocates nothing. The controller is called through `try_control`; its error, a
-    /// non-finite input, or a non-finite state ends the run with a [`SimError`].
-    pub fn run_until<const N: usize, P, C, F>(
-        &self,
-        plant: &P,
-        controller: &C,
-        x0: [S; N],
-        on_sample: F,
-    ) -> Result<Outcome<N, S>, SimError<N, S>>
+    /// `law` is any [`Law`]: a [`Controller`](crate::Controller), a
+    /// [`law::Tracking`](crate::law::Tracking), or a law with its own state. Allocates nothing.
+    /// The law is called through its fallible method; its error, a non-finite input, state, law
+    /// state or reference value ends the run with a [`SimError`].
+    pub fn run<const N: usize, U, P, L, F, O>(&self, plant: &P, law: &L, x0: [S; N], on_sample: F) -> RunResult<N, S, U, L>
     where
-        P: Plant<N, S> + ?Sized,
-        C: Controller<N, S> + ?Sized,
-        F: FnMut(&Sample<N, S>) -> ControlFlow<()>,
+        U: Signal<S>,
+        P: Plant<N, S, U> + ?Sized,
+        L: Law<N, S, U> + ?Sized,
+        F: FnMut(&Sample<N, S, U, L::Reference, L::State>) -> O,
+        O: SampleFlow,
     {
-        self.run_for(self.duration, plant, controller, x0, on_sample)
+        self.run_for(self.duration, plant, law, x0, on_sample)
     }
 
-    /// [`Self::run_until`] over `duration` instead of the configured one (the certificates
-    /// choose it from the rates without copying the integrator).
-    pub(crate) fn run_for<const N: usize, P, C, F>(
+    /// [`Self::run`] over `duration` instead of the configured one (the certificates choose it
+    /// from the rates without copying the integrator).
+    pub(crate) fn run_for<const N: usize, U, P, L, F, O>(
         &self,
         duration: S,
         plant: &P,
-        controller: &C,
+        law: &L,
         x0: [S; N],
         mut on_sample: F,
-    ) -> Result<Outcome<N, S>, SimError<N, S>>
+    ) -> RunResult<N, S, U, L>
     where
-        P: Plant<N, S> + ?Sized,
-        C: Controller<N, S> + ?Sized,
-        F: FnMut(&Sample<N, S>) -> ControlFlow<()>,
+        U: Signal<S>,
+        P: Plant<N, S, U> + ?Sized,
+        L: Law<N, S, U> + ?Sized,
+        F: FnMut(&Sample<N, S, U, L::Reference, L::State>) -> O,
+        O: SampleFlow,
     {
         let fail = |t: S, x: [S; N], kind| Err(SimError { t, x, kind });
-        let (h, per_hold, n_steps) = match self.schedule(duration, self.sample_every) {
+        let zero = S::zero();
+        let (h, per_hold, n_steps) = match self.schedule(duration) {
             Ok(s) => s,
-            Err(what) => return fail(S::zero(), x0, SimErrorKind::InvalidConfig(what)),
+            Err(what) => return fail(zero, x0, SimErrorKind::InvalidConfig(what)),
         };
-        if let Some(index) = x0.iter().position(|v| !v.is_finite()) {
-            return fail(S::zero(), x0, SimErrorKind::NonFiniteState { index });
+        let zoh = matches!(self.input, InputUpdate::ZeroOrderHold { .. });
+        let with_reference = <L::Reference as Signal<S>>::LEN > 0;
+        let (offsets, stages) = if with_reference && !zoh {
+            match stage_offsets(&self.integrator, h) {
+                Ok(o) => o,
+                Err(what) => return fail(zero, x0, SimErrorKind::InvalidConfig(what)),
+            }
+        } else {
+            ([zero; MAX_STAGES], 1)
+        };
+        if let Some(index) = x0.non_finite() {
+            return fail(zero, x0, SimErrorKind::NonFiniteState { index });
+        }
+        let xi0 = law.initial_state();
+        if let Some(index) = xi0.non_finite() {
+            return fail(zero, x0, SimErrorKind::NonFiniteLawState { index });
         }
         let limiter = InputLimiter::new(self.saturation);
-        let input = |x: &[S; N]| limiter.apply(controller.try_control(x).map_err(SimErrorKind::Control)?);
-        let zoh = matches!(self.input, InputUpdate::ZeroOrderHold { .. });
-        let sample_every = self.sample_every;
-        let held = Cell::new(S::zero());
-        let mut last = Sample { t: S::zero(), x: x0, u: S::zero() };
-        let at_step = |k: usize, t: S, x: &[S; N]| {
-            let sampled = k % sample_every == 0 || k == n_steps;
-            // The input applied on [t, t + h).
-            let u_now = if zoh {
-                if k % per_hold == 0 {
-                    held.set(input(x)?);
+        let reference_at = |t: S| {
+            let r = law.reference(t);
+            match r.non_finite() {
+                Some(order) => Err(SimErrorKind::NonFiniteReference { order, at: t.widen() }),
+                None => Ok(r),
+            }
+        };
+        let input = |x: &[S; N], xi: &L::State, r: &L::Reference| {
+            limiter.apply(law.try_input(x, xi, r).map_err(SimErrorKind::Control)?)
+        };
+        let every = self.sample_every;
+        let sampled = |k: usize| k % every == 0 || k == n_steps;
+        let mut last = Sample { t: zero, x: x0, u: U::from_fn(|_| zero), r: L::Reference::from_fn(|_| zero), xi: xi0 };
+        let ran = if zoh {
+            // ξ_j, the state the held input was computed from, and ξ_{j+1}, due at the next sample.
+            let (held, xi, next_xi) = (Cell::new(last.u), Cell::new(xi0), Cell::new(xi0));
+            let period = h * S::narrow(per_hold as f64);
+            let at_step = |k: usize, t: S, x: &[S; N]| {
+                let tick = k % per_hold == 0;
+                if tick {
+                    xi.set(next_xi.get());
                 }
-                held.get()
-            } else if sampled {
-                input(x)?
-            } else {
-                S::zero() // not recorded: every stage evaluates its own input
+                if !(tick || sampled(k)) {
+                    return Ok(ControlFlow::Continue(()));
+                }
+                let r = reference_at(t)?;
+                if tick {
+                    held.set(input(x, &xi.get(), &r)?);
+                    if k < n_steps && <L::State as Signal<S>>::LEN > 0 {
+                        let rate = |xi: &L::State| law.state_rate(x, xi, &r);
+                        let next = self.integrator.step(rate, &xi.get(), period);
+                        if let Some(index) = next.non_finite() {
+                            return Err(SimErrorKind::NonFiniteLawState { index });
+                        }
+                        next_xi.set(next);
+                    }
+                }
+                if !sampled(k) {
+                    return Ok(ControlFlow::Continue(()));
+                }
+                last = Sample { t, x: *x, u: held.get(), r, xi: xi.get() };
+                Ok(on_sample(&last).flow())
             };
-            if !sampled {
-                return Ok(ControlFlow::Continue(()));
-            }
-            last = Sample { t, x: *x, u: u_now };
-            Ok(on_sample(&last))
+            let rhs = |_t: S, x: &[S; N]| Ok(plant.dynamics(x, held.get()));
+            step_loop(&self.integrator, h, n_steps, x0, at_step, rhs)
+        } else {
+            // Plant and law state advance as one vector; `stage` counts the right-hand-side
+            // evaluations of the current step, to read the reference at each stage's time.
+            let stage = Cell::new(0usize);
+            let at_step = |k: usize, t: S, z: &([S; N], L::State)| {
+                stage.set(0);
+                if !sampled(k) {
+                    return Ok(ControlFlow::Continue(())); // every stage evaluates its own input
+                }
+                let r = reference_at(t)?;
+                let u = input(&z.0, &z.1, &r)?;
+                last = Sample { t, x: z.0, u, r, xi: z.1 };
+                Ok(on_sample(&last).flow())
+            };
+            let rhs = |t: S, z: &([S; N], L::State)| {
+                let at = if with_reference {
+                    let i = stage.get();
+                    stage.set(i + 1);
+                    t + offsets[if i < stages { i } else { stages - 1 }]
+                } else {
+                    t
+                };
+                let r = reference_at(at)?;
+                let u = input(&z.0, &z.1, &r)?;
+                Ok((plant.dynamics(&z.0, u), law.state_rate(&z.0, &z.1, &r)))
+            };
+            step_loop(&self.integrator, h, n_steps, (x0, xi0), at_step, rhs).map_err(|(t, z, kind)| {
+                let kind = match kind {
+                    SimErrorKind::NonFiniteState { index } if index >= N => SimErrorKind::NonFiniteLawState { index: index - N },
+                    kind => kind,
+                };
+                (t, z.0, kind)
+            })
         };
-        let rhs = |_t: S, x: &[S; N]| {
-            if zoh {
-                Ok(plant.dynamics(x, held.get()))
-            } else {
-                input(x).map(|u| plant.dynamics(x, u))
-            }
-        };
-        match step_loop(&self.integrator, h, n_steps, x0, at_step, rhs) {
+        match ran {
             Ok((steps, stopped_early)) => Ok(limiter.outcome(last, steps, h, stopped_early)),
             Err((t, x, kind)) => fail(t, x, kind),
         }
     }
 
-    /// Runs the closed loop and collects every sample into a [`Trajectory`].
+    /// Runs the closed loop like [`Self::run`] and collects every sample into a [`Trajectory`],
+    /// keeping the samples recorded before a failure.
     #[cfg(feature = "std")]
-    pub fn trajectory<const N: usize, P, C>(
+    #[allow(clippy::type_complexity)]
+    pub fn record<const N: usize, U, P, L>(
         &self,
         plant: &P,
-        controller: &C,
+        law: &L,
         x0: [S; N],
-    ) -> Result<Trajectory<N, S>, SimError<N, S>>
+    ) -> (Trajectory<N, S, U, L::Reference, L::State>, RunResult<N, S, U, L>)
     where
-        P: Plant<N, S> + ?Sized,
-        C: Controller<N, S> + ?Sized,
-    {
-        let (traj, result) = self.record(plant, controller, x0);
-        result.map(|_| traj)
-    }
-
-    /// Like [`Self::trajectory`], but keeps the samples recorded before a failure.
-    #[cfg(feature = "std")]
-    pub fn record<const N: usize, P, C>(
-        &self,
-        plant: &P,
-        controller: &C,
-        x0: [S; N],
-    ) -> (Trajectory<N, S>, Result<Outcome<N, S>, SimError<N, S>>)
-    where
-        P: Plant<N, S> + ?Sized,
-        C: Controller<N, S> + ?Sized,
+        U: Signal<S>,
+        P: Plant<N, S, U> + ?Sized,
+        L: Law<N, S, U> + ?Sized,
     {
         let mut traj = Trajectory::new();
-        let result = self.run(plant, controller, x0, |s| traj.push(*s));
+        let result = self.run(plant, law, x0, |s| traj.push(*s));
         (traj, result)
     }
 }
 
-/// The input bookkeeping of a run: the finiteness check, the saturation, the largest |u| and
+/// The largest number of right-hand-side evaluations per step a run with a reference supports.
+const MAX_STAGES: usize = 16;
+
+/// The stage-time offsets `c_i h` of one step of `integrator`, in the order it evaluates `f`.
+///
+/// Found by integrating the clock `τ' = 1` from τ = 0: an explicit Runge–Kutta method evaluates
+/// stage i at `τ = c_i h` exactly, and it evaluates its stages in the same order whatever the
+/// dimension, so stage i of the plant's step happens at `t + c_i h`.
+fn stage_offsets<I: Integrator, S: Scalar>(integrator: &I, h: S) -> Result<([S; MAX_STAGES], usize), &'static str> {
+    let offsets: [Cell<S>; MAX_STAGES] = core::array::from_fn(|_| Cell::new(S::zero()));
+    let calls = Cell::new(0usize);
+    integrator.step(
+        |tau: &[S; 1]| {
+            let i = calls.get();
+            if i < MAX_STAGES {
+                offsets[i].set(tau[0]);
+            }
+            calls.set(i + 1);
+            [S::one()]
+        },
+        &[S::zero()],
+        h,
+    );
+    if calls.get() > MAX_STAGES {
+        return Err("the integrator has more stages than a run with a reference supports (16)");
+    }
+    Ok((offsets.map(|c| c.get()), calls.get()))
+}
+
+/// The input bookkeeping of a run: the finiteness check, the saturation, the largest |u_i| and
 /// whether the saturation was ever active.
 pub(crate) struct InputLimiter<S> {
     saturation: Option<(S, S)>,
@@ -454,36 +589,45 @@ impl<S: Scalar> InputLimiter<S> {
             saturated: Cell::new(false),
         }
     }
-    /// The input applied for the law's value `u`: refused if not finite, else clamped, and counted.
-    pub(crate) fn apply(&self, u: S) -> Result<S, SimErrorKind> {
-        if !u.is_finite() {
-            return Err(SimErrorKind::NonFiniteInput { value: u.widen() });
+    /// The input applied for the law's value `u`: refused if a component is not finite, else
+    /// clamped component by component, and counted.
+    pub(crate) fn apply<U: Signal<S>>(&self, u: U) -> Result<U, SimErrorKind> {
+        if let Some(i) = u.non_finite() {
+            return Err(SimErrorKind::NonFiniteInput { value: u.component(i).widen() });
         }
         let u = match self.saturation {
-            Some((lo, hi)) if u < lo || u > hi => {
-                self.saturated.set(true);
-                if u < lo {
-                    lo
+            Some((lo, hi)) => U::from_fn(|i| {
+                let v = u.component(i);
+                if v < lo || v > hi {
+                    self.saturated.set(true);
+                    if v < lo {
+                        lo
+                    } else {
+                        hi
+                    }
                 } else {
-                    hi
+                    v
                 }
-            }
-            _ => u,
+            }),
+            None => u,
         };
-        let a = if u < S::zero() { -u } else { u };
-        if a > self.peak.get() {
-            self.peak.set(a);
+        for i in 0..U::LEN {
+            let v = u.component(i);
+            let a = if v < S::zero() { -v } else { v };
+            if a > self.peak.get() {
+                self.peak.set(a);
+            }
         }
         Ok(u)
     }
     /// What a run that took `steps` steps of `step` reports.
-    pub(crate) fn outcome<const N: usize>(
+    pub(crate) fn outcome<const N: usize, U, R, X>(
         &self,
-        last: Sample<N, S>,
+        last: Sample<N, S, U, R, X>,
         steps: usize,
         step: S,
         stopped_early: bool,
-    ) -> Outcome<N, S> {
+    ) -> Outcome<N, S, U, R, X> {
         Outcome {
             last,
             steps,
@@ -500,15 +644,16 @@ impl<S: Scalar> InputLimiter<S> {
 /// integration step of `rhs(t, ·)`, the closed loop of the step starting at t. Reports the steps
 /// taken and whether `at_step` stopped the run early; a failure comes with its step's t and x.
 #[allow(clippy::type_complexity)]
-pub(crate) fn step_loop<const N: usize, I, S, E>(
+pub(crate) fn step_loop<V, I, S, E>(
     integrator: &I,
     h: S,
     n_steps: usize,
-    x0: [S; N],
-    mut at_step: impl FnMut(usize, S, &[S; N]) -> Result<ControlFlow<()>, E>,
-    rhs: impl Fn(S, &[S; N]) -> Result<[S; N], E>,
-) -> Result<(usize, bool), (S, [S; N], E)>
+    x0: V,
+    mut at_step: impl FnMut(usize, S, &V) -> Result<ControlFlow<()>, E>,
+    rhs: impl Fn(S, &V) -> Result<V, E>,
+) -> Result<(usize, bool), (S, V, E)>
 where
+    V: Signal<S>,
     I: Integrator,
     S: Scalar,
     E: Copy + From<SimErrorKind>,
@@ -525,29 +670,30 @@ where
         if k == n_steps {
             return Ok((k, false));
         }
-        x = checked_step(integrator, |x: &[S; N]| rhs(t, x), &x, h).map_err(|kind| (t, x, kind))?;
+        x = checked_step(integrator, |x: &V| rhs(t, x), &x, h).map_err(|kind| (t, x, kind))?;
         k += 1;
     }
 }
 
 /// One step of `integrator` over a right-hand side that may fail at a stage: the first stage
 /// failure (the later stages see NaN), else a non-finite component of the new state.
-fn checked_step<const N: usize, I, S, E, F>(integrator: &I, f: F, x: &[S; N], h: S) -> Result<[S; N], E>
+fn checked_step<V, I, S, E, F>(integrator: &I, f: F, x: &V, h: S) -> Result<V, E>
 where
+    V: Signal<S>,
     I: Integrator,
     S: Scalar,
     E: Copy + From<SimErrorKind>,
-    F: Fn(&[S; N]) -> Result<[S; N], E>,
+    F: Fn(&V) -> Result<V, E>,
 {
     let failure: Cell<Option<E>> = Cell::new(None);
     let next = integrator.step(
-        |x: &[S; N]| match f(x) {
+        |x: &V| match f(x) {
             Ok(dx) => dx,
             Err(kind) => {
                 if failure.get().is_none() {
                     failure.set(Some(kind));
                 }
-                [S::nan(); N]
+                V::from_fn(|_| S::nan())
             }
         },
         x,
@@ -556,7 +702,7 @@ where
     if let Some(kind) = failure.get() {
         return Err(kind);
     }
-    match next.iter().position(|v| !v.is_finite()) {
+    match next.non_finite() {
         Some(index) => Err(SimErrorKind::NonFiniteState { index }.into()),
         None => Ok(next),
     }
@@ -635,8 +781,8 @@ impl<const N: usize, S: Scalar> Settling<N, S> {
     pub fn around_relative(target: [S; N], rel: S) -> Self {
         Self::around(target, rel * (S::one() + norm(&target)))
     }
-    /// Records one sample.
-    pub fn observe(&mut self, s: &Sample<N, S>) {
+    /// Records one sample (of any run: only its time and state are read).
+    pub fn observe<U, R, X>(&mut self, s: &Sample<N, S, U, R, X>) {
         let d = distance(&s.x, &self.target);
         self.last_distance = d;
         if d <= self.radius {
@@ -663,17 +809,17 @@ impl<const N: usize, S: Scalar> Settling<N, S> {
 
 #[cfg(feature = "std")]
 pub use self::trajectory::Trajectory;
-#[cfg(feature = "std")]
-pub(crate) use self::trajectory::{save_csv_with, write_time_and_state_header};
 
 #[cfg(feature = "std")]
 mod trajectory {
     use super::Sample;
-    use crate::Scalar;
+    use crate::{Scalar, Signal};
     use std::io::{self, Write};
     use std::vec::Vec;
 
-    /// Samples of one run, in time order (`std` only).
+    /// Samples of one run, in time order (`std` only), as [`Simulation::record`] collects them.
+    ///
+    /// [`Simulation::record`]: super::Simulation::record
     ///
     /// ```
     /// use pi_runtime::{ControlError, Controller, Plant};
@@ -689,7 +835,8 @@ mod trajectory {
     ///     fn try_control(&self, x: &[f64; 1]) -> Result<f64, ControlError> { Ok(self.control(x)) }
     /// }
     ///
-    /// let traj = Simulation::new().dt(0.01).duration(1.0).sample_every(10).trajectory(&Decay, &Law, [1.0])?;
+    /// let (traj, result) = Simulation::new().dt(0.01).duration(1.0).sample_every(10).record(&Decay, &Law, [1.0]);
+    /// result?;
     /// assert_eq!(traj.len(), 11);
     /// let mut csv = Vec::new();
     /// traj.write_csv(&mut csv, Some(&["position"]))?;
@@ -697,18 +844,18 @@ mod trajectory {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     #[derive(Debug, Clone, Default, PartialEq)]
-    pub struct Trajectory<const N: usize, S = f64> {
+    pub struct Trajectory<const N: usize, S = f64, U = S, R = [S; 0], X = [S; 0]> {
         /// The samples.
-        pub samples: Vec<Sample<N, S>>,
+        pub samples: Vec<Sample<N, S, U, R, X>>,
     }
 
-    impl<const N: usize, S: Scalar> Trajectory<N, S> {
+    impl<const N: usize, S: Scalar, U: Signal<S>, R: Signal<S>, X: Signal<S>> Trajectory<N, S, U, R, X> {
         /// An empty trajectory.
         pub fn new() -> Self {
             Trajectory { samples: Vec::new() }
         }
         /// Appends a sample.
-        pub fn push(&mut self, s: Sample<N, S>) {
+        pub fn push(&mut self, s: Sample<N, S, U, R, X>) {
             self.samples.push(s);
         }
         /// Number of samples.
@@ -720,54 +867,70 @@ mod trajectory {
             self.samples.is_empty()
         }
         /// The last sample.
-        pub fn last(&self) -> Option<&Sample<N, S>> {
+        pub fn last(&self) -> Option<&Sample<N, S, U, R, X>> {
             self.samples.last()
         }
-        /// Largest |u| over the samples.
+        /// Largest |u_i| over the samples and the input's components.
         pub fn peak_abs_u(&self) -> S {
-            self.samples.iter().map(|s| s.u.abs()).fold(S::zero(), S::max)
+            let peak = |s: &Sample<N, S, U, R, X>| (0..U::LEN).map(|i| s.u.component(i).abs()).fold(S::zero(), S::max);
+            self.samples.iter().map(peak).fold(S::zero(), S::max)
         }
-        /// Writes `t,x1,…,xN,u` rows with a header line. `names` overrides the state
-        /// column names (it must then hold N names).
+        /// Writes CSV rows with a header line: `t`, the state `x1,…,xN` (or `names`, if it holds
+        /// N names), the input `u` (`u1,…,uM` for M inputs), then, for a law with a reference,
+        /// `r0,…,r{K−1}` and the error `e = x1 − r0`, and for a law with state, `xi1,…,xiQ`.
         pub fn write_csv<W: Write>(&self, mut w: W, names: Option<&[&str]>) -> io::Result<()> {
-            write_time_and_state_header(&mut w, N, names)?;
-            writeln!(w, ",u")?;
+            write!(w, "t")?;
+            for i in 0..N {
+                match names {
+                    Some(names) if names.len() == N => write!(w, ",{}", names[i])?,
+                    _ => write!(w, ",x{}", i + 1)?,
+                }
+            }
+            if U::LEN == 1 {
+                write!(w, ",u")?;
+            } else {
+                for i in 0..U::LEN {
+                    write!(w, ",u{}", i + 1)?;
+                }
+            }
+            if R::LEN > 0 {
+                for k in 0..R::LEN {
+                    write!(w, ",r{k}")?;
+                }
+                write!(w, ",e")?;
+            }
+            for i in 0..X::LEN {
+                write!(w, ",xi{}", i + 1)?;
+            }
+            writeln!(w)?;
             for s in &self.samples {
                 write!(w, "{:e}", s.t)?;
                 for v in &s.x {
                     write!(w, ",{v:e}")?;
                 }
-                writeln!(w, ",{:e}", s.u)?;
+                for i in 0..U::LEN {
+                    write!(w, ",{:e}", s.u.component(i))?;
+                }
+                if R::LEN > 0 {
+                    for k in 0..R::LEN {
+                        write!(w, ",{:e}", s.r.component(k))?;
+                    }
+                    let first = |v: &[S]| v.first().copied().unwrap_or_else(S::zero);
+                    write!(w, ",{:e}", first(&s.x) - s.r.component(0))?;
+                }
+                for i in 0..X::LEN {
+                    write!(w, ",{:e}", s.xi.component(i))?;
+                }
+                writeln!(w)?;
             }
             Ok(())
         }
         /// Writes the CSV to a file (see [`Self::write_csv`]).
         pub fn save_csv<P: AsRef<std::path::Path>>(&self, path: P, names: Option<&[&str]>) -> io::Result<()> {
-            save_csv_with(path, |w| self.write_csv(w, names))
+            let mut w = io::BufWriter::new(std::fs::File::create(path)?);
+            self.write_csv(&mut w, names)?;
+            w.flush()
         }
-    }
-
-    /// The start of a CSV header: `t`, then the `n` state columns, named by `names` if it holds
-    /// `n` names, else `x1,…,xn` (no line end: the caller's columns follow).
-    pub(crate) fn write_time_and_state_header<W: Write>(w: &mut W, n: usize, names: Option<&[&str]>) -> io::Result<()> {
-        write!(w, "t")?;
-        for i in 0..n {
-            match names {
-                Some(names) if names.len() == n => write!(w, ",{}", names[i])?,
-                _ => write!(w, ",x{}", i + 1)?,
-            }
-        }
-        Ok(())
-    }
-
-    /// Creates the file at `path` and fills it with `write`, buffered.
-    pub(crate) fn save_csv_with<P: AsRef<std::path::Path>>(
-        path: P,
-        write: impl FnOnce(&mut io::BufWriter<std::fs::File>) -> io::Result<()>,
-    ) -> io::Result<()> {
-        let mut w = io::BufWriter::new(std::fs::File::create(path)?);
-        write(&mut w)?;
-        w.flush()
     }
 }
 
@@ -786,5 +949,14 @@ mod tests {
         assert_eq!(round_up_count(0.01f32 / 0.001f32), 10);
         assert_eq!(round_up_count(20.0f32 / (0.01f32 / 10.0)), 20_000);
         assert_eq!(round_up_count(2.5f32), 3);
+    }
+
+    #[test]
+    fn stage_times_are_the_runge_kutta_nodes() {
+        let (o, n) = stage_offsets(&crate::integrate::Rk4, 0.1).unwrap();
+        assert_eq!(n, 4);
+        assert_eq!(&o[..4], &[0.0, 0.05, 0.05, 0.1]);
+        let (o, n) = stage_offsets(&crate::integrate::Heun, 0.1).unwrap();
+        assert_eq!((n, &o[..2]), (2, &[0.0, 0.1][..]));
     }
 }

@@ -1,15 +1,9 @@
-//! Tracking runs: a [`Tracker`] making a [`Plant`] follow a [`Reference`], how well it did
-//! ([`TrackingSummary`]), and the identities that check the generated tracking law
-//! (docs/method.md §4).
+//! How well a run followed its reference ([`TrackingSummary`]), and the identities that check
+//! the generated tracking law (docs/method.md §4).
 //!
-//! A run is configured by the same [`Simulation`] as a regulation run (integrator, step,
-//! duration, every-stage or zero-order-hold input, saturation) and started through the
-//! [`TrackingRun`] extension trait. With the input re-evaluated at every integrator stage, the
-//! reference is evaluated at that stage's own time, so the closed loop integrated is exactly the
-//! non-autonomous `x' = f(x, k(x, r(t)))` of the theory at the integrator's full order; under a
-//! zero-order hold the reference is sampled with the state at `t = j · period`, as firmware does.
-//! Samples go to a callback, nothing is allocated: this runs in `no_std`. With `std`,
-//! [`TrackingTrajectory`] collects the samples and writes CSV with the reference and the error.
+//! A tracking run is a [`Simulation::run`](crate::simulate::Simulation::run) of the law
+//! [`law::Tracking`](crate::law::Tracking); its samples carry the reference values, and
+//! [`TrackingSummary`] reads the error `e = x_1 − r_0` from them, for any scalar.
 //!
 //! The checks take the generated `tracking_zeta`/`zeta_matrix` (Theorem 1 form) or
 //! `tracking_manifold` (manifold form) as closures and test, at any state and reference values,
@@ -18,9 +12,10 @@
 //!
 //! ```
 //! use pi_runtime::{ControlError, Plant, Tracker};
+//! use pi_runtime::law::Tracking;
 //! use pi_runtime::reference::Sine;
 //! use pi_runtime::simulate::Simulation;
-//! use pi_runtime::tracking::{TrackingRun, TrackingSummary};
+//! use pi_runtime::tracking::TrackingSummary;
 //!
 //! // A double integrator x1' = x2, x2' = u following r = sin t: the Theorem 1 law with
 //! // α = (2, 2) by hand (docs/method.md §4): ζ1 = x1 − r0, ζ2 = x2 − r1 + ζ1, u = r2 − (x2 − r1) − ζ2.
@@ -40,310 +35,20 @@
 //!
 //! let sim = Simulation::new().dt(1e-3).duration(20.0);
 //! let mut summary = TrackingSummary::new(10.0, 1e-6);
-//! sim.run_tracking(&DoubleIntegrator, &Law, &Sine::new(1.0, 1.0, 0.0, 0.0), [1.0, 0.0], |s| summary.observe(s))?;
+//! let reference = Sine::new(1.0, 1.0, 0.0, 0.0);
+//! sim.run(&DoubleIntegrator, &Tracking::new(&Law, &reference), [1.0, 0.0], |s| summary.observe(s))?;
 //! assert!(summary.max_abs_error() < 1e-3);      // |e| over t ≥ 10
 //! assert!(summary.tube_entry_time().unwrap() < 20.0);
-//! # Ok::<(), pi_runtime::tracking::TrackingError<2>>(())
+//! # Ok::<(), pi_runtime::simulate::SimError<2>>(())
 //! ```
 
 // NaN must fail range checks, hence `!(a <= b)`; `%` rather than `is_multiple_of` for the
 // crate's rust-version (1.80).
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_is_multiple_of)]
 
-use core::cell::Cell;
-use core::fmt;
-use core::ops::ControlFlow;
-
 use crate::check::{derivative, fd_step, CheckError};
-use crate::integrate::Integrator;
-use crate::reference::Reference;
-use crate::simulate::{step_loop, InputLimiter, InputUpdate, Outcome, Sample, SimErrorKind, Simulation};
-use crate::{Plant, Tracker};
-
-/// One recorded instant of a tracking run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackingSample<const N: usize, const K: usize> {
-    /// Time.
-    pub t: f64,
-    /// State at `t`.
-    pub x: [f64; N],
-    /// Input applied from `t` on (after saturation; the held value under zero-order hold).
-    pub u: f64,
-    /// The reference values `[r_0, …, r_{K−1}]` at `t` (the true reference at `t`, also under a
-    /// zero-order hold, so that [`Self::error`] is the error the plant really has).
-    pub r: [f64; K],
-}
-
-impl<const N: usize, const K: usize> TrackingSample<N, K> {
-    /// The tracking error `e = x_1 − r_0`.
-    pub fn error(&self) -> f64 {
-        self.x[0] - self.r[0]
-    }
-    /// The plain simulation sample (time, state, input).
-    pub fn sample(&self) -> Sample<N> {
-        Sample {
-            t: self.t,
-            x: self.x,
-            u: self.u,
-        }
-    }
-}
-
-/// Why a tracking run failed: a simulation failure, or a reference value that is not finite.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum TrackingErrorKind {
-    /// What a regulation run can report: bad configuration, the tracker's `try_track` error
-    /// (as [`SimErrorKind::Control`]), a non-finite input or state.
-    Simulation(SimErrorKind),
-    /// The reference returned NaN or an infinity for `r_order`.
-    NonFiniteReference {
-        /// k of the offending `r_k`.
-        order: usize,
-        /// The time at which it was evaluated (a stage time in every-stage mode).
-        at: f64,
-    },
-}
-
-/// A failed tracking run: when, at which state, and why.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackingError<const N: usize> {
-    /// Start time of the integration step that failed (0 for a bad initial state or config).
-    pub t: f64,
-    /// The last state known to be finite: the state at `t`.
-    pub x: [f64; N],
-    /// What went wrong.
-    pub kind: TrackingErrorKind,
-}
-
-impl fmt::Display for TrackingErrorKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            TrackingErrorKind::Simulation(kind) => kind.fmt(f),
-            TrackingErrorKind::NonFiniteReference { order, at } => {
-                write!(f, "the reference returned a non-finite r_{order} at t = {at}")
-            }
-        }
-    }
-}
-
-impl<const N: usize> fmt::Display for TrackingError<N> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} (at t = {}, from x = {:?})", self.kind, self.t, self.x)
-    }
-}
-
-impl<const N: usize> core::error::Error for TrackingError<N> {}
-
-impl From<SimErrorKind> for TrackingErrorKind {
-    fn from(kind: SimErrorKind) -> Self {
-        TrackingErrorKind::Simulation(kind)
-    }
-}
-
-/// The largest number of right-hand-side evaluations per step a tracking run supports.
-const MAX_STAGES: usize = 16;
-
-/// The stage-time offsets `c_i h` of one step of `integrator`, in the order it evaluates `f`.
-///
-/// Found by integrating the clock `τ' = 1` from τ = 0: an explicit Runge–Kutta method evaluates
-/// stage i at `τ = c_i h` exactly, and it evaluates its stages in the same order whatever the
-/// dimension, so stage i of the plant's step happens at `t + c_i h`.
-fn stage_offsets<I: Integrator>(integrator: &I, h: f64) -> Result<([f64; MAX_STAGES], usize), &'static str> {
-    let offsets: [Cell<f64>; MAX_STAGES] = core::array::from_fn(|_| Cell::new(0.0));
-    let calls = Cell::new(0usize);
-    integrator.step(
-        |tau: &[f64; 1]| {
-            let i = calls.get();
-            if i < MAX_STAGES {
-                offsets[i].set(tau[0]);
-            }
-            calls.set(i + 1);
-            [1.0]
-        },
-        &[0.0],
-        h,
-    );
-    if calls.get() > MAX_STAGES {
-        return Err("the integrator has more stages than a tracking run supports (16)");
-    }
-    Ok((offsets.map(|c| c.get()), calls.get()))
-}
-
-/// Tracking runs on a [`Simulation`]: `sim.run_tracking(&plant, &tracker, &reference, x0, …)`.
-///
-/// The callback sees every integration step (the simulation's `sample_every` applies to
-/// regulation runs only; a callback that wants fewer samples skips them itself).
-pub trait TrackingRun {
-    /// The integrator of the run (the trait is implemented by [`Simulation`] only).
-    #[doc(hidden)]
-    type Integrator: Integrator;
-    /// The configuration the run uses.
-    #[doc(hidden)]
-    fn simulation(&self) -> &Simulation<Self::Integrator>;
-
-    /// Runs the tracking loop from `x0`, calling `on_sample` after every step; see
-    /// [`Self::run_tracking_until`] for a callback that can stop the run.
-    fn run_tracking<const N: usize, const K: usize, P, T, R, F>(
-        &self,
-        plant: &P,
-        tracker: &T,
-        reference: &R,
-        x0: [f64; N],
-        mut on_sample: F,
-    ) -> Result<Outcome<N>, TrackingError<N>>
-    where
-        P: Plant<N> + ?Sized,
-        T: Tracker<N, K> + ?Sized,
-        R: Reference<K> + ?Sized,
-        F: FnMut(&TrackingSample<N, K>),
-    {
-        self.run_tracking_until(plant, tracker, reference, x0, |s| {
-            on_sample(s);
-            ControlFlow::Continue(())
-        })
-    }
-
-    /// Runs the tracking loop from `x0`; `on_sample` may return `ControlFlow::Break(())` to stop.
-    ///
-    /// Allocates nothing. The tracker is called through `try_track`; its error, a non-finite
-    /// input, state or reference value ends the run with a [`TrackingError`].
-    fn run_tracking_until<const N: usize, const K: usize, P, T, R, F>(
-        &self,
-        plant: &P,
-        tracker: &T,
-        reference: &R,
-        x0: [f64; N],
-        mut on_sample: F,
-    ) -> Result<Outcome<N>, TrackingError<N>>
-    where
-        P: Plant<N> + ?Sized,
-        T: Tracker<N, K> + ?Sized,
-        R: Reference<K> + ?Sized,
-        F: FnMut(&TrackingSample<N, K>) -> ControlFlow<()>,
-    {
-        let sim = self.simulation();
-        let fail = |t: f64, x: [f64; N], kind| Err(TrackingError { t, x, kind });
-        let sim_fail = |t: f64, x: [f64; N], kind| fail(t, x, TrackingErrorKind::Simulation(kind));
-        let integrator = sim.get_integrator();
-        // The checks and step counting of `Simulation::run_until`, sampling every step.
-        let config = |what| sim_fail(0.0, x0, SimErrorKind::InvalidConfig(what));
-        let (h, per_hold, n_steps) = match sim.schedule(sim.get_duration(), 1) {
-            Ok(s) => s,
-            Err(what) => return config(what),
-        };
-        let zoh = matches!(sim.get_input(), InputUpdate::ZeroOrderHold { .. });
-        let (offsets, stages) = match stage_offsets(integrator, h) {
-            Ok(o) => o,
-            Err(what) => return config(what),
-        };
-        if let Some(index) = x0.iter().position(|v| !v.is_finite()) {
-            return sim_fail(0.0, x0, SimErrorKind::NonFiniteState { index });
-        }
-        let limiter = InputLimiter::new(sim.get_saturation());
-        let reference_at = |t: f64| -> Result<[f64; K], TrackingErrorKind> {
-            let r = reference.at(t);
-            match r.iter().position(|v| !v.is_finite()) {
-                Some(order) => Err(TrackingErrorKind::NonFiniteReference { order, at: t }),
-                None => Ok(r),
-            }
-        };
-        let input = |x: &[f64; N], r: &[f64; K]| -> Result<f64, TrackingErrorKind> {
-            Ok(limiter.apply(tracker.try_track(x, r).map_err(SimErrorKind::Control)?)?)
-        };
-        let held = Cell::new(0.0);
-        let stage = Cell::new(0usize);
-        let mut last = Sample { t: 0.0, x: x0, u: 0.0 };
-        let at_step = |k: usize, t: f64, x: &[f64; N]| {
-            let r = reference_at(t)?;
-            // The input applied on [t, t + h) (every stage: the one of the first stage).
-            if !zoh || k % per_hold == 0 {
-                held.set(input(x, &r)?);
-            }
-            stage.set(0);
-            let sample = TrackingSample {
-                t,
-                x: *x,
-                u: held.get(),
-                r,
-            };
-            last = sample.sample();
-            Ok(on_sample(&sample))
-        };
-        let rhs = |t: f64, x: &[f64; N]| {
-            if zoh {
-                return Ok(plant.dynamics(x, held.get()));
-            }
-            let i = stage.get();
-            stage.set(i + 1);
-            let at = t + offsets[if i < stages { i } else { stages - 1 }];
-            reference_at(at)
-                .and_then(|r| input(x, &r))
-                .map(|u| plant.dynamics(x, u))
-        };
-        match step_loop(integrator, h, n_steps, x0, at_step, rhs) {
-            Ok((steps, stopped_early)) => Ok(limiter.outcome(last, steps, h, stopped_early)),
-            Err((t, x, kind)) => fail(t, x, kind),
-        }
-    }
-
-    /// Runs the tracking loop and collects every sample into a [`TrackingTrajectory`].
-    #[cfg(feature = "std")]
-    fn tracking_trajectory<const N: usize, const K: usize, P, T, R>(
-        &self,
-        plant: &P,
-        tracker: &T,
-        reference: &R,
-        x0: [f64; N],
-    ) -> Result<TrackingTrajectory<N, K>, TrackingError<N>>
-    where
-        P: Plant<N> + ?Sized,
-        T: Tracker<N, K> + ?Sized,
-        R: Reference<K> + ?Sized,
-    {
-        let (traj, result) = self.record_tracking(plant, tracker, reference, x0, 1);
-        result.map(|_| traj)
-    }
-
-    /// Like [`Self::tracking_trajectory`], keeping every `stride`-th step (and the last sample),
-    /// and the samples recorded before a failure.
-    #[cfg(feature = "std")]
-    fn record_tracking<const N: usize, const K: usize, P, T, R>(
-        &self,
-        plant: &P,
-        tracker: &T,
-        reference: &R,
-        x0: [f64; N],
-        stride: usize,
-    ) -> (TrackingTrajectory<N, K>, Result<Outcome<N>, TrackingError<N>>)
-    where
-        P: Plant<N> + ?Sized,
-        T: Tracker<N, K> + ?Sized,
-        R: Reference<K> + ?Sized,
-    {
-        let mut traj = TrackingTrajectory::new();
-        let (mut k, mut last) = (0usize, None);
-        let result = self.run_tracking(plant, tracker, reference, x0, |s| {
-            if k % stride.max(1) == 0 {
-                traj.push(*s);
-            }
-            last = Some(*s);
-            k += 1;
-        });
-        if let Some(s) = last {
-            if traj.last() != Some(&s) {
-                traj.push(s);
-            }
-        }
-        (traj, result)
-    }
-}
-
-impl<I: Integrator> TrackingRun for Simulation<I> {
-    type Integrator = I;
-    fn simulation(&self) -> &Simulation<I> {
-        self
-    }
-}
+use crate::simulate::Sample;
+use crate::{Plant, Scalar, Tracker};
 
 /// How well a run tracked: `max |e|` and the RMS of `e = x_1 − r_0` over the samples with
 /// `t ≥ after` (the transient excluded), and the time from which `|e| ≤ tube` holds to the end.
@@ -376,11 +81,12 @@ impl TrackingSummary {
             last_abs_error: f64::INFINITY,
         }
     }
-    /// Records one sample.
-    pub fn observe<const N: usize, const K: usize>(&mut self, s: &TrackingSample<N, K>) {
-        self.observe_error(s.t, s.error());
+    /// Records one sample of a run with a reference: its error `x_1 − r_0`, widened to f64.
+    pub fn observe<const N: usize, S: Scalar, U, const K: usize, X>(&mut self, s: &Sample<N, S, U, [S; K], X>) {
+        let first = |v: &[S]| v.first().map_or(0.0, |v| v.widen());
+        self.observe_error(s.t.widen(), first(&s.x) - first(&s.r));
     }
-    /// Records the error `e` at time `t` (for runs not made by [`TrackingRun`]).
+    /// Records the error `e` at time `t` (for errors not read from a [`Sample`]).
     pub fn observe_error(&mut self, t: f64, e: f64) {
         let a = libm::fabs(e);
         self.last_abs_error = a;
@@ -561,141 +267,15 @@ where
     scaled_gap(dphi, -0.5 * alpha * phi(x, r))
 }
 
-/// Follows `Φ(x(t), r(t))` along a run and compares it with `Φ(t₀) e^{−α(t−t₀)/2}`, t₀ the first
-/// observed time: under the manifold-form tracking law the two are equal (docs/method.md §4).
-///
-/// The deviation is reported relative to `|Φ(t₀)|` (dominated by the early part of the run) and
-/// relative to `max(|Φ_ref(t)|, floor)`: once `Φ_ref` has decayed to the rounding level of the
-/// state, only an absolute `floor` makes sense (choose it from the size of Φ's terms, e.g.
-/// `1e3 · ε · Σ|terms|`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ManifoldDecay {
-    alpha: f64,
-    floor: f64,
-    start: Option<(f64, f64)>,
-    max_vs_phi0: f64,
-    max_relative: f64,
-    max_relative_at: f64,
-}
-
-impl ManifoldDecay {
-    /// For the rate `alpha` of `Φ' = −(α/2)Φ` and an absolute `floor` of the relative deviation.
-    pub fn new(alpha: f64, floor: f64) -> Self {
-        ManifoldDecay {
-            alpha,
-            floor,
-            start: None,
-            max_vs_phi0: 0.0,
-            max_relative: 0.0,
-            max_relative_at: f64::NAN,
-        }
-    }
-    /// Records `Φ` at time `t` (times increasing). A non-finite Φ makes both deviations infinite.
-    pub fn observe(&mut self, t: f64, phi: f64) {
-        let (t0, phi0) = *self.start.get_or_insert((t, phi));
-        let reference = phi0 * libm::exp(-0.5 * self.alpha * (t - t0));
-        let gap = libm::fabs(phi - reference);
-        let gap = if gap.is_finite() { gap } else { f64::INFINITY };
-        let vs0 = gap / libm::fabs(phi0).max(self.floor);
-        let rel = gap / libm::fabs(reference).max(self.floor);
-        if gap > 0.0 {
-            self.max_vs_phi0 = self.max_vs_phi0.max(vs0);
-            if !(rel <= self.max_relative) {
-                self.max_relative = rel;
-                self.max_relative_at = t;
-            }
-        }
-    }
-    /// Largest `|Φ(t) − Φ_ref(t)| / max(|Φ(t₀)|, floor)`.
-    pub fn max_deviation_vs_phi0(&self) -> f64 {
-        self.max_vs_phi0
-    }
-    /// Largest `|Φ(t) − Φ_ref(t)| / max(|Φ_ref(t)|, floor)`.
-    pub fn max_relative_deviation(&self) -> f64 {
-        self.max_relative
-    }
-    /// When [`Self::max_relative_deviation`] occurred.
-    pub fn max_relative_deviation_at(&self) -> f64 {
-        self.max_relative_at
-    }
-    /// `(t₀, Φ(t₀))`, once a sample was observed.
-    pub fn start(&self) -> Option<(f64, f64)> {
-        self.start
-    }
-}
-
-#[cfg(feature = "std")]
-pub use self::trajectory::TrackingTrajectory;
-
-#[cfg(feature = "std")]
-mod trajectory {
-    use super::TrackingSample;
-    use crate::simulate::{save_csv_with, write_time_and_state_header};
-    use std::io::{self, Write};
-    use std::vec::Vec;
-
-    /// Samples of one tracking run, in time order (`std` only); CSV with the reference and error.
-    #[derive(Debug, Clone, Default, PartialEq)]
-    pub struct TrackingTrajectory<const N: usize, const K: usize> {
-        /// The samples.
-        pub samples: Vec<TrackingSample<N, K>>,
-    }
-
-    impl<const N: usize, const K: usize> TrackingTrajectory<N, K> {
-        /// An empty trajectory.
-        pub fn new() -> Self {
-            TrackingTrajectory { samples: Vec::new() }
-        }
-        /// Appends a sample.
-        pub fn push(&mut self, s: TrackingSample<N, K>) {
-            self.samples.push(s);
-        }
-        /// Number of samples.
-        pub fn len(&self) -> usize {
-            self.samples.len()
-        }
-        /// Whether there is no sample.
-        pub fn is_empty(&self) -> bool {
-            self.samples.is_empty()
-        }
-        /// The last sample.
-        pub fn last(&self) -> Option<&TrackingSample<N, K>> {
-            self.samples.last()
-        }
-        /// Largest |u| over the samples.
-        pub fn peak_abs_u(&self) -> f64 {
-            self.samples.iter().map(|s| s.u.abs()).fold(0.0, f64::max)
-        }
-        /// Writes `t,x1,…,xN,u,r0,…,r{K−1},e` rows (e = x1 − r0) with a header line. `names`
-        /// overrides the state column names (it must then hold N names).
-        pub fn write_csv<W: Write>(&self, mut w: W, names: Option<&[&str]>) -> io::Result<()> {
-            write_time_and_state_header(&mut w, N, names)?;
-            write!(w, ",u")?;
-            for k in 0..K {
-                write!(w, ",r{k}")?;
-            }
-            writeln!(w, ",e")?;
-            for s in &self.samples {
-                write!(w, "{:e}", s.t)?;
-                for v in s.x.iter().chain([s.u].iter()).chain(s.r.iter()) {
-                    write!(w, ",{v:e}")?;
-                }
-                writeln!(w, ",{:e}", s.error())?;
-            }
-            Ok(())
-        }
-        /// Writes the CSV to a file (see [`Self::write_csv`]).
-        pub fn save_csv<P: AsRef<std::path::Path>>(&self, path: P, names: Option<&[&str]>) -> io::Result<()> {
-            save_csv_with(path, |w| self.write_csv(w, names))
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reference::{Constant, RestToRest, Sine};
+    use crate::invariance::DecayMonitor;
+    use crate::law::Tracking;
+    use crate::reference::{Constant, Reference, RestToRest, Sine};
+    use crate::simulate::{SimErrorKind, Simulation};
     use crate::ControlError;
+    use core::ops::ControlFlow;
 
     /// `x1' = −x1³ + x2`, `x2' = u` (E1 shortened to n = 2).
     struct Cubic;
@@ -791,7 +371,7 @@ mod tests {
         let x0 = [1.0, -0.5];
         let z0 = LAW.zeta(&x0, &reference.at(0.0));
         let mut worst = 0.0f64;
-        sim.run_tracking(&Cubic, &LAW, &reference, x0, |s| {
+        sim.run(&Cubic, &Tracking::new(&LAW, &reference), x0, |s| {
             let (z, exact) = (LAW.zeta(&s.x, &s.r), zeta_exact(z0, s.t));
             worst = worst.max((z[0] - exact[0]).abs().max((z[1] - exact[1]).abs()));
         })
@@ -812,15 +392,6 @@ mod tests {
     }
 
     #[test]
-    fn stage_times_are_the_runge_kutta_nodes() {
-        let (o, n) = stage_offsets(&crate::integrate::Rk4, 0.1).unwrap();
-        assert_eq!(n, 4);
-        assert_eq!(&o[..4], &[0.0, 0.05, 0.05, 0.1]);
-        let (o, n) = stage_offsets(&crate::integrate::Heun, 0.1).unwrap();
-        assert_eq!((n, &o[..2]), (2, &[0.0, 0.1][..]));
-    }
-
-    #[test]
     fn zero_order_hold_samples_state_and_reference_together() {
         // Period 0.05 over dt = 0.01: u changes only every fifth step, and equals the law at the
         // sampled state and reference; the recorded r is the true reference at every step.
@@ -829,7 +400,7 @@ mod tests {
         let mut held = (f64::NAN, 0usize);
         let mut k = 0usize;
         let out = sim
-            .run_tracking(&Cubic, &LAW, &reference, [0.5, 0.0], |s| {
+            .run(&Cubic, &Tracking::new(&LAW, &reference), [0.5, 0.0], |s| {
                 let r: [f64; 3] = reference.at(s.t);
                 assert_eq!(s.r, r);
                 if k % 5 == 0 {
@@ -849,7 +420,7 @@ mod tests {
         let sim = Simulation::new().dt(1e-3).duration(2.0).saturation(-0.5, 0.5);
         let mut seen = 0.0f64;
         let out = sim
-            .run_tracking(&Cubic, &LAW, &Constant::new(1.0), [0.0, 0.0], |s| {
+            .run(&Cubic, &Tracking::new(&LAW, &Constant::new(1.0)), [0.0, 0.0], |s| {
                 seen = seen.max(s.u.abs())
             })
             .unwrap();
@@ -861,17 +432,14 @@ mod tests {
         let sim = Simulation::new().dt(0.01).duration(1.0);
         // A reference that breaks at t = 0.5.
         let broken = |t: f64| -> [f64; 3] { [if t < 0.5 { 0.0 } else { f64::NAN }, 0.0, 0.0] };
-        let e = sim.run_tracking(&Cubic, &LAW, &broken, [0.1, 0.0], |_| {}).unwrap_err();
-        assert_eq!(e.kind, TrackingErrorKind::NonFiniteReference { order: 0, at: 0.5 });
+        let e = sim.run(&Cubic, &Tracking::new(&LAW, &broken), [0.1, 0.0], |_| {}).unwrap_err();
+        assert_eq!(e.kind, SimErrorKind::NonFiniteReference { order: 0, at: 0.5 });
         assert!((e.t - 0.49).abs() < 1e-12, "{}", e.t); // the step whose last stage hit t = 0.5
                                                         // The tracker's own refusal, and a bad configuration.
         let e = sim
-            .run_tracking(&Cubic, &LAW, &Constant::new(0.0), [f64::NAN, 0.0], |_| {})
+            .run(&Cubic, &Tracking::new(&LAW, &Constant::new(0.0)), [f64::NAN, 0.0], |_| {})
             .unwrap_err();
-        assert_eq!(
-            e.kind,
-            TrackingErrorKind::Simulation(SimErrorKind::NonFiniteState { index: 0 })
-        );
+        assert_eq!(e.kind, SimErrorKind::NonFiniteState { index: 0 });
         struct Refuses;
         impl Tracker<2, 3> for Refuses {
             fn track(&self, _: &[f64; 2], _: &[f64; 3]) -> f64 {
@@ -882,24 +450,21 @@ mod tests {
             }
         }
         let e = sim
-            .run_tracking(&Cubic, &Refuses, &Constant::new(0.0), [0.0, 0.0], |_| {})
+            .run(&Cubic, &Tracking::new(&Refuses, &Constant::new(0.0)), [0.0, 0.0], |_| {})
             .unwrap_err();
         let refused = SimErrorKind::Control(ControlError::SingularInputGain { value: 0.0 });
-        assert_eq!(e.kind, TrackingErrorKind::Simulation(refused));
+        assert_eq!(e.kind, refused);
         let e = Simulation::new()
             .dt(-1.0)
-            .run_tracking(&Cubic, &LAW, &Constant::new(0.0), [0.0; 2], |_| {});
-        assert!(matches!(
-            e.unwrap_err().kind,
-            TrackingErrorKind::Simulation(SimErrorKind::InvalidConfig(_))
-        ));
+            .run(&Cubic, &Tracking::new(&LAW, &Constant::new(0.0)), [0.0; 2], |_| {});
+        assert!(matches!(e.unwrap_err().kind, SimErrorKind::InvalidConfig(_)));
     }
 
     #[test]
     fn the_callback_can_stop_the_run() {
         let sim = Simulation::new().dt(0.01).duration(10.0);
         let out = sim
-            .run_tracking_until(&Cubic, &LAW, &Constant::new(0.0), [0.1, 0.0], |s| {
+            .run(&Cubic, &Tracking::new(&LAW, &Constant::new(0.0)), [0.1, 0.0], |s| {
                 if s.t >= 1.0 {
                     ControlFlow::Break(())
                 } else {
@@ -971,12 +536,12 @@ mod tests {
         // without r2 it is |r2|/(1 + …).
         let sim = Simulation::new().dt(1e-3).duration(4.0);
         let (mut good, mut bad) = (0.0f64, 0.0f64);
-        let mut decay = ManifoldDecay::new(law.alpha, 1e-12);
-        sim.run_tracking(&DoubleIntegrator, &law, &reference, [1.0, 1.0], |s| {
+        let mut decay = DecayMonitor::new(law.alpha, 1e-3).unwrap();
+        sim.run(&DoubleIntegrator, &Tracking::new(&law, &reference), [1.0, 1.0], |s| {
             let phi = |x: &[f64; 2], r: &[f64; 3]| law.phi(x, r);
             good = good.max(tracking_manifold_residual(&DoubleIntegrator, &law, phi, law.alpha, &s.x, &s.r).unwrap());
             bad = bad.max(tracking_manifold_residual(&DoubleIntegrator, &wrong, phi, law.alpha, &s.x, &s.r).unwrap());
-            decay.observe(s.t, law.phi(&s.x, &s.r));
+            decay.observe_value(s.t, law.phi(&s.x, &s.r), 1e-12).unwrap();
         })
         .unwrap();
         assert!(good < 1e-9, "{good:e}");
@@ -984,21 +549,15 @@ mod tests {
         // Along the run Φ(t) = Φ(0) e^{−αt/2}: for affine Φ RK4 maps Φ like the scalar ODE, so
         // the deviation is RK4's per-step error (z = αh/2 = 2e-3: n z⁵/120 ≈ 1e-12 relative) —
         // here the stages see r at their own times, and Φ's reference part is smooth.
-        assert!(
-            decay.max_relative_deviation() < 1e-8,
-            "{:e}",
-            decay.max_relative_deviation()
-        );
-        let mut wrong_decay = ManifoldDecay::new(law.alpha, 1e-12);
-        sim.run_tracking(&DoubleIntegrator, &wrong, &reference, [1.0, 1.0], |s| {
-            wrong_decay.observe(s.t, law.phi(&s.x, &s.r))
+        let report = decay.report();
+        assert!(report.max_relative_residual < 1e-8, "{:e}", report.max_relative_residual);
+        let mut wrong_decay = DecayMonitor::new(law.alpha, 1e-3).unwrap();
+        sim.run(&DoubleIntegrator, &Tracking::new(&wrong, &reference), [1.0, 1.0], |s| {
+            wrong_decay.observe_value(s.t, law.phi(&s.x, &s.r), 1e-12).unwrap()
         })
         .unwrap();
-        assert!(
-            wrong_decay.max_deviation_vs_phi0() > 0.1,
-            "{:e}",
-            wrong_decay.max_deviation_vs_phi0()
-        );
+        let wrong_report = wrong_decay.report();
+        assert!(wrong_report.max_residual_vs_phi0 > 0.1, "{:e}", wrong_report.max_residual_vs_phi0);
     }
 
     #[test]
@@ -1012,7 +571,7 @@ mod tests {
         Simulation::new()
             .dt(1e-3)
             .duration(4.0)
-            .run_tracking(&Cubic, &LAW, &mv, x0, |s| summary.observe(s))
+            .run(&Cubic, &Tracking::new(&LAW, &mv), x0, |s| summary.observe(s))
             .unwrap();
         assert!(summary.max_abs_error() < 1e-10, "{:e}", summary.max_abs_error());
         assert_eq!(summary.tube_entry_time(), Some(0.0));
@@ -1024,9 +583,8 @@ mod tests {
         use std::string::String;
         use std::vec::Vec;
         let sim = Simulation::new().dt(0.1).duration(0.2);
-        let traj = sim
-            .tracking_trajectory(&Cubic, &LAW, &Constant::new(0.25), [1.0, 0.0])
-            .unwrap();
+        let (traj, result) = sim.record(&Cubic, &Tracking::new(&LAW, &Constant::new(0.25)), [1.0, 0.0]);
+        result.unwrap();
         assert_eq!(traj.len(), 3);
         let mut csv = Vec::new();
         traj.write_csv(&mut csv, None).unwrap();

@@ -122,8 +122,9 @@ impl pi_runtime::Tracker<2, 3> for Chain {
 fn tracking_runs_and_checks_do_not_allocate() {
     use pi_runtime::reference::{FilteredStep, Reference, RestToRest, Sine, Sum};
     use pi_runtime::simulate::Simulation;
-    use pi_runtime::tracking::{tracking_manifold_residual, tracking_zeta_residual, ManifoldDecay};
-    use pi_runtime::tracking::{TrackingRun, TrackingSummary};
+    use pi_runtime::invariance::DecayMonitor;
+    use pi_runtime::law::Tracking;
+    use pi_runtime::tracking::{tracking_manifold_residual, tracking_zeta_residual, TrackingSummary};
 
     let reference = Sum(
         Sum(Sine::new(1.0, 2.0, 0.1, 0.0), RestToRest::<3>::new(0.0, 1.0, 0.5, 1.0)),
@@ -134,7 +135,7 @@ fn tracking_runs_and_checks_do_not_allocate() {
     assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
     let n = allocations_in(|| {
         let mut summary = TrackingSummary::new(1.0, 1e-3);
-        let mut decay = ManifoldDecay::new(2.0, 1e-12);
+        let mut decay = DecayMonitor::new(2.0, 1e-3).unwrap();
         let mut worst = 0.0f64;
         for sim in [
             Simulation::new().dt(1e-3).duration(2.0),
@@ -144,13 +145,14 @@ fn tracking_runs_and_checks_do_not_allocate() {
                 .zero_order_hold(1e-2)
                 .saturation(-50.0, 50.0),
         ] {
-            let out = sim.run_tracking(&Chain, &Chain, &reference, [0.5, 0.0], |s| {
+            decay = DecayMonitor::new(2.0, 1e-3).unwrap();
+            let out = sim.run(&Chain, &Tracking::new(&Chain, &reference), [0.5, 0.0], |s| {
                 summary.observe(s);
                 let a = [[-1.0, 1.0], [0.0, -2.0]];
                 worst = worst.max(tracking_zeta_residual(&Chain, &Chain, zeta, &a, &s.x, &s.r).unwrap());
                 let phi = |x: &[f64; 2], r: &[f64; 3]| zeta(x, r)[1];
                 worst = worst.max(tracking_manifold_residual(&Chain, &Chain, phi, 4.0, &s.x, &s.r).unwrap());
-                decay.observe(s.t, phi(&s.x, &s.r));
+                decay.observe_value(s.t, phi(&s.x, &s.r), 1e-12).unwrap();
             });
             std::hint::black_box(out.unwrap());
         }

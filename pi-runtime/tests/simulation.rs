@@ -100,7 +100,7 @@ fn samples_follow_sample_every_and_the_callback_can_stop() {
 
     // stop once x < 0.5: e^{−t} = 0.5 at t = ln 2 ≈ 0.693, first sample after: 0.7
     let out = sim
-        .run_until(&Integrator1, &Gain(1.0), [1.0], |s| {
+        .run(&Integrator1, &Gain(1.0), [1.0], |s| {
             if s.x[0] < 0.5 {
                 ControlFlow::Break(())
             } else {
@@ -223,13 +223,15 @@ fn invalid_settings_are_errors() {
 fn settling_is_the_start_of_the_final_stay_inside() {
     let mut s = Settling::new([0.0], 0.1);
     for (t, x) in [(0.0, 1.0), (1.0, 0.05), (2.0, 0.2), (3.0, 0.05), (4.0, 0.01)] {
-        s.observe(&pi_runtime::simulate::Sample { t, x: [x], u: 0.0 });
+        s.observe(&pi_runtime::simulate::Sample::<1> { t, x: [x], u: 0.0, r: [], xi: [] });
     }
     assert_eq!(s.settling_time(), Some(3.0));
-    s.observe(&pi_runtime::simulate::Sample {
+    s.observe(&pi_runtime::simulate::Sample::<1> {
         t: 5.0,
         x: [0.5],
         u: 0.0,
+        r: [],
+        xi: [],
     });
     assert_eq!(s.settling_time(), None);
     assert!((Settling::relative([3.0, 4.0], 1e-6).radius() - 6e-6).abs() < 1e-18);
@@ -238,7 +240,8 @@ fn settling_is_the_start_of_the_final_stay_inside() {
 #[test]
 fn trajectory_collects_samples_and_writes_csv() {
     let sim = Simulation::new().dt(0.1).duration(1.0);
-    let traj: Trajectory<1> = sim.trajectory(&Integrator1, &Gain(1.0), [1.0]).unwrap();
+    let (traj, result): (Trajectory<1>, _) = sim.record(&Integrator1, &Gain(1.0), [1.0]);
+    result.unwrap();
     assert_eq!(traj.len(), 11);
     let mut buf = Vec::new();
     traj.write_csv(&mut buf, None).unwrap();
