@@ -117,7 +117,7 @@ pub fn simulation(duration: f64) -> Simulation {
 /// Φ' = −(α/2)Φ (the controller's Φ, the true plant) every 50 steps.
 pub fn run<T: Tracker<3, 3>>(label: String, ctrl: &SlotineTracking, tracker: &T, duration: f64) -> TrackRun<3, 3> {
     let plant = system(THETA, ctrl.a1);
-    let identity = |s: &pi_runtime::tracking::TrackingSample<3, 3>| {
+    let identity = |s: &common_tracking::TrackingSample<3, 3>| {
         let phi = |x: &[f64; 3], r: &[f64; 3]| ctrl.tracking_manifold(x, r);
         tracking_manifold_residual(&plant, tracker, phi, ctrl.alpha, &s.x, &s.r).unwrap_or(f64::NAN)
     };

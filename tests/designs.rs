@@ -425,7 +425,8 @@ fn the_tracking_chain_obeys_psi_a_psi_along_the_reference() {
 fn run_chain2<S: ManifoldChain<3, 2>>(s: &S, alpha: [f64; 2], x0: [f64; 3], duration: f64) -> (f64, f64) {
     let (a1, a2) = (alpha[0] / 2.0, alpha[1] / 2.0);
     let p0 = s.manifolds(&x0);
-    let traj = pi_runtime::simulate::Simulation::new().duration(duration).trajectory(s, s, x0).expect("the run fails");
+    let (traj, result) = pi_runtime::simulate::Simulation::new().duration(duration).record(s, s, x0);
+    result.expect("the run fails");
     let scale = 1.0 + p0[0].abs() + p0[1].abs();
     let worst = traj
         .samples

@@ -14,7 +14,7 @@ use pi_control::paper::{Chain7, DcMotor, Exa2, MagLev, Slotine, SlotineTracking,
 use pi_runtime::check::{certify, certify_with, CertifyOptions};
 use pi_runtime::reference::Sine;
 use pi_runtime::simulate::Simulation;
-use pi_runtime::tracking::TrackingRun;
+use pi_runtime::law::Tracking;
 use pi_runtime::{ControlError, Controller, Tracker};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -321,8 +321,8 @@ fn the_law_is_a_tracker_for_tracking_runs() {
     let law = e3.law();
     let reference = Sine::new(0.5, 1.0, 0.0, 0.0);
     let sim = Simulation::new().dt(1e-4).duration(2.0);
-    let staged = sim.run_tracking(&e3, &law, &reference, [0.5, 0.0, 0.0], |_| {}).expect("staged tracking run");
-    let unstaged = sim.run_tracking(&e3, &e3, &reference, [0.5, 0.0, 0.0], |_| {}).expect("unstaged tracking run");
+    let staged = sim.run(&e3, &Tracking::new(&law, &reference), [0.5, 0.0, 0.0], |_| {}).expect("staged tracking run");
+    let unstaged = sim.run(&e3, &Tracking::new(&e3, &reference), [0.5, 0.0, 0.0], |_| {}).expect("unstaged tracking run");
     let (a, b) = (staged.last.x, unstaged.last.x);
     for i in 0..3 {
         assert!((a[i] - b[i]).abs() <= 1e-9, "{a:?} vs {b:?}");

@@ -4,16 +4,18 @@
 //! (the including example declares it next to this module).
 #![allow(dead_code, clippy::too_many_arguments)]
 
+use pi_runtime::law::Tracking;
 use pi_runtime::reference::Reference;
-use pi_runtime::simulate::{InputUpdate, Simulation};
-use pi_runtime::tracking::{
-    tracking_zeta_residual, TrackingError, TrackingRun, TrackingSample, TrackingSummary, TrackingTrajectory,
-};
+use pi_runtime::simulate::{InputUpdate, Sample, SimError, Simulation, Trajectory};
+use pi_runtime::tracking::{tracking_zeta_residual, TrackingSummary};
 use pi_runtime::{PiSystem, Plant, Tracker};
 
 use pi_runtime::plot::{Axis, Curve, Figure, Panel as PlotPanel};
 
 use super::common;
+
+/// A sample of a tracking run: time, state, input and the K reference values.
+pub type TrackingSample<const N: usize, const K: usize> = Sample<N, f64, f64, [f64; K]>;
 
 /// One tracking run: what was recorded, how well it tracked, and the identity check.
 pub struct TrackRun<const N: usize, const K: usize> {
@@ -22,9 +24,9 @@ pub struct TrackRun<const N: usize, const K: usize> {
     /// Initial state.
     pub x0: [f64; N],
     /// Every `record_every`-th sample (and the last).
-    pub trajectory: TrackingTrajectory<N, K>,
+    pub trajectory: Trajectory<N, f64, f64, [f64; K]>,
     /// The failure, if the run did not reach the end.
-    pub error: Option<TrackingError<N>>,
+    pub error: Option<SimError<N>>,
     /// max |e|, RMS over t ≥ `after`, and the tube entry time, over every integration step.
     pub summary: TrackingSummary,
     /// Largest |u| applied (every evaluation).
@@ -64,10 +66,10 @@ where
     R: Reference<K>,
 {
     let mut summary = TrackingSummary::new(after, tube);
-    let mut trajectory = TrackingTrajectory::new();
+    let mut trajectory = Trajectory::new();
     let mut residual = if check_every == 0 { f64::NAN } else { 0.0f64 };
     let (mut k, mut last) = (0usize, None);
-    let result = sim.run_tracking(plant, tracker, reference, x0, |s| {
+    let result = sim.run(plant, &Tracking::new(tracker, reference), x0, |s| {
         summary.observe(s);
         if k % record_every.max(1) == 0 {
             trajectory.push(*s);

@@ -320,11 +320,6 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
         self.saturation = Some((low, high));
         self
     }
-    /// Removes the input saturation.
-    pub fn no_saturation(mut self) -> Self {
-        self.saturation = None;
-        self
-    }
     /// Calls the callback after every `k`-th integration step (and always at t = 0 and at the end).
     pub fn sample_every(mut self, k: usize) -> Self {
         self.sample_every = k;
@@ -338,14 +333,6 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
     /// The configured duration.
     pub fn get_duration(&self) -> S {
         self.duration
-    }
-    /// The configured input update.
-    pub fn get_input(&self) -> InputUpdate<S> {
-        self.input
-    }
-    /// The configured saturation bounds.
-    pub fn get_saturation(&self) -> Option<(S, S)> {
-        self.saturation
     }
 
     /// Integration step, integration steps per input sample (1 for every-stage) and number of
@@ -756,10 +743,6 @@ pub struct Settling<const N: usize, S = f64> {
 }
 
 impl<const N: usize> Settling<N> {
-    /// A ball of absolute radius `radius` around `target` (f64; [`Settling::around`] for any scalar).
-    pub fn new(target: [f64; N], radius: f64) -> Self {
-        Self::around(target, radius)
-    }
     /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`: relative to the equilibrium's size,
     /// absolute near the origin (f64; [`Settling::around_relative`] for any scalar).
     pub fn relative(target: [f64; N], rel: f64) -> Self {
@@ -769,7 +752,7 @@ impl<const N: usize> Settling<N> {
 
 impl<const N: usize, S: Scalar> Settling<N, S> {
     /// A ball of absolute radius `radius` around `target`, in the scalar of `target`.
-    pub fn around(target: [S; N], radius: S) -> Self {
+    pub fn new(target: [S; N], radius: S) -> Self {
         Settling {
             target,
             radius,
@@ -779,7 +762,7 @@ impl<const N: usize, S: Scalar> Settling<N, S> {
     }
     /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`, in the scalar of `target`.
     pub fn around_relative(target: [S; N], rel: S) -> Self {
-        Self::around(target, rel * (S::one() + norm(&target)))
+        Self::new(target, rel * (S::one() + norm(&target)))
     }
     /// Records one sample (of any run: only its time and state are read).
     pub fn observe<U, R, X>(&mut self, s: &Sample<N, S, U, R, X>) {

@@ -6,7 +6,7 @@ mod common;
 use core::ops::ControlFlow;
 
 use pi_runtime::integrate::Euler;
-use pi_runtime::simulate::{InputUpdate, Settling, SimErrorKind, Simulation, Trajectory};
+use pi_runtime::simulate::{Settling, SimErrorKind, Simulation, Trajectory};
 use pi_runtime::{ControlError, Controller, Plant};
 
 /// x' = u.
@@ -43,7 +43,6 @@ fn zero_order_hold_gives_the_exact_discrete_time_loop() {
             }
         })
         .unwrap();
-    assert_eq!(sim.get_input(), InputUpdate::ZeroOrderHold { period });
     // dt = 0.03 does not divide 0.1: the step is shortened to 0.1/4.
     assert!((out.step - 0.025).abs() < 1e-15);
     assert_eq!(out.steps, 40);
