@@ -30,8 +30,8 @@
 #[path = "common/mod.rs"]
 pub mod common;
 
-use pi_runtime::check::CertifyOptions;
-use pi_runtime::designs::{certify_damped, DampingCertificate};
+use pi_runtime::check::{certify, design, Certify, CertifyOptions, DampingCertificate};
+use pi_runtime::integrate::Integrator;
 use pi_runtime::plot::{Axis, Figure, Panel};
 use pi_runtime::simulate::Simulation;
 use pi_runtime::{ControlError, Controller, DampedSystem, Plant};
@@ -87,9 +87,20 @@ impl DampedSystem<3> for Ff3Printed {
     }
 }
 
+impl Certify<3> for Ff3Printed {
+    type Certificate = DampingCertificate<3>;
+    fn certificate<C, I>(&self, controller: &C, options: &CertifyOptions<3, I>) -> DampingCertificate<3>
+    where
+        C: Controller<3> + ?Sized,
+        I: Integrator,
+    {
+        design::damping(self, controller, options)
+    }
+}
+
 /// FF2's certificate over (−1, −1)..(1, 1).
 pub fn ff2_certificate() -> DampingCertificate<2> {
-    certify_damped(&Sepulchre {}, &CertifyOptions::new([-1.0; 2], [1.0; 2]))
+    certify(&Sepulchre {}, &CertifyOptions::new([-1.0; 2], [1.0; 2]))
 }
 
 /// FF3's certificate over (−2, −2, −2)..(2, 2, 2), a box that reaches x3² > 3; the equilibrium
@@ -99,7 +110,7 @@ pub fn ff3_certificate() -> DampingCertificate<3> {
     let options = CertifyOptions::new([-2.0; 3], [2.0; 3])
         .equilibrium_guess([0.0; 3])
         .simulation(Simulation::new().dt(DT).duration(40.0));
-    certify_damped(&Ff3Printed, &options)
+    certify(&Ff3Printed, &options)
 }
 
 /// FF2 starts.

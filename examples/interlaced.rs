@@ -20,8 +20,7 @@ pub mod common;
 #[path = "common_manifold/mod.rs"]
 pub mod common_manifold;
 
-use pi_runtime::check::CertifyOptions;
-use pi_runtime::designs::{certify_manifold, ChainCertificate};
+use pi_runtime::check::{certify, CertifyOptions, ChainCertificate};
 use pi_runtime::simulate::Simulation;
 
 pub use pi_control::paper::Interlaced;
@@ -64,9 +63,8 @@ pub fn runs(duration: f64) -> Vec<common_manifold::ManifoldRun<3>> {
 
 /// The certificate over (−1, −1, −1)..(1, 1, 1).
 pub fn certificate() -> ChainCertificate<3, 1> {
-    certify_manifold(
+    certify(
         &system(),
-        system().alpha,
         &CertifyOptions::new([-1.0; 3], [1.0; 3]).equilibrium_guess([0.0; 3]),
     )
 }

@@ -20,8 +20,7 @@ pub mod common;
 #[path = "common_chain/mod.rs"]
 pub mod common_chain;
 
-use pi_runtime::check::CertifyOptions;
-use pi_runtime::designs::{certify_chain, ChainCertificate};
+use pi_runtime::check::{certify, CertifyOptions, ChainCertificate};
 use pi_runtime::plot::{Axis, Figure, Panel};
 
 use common_chain::{chain_run, chain_table, psi_panel, ChainRun};
@@ -57,7 +56,7 @@ pub fn runs(duration: f64) -> Vec<ChainRun<3>> {
 
 /// The certificate over the box (−1, −1, −1)..(1, 1, 1).
 pub fn certificate() -> ChainCertificate<3, 2> {
-    certify_chain(&system(), &CertifyOptions::new([-1.0; 3], [1.0; 3]))
+    certify(&system(), &CertifyOptions::new([-1.0; 3], [1.0; 3]))
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -29,7 +29,7 @@ pub mod common_tracking;
 use pi_runtime::plot::Axis;
 use pi_runtime::reference::Sine;
 use pi_runtime::simulate::Simulation;
-use pi_runtime::tracking::tracking_manifold_residual;
+use pi_runtime::check::tracking_manifold_residual;
 use pi_runtime::{ControlError, Tracker};
 
 use common_tracking::TrackRun;

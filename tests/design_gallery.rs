@@ -22,7 +22,7 @@ mod forwarding;
 mod interlaced;
 
 use pi_runtime::check::Item;
-use pi_runtime::designs::ResidualStability;
+use pi_runtime::check::ResidualStability;
 use pi_runtime::simulate::{norm, SimErrorKind};
 use pi_runtime::ControlError;
 

@@ -3,8 +3,7 @@
 //! f32 law a firmware runs is simulated and certified on the host next to the f64 one.
 
 use pi_control::paper::{MagLev, W2a};
-use pi_runtime::check::{certify, CertifyOptions};
-use pi_runtime::designs::{certify_chain, certify_manifold};
+use pi_runtime::check::{certify, design, CertifyOptions};
 use pi_runtime::integrate::Rk4;
 use pi_runtime::simulate::Simulation;
 use pi_runtime::{pi_system, Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};
@@ -115,7 +114,7 @@ fn the_f32_e2_simulated_by_the_runtime_follows_the_f64_e2() {
 #[test]
 fn the_f32_e2_is_certified_in_f32() {
     let e2 = MagLev32::paper();
-    let cert = certify(&e2, &CertifyOptions::over([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0]));
+    let cert = certify(&e2, &CertifyOptions::new([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0]));
     println!("{cert}");
     assert_eq!(cert.scalar, "f32");
     assert!(cert.is_certified(), "{cert}");
@@ -126,13 +125,13 @@ fn the_f32_e2_is_certified_in_f32() {
 #[test]
 fn the_f32_chain_and_manifold_are_certified_in_f32() {
     let w = W2a32 { alpha: [8.0, 12.0] };
-    let cert = certify_chain(&w, &CertifyOptions::over([-0.5f32; 3], [0.5; 3]));
+    let cert = certify(&w, &CertifyOptions::new([-0.5f32; 3], [0.5; 3]));
     println!("{cert}");
     assert_eq!(cert.scalar, "f32");
     assert!(cert.is_certified(), "{cert}");
     // The same design in f64 is certified too, and the f32 chain agrees with it to f32 rounding.
     let w64 = W2a::paper();
-    assert!(certify_chain(&w64, &CertifyOptions::new([-0.5; 3], [0.5; 3])).is_certified());
+    assert!(certify(&w64, &CertifyOptions::new([-0.5; 3], [0.5; 3])).is_certified());
     let x = [0.25f32, -0.375, 0.5]; // exact in both precisions
     let (p32, p64) = (w.manifolds(&x), w64.manifolds(&x.map(f64::from)));
     for k in 0..2 {
@@ -141,13 +140,13 @@ fn the_f32_chain_and_manifold_are_certified_in_f32() {
 
     // M1 with θ_a = 1, rate 4: the residual eigenvalue on Φ = 0 is −1.
     let m1 = M1F32 { theta_a: 1.0, alpha: 4.0 };
-    let cert = certify_manifold(&m1, 4.0, &CertifyOptions::over([-0.5f32; 2], [0.5; 2]));
+    let cert = certify(&m1, &CertifyOptions::new([-0.5f32; 2], [0.5; 2]));
     println!("{cert}");
     assert_eq!(cert.scalar, "f32");
     assert!(cert.is_certified(), "{cert}");
     let residual = cert.linearisation.as_ref().unwrap().residual_eigenvalues()[0];
     assert!((residual.re + 1.0).abs() < 1e-3, "{residual:?}");
     // A wrong rate shows as a residual of Φ' = −(α/2)Φ: the certificate is not a rubber stamp.
-    let wrong = certify_manifold(&m1, 8.0, &CertifyOptions::over([-0.5f32; 2], [0.5; 2]).grid(2));
+    let wrong = design::manifold(&m1, &m1, 8.0, &CertifyOptions::new([-0.5f32; 2], [0.5; 2]).grid(2));
     assert!(wrong.failures().contains(pi_runtime::check::Item::Identity), "{wrong}");
 }

@@ -6,9 +6,8 @@
 
 use pi_runtime::reference::Reference;
 use pi_runtime::simulate::{InputUpdate, Simulation};
-use pi_runtime::tracking::{
-    tracking_zeta_residual, TrackingError, TrackingRun, TrackingSample, TrackingSummary, TrackingTrajectory,
-};
+use pi_runtime::check::tracking_zeta_residual;
+use pi_runtime::tracking::{TrackingError, TrackingRun, TrackingSample, TrackingSummary, TrackingTrajectory};
 use pi_runtime::{PiSystem, Plant, Tracker};
 
 use pi_runtime::plot::{Axis, Curve, Figure, Panel as PlotPanel};

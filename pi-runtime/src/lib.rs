@@ -36,7 +36,6 @@ extern crate std;
 extern crate self as pi_runtime;
 
 pub mod check;
-pub mod designs;
 mod error;
 pub mod integrate;
 pub mod invariance;

@@ -11,10 +11,8 @@
 //! Samples go to a callback, nothing is allocated: this runs in `no_std`. With `std`,
 //! [`TrackingTrajectory`] collects the samples and writes CSV with the reference and the error.
 //!
-//! The checks take the generated `tracking_zeta`/`zeta_matrix` (Theorem 1 form) or
-//! `tracking_manifold` (manifold form) as closures and test, at any state and reference values,
-//! the closed-loop identities `ζ' = A(x)ζ` and `Φ' = −(α/2)Φ`, differentiating along the closed
-//! loop with `r_k' = r_{k+1}` by finite differences: independent of the derivation.
+//! The identities that check a tracking law, `ζ' = A(x)ζ` and `Φ' = −(α/2)Φ` along the loop,
+//! are [`crate::check::tracking_zeta_residual`] and [`crate::check::tracking_manifold_residual`].
 //!
 //! ```
 //! use pi_runtime::{ControlError, Plant, Tracker};
@@ -54,7 +52,6 @@ use core::cell::Cell;
 use core::fmt;
 use core::ops::ControlFlow;
 
-use crate::check::{derivative, fd_step, CheckError};
 use crate::integrate::Integrator;
 use crate::reference::Reference;
 use crate::simulate::{step_loop, InputLimiter, InputUpdate, Outcome, Sample, SimErrorKind, Simulation};
@@ -435,132 +432,6 @@ impl TrackingSummary {
     }
 }
 
-/// `d/dt q(x, r)` along the tracking closed loop at `(x, r)`: the derivative in the direction
-/// `(f(x, k(x, r)), [r_1, …, r_{K−1}, 0])`, i.e. with `r_k' = r_{k+1}`. `q` must not depend on
-/// `r_{K−1}`, whose rate the K values do not give (true of ζ and of Φ: the law uses one more
-/// derivative of r than they do). Richardson-extrapolated central differences (the scheme of
-/// [`crate::check`]) with a step of `2^{-10} · max(1, ‖(x, r)‖)` in `(x, r)`-space.
-fn rate_along_loop<const N: usize, const K: usize, const M: usize, P, T>(
-    plant: &P,
-    tracker: &T,
-    q: impl Fn(&[f64; N], &[f64; K]) -> [f64; M],
-    x: &[f64; N],
-    r: &[f64; K],
-) -> Result<[f64; M], CheckError>
-where
-    P: Plant<N> + ?Sized,
-    T: Tracker<N, K> + ?Sized,
-{
-    if x.iter().chain(r).any(|v| !v.is_finite()) {
-        return Err(CheckError::NonFinite);
-    }
-    let u = tracker.try_track(x, r)?;
-    let dx = plant.dynamics(x, u);
-    let dr: [f64; K] = core::array::from_fn(|k| if k + 1 < K { r[k + 1] } else { 0.0 });
-    let sq = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>();
-    let speed = libm::sqrt(sq(&dx) + sq(&dr));
-    if !speed.is_finite() {
-        return Err(CheckError::NonFinite);
-    }
-    if speed == 0.0 {
-        return Ok([0.0; M]);
-    }
-    let h = fd_step(libm::sqrt(sq(x) + sq(r)), f64::EPSILON) / speed;
-    derivative(
-        |s| {
-            let xs: [f64; N] = core::array::from_fn(|i| x[i] + s * dx[i]);
-            let rs: [f64; K] = core::array::from_fn(|k| r[k] + s * dr[k]);
-            Ok(q(&xs, &rs))
-        },
-        h,
-    )
-}
-
-/// `|a − b| / (1 + |a| + |b|)`: relative for large values, absolute near zero.
-fn scaled_gap(a: f64, b: f64) -> Result<f64, CheckError> {
-    let g = libm::fabs(a - b) / (1.0 + libm::fabs(a) + libm::fabs(b));
-    if g.is_finite() {
-        Ok(g)
-    } else {
-        Err(CheckError::NonFinite)
-    }
-}
-
-/// Residual of the Theorem 1 tracking identity `ζ' = A(x)ζ` at state `x` and reference values
-/// `r` (docs/method.md §4): `max_i |ζ'_i − (Aζ)_i| / (1 + |ζ'_i| + |(Aζ)_i|)`.
-///
-/// `zeta` is the generated `tracking_zeta` (ζ_1 = x_1 − r_0), `a` the generated `zeta_matrix(x)`;
-/// ζ' is the finite-difference rate of `zeta` along the closed loop under `tracker` with
-/// `r_k' = r_{k+1}`, so the check is independent of the derivation. Its accuracy is about
-/// `ε^{4/5} ≈ 3e-13` times the problem's scale, plus the O(h⁴) curvature term: well below 1e-6
-/// for a correct law, while a missing reference term leaves a residual of the size of that term.
-///
-/// ```
-/// # use pi_runtime::{ControlError, Plant, Tracker};
-/// use pi_runtime::tracking::tracking_zeta_residual;
-/// # struct DoubleIntegrator;
-/// # impl Plant<2> for DoubleIntegrator {
-/// #     fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] { [x[1], u] }
-/// # }
-/// # struct Law;
-/// # impl Tracker<2, 3> for Law {
-/// #     fn track(&self, x: &[f64; 2], r: &[f64; 3]) -> f64 {
-/// #         let z1 = x[0] - r[0];
-/// #         r[2] - (x[1] - r[1]) - (x[1] - r[1] + z1)
-/// #     }
-/// #     fn try_track(&self, x: &[f64; 2], r: &[f64; 3]) -> Result<f64, ControlError> { Ok(self.track(x, r)) }
-/// # }
-/// // x1' = x2, x2' = u with α = (2, 2): ζ1 = x1 − r0, ζ2 = x2 − (r1 − ζ1), A = [[−1, 1], [0, −1]].
-/// let zeta = |x: &[f64; 2], r: &[f64; 3]| [x[0] - r[0], x[1] - r[1] + x[0] - r[0]];
-/// let a = [[-1.0, 1.0], [0.0, -1.0]];
-/// let res = tracking_zeta_residual(&DoubleIntegrator, &Law, zeta, &a, &[0.3, -1.2], &[1.0, 0.5, -2.0])?;
-/// assert!(res < 1e-9);
-/// # Ok::<(), pi_runtime::check::CheckError>(())
-/// ```
-pub fn tracking_zeta_residual<const N: usize, const K: usize, P, T, Z>(
-    plant: &P,
-    tracker: &T,
-    zeta: Z,
-    a: &[[f64; N]; N],
-    x: &[f64; N],
-    r: &[f64; K],
-) -> Result<f64, CheckError>
-where
-    P: Plant<N> + ?Sized,
-    T: Tracker<N, K> + ?Sized,
-    Z: Fn(&[f64; N], &[f64; K]) -> [f64; N],
-{
-    let dz = rate_along_loop(plant, tracker, &zeta, x, r)?;
-    let z = zeta(x, r);
-    let mut worst = 0.0f64;
-    for i in 0..N {
-        let az: f64 = (0..N).map(|j| a[i][j] * z[j]).sum();
-        worst = worst.max(scaled_gap(dz[i], az)?);
-    }
-    Ok(worst)
-}
-
-/// Residual of the manifold-form tracking identity `Φ' = −(α/2)Φ` at `(x, r)`
-/// (docs/method.md §4): `|Φ' + (α/2)Φ| / (1 + |Φ'| + (α/2)|Φ|)`, Φ' being the finite-difference
-/// rate of `phi` (the generated `tracking_manifold`) along the closed loop with `r_k' = r_{k+1}`.
-/// Accuracy as for [`tracking_zeta_residual`].
-pub fn tracking_manifold_residual<const N: usize, const K: usize, P, T, F>(
-    plant: &P,
-    tracker: &T,
-    phi: F,
-    alpha: f64,
-    x: &[f64; N],
-    r: &[f64; K],
-) -> Result<f64, CheckError>
-where
-    P: Plant<N> + ?Sized,
-    T: Tracker<N, K> + ?Sized,
-    F: Fn(&[f64; N], &[f64; K]) -> f64,
-{
-    let [dphi] = rate_along_loop(plant, tracker, |x, r| [phi(x, r)], x, r)?;
-    scaled_gap(dphi, -0.5 * alpha * phi(x, r))
-}
-
 /// Follows `Φ(x(t), r(t))` along a run and compares it with `Φ(t₀) e^{−α(t−t₀)/2}`, t₀ the first
 /// observed time: under the manifold-form tracking law the two are equal (docs/method.md §4).
 ///
@@ -694,6 +565,7 @@ mod trajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::check::{tracking_manifold_residual, tracking_zeta_residual};
     use crate::reference::{Constant, RestToRest, Sine};
     use crate::ControlError;
 

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{Exa2, MagLev, MooreGreitzer};
+use common::{certify_by, Exa2, MagLev, MooreGreitzer};
 use pi_runtime::check::{certify, CertifyOptions, Item, RunVerdict};
 use pi_runtime::simulate::Simulation;
 use pi_runtime::{ControlError, Controller, PiSystem, Plant};
@@ -150,6 +150,7 @@ fn not_settled_yet_is_told_from_diverged_and_from_leaving_the_domain() {
             self.0.zeta_matrix(x)
         }
     }
+    certify_by!(Reversed, 2, f64, pi_runtime::check::Certificate<2>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));
     let cert = certify(
         &Reversed(mg),
         &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]).simulation(Simulation::new().duration(10.0)),
@@ -226,6 +227,7 @@ fn maglev_with_the_papers_parameters_certifies_despite_its_jordan_block() {
             a
         }
     }
+    certify_by!(Claims, 3, f64, pi_runtime::check::Certificate<3>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));
     let cert = certify(
         &Claims(ml),
         &CertifyOptions::new([-0.3, -1.0, 60.0], [0.3, 1.0, 150.0]).grid(2),
@@ -245,18 +247,22 @@ fn f32_systems_certify_with_f32_tolerances() {
     // The f64 maglev through an f32-rounding adaptor would be a different law; instead the
     // hand-written f32 E2 of tests/scalar_f32.rs is reused via its own test. Here: the default
     // tolerances follow the scalar.
-    let o64 = CertifyOptions::new([-1.0; 2], [1.0; 2]);
-    let o32 = CertifyOptions::over([-1.0f32; 2], [1.0; 2]);
-    assert_eq!(o64.tolerance, 1e-6);
-    assert!((o32.tolerance - 1e4 * f32::EPSILON as f64).abs() < 1e-12);
-    assert!((o64.identity_tolerance - 1e3 * f64::EPSILON.powf(0.8)).abs() < 1e-20);
-    assert!(o32.identity_tolerance > 1e-3 && o32.identity_tolerance < 1e-2);
+    #[pi_runtime::pi_system(state = [x1, x2], input = u, gains = alpha, dynamics = [x2, -x1.sin() + u])]
+    pub struct P64 { pub alpha: [f64; 2] }
+    #[pi_runtime::pi_system(state = [x1, x2], input = u, gains = alpha, scalar = f32, dynamics = [x2, -x1.sin() + u])]
+    pub struct P32 { pub alpha: [f32; 2] }
+    let c64 = certify(&P64 { alpha: [2.0, 4.0] }, &CertifyOptions::new([-1.0; 2], [1.0; 2]).grid(1));
+    let c32 = certify(&P32 { alpha: [2.0, 4.0] }, &CertifyOptions::new([-1.0f32; 2], [1.0; 2]).grid(1));
+    assert_eq!(c64.sweep.radius, 1e-6);
+    assert!((c32.sweep.radius - 1e4 * f32::EPSILON as f64).abs() < 1e-12);
+    assert!((c64.zeta_tolerance - 1e3 * f64::EPSILON.powf(0.8)).abs() < 1e-20);
+    assert!(c32.zeta_tolerance > 1e-3 && c32.zeta_tolerance < 1e-2);
 }
 
 #[test]
 fn theorem1_is_the_split_with_r_equal_to_n() {
     // For Theorem 1 every eigenvalue is assigned: no residual dynamics to judge.
-    use pi_runtime::designs::{split_linearisation, ResidualStability};
+    use pi_runtime::check::{split_linearisation, ResidualStability};
     let sys = Exa2 { alpha: [2.0, 4.0, 8.0] };
     let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0, -4.0], 3e-10);
     assert_eq!(split.stability, ResidualStability::None);

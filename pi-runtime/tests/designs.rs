@@ -2,10 +2,12 @@
 //! the paper's W2a (relative degree 2), the NT normal form and FF2 (damping), derived from
 //! docs/method.md §5–§6 independently of `#[pi_system]`, with companions that must fail.
 
-use pi_runtime::check::{CertifyOptions, Item};
-use pi_runtime::designs::{
-    certify_chain, certify_damped, certify_manifold, find_equilibrium, manifold_residual, split_linearisation,
-    EquilibriumError, ResidualStability,
+mod common;
+
+use common::certify_by;
+use pi_runtime::check::{
+    certify, design, find_equilibrium, manifold_residual, split_linearisation, CertifyOptions, ChainCertificate,
+    DampingCertificate, EquilibriumError, Item, ResidualStability,
 };
 use pi_runtime::{ControlError, Controller, DampedSystem, ManifoldChain, ManifoldSystem, Plant};
 
@@ -252,7 +254,7 @@ fn w2a_certifies_with_its_residual_eigenvalue_at_minus_one() {
     for x in [[0.3, -0.2, 0.5], [-0.5, 0.4, -1.0], [0.1, 0.1, 0.1]] {
         assert!(manifold_residual(&w, &x).unwrap() < 1e-10);
     }
-    let cert = certify_chain(&w, &CertifyOptions::new([-0.5; 3], [0.5; 3]));
+    let cert = certify(&w, &CertifyOptions::new([-0.5; 3], [0.5; 3]));
     println!("{cert}");
     assert!(cert.is_certified(), "{cert}");
     let lin = cert.linearisation.unwrap();
@@ -275,7 +277,7 @@ fn a_chain_law_with_one_term_off_fails_the_identity() {
         typo: true,
     };
     assert!(manifold_residual(&bad, &[0.3, -0.2, 0.5]).unwrap() > 1e-3);
-    let cert = certify_chain(&bad, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
+    let cert = certify(&bad, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
     assert!(cert.failures().contains(Item::Identity), "{cert}");
     assert!(!cert.is_certified());
     assert!(cert
@@ -292,7 +294,7 @@ fn nt_residual_eigenvalue_is_that_of_the_zero_dynamics() {
     for x in [[0.3, -0.2, 0.5], [-0.4, 0.4, -1.0]] {
         assert!(manifold_residual(&nt, &x).unwrap() < 1e-10);
     }
-    let cert = certify_chain(&nt, &CertifyOptions::new([-0.5; 3], [0.5; 3]));
+    let cert = certify(&nt, &CertifyOptions::new([-0.5; 3], [0.5; 3]));
     println!("{cert}");
     assert!(cert.is_certified(), "{cert}");
     let lin = cert.linearisation.unwrap();
@@ -338,7 +340,7 @@ impl ManifoldChain<3, 2> for UnstableZeroDynamics {
 #[test]
 fn unstable_residual_dynamics_are_reported_although_psi_decays_exactly() {
     let sys = UnstableZeroDynamics(1.0);
-    let cert = certify_chain(&sys, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
+    let cert = certify(&sys, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
     println!("{cert}");
     assert!(cert.identity.max < 1e-10, "Ψ' = AΨ holds: {cert}");
     let lin = cert.linearisation.unwrap();
@@ -357,14 +359,14 @@ fn unstable_residual_dynamics_are_reported_although_psi_decays_exactly() {
     let split = split_linearisation(&line, &line, &[0.0; 3], &[-1.0, -2.0], 3e-10);
     assert_eq!(split.stability, ResidualStability::Marginal);
     assert!(split.residual_eigenvalues()[0].re.abs() <= split.band);
-    let cert = certify_chain(&line, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
+    let cert = certify(&line, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
     assert!(cert.failures().contains(Item::ResidualEigenvalues), "{cert}");
 }
 
 #[test]
 fn ff2_damping_certifies_and_its_eigenvalues_are_the_papers() {
     let ff2 = Ff2 { nominal: -1.0 };
-    let cert = certify_damped(&ff2, &CertifyOptions::new([-1.0; 2], [1.0; 2]));
+    let cert = certify(&ff2, &CertifyOptions::new([-1.0; 2], [1.0; 2]));
     println!("{cert}");
     assert!(cert.is_certified(), "{cert}");
     assert!(cert.identity.max < 1e-10);
@@ -391,7 +393,7 @@ fn a_damping_design_whose_storage_grows_is_not_certified() {
     // + 0: still ≤ 0! Take u0 = +3x2: S' = Wx2 + 3x2(x2 + W) − (x2 + W)² = 2x2² + 2Wx2 − W²,
     // positive at W = 0, x2 ≠ 0.
     let bad = Ff2 { nominal: 3.0 };
-    let cert = certify_damped(&bad, &CertifyOptions::new([-1.0; 2], [1.0; 2]).grid(3));
+    let cert = certify(&bad, &CertifyOptions::new([-1.0; 2], [1.0; 2]).grid(3));
     println!("{cert}");
     assert!(cert.failures().contains(Item::StorageRate), "{cert}");
     assert!(cert.grid_storage_rate.0 > 0.1);
@@ -418,7 +420,8 @@ fn a_damping_design_whose_storage_grows_is_not_certified() {
             self.0.storage_rate(x) - Ff2::w(x) * x[1] * 2.0
         }
     }
-    let cert = certify_damped(
+    certify_by!(WrongRate, 2, f64, DampingCertificate<2>, |s, c, o| design::damping(s, c, o));
+    let cert = certify(
         &WrongRate(Ff2 { nominal: -1.0 }),
         &CertifyOptions::new([-1.0; 2], [1.0; 2]).grid(2),
     );
@@ -469,7 +472,7 @@ impl ManifoldSystem<3> for M2 {
 #[test]
 fn the_r1_manifold_form_leaves_n_minus_1_residual_eigenvalues() {
     let m2 = M2 { rate: 10.0 };
-    let cert = certify_manifold(&m2, 10.0, &CertifyOptions::new([-0.5; 3], [0.5; 3]));
+    let cert = certify(&m2, &CertifyOptions::new([-0.5; 3], [0.5; 3]));
     println!("{cert}");
     assert!(cert.is_certified(), "{cert}");
     let lin = cert.linearisation.unwrap();
@@ -480,11 +483,17 @@ fn the_r1_manifold_form_leaves_n_minus_1_residual_eigenvalues() {
     assert!((lin.assigned[0].computed.re + 5.0).abs() < 1e-8);
     // Claiming another rate than the law's shows as a Φ' = −(α/2)Φ residual; a rate ≤ 0 is refused.
     assert!(
-        certify_manifold(&m2, 12.0, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2))
+        design::manifold(&m2, &m2, 12.0, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2))
             .failures()
             .contains(Item::Identity)
     );
-    let zero = certify_manifold(&m2, 0.0, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
+    let zero = design::manifold(&m2, &m2, 0.0, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));
     assert!(zero.failures().contains(Item::Gains), "{zero}");
     assert!(zero.to_string().contains("rate alpha[0] = 0 is not > 0"));
 }
+
+certify_by!(W2a, 3, f64, ChainCertificate<3, 2>, |s, c, o| design::chain(s, c, o));
+certify_by!(Nt, 3, f64, ChainCertificate<3, 2>, |s, c, o| design::chain(s, c, o));
+certify_by!(Ff2, 2, f64, DampingCertificate<2>, |s, c, o| design::damping(s, c, o));
+certify_by!(UnstableZeroDynamics, 3, f64, ChainCertificate<3, 2>, |s, c, o| design::chain(s, c, o));
+certify_by!(M2, 3, f64, ChainCertificate<3, 1>, |s, c, o| design::manifold(s, c, s.rate, o));

@@ -65,8 +65,8 @@ fn runtime_paths_do_not_allocate() {
         let chain_opts = CertifyOptions::new([-0.5; 2], [0.5; 2])
             .grid(2)
             .simulation(Simulation::new().dt(1e-3).duration(1.0));
-        std::hint::black_box(pi_runtime::designs::certify_chain(&Chain, &chain_opts));
-        std::hint::black_box(pi_runtime::designs::certify_damped(&Chain, &chain_opts));
+        std::hint::black_box(pi_runtime::check::design::chain(&Chain, &Chain, &chain_opts));
+        std::hint::black_box(pi_runtime::check::design::damping(&Chain, &Chain, &chain_opts));
     });
     assert_eq!(n, 0, "allocations on the no_std paths");
 }
@@ -122,7 +122,8 @@ impl pi_runtime::Tracker<2, 3> for Chain {
 fn tracking_runs_and_checks_do_not_allocate() {
     use pi_runtime::reference::{FilteredStep, Reference, RestToRest, Sine, Sum};
     use pi_runtime::simulate::Simulation;
-    use pi_runtime::tracking::{tracking_manifold_residual, tracking_zeta_residual, ManifoldDecay};
+    use pi_runtime::check::{tracking_manifold_residual, tracking_zeta_residual};
+    use pi_runtime::tracking::ManifoldDecay;
     use pi_runtime::tracking::{TrackingRun, TrackingSummary};
 
     let reference = Sum(

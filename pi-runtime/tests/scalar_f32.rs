@@ -224,7 +224,7 @@ fn checks_take_an_f32_system_and_compute_in_f64() {
 fn an_f32_system_is_certified_with_f32_tolerances_and_an_f32_sweep() {
     use pi_runtime::check::{certify, CertifyOptions};
     let ml = MagLev32::paper();
-    let cert = certify(&ml, &CertifyOptions::over([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0]));
+    let cert = certify(&ml, &CertifyOptions::new([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0]));
     println!("{cert}");
     assert_eq!(cert.scalar, "f32");
     assert!(cert.is_certified(), "{cert}");
@@ -236,7 +236,7 @@ fn an_f32_system_is_certified_with_f32_tolerances_and_an_f32_sweep() {
     );
     // The same f32 system judged with f64's tolerance fails the identity: the tolerance follows
     // the scalar, it does not hide anything.
-    let strict = CertifyOptions::over([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0])
+    let strict = CertifyOptions::new([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0])
         .grid(2)
         .identity_tolerance(3e-10);
     assert!(certify(&ml, &strict)
@@ -285,10 +285,9 @@ impl pi_runtime::ManifoldChain<3, 2, f32> for W2a32 {
 
 #[test]
 fn an_f32_manifold_chain_is_certified_with_its_residual_eigenvalue() {
-    use pi_runtime::check::CertifyOptions;
-    use pi_runtime::designs::certify_chain;
+    use pi_runtime::check::{certify, CertifyOptions};
     let w = W2a32 { alpha: [8.0, 12.0] };
-    let cert = certify_chain(&w, &CertifyOptions::over([-0.5f32; 3], [0.5; 3]));
+    let cert = certify(&w, &CertifyOptions::new([-0.5f32; 3], [0.5; 3]));
     println!("{cert}");
     assert!(cert.is_certified(), "{cert}");
     assert_eq!(cert.scalar, "f32");
@@ -296,3 +295,6 @@ fn an_f32_manifold_chain_is_certified_with_its_residual_eigenvalue() {
     let res = cert.linearisation.unwrap().residual_eigenvalues()[0];
     assert!((res.re + 1.0).abs() < 1e-3, "{res:?}");
 }
+
+common::certify_by!(MagLev32, 3, f32, pi_runtime::check::Certificate<3>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));
+common::certify_by!(W2a32, 3, f32, pi_runtime::check::ChainCertificate<3, 2>, |s, c, o| pi_runtime::check::design::chain(s, c, o));

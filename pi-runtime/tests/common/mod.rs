@@ -294,3 +294,28 @@ impl PiSystem<2> for MooreGreitzer {
         bidiagonal(&self.alpha, &[-1.0])
     }
 }
+
+/// `impl Certify<N, S> for Ty` calling the design's certificate: `certify_by!(Ty, N, S, Cert,
+/// |system, controller, options| design::…(system, controller, options))`.
+macro_rules! certify_by {
+    ($ty:ty, $n:literal, $s:ty, $cert:ty, |$this:ident, $c:ident, $o:ident| $body:expr) => {
+        impl pi_runtime::check::Certify<$n, $s> for $ty {
+            type Certificate = $cert;
+            fn certificate<C, I>(&self, $c: &C, $o: &pi_runtime::check::CertifyOptions<$n, I, $s>) -> $cert
+            where
+                C: pi_runtime::Controller<$n, $s> + ?Sized,
+                I: pi_runtime::integrate::Integrator,
+            {
+                let $this = self;
+                $body
+            }
+        }
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use certify_by;
+
+certify_by!(Exa2, 3, f64, pi_runtime::check::Certificate<3>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));
+certify_by!(MagLev, 3, f64, pi_runtime::check::Certificate<3>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));
+certify_by!(DcMotor, 3, f64, pi_runtime::check::Certificate<3>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));
+certify_by!(MooreGreitzer, 2, f64, pi_runtime::check::Certificate<2>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));

@@ -154,6 +154,8 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
             fn manifold_matrix(&self) -> [[#s; #r_lit]; #r_lit] { #name::manifold_matrix(self) }
         }
     };
+    let certify = certify(model, r);
+    let design_trait = quote!(#design_trait #certify);
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
     emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
@@ -219,4 +221,15 @@ fn tracking_items(
         pub fn tracking_manifolds(&self, x: &[#s; #n_lit], r: &[#s; #k_lit]) -> [#s; #r_lit] #manifolds_body
     };
     (methods, tracker, track_ops)
+}
+
+/// The `check::Certify` impl: the chain certificate of relative degree `r`.
+fn certify(model: &Model, r: usize) -> TokenStream {
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    let r_lit = Literal::usize_unsuffixed(r);
+    crate::designs::theorem1::items::certify_impl(
+        model,
+        quote!(::pi_runtime::check::ChainCertificate<#n_lit, #r_lit>),
+        quote!(::pi_runtime::check::design::chain::<#n_lit, #r_lit, _, _, _, _>(self, controller, options)),
+    )
 }

@@ -78,5 +78,17 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
             fn storage_rate(&self, x: &[#s; #n_lit]) -> #s { #name::storage_rate(self, x) }
         }
     };
+    let certify = certify(model);
+    let design_trait = quote!(#design_trait #certify);
     assemble(model, common, methods, design_trait, control_ops)
+}
+
+/// The `check::Certify` impl: the damping certificate.
+fn certify(model: &Model) -> proc_macro2::TokenStream {
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    crate::designs::theorem1::items::certify_impl(
+        model,
+        quote!(::pi_runtime::check::DampingCertificate<#n_lit>),
+        quote!(::pi_runtime::check::design::damping(self, controller, options)),
+    )
 }

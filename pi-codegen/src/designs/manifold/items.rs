@@ -100,7 +100,8 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         #tracking_methods
     };
     let design_trait = manifold_system_impl(model);
-    let design_trait = quote!(#design_trait #tracker);
+    let certify = certify(model, &rate);
+    let design_trait = quote!(#design_trait #tracker #certify);
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
     emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
@@ -227,4 +228,15 @@ fn tracking_items(
         pub fn tracking_manifold(&self, x: &[#s; #n_lit], r: &[#s; #k_lit]) -> #s #manifold_body
     };
     (methods, tracker, track_ops)
+}
+
+/// The `check::Certify` impl: the manifold certificate with the rate read from `self.<rate>`.
+fn certify(model: &Model, rate: &str) -> TokenStream {
+    let n_lit = Literal::usize_unsuffixed(model.n());
+    let rate = Ident::new(rate, proc_macro2::Span::call_site());
+    crate::designs::theorem1::items::certify_impl(
+        model,
+        quote!(::pi_runtime::check::ChainCertificate<#n_lit, 1>),
+        quote!(::pi_runtime::check::design::manifold(self, controller, ::pi_runtime::Scalar::widen(self.#rate), options)),
+    )
 }

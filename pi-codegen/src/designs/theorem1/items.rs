@@ -165,6 +165,12 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         }
         #tracker
     };
+    let certify = certify_impl(
+        model,
+        quote!(::pi_runtime::check::Certificate<#n_lit>),
+        quote!(::pi_runtime::check::design::theorem1(self, controller, options)),
+    );
+    let design_trait = quote!(#design_trait #certify);
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
     emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
     emitted
@@ -287,4 +293,29 @@ fn tracking_items(
         pub fn reference_state(&self, r: &[#s; #k_lit]) -> [#s; #n_lit] #reference_state_body
     };
     (methods, tracker, track_ops)
+}
+
+/// The `check::Certify` impl of a design at the system's scalar: `certificate` is the design's
+/// certificate type, `call` the expression computing it from `self`, `controller` and `options`.
+pub(in crate::designs) fn certify_impl(
+    model: &Model,
+    certificate: proc_macro2::TokenStream,
+    call: proc_macro2::TokenStream,
+) -> proc_macro2::TokenStream {
+    let name = &model.item.ident;
+    let s = model.scalar.ty();
+    let n = Literal::usize_unsuffixed(model.n());
+    quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::check::Certify<#n, #s> for #name {
+            type Certificate = #certificate;
+            fn certificate<C, I>(&self, controller: &C, options: &::pi_runtime::check::CertifyOptions<#n, I, #s>) -> #certificate
+            where
+                C: ::pi_runtime::Controller<#n, #s> + ?::core::marker::Sized,
+                I: ::pi_runtime::integrate::Integrator,
+            {
+                #call
+            }
+        }
+    }
 }

@@ -1,6 +1,6 @@
 //! Theorem 1 on a strict-feedback system (docs/method.md §1): `gains = alpha`, one α_m per state.
 
-mod items;
+pub(super) mod items;
 mod law;
 mod steps;
 mod structure;

@@ -1,0 +1,254 @@
+//! The sweep: closed-loop runs from the sampled initial states of [`CertifyOptions`], each
+//! classified, shared by every certificate.
+
+use super::options::CertifyOptions;
+use crate::integrate::Integrator;
+use crate::scalar::widen;
+use crate::simulate::{norm, Sample, Settling, SimError, SimErrorKind};
+use crate::{Controller, Plant, Scalar};
+
+/// Cap on the integration steps of a run whose duration is chosen from the rates.
+pub const MAX_AUTO_STEPS: f64 = 1e5;
+
+/// How one run of the sweep ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunVerdict {
+    /// Inside the settling ball from its settling time to the end of the run.
+    Converged,
+    /// Ended outside the ball, but closer to x* than it started: a longer run may settle.
+    NotSettledYet,
+    /// Ended farther from x* than it started, or the state became non-finite.
+    Diverged,
+    /// The controller refused a state on the way (`try_control` failed or returned a
+    /// non-finite input): the run left the domain where the law is defined.
+    LeftDomain,
+    /// The simulation settings are unusable.
+    InvalidConfig,
+}
+
+impl RunVerdict {
+    pub(super) fn label(self) -> &'static str {
+        match self {
+            RunVerdict::Converged => "converged",
+            RunVerdict::NotSettledYet => "not settled yet",
+            RunVerdict::Diverged => "diverged",
+            RunVerdict::LeftDomain => "left the domain",
+            RunVerdict::InvalidConfig => "invalid settings",
+        }
+    }
+}
+
+/// One run of the sweep, in f64 whatever the system's scalar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunRecord<const N: usize> {
+    /// Initial state.
+    pub x0: [f64; N],
+    /// How the run ended.
+    pub verdict: RunVerdict,
+    /// ‖x0 − x*‖.
+    pub start_distance: f64,
+    /// ‖x − x*‖ at the end of the run (at the last finite state for a failed run).
+    pub final_distance: f64,
+    /// Time at which the run ended.
+    pub end_time: f64,
+    /// Start of the final stay inside the settling ball, for a converged run.
+    pub settling_time: Option<f64>,
+}
+
+/// How many runs a [`SweepReport`] lists one by one (the counts cover every run).
+pub const LISTED_RUNS: usize = 32;
+
+/// Closed-loop runs from a grid of initial states.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepReport<const N: usize> {
+    /// Lower corner of the box.
+    pub lower: [f64; N],
+    /// Upper corner of the box.
+    pub upper: [f64; N],
+    /// Grid points per axis.
+    pub grid: usize,
+    /// Runs made (grid^N).
+    pub runs: usize,
+    /// Runs that ended inside the settling ball.
+    pub converged: usize,
+    /// Runs that ended outside the ball but closer to x* than they started.
+    pub not_settled: usize,
+    /// Runs that ended farther from x* than they started, or whose state became non-finite.
+    pub diverged: usize,
+    /// Runs stopped because the controller refused a state (outside the law's domain).
+    pub left_domain: usize,
+    /// Runs that failed with a [`SimError`] (of any kind: a subset of the three above, plus
+    /// invalid settings).
+    pub failed: usize,
+    /// The settling ball's radius `tol · (1 + ‖x*‖)`.
+    pub radius: f64,
+    /// Simulated time of each run.
+    pub duration: f64,
+    /// Whether `duration` was chosen from the slowest assigned rate (see [`CertifyOptions`]).
+    pub duration_from_rates: bool,
+    /// Whether that choice hit the cap of [`MAX_AUTO_STEPS`] integration steps.
+    pub duration_capped: bool,
+    /// Longest settling time among converged runs, with its initial state.
+    pub worst_settling: Option<(f64, [f64; N])>,
+    /// Largest final distance ‖x − x*‖ over all runs, with its initial state.
+    pub worst_final_distance: (f64, [f64; N]),
+    /// Largest |u| over all runs, with its initial state.
+    pub peak_abs_u: (f64, [f64; N]),
+    /// Initial states of a run that did not converge, if any (the first found).
+    pub first_not_converged: Option<[f64; N]>,
+    /// The error of the first failed run, if any.
+    pub first_error: Option<SimError<N>>,
+    /// The first [`LISTED_RUNS`] runs, in grid order (`records[..listed]` are valid).
+    pub records: [RunRecord<N>; LISTED_RUNS],
+    /// How many of `records` are valid: `min(runs, LISTED_RUNS)`.
+    pub listed: usize,
+}
+
+impl<const N: usize> SweepReport<N> {
+    /// Fraction of runs that converged.
+    pub fn fraction_converged(&self) -> f64 {
+        if self.runs == 0 {
+            0.0
+        } else {
+            self.converged as f64 / self.runs as f64
+        }
+    }
+    /// Whether every run converged (and there was at least one).
+    pub fn all_converged(&self) -> bool {
+        self.runs > 0 && self.converged == self.runs
+    }
+    /// The runs listed one by one.
+    pub fn listed_runs(&self) -> &[RunRecord<N>] {
+        &self.records[..self.listed]
+    }
+}
+
+/// Runs the closed loop from every grid point of `options` and classifies each run (the
+/// sweep of every certificate). `observe` sees every sample of every run.
+pub(crate) fn run_sweep<const N: usize, T, P, C, I, F>(
+    plant: &P,
+    controller: &C,
+    x_star: &[T; N],
+    options: &CertifyOptions<N, I, T>,
+    slowest_rate: f64,
+    mut observe: F,
+) -> SweepReport<N>
+where
+    T: Scalar,
+    P: Plant<N, T> + ?Sized,
+    C: Controller<N, T> + ?Sized,
+    I: Integrator,
+    F: FnMut(&Sample<N, T>),
+{
+    let xs = widen(x_star);
+    let (duration, duration_from_rates, duration_capped) = options.sweep_duration(&xs, slowest_rate);
+    let runs = options.runs();
+    let none = RunRecord { x0: xs, verdict: RunVerdict::InvalidConfig, start_distance: 0.0, final_distance: 0.0, end_time: 0.0, settling_time: None };
+    let mut sweep = SweepReport {
+        lower: widen(&options.lower),
+        upper: widen(&options.upper),
+        grid: options.grid.max(1),
+        runs,
+        converged: 0,
+        not_settled: 0,
+        diverged: 0,
+        left_domain: 0,
+        failed: 0,
+        radius: options.tolerance * (1.0 + norm(&xs)),
+        duration,
+        duration_from_rates,
+        duration_capped,
+        worst_settling: None,
+        worst_final_distance: (0.0, xs),
+        peak_abs_u: (0.0, xs),
+        first_not_converged: None,
+        first_error: None,
+        records: [none; LISTED_RUNS],
+        listed: 0,
+    };
+    for idx in 0..runs {
+        let x0_t = options.grid_point(idx);
+        let x0 = widen(&x0_t);
+        let mut settle = Settling::around_relative(*x_star, T::narrow(options.tolerance));
+        sweep.radius = settle.radius().widen();
+        let start_distance = crate::simulate::distance(&x0, &xs);
+        let result = options.simulation.run_for(T::narrow(duration), plant, controller, x0_t, |s| {
+            settle.observe(s);
+            observe(s);
+            core::ops::ControlFlow::Continue(())
+        });
+        let record = match result {
+            Ok(out) => {
+                if out.peak_abs_u.widen() > sweep.peak_abs_u.0 {
+                    sweep.peak_abs_u = (out.peak_abs_u.widen(), x0);
+                }
+                let final_distance = settle.last_distance().widen();
+                let settling_time = settle.settling_time().map(|t| t.widen());
+                let verdict = match settling_time {
+                    Some(_) => RunVerdict::Converged,
+                    None if final_distance < start_distance => RunVerdict::NotSettledYet,
+                    None => RunVerdict::Diverged,
+                };
+                RunRecord { x0, verdict, start_distance, final_distance, end_time: out.last.t.widen(), settling_time }
+            }
+            Err(e) => {
+                sweep.failed += 1;
+                let e = e.widen();
+                if sweep.first_error.is_none() {
+                    sweep.first_error = Some(e);
+                }
+                let verdict = match e.kind {
+                    SimErrorKind::Control(_) | SimErrorKind::NonFiniteInput { .. } => RunVerdict::LeftDomain,
+                    SimErrorKind::NonFiniteState { .. } => RunVerdict::Diverged,
+                    SimErrorKind::InvalidConfig(_) => RunVerdict::InvalidConfig,
+                };
+                let final_distance = crate::simulate::distance(&e.x, &xs);
+                RunRecord { x0, verdict, start_distance, final_distance, end_time: e.t, settling_time: None }
+            }
+        };
+        match record.verdict {
+            RunVerdict::Converged => {
+                sweep.converged += 1;
+                let ts = record.settling_time.unwrap_or(0.0);
+                if sweep.worst_settling.map_or(true, |(w, _)| ts > w) {
+                    sweep.worst_settling = Some((ts, x0));
+                }
+            }
+            RunVerdict::NotSettledYet => sweep.not_settled += 1,
+            RunVerdict::Diverged => sweep.diverged += 1,
+            RunVerdict::LeftDomain => sweep.left_domain += 1,
+            RunVerdict::InvalidConfig => {}
+        }
+        if record.verdict != RunVerdict::Converged && sweep.first_not_converged.is_none() {
+            sweep.first_not_converged = Some(x0);
+        }
+        if !(record.final_distance <= sweep.worst_final_distance.0) {
+            sweep.worst_final_distance = (record.final_distance, x0);
+        }
+        if sweep.listed < LISTED_RUNS {
+            sweep.records[sweep.listed] = record;
+            sweep.listed += 1;
+        }
+    }
+    sweep
+}
+
+impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
+    /// Run duration and whether it was chosen from the rates and capped (type documentation).
+    fn sweep_duration(&self, x_star: &[f64; N], slowest_rate: f64) -> (f64, bool, bool) {
+        let fixed = self.simulation.get_duration().widen();
+        if !(self.auto_duration && slowest_rate > 0.0 && slowest_rate.is_finite()) {
+            return (fixed, false, false);
+        }
+        let radius = self.tolerance * (1.0 + norm(x_star));
+        let d0 = (0..self.runs()).fold(0.0f64, |m, idx| m.max(crate::simulate::distance(&widen(&self.grid_point(idx)), x_star)));
+        let ratio = d0 / radius;
+        let ratio = if ratio > core::f64::consts::E { ratio } else { core::f64::consts::E };
+        let t = 2.0 * libm::log(ratio) / slowest_rate;
+        let cap = MAX_AUTO_STEPS * self.simulation.get_dt().widen();
+        if t > cap {
+            (cap, true, true)
+        } else {
+            (t, true, false)
+        }
+    }}
