@@ -6,8 +6,9 @@
 
 use pi_runtime::law::Tracking;
 use pi_runtime::reference::Reference;
+use pi_runtime::check::tracking_zeta_residual;
 use pi_runtime::simulate::{InputUpdate, Sample, SimError, Simulation, Trajectory};
-use pi_runtime::tracking::{tracking_zeta_residual, TrackingSummary};
+use pi_runtime::tracking::TrackingSummary;
 use pi_runtime::{PiSystem, Plant, Tracker};
 
 use pi_runtime::plot::{Axis, Curve, Figure, Panel as PlotPanel};
