@@ -5,37 +5,14 @@
 //!
 //! `cargo run --example derivation`
 
-use std::path::PathBuf;
+use pi_control::gallery::derivation::write_document;
+use pi_control::paper::MagLev;
 
-/// Declared once for the gallery, tests and benchmarks: see `pi_control::paper`.
-pub use pi_control::paper::MagLev;
-
-/// A standalone LaTeX document around a `derivation_latex()` body.
-pub fn document(title: &str, body: &str) -> String {
-    format!(
-        "\\documentclass{{article}}\n\\usepackage{{amsmath}}\n\\usepackage[margin=2cm]{{geometry}}\n\
-         \\begin{{document}}\n\\section*{{{title}}}\n{body}\\end{{document}}\n"
-    )
-}
-
-/// Where the example writes the document: `<workspace>/target/derivation/maglev.tex`.
-pub fn tex_path() -> PathBuf {
-    // The gallery's manifest is examples/Cargo.toml, the tests' the root one: the workspace root
-    // is the nearest directory with the lock file.
-    let manifest_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let root = manifest_dir.ancestors().find(|d| d.join("Cargo.lock").is_file()).unwrap_or(manifest_dir);
-    root.join("target/derivation/maglev.tex")
-}
-
-pub fn main() -> std::io::Result<()> {
+fn main() -> std::io::Result<()> {
     println!("{}", MagLev::derivation());
     println!("---- the same as LaTeX ----\n");
     println!("{}", MagLev::derivation_latex());
-    let path = tex_path();
-    if let Some(dir) = path.parent() {
-        std::fs::create_dir_all(dir)?;
-    }
-    std::fs::write(&path, document("Magnetic levitation: the derived control law", MagLev::derivation_latex()))?;
+    let path = write_document()?;
     println!("wrote {}", path.display());
     Ok(())
 }

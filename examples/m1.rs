@@ -18,47 +18,16 @@
 //!
 //! `cargo run --release --example m1` prints the table and writes `target/plots/m1.svg`.
 
-#[path = "common/mod.rs"]
-pub mod common;
-#[path = "common_manifold/mod.rs"]
-pub mod common_manifold;
 
-use pi_runtime::simulate::Simulation;
-/// Declared once for the gallery and the tests: see `pi_control::paper`.
-pub use pi_control::paper::M1;
-
-
-/// θ_a = 1, α = 6 (Φ decays as e^{−3t}).
-pub fn system() -> M1 {
-    M1 { theta_a: 1.0, alpha: 6.0 }
-}
-
-/// A spread of starts, including x2 > 0 where the open loop x1' = −x1 + θ_a x1³x2 escapes.
-pub fn initial_states() -> Vec<[f64; 2]> {
-    vec![[1.0, 1.0], [-1.5, 2.0], [2.0, -3.0], [0.5, -0.5], [-2.0, 4.0]]
-}
-
-/// Integration step (RK4, u at every stage).
-pub const DT: f64 = 1e-3;
-/// Settling tolerance: ‖x‖ ≤ TOL.
-pub const TOL: f64 = 1e-6;
-
-/// All runs over `duration`.
-pub fn runs(duration: f64) -> Vec<common_manifold::ManifoldRun<2>> {
-    let sys = system();
-    let sim = Simulation::new().dt(DT).duration(duration);
-    initial_states()
-        .into_iter()
-        .map(|x0| common_manifold::run(common::short(&x0), &sim, &sys, &sys, &sys, sys.alpha, x0, [0.0; 2], TOL))
-        .collect()
-}
+use pi_control::gallery;
+use pi_control::gallery::m1::{DT, runs, system};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sys = system();
     let runs = runs(20.0);
     println!("M1: Phi = x2 + x1^2, theta_a = {}, alpha = {}, RK4 dt = {DT}, 20 s\n", sys.theta_a, sys.alpha);
-    print!("{}", common_manifold::table(&runs));
-    let path = common_manifold::plot("m1", "M1: Phi = x2 + x1^2, theta_a = 1, alpha = 6", &["x1", "x2"], &runs, &sys, sys.alpha, 8.0)?;
+    print!("{}", gallery::manifold::table(&runs));
+    let path = gallery::manifold::plot("m1", "M1: Phi = x2 + x1^2, theta_a = 1, alpha = 6", &["x1", "x2"], &runs, &sys, sys.alpha, 8.0)?;
     println!("\nwrote {}", path.display());
     Ok(())
 }

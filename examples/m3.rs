@@ -15,47 +15,16 @@
 //!
 //! `cargo run --release --example m3` prints the table and writes `target/plots/m3.svg`.
 
-#[path = "common/mod.rs"]
-pub mod common;
-#[path = "common_manifold/mod.rs"]
-pub mod common_manifold;
 
-use pi_runtime::simulate::Simulation;
-/// Declared once for the gallery and the tests: see `pi_control::paper`.
-pub use pi_control::paper::M3;
-
-
-/// α = 4 (Φ decays as e^{−2t}).
-pub fn system() -> M3 {
-    M3 { alpha: 4.0 }
-}
-
-/// A spread of starts, small and large.
-pub fn initial_states() -> Vec<[f64; 3]> {
-    vec![[0.5, 0.5, 0.5], [1.0, -1.0, 2.0], [-2.0, 1.0, -1.0], [3.0, 2.0, -4.0], [-1.0, -3.0, 3.0]]
-}
-
-/// Integration step (RK4, u at every stage).
-pub const DT: f64 = 1e-3;
-/// Relative settling tolerance: ‖x‖ ≤ TOL.
-pub const TOL: f64 = 1e-6;
-
-/// All runs over `duration`.
-pub fn runs(duration: f64) -> Vec<common_manifold::ManifoldRun<3>> {
-    let sys = system();
-    let sim = Simulation::new().dt(DT).duration(duration);
-    initial_states()
-        .into_iter()
-        .map(|x0| common_manifold::run(common::short(&x0), &sim, &sys, &sys, &sys, sys.alpha, x0, [0.0; 3], TOL))
-        .collect()
-}
+use pi_control::gallery;
+use pi_control::gallery::m3::{DT, runs, system};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sys = system();
     let runs = runs(20.0);
     println!("M3: Phi = x1 + x2 + x3, alpha = {}, RK4 dt = {DT}, 20 s\n", sys.alpha);
-    print!("{}", common_manifold::table(&runs));
-    let path = common_manifold::plot("m3", "M3: Phi = x1 + x2 + x3, alpha = 4", &["x1", "x2", "x3"], &runs, &sys, sys.alpha, 10.0)?;
+    print!("{}", gallery::manifold::table(&runs));
+    let path = gallery::manifold::plot("m3", "M3: Phi = x1 + x2 + x3, alpha = 4", &["x1", "x2", "x3"], &runs, &sys, sys.alpha, 10.0)?;
     println!("\nwrote {}", path.display());
     Ok(())
 }

@@ -19,47 +19,16 @@
 //!
 //! `cargo run --release --example m4` prints the table and writes `target/plots/m4.svg`.
 
-#[path = "common/mod.rs"]
-pub mod common;
-#[path = "common_manifold/mod.rs"]
-pub mod common_manifold;
 
-use pi_runtime::simulate::Simulation;
-/// Declared once for the gallery and the tests: see `pi_control::paper`.
-pub use pi_control::paper::M4;
-
-
-/// The paper's gains: α1 = 2, α2 = 10, α = 20.
-pub fn system() -> M4 {
-    M4 { a1: 2.0, a2: 10.0, alpha: 20.0 }
-}
-
-/// The paper's two starts.
-pub fn initial_states() -> Vec<[f64; 3]> {
-    vec![[0.5, 0.5, 0.5], [9.0, 9.0, 9.0]]
-}
-
-/// Integration step (RK4, u at every stage).
-pub const DT: f64 = 1e-3;
-/// Settling tolerance: ‖x‖ ≤ TOL.
-pub const TOL: f64 = 1e-6;
-
-/// Both runs over `duration`.
-pub fn runs(duration: f64) -> Vec<common_manifold::ManifoldRun<3>> {
-    let sys = system();
-    let sim = Simulation::new().dt(DT).duration(duration);
-    initial_states()
-        .into_iter()
-        .map(|x0| common_manifold::run(common::short(&x0), &sim, &sys, &sys, &sys, sys.alpha, x0, [0.0; 3], TOL))
-        .collect()
-}
+use pi_control::gallery;
+use pi_control::gallery::m4::{DT, runs, system};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sys = system();
     let runs = runs(30.0);
     println!("M4: Phi = a1 x1 + x3 + x2 - a2 x3, a1 = {}, a2 = {}, alpha = {}, RK4 dt = {DT}, 30 s\n", sys.a1, sys.a2, sys.alpha);
-    print!("{}", common_manifold::table(&runs));
-    let path = common_manifold::plot("m4", "M4 (Manchester): a1 = 2, a2 = 10, alpha = 20", &["x1", "x2", "x3"], &runs, &sys, sys.alpha, 15.0)?;
+    print!("{}", gallery::manifold::table(&runs));
+    let path = gallery::manifold::plot("m4", "M4 (Manchester): a1 = 2, a2 = 10, alpha = 20", &["x1", "x2", "x3"], &runs, &sys, sys.alpha, 15.0)?;
     println!("\nwrote {}", path.display());
     Ok(())
 }

@@ -29,61 +29,9 @@
 //!
 //! `cargo run --release --example m5` prints the tables and writes `target/plots/m5.svg`.
 
-#[path = "common/mod.rs"]
-pub mod common;
-#[path = "common_manifold/mod.rs"]
-pub mod common_manifold;
 
-use pi_runtime::simulate::Simulation;
-/// Declared once for the gallery and the tests: see `pi_control::paper`.
-pub use pi_control::paper::Slotine;
-
-/// The nominal plant θ = (−0.3, −0.8, −0.25, −0.75) with the paper's α1 = 10, α2 = 0.1, α = 20.
-pub fn nominal() -> Slotine {
-    Slotine::paper()
-}
-
-/// The same gains with other parameter values (for the controller of the robustness study).
-pub fn with_theta(theta: [f64; 4]) -> Slotine {
-    let [theta_a, theta_b, theta_c, theta_d] = theta;
-    Slotine { theta_a, theta_b, theta_c, theta_d, ..Slotine::paper() }
-}
-
-/// The paper's initial state.
-pub const X0: [f64; 3] = [0.5, -0.5, -0.2];
-/// Integration step (RK4, u at every stage).
-pub const DT: f64 = 1e-3;
-/// Settling tolerance: ‖x‖ ≤ TOL.
-pub const TOL: f64 = 1e-6;
-
-/// The controllers of the study: (label, θ used by the controller).
-pub const CONTROLLERS: [(&str, [f64; 4]); 3] = [
-    ("nominal theta", [-0.3, -0.8, -0.25, -0.75]),
-    ("controller theta = 0", [0.0; 4]),
-    ("controller theta = (-2,-3,-4,-6)", [-2.0, -3.0, -4.0, -6.0]),
-];
-
-/// The three runs over `duration`: the nominal plant from X0 under each controller; Φ (the
-/// same for all, it is parameter-free) is checked against the designed decay.
-pub fn runs(duration: f64) -> Vec<common_manifold::ManifoldRun<3>> {
-    let plant = nominal();
-    let sim = Simulation::new().dt(DT).duration(duration);
-    CONTROLLERS
-        .iter()
-        .map(|(label, theta)| {
-            let controller = with_theta(*theta);
-            common_manifold::run(*label, &sim, &plant, &controller, &plant, plant.alpha, X0, [0.0; 3], TOL)
-        })
-        .collect()
-}
-
-/// The mismatch Δ(x) = L_fΦ(plant) − L_fΦ(controller) at x: Φ' = −(α/2)Φ + Δ(x).
-pub fn mismatch(controller_theta: [f64; 4], x: &[f64; 3]) -> f64 {
-    let (p, c) = (nominal(), with_theta(controller_theta));
-    // u = −(L_fΦ + (α/2)Φ)/L_gΦ with L_gΦ = 1, so L_fΦ(s) = −u_s(x) − (α/2)Φ(x).
-    let lf = |s: &Slotine| -s.control(x) - 0.5 * s.alpha * s.manifold(x);
-    lf(&p) - lf(&c)
-}
+use pi_control::gallery;
+use pi_control::gallery::m5::{CONTROLLERS, DT, X0, mismatch, nominal, runs};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plant = nominal();
@@ -92,14 +40,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "M5 (Slotine): plant theta = (-0.3, -0.8, -0.25, -0.75), a1 = {}, a2 = {}, alpha = {}, x0 = {:?}, RK4 dt = {DT}, 20 s\n",
         plant.a1, plant.a2, plant.alpha, X0
     );
-    print!("{}", common_manifold::table(&runs));
+    print!("{}", gallery::manifold::table(&runs));
     println!("\nWith a mismatched controller Phi' = -(alpha/2) Phi + Delta(x): Phi no longer follows the designed");
     println!("decay (pointwise residual >> 1 once Delta dominates; see the |dPhi|/|Phi0| column), but it stays");
     println!("small and the state still converges, at the rate of the slow zero dynamics (x2' ~ -x2).");
     for (label, theta) in &CONTROLLERS[1..] {
         println!("  {label}: Delta(x0) = {:.4}", mismatch(*theta, &X0));
     }
-    let path = common_manifold::plot(
+    let path = gallery::manifold::plot(
         "m5",
         "M5 (Slotine): nominal plant, controllers with nominal / zero / wrong theta",
         &["x1", "x2", "x3"],

@@ -15,50 +15,11 @@
 //! `cargo run --release --example normal_form` prints the tables and the certificate and writes
 //! `target/plots/normal_form.svg`.
 
-#[path = "common/mod.rs"]
-pub mod common;
-#[path = "common_chain/mod.rs"]
-pub mod common_chain;
-
-use pi_runtime::check::CertifyOptions;
-use pi_runtime::designs::{certify_chain, ChainCertificate};
 use pi_runtime::plot::{Axis, Figure, Panel};
 
-use common_chain::{chain_run, chain_table, psi_panel, ChainRun};
-
-pub use pi_control::paper::NormalForm;
-
-/// Integration step (RK4, u at every stage).
-pub const DT: f64 = 1e-3;
-/// Settling tolerance: ‖x‖ ≤ TOL.
-pub const TOL: f64 = 1e-6;
-
-/// The instance with rates (4, 6).
-pub fn system() -> NormalForm {
-    NormalForm::paper()
-}
-
-/// A spread of starts (z, x1, x2).
-pub fn initial_states() -> Vec<[f64; 3]> {
-    vec![[0.5, 0.0, 0.0], [-1.0, 1.0, -1.0], [1.5, -1.0, 2.0], [-0.5, -2.0, 1.0]]
-}
-
-/// The residual dynamics' eigenvalue at z = 0: d/dz [−z/(1 + z + 2z²)] at 0.
-pub const RESIDUAL_EIGENVALUE: f64 = -1.0;
-
-/// All runs over `duration`.
-pub fn runs(duration: f64) -> Vec<ChainRun<3>> {
-    let sys = system();
-    initial_states()
-        .into_iter()
-        .map(|x0| chain_run(&sys, |x| sys.manifolds(x), sys.alpha, x0, [0.0; 3], DT, duration, TOL))
-        .collect()
-}
-
-/// The certificate over the box (−1, −1, −1)..(1, 1, 1).
-pub fn certificate() -> ChainCertificate<3, 2> {
-    certify_chain(&system(), &CertifyOptions::new([-1.0; 3], [1.0; 3]))
-}
+use pi_control::gallery;
+use pi_control::gallery::chain::{chain_table, psi_panel};
+use pi_control::gallery::normal_form::{DT, RESIDUAL_EIGENVALUE, certificate, runs, system};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sys = system();
@@ -78,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .map_or(f64::NAN, |s| s.x[0])
             };
             vec![
-                common::vec_str(&c.run.x0),
+                gallery::vec_str(&c.run.x0),
                 format!("{:.3e}", z_at(5.0)),
                 format!("{:.3e}", z_at(10.0)),
                 format!("{:.3e}", z_at(duration)),
@@ -86,19 +47,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .collect();
     println!("\nz -> 0 on the residual dynamics (z' = -z/(1 + z + 2z^2) once Psi = 0):");
-    print!("{}", common::table(&["x0", "z(5)", "z(10)", "z(20)"], &rows));
+    print!("{}", gallery::table(&["x0", "z(5)", "z(10)", "z(20)"], &rows));
     println!("\nresidual eigenvalue predicted at z = 0: {RESIDUAL_EIGENVALUE}\n");
     print!("{}", certificate());
 
     let t_max = 12.0;
-    let path = common::plot_path("normal_form");
+    let path = gallery::plot_path("normal_form");
     let mut z = Panel::new(Axis::new("z", "model units"));
     for c in &runs {
-        z = z.curve(common::curve(&c.run, t_max, |s| s.x[0]));
+        z = z.curve(gallery::curve(&c.run, t_max, |s| s.x[0]));
     }
     let mut z_log = Panel::log(Axis::new("|z|", "model units"));
     for c in &runs {
-        z_log = z_log.curve(common::curve(&c.run, t_max, |s| s.x[0].abs()));
+        z_log = z_log.curve(gallery::curve(&c.run, t_max, |s| s.x[0].abs()));
     }
     Figure::new("NT: Psi_1 decays as designed; z follows the residual dynamics (rate -1)")
         .time_range(0.0, t_max)

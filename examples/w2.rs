@@ -20,88 +20,16 @@
 //!
 //! `cargo run --release --example w2` prints the tables and writes `target/plots/w2.svg`.
 
-#[path = "common/mod.rs"]
-pub mod common;
-#[path = "common_chain/mod.rs"]
-pub mod common_chain;
-
 use pi_runtime::plot::{Axis, Curve, Figure, Panel};
-use pi_runtime::simulate::{norm, Simulation};
+use pi_runtime::simulate::norm;
 
-use common_chain::{chain_run, chain_table, psi_panel, status, ChainRun};
-
-pub use pi_control::paper::{W2a, W2b, M2};
-
-/// Integration step (RK4, u at every stage).
-pub const DT: f64 = 1e-3;
-/// Settling tolerance: ‖x‖ ≤ TOL.
-pub const TOL: f64 = 1e-6;
-
-/// W2a with the paper's figure rates (α2, α) = (8, 12).
-pub fn w2a() -> W2a {
-    W2a::paper()
-}
-
-/// W2b with the same rates.
-pub fn w2b() -> W2b {
-    W2b { alpha: [8.0, 12.0] }
-}
-
-/// W2c = M2 with α2 = 20, α = 10.
-pub fn w2c() -> M2 {
-    M2 { a2: 20.0, alpha: 10.0 }
-}
-
-/// Starts used for all three designs; the last one lies on W2b's singular plane x1 = 0.
-pub fn initial_states() -> Vec<[f64; 3]> {
-    vec![[0.5, 0.5, 0.5], [-1.0, 1.0, -1.0], [1.0, -2.0, 2.0], [0.0, 1.0, 1.0]]
-}
-
-/// All runs of the three designs.
-pub struct Gallery {
-    /// W2a runs.
-    pub a: Vec<ChainRun<3>>,
-    /// W2b runs.
-    pub b: Vec<ChainRun<3>>,
-    /// W2c runs, with their Φ(t)e^{αt/2}/Φ(0) − 1 departure.
-    pub c: Vec<(common::Run<3>, f64)>,
-}
-
-/// Runs every design from every start over `duration`.
-pub fn gallery(duration: f64) -> Gallery {
-    let (sa, sb, sc) = (w2a(), w2b(), w2c());
-    let a = initial_states()
-        .into_iter()
-        .map(|x0| chain_run(&sa, |x| sa.manifolds(x), sa.alpha, x0, [0.0; 3], DT, duration, TOL))
-        .collect();
-    let b = initial_states()
-        .into_iter()
-        .map(|x0| chain_run(&sb, |x| sb.manifolds(x), sb.alpha, x0, [0.0; 3], DT, duration, TOL))
-        .collect();
-    let sim = Simulation::new().dt(DT).duration(duration);
-    let c = initial_states()
-        .into_iter()
-        .map(|x0| {
-            let run = common::run(common::short(&x0), &sim, &sc, &sc, x0, [0.0; 3], TOL, 1);
-            let phi0 = sc.manifold(&x0);
-            let dep = run
-                .trajectory
-                .samples
-                .iter()
-                .map(|s| {
-                    (sc.manifold(&s.x) - phi0 * (-0.5 * sc.alpha * s.t).exp()).abs()
-                        / if phi0 != 0.0 { phi0.abs() } else { 1.0 }
-                })
-                .fold(0.0, f64::max);
-            (run, dep)
-        })
-        .collect();
-    Gallery { a, b, c }
-}
+use pi_control::gallery;
+use pi_control::gallery::chain::{chain_table, psi_panel, status};
+use pi_control::gallery::w2::{DT, runs, w2a, w2b, w2c};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let duration = 30.0;
-    let g = gallery(duration);
+    let g = runs(duration);
     let (sa, sb, sc) = (w2a(), w2b(), w2c());
     println!("W2: x1' = -x1 + x1^2 + x1 x2, x2' = x3, x3' = u; RK4 dt = {DT}, {duration} s\n");
     println!("W2a: relative degree 2 on Psi_1 = x1 + x2, rates (alpha2, alpha) = (8, 12)");
@@ -118,7 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         g.c.iter()
             .map(|(r, dep)| {
                 vec![
-                    common::vec_str(&r.x0),
+                    gallery::vec_str(&r.x0),
                     format!("{dep:.1e}"),
                     format!("{:.2e}", r.trajectory.last().map_or(f64::NAN, |s| norm(&s.x))),
                     r.settling_time.map_or("not within".into(), |t| format!("{t:.2}")),
@@ -128,14 +56,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .collect();
     print!(
         "{}",
-        common::table(
+        gallery::table(
             &["x0", "max |Phi-pred|/|Phi0|", "|x(T)|", "t: |x| <= 1e-6", "status"],
             &rows
         )
     );
 
     let t_max = 22.0;
-    let path = common::plot_path("w2");
+    let path = gallery::plot_path("w2");
     let mut phi = Panel::log(Axis::new("W2c: |Phi|", "model units"));
     for (r, _) in &g.c {
         let pts = r
@@ -150,7 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // |x1| on a log scale: the runs end where it crosses 1e-9, W2b's singular band.
     let mut x1 = Panel::log(Axis::new("W2b: |x1|", "model units"));
     for c in &g.b {
-        x1 = x1.curve(common::curve(&c.run, t_max, |s| s.x[0].abs()));
+        x1 = x1.curve(gallery::curve(&c.run, t_max, |s| s.x[0].abs()));
     }
     Figure::new("W2: Psi_1 decay per design (log scale) and W2b's approach to x1 = 0")
         .time_range(0.0, t_max)

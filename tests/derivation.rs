@@ -9,11 +9,8 @@
 //! only difference is the order of floating-point operations: 1e-9 relative to 1 + |value|
 //! leaves a margin of ~10⁵ over the rounding of these short formulas, while a wrong sign or
 //! term is off by O(1).
-#![allow(clippy::duplicate_mod)]
 
-#[allow(dead_code)]
-#[path = "../examples/derivation.rs"]
-mod derivation_example;
+use pi_control::gallery::derivation as derivation_example;
 
 use std::collections::HashMap;
 
@@ -622,9 +619,10 @@ fn latex_compiles_with_pdflatex_where_installed() {
 }
 
 #[test]
-fn the_gallery_example_prints_and_writes_e2s_derivation() {
-    derivation_example::main().unwrap();
-    let written = std::fs::read_to_string(derivation_example::tex_path()).unwrap();
+fn the_gallery_example_writes_e2s_derivation() {
+    let path = derivation_example::write_document().unwrap();
+    assert_eq!(path, derivation_example::tex_path());
+    let written = std::fs::read_to_string(path).unwrap();
     assert!(written.starts_with("\\documentclass{article}\n\\usepackage{amsmath}"));
     assert!(written.trim_end().ends_with("\\end{document}"));
     assert!(written.contains(MagLev::derivation_latex()));

@@ -1,25 +1,9 @@
 //! One test per gallery example of the relative-degree, normal-form, damping and interlaced
 //! designs (w2, normal_form, forwarding, interlaced): each runs the example's own systems,
-//! rates and starts (its module is included as is) and asserts what the example claims, with
+//! rates and starts (`pi_control::gallery::<example>`, what the example prints) and asserts what the example claims, with
 //! the tolerance stated in each test.
-// Each example brings its own copy of examples/common: that is what the examples compile too.
-#![allow(clippy::duplicate_mod)]
 
-#[allow(dead_code)]
-#[path = "../examples/w2.rs"]
-mod w2;
-
-#[allow(dead_code)]
-#[path = "../examples/normal_form.rs"]
-mod normal_form;
-
-#[allow(dead_code)]
-#[path = "../examples/forwarding.rs"]
-mod forwarding;
-
-#[allow(dead_code)]
-#[path = "../examples/interlaced.rs"]
-mod interlaced;
+use pi_control::gallery::{forwarding, interlaced, normal_form, w2};
 
 use pi_runtime::check::Item;
 use pi_runtime::designs::ResidualStability;
@@ -34,7 +18,7 @@ const CHAIN_TOL: f64 = 1e-8;
 
 #[test]
 fn gallery_w2a_and_w2c_follow_their_predicted_decay_and_converge() {
-    let g = w2::gallery(30.0);
+    let g = w2::runs(30.0);
     for c in &g.a {
         assert!(c.run.error.is_none(), "W2a {}: {:?}", c.run.label, c.run.error);
         assert!(
@@ -56,7 +40,7 @@ fn gallery_w2a_and_w2c_follow_their_predicted_decay_and_converge() {
 
 #[test]
 fn gallery_w2b_runs_end_in_the_typed_singularity_error_near_x1_zero() {
-    let g = w2::gallery(30.0);
+    let g = w2::runs(30.0);
     for c in &g.b {
         let e = c
             .run

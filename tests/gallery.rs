@@ -1,37 +1,8 @@
 //! One test per gallery example: runs the example's own system, parameters and initial
-//! states (its module is included as is), over a shorter horizon where that suffices, and
+//! states (`pi_control::gallery::<example>`, what the example prints), over a shorter horizon where that suffices, and
 //! asserts convergence to the equilibrium with the tolerance stated in each test.
-// Each example brings its own copy of examples/common: that is what the examples compile too.
-#![allow(clippy::duplicate_mod)]
 
-#[allow(dead_code)]
-#[path = "../examples/exa2.rs"]
-mod exa2;
-
-#[allow(dead_code)]
-#[path = "../examples/maglev.rs"]
-mod maglev;
-
-#[allow(dead_code)]
-#[path = "../examples/dc_motor.rs"]
-mod dc_motor;
-
-#[allow(dead_code)]
-#[path = "../examples/robustness.rs"]
-mod robustness;
-
-#[allow(dead_code)]
-#[path = "../examples/track_maglev.rs"]
-mod track_maglev;
-
-#[allow(dead_code)]
-#[path = "../examples/track_arm.rs"]
-mod track_arm;
-
-#[allow(dead_code)]
-#[path = "../examples/slotine_tracking.rs"]
-mod slotine_tracking;
-
+use pi_control::gallery::{self, dc_motor, exa2, maglev, robustness, slotine_tracking, track_arm, track_maglev};
 use pi_runtime::simulate::norm;
 
 #[test]
@@ -151,7 +122,7 @@ fn gallery_plots_are_svg_with_text_and_need_no_font_files() {
     // built-in size estimate, so no font file is read.
     let runs = exa2::runs(1.0);
     let path = std::env::temp_dir().join(format!("pi-control-gallery-{}.svg", std::process::id()));
-    exa2::common::plot_runs(&path, "gallery smoke title", &["x1", "x2", "x3"], &runs, 1.0).unwrap();
+    gallery::plot_runs(&path, "gallery smoke title", &["x1", "x2", "x3"], &runs, 1.0).unwrap();
     let svg = std::fs::read_to_string(&path).unwrap();
     let _ = std::fs::remove_file(&path);
     assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
@@ -181,14 +152,14 @@ fn gallery_figures_carry_units_and_the_sweep_shows_all_of_it_with_its_legend_cle
     // The legacy helper labels what it cannot know as model units, still with time in s.
     let runs = exa2::runs(0.5);
     let path = std::env::temp_dir().join(format!("pi-control-gallery-units-{}.svg", std::process::id()));
-    exa2::common::plot_runs(&path, "units", &["x1", "x2", "x3"], &runs, 0.5).unwrap();
+    gallery::plot_runs(&path, "units", &["x1", "x2", "x3"], &runs, 0.5).unwrap();
     let svg = std::fs::read_to_string(&path).unwrap();
     let _ = std::fs::remove_file(&path);
     for label in ["x1 (model units)", "u: input (model units)", "time (s)"] {
         assert!(svg.contains(label), "{label}");
     }
     // E2's states are in SI units where the model has them.
-    let axes = maglev::common::maglev_axes().map(|a| a.label());
+    let axes = gallery::maglev_axes().map(|a| a.label());
     assert_eq!(axes[0], "x1: ball position (m)");
     assert_eq!(axes[1], "x2: ball momentum (kg m/s)");
 }

@@ -1,5 +1,5 @@
 //! One test per manifold-mode gallery example (m1, m3, m4, m5, m6): each runs the example's own
-//! system, parameters and initial states (its module is included as is), over the horizon
+//! system, parameters and initial states (`pi_control::gallery::<example>`, what the example prints), over the horizon
 //! stated in the test, and asserts what the example claims.
 //!
 //! Residual bounds used below (RK4, h = 1e-3, u at every stage; see `pi_runtime::invariance`):
@@ -13,28 +13,8 @@
 //! - for a curved Φ, halving h divides the residual by 16 ± 25 % (fourth order);
 //! - over whole runs, down to the floor, `max_relative_residual ≤ 1e-3`: the floor keeps the
 //!   rounding part below 1/FLOOR_FACTOR = 1e-3 even if all rounding errors had one sign.
-// Each example brings its own copy of examples/common and examples/common_manifold.
-#![allow(clippy::duplicate_mod)]
 
-#[allow(dead_code)]
-#[path = "../examples/m1.rs"]
-mod m1;
-
-#[allow(dead_code)]
-#[path = "../examples/m3.rs"]
-mod m3;
-
-#[allow(dead_code)]
-#[path = "../examples/m4.rs"]
-mod m4;
-
-#[allow(dead_code)]
-#[path = "../examples/m5.rs"]
-mod m5;
-
-#[allow(dead_code)]
-#[path = "../examples/m6.rs"]
-mod m6;
+use pi_control::gallery::{m1, m3, m4, m5, m6};
 
 use pi_runtime::integrate::Rk4;
 use pi_runtime::invariance::{predicted_linear_residual, DecayMonitor, DecayReport, FLOOR_FACTOR};
@@ -236,7 +216,7 @@ fn gallery_m6_prints_within_100_columns_and_its_figure_says_what_each_axis_is() 
     let runs = m6::runs(12.0);
     let report = m6::report(&runs, 12.0);
     let widest = report.lines().map(|l| l.trim_end().chars().count()).max().unwrap();
-    assert!(widest <= m6::common_manifold::MAX_TABLE_WIDTH, "{widest} columns:\n{report}");
+    assert!(widest <= pi_control::gallery::manifold::MAX_TABLE_WIDTH, "{widest} columns:\n{report}");
     assert!(report.contains("T of target") && report.contains("max rel. residual"));
     // x3 is named for what it is, with its unit, in the phase portrait and its time panel.
     let axes = m6::axes().map(|a| a.label());
@@ -244,7 +224,7 @@ fn gallery_m6_prints_within_100_columns_and_its_figure_says_what_each_axis_is() 
     assert_eq!(axes[2], "x3: pendulum angular velocity (rad/s)");
     let series: Vec<(String, &[pi_runtime::simulate::Sample<4>])> =
         runs.iter().map(|r| (r.run.run.label.clone(), r.run.run.trajectory.samples.as_slice())).collect();
-    let path = m6::common_manifold::plot_phase("m6-test", "m6 test", &m6::axes(), (0, 2), &[0, 2], &series, 12.0);
+    let path = pi_control::gallery::manifold::plot_phase("m6-test", "m6 test", &m6::axes(), (0, 2), &[0, 2], &series, 12.0);
     let path = path.unwrap();
     let svg = std::fs::read_to_string(&path).unwrap();
     let _ = std::fs::remove_file(&path);

@@ -1,8 +1,9 @@
-//! Shared code of the manifold-mode gallery examples (m1, m3, m4, m5, m6): a closed-loop run
-//! together with the invariance check of its samples, the per-run tables, and a figure with a
-//! log-scale |Φ| panel against the designed decay. Builds on `examples/common` (the including
-//! example declares it next to this module).
-#![allow(dead_code, clippy::too_many_arguments)]
+//! The manifold-mode examples' runs (m1, m3, m4, m5, m6, interlaced): a closed-loop run together
+//! with the invariance check of its samples, the per-run tables, and a figure with a log-scale |Φ|
+//! panel against the designed decay.
+#![allow(clippy::too_many_arguments)]
+
+use std::prelude::rust_2021::*;
 
 use pi_runtime::invariance::{DecayMonitor, DecayReport, InvarianceError};
 use pi_runtime::simulate::{norm, Simulation};
@@ -11,7 +12,7 @@ use pi_runtime::{Controller, ManifoldSystem, Plant};
 use pi_runtime::plot::{Axis, Curve, Figure, Panel, PhasePortrait};
 use pi_runtime::simulate::Sample;
 
-use super::common::{self, Run};
+use crate::gallery::{self, Run};
 
 /// One closed-loop run and what the Φ-decay check found along it.
 pub struct ManifoldRun<const N: usize> {
@@ -40,7 +41,7 @@ where
     C: Controller<N>,
     M: ManifoldSystem<N>,
 {
-    let run = common::run(label, sim, plant, controller, x0, x_star, tol, 1);
+    let run = gallery::run(label, sim, plant, controller, x0, x_star, tol, 1);
     let decay = decay(&run, manifold, alpha, sim.get_dt());
     ManifoldRun { run, decay }
 }
@@ -68,7 +69,7 @@ pub fn table<'a, const N: usize>(runs: impl IntoIterator<Item = &'a ManifoldRun<
     let runs: Vec<&ManifoldRun<N>> = runs.into_iter().collect();
     let number = |k: usize| (k + 1).to_string();
     let who =
-        runs.iter().enumerate().map(|(k, m)| vec![number(k), m.run.label.clone(), common::vec_str(&m.run.x0)]);
+        runs.iter().enumerate().map(|(k, m)| vec![number(k), m.run.label.clone(), gallery::vec_str(&m.run.x0)]);
     let who: Vec<Vec<String>> = who.collect();
     let decay: Vec<Vec<String>> = runs
         .iter()
@@ -107,12 +108,12 @@ pub fn table<'a, const N: usize>(runs: impl IntoIterator<Item = &'a ManifoldRun<
         })
         .collect();
     [
-        common::table(&["#", "run", "x0"], &who),
-        common::table(
+        gallery::table(&["#", "run", "x0"], &who),
+        gallery::table(
             &["#", "Phi(x0)", "max rel. residual", "max |dPhi|/|Phi0|", "resolved to t", "dist(x(T), Phi=0)"],
             &decay,
         ),
-        common::table(&["#", "|x(T)-x*|", "settled at", "peak |u|", "status"], &outcome),
+        gallery::table(&["#", "|x(T)-x*|", "settled at", "peak |u|", "status"], &outcome),
     ]
     .join("\n")
 }
@@ -132,7 +133,7 @@ pub fn plot<const N: usize, M: ManifoldSystem<N>>(
     alpha: f64,
     t_max: f64,
 ) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
-    plot_with_units(name, title, &common::model_axes(names), common::input_axis(), runs, manifold, alpha, t_max)
+    plot_with_units(name, title, &gallery::model_axes(names), gallery::input_axis(), runs, manifold, alpha, t_max)
 }
 
 /// [`plot`] with the states' and the input's units.
@@ -146,8 +147,8 @@ pub fn plot_with_units<const N: usize, M: ManifoldSystem<N>>(
     alpha: f64,
     t_max: f64,
 ) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
-    let path = common::plot_path(name);
-    let fig = common::state_figure(title, axes, input, runs.iter().map(|m| &m.run), t_max).size(960, 170);
+    let path = gallery::plot_path(name);
+    let fig = gallery::state_figure(title, axes, input, runs.iter().map(|m| &m.run), t_max).size(960, 170);
     fig.panel(phi_panel(runs, manifold, alpha, t_max)).write_svg(&path)?;
     Ok(path)
 }
@@ -162,7 +163,7 @@ pub fn phi_panel<const N: usize, M: ManifoldSystem<N>>(
 ) -> Panel {
     let mut panel = Panel::log(Axis::new("|Phi(x)|", "model units"));
     for m in runs {
-        panel = panel.curve(common::curve(&m.run, t_max, |s| manifold.manifold(&s.x)));
+        panel = panel.curve(gallery::curve(&m.run, t_max, |s| manifold.manifold(&s.x)));
     }
     let mut hi = f64::NEG_INFINITY;
     for m in runs {
@@ -197,7 +198,7 @@ pub fn plot_phase<const N: usize>(
     series: &[(String, &[Sample<N>])],
     t_max: f64,
 ) -> Result<std::path::PathBuf, Box<dyn std::error::Error>> {
-    let path = common::plot_path(name);
+    let path = gallery::plot_path(name);
     let within = |s: &[Sample<N>]| -> Vec<Sample<N>> { s.iter().filter(|s| s.t <= t_max).copied().collect() };
     let mut phase = PhasePortrait::new(axes[i].clone(), axes[j].clone());
     for (label, samples) in series {

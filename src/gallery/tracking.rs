@@ -1,8 +1,9 @@
-//! Shared code of the tracking gallery examples (track_maglev, track_arm, slotine_tracking): a
-//! tracking run with its summary and the closed-loop identity checked along it, the per-run
-//! table, and a figure with reference and output, log10|e| and u. Builds on `examples/common`
-//! (the including example declares it next to this module).
-#![allow(dead_code, clippy::too_many_arguments)]
+//! The tracking examples' runs (track_maglev, track_arm, slotine_tracking): a tracking run with its
+//! summary and the closed-loop identity checked along it, the per-run table, and a figure with
+//! reference and output, log10|e| and u.
+#![allow(clippy::too_many_arguments)]
+
+use std::prelude::rust_2021::*;
 
 use pi_runtime::reference::Reference;
 use pi_runtime::simulate::{InputUpdate, Simulation};
@@ -13,7 +14,7 @@ use pi_runtime::{PiSystem, Plant, Tracker};
 
 use pi_runtime::plot::{Axis, Curve, Figure, Panel as PlotPanel};
 
-use super::common;
+use crate::gallery;
 
 /// One tracking run: what was recorded, how well it tracked, and the identity check.
 pub struct TrackRun<const N: usize, const K: usize> {
@@ -172,7 +173,7 @@ pub fn table<const N: usize, const K: usize>(runs: &[TrackRun<N, K>], identity: 
         .map(|r| {
             vec![
                 r.label.clone(),
-                common::vec_str(&r.x0),
+                gallery::vec_str(&r.x0),
                 format!("{:.3e}", r.summary.max_abs_error()),
                 format!("{:.3e}", r.summary.rms_error()),
                 r.summary
@@ -194,7 +195,7 @@ pub fn table<const N: usize, const K: usize>(runs: &[TrackRun<N, K>], identity: 
     let max_e = format!("max|e|, t>={after}");
     let rms = format!("rms e, t>={after}");
     let entry = format!("t: |e| <= {tube:.0e}");
-    common::table(
+    gallery::table(
         &["run", "x0", &max_e, &rms, &entry, "peak |u|", identity, "status"],
         &rows,
     )

@@ -1,13 +1,14 @@
-//! Shared code of the relative-degree-2 gallery examples (w2, normal_form): a closed-loop run
-//! with Ψ(t) compared to the exact solution of the chain's closed loop Ψ' = AΨ, and its table.
-//! Builds on `examples/common` (the including example declares it next to this module).
-#![allow(dead_code)]
+//! The relative-degree-2 examples' runs (w2, normal_form): a closed-loop run with Ψ(t) compared
+//! to the exact solution of the chain's closed loop Ψ' = AΨ, and its table.
+#![allow(clippy::too_many_arguments)]
+
+use std::prelude::rust_2021::*;
 
 use pi_runtime::plot::{Axis, Curve, Panel};
 use pi_runtime::simulate::{norm, SimErrorKind, Simulation};
 use pi_runtime::{ControlError, Controller, Plant};
 
-use super::common::{self, Run};
+use crate::gallery::{self, Run};
 
 /// Ψ(t) of Ψ' = AΨ with A = [[−a, 1], [0, −b]] (a = α_1/2, b = α_2/2): the exact closed loop of
 /// a relative-degree-2 design.
@@ -46,7 +47,7 @@ where
     S: Plant<N> + Controller<N>,
 {
     let sim = Simulation::new().dt(dt).duration(duration);
-    let run = common::run(common::short(&x0), &sim, system, system, x0, x_star, tol, 1);
+    let run = gallery::run(gallery::short(&x0), &sim, system, system, x0, x_star, tol, 1);
     let psi0 = manifolds(&x0);
     // Relative to the largest |Ψ_k(0)|; absolute for a start on the manifolds (Ψ(x0) = 0).
     let scale = match psi0[0].abs().max(psi0[1].abs()) {
@@ -96,7 +97,7 @@ pub fn chain_table<const N: usize>(runs: &[ChainRun<N>]) -> String {
         .map(|c| {
             let last = c.run.trajectory.last();
             vec![
-                common::vec_str(&c.run.x0),
+                gallery::vec_str(&c.run.x0),
                 format!("({:.3e}, {:.3e})", c.psi0[0] + 0.0, c.psi0[1] + 0.0),
                 format!("{:.1e}", c.max_departure),
                 last.map_or("-".into(), |s| format!("{:.2e}", norm(&s.x))),
@@ -105,7 +106,7 @@ pub fn chain_table<const N: usize>(runs: &[ChainRun<N>]) -> String {
             ]
         })
         .collect();
-    common::table(
+    gallery::table(
         &["x0", "Psi(x0)", "max |Psi-pred|/|Psi0|", "|x(T)|", "t end", "status"],
         &rows,
     )

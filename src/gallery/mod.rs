@@ -1,19 +1,47 @@
-//! Shared code of the gallery examples: running a set of initial states, the per-run table,
-//! and the figures, drawn with `pi_runtime::plot` (the runtime's `plot` feature): one panel
-//! per state and one for u against time, with units on every axis.
+//! The gallery (`examples/`) as a library: each example's systems, starts and runs
+//! (`gallery::<example>`, which its `main` prints and plots and the tests check), and the code they
+//! share: running a set of initial states, the per-run table, and the figures, drawn with
+//! `pi_runtime::plot` (the runtime's `plot` feature): one panel per state and one for u against
+//! time, with units on every axis. The design families add their own runs and tables in
+//! [`manifold`], [`chain`] and [`tracking`].
 //!
 //! Porting a figure to `pi_runtime::plot`: name each state with its unit
 //! (`Axis::new("x1: angle", "rad")`, or `model_axes(&["x1", ..])` when the model has none),
 //! then `state_figure(title, &axes, input_axis, &runs, t_max).write_svg(plot_path(name))?`;
 //! for anything else build a `Figure` of `Panel`s of `Curve`s directly.
-#![allow(dead_code, clippy::too_many_arguments, clippy::manual_is_multiple_of)]
+#![allow(clippy::too_many_arguments, clippy::manual_is_multiple_of)]
+
+pub mod chain;
+pub mod manifold;
+pub mod tracking;
+
+// One module per example (examples/NAME.rs): what it runs, which the tests check.
+pub mod dc_motor;
+pub mod derivation;
+pub mod exa2;
+pub mod forwarding;
+pub mod interlaced;
+pub mod m1;
+pub mod m3;
+pub mod m4;
+pub mod m5;
+pub mod m6;
+pub mod maglev;
+pub mod normal_form;
+pub mod robustness;
+pub mod slotine_tracking;
+pub mod track_arm;
+pub mod track_maglev;
+pub mod w2;
+
+use std::prelude::rust_2021::*;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+use pi_runtime::plot::{Axis, Curve, Figure};
 use pi_runtime::simulate::{distance, norm, Sample, Settling, SimError, Simulation, Trajectory};
 use pi_runtime::{Controller, Plant};
-use pi_runtime::plot::{Axis, Curve, Figure};
 
 /// One closed-loop run: its label, what was recorded, and how it ended.
 pub struct Run<const N: usize> {
