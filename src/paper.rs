@@ -2,24 +2,70 @@
 //! systems E1–E3 (each also a tracker of `reference = r`), the manifold designs M1–M7, the
 //! tracking manifold ST, the relative-degree-2 designs W2a, W2b and NT, the damped FF2 and the
 //! interlaced IL of docs/examples.md, with constructors for the paper's parameters; and `Chain7`,
-//! a 7-state test system whose couplings and input gain all depend on the state. `cargo doc` on
-//! this module shows the laws the macro derived for them.
+//! a 7-state test system whose couplings and input gain all depend on the state. E1–E3, M1, W2a
+//! and FF2 also come in single precision (`Exa2F32`, `MagLevF32`, …: `scalar = f32`, the same
+//! declaration), as a firmware runs them. `cargo doc` on this module shows the laws the macro
+//! derived for them.
+//!
+//! This module is `no_std` (it needs neither the `gallery` feature nor `std`): the gallery, the
+//! tests, the benchmarks, examples/no_panic_check and examples/firmware all use these declarations.
 
 use pi_runtime::pi_system;
 
-/// E1, the paper's "exa2" (from Jouffroy): an integrator-augmented cubic system. With
-/// `reference = r`, `track` makes x1 follow r (docs/method.md §4); `control` regulates to 0.
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    reference = r,
-    dynamics = [-x1.powi(3) + x2, x3, u],
-)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Exa2 {
-    /// α_1..α_3.
-    pub alpha: [f64; 3],
+/// Declares a system twice from one declaration: `$name` in f64 and `$name32` with
+/// `scalar = f32` (fields, state, input and every operation of the law in f32), so that the
+/// single-precision law a firmware runs is derived from the same text as the gallery's.
+macro_rules! in_f64_and_f32 {
+    (
+        #[pi_system($($keys:tt)*)]
+        $(#[$doc:meta])*
+        pub struct $name:ident / $name32:ident { $($fields:tt)* }
+    ) => {
+        in_f64_and_f32!(@fields [$(#[$doc])*] [$($keys)*] $name $name32 [] [] $($fields)*);
+    };
+    // A field of gains or rates, `pub alpha: [3],`: an array of the scalar.
+    (@fields $doc:tt $keys:tt $name:ident $name32:ident [$($f64:tt)*] [$($f32:tt)*]
+        $(#[$m:meta])* pub $field:ident: [$n:literal], $($rest:tt)*) => {
+        in_f64_and_f32!(@fields $doc $keys $name $name32
+            [$($f64)* $(#[$m])* pub $field: [f64; $n],] [$($f32)* $(#[$m])* pub $field: [f32; $n],] $($rest)*);
+    };
+    // A parameter, `pub m_b,`: one scalar.
+    (@fields $doc:tt $keys:tt $name:ident $name32:ident [$($f64:tt)*] [$($f32:tt)*]
+        $(#[$m:meta])* pub $field:ident, $($rest:tt)*) => {
+        in_f64_and_f32!(@fields $doc $keys $name $name32
+            [$($f64)* $(#[$m])* pub $field: f64,] [$($f32)* $(#[$m])* pub $field: f32,] $($rest)*);
+    };
+    (@fields [$($doc:tt)*] [$($keys:tt)*] $name:ident $name32:ident [$($f64:tt)*] [$($f32:tt)*]) => {
+        $($doc)*
+        #[pi_system($($keys)*)]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct $name {
+            $($f64)*
+        }
+
+        #[doc = concat!("[`", stringify!($name), "`] in single precision (`scalar = f32`).")]
+        #[pi_system(scalar = f32, $($keys)*)]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct $name32 {
+            $($f32)*
+        }
+    };
+}
+
+in_f64_and_f32! {
+    #[pi_system(
+        state = [x1, x2, x3],
+        input = u,
+        gains = alpha,
+        reference = r,
+        dynamics = [-x1.powi(3) + x2, x3, u],
+    )]
+    /// E1, the paper's "exa2" (from Jouffroy): an integrator-augmented cubic system. With
+    /// `reference = r`, `track` makes x1 follow r (docs/method.md §4); `control` regulates to 0.
+    pub struct Exa2 / Exa2F32 {
+        /// α_1..α_3.
+        pub alpha: [3],
+    }
 }
 
 impl Exa2 {
@@ -29,32 +75,33 @@ impl Exa2 {
     }
 }
 
-/// E2, magnetic levitation: ball position x1, momentum x2, squared flux linkage x3 (> 0, since
-/// λ = 2√x3). The equilibrium is not the origin: x* = (0, 0, 2 c_c m_b g). `track` makes the ball
-/// position x1 follow r.
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    reference = r,
-    dynamics = [
-        x2 / m_b,
-        x3 / (2.0 * c_c) - m_b * g,
-        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
-    ],
-)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MagLev {
-    /// Ball mass.
-    pub m_b: f64,
-    /// Gravity.
-    pub g: f64,
-    /// Coil resistance.
-    pub r_c: f64,
-    /// Inductance constant.
-    pub c_c: f64,
-    /// α_1..α_3.
-    pub alpha: [f64; 3],
+in_f64_and_f32! {
+    #[pi_system(
+        state = [x1, x2, x3],
+        input = u,
+        gains = alpha,
+        reference = r,
+        dynamics = [
+            x2 / m_b,
+            x3 / (2.0 * c_c) - m_b * g,
+            -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
+        ],
+    )]
+    /// E2, magnetic levitation: ball position x1, momentum x2, squared flux linkage x3 (> 0, since
+    /// λ = 2√x3). The equilibrium is not the origin: x* = (0, 0, 2 c_c m_b g). `track` makes the
+    /// ball position x1 follow r.
+    pub struct MagLev / MagLevF32 {
+        /// Ball mass.
+        pub m_b,
+        /// Gravity.
+        pub g,
+        /// Coil resistance.
+        pub r_c,
+        /// Inductance constant.
+        pub c_c,
+        /// α_1..α_3.
+        pub alpha: [3],
+    }
 }
 
 impl MagLev {
@@ -64,31 +111,39 @@ impl MagLev {
     }
 }
 
-/// E3, a DC motor driving a manipulator arm with a load (θ_d makes the open loop stiff). `track`
-/// makes the arm angle x1 follow r.
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    reference = r,
-    dynamics = [
-        x2,
-        x3 - theta_a * x1.sin() - theta_b * x2,
-        -theta_c * x2 - theta_d * x3 + u,
-    ],
-)]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DcMotor {
-    /// θ_a.
-    pub theta_a: f64,
-    /// θ_b.
-    pub theta_b: f64,
-    /// θ_c.
-    pub theta_c: f64,
-    /// θ_d.
-    pub theta_d: f64,
-    /// α_1..α_3.
-    pub alpha: [f64; 3],
+impl MagLevF32 {
+    /// [`MagLev::paper`] in f32.
+    pub fn paper() -> MagLevF32 {
+        MagLevF32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] }
+    }
+}
+
+in_f64_and_f32! {
+    #[pi_system(
+        state = [x1, x2, x3],
+        input = u,
+        gains = alpha,
+        reference = r,
+        dynamics = [
+            x2,
+            x3 - theta_a * x1.sin() - theta_b * x2,
+            -theta_c * x2 - theta_d * x3 + u,
+        ],
+    )]
+    /// E3, a DC motor driving a manipulator arm with a load (θ_d makes the open loop stiff).
+    /// `track` makes the arm angle x1 follow r.
+    pub struct DcMotor / DcMotorF32 {
+        /// θ_a.
+        pub theta_a,
+        /// θ_b.
+        pub theta_b,
+        /// θ_c.
+        pub theta_c,
+        /// θ_d.
+        pub theta_d,
+        /// α_1..α_3.
+        pub alpha: [3],
+    }
 }
 
 impl DcMotor {
@@ -101,15 +156,16 @@ impl DcMotor {
 // ---- The P&I design on a chosen manifold (docs/examples.md M1–M7; paper §3.2, §5, §7) ----------
 // The paper's α1, α2 inside Φ are the fields `a1`, `a2`; `alpha` is the rate α of Φ' = −(α/2)Φ.
 
-/// M1: `x1' = −x1 + θ_a x1³ x2`, `x2' = u` on Φ = x2 + x1².
-#[pi_system(state = [x1, x2], input = u, manifold = x2 + x1 * x1, rate = alpha,
-    dynamics = [-x1 + theta_a * x1.powi(3) * x2, u])]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct M1 {
-    /// θ_a.
-    pub theta_a: f64,
-    /// The rate α.
-    pub alpha: f64,
+in_f64_and_f32! {
+    #[pi_system(state = [x1, x2], input = u, manifold = x2 + x1 * x1, rate = alpha,
+        dynamics = [-x1 + theta_a * x1.powi(3) * x2, u])]
+    /// M1: `x1' = −x1 + θ_a x1³ x2`, `x2' = u` on Φ = x2 + x1².
+    pub struct M1 / M1F32 {
+        /// θ_a.
+        pub theta_a,
+        /// The rate α.
+        pub alpha,
+    }
 }
 
 /// M2: a chain with a quadratic first equation, on Φ = x1 + (1 + α2/2) x2 + x3.
@@ -245,13 +301,14 @@ pub struct M7 {
 // ---- Recursive designs of relative degree R, damping, interlaced (docs/examples.md W2, NT, FF2, IL) --
 // `alpha: [f64; R]` holds the rates α_1..α_R of the chain Ψ_1..Ψ_R (docs/method.md §5).
 
-/// W2a, the paper's W2 Case 1: relative degree 2 on Ψ_1 = x1 + x2 (F1 = −x1 + x1² + x1x2).
-#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2, rate = alpha,
-    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct W2a {
-    /// The rates `[α2, α]` of Ψ_1 and Ψ_2 (the paper's figure: 8, 12).
-    pub alpha: [f64; 2],
+in_f64_and_f32! {
+    #[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2, rate = alpha,
+        dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
+    /// W2a, the paper's W2 Case 1: relative degree 2 on Ψ_1 = x1 + x2 (F1 = −x1 + x1² + x1x2).
+    pub struct W2a / W2aF32 {
+        /// The rates `[α2, α]` of Ψ_1 and Ψ_2 (the paper's figure: 8, 12).
+        pub alpha: [2],
+    }
 }
 
 impl W2a {
@@ -289,13 +346,14 @@ impl NormalForm {
     }
 }
 
-/// FF2, Sepulchre's strict-feedforward example, damped (docs/method.md §6): storage
-/// S = ½x2² + ½W², W = x1 + x2 + x2³/3, nominal u0 = −x2; u = u0 − L_gS = −2x2 − W.
-#[pi_system(state = [x1, x2], input = u,
-    storage = 0.5 * x2 * x2 + 0.5 * (x1 + x2 + x2.powi(3) / 3.0).powi(2), nominal = -x2,
-    dynamics = [x2 - x2 * x2 * u, u])]
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sepulchre {}
+in_f64_and_f32! {
+    #[pi_system(state = [x1, x2], input = u,
+        storage = 0.5 * x2 * x2 + 0.5 * (x1 + x2 + x2.powi(3) / 3.0).powi(2), nominal = -x2,
+        dynamics = [x2 - x2 * x2 * u, u])]
+    /// FF2, Sepulchre's strict-feedforward example, damped (docs/method.md §6): storage
+    /// S = ½x2² + ½W², W = x1 + x2 + x2³/3, nominal u0 = −x2; u = u0 − L_gS = −2x2 − W.
+    pub struct Sepulchre / SepulchreF32 {}
+}
 
 /// IL, Sepulchre's interlaced system, on the manifold Φ = x3 + x2 + x2² + (1 − x2²)W with
 /// W = x1 + x2 − x2²/2 − x2³/3 (relative degree 1).

@@ -2,50 +2,12 @@
 //! (`Plant<N, f32>`, `Controller<N, f32>`, the design trait, `Tracker<N, K, f32>`), so the exact
 //! f32 law a firmware runs is simulated and certified on the host next to the f64 one.
 
-use pi_control::paper::{MagLev, W2a};
+use pi_control::paper::{MagLev, MagLevF32, M1F32, SepulchreF32, W2a, W2aF32};
 use pi_runtime::check::{certify, CertifyOptions};
 use pi_runtime::designs::{certify_chain, certify_manifold};
 use pi_runtime::integrate::Rk4;
 use pi_runtime::simulate::Simulation;
-use pi_runtime::{pi_system, Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};
-
-/// E2 (`pi_control::paper::MagLev`) in f32, tracking `reference = r` as the f64 one does.
-#[pi_system(scalar = f32, state = [x1, x2, x3], input = u, gains = alpha, reference = r,
-    dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u])]
-pub struct MagLev32 {
-    pub m_b: f32,
-    pub g: f32,
-    pub r_c: f32,
-    pub c_c: f32,
-    pub alpha: [f32; 3],
-}
-
-impl MagLev32 {
-    fn paper() -> Self {
-        MagLev32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] }
-    }
-}
-
-/// W2a (`pi_control::paper::W2a`) in f32: relative degree 2 on Ψ_1 = x1 + x2.
-#[pi_system(scalar = f32, state = [x1, x2, x3], input = u, manifold = x1 + x2, rate = alpha,
-    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
-pub struct W2a32 {
-    pub alpha: [f32; 2],
-}
-
-/// M1 (`pi_control::paper::M1`) in f32: Φ = x2 + x1²; on Φ = 0, x1' = −x1 − θ_a x1⁵.
-#[pi_system(scalar = f32, state = [x1, x2], input = u, manifold = x2 + x1 * x1, rate = alpha,
-    dynamics = [-x1 + theta_a * x1.powi(3) * x2, u])]
-pub struct M1F32 {
-    pub theta_a: f32,
-    pub alpha: f32,
-}
-
-/// FF2 (`pi_control::paper::Sepulchre`) in f32, damped.
-#[pi_system(scalar = f32, state = [x1, x2], input = u,
-    storage = 0.5 * x2 * x2 + 0.5 * (x1 + x2 + x2.powi(3) / 3.0).powi(2), nominal = -x2,
-    dynamics = [x2 - x2 * x2 * u, u])]
-pub struct Sepulchre32 {}
+use pi_runtime::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};
 
 /// The trait methods are the inherent ones: checked generically, through the trait bounds.
 fn through_plant_and_controller<P: Plant<3, f32> + Controller<3, f32>>(p: &P, x: &[f32; 3]) -> ([f32; 3], f32) {
@@ -55,33 +17,33 @@ fn through_plant_and_controller<P: Plant<3, f32> + Controller<3, f32>>(p: &P, x:
 
 #[test]
 fn the_f32_traits_forward_to_the_generated_f32_methods() {
-    let e2 = MagLev32::paper();
+    let e2 = MagLevF32::paper();
     let x = [0.1f32, -0.2, 100.0];
     let (dx, u) = through_plant_and_controller(&e2, &x);
-    assert_eq!(u.to_bits(), MagLev32::control(&e2, &x).to_bits());
-    assert_eq!(dx.map(f32::to_bits), MagLev32::dynamics(&e2, &x, u).map(f32::to_bits));
+    assert_eq!(u.to_bits(), MagLevF32::control(&e2, &x).to_bits());
+    assert_eq!(dx.map(f32::to_bits), MagLevF32::dynamics(&e2, &x, u).map(f32::to_bits));
     assert_eq!(Controller::try_control(&e2, &x), Ok(u));
-    assert_eq!(PiSystem::equilibrium(&e2), MagLev32::equilibrium(&e2));
+    assert_eq!(PiSystem::equilibrium(&e2), MagLevF32::equilibrium(&e2));
     // x* = (0, 0, 2 c_c m_b g) with clean zeros, as in f64 (tests/clean_equilibrium.rs).
     let x_star = e2.equilibrium();
     assert!(x_star[..2].iter().all(|v| *v == 0.0 && v.is_sign_positive()), "{x_star:?}");
     assert!((x_star[2] - 117.72).abs() <= 2.0 * f32::EPSILON * 117.72, "{}", x_star[2]);
-    assert_eq!(PiSystem::zeta(&e2, &x), MagLev32::zeta(&e2, &x));
+    assert_eq!(PiSystem::zeta(&e2, &x), MagLevF32::zeta(&e2, &x));
     let r = [0.05f32, 0.0, 0.0, 0.0];
-    assert_eq!(Tracker::<3, 4, f32>::track(&e2, &x, &r).to_bits(), MagLev32::track(&e2, &x, &r).to_bits());
+    assert_eq!(Tracker::<3, 4, f32>::track(&e2, &x, &r).to_bits(), MagLevF32::track(&e2, &x, &r).to_bits());
 
-    let w = W2a32 { alpha: [8.0, 12.0] };
-    assert_eq!(ManifoldChain::manifolds(&w, &x), W2a32::manifolds(&w, &x));
-    assert_eq!(ManifoldSystem::manifold(&w, &x), W2a32::manifold(&w, &x));
+    let w = W2aF32 { alpha: [8.0, 12.0] };
+    assert_eq!(ManifoldChain::manifolds(&w, &x), W2aF32::manifolds(&w, &x));
+    assert_eq!(ManifoldSystem::manifold(&w, &x), W2aF32::manifold(&w, &x));
 
-    let d = Sepulchre32 {};
+    let d = SepulchreF32 {};
     let y = [0.3f32, -0.4];
-    assert_eq!(DampedSystem::storage_rate(&d, &y), Sepulchre32::storage_rate(&d, &y));
+    assert_eq!(DampedSystem::storage_rate(&d, &y), SepulchreF32::storage_rate(&d, &y));
 }
 
 #[test]
 fn the_f32_e2_simulated_by_the_runtime_follows_the_f64_e2() {
-    let (e2_32, e2_64) = (MagLev32::paper(), MagLev::paper());
+    let (e2_32, e2_64) = (MagLevF32::paper(), MagLev::paper());
     let x0 = [0.1f64, -0.2, 100.0]; // exactly representable in f32 up to the 0.1 and 0.2 roundings
     let sim32 = Simulation::<Rk4, f32>::default().duration(20.0);
     let sim64 = Simulation::new().duration(20.0);
@@ -114,7 +76,7 @@ fn the_f32_e2_simulated_by_the_runtime_follows_the_f64_e2() {
 
 #[test]
 fn the_f32_e2_is_certified_in_f32() {
-    let e2 = MagLev32::paper();
+    let e2 = MagLevF32::paper();
     let cert = certify(&e2, &CertifyOptions::over([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0]));
     println!("{cert}");
     assert_eq!(cert.scalar, "f32");
@@ -125,7 +87,7 @@ fn the_f32_e2_is_certified_in_f32() {
 
 #[test]
 fn the_f32_chain_and_manifold_are_certified_in_f32() {
-    let w = W2a32 { alpha: [8.0, 12.0] };
+    let w = W2aF32 { alpha: [8.0, 12.0] };
     let cert = certify_chain(&w, &CertifyOptions::over([-0.5f32; 3], [0.5; 3]));
     println!("{cert}");
     assert_eq!(cert.scalar, "f32");

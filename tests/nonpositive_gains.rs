@@ -4,7 +4,7 @@
 //! array (0 for a scalar rate), for Theorem 1's gains, the manifold's rate and the chain's
 //! rates. `control` and `track` stay unchecked.
 
-use pi_control::paper::{Exa2, MagLev, SlotineTracking, W2a, M1};
+use pi_control::paper::{Exa2, Exa2F32, MagLev, SlotineTracking, W2a, M1};
 use pi_runtime::{pi_system, ControlError, Tracker};
 
 /// W2a with a reference: the chain's tracking law.
@@ -12,12 +12,6 @@ use pi_runtime::{pi_system, ControlError, Tracker};
     dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
 pub struct W2aTracker {
     pub alpha: [f64; 2],
-}
-
-/// The same E1 in f32: the check is emitted in the system's scalar.
-#[pi_system(scalar = f32, state = [x1, x2, x3], input = u, gains = alpha, dynamics = [-x1.powi(3) + x2, x3, u])]
-pub struct Exa2F32 {
-    pub alpha: [f32; 3],
 }
 
 fn refused(result: Result<f64, ControlError>, index: usize, value: f64) {

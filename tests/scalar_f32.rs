@@ -4,26 +4,9 @@
 //! laws take ≤ 60 operations with modest cancellation, so 1e-4 leaves a wide margin while a
 //! wrong f32 derivation (differences of O(1)) cannot pass.
 
-use pi_runtime::pi_system;
+use pi_control::paper::{DcMotor, DcMotorF32, Exa2, Exa2F32, MagLev, MagLevF32};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-
-macro_rules! both {
-    ($f64_name:ident, $f32_name:ident, [$($field:ident),*], $n:literal, $($attr:tt)*) => {
-        #[pi_system($($attr)*)]
-        pub struct $f64_name { $(pub $field: f64,)* pub alpha: [f64; $n] }
-        #[pi_system(scalar = f32, $($attr)*)]
-        pub struct $f32_name { $(pub $field: f32,)* pub alpha: [f32; $n] }
-    };
-}
-
-both!(Exa2, Exa2F32, [], 3, state = [x1, x2, x3], input = u, gains = alpha, dynamics = [-x1.powi(3) + x2, x3, u]);
-both!(MagLev, MagLevF32, [m_b, g, r_c, c_c], 3,
-    state = [x1, x2, x3], input = u, gains = alpha,
-    dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u]);
-both!(DcMotor, DcMotorF32, [theta_a, theta_b, theta_c, theta_d], 3,
-    state = [x1, x2, x3], input = u, gains = alpha,
-    dynamics = [x2, x3 - theta_a * x1.sin() - theta_b * x2, -theta_c * x2 - theta_d * x3 + u]);
 
 /// The f32 result against the f64 one, relative to `scale` (the law's magnitude plus the
 /// magnitude of its largest cancelling terms, estimated as |u| + Σ|terms of u| via the f64 law

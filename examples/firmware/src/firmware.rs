@@ -7,7 +7,7 @@ use cortex_m_semihosting::{debug, hprintln};
 
 use crate::count::Counter;
 use crate::sim::{closed_loop_f32, closed_loop_f64, Outcome};
-use crate::systems::{DcMotor, DcMotorLaw, MagLev, MagLev32, MagLev32Law, MagLevLaw};
+use pi_control::paper::{DcMotor, DcMotorLaw, MagLev, MagLevF32, MagLevF32Law, MagLevLaw};
 
 /// Control period: 1 kHz sampling, zero-order hold.
 const T_S: f64 = 1e-3;
@@ -16,7 +16,7 @@ const T_END: f64 = 10.0;
 const PERIODS: u32 = (T_END / T_S) as u32;
 
 const MAGLEV: MagLev = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
-const MAGLEV32: MagLev32 = MagLev32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
+const MAGLEV32: MagLevF32 = MagLevF32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] };
 const DC_MOTOR: DcMotor =
     DcMotor { theta_a: 35.5391, theta_b: 0.2821, theta_c: 2.3112, theta_d: 3110.0, alpha: [20.0; 3] };
 
@@ -127,7 +127,7 @@ fn maglev_control_f64(p: &MagLev, x: &[f64; 3]) -> f64 {
 }
 
 #[inline(never)]
-fn maglev_control_f32(p: &MagLev32, x: &[f32; 3]) -> f32 {
+fn maglev_control_f32(p: &MagLevF32, x: &[f32; 3]) -> f32 {
     p.control(x)
 }
 
@@ -152,7 +152,7 @@ fn maglev_staged_f64(l: &MagLevLaw, x: &[f64; 3]) -> f64 {
 }
 
 #[inline(never)]
-fn maglev_staged_f32(l: &MagLev32Law, x: &[f32; 3]) -> f32 {
+fn maglev_staged_f32(l: &MagLevF32Law, x: &[f32; 3]) -> f32 {
     l.control(x)
 }
 

@@ -10,8 +10,6 @@ mod reference;
 #[cfg(target_os = "none")]
 mod sim;
 #[cfg(target_os = "none")]
-mod systems;
-#[cfg(target_os = "none")]
 mod tracking;
 
 #[cfg(not(target_os = "none"))]

@@ -21,32 +21,14 @@ use core::hint::black_box;
 
 use cortex_m_semihosting::hprintln;
 use pi_runtime::integrate::{Integrator, Rk4};
-use pi_runtime::pi_system;
 use pi_runtime::reference::{Reference, RestToRest, Sine, Sum};
+
+use pi_control::paper::MagLev;
 
 use crate::count::Counter;
 
-/// E2 with a reference for the ball position x1: `track(x, r)` with r = [r, r', r'', r'''].
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    reference = r,
-    dynamics = [
-        x2 / m_b,
-        x3 / (2.0 * c_c) - m_b * g,
-        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
-    ],
-)]
-pub struct MagLevTracking {
-    pub m_b: f64,
-    pub g: f64,
-    pub r_c: f64,
-    pub c_c: f64,
-    pub alpha: [f64; 3],
-}
-
-const PLANT: MagLevTracking = MagLevTracking { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [6.0; 3] };
+/// E2 (`pi_control::paper::MagLev`, `reference = r`) with gains α = 6.
+const PLANT: MagLev = MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [6.0; 3] };
 
 /// Control period (1 kHz), RK4 steps per period, periods (20 s).
 const T_S: f64 = 1e-3;
@@ -65,7 +47,7 @@ fn profile() -> Profile {
 }
 
 #[inline(never)]
-fn track_f64(p: &MagLevTracking, x: &[f64; 3], r: &[f64; 4]) -> f64 {
+fn track_f64(p: &MagLev, x: &[f64; 3], r: &[f64; 4]) -> f64 {
     p.track(x, r)
 }
 

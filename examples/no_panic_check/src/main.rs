@@ -10,63 +10,16 @@
 //!   grid of states (including singular and non-finite ones), the count must still be zero.
 //!
 //! The plants are docs/examples.md's E1–E3 in f64 and E2 in `scalar = f32`, the W2b chain of
-//! relative degree 2 and the damped FF2, with pi-runtime built without `std`, as in the firmware.
+//! relative degree 2 and the damped FF2, as `pi_control::paper` declares them for the gallery, with
+//! pi-runtime built without `std`, as in the firmware.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use no_panic::no_panic;
-use pi_runtime::{pi_system, ControlError};
-
-#[pi_system(state = [x1, x2, x3], input = u, gains = alpha,
-    dynamics = [-x1.powi(3) + x2, x3, u])]
-pub struct Cubic {
-    pub alpha: [f64; 3],
-}
-
-#[pi_system(state = [x1, x2, x3], input = u, gains = alpha,
-    dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u])]
-pub struct MagLev {
-    pub m_b: f64,
-    pub g: f64,
-    pub r_c: f64,
-    pub c_c: f64,
-    pub alpha: [f64; 3],
-}
-
-#[pi_system(scalar = f32, state = [x1, x2, x3], input = u, gains = alpha,
-    dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u])]
-pub struct MagLev32 {
-    pub m_b: f32,
-    pub g: f32,
-    pub r_c: f32,
-    pub c_c: f32,
-    pub alpha: [f32; 3],
-}
-
-#[pi_system(state = [x1, x2, x3], input = u, gains = alpha,
-    dynamics = [x2, x3 - theta_a * x1.sin() - theta_b * x2, -theta_c * x2 - theta_d * x3 + u])]
-pub struct DcMotor {
-    pub theta_a: f64,
-    pub theta_b: f64,
-    pub theta_c: f64,
-    pub theta_d: f64,
-    pub alpha: [f64; 3],
-}
-
-/// W2b: the chain of relative degree 2, singular at x1 = 0.
-#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 * (x2 + x1), rate = alpha,
-    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
-pub struct W2b {
-    pub alpha: [f64; 2],
-}
-
-/// FF2: the damping design.
-#[pi_system(state = [x1, x2], input = u,
-    storage = 0.5 * x2 * x2 + 0.5 * (x1 + x2 + x2.powi(3) / 3.0).powi(2), nominal = -x2,
-    dynamics = [x2 - x2 * x2 * u, u])]
-pub struct Sepulchre {}
+use pi_control::paper::{DcMotor, Exa2, MagLev, MagLevF32, Sepulchre, W2b};
+use pi_runtime::ControlError;
 
 // ---- the wrappers: link fails if any of these can panic -------------------------------------
 
@@ -93,12 +46,12 @@ fn sepulchre_storage(p: &Sepulchre, x: &[f64; 2]) -> (f64, f64, f64) {
 
 #[no_panic]
 #[inline(never)]
-fn cubic_control(p: &Cubic, x: &[f64; 3]) -> f64 {
+fn cubic_control(p: &Exa2, x: &[f64; 3]) -> f64 {
     p.control(x)
 }
 #[no_panic]
 #[inline(never)]
-fn cubic_try_control(p: &Cubic, x: &[f64; 3]) -> Result<f64, ControlError> {
+fn cubic_try_control(p: &Exa2, x: &[f64; 3]) -> Result<f64, ControlError> {
     p.try_control(x)
 }
 #[no_panic]
@@ -123,17 +76,17 @@ fn maglev_certificate(p: &MagLev, x: &[f64; 3]) -> ([f64; 3], [f64; 3], f64, [[f
 }
 #[no_panic]
 #[inline(never)]
-fn maglev32_control(p: &MagLev32, x: &[f32; 3]) -> f32 {
+fn maglev32_control(p: &MagLevF32, x: &[f32; 3]) -> f32 {
     p.control(x)
 }
 #[no_panic]
 #[inline(never)]
-fn maglev32_try_control(p: &MagLev32, x: &[f32; 3]) -> Result<f32, ControlError> {
+fn maglev32_try_control(p: &MagLevF32, x: &[f32; 3]) -> Result<f32, ControlError> {
     p.try_control(x)
 }
 #[no_panic]
 #[inline(never)]
-fn maglev32_dynamics(p: &MagLev32, x: &[f32; 3], u: f32) -> [f32; 3] {
+fn maglev32_dynamics(p: &MagLevF32, x: &[f32; 3], u: f32) -> [f32; 3] {
     p.dynamics(x, u)
 }
 #[no_panic]
@@ -174,9 +127,9 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 fn main() {
-    let cubic = black_box(Cubic { alpha: [12.0, 12.0, 4.0] });
+    let cubic = black_box(Exa2 { alpha: [12.0, 12.0, 4.0] });
     let maglev = black_box(MagLev { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] });
-    let maglev32 = black_box(MagLev32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] });
+    let maglev32 = black_box(MagLevF32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] });
     let w2b = black_box(W2b { alpha: [8.0, 12.0] });
     let sepulchre = black_box(Sepulchre {});
     let dc = black_box(DcMotor { theta_a: 35.5391, theta_b: 0.2821, theta_c: 2.3112, theta_d: 3110.0, alpha: [20.0; 3] });

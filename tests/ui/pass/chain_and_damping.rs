@@ -1,24 +1,8 @@
+use pi_control::paper::{Sepulchre, W2a, W2aF32};
 use pi_runtime::{pi_system, DampedSystem, ManifoldChain, ManifoldSystem};
 
 // The chain of relative degree 2 and the damping design, through their traits at f64 and at
 // f32 (`ManifoldChain<3, 2, f32>`, `DampedSystem<2, f32>`) and their inherent methods.
-#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2, rate = alpha,
-    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
-pub struct W2a {
-    pub alpha: [f64; 2],
-}
-
-#[pi_system(state = [x1, x2, x3], input = u, manifold = x1 + x2, rate = alpha, scalar = f32,
-    dynamics = [-x1 + x1 * x1 + x1 * x2, x3, u])]
-pub struct W2a32 {
-    pub alpha: [f32; 2],
-}
-
-#[pi_system(state = [x1, x2], input = u,
-    storage = 0.5 * x2 * x2 + 0.5 * (x1 + x2 + x2.powi(3) / 3.0).powi(2), nominal = -x2,
-    dynamics = [x2 - x2 * x2 * u, u])]
-pub struct Sepulchre {}
-
 #[pi_system(state = [x1, x2], input = u, storage = 0.5 * x2 * x2 + 0.5 * x1 * x1, nominal = -k * x2, scalar = f32,
     dynamics = [x2, u])]
 pub struct Damped32 {
@@ -44,7 +28,7 @@ fn main() {
     let x = [0.1, 0.2, 0.3];
     assert!(chain(&w, &x).is_finite() && w.try_control(&x).is_ok());
     assert_eq!(W2a::RELATIVE_DEGREE, 2);
-    let w32 = W2a32 { alpha: [8.0, 12.0] };
+    let w32 = W2aF32 { alpha: [8.0, 12.0] };
     assert!(w32.try_control(&[0.1, 0.2, 0.3]).is_ok() && w32.manifolds(&[0.1, 0.2, 0.3])[1].is_finite());
     let x32 = [0.1f32, 0.2, 0.3];
     assert_eq!(ManifoldChain::<3, 2, f32>::manifolds(&w32, &x32), w32.manifolds(&x32));
