@@ -67,10 +67,7 @@ pub const TOL: f64 = 1e-6;
 pub fn runs(duration: f64) -> Vec<gallery::Run<3>> {
     let sys = system(ALPHA);
     let sim = Simulation::new().dt(1e-4).duration(duration);
-    initial_states()
-        .into_iter()
-        .map(|x0| gallery::run(gallery::short(&x0), &sim, &sys, &sys, x0, sys.equilibrium(), TOL, 10))
-        .collect()
+    gallery::run_each(&sim, &sys, initial_states(), sys.equilibrium(), TOL, 10)
 }
 
 /// The α sweep from x0 = (1, 0, 0).

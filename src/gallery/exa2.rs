@@ -33,8 +33,5 @@ pub const TOL: f64 = 1e-6;
 pub fn runs(duration: f64) -> Vec<gallery::Run<3>> {
     let sys = system();
     let sim = Simulation::new().dt(1e-3).duration(duration);
-    initial_states()
-        .into_iter()
-        .map(|x0| gallery::run(gallery::short(&x0), &sim, &sys, &sys, x0, sys.equilibrium(), TOL, 10))
-        .collect()
+    gallery::run_each(&sim, &sys, initial_states(), sys.equilibrium(), TOL, 10)
 }

@@ -89,36 +89,8 @@ pub fn ff3_starts() -> Vec<[f64; 3]> {
 /// Runs of FF2 (with S along each) and of FF3 under the printed law.
 pub fn runs(duration: f64) -> (Vec<gallery::Run<2>>, Vec<gallery::Run<3>>) {
     let sim = Simulation::new().dt(DT).duration(duration);
-    let ff2 = ff2_starts()
-        .into_iter()
-        .map(|x0| {
-            gallery::run(
-                gallery::short(&x0),
-                &sim,
-                &Sepulchre {},
-                &Sepulchre {},
-                x0,
-                [0.0; 2],
-                TOL,
-                10,
-            )
-        })
-        .collect();
-    let ff3 = ff3_starts()
-        .into_iter()
-        .map(|x0| {
-            gallery::run(
-                gallery::short(&x0),
-                &sim,
-                &Ff3Printed,
-                &Ff3Printed,
-                x0,
-                [0.0; 3],
-                TOL,
-                10,
-            )
-        })
-        .collect();
+    let ff2 = gallery::run_each(&sim, &Sepulchre {}, ff2_starts(), [0.0; 2], TOL, 10);
+    let ff3 = gallery::run_each(&sim, &Ff3Printed, ff3_starts(), [0.0; 3], TOL, 10);
     (ff2, ff3)
 }
 

@@ -41,10 +41,7 @@ pub fn initial_states() -> Vec<[f64; 3]> {
 pub fn runs(duration: f64) -> Vec<gallery::manifold::ManifoldRun<3>> {
     let sys = system();
     let sim = Simulation::new().dt(DT).duration(duration);
-    initial_states()
-        .into_iter()
-        .map(|x0| gallery::manifold::run(gallery::short(&x0), &sim, &sys, &sys, &sys, sys.alpha, x0, [0.0; 3], TOL))
-        .collect()
+    gallery::manifold::run_each(&sim, &sys, sys.alpha, initial_states(), TOL)
 }
 
 /// The certificate over (−1, −1, −1)..(1, 1, 1).

@@ -30,8 +30,5 @@ pub const TOL: f64 = 1e-6;
 pub fn runs(duration: f64) -> Vec<gallery::manifold::ManifoldRun<2>> {
     let sys = system();
     let sim = Simulation::new().dt(DT).duration(duration);
-    initial_states()
-        .into_iter()
-        .map(|x0| gallery::manifold::run(gallery::short(&x0), &sim, &sys, &sys, &sys, sys.alpha, x0, [0.0; 2], TOL))
-        .collect()
+    gallery::manifold::run_each(&sim, &sys, sys.alpha, initial_states(), TOL)
 }

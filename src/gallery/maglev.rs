@@ -36,8 +36,5 @@ pub const DT: f64 = 1e-4;
 pub fn runs(duration: f64) -> Vec<gallery::Run<3>> {
     let sys = system();
     let sim = Simulation::new().dt(DT).duration(duration);
-    initial_states()
-        .into_iter()
-        .map(|x0| gallery::run(gallery::short(&x0), &sim, &sys, &sys, x0, sys.equilibrium(), TOL, 20))
-        .collect()
+    gallery::run_each(&sim, &sys, initial_states(), sys.equilibrium(), TOL, 20)
 }

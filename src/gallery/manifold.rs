@@ -46,6 +46,15 @@ where
     ManifoldRun { run, decay }
 }
 
+/// One [`run`] of the manifold design `sys` (plant and law at once, rate `alpha`) under `sim` from
+/// each of `starts`, labelled by the start, settling to the origin with tolerance `tol`.
+pub fn run_each<const N: usize, S>(sim: &Simulation, sys: &S, alpha: f64, starts: Vec<[f64; N]>, tol: f64) -> Vec<ManifoldRun<N>>
+where
+    S: Plant<N> + Controller<N> + ManifoldSystem<N>,
+{
+    starts.into_iter().map(|x0| run(gallery::short(&x0), sim, sys, sys, sys, alpha, x0, [0.0; N], tol)).collect()
+}
+
 /// The Φ-decay check over the recorded samples of `run`.
 pub fn decay<const N: usize, M: ManifoldSystem<N>>(
     run: &Run<N>,

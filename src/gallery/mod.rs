@@ -112,6 +112,22 @@ where
     }
 }
 
+/// One [`run`] of `sys` (plant and law at once) under `sim` from each of `starts`, labelled by
+/// the start, settling against `x_star` with relative tolerance `tol`.
+pub fn run_each<const N: usize, S>(
+    sim: &Simulation,
+    sys: &S,
+    starts: Vec<[f64; N]>,
+    x_star: [f64; N],
+    tol: f64,
+    record_every: usize,
+) -> Vec<Run<N>>
+where
+    S: Plant<N> + Controller<N>,
+{
+    starts.into_iter().map(|x0| run(short(&x0), sim, sys, sys, x0, x_star, tol, record_every)).collect()
+}
+
 /// `(a, b, c)` with 4 significant digits.
 pub fn vec_str<const N: usize>(x: &[f64; N]) -> String {
     let mut s = String::from("(");
