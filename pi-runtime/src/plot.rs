@@ -1010,6 +1010,17 @@ mod tests {
     use super::*;
     use std::string::ToString;
 
+    #[test]
+    fn curves_take_samples_of_any_scalar_and_law() {
+        // f32 samples of a tracking run (r present): times widen exactly, values as given.
+        let samples: Vec<Sample<1, f32, f32, [f32; 2]>> =
+            (0..3).map(|k| Sample { t: 0.1 * k as f32, x: [k as f32], u: 0.0, r: [0.5, 0.0], xi: [] }).collect();
+        let c = Curve::from_samples("e", &samples, |s| s.error() as f64);
+        assert_eq!(c.points, vec![(0.0, -0.5), (0.1f32 as f64, 0.5), (0.2f32 as f64, 1.5)]);
+        let p = Curve::phase("x-r", &samples, |s| s.x[0] as f64, |s| s.r[0] as f64);
+        assert_eq!(p.points[2], (2.0, 0.5));
+    }
+
     fn frame() -> Frame {
         Frame {
             left: 100.0,

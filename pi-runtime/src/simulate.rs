@@ -743,6 +743,10 @@ pub struct Settling<const N: usize, S = f64> {
 }
 
 impl<const N: usize> Settling<N> {
+    /// A ball of absolute radius `radius` around `target` (f64; [`Settling::around`] for any scalar).
+    pub fn new(target: [f64; N], radius: f64) -> Self {
+        Self::around(target, radius)
+    }
     /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`: relative to the equilibrium's size,
     /// absolute near the origin (f64; [`Settling::around_relative`] for any scalar).
     pub fn relative(target: [f64; N], rel: f64) -> Self {
@@ -752,7 +756,7 @@ impl<const N: usize> Settling<N> {
 
 impl<const N: usize, S: Scalar> Settling<N, S> {
     /// A ball of absolute radius `radius` around `target`, in the scalar of `target`.
-    pub fn new(target: [S; N], radius: S) -> Self {
+    pub fn around(target: [S; N], radius: S) -> Self {
         Settling {
             target,
             radius,
@@ -762,7 +766,7 @@ impl<const N: usize, S: Scalar> Settling<N, S> {
     }
     /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`, in the scalar of `target`.
     pub fn around_relative(target: [S; N], rel: S) -> Self {
-        Self::new(target, rel * (S::one() + norm(&target)))
+        Self::around(target, rel * (S::one() + norm(&target)))
     }
     /// Records one sample (of any run: only its time and state are read).
     pub fn observe<U, R, X>(&mut self, s: &Sample<N, S, U, R, X>) {

@@ -1,5 +1,4 @@
-//! How well a run followed its reference ([`TrackingSummary`]), and the identities that check
-//! the generated tracking law (docs/method.md §4).
+//! How well a run followed its reference: [`TrackingSummary`] (docs/method.md §4).
 //!
 //! A tracking run is a [`Simulation::run`](crate::simulate::Simulation::run) of the law
 //! [`law::Tracking`](crate::law::Tracking); its samples carry the reference values, and
