@@ -79,6 +79,18 @@ fn law_state_is_integrated_with_the_plant_at_full_order() {
 }
 
 #[test]
+fn trajectories_of_a_law_with_state_write_its_state() {
+    let (traj, result) = Simulation::new().dt(0.1).duration(0.1).record(&Disturbed { d: 0.5 }, &Integral { c: 1.0, xi0: 0.25 }, [1.0]);
+    result.unwrap();
+    let mut csv = Vec::new();
+    traj.write_csv(&mut csv, None).unwrap();
+    let csv = String::from_utf8(csv).unwrap();
+    // u(0) = −3·1 − 2·0.25.
+    assert!(csv.starts_with("t,x1,u,xi1\n0e0,1e0,-3.5e0,2.5e-1\n"), "{csv}");
+    assert_eq!(csv.lines().count(), 3);
+}
+
+#[test]
 fn a_wrong_state_rate_fails_the_closed_form() {
     // ξ' = 2x instead of x: the same comparison must reject it.
     let wrong = Integral { c: 2.0, xi0: -0.3 };
