@@ -81,7 +81,10 @@ use crate::{ControlError, Controller, Scalar, Signal, Tracker};
 ///
 /// Every [`Controller`] is one with no state and no reference, and [`Tracking`] makes a
 /// [`Tracker`] one with reference values and no state. A law with state implements it directly
-/// (the module documentation has an example).
+/// (the module documentation has an example), at a concrete scalar: `Law<N, f64>` or
+/// `Law<N, f32>`. A generic `impl<S: Scalar> Law<N, S> for MyLaw` is refused as overlapping the
+/// impl for controllers, since another crate could make `MyLaw` a `Controller` at a scalar type
+/// of its own; write one impl per scalar (a macro can stamp them out).
 pub trait Law<const N: usize, S = f64, U = S> {
     /// The law's state ξ: `[S; Q]`, or `[S; 0]` for a static law.
     type State: Signal<S>;
