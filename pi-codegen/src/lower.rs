@@ -70,6 +70,81 @@ fn xor_as_power_message(left: &Expr, right: &Expr) -> String {
     format!("`^` is bitwise XOR in Rust, not a power: write {fix}{note}")
 }
 
+/// The constants of `core::f64::consts` (and `f32::consts`), by name, with their f64 and f32
+/// values.
+const CONSTS: [(&str, f64, f32); 18] = {
+    use core::{f32::consts as s, f64::consts as d};
+    [
+        ("PI", d::PI, s::PI),
+        ("TAU", d::TAU, s::TAU),
+        ("E", d::E, s::E),
+        ("FRAC_PI_2", d::FRAC_PI_2, s::FRAC_PI_2),
+        ("FRAC_PI_3", d::FRAC_PI_3, s::FRAC_PI_3),
+        ("FRAC_PI_4", d::FRAC_PI_4, s::FRAC_PI_4),
+        ("FRAC_PI_6", d::FRAC_PI_6, s::FRAC_PI_6),
+        ("FRAC_PI_8", d::FRAC_PI_8, s::FRAC_PI_8),
+        ("FRAC_1_PI", d::FRAC_1_PI, s::FRAC_1_PI),
+        ("FRAC_2_PI", d::FRAC_2_PI, s::FRAC_2_PI),
+        ("FRAC_2_SQRT_PI", d::FRAC_2_SQRT_PI, s::FRAC_2_SQRT_PI),
+        ("SQRT_2", d::SQRT_2, s::SQRT_2),
+        ("FRAC_1_SQRT_2", d::FRAC_1_SQRT_2, s::FRAC_1_SQRT_2),
+        ("LN_2", d::LN_2, s::LN_2),
+        ("LN_10", d::LN_10, s::LN_10),
+        ("LOG2_E", d::LOG2_E, s::LOG2_E),
+        ("LOG10_E", d::LOG10_E, s::LOG10_E),
+        ("LOG2_10", d::LOG2_10, s::LOG2_10),
+    ]
+};
+
+/// A path to one of [`CONSTS`]: `[::]{std|core}::{f64|f32}::consts::NAME` or
+/// `{f64|f32}::consts::NAME`, lowered to its value; any other path gets an error that says what
+/// to write instead.
+fn float_constant(cx: &mut Ctxt, g: &mut Graph, path: &syn::ExprPath) -> Option<NodeId> {
+    let segments: Vec<String> = path.path.segments.iter().map(|s| s.ident.to_string()).collect();
+    let plain = path.qself.is_none() && path.path.segments.iter().all(|s| s.arguments.is_none());
+    let tail = match segments.as_slice() {
+        [krate, rest @ ..] if plain && (krate == "std" || krate == "core") => rest,
+        rest if plain && path.path.leading_colon.is_none() => rest,
+        _ => &[],
+    };
+    if let [ty, consts, name] = tail {
+        if consts == "consts" && (ty == "f64" || ty == "f32") {
+            if let Some((_, double, single)) = CONSTS.iter().find(|(c, _, _)| c == name) {
+                return Some(g.constant(if ty == "f64" { *double } else { f64::from(*single) }));
+            }
+        }
+    }
+    let written = quote::ToTokens::to_token_stream(path).to_string().replace(' ', "");
+    cx.error_spanned_by(
+        path,
+        format!("`{written}` is not a name the derivation knows: an expression may use the states, the input and the scalar fields by name, numeric literals, and the constants of `std::f64::consts` (`std::f64::consts::PI`); for another value add a scalar field to the struct or write it as a literal"),
+    );
+    None
+}
+
+/// Why `base[i]` cannot appear, and what to write: the state's own name when `base` is not a
+/// name of the system (the user meant the state vector), a scalar field for an array field.
+fn index_message(scope: &Scope, index: &syn::ExprIndex) -> String {
+    let base = match &*index.expr {
+        Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
+        _ => None,
+    };
+    let states: Vec<&str> = scope.symbols.list.iter().filter(|s| matches!(s.kind, SymbolKind::State(_))).map(|s| s.name.as_str()).collect();
+    let known = base.as_deref().is_some_and(|b| scope.symbols.lookup(b).is_some() || scope.symbols.other_fields.contains_key(b));
+    match base {
+        Some(base) if !known => {
+            let listed = states.iter().map(|s| format!("`{s}`")).collect::<Vec<_>>().join(", ");
+            let example = crate::syntax::literal_usize(&index.index).and_then(|k| states.get(k).map(|s| (k, s)));
+            let example = match example {
+                Some((k, s)) => format!(" (`{base}[{k}]` counting from 0 is `{s}`)"),
+                None => String::new(),
+            };
+            format!("indexing is not supported in expressions, and `{base}` is not a name of this system: the states have names of their own, so write the state's name{example}; the states are {listed}")
+        }
+        _ => "indexing is not supported in expressions: give each gain or parameter its own scalar field".to_string(),
+    }
+}
+
 /// What an expression may refer to.
 pub struct Scope<'a> {
     pub symbols: &'a Symbols,
@@ -147,8 +222,7 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
         },
         Expr::Path(path) => {
             let Some(ident) = path.path.get_ident() else {
-                cx.error_spanned_by(path, "expected a state, the input or a field name here, not a path");
-                return None;
+                return float_constant(cx, g, path);
             };
             let name = ident.to_string();
             match scope.symbols.lookup(&name) {
@@ -170,6 +244,11 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
                     if let Some(ty) = scope.symbols.other_fields.get(&name) {
                         let ty = quote::ToTokens::to_token_stream(ty).to_string().replace(' ', "");
                         cx.error_spanned_by(ident, non_scalar_field_message(&name, &ty));
+                    } else if CONSTS.iter().any(|(c, _, _)| *c == name) {
+                        cx.error_spanned_by(
+                            ident,
+                            format!("unknown name `{name}`: for the constant write its path, `std::f64::consts::{name}` (a `use` of it does not reach the attribute)"),
+                        );
                     } else {
                         let names = scope.symbols.names();
                         cx.error_spanned_by(
@@ -299,7 +378,7 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
             None
         }
         Expr::Index(index) => {
-            cx.error_spanned_by(index, "indexing is not supported in expressions: give each gain or parameter its own scalar field");
+            cx.error_spanned_by(index, index_message(scope, index));
             None
         }
         Expr::Cast(cast) => {

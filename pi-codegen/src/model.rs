@@ -75,7 +75,9 @@ pub trait Declared {
     fn gains(&self, _n: usize) -> Option<(&Ident, usize)> {
         None
     }
-    /// K, the number of reference values r_0..r_{K−1} the tracking law needs for `reference = r`.
+    /// K, the number of reference values r_0..r_{K−1} the tracking law needs for `reference = r`:
+    /// j + R + 1 for j the highest `.dot()` order the design writes and R the relative degree it
+    /// assigns.
     fn reference_values(&self, reference: &Ident, n: usize) -> usize;
     /// Why `reference` is refused, for a design that does not track.
     fn refuses_reference(&self) -> Option<&'static str> {
@@ -313,21 +315,22 @@ fn reference_name(
         cx.error_spanned_by(value, "`reference` must be a single name, e.g. `reference = r`: it stands for r(t); write its derivatives in the manifold as `r.dot()`, `r.dot().dot()`, …");
         return None;
     };
-    if let Some(s) = states.and_then(|states| states.iter().find(|s| *s == reference)) {
-        let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as state `{s}`: the state is what follows the reference; rename the reference, e.g. `reference = {reference}_ref`"));
-        e.combine(syn::Error::new_spanned(s, format!("state `{s}` declared here")));
-        cx.push(e);
-        return None;
+    // One error, at the reference: where the other name is declared is said in its text.
+    if let Some(states) = states {
+        if let Some(position) = states.iter().position(|s| s == reference) {
+            let listed: Vec<String> = states.iter().map(ToString::to_string).collect();
+            cx.error_spanned_by(reference, format!("the reference `{reference}` has the same name as state `{reference}` (state {} of `state = [{}]`): the state is what follows the reference; rename the reference, e.g. `reference = {reference}_ref`", position + 1, listed.join(", ")));
+            return None;
+        }
     }
     if inputs.is_some_and(|inputs| inputs.contains(reference)) {
         cx.error_spanned_by(reference, format!("the reference `{reference}` has the same name as the input: rename one of them"));
         return None;
     }
     if let Some(item) = item {
-        if let Some(field) = item.fields.iter().filter_map(|f| f.ident.as_ref()).find(|f| *f == reference) {
-            let mut e = syn::Error::new_spanned(reference, format!("the reference `{reference}` has the same name as a field of `{}`: in expressions a name must mean one thing; rename the reference or the field", item.ident));
-            e.combine(syn::Error::new_spanned(field, format!("field `{field}` declared here")));
-            cx.push(e);
+        if let Some(field) = item.fields.iter().find(|f| f.ident.as_ref() == Some(reference)) {
+            let ty = quote::ToTokens::to_token_stream(&field.ty).to_string().replace(' ', "");
+            cx.error_spanned_by(reference, format!("the reference `{reference}` has the same name as the field `{reference}: {ty}` of `{}`: in expressions a name must mean one thing; rename the reference or the field", item.ident));
             return None;
         }
     }

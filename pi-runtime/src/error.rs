@@ -29,9 +29,11 @@ pub enum ControlError {
         /// The value computed.
         value: f64,
     },
-    /// The manifold controller's L_gΦ(x) is below the tolerance: the input does not act on Φ here.
+    /// The manifold law's divisor is below the tolerance: L_gΦ(x) of the manifold form, L_gΨ_R(x)
+    /// of a chain of relative degree R (the same for R = 1); the input does not act on the last
+    /// manifold here.
     SingularManifoldGain {
-        /// L_gΦ(x) at the state given.
+        /// L_gΦ(x), or L_gΨ_R(x), at the state given.
         value: f64,
     },
     /// A gain α_m (or the manifold's rate) is zero, negative or not finite: the design needs
@@ -75,7 +77,7 @@ impl fmt::Display for ControlError {
             ),
             ControlError::SingularManifoldGain { value } => write!(
                 f,
-                "L_gΦ(x) = {value:e} is {}: the input does not act on the manifold here",
+                "the manifold law's divisor L_gΨ_R(x) = {value:e} (L_gΦ(x) in the manifold form, R = 1) is {}: the input does not act on the last manifold here",
                 size(value)
             ),
         }
@@ -93,6 +95,12 @@ mod tests {
         let nan = ControlError::SingularInputGain { value: f64::NAN }.to_string();
         assert!(zero.contains("(nearly) zero"), "{zero}");
         assert!(nan.contains("undefined (NaN)"), "{nan}");
+    }
+
+    #[test]
+    fn a_singular_manifold_gain_names_both_manifold_designs() {
+        let m = ControlError::SingularManifoldGain { value: 0.0 }.to_string();
+        assert!(m.contains("L_gΨ_R(x) = 0e0") && m.contains("L_gΦ(x) in the manifold form"), "{m}");
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! Theorem 1's structure check: decides whether the lowered dynamics are in strict-feedback form
 //! and extracts γ_i, ϑ_i and λ (docs/method.md §1), or reports which sub-expression breaks which rule.
 
+use std::collections::HashMap;
+
 use syn::Expr;
 
 use crate::ctxt::Ctxt;
@@ -35,6 +37,8 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
     let mut lambda = None;
     // Every error path below clears `ok`, so `failed` says whether this pass reported anything.
     let mut failed = false;
+    // Whether another order of the states would do, decided once and only when an error needs it.
+    let mut reordering = None;
 
     for (i, (e, expr)) in omega.iter().zip(&model.dynamics).enumerate() {
         let Some(e) = *e else {
@@ -49,8 +53,12 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
             if g.depends_on(e, symbols.state(j)) {
                 let name = model.states[j].to_string();
                 let allowed: Vec<String> = model.states[..=i + 1].iter().map(|s| format!("`{s}`")).collect();
+                let advice = match reordering.get_or_insert_with(|| reorder(g, model, omega)) {
+                    Reordering::Undecided => "; strict-feedback form needs each equation to reach only one state further than the one before".to_string(),
+                    other => other.advice(model),
+                };
                 at_occurrence(cx, expr, &name, format!(
-                    "equation {eq} ({state_i}') uses `{name}`, but in strict-feedback form x_{eq}' may depend only on {}; reorder the states so each equation reaches only one state further",
+                    "equation {eq} ({state_i}') uses `{name}`, but in strict-feedback form x_{eq}' may depend only on {}{advice}",
                     allowed.join(", ")
                 ));
                 ok = false;
@@ -58,8 +66,12 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
         }
         if i + 1 < n {
             if g.depends_on(e, input) {
+                let advice = match reordering.get_or_insert_with(|| reorder(g, model, omega)) {
+                    Reordering::Undecided => "; move it".to_string(),
+                    other => other.advice(model),
+                };
                 at_occurrence(cx, expr, &u_name, format!(
-                    "the input `{u_name}` appears in equation {eq} ({state_i}'), but in strict-feedback form it may act only in the last equation ({}'); move it, or reorder the states",
+                    "the input `{u_name}` appears in equation {eq} ({state_i}'), but in strict-feedback form it may act only in the last equation ({}'){advice}",
                     model.states[n - 1]
                 ));
                 ok = false;
@@ -125,5 +137,121 @@ fn at_occurrence(cx: &mut Ctxt, expr: &Expr, name: &str, message: String) {
     match found.first() {
         Some(ident) => cx.error_spanned_by(ident, message),
         None => cx.error_spanned_by(expr, message),
+    }
+}
+
+/// Whether some order of the states puts the dynamics in strict-feedback form.
+enum Reordering {
+    /// The states in such an order, as indices into the declared states.
+    Exists(Vec<usize>),
+    /// No order does.
+    Impossible,
+    /// Not decided: an equation failed to lower, or the search ran out of its budget.
+    Undecided,
+}
+
+impl Reordering {
+    /// The advice that ends a structure error: the order to declare, or the manifold design.
+    fn advice(&self, model: &Model) -> String {
+        match self {
+            Reordering::Exists(order) => {
+                let states: Vec<String> = order.iter().map(|&i| model.states[i].to_string()).collect();
+                format!("; reorder the states: `state = [{}]`, with `dynamics` listed in the same order, is in strict-feedback form", states.join(", "))
+            }
+            Reordering::Impossible => "; no order of the states puts these dynamics in strict-feedback form, so Theorem 1 does not apply: design on a manifold instead, `manifold = Φ(x)` with a scalar `rate` (docs/method.md §2), or with `rate: [f64; R]` for a Φ of relative degree R (§5)".to_string(),
+            Reordering::Undecided => String::new(),
+        }
+    }
+}
+
+/// Searches the orders of the states for one in strict-feedback form, on the lowered dynamics:
+/// the input in exactly one equation, which comes last, and each other equation depending on
+/// the states before it and on its successor, affinely on the successor. Depth first from the
+/// first state, each step pruned by the equation before it, so the search is complete (n ≤ 8
+/// is at most 8! orders) within a budget that only much larger systems reach.
+fn reorder(g: &mut Graph, model: &Model, omega: &[Option<NodeId>]) -> Reordering {
+    const BUDGET: usize = 200_000;
+    let n = model.n();
+    let Some(omega) = omega.iter().copied().collect::<Option<Vec<NodeId>>>() else {
+        return Reordering::Undecided;
+    };
+    // An input named like a state already has its error; an order of such names means nothing.
+    if n > 64 || model.inputs.iter().any(|u| model.states.contains(u)) {
+        return Reordering::Undecided;
+    }
+    let symbols = &model.symbols;
+    let depends: Vec<u64> = omega
+        .iter()
+        .map(|&e| (0..n).filter(|&j| g.depends_on(e, symbols.state(j))).fold(0, |mask, j| mask | 1 << j))
+        .collect();
+    let with_input: Vec<usize> = (0..n).filter(|&i| g.depends_on(omega[i], symbols.input())).collect();
+    let [last] = with_input[..] else {
+        return Reordering::Impossible;
+    };
+    let mut search = Search { g, model, omega: &omega, depends, last, affine: HashMap::new(), steps: 0, budget: BUDGET };
+    let mut order = Vec::with_capacity(n);
+    match search.extend(&mut order, 0) {
+        Some(true) if order.iter().copied().ne(0..n) => Reordering::Exists(order),
+        Some(true) => Reordering::Undecided,
+        Some(false) => Reordering::Impossible,
+        None => Reordering::Undecided,
+    }
+}
+
+struct Search<'a> {
+    g: &'a mut Graph,
+    model: &'a Model,
+    omega: &'a [NodeId],
+    /// Bit j of `depends[i]`: equation i depends on state j.
+    depends: Vec<u64>,
+    /// The equation holding the input.
+    last: usize,
+    /// Whether equation i is affine in state j, computed when first asked.
+    affine: HashMap<(usize, usize), bool>,
+    steps: usize,
+    budget: usize,
+}
+
+impl Search<'_> {
+    /// Extends `order` (the states `used`) to a full strict-feedback order: `Some(true)` with
+    /// `order` complete, `Some(false)` when none exists, `None` over budget.
+    fn extend(&mut self, order: &mut Vec<usize>, used: u64) -> Option<bool> {
+        let n = self.model.n();
+        if order.len() == n {
+            return Some(true);
+        }
+        let candidates: Vec<usize> = if order.len() + 1 == n { vec![self.last] } else { (0..n).filter(|&c| c != self.last).collect() };
+        for c in candidates {
+            if used & (1 << c) != 0 {
+                continue;
+            }
+            self.steps += 1;
+            if self.steps > self.budget {
+                return None;
+            }
+            if let Some(&previous) = order.last() {
+                let reach = used | 1 << c;
+                if self.depends[previous] & !reach != 0 || self.depends[previous] & (1 << c) == 0 || !self.is_affine(previous, c) {
+                    continue;
+                }
+            }
+            order.push(c);
+            match self.extend(order, used | 1 << c) {
+                Some(false) => {
+                    order.pop();
+                }
+                done => return done,
+            }
+        }
+        Some(false)
+    }
+
+    fn is_affine(&mut self, equation: usize, state: usize) -> bool {
+        if let Some(&known) = self.affine.get(&(equation, state)) {
+            return known;
+        }
+        let affine = affine_split(self.g, self.omega[equation], self.model.symbols.state(state)).is_some();
+        self.affine.insert((equation, state), affine);
+        affine
     }
 }
