@@ -60,15 +60,15 @@ pub type Keys = HashMap<&'static str, (Ident, Expr)>;
 /// What the model asks of the design the keys selected (each design answers in its
 /// `declaration.rs`; `designs::Design` extends this trait).
 pub trait Declared {
-    /// The struct field this design reads besides the parameters (its gains or rate), if any.
-    fn field(&self) -> Option<&Ident> {
-        None
+    /// The struct fields this design reads besides the parameters (its gains, its rate).
+    fn fields(&self) -> Vec<&Ident> {
+        Vec::new()
     }
-    /// Checks that field's type and records its symbols (the field exists in the struct).
+    /// Checks the type of `field`, one of [`Declared::fields`], and records its symbols.
     fn check_field(&self, _cx: &mut Ctxt, _field: &Field, _scalar: Scalar, _n: usize, _symbols: &mut Symbols) {}
-    /// The error when [`Declared::field`] names no field of `item`; `suggestion` is the
-    /// ` (did you mean …?)` for the closest field name, or empty.
-    fn missing_field(&self, _item: &ItemStruct, _scalar: Scalar, _n: usize, _suggestion: &str) -> String {
+    /// The error when `name`, one of [`Declared::fields`], names no field of `item`;
+    /// `suggestion` is the ` (did you mean …?)` for the closest field name, or empty.
+    fn missing_field(&self, _name: &Ident, _item: &ItemStruct, _scalar: Scalar, _n: usize, _suggestion: &str) -> String {
         String::new()
     }
     /// The array field [`SymbolKind::Gain`] symbols index and how many gains there are.
@@ -79,6 +79,8 @@ pub trait Declared {
     /// j + R + 1 for j the highest `.dot()` order the design writes and R the relative degree it
     /// assigns.
     fn reference_values(&self, reference: &Ident, n: usize) -> usize;
+    /// Symbols of the design's own that no field declares, added after the gains.
+    fn add_symbols(&self, _symbols: &mut Symbols, _n: usize) {}
     /// Why `reference` is refused, for a design that does not track.
     fn refuses_reference(&self) -> Option<&'static str> {
         None
@@ -343,7 +345,7 @@ fn reference_name(
 }
 
 /// Checks the struct and turns its scalar fields into parameter symbols; the design checks
-/// its own field ([`Declared::field`]).
+/// its own fields ([`Declared::fields`]).
 fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], inputs: &[Ident], design: &(impl Declared + ?Sized)) -> Option<Symbols> {
     use syn::spanned::Spanned;
     let n = states.len();
@@ -374,8 +376,8 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
         symbols.add(input.to_string(), SymbolKind::Input(j));
     }
 
-    let own = design.field();
-    let mut own_found = false;
+    let own = design.fields();
+    let mut found = vec![false; own.len()];
     for field in &named.named {
         let Some(name) = &field.ident else { continue };
         let text = name.to_string();
@@ -387,8 +389,8 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
             cx.error_spanned_by(name, format!("field `{name}` has the same name as the input: rename the field or the input"));
             continue;
         }
-        if own == Some(name) {
-            own_found = true;
+        if let Some(k) = own.iter().position(|o| *o == name) {
+            found[k] = true;
             design.check_field(cx, field, scalar, n, &mut symbols);
             continue;
         }
@@ -398,16 +400,17 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
             symbols.other_fields.insert(text, field.ty.clone());
         }
     }
-    if let Some(own) = own.filter(|_| !own_found) {
-        let field_names: Vec<String> = named.named.iter().filter_map(|f| f.ident.as_ref().map(|i| i.to_string())).collect();
+    let field_names: Vec<String> = named.named.iter().filter_map(|f| f.ident.as_ref().map(|i| i.to_string())).collect();
+    for (own, _) in own.iter().zip(&found).filter(|(_, found)| !**found) {
         let suggestion = suggestion(&own.to_string(), field_names.iter().map(String::as_str));
-        cx.error_spanned_by(own, design.missing_field(item, scalar, n, &suggestion));
+        cx.error_spanned_by(own, design.missing_field(own, item, scalar, n, &suggestion));
     }
     if let Some((_, gains)) = design.gains(n) {
         for m in 0..gains {
             symbols.add(format!("(α_{}/2)", m + 1), SymbolKind::Gain(m));
         }
     }
+    design.add_symbols(&mut symbols, n);
     Some(symbols)
 }
 
@@ -419,9 +422,21 @@ mod tests {
     /// A design that takes several inputs and a key of its own, declared outside this module
     /// the way a design folder declares one.
     struct ManyInputs;
-    struct Declaration;
+    /// Reads two fields of its own, `gamma` and `alpha`.
+    struct Declaration {
+        fields: [Ident; 2],
+    }
 
     impl Declared for Declaration {
+        fn fields(&self) -> Vec<&Ident> {
+            self.fields.iter().collect()
+        }
+        fn check_field(&self, _cx: &mut Ctxt, field: &Field, _scalar: Scalar, _n: usize, symbols: &mut Symbols) {
+            symbols.other_fields.insert(field.ident.as_ref().unwrap().to_string(), field.ty.clone());
+        }
+        fn missing_field(&self, name: &Ident, _item: &ItemStruct, _scalar: Scalar, _n: usize, _suggestion: &str) -> String {
+            format!("no field `{name}`")
+        }
         fn reference_values(&self, _reference: &Ident, n: usize) -> usize {
             n + 1
         }
@@ -436,14 +451,18 @@ mod tests {
             keys.contains_key("extra")
         }
         fn declare(&self, _cx: &mut Ctxt, keys: &Keys, _item: Option<&ItemStruct>) -> Option<Box<Declaration>> {
-            keys.contains_key("extra").then_some(Box::new(Declaration))
+            let fields = [Ident::new("gamma", Span::call_site()), Ident::new("alpha", Span::call_site())];
+            keys.contains_key("extra").then_some(Box::new(Declaration { fields }))
         }
     }
 
     fn build_with(attr: proc_macro2::TokenStream) -> (Option<Model>, syn::Result<()>) {
+        build_with_item(attr, syn::parse_quote!(struct P { k: f64, gamma: [f64; 2], alpha: [f64; 2] }))
+    }
+
+    fn build_with_item(attr: proc_macro2::TokenStream, item: Item) -> (Option<Model>, syn::Result<()>) {
         let mut cx = Ctxt::new();
         let args = crate::parse::attr_args(attr).unwrap();
-        let item = syn::parse_quote!(struct P { k: f64 });
         let model = build(&mut cx, args, item, &ManyInputs).map(|(model, _)| model);
         (model, cx.check())
     }
@@ -472,5 +491,18 @@ mod tests {
         let (_, errors) = build_with(quote!(state = [x1], input = [u1, u1], extra = 1, dynamics = [u1]));
         let message = errors.unwrap_err().to_string();
         assert!(message.contains("duplicate input name `u1`"), "{message}");
+    }
+
+    #[test]
+    fn every_field_a_design_reads_is_checked_and_missing_ones_reported() {
+        let (model, errors) = build_with(quote!(state = [x1], input = [u1, u2], extra = 1, dynamics = [u1]));
+        assert!(errors.is_ok());
+        let model = model.unwrap();
+        assert!(model.symbols.other_fields.contains_key("gamma") && model.symbols.other_fields.contains_key("alpha"));
+        assert!(model.symbols.lookup("k").is_some());
+
+        let (_, errors) = build_with_item(quote!(state = [x1], input = u, extra = 1, dynamics = [u]), syn::parse_quote!(struct P { k: f64 }));
+        let messages: Vec<String> = errors.unwrap_err().into_iter().map(|e| e.to_string()).collect();
+        assert_eq!(messages, ["no field `gamma`", "no field `alpha`"]);
     }
 }

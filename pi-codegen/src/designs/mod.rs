@@ -65,7 +65,8 @@ pub trait Entry {
     }
 }
 
-/// Every design, in the order the keys are tried: the first that [`Entry::selects`] is declared.
+/// Every design, in the order the keys are tried: the first that [`Entry::selects`] is declared,
+/// so a design whose keys overlap another's (the chain's `rate` array) comes before it.
 pub const ALL: [&dyn Entry; 4] = [&damping::Entry, &theorem1::Entry, &chain::Entry, &manifold::Entry];
 
 /// The design declared when no design's keys are given: its check says which keys are missing.

@@ -54,8 +54,8 @@ impl crate::designs::Entry for Entry {
 }
 
 impl Declared for Chain {
-    fn field(&self) -> Option<&Ident> {
-        Some(&self.rate)
+    fn fields(&self) -> Vec<&Ident> {
+        vec![&self.rate]
     }
 
     fn check_field(&self, cx: &mut Ctxt, field: &Field, scalar: Scalar, _n: usize, symbols: &mut Symbols) {
@@ -70,7 +70,7 @@ impl Declared for Chain {
         }
     }
 
-    fn missing_field(&self, item: &ItemStruct, scalar: Scalar, _n: usize, suggestion: &str) -> String {
+    fn missing_field(&self, _name: &Ident, item: &ItemStruct, scalar: Scalar, _n: usize, suggestion: &str) -> String {
         let rate = &self.rate;
         format!("`rate = {rate}` names no field of `{}`{suggestion}: add a field `{rate}: {}` holding α", item.ident, scalar.name())
     }

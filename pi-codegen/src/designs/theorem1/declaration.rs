@@ -53,8 +53,8 @@ impl crate::designs::Entry for Entry {
 }
 
 impl Declared for Theorem1 {
-    fn field(&self) -> Option<&Ident> {
-        Some(&self.gains)
+    fn fields(&self) -> Vec<&Ident> {
+        vec![&self.gains]
     }
 
     fn check_field(&self, cx: &mut Ctxt, field: &Field, scalar: Scalar, n: usize, symbols: &mut Symbols) {
@@ -73,7 +73,7 @@ impl Declared for Theorem1 {
         }
     }
 
-    fn missing_field(&self, item: &ItemStruct, scalar: Scalar, n: usize, suggestion: &str) -> String {
+    fn missing_field(&self, _name: &Ident, item: &ItemStruct, scalar: Scalar, n: usize, suggestion: &str) -> String {
         let gains = &self.gains;
         format!("`gains = {gains}` names no field of `{}`{suggestion}: add a field `{gains}: [{}; {n}]` holding α_1..α_n", item.ident, scalar.name())
     }
