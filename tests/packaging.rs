@@ -1,6 +1,8 @@
 //! The package layout the README's first command relies on: every `examples/NAME.rs` is an
 //! `[[example]]` of the gallery package (examples/Cargo.toml), which has no dev-dependencies, so
-//! `cargo run --release --example NAME` compiles only what the gallery uses.
+//! `cargo run --release --example NAME` compiles only what the gallery uses. What an example runs
+//! is the library module `pi_control::gallery::NAME` (src/gallery/NAME.rs), which the tests call:
+//! no file includes another by `#[path]`.
 
 use std::path::Path;
 
@@ -57,4 +59,53 @@ fn the_gallery_has_no_dev_dependencies() {
 fn the_manifest_parser_reads_example_tables_only() {
     let manifest = "[lib]\npath = \"../src/lib.rs\"\n[[example]]\nname = \"a\"\npath = \"a.rs\"\n[dependencies]\n";
     assert_eq!(declared_example_paths(manifest), ["a.rs"]);
+}
+
+/// The `.rs` files directly in `dir`, sorted.
+fn rust_files(dir: &Path) -> Vec<std::path::PathBuf> {
+    let mut files: Vec<_> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|entry| Some(entry.ok()?.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "rs"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// The lines of `source` that include a module from another file by `#[path = ...]`.
+fn path_includes(source: &str) -> Vec<&str> {
+    source.lines().filter(|l| l.trim_start().starts_with("#[path")).collect()
+}
+
+#[test]
+fn every_example_runs_its_gallery_module() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for example in rust_files(&root.join("examples")) {
+        let name = example.file_stem().unwrap().to_str().unwrap();
+        let module = root.join("src/gallery").join(format!("{name}.rs"));
+        assert!(module.is_file(), "examples/{name}.rs: what it runs belongs in src/gallery/{name}.rs");
+        let source = std::fs::read_to_string(&example).unwrap();
+        assert!(
+            source.contains(&format!("pi_control::gallery::{name}::")),
+            "examples/{name}.rs should print and plot what pi_control::gallery::{name} runs"
+        );
+    }
+}
+
+#[test]
+fn no_file_includes_another_by_path() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    for dir in ["examples", "tests", "benches", "src", "src/gallery"] {
+        for file in rust_files(&root.join(dir)) {
+            let source = std::fs::read_to_string(&file).unwrap();
+            assert!(path_includes(&source).is_empty(), "{}: {:?}", file.display(), path_includes(&source));
+        }
+    }
+}
+
+#[test]
+fn the_path_include_scan_finds_one() {
+    let source = "//! doc\n#[allow(dead_code)]\n  #[path = \"../examples/m1.rs\"]\nmod m1;\n";
+    assert_eq!(path_includes(source), ["  #[path = \"../examples/m1.rs\"]"]);
+    assert!(path_includes("use pi_control::gallery::m1;\n").is_empty());
 }
