@@ -1,4 +1,4 @@
-//! Evidence that `#[pi_system]`-generated code can neither panic nor allocate (issue 6).
+//! Evidence that `#[pi_system]`-generated code can neither panic nor allocate.
 //!
 //! `no_panic` only proves anything in an optimised, LTO'd, `panic = "unwind"` build, which this
 //! test profile is not, so the proof lives in the standalone crate `examples/no_panic_check/` and

@@ -43,7 +43,7 @@ fn theorem1_refuses_a_non_positive_gain_at_its_index() {
             refused(e2.try_control(&[0.0, 0.0, 100.0]), m, bad);
         }
     }
-    // The brief's case: with α = [−2, 4, 8] the closed loop has an eigenvalue at +1.
+    // With α = [−2, 4, 8] the closed loop has an eigenvalue at +1.
     refused(Exa2 { alpha: [-2.0, 4.0, 8.0] }.try_control(&x), 0, -2.0);
     // The first bad gain is reported.
     refused(Exa2 { alpha: [2.0, 0.0, -1.0] }.try_control(&x), 1, 0.0);

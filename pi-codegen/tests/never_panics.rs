@@ -1,4 +1,4 @@
-//! The macro never panics, whatever it is given (issue 4): random expressions from a grammar
+//! The macro never panics, whatever it is given: random expressions from a grammar
 //! that mixes supported and unsupported constructs (the reference and `.dot()` included), random
 //! declarations around them (with good and bad `reference` keys), and random
 //! token trees, all fed to the codegen library. Each must give tokens (the expansion or the

@@ -105,8 +105,8 @@ pub use nalgebra;
 ///
 /// For firmware loops, `law(&self) -> NameLaw` computes once every value that depends only on the
 /// struct's fields (α/2, products, quotients and reciprocals of parameters) and returns a `Copy`
-/// struct whose `control` and `try_control` do only the state-dependent work (E2 on a Cortex-M4F:
-/// 1,168 instructions per call instead of 3,814). It equals `control` up to rounding and refuses
+/// struct whose `control` and `try_control` do only the state-dependent work (the repository's
+/// BENCHMARKS.md measures what that saves on a Cortex-M4F). It equals `control` up to rounding and refuses
 /// exactly where `try_control` does; build it again after changing a field. With a reference it
 /// also has `track`/`try_track` and implements [`Tracker`]; [`check::certify_with`] certifies it
 /// against the plant's design.

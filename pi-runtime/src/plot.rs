@@ -1077,7 +1077,7 @@ mod tests {
                 .fold(0.0, f64::max);
             assert!(worst <= tol, "tolerance {tol}: a sample {worst} px off the line");
         }
-        // Companion: a coarse decimation (every 500th sample, the old stair) misses samples.
+        // Companion: a coarse decimation (every 500th sample, a staircase) misses samples.
         let stair: Vec<(f64, f64)> = run.iter().step_by(500).copied().collect();
         let worst = run
             .iter()

@@ -1,4 +1,4 @@
-//! Honest certificates (issue 13 §1): non-positive gains refused, eigenvalues matched to the
+//! Honest certificates: non-positive gains refused, eigenvalues matched to the
 //! gain they belong to, sweep duration from the slowest rate with each run's fate, one verdict
 //! as a value, Jordan-aware eigenvalue tolerance, clean zeros in print.
 
