@@ -1,6 +1,7 @@
 //! The staged law `plant.law()` against the plant's own `control` and `try_control`, for E1–E3,
 //! M1–M7 (`pi_control::paper`) and the 7-state system `pi_control::paper::Chain7`, and its `track` and
-//! `try_track` against the plant's for the trackers E1–E3 and ST (`SlotineTracking`).
+//! `try_track` against the plant's for the trackers E1–E3 and ST (`SlotineTracking`), and the
+//! f32 E2's staged law through the f32 `Controller` and `Tracker` traits.
 //!
 //! Tolerance. Staging regroups the same real arithmetic (parameter-only parts precomputed, like
 //! terms of the state collected over precomputed coefficients, `x/m` as `x·(1/m)`), so the two
@@ -351,4 +352,79 @@ fn the_staged_e2_law_certifies_as_the_plant_does() {
     let other = MagLev { alpha: [3.0, 5.0, 7.0], ..e2 };
     let wrong = certify_with(&e2, &other.law(), &options);
     assert!(!wrong.is_certified(), "a law of other gains was certified: {wrong}");
+}
+
+/// E2 in f32, tracking `reference = r`: its staged law is the controller and tracker an f32
+/// firmware runs, at f32.
+#[pi_runtime::pi_system(scalar = f32, state = [x1, x2, x3], input = u, gains = alpha, reference = r,
+    dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u])]
+pub struct MagLev32 {
+    pub m_b: f32,
+    pub g: f32,
+    pub r_c: f32,
+    pub c_c: f32,
+    pub alpha: [f32; 3],
+}
+
+/// f32 staged against f32 unstaged. Both round each operation at ε_f32 = 1.2e-7 of terms that,
+/// over this box, stay within a factor 100 of max |u|, through a few dozen operations: 1e-4 of
+/// max |u| bounds that with a margin, while a law whose m_b is off by 1e-3 is off by O(1e-3).
+const TOLERANCE_F32: f32 = 1e-4;
+
+/// (largest |law − plant| over `control` and `track`, largest |plant|), both called through the
+/// f32 runtime traits.
+fn f32_gap(plant: &MagLev32, law: &(impl Controller<3, f32> + Tracker<3, 4, f32>), seed: u64) -> (f32, f32) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let (mut gap, mut scale) = (0.0f32, 0.0f32);
+    for _ in 0..SAMPLES {
+        let x: [f32; 3] = [rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(50.0..200.0)];
+        let r: [f32; 4] = core::array::from_fn(|_| rng.random_range(-0.5..0.5));
+        let pairs = [
+            (Controller::control(law, &x), plant.control(&x)),
+            (Tracker::track(law, &x, &r), plant.track(&x, &r)),
+            (Controller::try_control(law, &x).unwrap(), plant.control(&x)),
+            (Tracker::try_track(law, &x, &r).unwrap(), plant.track(&x, &r)),
+        ];
+        for (a, b) in pairs {
+            assert!(a.is_finite() && b.is_finite(), "non-finite at {x:?}, {r:?}: {a} vs {b}");
+            gap = gap.max((a - b).abs());
+            scale = scale.max(b.abs());
+        }
+    }
+    (gap, scale)
+}
+
+#[test]
+fn the_f32_staged_law_is_an_f32_controller_and_tracker() {
+    let e2 = MagLev32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0, 3.0, 4.0] };
+    let law = e2.law();
+    // The trait methods are the inherent ones.
+    let (x, r) = ([0.1f32, -0.2, 100.0], [0.05f32, 0.0, 0.0, 0.0]);
+    assert_eq!(Controller::<3, f32>::control(&law, &x).to_bits(), law.control(&x).to_bits());
+    assert_eq!(Tracker::<3, 4, f32>::track(&law, &x, &r).to_bits(), law.track(&x, &r).to_bits());
+    let (gap, scale) = f32_gap(&e2, &law, 31);
+    eprintln!("E2 f32: max |staged − unstaged| / max |u| = {:.1e}", gap / scale);
+    assert!(scale > 0.0 && gap <= TOLERANCE_F32 * scale, "{gap:e} vs {scale:e}");
+    // Bad gains are refused through the traits as by the plant.
+    let bad = MagLev32 { alpha: [2.0, -1.0, 2.0], ..e2 };
+    assert!(matches!(Controller::try_control(&bad.law(), &x), Err(ControlError::NonPositiveGain { index: 1, .. })));
+    assert!(matches!(Tracker::try_track(&bad.law(), &x, &r), Err(ControlError::NonPositiveGain { index: 1, .. })));
+    // And an f32 simulation runs the staged law as it runs the plant's.
+    let sim = Simulation::<pi_runtime::integrate::Rk4, f32>::default().dt(1e-3).duration(5.0);
+    let x0 = [0.1f32, -0.2, 100.0];
+    let staged = sim.run(&e2, &law, x0, |_| {}).expect("staged f32 run");
+    let unstaged = sim.run(&e2, &e2, x0, |_| {}).expect("unstaged f32 run");
+    for i in 0..3 {
+        let (a, b) = (staged.last.x[i], unstaged.last.x[i]);
+        assert!((a - b).abs() <= 1e-3 * (1.0 + b.abs()), "{:?} vs {:?}", staged.last.x, unstaged.last.x);
+    }
+}
+
+#[test]
+fn an_f32_law_from_other_parameters_is_detected() {
+    // The companion: the f32 tolerance must refuse a law whose m_b is off by one part in 10³.
+    let e2 = MagLev32 { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0, 3.0, 4.0] };
+    let off = MagLev32 { m_b: 3.0 * (1.0 + 1e-3), ..e2 };
+    let (gap, scale) = f32_gap(&e2, &off.law(), 31);
+    assert!(gap > TOLERANCE_F32 * scale, "a wrong f32 law passed: {gap:e} vs {scale:e}");
 }

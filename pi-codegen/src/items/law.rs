@@ -1,6 +1,7 @@
 //! The staged law of every design: `<Name>Law`, a `Copy` struct of the parameter-only values
 //! (computed once by the plant's `law()`), with per-call `control` and `try_control` over them
-//! and, for f64, the `Controller` impl. The split itself is `crate::stage`.
+//! and the `Controller` (and, with a reference, `Tracker`) impl at the system's scalar. The
+//! split itself is `crate::stage`.
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -8,7 +9,7 @@ use quote::{format_ident, quote};
 use super::state_checks;
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, static_field, straight_line, straight_line_staged};
-use crate::model::{Model, Scalar};
+use crate::model::Model;
 use crate::stage::{stage_bodies, Level, Staged};
 
 /// A value the law divides by, checked by `try_control` (in this order, after the state).
@@ -36,7 +37,7 @@ pub struct TrackLaw {
 pub struct Law {
     /// `pub fn law(&self) -> <Name>Law`, for the plant's inherent impl.
     pub method: TokenStream,
-    /// The struct, its inherent impl and (f64) its `Controller` impl.
+    /// The struct, its inherent impl and its `Controller` (and `Tracker`) impl.
     pub items: TokenStream,
     /// Operations in the staged `control`.
     pub control_ops: usize,
@@ -50,7 +51,7 @@ pub fn law_name(model: &Model) -> Ident {
 }
 
 /// Stages `control` (and the singular values `singular` that `try_control` checks), and with it
-/// `track`'s law, if any, for `track` and `try_track` (and, f64, the `Tracker` impl).
+/// `track`'s law, if any, for `track` and `try_track` (and the `Tracker` impl).
 /// `gain_checks` are the plant's checks of its gains or rates (`items::gain_checks`, written
 /// against `self`): `law()` runs them once and the staged `try_control` returns their error, so
 /// it refuses exactly where the plant's does.
@@ -138,31 +139,28 @@ pub fn law(
          the struct's fields, precomputed, so a call of `control` does only the state-dependent \
          work ({control_ops} arithmetic operations)."
     );
-    let controller = match model.scalar {
-        Scalar::F32 => quote!(),
-        Scalar::F64 => {
-            let tracker = track.as_ref().map(|(k, _, _, _)| {
-                quote! {
-                    #[automatically_derived]
-                    impl ::pi_runtime::Tracker<#n, #k> for #law_name {
-                        #[inline]
-                        fn track(&self, x: &[f64; #n], r: &[f64; #k]) -> f64 { #law_name::track(self, x, r) }
-                        #[inline]
-                        fn try_track(&self, x: &[f64; #n], r: &[f64; #k]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #law_name::try_track(self, x, r) }
-                    }
-                }
-            });
-            quote! {
-                #[automatically_derived]
-                impl ::pi_runtime::Controller<#n> for #law_name {
-                    #[inline]
-                    fn control(&self, x: &[f64; #n]) -> f64 { #law_name::control(self, x) }
-                    #[inline]
-                    fn try_control(&self, x: &[f64; #n]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
-                }
-                #tracker
+    // The runtime traits at the system's scalar (`Controller<N, f32>` for `scalar = f32`), as the
+    // plant implements them.
+    let tracker = track.as_ref().map(|(k, _, _, _)| {
+        quote! {
+            #[automatically_derived]
+            impl ::pi_runtime::Tracker<#n, #k, #s> for #law_name {
+                #[inline]
+                fn track(&self, x: &[#s; #n], r: &[#s; #k]) -> #s { #law_name::track(self, x, r) }
+                #[inline]
+                fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #law_name::try_track(self, x, r) }
             }
         }
+    });
+    let controller = quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::Controller<#n, #s> for #law_name {
+            #[inline]
+            fn control(&self, x: &[#s; #n]) -> #s { #law_name::control(self, x) }
+            #[inline]
+            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
+        }
+        #tracker
     };
     let track_methods = track.map(|(k, track_body, try_track_body, _)| {
         quote! {
