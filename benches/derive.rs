@@ -8,6 +8,11 @@
 //!   cargo bench --bench derive -- --write FILE.tsv   # also write the table (benches/report.sh)
 //!   cargo bench --bench derive -- --smoke            # n = 1..12, one run each (CI)
 //!   cargo bench --bench derive -- --max N            # stop at n = N
+//!   cargo bench --bench derive -- --expansion [--write FILE.tsv] [--sources DIR]
+//!       # the 10-state system and chain-12: expanded bytes, `let`s, `expand` time, and per
+//!       # generated method its share with --detail (benches/expansion.sh); --sources writes each
+//!       # declaration as the lib.rs of a crate, for the clean-build measurement; --dump writes
+//!       # the derivation text, LaTeX and expanded code
 use std::time::{Duration, Instant};
 
 struct Row {
@@ -158,6 +163,155 @@ fn staged_table(write: Option<String>) {
     }
 }
 
+/// The declaration of `benches/fixtures/ten_state.rs` as `(attr, item)` tokens: the struct that
+/// carries `#[pi_system(…)]`, the attribute's arguments split off.
+fn ten_state_tokens() -> (proc_macro2::TokenStream, proc_macro2::TokenStream) {
+    let file: syn::File = syn::parse_str(include_str!("fixtures/ten_state.rs")).expect("ten_state.rs parses");
+    for item in file.items {
+        if let syn::Item::Struct(mut s) = item {
+            if let Some(at) = s.attrs.iter().position(|a| a.path().is_ident("pi_system")) {
+                let attr = s.attrs.remove(at);
+                let syn::Meta::List(list) = attr.meta else { panic!("#[pi_system(…)] takes a list") };
+                return (list.tokens, quote::ToTokens::to_token_stream(&s));
+            }
+        }
+    }
+    panic!("no #[pi_system] struct in ten_state.rs")
+}
+
+/// `let`s anywhere in `ts`.
+fn count_lets(ts: &proc_macro2::TokenStream) -> usize {
+    use proc_macro2::TokenTree;
+    ts.clone()
+        .into_iter()
+        .map(|t| match t {
+            TokenTree::Group(g) => count_lets(&g.stream()),
+            TokenTree::Ident(i) if i == "let" => 1,
+            _ => 0,
+        })
+        .sum()
+}
+
+/// Bytes of the string literals in `ts` (doc comments, the derivation text and LaTeX), as
+/// `to_string` prints them.
+fn string_bytes(ts: &proc_macro2::TokenStream) -> usize {
+    use proc_macro2::TokenTree;
+    ts.clone()
+        .into_iter()
+        .map(|t| match t {
+            TokenTree::Group(g) => string_bytes(&g.stream()),
+            TokenTree::Literal(l) => {
+                let text = l.to_string();
+                if text.starts_with('"') || text.starts_with("r\"") || text.starts_with("r#") { text.len() } else { 0 }
+            }
+            _ => 0,
+        })
+        .sum()
+}
+
+/// Each `fn` in `ts` (at any depth, innermost items counted in their own right and in the
+/// item around them) with the bytes and `let`s of its body: `(name, bytes, lets)`.
+fn functions(ts: &proc_macro2::TokenStream, owner: &str, out: &mut Vec<(String, usize, usize)>) {
+    use proc_macro2::TokenTree;
+    let toks: Vec<TokenTree> = ts.clone().into_iter().collect();
+    let mut owner = owner.to_string();
+    for (i, t) in toks.iter().enumerate() {
+        if let TokenTree::Ident(id) = t {
+            if (id == "impl" || id == "struct") && i + 1 < toks.len() {
+                // `impl Trait<…> for Name` / `impl Name`: the owner is the last identifier before the body.
+                let body = toks[i + 1..].iter().position(|t| matches!(t, TokenTree::Group(g) if g.delimiter() == proc_macro2::Delimiter::Brace));
+                if let Some(b) = body {
+                    let head: Vec<String> = toks[i + 1..i + 1 + b].iter().filter_map(|t| match t {
+                        TokenTree::Ident(x) => Some(x.to_string()),
+                        _ => None,
+                    }).collect();
+                    let is_trait = head.iter().any(|h| h == "for");
+                    let name = head.last().cloned().unwrap_or_default();
+                    let tr = head.iter().rev().skip_while(|h| *h != "for").nth(1).cloned();
+                    owner = match (is_trait, tr) {
+                        (true, Some(tr)) => format!("{name} as {tr}"),
+                        _ => name,
+                    };
+                }
+            }
+            if id == "fn" {
+                if let Some(TokenTree::Ident(name)) = toks.get(i + 1) {
+                    let body = toks[i + 2..].iter().find_map(|t| match t {
+                        TokenTree::Group(g) if g.delimiter() == proc_macro2::Delimiter::Brace => Some(g.stream()),
+                        _ => None,
+                    });
+                    if let Some(body) = body {
+                        out.push((format!("{owner}::{name}"), body.to_string().len(), count_lets(&body)));
+                    }
+                }
+            }
+        }
+        if let TokenTree::Group(g) = t {
+            functions(&g.stream(), &owner, out);
+        }
+    }
+}
+
+/// `--expansion`: the 10-state system (benches/fixtures/ten_state.rs) and chain-12.
+fn expansion(write: Option<String>, sources: Option<String>, dump: Option<String>, detail: bool) {
+    let cases = [("ten-state", ten_state_tokens()), ("chain-12", pi_codegen::chain_family(12))];
+    let mut tsv = String::from("system\tbytes\tcode_bytes\tlets\texpand_min_ms\texpand_median_ms\treps\tcontrol_ops\tstaged_ops\ttrack_ops\tstaged_track_ops\tderivation_lines\n");
+    println!("{:<10} {:>10} {:>10} {:>8} {:>14} {:>14} {:>5}", "system", "bytes", "code bytes", "lets", "expand min ms", "expand med ms", "reps");
+    for (name, (attr, item)) in cases {
+        let mut times = Vec::new();
+        let start = Instant::now();
+        let mut out = None;
+        while times.len() < 3 || (times.len() < 11 && start.elapsed() < Duration::from_secs(20)) {
+            let t = Instant::now();
+            let ts = pi_codegen::expand(attr.clone(), item.clone());
+            times.push(t.elapsed());
+            out.get_or_insert(ts);
+        }
+        times.sort();
+        let ts = out.unwrap();
+        let text = ts.to_string();
+        assert!(!text.contains("compile_error"), "{name}: expand reported an error");
+        let lets = count_lets(&ts);
+        let (min, median) = (ms(times[0]), ms(times[times.len() / 2]));
+        println!("{name:<10} {:>10} {:>10} {lets:>8} {min:>14.1} {median:>14.1} {:>5}", text.len(), text.len() - string_bytes(&ts), times.len());
+        let d = pi_codegen::Derivation::from_tokens(attr.clone(), item.clone()).unwrap();
+        let opt = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
+        tsv += &format!(
+            "{name}\t{}\t{}\t{lets}\t{min:.2}\t{median:.2}\t{}\t{}\t{}\t{}\t{}\t{}\n",
+            text.len(),
+            text.len() - string_bytes(&ts),
+            times.len(),
+            d.control_op_count(),
+            d.staged_op_count(),
+            opt(d.track_op_count()),
+            opt(d.staged_track_op_count()),
+            d.derivation_text().lines().count()
+        );
+        if detail {
+            let mut fns = Vec::new();
+            functions(&ts, "", &mut fns);
+            fns.sort_by_key(|f| std::cmp::Reverse(f.1));
+            for (f, bytes, lets) in fns.iter().filter(|f| f.1 > 2000) {
+                println!("    {f:<48} {bytes:>9} bytes {lets:>6} lets");
+            }
+        }
+        if let Some(dir) = &dump {
+            std::fs::write(format!("{dir}/{name}.txt"), d.derivation_text()).unwrap();
+            std::fs::write(format!("{dir}/{name}.tex"), d.derivation_latex()).unwrap();
+            std::fs::write(format!("{dir}/{name}.expanded.rs"), ts.to_string()).unwrap();
+        }
+        if let Some(dir) = &sources {
+            let source = format!("#[::pi_runtime::pi_system({attr})]\n{item}\n");
+            let path = format!("{dir}/{name}.rs");
+            std::fs::write(&path, source).unwrap_or_else(|e| panic!("writing {path}: {e}"));
+        }
+    }
+    if let Some(path) = write {
+        std::fs::write(&path, tsv).unwrap_or_else(|e| panic!("writing {path}: {e}"));
+        println!("wrote {path}");
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let smoke = args.iter().any(|a| a == "--smoke");
@@ -165,6 +319,9 @@ fn main() {
     let write = opt("--write");
     if args.iter().any(|a| a == "--staged") {
         return staged_table(write);
+    }
+    if args.iter().any(|a| a == "--expansion") {
+        return expansion(write, opt("--sources"), opt("--dump"), args.iter().any(|a| a == "--detail"));
     }
     let max: usize = opt("--max").map(|s| s.parse().expect("--max N")).unwrap_or(if smoke { 12 } else { 40 });
     let limit = Duration::from_secs(3); // stop once one derivation takes longer than this
