@@ -18,8 +18,9 @@ struct Emitter<'a> {
     negations: HashMap<NodeId, TokenStream>,
     /// Bound integer powers of nodes.
     powers: HashMap<(NodeId, u32), TokenStream>,
-    /// `let name: type = expr;` in emission order (children before parents).
-    statements: Vec<(Ident, TokenStream, TokenStream)>,
+    /// `let name = expr;` in emission order (children before parents); `true` for a value
+    /// that may not be copied into its use (a `sincos` pair, read twice as `.0` and `.1`).
+    statements: Vec<(Ident, TokenStream, bool)>,
     next: usize,
     /// Arithmetic operations and function calls emitted so far.
     ops: usize,
@@ -27,6 +28,9 @@ struct Emitter<'a> {
     statics_base: Option<u32>,
     /// Arguments whose sine and cosine the body both needs: computed by one `sincos` call.
     sincos_arguments: HashSet<NodeId>,
+    /// Math functions as `math::f`, through a `use` the body starts with (see [`Body`]), rather
+    /// than by their absolute path.
+    short_math: bool,
     /// The bound `(sin a, cos a)` pair of each such argument.
     sincos: HashMap<NodeId, TokenStream>,
 }
@@ -45,6 +49,7 @@ impl<'a> Emitter<'a> {
             statics_base: None,
             sincos_arguments: HashSet::new(),
             sincos: HashMap::new(),
+            short_math: false,
         }
     }
 
@@ -58,14 +63,15 @@ impl<'a> Emitter<'a> {
     /// The statements to put before `tail`, the expressions returned by [`Self::value`] that the
     /// body goes on to use.
     fn finish(self, tail: &[TokenStream]) -> Vec<TokenStream> {
-        chunked(self.statements, tail)
+        let statements = inline_single_uses(self.statements, tail);
+        chunked(statements, tail)
     }
 
     fn math(&self) -> TokenStream {
-        match self.model.scalar {
-            Scalar::F64 => quote!(::pi_runtime::__private::math),
-            Scalar::F32 => quote!(::pi_runtime::__private::math32),
+        if self.short_math {
+            return quote!(math);
         }
+        math_path(self.model.scalar)
     }
 
     /// A literal of the scalar type (parenthesised when negative).
@@ -76,8 +82,7 @@ impl<'a> Emitter<'a> {
     fn bind(&mut self, expr: TokenStream) -> TokenStream {
         let name = format_ident!("t{}", self.next);
         self.next += 1;
-        let ty = self.model.scalar.ty();
-        self.statements.push((name.clone(), quote!(#ty), expr));
+        self.statements.push((name.clone(), expr, false));
         quote!(#name)
     }
 
@@ -197,10 +202,10 @@ impl<'a> Emitter<'a> {
                     Some(pair) => pair.clone(),
                     None => {
                         self.ops += 1;
-                        let (math, s, argument) = (self.math(), self.model.scalar.ty(), v.tokens);
+                        let (math, argument) = (self.math(), v.tokens);
                         let name = format_ident!("t{}", self.next);
                         self.next += 1;
-                        self.statements.push((name.clone(), quote!((#s, #s)), quote!(#math::sincos(#argument))));
+                        self.statements.push((name.clone(), quote!(#math::sincos(#argument)), true));
                         self.sincos.insert(a, quote!(#name));
                         quote!(#name)
                     }
@@ -376,6 +381,46 @@ pub fn straight_line(g: &Graph, model: &Model, roots: &[NodeId]) -> (Vec<TokenSt
     (e.finish(&values), values, ops)
 }
 
+/// One straight line computing several values, for the private method that every generated
+/// method needing them calls: `statements` start with the `use` of the scalar's math module
+/// (so calls read `math::sin`), `values` are the roots' expressions, in order.
+pub struct Body {
+    pub statements: Vec<TokenStream>,
+    pub values: Vec<TokenStream>,
+}
+
+/// Emits `roots` as a [`Body`]; symbols from `statics_base` up (a staged law) are its
+/// precomputed fields.
+pub fn body(g: &Graph, model: &Model, roots: &[NodeId], statics_base: Option<u32>) -> Body {
+    let mut e = Emitter::for_roots(g, model, roots);
+    e.statics_base = statics_base;
+    e.short_math = true;
+    let values: Vec<TokenStream> = roots.iter().map(|&r| e.value(r)).collect();
+    let path = math_path(model.scalar);
+    let mut statements = vec![quote!(#[allow(unused_imports)] use #path as math;)];
+    statements.extend(e.finish(&values));
+    Body { statements, values }
+}
+
+/// The operations `roots` cost when emitted as one body (`crate::stage` fields from
+/// `statics_base` up).
+pub fn op_count(g: &Graph, model: &Model, roots: &[NodeId], statics_base: Option<u32>) -> usize {
+    let mut e = Emitter::for_roots(g, model, roots);
+    e.statics_base = statics_base;
+    for &r in roots {
+        e.value(r);
+    }
+    e.ops
+}
+
+/// The absolute path of the scalar's math functions.
+fn math_path(scalar: Scalar) -> TokenStream {
+    match scalar {
+        Scalar::F64 => quote!(::pi_runtime::__private::math),
+        Scalar::F32 => quote!(::pi_runtime::__private::math32),
+    }
+}
+
 /// Arguments of both a sine and a cosine among the nodes `roots` need.
 fn sincos_arguments(g: &Graph, roots: &[NodeId]) -> HashSet<NodeId> {
     let (mut sines, mut cosines) = (HashSet::new(), HashSet::new());
@@ -429,10 +474,100 @@ pub fn static_field(k: u32) -> Ident {
 /// many lets that hand on, as one tuple, the values used later, so the nesting stays shallow.
 const LETS_PER_BLOCK: usize = 128;
 
-fn chunked(statements: Vec<(Ident, TokenStream, TokenStream)>, tail: &[TokenStream]) -> Vec<TokenStream> {
-    type Statement = (Ident, TokenStream, TokenStream);
+/// A binding used once is written into its use, up to this nesting of such copies (deeper
+/// expressions recurse in rustc as long `let` chains do)…
+const INLINE_DEPTH: usize = 4;
+/// … and when its expression has at most this many tokens.
+const INLINE_TOKENS: usize = 24;
+
+/// The statements with every small binding used exactly once written, parenthesised, into the
+/// statement using it, so the body has fewer `let`s (each a local for rustc to check) and fewer
+/// tokens; the order of evaluation is unchanged. Names in `tail` stay bound: the caller may use
+/// a value more than once.
+fn inline_single_uses(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) -> Vec<(Ident, TokenStream, bool)> {
+    let index = |name: &str| name.strip_prefix('t').and_then(|k| k.parse::<usize>().ok());
+    let size = statements.iter().filter_map(|(n, _, _)| index(&n.to_string())).max().map_or(0, |m| m + 1);
+    let mut uses = vec![0usize; size];
+    let mut pinned = vec![false; size];
+    fn count(tokens: &TokenStream, uses: &mut [usize], index: &dyn Fn(&str) -> Option<usize>) {
+        for tree in tokens.clone() {
+            match tree {
+                TokenTree::Ident(i) => {
+                    if let Some(k) = index(&i.to_string()).filter(|&k| k < uses.len()) {
+                        uses[k] += 1;
+                    }
+                }
+                TokenTree::Group(g) => count(&g.stream(), uses, index),
+                _ => {}
+            }
+        }
+    }
+    for (_, expr, _) in &statements {
+        count(expr, &mut uses, &index);
+    }
+    let mut in_tail = vec![0usize; size];
+    for t in tail {
+        count(t, &mut in_tail, &index);
+    }
+    for (k, n) in in_tail.iter().enumerate() {
+        pinned[k] |= *n > 0;
+    }
+    // name index → (expression, nesting depth) of a binding written into its use.
+    let mut copies: Vec<Option<(TokenStream, usize)>> = vec![None; size];
+    fn substitute(
+        tokens: TokenStream,
+        copies: &mut [Option<(TokenStream, usize)>],
+        index: &dyn Fn(&str) -> Option<usize>,
+        depth: &mut usize,
+    ) -> TokenStream {
+        tokens
+            .into_iter()
+            .map(|tree| match tree {
+                TokenTree::Ident(i) => match index(&i.to_string()).and_then(|k| copies.get_mut(k)).and_then(Option::take) {
+                    Some((expr, d)) => {
+                        *depth = (*depth).max(d);
+                        TokenTree::Group(proc_macro2::Group::new(proc_macro2::Delimiter::Parenthesis, expr))
+                    }
+                    None => TokenTree::Ident(i),
+                },
+                TokenTree::Group(g) => {
+                    let inner = substitute(g.stream(), copies, index, depth);
+                    let mut group = proc_macro2::Group::new(g.delimiter(), inner);
+                    group.set_span(g.span());
+                    TokenTree::Group(group)
+                }
+                other => other,
+            })
+            .collect()
+    }
+    fn tokens(ts: &TokenStream) -> usize {
+        ts.clone()
+            .into_iter()
+            .map(|t| match t {
+                TokenTree::Group(g) => 1 + tokens(&g.stream()),
+                _ => 1,
+            })
+            .sum()
+    }
+    let mut out = Vec::with_capacity(statements.len());
+    for (name, expr, pair) in statements {
+        let mut depth = 0;
+        let expr = substitute(expr, &mut copies, &index, &mut depth);
+        let k = index(&name.to_string()).unwrap_or(usize::MAX);
+        let single = k < size && uses[k] == 1 && !pinned[k] && !pair;
+        if single && depth < INLINE_DEPTH && tokens(&expr) <= INLINE_TOKENS {
+            copies[k] = Some((expr, depth + 1));
+        } else {
+            out.push((name, expr, pair));
+        }
+    }
+    out
+}
+
+fn chunked(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) -> Vec<TokenStream> {
+    type Statement = (Ident, TokenStream, bool);
     let lets = |chunk: &[Statement]| -> Vec<TokenStream> {
-        chunk.iter().map(|(name, ty, expr)| quote!(let #name: #ty = #expr;)).collect()
+        chunk.iter().map(|(name, expr, _)| quote!(let #name = #expr;)).collect()
     };
     if statements.len() <= LETS_PER_BLOCK {
         return lets(&statements);
@@ -444,7 +579,7 @@ fn chunked(statements: Vec<(Ident, TokenStream, TokenStream)>, tail: &[TokenStre
     tail.iter().for_each(|t| collect_idents(t, &mut seen));
     for k in (0..chunks.len()).rev() {
         used_after[k] = seen.clone();
-        for (_, _, expr) in chunks[k] {
+        for (_, expr, _) in chunks[k] {
             collect_idents(expr, &mut seen);
         }
     }
@@ -456,8 +591,7 @@ fn chunked(statements: Vec<(Ident, TokenStream, TokenStream)>, tail: &[TokenStre
             let body = lets(chunk);
             let names = exports.iter().map(|(n, _, _)| n);
             let names2 = names.clone();
-            let types = exports.iter().map(|(_, ty, _)| ty);
-            quote!(let (#(#names,)*): (#(#types,)*) = { #(#body)* (#(#names2,)*) };)
+            quote!(let (#(#names,)*) = { #(#body)* (#(#names2,)*) };)
         })
         .collect()
 }

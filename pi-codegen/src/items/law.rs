@@ -6,9 +6,9 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::state_checks;
+use super::{state_checks, Shared};
 use crate::dag::{Graph, NodeId};
-use crate::emit::{literal, static_field, straight_line, straight_line_staged};
+use crate::emit::{literal, op_count, static_field};
 use crate::model::Model;
 use crate::stage::{stage_bodies, Level, Staged};
 
@@ -84,7 +84,7 @@ pub fn law(
     // costs one more emission of the law at compile time. The cost is `control`'s first (the law
     // a regulation loop runs), then all roots: staged with `track`, the shared sums differ.
     let ops = |staged: &Staged| {
-        let of = |roots: &[NodeId]| straight_line_staged(&staged.graph, model, roots, staged.base).2;
+        let of = |roots: &[NodeId]| op_count(&staged.graph, model, roots, Some(staged.base));
         (of(&staged.roots[..=singular.len()]), of(&staged.roots))
     };
     let mut staged = stage_bodies(g, model, &bodies, Level::Collect);
@@ -98,7 +98,7 @@ pub fn law(
     // law(): the precomputed values, and whether every one is finite and no divisor vanished.
     let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
     law_roots.extend(&staged.denominators);
-    let (statements, values, _) = straight_line(&staged.graph, model, &law_roots);
+    let crate::emit::Body { statements, values } = crate::emit::body(&staged.graph, model, &law_roots, None);
     let (field_values, denominators) = values.split_at(fields.len());
     let zero = literal(model.scalar, 0.0);
     let regular = field_values
@@ -126,11 +126,16 @@ pub fn law(
         }
     };
 
-    let (control_body, try_control_body, control_ops) = per_call(&staged, model, 0, singular);
+    let params = quote!(x: &[#s; #n]);
+    let (control_method, control_body, try_control_body, control_ops) =
+        per_call(&staged, model, 0, singular, "__pi_control", params, quote!(x));
     let track = track.map(|track| {
         let offset = singular.len() + 1;
-        let (body, try_body, ops) = per_call(&staged, model, offset, &track.singular);
-        (Literal::usize_unsuffixed(track.values), body, try_body, ops)
+        let k = Literal::usize_unsuffixed(track.values);
+        let params = quote!(x: &[#s; #n], r: &[#s; #k]);
+        let (method, body, try_body, ops) =
+            per_call(&staged, model, offset, &track.singular, "__pi_track", params, quote!(x, r));
+        (k, body, try_body, ops, method)
     });
     let track_ops = track.as_ref().map(|t| t.3);
 
@@ -141,7 +146,7 @@ pub fn law(
     );
     // The runtime traits at the system's scalar (`Controller<N, f32>` for `scalar = f32`), as the
     // plant implements them.
-    let tracker = track.as_ref().map(|(k, _, _, _)| {
+    let tracker = track.as_ref().map(|(k, _, _, _, _)| {
         quote! {
             #[automatically_derived]
             impl ::pi_runtime::Tracker<#n, #k, #s> for #law_name {
@@ -162,8 +167,10 @@ pub fn law(
         }
         #tracker
     };
-    let track_methods = track.map(|(k, track_body, try_track_body, _)| {
+    let track_methods = track.map(|(k, track_body, try_track_body, _, method)| {
         quote! {
+            #method
+
             /// The tracking law u(x, r), as the plant's `track`, over the same precomputed values
             /// (the reference values `r` are per-call inputs).
             #[inline]
@@ -190,6 +197,8 @@ pub fn law(
             /// The number of states n.
             pub const STATE_DIM: usize = #n;
 
+            #control_method
+
             /// The control law u(x), as the plant's `control`, over the precomputed values.
             #[inline]
             pub fn control(&self, x: &[#s; #n]) -> #s #control_body
@@ -208,24 +217,29 @@ pub fn law(
     Law { method, items, control_ops, track_ops }
 }
 
-/// The bodies of the per-call law at `staged.roots[offset..]` (its `singular` values, then u),
-/// unchecked and checked as the plant's `try_control`/`try_track`, and the unchecked op count.
+/// The per-call law at `staged.roots[offset..]` (its `singular` values, then u): the private
+/// method `name(params)` computing them, the bodies calling it unchecked and checked as the
+/// plant's `try_control`/`try_track`, and the unchecked op count.
 fn per_call(
     staged: &Staged,
     model: &Model,
     offset: usize,
     singular: &[(NodeId, Singular)],
-) -> (TokenStream, TokenStream, usize) {
-    let u_root = staged.roots[offset + singular.len()];
-    let (statements, values, ops) = straight_line_staged(&staged.graph, model, &[u_root], staged.base);
-    let u = &values[0];
-    let body = quote!({ #(#statements)* #u });
+    name: &str,
+    params: TokenStream,
+    args: TokenStream,
+) -> (TokenStream, TokenStream, TokenStream, usize) {
+    let roots = &staged.roots[offset..=offset + singular.len()];
+    let u_root = roots[singular.len()];
+    let ops = op_count(&staged.graph, model, &[u_root], Some(staged.base));
+    let shared = Shared::new(name, roots.iter().copied());
+    let method = shared.method(&staged.graph, model, params, Some(staged.base));
+    let call = shared.call(args);
+    let u = shared.get(u_root);
+    let body = quote!({ #call #u });
 
     // The same checks, in the same order, as the plant's.
-    let roots = &staged.roots[offset..=offset + singular.len()];
-    let (statements, values, _) = straight_line_staged(&staged.graph, model, roots, staged.base);
-    let (checked, u) = values.split_at(singular.len());
-    let u = &u[0];
+    let checked: Vec<TokenStream> = roots[..singular.len()].iter().map(|&r| shared.get(r)).collect();
     let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
         let error = match kind {
             Singular::Coupling(m) => {
@@ -248,7 +262,7 @@ fn per_call(
             return ::core::result::Result::Err(error);
         }
         #state_checks
-        #(#statements)*
+        #call
         #(#checks)*
         // A parameter-only divisor that vanished makes the unstaged law non-finite even where
         // staging cancelled the division.
@@ -259,5 +273,5 @@ fn per_call(
             ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
         }
     }};
-    (body, try_body, ops)
+    (method, body, try_body, ops)
 }

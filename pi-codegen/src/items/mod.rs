@@ -45,6 +45,66 @@ pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
     quote!({ #(#statements)* #value })
 }
 
+/// Several values of one law computed in one straight line by a private method, which every
+/// generated method needing some of them calls: each shared node is emitted once, however many
+/// methods use it. The method is `#[inline(always)]`, so each caller keeps only the part it uses
+/// (the rest is dead code after inlining): `control` computes only what `control` needs.
+pub struct Shared {
+    name: Ident,
+    roots: Vec<NodeId>,
+}
+
+impl Shared {
+    /// The method `name` computing `roots` (duplicates computed once).
+    pub fn new(name: &str, roots: impl IntoIterator<Item = NodeId>) -> Shared {
+        let mut distinct: Vec<NodeId> = Vec::new();
+        for r in roots {
+            if !distinct.contains(&r) {
+                distinct.push(r);
+            }
+        }
+        Shared { name: quote::format_ident!("{}", name), roots: distinct }
+    }
+
+    /// `fn name(&self, params) -> [S; K]` with the body; fields from `statics_base` up when
+    /// the values belong to a staged law (`crate::stage`).
+    pub fn method(&self, g: &Graph, model: &Model, params: TokenStream, statics_base: Option<u32>) -> TokenStream {
+        let crate::emit::Body { statements, values } = crate::emit::body(g, model, &self.roots, statics_base);
+        let (name, s, k) = (&self.name, model.scalar.ty(), Literal::usize_unsuffixed(self.roots.len()));
+        quote! {
+            #[inline(always)]
+            fn #name(&self, #params) -> [#s; #k] {
+                #(#statements)*
+                [#(#values),*]
+            }
+        }
+    }
+
+    /// `let [v0, v1, …] = self.name(args);`, which binds every value for [`Self::get`].
+    pub fn call(&self, args: TokenStream) -> TokenStream {
+        let name = &self.name;
+        let locals = (0..self.roots.len()).map(|k| quote::format_ident!("v{}", k));
+        quote!(let [#(#locals),*] = self.#name(#args);)
+    }
+
+    /// The local holding `node` after [`Self::call`] (every node a method asks for is one of
+    /// the roots; the tests compare each method with the DAG, so a missing one would show).
+    pub fn get(&self, node: NodeId) -> TokenStream {
+        match self.roots.iter().position(|&r| r == node) {
+            Some(k) => {
+                let local = quote::format_ident!("v{}", k);
+                quote!(#local)
+            }
+            None => quote!(::core::f64::NAN),
+        }
+    }
+
+    /// The locals of `nodes`, in order.
+    pub fn get_all(&self, nodes: &[NodeId]) -> Vec<TokenStream> {
+        nodes.iter().map(|&n| self.get(n)).collect()
+    }
+}
+
 /// `dynamics` of an input-affine design: its doc (every equation as written) and body.
 pub fn affine_dynamics(g: &Graph, model: &Model, omega: &[NodeId]) -> (String, TokenStream) {
     let (stmts, values, _) = straight_line(g, model, omega);

@@ -8,8 +8,8 @@ use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
 use crate::items::law::{law, Singular, TrackLaw};
-use crate::emit::{literal, straight_line};
-use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Track, Tracked};
+use crate::emit::{literal, op_count, straight_line};
+use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Shared, Track, Tracked};
 use crate::model::Model;
 use crate::derivation::write;
 use crate::pretty::{doc_line, formula};
@@ -45,9 +45,23 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     }
     dynamics_doc.push_str(&format!("- `λ = {}`\n", formula(g, symbols, sf.lambda)));
 
+    // One private method computes every state-dependent value of the regulation law; the
+    // methods below project it.
+    let mut roots: Vec<NodeId> = sf.theta.clone();
+    roots.push(sf.lambda);
+    roots.extend(&t1.virtual_controls);
+    roots.extend(&t1.zeta);
+    roots.extend(&t1.diagonal);
+    roots.push(t1.storage);
+    roots.push(t1.control);
+    let shared = Shared::new("__pi_regulation", roots);
+    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let call = shared.call(quote!(x));
+
     // control
-    let (stmts, values, control_ops) = straight_line(g, model, &[t1.control]);
-    let control_body = body(&stmts, values[0].clone());
+    let control_ops = op_count(g, model, &[t1.control], None);
+    let u = shared.get(t1.control);
+    let control_body = quote!({ #call #u });
     let mut control_doc = format!(
         "Theorem 1's control law (P&I on a strict-feedback system), derived symbolically at compile time:\n\n\
          `u(x) = −(γ_n + b_n)/λ`, where `b_m = (α_m/2)·(x_m − φ_{{m−1}}) − φ_{{m−1}}'` (φ_0 = 0, φ' the time \
@@ -67,11 +81,11 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         ));
     }
 
-    let try_control_body = checked(g, model, sf, &gain_checks, t1.control);
+    let try_control_body = checked(model, sf, &gain_checks, &shared, quote!(x), t1.control);
 
     // virtual controls, zeta, storage
-    let (stmts, values, _) = straight_line(g, model, &t1.virtual_controls);
-    let virtual_body = body(&stmts, quote!([#(#values),*]));
+    let values = shared.get_all(&t1.virtual_controls);
+    let virtual_body = quote!({ #call [#(#values),*] });
     let mut virtual_doc = String::from(
         "The virtual control laws `[φ_0 = 0, φ_1(x), …, φ_{n−1}(x)]` of Theorem 1: φ_m is the value \
          x_{m+1} is steered to, and `Ψ_m = x_{m+1} − φ_m(x) = 0` is the implicit manifold of step m.\n\n",
@@ -79,32 +93,30 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     for (m, &phi) in t1.virtual_controls.iter().enumerate().skip(1) {
         virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
-    let (stmts, values, _) = straight_line(g, model, &t1.zeta);
-    let zeta_body = body(&stmts, quote!([#(#values),*]));
-    let (stmts, values, _) = straight_line(g, model, &[t1.storage]);
-    let storage_body = body(&stmts, values[0].clone());
+    let values = shared.get_all(&t1.zeta);
+    let zeta_body = quote!({ #call [#(#values),*] });
+    let storage = shared.get(t1.storage);
+    let storage_body = quote!({ #call #storage });
 
     // equilibrium by forward substitution, x*_1 = 0, x*_{m+1} = φ_m(x*), done in the DAG.
-    let (stmts, values, _) = straight_line(g, model, &t1.equilibrium);
-    let equilibrium_body = body(&stmts, quote!([#(#values),*]));
+    let equilibrium = crate::emit::body(g, model, &t1.equilibrium, None);
+    let (stmts, values) = (&equilibrium.statements, &equilibrium.values);
+    let equilibrium_body = quote!({ #(#stmts)* [#(#values),*] });
     let zero = literal(model.scalar, 0.0);
 
     // A(x): diagonal −α_m/2, superdiagonal ϑ_m(x).
-    let mut roots = t1.diagonal.clone();
-    roots.extend(&sf.theta);
-    let (stmts, values, _) = straight_line(g, model, &roots);
-    let diagonal = (0..n).map(|m| {
-        let v = &values[m];
+    let diagonal = t1.diagonal.iter().enumerate().map(|(m, &d)| {
+        let v = shared.get(d);
         let m = Literal::usize_unsuffixed(m);
         quote!(a[#m][#m] = #v;)
     });
-    let superdiagonal = (0..n.saturating_sub(1)).map(|m| {
-        let v = &values[n + m];
+    let superdiagonal = sf.theta.iter().enumerate().map(|(m, &theta)| {
+        let v = shared.get(theta);
         let (r, c) = (Literal::usize_unsuffixed(m), Literal::usize_unsuffixed(m + 1));
         quote!(a[#r][#c] = #v;)
     });
     let zeta_matrix_body = quote!({
-        #(#stmts)*
+        #call
         let mut a: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
         #(#diagonal)*
         #(#superdiagonal)*
@@ -127,6 +139,8 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let derivation = write(g, symbols, &super::steps::steps(model, &gains, sf, laws));
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law };
     let methods = quote! {
+        #shared_method
+
         #[doc = #virtual_doc]
         #[inline]
         pub fn virtual_controls(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #virtual_body
@@ -171,22 +185,19 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
 }
 
 /// The body of `try_control` (or `try_track`, for the tracking law `u`): the gains, then the
-/// law plus its singular values, checked.
+/// law plus its singular values from the shared method, checked.
 fn checked(
-    g: &Graph,
     model: &Model,
     sf: &StrictFeedback,
     gain_checks: &proc_macro2::TokenStream,
+    shared: &Shared,
+    args: proc_macro2::TokenStream,
     u: NodeId,
 ) -> proc_macro2::TokenStream {
-    let mut roots: Vec<NodeId> = sf.theta.clone();
-    roots.push(sf.lambda);
-    roots.push(u);
-    // All values first, then the checks: one straight line (so long bodies can be cut into
-    // blocks), and on a singular state the law's value is simply not used.
-    let (statements, values, _) = straight_line(g, model, &roots);
-    let (thetas, rest) = values.split_at(sf.theta.len());
-    let (lambda, u) = (&rest[0], &rest[1]);
+    // All values first, then the checks: on a singular state the law's value is simply not used.
+    let call = shared.call(args);
+    let thetas = shared.get_all(&sf.theta);
+    let (lambda, u) = (shared.get(sf.lambda), shared.get(u));
     let checks = thetas.iter().enumerate().map(|(m, v)| {
         let equation = Literal::usize_unsuffixed(m + 1);
         quote! {
@@ -203,7 +214,7 @@ fn checked(
         }
         #gain_checks
         #state_checks
-        #(#statements)*
+        #call
         #(#checks)*
         if !is_regular(#lambda as f64) {
             return ::core::result::Result::Err(::pi_runtime::ControlError::SingularInputGain { value: #lambda as f64 });
@@ -233,8 +244,17 @@ fn tracking_items(
     let k_lit = Literal::usize_unsuffixed(values);
     let r_name = model.reference.as_ref().map(|r| r.name.to_string()).unwrap_or_default();
 
-    let (stmts, roots, track_ops) = straight_line(g, model, &[tracking.control]);
-    let track_body = body(&stmts, roots[0].clone());
+    let mut roots: Vec<NodeId> = sf.theta.clone();
+    roots.push(sf.lambda);
+    roots.extend(&tracking.virtual_controls);
+    roots.extend(&tracking.zeta);
+    roots.push(tracking.control);
+    let shared = Shared::new("__pi_tracking", roots);
+    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
+    let call = shared.call(quote!(x, r));
+    let track_ops = op_count(g, model, &[tracking.control], None);
+    let u = shared.get(tracking.control);
+    let track_body = quote!({ #call #u });
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
     let track_doc = format!(
         "Theorem 1's tracking law (docs/method.md §4): x_1 follows the reference `{r_name}`. Derived symbolically at \
@@ -249,10 +269,10 @@ fn tracking_items(
         formula(g, symbols, tracking.control),
         primes.join(", ")
     );
-    let try_track_body = checked(g, model, sf, gain_checks, tracking.control);
+    let try_track_body = checked(model, sf, gain_checks, &shared, quote!(x, r), tracking.control);
 
-    let (stmts, roots, _) = straight_line(g, model, &tracking.virtual_controls);
-    let virtual_body = body(&stmts, quote!([#(#roots),*]));
+    let phis = shared.get_all(&tracking.virtual_controls);
+    let virtual_body = quote!({ #call [#(#phis),*] });
     let mut virtual_doc = format!(
         "The tracking virtual controls `[φ_0 = {r_name}, φ_1(x, r), …, φ_{{n−1}}(x, r)]`: φ_m is the value \
          x_{{m+1}} is steered to while x_1 follows `{r_name}`.\n\n"
@@ -260,17 +280,19 @@ fn tracking_items(
     for (m, &phi) in tracking.virtual_controls.iter().enumerate().skip(1) {
         virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
-    let (stmts, roots, _) = straight_line(g, model, &tracking.zeta);
-    let zeta_body = body(&stmts, quote!([#(#roots),*]));
+    let zetas = shared.get_all(&tracking.zeta);
+    let zeta_body = quote!({ #call [#(#zetas),*] });
 
     // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the DAG.
-    let (stmts, roots, _) = straight_line(g, model, &tracking.equilibrium);
-    let reference_state_body = body(&stmts, quote!([#(#roots),*]));
+    let desired = crate::emit::body(g, model, &tracking.equilibrium, None);
+    let (stmts, xd) = (&desired.statements, &desired.values);
+    let reference_state_body = quote!({ #(#stmts)* [#(#xd),*] });
 
     let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
-    let (shared, tracker) = track_items(model, values, track);
+    let (common_tracking, tracker) = track_items(model, values, track);
     let methods = quote! {
-        #shared
+        #common_tracking
+        #shared_method
 
         #[doc = #virtual_doc]
         #[inline]
