@@ -115,12 +115,6 @@ pub fn affine_dynamics(g: &Graph, model: &Model, omega: &[NodeId]) -> (String, T
     (doc, body(&stmts, quote!([#(#values),*])))
 }
 
-/// The body computing one value, and its operation count.
-pub fn value_body(g: &Graph, model: &Model, root: NodeId) -> (TokenStream, usize) {
-    let (stmts, values, ops) = straight_line(g, model, &[root]);
-    (body(&stmts, values[0].clone()), ops)
-}
-
 /// `try_control`'s first step: an error for the first non-finite state component.
 pub fn state_checks(n: usize) -> TokenStream {
     let checks = (0..n).map(|i| {

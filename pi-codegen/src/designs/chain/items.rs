@@ -9,11 +9,9 @@ use super::law::{ChainLaw, ChainLaws};
 use crate::dag::Graph;
 use crate::derivation::write;
 use crate::designs::manifold::items::{manifold_system_impl, metric_body, try_control_body};
-use crate::emit::{literal, straight_line};
+use crate::emit::{literal, op_count};
 use crate::items::law::{law as staged_law, Singular, TrackLaw};
-use crate::items::{
-    affine_dynamics, assemble, body, gain_checks, track_items, value_body, Common, Emitted, Track, Tracked,
-};
+use crate::items::{affine_dynamics, assemble, gain_checks, track_items, Common, Emitted, Shared, Track, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -35,7 +33,17 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
 
     let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
-    let (control_body, control_ops) = value_body(g, model, law.control);
+    // One private method computes every state-dependent value of the law; the methods project it.
+    let mut roots = law.psi.clone();
+    roots.extend([law.lie_g, law.storage, law.control]);
+    roots.extend(&law.gradient);
+    roots.extend(&law.diagonal);
+    let shared = Shared::new("__pi_chain", roots);
+    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let call = shared.call(quote!(x));
+    let control_ops = op_count(g, model, &[law.control], None);
+    let u = shared.get(law.control);
+    let control_body = quote!({ #call #u });
     let chain_doc = chain_doc(g, model, law);
     let mut control_doc = format!(
         "Recursive P&I on the manifold Ψ_1(x) = 0 of relative degree R = {r} (docs/method.md §5), derived \
@@ -57,21 +65,23 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
             reference.name
         ));
     }
-    let try_control_body = try_control_body(g, model, &rate_checks, law.lie_g, law.control);
+    let try_control_body = try_control_body(model, &rate_checks, &shared, quote!(x), law.lie_g, law.control);
 
-    let (stmts, values, _) = straight_line(g, model, &law.psi);
-    let manifolds_body = body(&stmts, quote!([#(#values),*]));
-    let (stmts, values, _) = straight_line(g, model, &law.psi[..1]);
-    let manifold_body = body(&stmts, values[0].clone());
-    let (stmts, values, _) = straight_line(g, model, &law.psi[r - 1..]);
-    let output_body = body(&stmts, values[0].clone());
-    let (stmts, values, _) = straight_line(g, model, &law.gradient);
-    let gradient_body = body(&stmts, quote!([#(#values),*]));
-    let (storage_body, _) = value_body(g, model, law.storage);
+    let psi = shared.get_all(&law.psi);
+    let manifolds_body = quote!({ #call [#(#psi),*] });
+    let first = &psi[0];
+    let manifold_body = quote!({ #call #first });
+    let last = &psi[r - 1];
+    let output_body = quote!({ #call #last });
+    let gradient = shared.get_all(&law.gradient);
+    let gradient_body = quote!({ #call [#(#gradient),*] });
+    let storage = shared.get(law.storage);
+    let storage_body = quote!({ #call #storage });
     let metric_body = metric_body(model);
 
-    // A: diagonal −α_k/2, superdiagonal 1.
-    let (stmts, values, _) = straight_line(g, model, &law.diagonal);
+    // A: diagonal −α_k/2, superdiagonal 1 (constant: the diagonal alone, from the fields).
+    let diagonal = crate::emit::body(g, model, &law.diagonal, None);
+    let (stmts, values) = (diagonal.statements, diagonal.values);
     let zero = literal(model.scalar, 0.0);
     let one = literal(model.scalar, 1.0);
     let diagonal = values.iter().enumerate().map(|(k, v)| {
@@ -104,6 +114,8 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     let staged = staged_law(g, model, law.control, &[(law.lie_g, Singular::ManifoldGain)], &rate_checks, track);
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law: staged };
     let methods = quote! {
+        #shared_method
+
         /// R, the relative degree of Ψ_1: the number of manifolds in the chain.
         pub const RELATIVE_DEGREE: usize = #r_lit;
 
@@ -186,8 +198,14 @@ fn tracking_items(
     let k_lit = Literal::usize_unsuffixed(values);
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
 
-    let (stmts, roots, track_ops) = straight_line(g, model, &[law.control]);
-    let track_body = body(&stmts, roots[0].clone());
+    let mut roots = law.psi.clone();
+    roots.extend([law.lie_g, law.control]);
+    let shared = Shared::new("__pi_tracking", roots);
+    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
+    let call = shared.call(quote!(x, r));
+    let track_ops = op_count(g, model, &[law.control], None);
+    let u = shared.get(law.control);
+    let track_body = quote!({ #call #u });
     let chain_doc = chain_doc(g, model, law);
     let track_doc = format!(
         "The recursive P&I tracking law on Ψ_1(x, r) = 0 of relative degree R = {r} (docs/method.md §4, §5), \
@@ -204,15 +222,16 @@ fn tracking_items(
         show(law.control),
         primes.join(", ")
     );
-    let try_track_body = try_control_body(g, model, rate_checks, law.lie_g, law.control);
-    let (stmts, roots, _) = straight_line(g, model, &law.psi);
-    let manifolds_body = body(&stmts, quote!([#(#roots),*]));
+    let try_track_body = try_control_body(model, rate_checks, &shared, quote!(x, r), law.lie_g, law.control);
+    let psi = shared.get_all(&law.psi);
+    let manifolds_body = quote!({ #call [#(#psi),*] });
     let manifolds_doc = format!("The tracking chain `[Ψ_1(x, r), …, Ψ_{r}(x, r)]`; under `track`, Ψ' = AΨ:\n\n{chain_doc}");
 
     let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
-    let (shared, tracker) = track_items(model, values, track);
+    let (common_tracking, tracker) = track_items(model, values, track);
     let methods = quote! {
-        #shared
+        #common_tracking
+        #shared_method
 
         #[doc = #manifolds_doc]
         #[inline]

@@ -7,8 +7,8 @@ use quote::quote;
 use super::law::DampingLaw;
 use crate::dag::Graph;
 use crate::derivation::write;
-use crate::emit::straight_line;
-use crate::items::{affine_dynamics, assemble, state_checks, value_body, Common, Emitted};
+use crate::emit::op_count;
+use crate::items::{affine_dynamics, assemble, state_checks, Common, Emitted, Shared};
 use crate::model::Model;
 use crate::pretty::formula;
 
@@ -23,7 +23,13 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
 
     let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
-    let (control_body, control_ops) = value_body(g, model, law.control);
+    // One private method computes every state-dependent value of the law; the methods project it.
+    let shared = Shared::new("__pi_damping", [law.storage, law.storage_rate, law.control]);
+    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let call = shared.call(quote!(x));
+    let control_ops = op_count(g, model, &[law.control], None);
+    let u = shared.get(law.control);
+    let control_body = quote!({ #call #u });
     let control_doc = format!(
         "The damping (forwarding) law u = u0 − L_gS (docs/method.md §6), derived symbolically at compile time:\n\n\
          - `S = {}`\n- `u0 = {}`\n- `L_fS = {}`\n- `L_gS = {}`\n- `u = {}`\n\n\
@@ -36,12 +42,10 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
         show(law.lie_g),
         show(law.control)
     );
-    let (statements, values, _) = straight_line(g, model, &[law.control]);
-    let u = &values[0];
     let checks = state_checks(n);
     let try_control_body = quote! {{
         #checks
-        #(#statements)*
+        #call
         if #u.is_finite() {
             ::core::result::Result::Ok(#u)
         } else {
@@ -49,8 +53,10 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
         }
     }};
 
-    let (storage_body, _) = value_body(g, model, law.storage);
-    let (rate_body, _) = value_body(g, model, law.storage_rate);
+    let storage = shared.get(law.storage);
+    let storage_body = quote!({ #call #storage });
+    let rate = shared.get(law.storage_rate);
+    let rate_body = quote!({ #call #rate });
     let storage_doc = format!("The storage function `S(x) = {}`.", show(law.storage));
     let rate_doc = format!(
         "S' along the closed loop, `L_fS + L_gS·u0 − (L_gS)² = {}`: S decreases where this is negative.",
@@ -61,6 +67,8 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
     let staged = crate::items::law::law(g, model, law.control, &[], &quote::quote!(), None);
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law: staged };
     let methods = quote! {
+        #shared_method
+
         #[doc = #storage_doc]
         #[inline]
         pub fn storage(&self, x: &[#s; #n_lit]) -> #s #storage_body

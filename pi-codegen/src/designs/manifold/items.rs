@@ -8,10 +8,8 @@ use syn::Ident;
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
 use crate::items::law::{law as staged_law, Singular, TrackLaw};
-use crate::emit::{literal, straight_line};
-use crate::items::{
-    affine_dynamics, assemble, body, gain_checks, state_checks, track_items, value_body, Common, Emitted, Track, Tracked,
-};
+use crate::emit::{literal, op_count};
+use crate::items::{affine_dynamics, assemble, gain_checks, state_checks, track_items, Common, Emitted, Shared, Track, Tracked};
 use crate::model::Model;
 use crate::derivation::write;
 use crate::pretty::{doc_line, formula};
@@ -32,7 +30,15 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 
     let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
-    let (control_body, control_ops) = value_body(g, model, law.control);
+    // One private method computes every state-dependent value of the law; the methods project it.
+    let mut roots = vec![law.phi, law.lie_g, law.storage, law.control];
+    roots.extend(&law.gradient);
+    let shared = Shared::new("__pi_manifold", roots);
+    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let call = shared.call(quote!(x));
+    let control_ops = op_count(g, model, &[law.control], None);
+    let u = shared.get(law.control);
+    let control_body = quote!({ #call #u });
     let mut control_doc = format!(
         "The P&I control law on the manifold Φ(x) = 0 (docs/method.md §2), derived symbolically at compile time:\n\n\
          - {}\n- {}\n- {}\n- `u = −(L_fΦ + (α/2)·Φ)/L_gΦ`; written out, {}\n\n\
@@ -54,12 +60,14 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
         ));
     }
 
-    let try_control_body = try_control_body(g, model, &rate_check, law.lie_g, law.control);
+    let try_control_body = try_control_body(model, &rate_check, &shared, quote!(x), law.lie_g, law.control);
 
-    let (manifold_body, _) = value_body(g, model, law.phi);
-    let (stmts, values, _) = straight_line(g, model, &law.gradient);
-    let gradient_body = body(&stmts, quote!([#(#values),*]));
-    let (storage_body, _) = value_body(g, model, law.storage);
+    let phi = shared.get(law.phi);
+    let manifold_body = quote!({ #call #phi });
+    let gradient = shared.get_all(&law.gradient);
+    let gradient_body = quote!({ #call [#(#gradient),*] });
+    let storage = shared.get(law.storage);
+    let storage_body = quote!({ #call #storage });
     let metric_body = metric_body(model);
     let manifold_doc = format!("The implicit manifold function `Φ(x) = {}`.", show(law.phi));
 
@@ -75,6 +83,8 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let staged = staged_law(g, model, law.control, &[(law.lie_g, Singular::ManifoldGain)], &rate_check, track);
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law: staged };
     let methods = quote! {
+        #shared_method
+
         #[doc = #manifold_doc]
         #[inline]
         pub fn manifold(&self, x: &[#s; #n_lit]) -> #s #manifold_body
@@ -107,22 +117,24 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
 }
 
 /// The body of `try_control` (or `try_track`, for a tracking law) of a manifold law
-/// `u = …/L_gΦ`: an error for a rate not > 0 (`rate_checks`, from `gain_checks`), for a
-/// non-finite state, for |L_gΦ| below the tolerance, or for a non-finite result.
+/// `u = …/L_gΦ`, from the values of `shared` (called with `args`): an error for a rate not > 0
+/// (`rate_checks`, from `gain_checks`), for a non-finite state, for |L_gΦ| below the tolerance,
+/// or for a non-finite result.
 pub(in crate::designs) fn try_control_body(
-    g: &Graph,
     model: &Model,
     rate_checks: &TokenStream,
+    shared: &Shared,
+    args: TokenStream,
     lie_g: NodeId,
     control: NodeId,
 ) -> TokenStream {
-    let (statements, values, _) = straight_line(g, model, &[lie_g, control]);
-    let (lie_g, u) = (&values[0], &values[1]);
+    let call = shared.call(args);
+    let (lie_g, u) = (shared.get(lie_g), shared.get(control));
     let checks = state_checks(model.n());
     quote! {{
         #rate_checks
         #checks
-        #(#statements)*
+        #call
         let lie_g = #lie_g as f64;
         if !(lie_g >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || lie_g <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
             return ::core::result::Result::Err(::pi_runtime::ControlError::SingularManifoldGain { value: lie_g });
@@ -192,8 +204,12 @@ fn tracking_items(
     let k_lit = Literal::usize_unsuffixed(values);
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
 
-    let (stmts, roots, track_ops) = straight_line(g, model, &[law.control]);
-    let track_body = body(&stmts, roots[0].clone());
+    let shared = Shared::new("__pi_tracking", [law.phi, law.lie_g, law.control]);
+    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
+    let call = shared.call(quote!(x, r));
+    let track_ops = op_count(g, model, &[law.control], None);
+    let u = shared.get(law.control);
+    let track_body = quote!({ #call #u });
     let track_doc = format!(
         "The P&I tracking law on the manifold Φ(x, r) = 0 (docs/method.md §4), derived symbolically at compile time:\n\n\
          - `Φ = {}`\n- `L_fΦ = {}`\n- `∂_tΦ = Σ_k (∂Φ/∂r_k)·r_(k+1) = {}`\n- `L_gΦ = {}`\n\
@@ -209,18 +225,19 @@ fn tracking_items(
         show(law.control),
         primes.join(", ")
     );
-    let try_track_body = try_control_body(g, model, rate_check, law.lie_g, law.control);
-    let (stmts, roots, _) = straight_line(g, model, &[law.phi]);
-    let manifold_body = body(&stmts, roots[0].clone());
+    let try_track_body = try_control_body(model, rate_check, &shared, quote!(x, r), law.lie_g, law.control);
+    let phi = shared.get(law.phi);
+    let manifold_body = quote!({ #call #phi });
     let manifold_doc = format!(
         "The tracking manifold function `Φ(x, r) = {}`; under `track`, Φ' = −(α/2)Φ.",
         show(law.phi)
     );
 
     let track = Track { track_doc, track_body, try_track_doc: TRY_TRACK_DOC, try_track_body };
-    let (shared, tracker) = track_items(model, values, track);
+    let (common_tracking, tracker) = track_items(model, values, track);
     let methods = quote! {
-        #shared
+        #common_tracking
+        #shared_method
 
         #[doc = #manifold_doc]
         #[inline]
