@@ -179,6 +179,19 @@ fn ten_state_tokens() -> (proc_macro2::TokenStream, proc_macro2::TokenStream) {
     panic!("no #[pi_system] struct in ten_state.rs")
 }
 
+/// CPU time (user + system) this thread has run, from /proc/thread-self/stat (Linux, in clock
+/// ticks of 10 ms), so a timing is not inflated by other jobs on a shared machine. `None` where
+/// the file is missing.
+fn thread_cpu() -> Option<Duration> {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    // The fields after the command name (which is in parentheses and may hold spaces).
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // utime and stime are fields 14 and 15 of the line, 12 and 13 after the name.
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    Some(Duration::from_millis(ticks * 10))
+}
+
 /// `let`s anywhere in `ts`.
 fn count_lets(ts: &proc_macro2::TokenStream) -> usize {
     use proc_macro2::TokenTree;
@@ -255,29 +268,35 @@ fn functions(ts: &proc_macro2::TokenStream, owner: &str, out: &mut Vec<(String, 
 /// `--expansion`: the 10-state system (benches/fixtures/ten_state.rs) and chain-12.
 fn expansion(write: Option<String>, sources: Option<String>, dump: Option<String>, detail: bool) {
     let cases = [("ten-state", ten_state_tokens()), ("chain-12", pi_codegen::chain_family(12))];
-    let mut tsv = String::from("system\tbytes\tcode_bytes\tlets\texpand_min_ms\texpand_median_ms\treps\tcontrol_ops\tstaged_ops\ttrack_ops\tstaged_track_ops\tderivation_lines\n");
-    println!("{:<10} {:>10} {:>10} {:>8} {:>14} {:>14} {:>5}", "system", "bytes", "code bytes", "lets", "expand min ms", "expand med ms", "reps");
+    let mut tsv = String::from("system\tbytes\tcode_bytes\tlets\texpand_min_ms\texpand_median_ms\texpand_cpu_ms\treps\tcontrol_ops\tstaged_ops\ttrack_ops\tstaged_track_ops\tderivation_lines\n");
+    println!("{:<10} {:>10} {:>10} {:>8} {:>14} {:>14} {:>14} {:>5}", "system", "bytes", "code bytes", "lets", "expand min ms", "expand med ms", "expand CPU ms", "reps");
     for (name, (attr, item)) in cases {
         let mut times = Vec::new();
+        let mut cpu = Vec::new();
         let start = Instant::now();
         let mut out = None;
         while times.len() < 3 || (times.len() < 11 && start.elapsed() < Duration::from_secs(20)) {
-            let t = Instant::now();
+            let (t, c) = (Instant::now(), thread_cpu());
             let ts = pi_codegen::expand(attr.clone(), item.clone());
             times.push(t.elapsed());
+            if let (Some(c0), Some(c1)) = (c, thread_cpu()) {
+                cpu.push(c1 - c0);
+            }
             out.get_or_insert(ts);
         }
         times.sort();
+        // Per expansion: the total over the runs (ticks are coarse), divided by their number.
+        let cpu_mean = if cpu.is_empty() { f64::NAN } else { ms(cpu.iter().sum::<Duration>()) / cpu.len() as f64 };
         let ts = out.unwrap();
         let text = ts.to_string();
         assert!(!text.contains("compile_error"), "{name}: expand reported an error");
         let lets = count_lets(&ts);
         let (min, median) = (ms(times[0]), ms(times[times.len() / 2]));
-        println!("{name:<10} {:>10} {:>10} {lets:>8} {min:>14.1} {median:>14.1} {:>5}", text.len(), text.len() - string_bytes(&ts), times.len());
+        println!("{name:<10} {:>10} {:>10} {lets:>8} {min:>14.1} {median:>14.1} {cpu_mean:>14.1} {:>5}", text.len(), text.len() - string_bytes(&ts), times.len());
         let d = pi_codegen::Derivation::from_tokens(attr.clone(), item.clone()).unwrap();
         let opt = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
         tsv += &format!(
-            "{name}\t{}\t{}\t{lets}\t{min:.2}\t{median:.2}\t{}\t{}\t{}\t{}\t{}\t{}\n",
+            "{name}\t{}\t{}\t{lets}\t{min:.2}\t{median:.2}\t{cpu_mean:.2}\t{}\t{}\t{}\t{}\t{}\t{}\n",
             text.len(),
             text.len() - string_bytes(&ts),
             times.len(),

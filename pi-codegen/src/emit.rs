@@ -63,7 +63,12 @@ impl<'a> Emitter<'a> {
     /// The statements to put before `tail`, the expressions returned by [`Self::value`] that the
     /// body goes on to use.
     fn finish(self, tail: &[TokenStream]) -> Vec<TokenStream> {
-        let statements = inline_single_uses(self.statements, tail);
+        // A staged law's per-call code keeps one `let` per value: written into their uses, its
+        // values are computed in another order, which measurably costs instructions there
+        // (+2.6 % on the 10-state system of benches/expansion.sh) while it saves some in the
+        // plant's laws.
+        let statements =
+            if self.statics_base.is_some() { self.statements } else { inline_single_uses(self.statements, tail) };
         chunked(statements, tail)
     }
 
@@ -482,81 +487,74 @@ const INLINE_TOKENS: usize = 24;
 
 /// The statements with every small binding used exactly once written, parenthesised, into the
 /// statement using it, so the body has fewer `let`s (each a local for rustc to check) and fewer
-/// tokens; the order of evaluation is unchanged. Names in `tail` stay bound: the caller may use
-/// a value more than once.
+/// tokens. Names in `tail` stay bound: the caller may use a value more than once.
 fn inline_single_uses(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) -> Vec<(Ident, TokenStream, bool)> {
-    let index = |name: &str| name.strip_prefix('t').and_then(|k| k.parse::<usize>().ok());
-    let size = statements.iter().filter_map(|(n, _, _)| index(&n.to_string())).max().map_or(0, |m| m + 1);
+    let size = statements.iter().filter_map(|(n, _, _)| binding_index(&n.to_string())).max().map_or(0, |m| m + 1);
+    // uses[k]: how often binding k is mentioned.
     let mut uses = vec![0usize; size];
-    let mut pinned = vec![false; size];
-    fn count(tokens: &TokenStream, uses: &mut [usize], index: &dyn Fn(&str) -> Option<usize>) {
-        for tree in tokens.clone() {
-            match tree {
-                TokenTree::Ident(i) => {
-                    if let Some(k) = index(&i.to_string()).filter(|&k| k < uses.len()) {
-                        uses[k] += 1;
-                    }
-                }
-                TokenTree::Group(g) => count(&g.stream(), uses, index),
-                _ => {}
-            }
-        }
-    }
     for (_, expr, _) in &statements {
-        count(expr, &mut uses, &index);
+        visit_bindings(expr, &mut |k| {
+            if let Some(u) = uses.get_mut(k) {
+                *u += 1;
+            }
+        });
     }
-    let mut in_tail = vec![0usize; size];
+    let mut pinned = vec![false; size];
     for t in tail {
-        count(t, &mut in_tail, &index);
+        visit_bindings(t, &mut |k| {
+            if let Some(p) = pinned.get_mut(k) {
+                *p = true;
+            }
+        });
     }
-    for (k, n) in in_tail.iter().enumerate() {
-        pinned[k] |= *n > 0;
+    /// A binding written into its use: its expression, nesting depth and token count.
+    struct Copy {
+        expr: TokenStream,
+        depth: usize,
+        tokens: usize,
     }
-    // name index → (expression, nesting depth) of a binding written into its use.
-    let mut copies: Vec<Option<(TokenStream, usize)>> = vec![None; size];
-    fn substitute(
-        tokens: TokenStream,
-        copies: &mut [Option<(TokenStream, usize)>],
-        index: &dyn Fn(&str) -> Option<usize>,
-        depth: &mut usize,
-    ) -> TokenStream {
+    let mut copies: Vec<Option<Copy>> = (0..size).map(|_| None).collect();
+    /// `tokens` with the copies substituted; the deepest copy used and the token count.
+    fn substitute(tokens: TokenStream, copies: &mut [Option<Copy>], depth: &mut usize, count: &mut usize) -> TokenStream {
         tokens
             .into_iter()
             .map(|tree| match tree {
-                TokenTree::Ident(i) => match index(&i.to_string()).and_then(|k| copies.get_mut(k)).and_then(Option::take) {
-                    Some((expr, d)) => {
-                        *depth = (*depth).max(d);
-                        TokenTree::Group(proc_macro2::Group::new(proc_macro2::Delimiter::Parenthesis, expr))
+                TokenTree::Ident(i) => {
+                    let copy = binding_index(&i.to_string()).and_then(|k| copies.get_mut(k)).and_then(Option::take);
+                    match copy {
+                        Some(c) => {
+                            *depth = (*depth).max(c.depth);
+                            *count += 1 + c.tokens;
+                            TokenTree::Group(proc_macro2::Group::new(proc_macro2::Delimiter::Parenthesis, c.expr))
+                        }
+                        None => {
+                            *count += 1;
+                            TokenTree::Ident(i)
+                        }
                     }
-                    None => TokenTree::Ident(i),
-                },
+                }
                 TokenTree::Group(g) => {
-                    let inner = substitute(g.stream(), copies, index, depth);
+                    *count += 1;
+                    let inner = substitute(g.stream(), copies, depth, count);
                     let mut group = proc_macro2::Group::new(g.delimiter(), inner);
                     group.set_span(g.span());
                     TokenTree::Group(group)
                 }
-                other => other,
+                other => {
+                    *count += 1;
+                    other
+                }
             })
             .collect()
     }
-    fn tokens(ts: &TokenStream) -> usize {
-        ts.clone()
-            .into_iter()
-            .map(|t| match t {
-                TokenTree::Group(g) => 1 + tokens(&g.stream()),
-                _ => 1,
-            })
-            .sum()
-    }
     let mut out = Vec::with_capacity(statements.len());
     for (name, expr, pair) in statements {
-        let mut depth = 0;
-        let expr = substitute(expr, &mut copies, &index, &mut depth);
-        let k = index(&name.to_string()).unwrap_or(usize::MAX);
+        let (mut depth, mut count) = (0, 0);
+        let expr = substitute(expr, &mut copies, &mut depth, &mut count);
+        let k = binding_index(&name.to_string()).unwrap_or(usize::MAX);
         let single = k < size && uses[k] == 1 && !pinned[k] && !pair;
-        if single && depth < INLINE_DEPTH && tokens(&expr) <= INLINE_TOKENS {
-            copies[k] = Some((expr, depth + 1));
+        if single && depth < INLINE_DEPTH && count <= INLINE_TOKENS {
+            copies[k] = Some(Copy { expr, depth: depth + 1, tokens: count });
         } else {
             out.push((name, expr, pair));
         }
@@ -573,21 +571,25 @@ fn chunked(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) ->
         return lets(&statements);
     }
     let chunks: Vec<&[Statement]> = statements.chunks(LETS_PER_BLOCK).collect();
-    // used_after[k]: names mentioned by chunks after k or by the tail.
-    let mut used_after: Vec<HashSet<String>> = vec![HashSet::new(); chunks.len()];
-    let mut seen: HashSet<String> = HashSet::new();
-    tail.iter().for_each(|t| collect_idents(t, &mut seen));
-    for k in (0..chunks.len()).rev() {
-        used_after[k] = seen.clone();
-        for (_, expr, _) in chunks[k] {
-            collect_idents(expr, &mut seen);
+    // last_use[k]: the last chunk that mentions binding `t<k>` (chunks.len() for the tail).
+    let size = statements.iter().filter_map(|(n, _, _)| binding_index(&n.to_string())).max().map_or(0, |m| m + 1);
+    let mut last_use = vec![0usize; size];
+    for (c, chunk) in chunks.iter().enumerate() {
+        for (_, expr, _) in chunk.iter() {
+            visit_bindings(expr, &mut |k| last_use[k] = last_use[k].max(c));
         }
+    }
+    for t in tail {
+        visit_bindings(t, &mut |k| last_use[k] = chunks.len());
     }
     chunks
         .iter()
-        .zip(&used_after)
-        .map(|(chunk, used)| {
-            let exports: Vec<&Statement> = chunk.iter().filter(|(n, _, _)| used.contains(&n.to_string())).collect();
+        .enumerate()
+        .map(|(c, chunk)| {
+            let exports: Vec<&Statement> = chunk
+                .iter()
+                .filter(|(n, _, _)| binding_index(&n.to_string()).is_some_and(|k| last_use[k] > c))
+                .collect();
             let body = lets(chunk);
             let names = exports.iter().map(|(n, _, _)| n);
             let names2 = names.clone();
@@ -596,14 +598,23 @@ fn chunked(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) ->
         .collect()
 }
 
-fn collect_idents(tokens: &TokenStream, out: &mut HashSet<String>) {
+/// k of a binding's name `t<k>`.
+fn binding_index(name: &str) -> Option<usize> {
+    name.strip_prefix('t').and_then(|k| k.parse().ok())
+}
+
+/// Calls `f(k)` for each mention of a binding `t<k>` (below the table's size) in `tokens`.
+fn visit_bindings(tokens: &TokenStream, f: &mut dyn FnMut(usize)) {
     for tree in tokens.clone() {
         match tree {
             TokenTree::Ident(i) => {
-                out.insert(i.to_string());
+                if let Some(k) = binding_index(&i.to_string()) {
+                    f(k);
+                }
             }
-            TokenTree::Group(g) => collect_idents(&g.stream(), out),
+            TokenTree::Group(g) => visit_bindings(&g.stream(), f),
             _ => {}
         }
     }
 }
+

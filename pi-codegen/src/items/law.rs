@@ -83,14 +83,14 @@ pub fn law(
     // `Level::Cancel` is skipped: it never beat both on the benchmark systems, and every level
     // costs one more emission of the law at compile time. The cost is `control`'s first (the law
     // a regulation loop runs), then all roots: staged with `track`, the shared sums differ.
-    let ops = |staged: &Staged| {
-        let of = |roots: &[NodeId]| op_count(&staged.graph, model, roots, Some(staged.base));
-        (of(&staged.roots[..=singular.len()]), of(&staged.roots))
-    };
+    let ops = |staged: &Staged, roots: &[NodeId]| op_count(&staged.graph, model, roots, Some(staged.base));
+    let control = |staged: &Staged| ops(staged, &staged.roots[..=singular.len()]);
     let mut staged = stage_bodies(g, model, &bodies, Level::Collect);
-    let least = ops(&staged);
     let split = stage_bodies(g, model, &bodies, Level::Split);
-    if ops(&split) < least {
+    let (collected, plain) = (control(&staged), control(&split));
+    // All roots are counted only to break a tie, and differ from control's only with `track`.
+    let tie = plain == collected && bodies.len() > 1 && ops(&split, &split.roots) < ops(&staged, &staged.roots);
+    if plain < collected || tie {
         staged = split;
     }
     let fields: Vec<Ident> = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
@@ -232,7 +232,7 @@ fn per_call(
     let roots = &staged.roots[offset..=offset + singular.len()];
     let u_root = roots[singular.len()];
     let ops = op_count(&staged.graph, model, &[u_root], Some(staged.base));
-    let shared = Shared::new(name, roots.iter().copied());
+    let shared = Shared::new(name, u_root, roots.iter().copied());
     let method = shared.method(&staged.graph, model, params, Some(staged.base));
     let call = shared.call(args);
     let u = shared.get(u_root);

@@ -55,10 +55,13 @@ pub struct Shared {
 }
 
 impl Shared {
-    /// The method `name` computing `roots` (duplicates computed once).
-    pub fn new(name: &str, roots: impl IntoIterator<Item = NodeId>) -> Shared {
-        let mut distinct: Vec<NodeId> = Vec::new();
-        for r in roots {
+    /// The method `name` computing the law `law` and the `others` (duplicates computed once).
+    /// The law is emitted first, so its code is laid out as when it is emitted alone (the
+    /// others are mostly its sub-expressions, and the order of a long straight line decides what
+    /// the register allocator has to spill).
+    pub fn new(name: &str, law: NodeId, others: impl IntoIterator<Item = NodeId>) -> Shared {
+        let mut distinct: Vec<NodeId> = vec![law];
+        for r in others {
             if !distinct.contains(&r) {
                 distinct.push(r);
             }

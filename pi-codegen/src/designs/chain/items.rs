@@ -38,7 +38,7 @@ pub fn chain(g: &Graph, model: &Model, rate: &Ident, laws: &ChainLaws) -> Emitte
     roots.extend([law.lie_g, law.storage, law.control]);
     roots.extend(&law.gradient);
     roots.extend(&law.diagonal);
-    let shared = Shared::new("__pi_chain", roots);
+    let shared = Shared::new("__pi_chain", law.control, roots);
     let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
     let call = shared.call(quote!(x));
     let control_ops = op_count(g, model, &[law.control], None);
@@ -200,7 +200,7 @@ fn tracking_items(
 
     let mut roots = law.psi.clone();
     roots.extend([law.lie_g, law.control]);
-    let shared = Shared::new("__pi_tracking", roots);
+    let shared = Shared::new("__pi_tracking", law.control, roots);
     let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
     let call = shared.call(quote!(x, r));
     let track_ops = op_count(g, model, &[law.control], None);

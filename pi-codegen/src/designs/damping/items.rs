@@ -24,7 +24,7 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
     let (dynamics_doc, dynamics_body) = affine_dynamics(g, model, &law.omega);
 
     // One private method computes every state-dependent value of the law; the methods project it.
-    let shared = Shared::new("__pi_damping", [law.storage, law.storage_rate, law.control]);
+    let shared = Shared::new("__pi_damping", law.control, [law.storage, law.storage_rate]);
     let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
     let call = shared.call(quote!(x));
     let control_ops = op_count(g, model, &[law.control], None);

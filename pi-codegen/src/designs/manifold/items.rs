@@ -33,7 +33,7 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     // One private method computes every state-dependent value of the law; the methods project it.
     let mut roots = vec![law.phi, law.lie_g, law.storage, law.control];
     roots.extend(&law.gradient);
-    let shared = Shared::new("__pi_manifold", roots);
+    let shared = Shared::new("__pi_manifold", law.control, roots);
     let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
     let call = shared.call(quote!(x));
     let control_ops = op_count(g, model, &[law.control], None);
@@ -204,7 +204,7 @@ fn tracking_items(
     let k_lit = Literal::usize_unsuffixed(values);
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
 
-    let shared = Shared::new("__pi_tracking", [law.phi, law.lie_g, law.control]);
+    let shared = Shared::new("__pi_tracking", law.control, [law.phi, law.lie_g]);
     let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
     let call = shared.call(quote!(x, r));
     let track_ops = op_count(g, model, &[law.control], None);

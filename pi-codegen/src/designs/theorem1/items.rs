@@ -54,7 +54,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     roots.extend(&t1.diagonal);
     roots.push(t1.storage);
     roots.push(t1.control);
-    let shared = Shared::new("__pi_regulation", roots);
+    let shared = Shared::new("__pi_regulation", t1.control, roots);
     let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
     let call = shared.call(quote!(x));
 
@@ -249,10 +249,11 @@ fn tracking_items(
     roots.extend(&tracking.virtual_controls);
     roots.extend(&tracking.zeta);
     roots.push(tracking.control);
-    let shared = Shared::new("__pi_tracking", roots);
+    let shared = Shared::new("__pi_tracking", tracking.control, roots);
     let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
     let call = shared.call(quote!(x, r));
     let track_ops = op_count(g, model, &[tracking.control], None);
+
     let u = shared.get(tracking.control);
     let track_body = quote!({ #call #u });
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
