@@ -27,7 +27,8 @@ struct Row {
     lets: usize,
 }
 
-/// (deepest nesting of delimited groups, number of `let` statements) in the emitted `control`.
+/// (deepest nesting of delimited groups, number of `let` statements) in the emitted straight
+/// line of `control`.
 fn control_shape(ts: &proc_macro2::TokenStream) -> (usize, usize) {
     use proc_macro2::TokenTree;
     fn depth(ts: &proc_macro2::TokenStream) -> usize {
@@ -43,12 +44,12 @@ fn control_shape(ts: &proc_macro2::TokenStream) -> (usize, usize) {
             _ => 0,
         }).sum()
     }
-    // find `fn control` and the body group that follows it
-    fn find(ts: &proc_macro2::TokenStream) -> Option<proc_macro2::TokenStream> {
+    // find `fn <name>` and the body group that follows it
+    fn find(ts: &proc_macro2::TokenStream, name: &str) -> Option<proc_macro2::TokenStream> {
         let toks: Vec<TokenTree> = ts.clone().into_iter().collect();
         for (i, t) in toks.iter().enumerate() {
             if let TokenTree::Ident(id) = t {
-                if id == "control" && i > 0 && matches!(&toks[i - 1], TokenTree::Ident(f) if f == "fn") {
+                if id == name && i > 0 && matches!(&toks[i - 1], TokenTree::Ident(f) if f == "fn") {
                     return toks[i + 1..].iter().find_map(|t| match t {
                         TokenTree::Group(g) if g.delimiter() == proc_macro2::Delimiter::Brace => Some(g.stream()),
                         _ => None,
@@ -56,14 +57,15 @@ fn control_shape(ts: &proc_macro2::TokenStream) -> (usize, usize) {
                 }
             }
             if let TokenTree::Group(g) = t {
-                if let Some(b) = find(&g.stream()) {
+                if let Some(b) = find(&g.stream(), name) {
                     return Some(b);
                 }
             }
         }
         None
     }
-    match find(ts) {
+    // `control`'s straight line is the regulation law's shared method, where there is one.
+    match find(ts, "__pi_regulation").or_else(|| find(ts, "control")) {
         Some(body) => (depth(&body), lets(&body)),
         None => (0, 0),
     }

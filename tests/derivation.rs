@@ -155,7 +155,8 @@ impl Reader<'_> {
             Some(c) if c.is_alphabetic() || c == '_' => {
                 let start = self.at;
                 while let Some(c) = self.chars.get(self.at) {
-                    if c.is_alphabetic() || c.is_ascii_digit() || *c == '_' || *c == '\'' {
+                    // Subscript digits: the intermediates w₁, w₂, …
+                    if c.is_alphabetic() || c.is_ascii_digit() || *c == '_' || *c == '\'' || ('₀'..='₉').contains(c) {
                         self.at += 1;
                     } else {
                         break;
@@ -183,6 +184,11 @@ impl Reader<'_> {
             other => Err(format!("unexpected {other:?} at {}", self.at)),
         }
     }
+}
+
+/// Whether `name` is an intermediate's: `w` and subscript digits.
+fn is_intermediate(name: &str) -> bool {
+    name.strip_prefix('w').is_some_and(|k| !k.is_empty() && k.chars().all(|c| ('₀'..='₉').contains(&c)))
 }
 
 fn evaluate(formula: &str, env: &HashMap<String, f64>) -> Result<f64, String> {
@@ -330,9 +336,9 @@ fn a_wrong_e2_text_fails_the_check() {
     assert_ne!(flipped, text);
     assert!(maglev_check(&flipped, &sys, x, 1.0).unwrap_err().contains("φ_1"));
     // A shared name whose definition is missing.
-    let w1 = text.lines().find(|l| l.trim_start().starts_with("w_1 = ")).expect("E2 shares w_1");
+    let w1 = text.lines().find(|l| l.trim_start().starts_with("w₁ = ")).expect("E2 shares w₁");
     let missing = text.replace(&format!("{w1}\n"), "");
-    assert!(maglev_check(&missing, &sys, x, 1.0).unwrap_err().contains("`w_1` is used before it is defined"));
+    assert!(maglev_check(&missing, &sys, x, 1.0).unwrap_err().contains("`w₁` is used before it is defined"));
     // The paper's closed form rejects a law with a wrong gain on b_3.
     let mut known = gains(&[2.0, 2.0, 3.0]);
     known.extend(named(&[("m_b", sys.m_b), ("g", sys.g), ("r_c", sys.r_c), ("c_c", sys.c_c), ("u", 0.0)]));
@@ -385,7 +391,7 @@ fn a_long_derivation_with_many_shared_names_evaluates_to_the_law() {
     let (attr, item) = pi_codegen::chain_family(n);
     let d = pi_codegen::Derivation::from_tokens(attr, item).unwrap();
     let text = d.derivation_text();
-    assert!(definitions(text).iter().filter(|(name, _)| name.starts_with("w_")).count() > 30, "{text}");
+    assert!(definitions(text).iter().filter(|(name, _)| is_intermediate(name)).count() > 30, "{text}");
     let alpha: Vec<f64> = (1..=n).map(|m| m as f64).collect();
     let mut rng = StdRng::seed_from_u64(3);
     for _ in 0..20 {
@@ -483,11 +489,11 @@ fn f32_systems_have_the_derivation_too() {
 /// Structural well-formedness: ASCII, balanced braces and `\left(`/`\right)` within each row,
 /// one `&` per row, `align*` blocks paired and not ending in `\\`, known commands only.
 fn latex_problems(latex: &str) -> Vec<String> {
-    const KNOWN: [&str; 46] = [
+    const KNOWN: [&str; 47] = [
         "frac", "cdot", "left", "right", "sin", "cos", "tan", "tanh", "sinh", "cosh", "arctan", "exp", "ln", "sqrt",
         "dot", "alpha", "gamma", "vartheta", "Psi", "theta", "lambda", "varphi", "Phi", "Omega", "nabla", "partial",
         "mathit", "mathrm", "texttt", "begin", "end", "quad", "dots", "infty", "beta", "mu", "omega", "psi", "delta",
-        "sigma", "tau", "kappa", "rho", "eta", "pi", "zeta",
+        "sigma", "tau", "kappa", "rho", "eta", "pi", "zeta", "mathsf",
     ];
     let mut problems = Vec::new();
     if let Some(c) = latex.chars().find(|c| !c.is_ascii()) {
@@ -748,4 +754,132 @@ fn tracking_texts_reproduce_track() {
     if let Some(result) = pdflatex("tracking", TrackingChain::derivation_latex()) {
         result.unwrap();
     }
+}
+
+// ---- names that cannot collide, sums without `+ −`, the summary of a long derivation ----
+
+/// A state `w1` and a parameter `w_1`: the intermediates' names must differ from both.
+#[pi_system(state = [w1, x2, x3], input = u, gains = alpha,
+    dynamics = [w_1 * w1.sin() + (2.0 + w1.cos()) * x2, w1 * x2.tanh() + (1.0 + x2 * x2) * x3, x3.sin() + u])]
+pub struct NamedLikeIntermediates {
+    pub w_1: f64,
+    pub alpha: [f64; 3],
+}
+
+#[test]
+fn intermediates_cannot_be_spelled_by_the_systems_names() {
+    let text = NamedLikeIntermediates::derivation();
+    let defs = definitions(text);
+    let intermediates: Vec<&String> = defs.iter().map(|(n, _)| n).filter(|n| is_intermediate(n)).collect();
+    assert!(!intermediates.is_empty(), "{text}");
+    for name in &intermediates {
+        // Not a Rust identifier, so no state, parameter or gain is named so.
+        assert!(syn::parse_str::<syn::Ident>(name).is_err(), "{name} parses as an identifier");
+    }
+    // And the text still reads back as the law, with the user's w1 and w_1 as values.
+    let sys = NamedLikeIntermediates { w_1: 0.7, alpha: [3.0, 5.0, 4.0] };
+    let mut rng = StdRng::seed_from_u64(29);
+    for _ in 0..20 {
+        let x: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let mut known = named(&[("w1", x[0]), ("x2", x[1]), ("x3", x[2]), ("w_1", sys.w_1), ("u", 0.0)]);
+        known.extend(gains(&sys.alpha));
+        let env = run(text, &known).unwrap();
+        compare(&env, &named(&[("u", sys.control(&x))])).unwrap();
+    }
+    // In LaTeX the intermediates are sans-serif, which no name of the system renders as.
+    let latex = NamedLikeIntermediates::derivation_latex();
+    assert!(latex.contains("\\mathsf{w}_{1} &= "), "{latex}");
+    assert!(latex_problems(latex).is_empty(), "{:?}", latex_problems(latex));
+    // The companion: a reader that took `w₁` for the state w1 would get another law.
+    let renamed = text.replace("w₁", "w1");
+    let x = [0.3, -0.2, 0.4];
+    let mut known = named(&[("w1", x[0]), ("x2", x[1]), ("x3", x[2]), ("w_1", sys.w_1), ("u", 0.0)]);
+    known.extend(gains(&sys.alpha));
+    let u = sys.control(&x);
+    let wrong = run(&renamed, &known).and_then(|env| compare(&env, &named(&[("u", u)])));
+    assert!(wrong.is_err(), "w₁ read as w1 went unnoticed");
+}
+
+mod ten_state {
+    include!("../benches/fixtures/ten_state.rs");
+}
+use ten_state::TenState;
+
+/// The top-level terms of a formula (split at ` + ` and ` − ` outside brackets).
+fn top_level_terms(formula: &str) -> Vec<String> {
+    let mut terms = vec![String::new()];
+    let mut depth = 0i32;
+    let chars: Vec<char> = formula.chars().collect();
+    let mut i = 0;
+    while i < chars.len() {
+        let c = chars[i];
+        depth += match c {
+            '(' => 1,
+            ')' => -1,
+            _ => 0,
+        };
+        if depth == 0 && c == ' ' && matches!(chars.get(i + 1), Some('+' | '−')) && chars.get(i + 2) == Some(&' ') {
+            terms.push(String::new());
+            i += 3;
+            continue;
+        }
+        terms.last_mut().unwrap().push(c);
+        i += 1;
+    }
+    terms
+}
+
+#[test]
+fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
+    let text = TenState::derivation();
+    let sys = TenState { k: 0.5, c: 0.3, alpha: [2.0, 3.0, 2.5, 4.0, 3.0, 2.0, 3.5, 2.0, 3.0, 4.0] };
+    // The summary: sizes, the parts by line, the shared intermediates.
+    let head: Vec<&str> = text.lines().take_while(|l| !l.is_empty()).collect();
+    assert!(head[0].starts_with("Summary: ") && head[0].contains("intermediates w₁…w"), "{}", head.join("\n"));
+    assert!(head[0].contains(" of them are shared") && head[0].contains("The most used: w"), "{}", head[0]);
+    let lines: Vec<&str> = text.lines().collect();
+    for part in head.iter().filter(|l| l.starts_with("- line ")) {
+        // Each part's line number points at its heading.
+        let number: usize = part["- line ".len()..].split(':').next().unwrap().parse().unwrap();
+        let title = part.split_once(": ").unwrap().1.rsplit_once(" (").unwrap().0;
+        assert!(lines[number - 1].starts_with(title), "{part}: line {number} is {:?}", lines[number - 1]);
+    }
+    assert!(head.len() >= 6, "a part per heading: {}", head.join("\n"));
+    // No `+ −`, and no term twice at the top level of a formula.
+    for (name, formula) in definitions(text) {
+        assert!(!formula.contains("+ −") && !formula.contains("− −"), "{name} = {formula}");
+        let terms = top_level_terms(&formula);
+        for (i, t) in terms.iter().enumerate() {
+            let t = t.trim_start_matches('−');
+            assert!(!terms[..i].iter().any(|u| u.trim_start_matches('−') == t), "{name} = {formula}: {t} twice");
+        }
+    }
+    // Read back, the 3,000-odd lines give the generated control and track.
+    let mut rng = StdRng::seed_from_u64(41);
+    for _ in 0..10 {
+        let x: [f64; 10] = std::array::from_fn(|_| rng.random_range(-0.5..0.5));
+        let r: [f64; 11] = std::array::from_fn(|_| rng.random_range(-0.5..0.5));
+        let mut known = states(&x);
+        known.extend(references(&r));
+        known.extend(named(&[("u", 0.0), ("k", sys.k), ("c", sys.c)]));
+        known.extend(gains(&sys.alpha));
+        let env = run(text, &known).unwrap();
+        compare(&env, &named(&[("u", sys.control(&x)), ("uʳ", sys.track(&x, &r))])).unwrap();
+    }
+    let latex = TenState::derivation_latex();
+    assert!(latex.starts_with("Summary: "), "{}", &latex[..200]);
+    assert!(latex_problems(latex).is_empty(), "{:?}", latex_problems(latex));
+    if let Some(result) = pdflatex("ten_state", latex) {
+        result.unwrap();
+    }
+}
+
+#[test]
+fn the_readability_checks_catch_a_repeated_term_and_a_plus_minus() {
+    // The companion: the checks above must see what they look for.
+    assert_eq!(top_level_terms("a·(b + c) − w₅ + w₅"), ["a·(b + c)", "w₅", "w₅"]);
+    let formula = "x1 + −x2";
+    assert!(formula.contains("+ −"));
+    let terms = top_level_terms("w₅ + x1 − w₅");
+    assert!(terms.iter().enumerate().any(|(i, t)| terms[..i].contains(t)));
 }

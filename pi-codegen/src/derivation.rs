@@ -22,6 +22,8 @@ const SHARED_MIN_OPS: usize = 3;
 const LONE_MAX_OPS: usize = 24;
 /// Text lines longer than this are wrapped before a `+` or `−` of their top-level sum.
 const WIDTH: usize = 100;
+/// A derivation of at least this many lines starts with a summary (`Writer::summary`).
+const SUMMARY_FROM_LINES: usize = 150;
 
 /// One entry of a design's derivation.
 #[derive(Clone, Debug)]
@@ -130,16 +132,15 @@ pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
         })
         .collect();
     let plan = Plan::new(g, &roots);
-    let prefix = shared_prefix(symbols, steps);
     let mut writer = Writer {
         g,
         symbols,
         plan,
-        prefix,
         text_names: Names::new(),
         latex_names: Names::new(),
         next: 1,
         lines: Vec::new(),
+        intermediates: Vec::new(),
     };
     for step in steps {
         match step {
@@ -169,7 +170,11 @@ pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
             }
         }
     }
-    layout(&writer.lines)
+    let body = layout(&writer.lines);
+    match writer.summary(&body) {
+        Some(summary) => Written { text: summary.text + &body.text, latex: summary.latex + &body.latex },
+        None => body,
+    }
 }
 
 /// The steps, with a step whose name is also a field or state of the model (a parameter `b_1`
@@ -275,14 +280,20 @@ fn own_ops(node: &Node) -> usize {
     }
 }
 
-/// The letter of the shared names: `w`, unless the model or a step already has names `w_…`.
-fn shared_prefix(symbols: &Symbols, steps: &[Step]) -> &'static str {
-    let taken = |p: &str| {
-        let p = format!("{p}_");
-        symbols.list.iter().any(|s| s.name.starts_with(&p))
-            || steps.iter().any(|s| matches!(s, Step::Define { text, .. } if text.starts_with(&p)))
-    };
-    ["w", "v", "q", "s", "z"].into_iter().find(|p| !taken(p)).unwrap_or("w̃")
+/// The text name of intermediate k: `w` with subscript digits, `w₁₂`, which no Rust identifier
+/// (a state, parameter or gain) can spell, since subscript digits are not identifier characters.
+pub fn intermediate_text(k: usize) -> String {
+    const DIGITS: [char; 10] = ['₀', '₁', '₂', '₃', '₄', '₅', '₆', '₇', '₈', '₉'];
+    let mut name = String::from("w");
+    name.extend(k.to_string().chars().map(|c| DIGITS[c.to_digit(10).unwrap_or(0) as usize]));
+    name
+}
+
+/// The LaTeX name of intermediate k: a sans-serif `\mathsf{w}_{12}`, which the user's names
+/// (italic letters, `\mathit{…}` words and Greek letters, `crate::pretty::latex_identifier`)
+/// never render as.
+pub fn intermediate_latex(k: usize) -> String {
+    format!("\\mathsf{{w}}_{{{k}}}")
 }
 
 enum Line {
@@ -294,11 +305,12 @@ struct Writer<'a> {
     g: &'a Graph,
     symbols: &'a Symbols,
     plan: Plan,
-    prefix: &'static str,
     text_names: Names,
     latex_names: Names,
     next: usize,
     lines: Vec<Line>,
+    /// Each intermediate, in order of definition, with the number of lines mentioning it.
+    intermediates: Vec<(NodeId, usize)>,
 }
 
 impl Writer<'_> {
@@ -311,12 +323,12 @@ impl Writer<'_> {
                 continue;
             }
             self.define_references(id);
-            let (text, latex) =
-                (format!("{}_{}", self.prefix, self.next), format!("{}_{{{}}}", self.prefix, self.next));
+            let (text, latex) = (intermediate_text(self.next), intermediate_latex(self.next));
             self.next += 1;
             self.push_definition(text.clone(), latex.clone(), id);
             self.text_names.insert(id, text);
             self.latex_names.insert(id, latex);
+            self.intermediates.push((id, 0));
         }
     }
 
@@ -341,6 +353,69 @@ impl Writer<'_> {
         let text_parts = text.terms(id).unwrap_or_default();
         let latex_parts = latex.terms(id);
         self.lines.push(Line::Definition { text_name, latex_name, text: text_parts, latex: latex_parts });
+        let mut mentioned = Vec::new();
+        self.collect_references(id, &mut mentioned);
+        for (w, uses) in self.intermediates.iter_mut() {
+            if mentioned.contains(w) {
+                *uses += 1;
+            }
+        }
+    }
+
+    /// For a long derivation, a few lines to navigate it by: its size, where each part starts,
+    /// and which intermediates are shared and the most used. `body` is the laid-out derivation.
+    fn summary(&self, body: &Written) -> Option<Written> {
+        let lines: Vec<&str> = body.text.lines().collect();
+        if lines.len() < SUMMARY_FROM_LINES {
+            return None;
+        }
+        let n = self.intermediates.len();
+        let shared = self.intermediates.iter().filter(|(_, uses)| *uses > 1).count();
+        let steps = self.lines.iter().filter(|l| matches!(l, Line::Definition { .. })).count() - n;
+        let mut most: Vec<(usize, usize)> =
+            self.intermediates.iter().enumerate().map(|(k, (_, uses))| (k + 1, *uses)).collect();
+        most.sort_by_key(|&(k, uses)| (std::cmp::Reverse(uses), k));
+        most.truncate(5);
+        let most_text: Vec<String> = most.iter().map(|&(k, uses)| format!("{} ({uses} lines)", intermediate_text(k))).collect();
+        let most_latex: Vec<String> = most.iter().map(|&(k, uses)| format!("${}$ ({uses} lines)", intermediate_latex(k))).collect();
+        let range = |first: String, last: String| if n > 1 { format!("{first}…{last}") } else { first };
+        let mut sections: Vec<(usize, String, usize)> = Vec::new();
+        for (i, line) in lines.iter().enumerate() {
+            if line.is_empty() {
+                continue;
+            }
+            if !line.starts_with("  ") {
+                let title: String = line.split([':', ',', '(']).next().unwrap_or(line).trim().chars().take(70).collect();
+                sections.push((i, title, 0));
+            } else if let (Some(last), false) = (sections.last_mut(), line.trim_start().starts_with(['+', '−'])) {
+                last.2 += 1;
+            }
+        }
+        let mut head = vec![
+            format!(
+                "Summary: {} lines; {steps} steps of the design and {n} intermediates {}, each defined once, on its own \
+                 line, before the first line that uses it. {shared} of them are shared (used on several lines), the others \
+                 split long formulas. The most used: {}.",
+                lines.len(),
+                range(intermediate_text(1), intermediate_text(n)),
+                most_text.join(", ")
+            ),
+            "Parts:".to_string(),
+        ];
+        // The parts' line numbers count the summary itself: its length is known before them.
+        let offset = head.len() + sections.len() + 1;
+        for (i, title, definitions) in &sections {
+            head.push(format!("- line {}: {title} ({definitions} definitions)", i + 1 + offset));
+        }
+        let text = format!("{}\n\n", head.join("\n"));
+        let latex = format!(
+            "Summary: {steps} steps of the design and {n} intermediates ${}$, each defined once, before the first \
+             line that uses it; {shared} of them are shared (used on several lines), the others split long formulas. \
+             The most used: {}.\n\n",
+            if n > 1 { format!("{}, \\dots, {}", intermediate_latex(1), intermediate_latex(n)) } else { intermediate_latex(1) },
+            most_latex.join(", ")
+        );
+        Some(Written { text, latex })
     }
 }
 
@@ -454,16 +529,22 @@ mod tests {
         out
     }
 
-    /// Every `w_k` used in a formula is defined on an earlier line, and defined once.
+    /// Whether `name` is an intermediate's: `w` and subscript digits.
+    fn is_intermediate(name: &str) -> bool {
+        name.strip_prefix('w').is_some_and(|k| !k.is_empty() && k.chars().all(|c| ('₀'..='₉').contains(&c)))
+    }
+
+    /// Every intermediate used in a formula is defined on an earlier line, and defined once.
     fn assert_defined_before_use(text: &str) {
         let mut defined: Vec<String> = Vec::new();
         for (name, formula) in definitions(text) {
-            for word in formula.split(|c: char| !(c.is_alphabetic() || c.is_ascii_digit() || c == '_')) {
-                if word.starts_with("w_") {
+            let word = |c: char| c.is_alphabetic() || c.is_ascii_digit() || c == '_' || ('₀'..='₉').contains(&c);
+            for word in formula.split(|c: char| !word(c)) {
+                if is_intermediate(word) {
                     assert!(defined.iter().any(|d| d == word), "{word} used before it is defined in\n{text}");
                 }
             }
-            assert!(!(name.starts_with("w_") && defined.contains(&name)), "{name} defined twice");
+            assert!(!(is_intermediate(&name) && defined.contains(&name)), "{name} defined twice");
             defined.push(name);
         }
     }
@@ -483,15 +564,15 @@ mod tests {
         let steps = [Step::indexed("a", "a", 1, a), Step::indexed("b", "b", 1, b)];
         let written = write(&g, &symbols(&["x", "y"]), &steps);
         let defs = definitions(&written.text);
-        assert_eq!(defs[0], ("w_1".to_string(), "2·x + y·sin(x) + x·y".to_string()), "{}", written.text);
+        assert_eq!(defs[0], ("w₁".to_string(), "2·x + y·sin(x) + x·y".to_string()), "{}", written.text);
         assert_eq!(defs[1].0, "a_1");
-        assert!(defs[1].1 == "w_1·x" || defs[1].1 == "x·w_1", "{}", written.text);
+        assert!(defs[1].1 == "w₁·x" || defs[1].1 == "x·w₁", "{}", written.text);
         // b uses a by its name, and s by its shared name.
-        assert!(defs[2].1.contains("a_1") && defs[2].1.contains("w_1"), "{}", written.text);
+        assert!(defs[2].1.contains("a_1") && defs[2].1.contains("w₁"), "{}", written.text);
         assert_eq!(defs.len(), 3);
         assert_defined_before_use(&written.text);
         assert!(
-            written.latex.contains("w_{1} &= 2 \\cdot x + y \\cdot \\sin\\left(x\\right) + x \\cdot y"),
+            written.latex.contains("\\mathsf{w}_{1} &= 2 \\cdot x + y \\cdot \\sin\\left(x\\right) + x \\cdot y"),
             "{}",
             written.latex
         );
@@ -574,7 +655,7 @@ mod tests {
                     .unwrap()
                     .len()
             });
-            let shared = defs.iter().filter(|(name, _)| name.starts_with("w_")).count();
+            let shared = defs.iter().filter(|(name, _)| is_intermediate(name)).count();
             println!(
                 "chain-{n}: derivation {} bytes, {} lines ({shared} shared names), LaTeX {} bytes; u expanded: {tree:.3e} tree nodes{}",
                 text.len(),

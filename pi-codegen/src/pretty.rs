@@ -65,13 +65,17 @@ impl Text<'_> {
     /// wrapping a long line; otherwise the whole formula as one part.
     pub fn terms(&self, id: NodeId) -> Result<Vec<String>, TooLong> {
         let Node::Sum { constant, terms } = self.g.node(id) else { return Ok(vec![self.root(id)?]) };
+        let (constant, terms) = flat_terms(self.g, self.names, constant.get(), terms);
+        if terms.is_empty() {
+            return Ok(vec![signed_number(constant)]);
+        }
         let mut parts = Vec::new();
         for (i, &(t, c)) in terms.iter().enumerate() {
             let mut out = String::new();
-            self.term(t, c.get(), i == 0, &mut out)?;
+            self.term(t, c, i == 0, &mut out)?;
             parts.push(out);
         }
-        if let Some(k) = nonzero(constant.get()) {
+        if let Some(k) = nonzero(constant) {
             parts.push(format!("{} {}", if k < 0.0 { '−' } else { '+' }, number(k.abs())));
         }
         Ok(parts)
@@ -138,6 +142,12 @@ impl Text<'_> {
             }
             Node::Symbol(s) => out.push_str(&self.symbols.get(*s).name),
             Node::Sum { constant, terms } => {
+                let (constant, terms) = flat_terms(self.g, self.names, constant.get(), terms);
+                if terms.is_empty() {
+                    let text = signed_number(constant);
+                    out.push_str(&if constant < 0.0 && prec > 0 { format!("({text})") } else { text });
+                    return Ok(());
+                }
                 let paren = prec > 0;
                 if paren {
                     out.push('(');
@@ -146,9 +156,9 @@ impl Text<'_> {
                     if i > 0 {
                         out.push(' ');
                     }
-                    self.term(t, c.get(), i == 0, out)?;
+                    self.term(t, c, i == 0, out)?;
                 }
-                if let Some(k) = nonzero(constant.get()) {
+                if let Some(k) = nonzero(constant) {
                     out.push_str(if k < 0.0 { " − " } else { " + " });
                     out.push_str(&number(k.abs()));
                 }
@@ -233,16 +243,21 @@ impl Latex<'_> {
     /// As [`Text::terms`], in the same order.
     pub fn terms(&self, id: NodeId) -> Vec<String> {
         let Node::Sum { constant, terms } = self.g.node(id) else { return vec![self.root(id)] };
+        let (constant, terms) = flat_terms(self.g, self.names, constant.get(), terms);
+        if terms.is_empty() {
+            let text = if constant < 0.0 { format!("-{}", latex_number(-constant)) } else { latex_number(constant) };
+            return vec![text];
+        }
         let mut parts: Vec<String> = terms
             .iter()
             .enumerate()
             .map(|(i, &(t, c))| {
                 let mut out = String::new();
-                self.term(t, c.get(), i == 0, &mut out);
+                self.term(t, c, i == 0, &mut out);
                 out
             })
             .collect();
-        if let Some(k) = nonzero(constant.get()) {
+        if let Some(k) = nonzero(constant) {
             parts.push(format!("{} {}", if k < 0.0 { '-' } else { '+' }, latex_number(k.abs())));
         }
         parts
@@ -301,6 +316,16 @@ impl Latex<'_> {
                 }
             }
             Node::Sum { constant, terms } => {
+                let (constant, terms) = flat_terms(self.g, self.names, constant.get(), terms);
+                if terms.is_empty() {
+                    let text = if constant < 0.0 { format!("-{}", latex_number(-constant)) } else { latex_number(constant) };
+                    if constant < 0.0 && prec > 0 {
+                        let _ = write!(out, "\\left({text}\\right)");
+                    } else {
+                        out.push_str(&text);
+                    }
+                    return;
+                }
                 let paren = prec > 0;
                 if paren {
                     out.push_str("\\left(");
@@ -309,9 +334,9 @@ impl Latex<'_> {
                     if i > 0 {
                         out.push(' ');
                     }
-                    self.term(t, c.get(), i == 0, out);
+                    self.term(t, c, i == 0, out);
                 }
-                if let Some(k) = nonzero(constant.get()) {
+                if let Some(k) = nonzero(constant) {
                     out.push_str(if k < 0.0 { " - " } else { " + " });
                     out.push_str(&latex_number(k.abs()));
                 }
@@ -377,6 +402,32 @@ impl Latex<'_> {
             }
         }
     }
+}
+
+/// The terms a sum is printed with, `(constant, [(term, coefficient)])`: an unnamed sum among
+/// them with coefficient 1 is merged in (it would print as its terms anyway), so like terms
+/// across the nesting are collected (`w₅ + w₅` is `2·w₅`) and no term reads `+ −…`; a
+/// subtracted sum stays bracketed, `a − (b + c)`. Zero terms are dropped; first-seen order.
+fn flat_terms(g: &Graph, names: &Names, constant: f64, terms: &[(NodeId, crate::dag::Real)]) -> (f64, Vec<(NodeId, f64)>) {
+    fn add(g: &Graph, names: &Names, scale: f64, constant: f64, terms: &[(NodeId, crate::dag::Real)], k: &mut f64, out: &mut Vec<(NodeId, f64)>) {
+        *k += scale * constant;
+        for &(t, c) in terms {
+            let c = scale * c.get();
+            match g.node(t) {
+                Node::Sum { constant, terms } if c == 1.0 && !names.contains_key(&t) => {
+                    add(g, names, c, constant.get(), terms, k, out)
+                }
+                _ => match out.iter_mut().find(|(u, _)| *u == t) {
+                    Some((_, d)) => *d += c,
+                    None => out.push((t, c)),
+                },
+            }
+        }
+    }
+    let (mut k, mut out) = (0.0, Vec::new());
+    add(g, names, 1.0, constant, terms, &mut k, &mut out);
+    out.retain(|(_, c)| *c != 0.0);
+    (k, out)
 }
 
 /// The precedence a term `±t` of a sum is printed at: a subtracted sum needs brackets
@@ -678,9 +729,9 @@ mod tests {
         let (x, k) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(2)));
         let sum = g.add(x, k);
         let e = g.mul(sum, x);
-        let names: Names = [(sum, "w_1".to_string())].into_iter().collect();
+        let names: Names = [(sum, "w₁".to_string())].into_iter().collect();
         let text = Text { g: &g, symbols: &symbols(), names: &names, limit: usize::MAX };
-        assert_eq!(text.root(e).unwrap(), "x·w_1");
+        assert_eq!(text.root(e).unwrap(), "x·w₁");
         assert_eq!(text.root(sum).unwrap(), "x + k");
     }
 

@@ -235,9 +235,10 @@ const DERIVATION_SHOWN_IN_DOCS: usize = 4000;
 fn derivation_docs(derivation: &Written) -> (String, String) {
     let mut text = String::from(
         "The whole derivation of [`control`](Self::control), untruncated, as plain text: the design's \
-         steps in order, one `name = formula` each, every name defined before it is used. `w_k` names \
-         a sub-expression several steps share (written once instead of expanded); a line starting \
-         with `+` or `−` continues a long sum. The same as LaTeX: \
+         steps in order, one `name = formula` each, every name defined before it is used. `w₁`, `w₂`, … \
+         (`\\mathsf{w}_{k}` in LaTeX) name sub-expressions several steps share, written once instead \
+         of expanded, or that split a long formula; no name of the system can spell them. A line \
+         starting with `+` or `−` continues a long sum; a long derivation starts with a summary. The same as LaTeX: \
          [`derivation_latex`](Self::derivation_latex).",
     );
     if derivation.text.len() <= DERIVATION_SHOWN_IN_DOCS {
