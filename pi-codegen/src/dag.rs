@@ -379,6 +379,12 @@ impl Graph {
         self.eval_memo(id, value, &mut memo)
     }
 
+    /// Evaluates several nodes with one memo, so what they share is evaluated once.
+    pub fn eval_all(&self, ids: &[NodeId], value: &dyn Fn(SymbolId) -> f64) -> Vec<f64> {
+        let mut memo: HashMap<NodeId, f64> = HashMap::new();
+        ids.iter().map(|&id| self.eval_memo(id, value, &mut memo)).collect()
+    }
+
     fn eval_memo(&self, id: NodeId, value: &dyn Fn(SymbolId) -> f64, memo: &mut HashMap<NodeId, f64>) -> f64 {
         if let Some(v) = memo.get(&id) {
             return *v;

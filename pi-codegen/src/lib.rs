@@ -135,10 +135,37 @@ impl Derivation {
         Some(self.evaluate(law, x, r, parameter, gains))
     }
 
+    /// The values a generated method returns, by interpreting the DAG they were emitted from:
+    /// `"control"`, `"virtual_controls"`, `"zeta"`, `"storage"`, `"equilibrium"`, and with a
+    /// reference `"track"`, `"tracking_virtual_controls"`, `"tracking_zeta"` and
+    /// `"reference_state"` (Theorem 1); `"zeta_matrix"` gives A's diagonal, then its
+    /// superdiagonal ϑ_1..ϑ_{n−1}. Arguments as for [`Self::evaluate_track`]; `None` for a
+    /// method the design does not list ([`Self::methods`]).
+    pub fn evaluate_method(
+        &self,
+        method: &str,
+        x: &[f64],
+        r: &[f64],
+        parameter: &dyn Fn(&str) -> f64,
+        gains: &[f64],
+    ) -> Option<Vec<f64>> {
+        let (_, roots) = self.emitted.methods.iter().find(|(name, _)| *name == method)?;
+        Some(self.evaluate_all(roots, x, r, parameter, gains))
+    }
+
+    /// The methods [`Self::evaluate_method`] evaluates.
+    pub fn methods(&self) -> Vec<&'static str> {
+        self.emitted.methods.iter().map(|(name, _)| *name).collect()
+    }
+
     fn evaluate(&self, root: dag::NodeId, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
+        self.evaluate_all(&[root], x, r, parameter, gains)[0]
+    }
+
+    fn evaluate_all(&self, roots: &[dag::NodeId], x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> Vec<f64> {
         use crate::model::SymbolKind;
         let symbols = &self.model.symbols;
-        self.graph.eval(root, &|s| {
+        self.graph.eval_all(roots, &|s| {
             let symbol = symbols.get(s);
             match symbol.kind {
                 SymbolKind::State(j) => x.get(j).copied().unwrap_or(f64::NAN),

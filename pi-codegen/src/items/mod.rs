@@ -31,6 +31,9 @@ pub struct Emitted {
     pub staged_track_ops: Option<usize>,
     /// The tracking law, for a system with a reference.
     pub tracking: Option<Tracked>,
+    /// The DAG values each state-dependent generated method returns, by method name, for
+    /// checking every method against the DAG (`Derivation::evaluate_method`).
+    pub methods: Vec<(&'static str, Vec<NodeId>)>,
 }
 
 /// The tracking law a design emitted as `track`.
@@ -189,7 +192,7 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
     };
     let plant_and_controller = plant_and_controller(model);
     let traits = quote!(#plant_and_controller #design_trait);
-    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None, methods: Vec::new() }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.

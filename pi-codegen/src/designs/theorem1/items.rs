@@ -181,6 +181,24 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     };
     let mut emitted = assemble(model, common, methods, design_trait, control_ops);
     emitted.tracking = laws.tracking.as_ref().zip(track_ops).map(|(law, ops)| Tracked { law: law.control, ops });
+    let mut zeta_matrix = t1.diagonal.clone();
+    zeta_matrix.extend(&sf.theta);
+    emitted.methods = vec![
+        ("control", vec![t1.control]),
+        ("virtual_controls", t1.virtual_controls.clone()),
+        ("zeta", t1.zeta.clone()),
+        ("storage", vec![t1.storage]),
+        ("zeta_matrix", zeta_matrix),
+        ("equilibrium", t1.equilibrium.clone()),
+    ];
+    if let Some(tracking) = &laws.tracking {
+        emitted.methods.extend([
+            ("track", vec![tracking.control]),
+            ("tracking_virtual_controls", tracking.virtual_controls.clone()),
+            ("tracking_zeta", tracking.zeta.clone()),
+            ("reference_state", tracking.equilibrium.clone()),
+        ]);
+    }
     emitted
 }
 
