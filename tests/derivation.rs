@@ -869,7 +869,7 @@ fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
     let latex = TenState::derivation_latex();
     assert!(latex.starts_with("Summary: "), "{}", &latex[..200]);
     assert!(latex_problems(latex).is_empty(), "{:?}", latex_problems(latex));
-    if let Some(result) = pdflatex("ten_state", latex) {
+    if let Some(result) = pdflatex("tenstate", latex) {
         result.unwrap();
     }
 }

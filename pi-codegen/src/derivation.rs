@@ -22,6 +22,8 @@ const SHARED_MIN_OPS: usize = 3;
 const LONE_MAX_OPS: usize = 24;
 /// Text lines longer than this are wrapped before a `+` or `−` of their top-level sum.
 const WIDTH: usize = 100;
+/// Most rows of one LaTeX `align*` block (about half a page).
+const LATEX_ROWS: usize = 24;
 /// A derivation of at least this many lines starts with a summary (`Writer::summary`).
 const SUMMARY_FROM_LINES: usize = 150;
 
@@ -425,6 +427,18 @@ fn layout(lines: &[Line]) -> Written {
     let mut latex = String::new();
     let mut in_block = false;
     let mut first_in_block = true;
+    // Rows of the open `align*` block: a display does not break across pages, so a long run of
+    // definitions is cut into blocks of at most LATEX_ROWS rows.
+    let mut rows = 0;
+    let next_row = |latex: &mut String, rows: &mut usize| {
+        if *rows >= LATEX_ROWS {
+            latex.push_str("\n\\end{align*}\n\\begin{align*}\n");
+            *rows = 0;
+        } else {
+            latex.push_str(" \\\\\n");
+        }
+        *rows += 1;
+    };
     for line in lines {
         match line {
             Line::Heading { text: t, latex: l } => {
@@ -449,9 +463,10 @@ fn layout(lines: &[Line]) -> Written {
                     latex.push_str("\\begin{align*}\n");
                     in_block = true;
                     first_in_block = true;
+                    rows = 1;
                 }
                 if !first_in_block {
-                    latex.push_str(" \\\\\n");
+                    next_row(&mut latex, &mut rows);
                 }
                 first_in_block = false;
                 let lead = format!("  {text_name} = ");
@@ -463,7 +478,8 @@ fn layout(lines: &[Line]) -> Written {
                     if breaks.contains(&i) {
                         text.push('\n');
                         text.push_str(&indent);
-                        latex.push_str(" \\\\\n  &\\quad ");
+                        next_row(&mut latex, &mut rows);
+                        latex.push_str("  &\\quad ");
                     } else if i > 0 {
                         text.push(' ');
                         latex.push(' ');
