@@ -374,6 +374,7 @@ impl Graph {
     }
 
     /// Evaluates `id` with `value` for each symbol (for tests and constant checks).
+    #[cfg(test)]
     pub fn eval(&self, id: NodeId, value: &dyn Fn(SymbolId) -> f64) -> f64 {
         let mut memo: HashMap<NodeId, f64> = HashMap::new();
         self.eval_memo(id, value, &mut memo)

@@ -62,14 +62,12 @@ impl<'a> Emitter<'a> {
 
     /// The statements to put before `tail`, the expressions returned by [`Self::value`] that the
     /// body goes on to use.
+    /// One `let` per value, in emission order. Writing single-use values into their use would
+    /// save `let`s but changes the order the values are computed in, and with it what LLVM's
+    /// register allocator spills: measured on benches/expansion.sh's systems it cost up to
+    /// +2.6 % instructions per call on one law and saved some on another, so the order stays.
     fn finish(self, tail: &[TokenStream]) -> Vec<TokenStream> {
-        // A staged law's per-call code keeps one `let` per value: written into their uses, its
-        // values are computed in another order, which measurably costs instructions there
-        // (+2.6 % on the 10-state system of benches/expansion.sh) while it saves some in the
-        // plant's laws.
-        let statements =
-            if self.statics_base.is_some() { self.statements } else { inline_single_uses(self.statements, tail) };
-        chunked(statements, tail)
+        chunked(self.statements, tail)
     }
 
     fn math(&self) -> TokenStream {
@@ -392,6 +390,9 @@ pub fn straight_line(g: &Graph, model: &Model, roots: &[NodeId]) -> (Vec<TokenSt
 pub struct Body {
     pub statements: Vec<TokenStream>,
     pub values: Vec<TokenStream>,
+    /// The operations of the first root alone: emitted first, it is what a body computing only
+    /// that root costs (the op count `control` and `track` report).
+    pub first_ops: usize,
 }
 
 /// Emits `roots` as a [`Body`]; symbols from `statics_base` up (a staged law) are its
@@ -400,11 +401,22 @@ pub fn body(g: &Graph, model: &Model, roots: &[NodeId], statics_base: Option<u32
     let mut e = Emitter::for_roots(g, model, roots);
     e.statics_base = statics_base;
     e.short_math = true;
-    let values: Vec<TokenStream> = roots.iter().map(|&r| e.value(r)).collect();
+    let mut first_ops = 0;
+    let values: Vec<TokenStream> = roots
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| {
+            let v = e.value(r);
+            if i == 0 {
+                first_ops = e.ops;
+            }
+            v
+        })
+        .collect();
     let path = math_path(model.scalar);
     let mut statements = vec![quote!(#[allow(unused_imports)] use #path as math;)];
     statements.extend(e.finish(&values));
-    Body { statements, values }
+    Body { statements, values, first_ops }
 }
 
 /// The operations `roots` cost when emitted as one body (`crate::stage` fields from
@@ -478,89 +490,6 @@ pub fn static_field(k: u32) -> Ident {
 /// overflow rustc's stack (rust-lang/rust#93908). Longer sequences are cut into blocks of this
 /// many lets that hand on, as one tuple, the values used later, so the nesting stays shallow.
 const LETS_PER_BLOCK: usize = 128;
-
-/// A binding used once is written into its use, up to this nesting of such copies (deeper
-/// expressions recurse in rustc as long `let` chains do)…
-const INLINE_DEPTH: usize = 4;
-/// … and when its expression has at most this many tokens.
-const INLINE_TOKENS: usize = 24;
-
-/// The statements with every small binding used exactly once written, parenthesised, into the
-/// statement using it, so the body has fewer `let`s (each a local for rustc to check) and fewer
-/// tokens. Names in `tail` stay bound: the caller may use a value more than once.
-fn inline_single_uses(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) -> Vec<(Ident, TokenStream, bool)> {
-    let size = statements.iter().filter_map(|(n, _, _)| binding_index(&n.to_string())).max().map_or(0, |m| m + 1);
-    // uses[k]: how often binding k is mentioned.
-    let mut uses = vec![0usize; size];
-    for (_, expr, _) in &statements {
-        visit_bindings(expr, &mut |k| {
-            if let Some(u) = uses.get_mut(k) {
-                *u += 1;
-            }
-        });
-    }
-    let mut pinned = vec![false; size];
-    for t in tail {
-        visit_bindings(t, &mut |k| {
-            if let Some(p) = pinned.get_mut(k) {
-                *p = true;
-            }
-        });
-    }
-    /// A binding written into its use: its expression, nesting depth and token count.
-    struct Copy {
-        expr: TokenStream,
-        depth: usize,
-        tokens: usize,
-    }
-    let mut copies: Vec<Option<Copy>> = (0..size).map(|_| None).collect();
-    /// `tokens` with the copies substituted; the deepest copy used and the token count.
-    fn substitute(tokens: TokenStream, copies: &mut [Option<Copy>], depth: &mut usize, count: &mut usize) -> TokenStream {
-        tokens
-            .into_iter()
-            .map(|tree| match tree {
-                TokenTree::Ident(i) => {
-                    let copy = binding_index(&i.to_string()).and_then(|k| copies.get_mut(k)).and_then(Option::take);
-                    match copy {
-                        Some(c) => {
-                            *depth = (*depth).max(c.depth);
-                            *count += 1 + c.tokens;
-                            TokenTree::Group(proc_macro2::Group::new(proc_macro2::Delimiter::Parenthesis, c.expr))
-                        }
-                        None => {
-                            *count += 1;
-                            TokenTree::Ident(i)
-                        }
-                    }
-                }
-                TokenTree::Group(g) => {
-                    *count += 1;
-                    let inner = substitute(g.stream(), copies, depth, count);
-                    let mut group = proc_macro2::Group::new(g.delimiter(), inner);
-                    group.set_span(g.span());
-                    TokenTree::Group(group)
-                }
-                other => {
-                    *count += 1;
-                    other
-                }
-            })
-            .collect()
-    }
-    let mut out = Vec::with_capacity(statements.len());
-    for (name, expr, pair) in statements {
-        let (mut depth, mut count) = (0, 0);
-        let expr = substitute(expr, &mut copies, &mut depth, &mut count);
-        let k = binding_index(&name.to_string()).unwrap_or(usize::MAX);
-        let single = k < size && uses[k] == 1 && !pinned[k] && !pair;
-        if single && depth < INLINE_DEPTH && count <= INLINE_TOKENS {
-            copies[k] = Some(Copy { expr, depth: depth + 1, tokens: count });
-        } else {
-            out.push((name, expr, pair));
-        }
-    }
-    out
-}
 
 fn chunked(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) -> Vec<TokenStream> {
     type Statement = (Ident, TokenStream, bool);

@@ -98,7 +98,7 @@ pub fn law(
     // law(): the precomputed values, and whether every one is finite and no divisor vanished.
     let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
     law_roots.extend(&staged.denominators);
-    let crate::emit::Body { statements, values } = crate::emit::body(&staged.graph, model, &law_roots, None);
+    let crate::emit::Body { statements, values, .. } = crate::emit::body(&staged.graph, model, &law_roots, None);
     let (field_values, denominators) = values.split_at(fields.len());
     let zero = literal(model.scalar, 0.0);
     let regular = field_values
@@ -231,9 +231,8 @@ fn per_call(
 ) -> (TokenStream, TokenStream, TokenStream, usize) {
     let roots = &staged.roots[offset..=offset + singular.len()];
     let u_root = roots[singular.len()];
-    let ops = op_count(&staged.graph, model, &[u_root], Some(staged.base));
     let shared = Shared::new(name, u_root, roots.iter().copied());
-    let method = shared.method(&staged.graph, model, params, Some(staged.base));
+    let (method, ops) = shared.method(&staged.graph, model, params, Some(staged.base));
     let call = shared.call(args);
     let u = shared.get(u_root);
     let body = quote!({ #call #u });

@@ -72,18 +72,20 @@ impl Shared {
         Shared { name: quote::format_ident!("{}", name), roots: distinct }
     }
 
-    /// `fn name(&self, params) -> [S; K]` with the body; fields from `statics_base` up when
-    /// the values belong to a staged law (`crate::stage`).
-    pub fn method(&self, g: &Graph, model: &Model, params: TokenStream, statics_base: Option<u32>) -> TokenStream {
-        let crate::emit::Body { statements, values } = crate::emit::body(g, model, &self.roots, statics_base);
+    /// `fn name(&self, params) -> [S; K]` with the body, and the operations of the law alone
+    /// (what `control` or `track` costs); fields from `statics_base` up when the values belong to
+    /// a staged law (`crate::stage`).
+    pub fn method(&self, g: &Graph, model: &Model, params: TokenStream, statics_base: Option<u32>) -> (TokenStream, usize) {
+        let crate::emit::Body { statements, values, first_ops } = crate::emit::body(g, model, &self.roots, statics_base);
         let (name, s, k) = (&self.name, model.scalar.ty(), Literal::usize_unsuffixed(self.roots.len()));
-        quote! {
+        let method = quote! {
             #[inline(always)]
             fn #name(&self, #params) -> [#s; #k] {
                 #(#statements)*
                 [#(#values),*]
             }
-        }
+        };
+        (method, first_ops)
     }
 
     /// `let [v0, v1, …] = self.name(args);`, which binds every value for [`Self::get`].

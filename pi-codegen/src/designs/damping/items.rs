@@ -7,7 +7,6 @@ use quote::quote;
 use super::law::DampingLaw;
 use crate::dag::Graph;
 use crate::derivation::write;
-use crate::emit::op_count;
 use crate::items::{affine_dynamics, assemble, state_checks, Common, Emitted, Shared};
 use crate::model::Model;
 use crate::pretty::formula;
@@ -25,9 +24,9 @@ pub fn damping(g: &Graph, model: &Model, law: &DampingLaw) -> Emitted {
 
     // One private method computes every state-dependent value of the law; the methods project it.
     let shared = Shared::new("__pi_damping", law.control, [law.storage, law.storage_rate]);
-    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
     let call = shared.call(quote!(x));
-    let control_ops = op_count(g, model, &[law.control], None);
+    let control_ops = law_ops;
     let u = shared.get(law.control);
     let control_body = quote!({ #call #u });
     let control_doc = format!(

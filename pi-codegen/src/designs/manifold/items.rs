@@ -8,7 +8,7 @@ use syn::Ident;
 use super::law::{Laws, ManifoldLaw};
 use crate::dag::{Graph, NodeId};
 use crate::items::law::{law as staged_law, Singular, TrackLaw};
-use crate::emit::{literal, op_count};
+use crate::emit::literal;
 use crate::items::{affine_dynamics, assemble, gain_checks, state_checks, track_items, Common, Emitted, Shared, Track, Tracked};
 use crate::model::Model;
 use crate::derivation::write;
@@ -34,9 +34,9 @@ pub fn manifold(g: &Graph, model: &Model, rate: &Ident, laws: &Laws) -> Emitted 
     let mut roots = vec![law.phi, law.lie_g, law.storage, law.control];
     roots.extend(&law.gradient);
     let shared = Shared::new("__pi_manifold", law.control, roots);
-    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
     let call = shared.call(quote!(x));
-    let control_ops = op_count(g, model, &[law.control], None);
+    let control_ops = law_ops;
     let u = shared.get(law.control);
     let control_body = quote!({ #call #u });
     let mut control_doc = format!(
@@ -205,9 +205,9 @@ fn tracking_items(
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
 
     let shared = Shared::new("__pi_tracking", law.control, [law.phi, law.lie_g]);
-    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
+    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
     let call = shared.call(quote!(x, r));
-    let track_ops = op_count(g, model, &[law.control], None);
+    let track_ops = law_ops;
     let u = shared.get(law.control);
     let track_body = quote!({ #call #u });
     let track_doc = format!(

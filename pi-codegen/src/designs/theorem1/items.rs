@@ -8,7 +8,7 @@ use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
 use crate::items::law::{law, Singular, TrackLaw};
-use crate::emit::{literal, op_count, straight_line};
+use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Shared, Track, Tracked};
 use crate::model::Model;
 use crate::derivation::write;
@@ -55,11 +55,11 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     roots.push(t1.storage);
     roots.push(t1.control);
     let shared = Shared::new("__pi_regulation", t1.control, roots);
-    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
     let call = shared.call(quote!(x));
 
     // control
-    let control_ops = op_count(g, model, &[t1.control], None);
+    let control_ops = law_ops;
     let u = shared.get(t1.control);
     let control_body = quote!({ #call #u });
     let mut control_doc = format!(
@@ -268,9 +268,9 @@ fn tracking_items(
     roots.extend(&tracking.zeta);
     roots.push(tracking.control);
     let shared = Shared::new("__pi_tracking", tracking.control, roots);
-    let shared_method = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
+    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
     let call = shared.call(quote!(x, r));
-    let track_ops = op_count(g, model, &[tracking.control], None);
+    let track_ops = law_ops;
 
     let u = shared.get(tracking.control);
     let track_body = quote!({ #call #u });
