@@ -19,8 +19,9 @@ struct Emitter<'a> {
     negations: HashMap<NodeId, TokenStream>,
     /// Bound integer powers of nodes.
     powers: HashMap<(NodeId, u32), TokenStream>,
-    /// `let name: type = expr;` in emission order (children before parents).
-    statements: Vec<(Ident, TokenStream, TokenStream)>,
+    /// `let name = expr;` in emission order (children before parents); `true` for a value
+    /// that may not be copied into its use (a `sincos` pair, read twice as `.0` and `.1`).
+    statements: Vec<(Ident, TokenStream, bool)>,
     next: usize,
     /// Arithmetic operations and function calls emitted so far.
     ops: usize,
@@ -28,6 +29,9 @@ struct Emitter<'a> {
     statics_base: Option<u32>,
     /// Arguments whose sine and cosine the body both needs: computed by one `sincos` call.
     sincos_arguments: HashSet<NodeId>,
+    /// Math functions as `math::f`, through a `use` the body starts with (see [`Body`]), rather
+    /// than by their absolute path.
+    short_math: bool,
     /// The bound `(sin a, cos a)` pair of each such argument.
     sincos: HashMap<NodeId, TokenStream>,
 }
@@ -46,6 +50,7 @@ impl<'a> Emitter<'a> {
             statics_base: None,
             sincos_arguments: HashSet::new(),
             sincos: HashMap::new(),
+            short_math: false,
         }
     }
 
@@ -58,15 +63,19 @@ impl<'a> Emitter<'a> {
 
     /// The statements to put before `tail`, the expressions returned by [`Self::value`] that the
     /// body goes on to use.
+    /// One `let` per value, in emission order. Writing single-use values into their use would
+    /// save `let`s but changes the order the values are computed in, and with it what LLVM's
+    /// register allocator spills: measured on benches/expansion.sh's systems it cost up to
+    /// +2.6 % instructions per call on one law and saved some on another, so the order stays.
     fn finish(self, tail: &[TokenStream]) -> Vec<TokenStream> {
         chunked(self.statements, tail)
     }
 
     fn math(&self) -> TokenStream {
-        match self.model.scalar {
-            Scalar::F64 => quote!(::pi_runtime::__private::math),
-            Scalar::F32 => quote!(::pi_runtime::__private::math32),
+        if self.short_math {
+            return quote!(math);
         }
+        math_path(self.model.scalar)
     }
 
     /// A literal of the scalar type (parenthesised when negative).
@@ -77,8 +86,7 @@ impl<'a> Emitter<'a> {
     fn bind(&mut self, expr: TokenStream) -> TokenStream {
         let name = format_ident!("t{}", self.next);
         self.next += 1;
-        let ty = self.model.scalar.ty();
-        self.statements.push((name.clone(), quote!(#ty), expr));
+        self.statements.push((name.clone(), expr, false));
         quote!(#name)
     }
 
@@ -198,10 +206,10 @@ impl<'a> Emitter<'a> {
                     Some(pair) => pair.clone(),
                     None => {
                         self.ops += 1;
-                        let (math, s, argument) = (self.math(), self.model.scalar.ty(), v.tokens);
+                        let (math, argument) = (self.math(), v.tokens);
                         let name = format_ident!("t{}", self.next);
                         self.next += 1;
-                        self.statements.push((name.clone(), quote!((#s, #s)), quote!(#math::sincos(#argument))));
+                        self.statements.push((name.clone(), quote!(#math::sincos(#argument)), true));
                         self.sincos.insert(a, quote!(#name));
                         quote!(#name)
                     }
@@ -377,6 +385,60 @@ pub fn straight_line(g: &Graph, model: &Model, roots: &[NodeId]) -> (Vec<TokenSt
     (e.finish(&values), values, ops)
 }
 
+/// One straight line computing several values, for the private method that every generated
+/// method needing them calls: `statements` start with the `use` of the scalar's math module
+/// (so calls read `math::sin`), `values` are the roots' expressions, in order.
+pub struct Body {
+    pub statements: Vec<TokenStream>,
+    pub values: Vec<TokenStream>,
+    /// The operations of the first root alone: emitted first, it is what a body computing only
+    /// that root costs (the op count `control` and `track` report).
+    pub first_ops: usize,
+}
+
+/// Emits `roots` as a [`Body`]; symbols from `statics_base` up (a staged law) are its
+/// precomputed fields.
+pub fn body(g: &Graph, model: &Model, roots: &[NodeId], statics_base: Option<u32>) -> Body {
+    let mut e = Emitter::for_roots(g, model, roots);
+    e.statics_base = statics_base;
+    e.short_math = true;
+    let mut first_ops = 0;
+    let values: Vec<TokenStream> = roots
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| {
+            let v = e.value(r);
+            if i == 0 {
+                first_ops = e.ops;
+            }
+            v
+        })
+        .collect();
+    let path = math_path(model.scalar);
+    let mut statements = vec![quote!(#[allow(unused_imports)] use #path as math;)];
+    statements.extend(e.finish(&values));
+    Body { statements, values, first_ops }
+}
+
+/// The operations `roots` cost when emitted as one body (`crate::stage` fields from
+/// `statics_base` up).
+pub fn op_count(g: &Graph, model: &Model, roots: &[NodeId], statics_base: Option<u32>) -> usize {
+    let mut e = Emitter::for_roots(g, model, roots);
+    e.statics_base = statics_base;
+    for &r in roots {
+        e.value(r);
+    }
+    e.ops
+}
+
+/// The absolute path of the scalar's math functions.
+fn math_path(scalar: Scalar) -> TokenStream {
+    match scalar {
+        Scalar::F64 => quote!(::pi_runtime::__private::math),
+        Scalar::F32 => quote!(::pi_runtime::__private::math32),
+    }
+}
+
 /// Arguments of both a sine and a cosine among the nodes `roots` need.
 fn sincos_arguments(g: &Graph, roots: &[NodeId]) -> HashSet<NodeId> {
     let (mut sines, mut cosines) = (HashSet::new(), HashSet::new());
@@ -430,47 +492,59 @@ pub fn static_field(k: u32) -> Ident {
 /// many lets that hand on, as one tuple, the values used later, so the nesting stays shallow.
 const LETS_PER_BLOCK: usize = 128;
 
-fn chunked(statements: Vec<(Ident, TokenStream, TokenStream)>, tail: &[TokenStream]) -> Vec<TokenStream> {
-    type Statement = (Ident, TokenStream, TokenStream);
+fn chunked(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) -> Vec<TokenStream> {
+    type Statement = (Ident, TokenStream, bool);
     let lets = |chunk: &[Statement]| -> Vec<TokenStream> {
-        chunk.iter().map(|(name, ty, expr)| quote!(let #name: #ty = #expr;)).collect()
+        chunk.iter().map(|(name, expr, _)| quote!(let #name = #expr;)).collect()
     };
     if statements.len() <= LETS_PER_BLOCK {
         return lets(&statements);
     }
     let chunks: Vec<&[Statement]> = statements.chunks(LETS_PER_BLOCK).collect();
-    // used_after[k]: names mentioned by chunks after k or by the tail.
-    let mut used_after: Vec<HashSet<String>> = vec![HashSet::new(); chunks.len()];
-    let mut seen: HashSet<String> = HashSet::new();
-    tail.iter().for_each(|t| collect_idents(t, &mut seen));
-    for k in (0..chunks.len()).rev() {
-        used_after[k] = seen.clone();
-        for (_, _, expr) in chunks[k] {
-            collect_idents(expr, &mut seen);
+    // last_use[k]: the last chunk that mentions binding `t<k>` (chunks.len() for the tail).
+    let size = statements.iter().filter_map(|(n, _, _)| binding_index(&n.to_string())).max().map_or(0, |m| m + 1);
+    let mut last_use = vec![0usize; size];
+    for (c, chunk) in chunks.iter().enumerate() {
+        for (_, expr, _) in chunk.iter() {
+            visit_bindings(expr, &mut |k| last_use[k] = last_use[k].max(c));
         }
+    }
+    for t in tail {
+        visit_bindings(t, &mut |k| last_use[k] = chunks.len());
     }
     chunks
         .iter()
-        .zip(&used_after)
-        .map(|(chunk, used)| {
-            let exports: Vec<&Statement> = chunk.iter().filter(|(n, _, _)| used.contains(&n.to_string())).collect();
+        .enumerate()
+        .map(|(c, chunk)| {
+            let exports: Vec<&Statement> = chunk
+                .iter()
+                .filter(|(n, _, _)| binding_index(&n.to_string()).is_some_and(|k| last_use[k] > c))
+                .collect();
             let body = lets(chunk);
             let names = exports.iter().map(|(n, _, _)| n);
             let names2 = names.clone();
-            let types = exports.iter().map(|(_, ty, _)| ty);
-            quote!(let (#(#names,)*): (#(#types,)*) = { #(#body)* (#(#names2,)*) };)
+            quote!(let (#(#names,)*) = { #(#body)* (#(#names2,)*) };)
         })
         .collect()
 }
 
-fn collect_idents(tokens: &TokenStream, out: &mut HashSet<String>) {
+/// k of a binding's name `t<k>`.
+fn binding_index(name: &str) -> Option<usize> {
+    name.strip_prefix('t').and_then(|k| k.parse().ok())
+}
+
+/// Calls `f(k)` for each mention of a binding `t<k>` (below the table's size) in `tokens`.
+fn visit_bindings(tokens: &TokenStream, f: &mut dyn FnMut(usize)) {
     for tree in tokens.clone() {
         match tree {
             TokenTree::Ident(i) => {
-                out.insert(i.to_string());
+                if let Some(k) = binding_index(&i.to_string()) {
+                    f(k);
+                }
             }
-            TokenTree::Group(g) => collect_idents(&g.stream(), out),
+            TokenTree::Group(g) => visit_bindings(&g.stream(), f),
             _ => {}
         }
     }
 }
+

@@ -1,14 +1,15 @@
 //! The staged law of every design: `<Name>Law`, a `Copy` struct of the parameter-only values
 //! (computed once by the plant's `law()`), with per-call `control` and `try_control` over them
-//! and, for f64, the `Controller` impl. The split itself is `crate::stage`.
+//! and the `Controller` (and, with a reference, `Tracker`) impl at the system's scalar. The
+//! split itself is `crate::stage`.
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::state_checks;
+use super::{state_checks, Shared};
 use crate::dag::{Graph, NodeId};
-use crate::emit::{literal, static_field, straight_line, straight_line_staged};
-use crate::model::{Model, Scalar};
+use crate::emit::{literal, op_count, static_field};
+use crate::model::Model;
 use crate::stage::{stage_bodies, Level, Staged};
 
 /// A value the law divides by, checked by `try_control` (in this order, after the state).
@@ -36,7 +37,7 @@ pub struct TrackLaw {
 pub struct Law {
     /// `pub fn law(&self) -> <Name>Law`, for the plant's inherent impl.
     pub method: TokenStream,
-    /// The struct, its inherent impl and (f64) its `Controller` impl.
+    /// The struct, its inherent impl and its `Controller` (and `Tracker`) impl.
     pub items: TokenStream,
     /// Operations in the staged `control`.
     pub control_ops: usize,
@@ -50,7 +51,7 @@ pub fn law_name(model: &Model) -> Ident {
 }
 
 /// Stages `control` (and the singular values `singular` that `try_control` checks), and with it
-/// `track`'s law, if any, for `track` and `try_track` (and, f64, the `Tracker` impl).
+/// `track`'s law, if any, for `track` and `try_track` (and the `Tracker` impl).
 /// `gain_checks` are the plant's checks of its gains or rates (`items::gain_checks`, written
 /// against `self`): `law()` runs them once and the staged `try_control` returns their error, so
 /// it refuses exactly where the plant's does.
@@ -82,14 +83,14 @@ pub fn law(
     // `Level::Cancel` is skipped: it never beat both on the benchmark systems, and every level
     // costs one more emission of the law at compile time. The cost is `control`'s first (the law
     // a regulation loop runs), then all roots: staged with `track`, the shared sums differ.
-    let ops = |staged: &Staged| {
-        let of = |roots: &[NodeId]| straight_line_staged(&staged.graph, model, roots, staged.base).2;
-        (of(&staged.roots[..=singular.len()]), of(&staged.roots))
-    };
+    let ops = |staged: &Staged, roots: &[NodeId]| op_count(&staged.graph, model, roots, Some(staged.base));
+    let control = |staged: &Staged| ops(staged, &staged.roots[..=singular.len()]);
     let mut staged = stage_bodies(g, model, &bodies, Level::Collect);
-    let least = ops(&staged);
     let split = stage_bodies(g, model, &bodies, Level::Split);
-    if ops(&split) < least {
+    let (collected, plain) = (control(&staged), control(&split));
+    // All roots are counted only to break a tie, and differ from control's only with `track`.
+    let tie = plain == collected && bodies.len() > 1 && ops(&split, &split.roots) < ops(&staged, &staged.roots);
+    if plain < collected || tie {
         staged = split;
     }
     let fields: Vec<Ident> = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
@@ -97,7 +98,7 @@ pub fn law(
     // law(): the precomputed values, and whether every one is finite and no divisor vanished.
     let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
     law_roots.extend(&staged.denominators);
-    let (statements, values, _) = straight_line(&staged.graph, model, &law_roots);
+    let crate::emit::Body { statements, values, .. } = crate::emit::body(&staged.graph, model, &law_roots, None);
     let (field_values, denominators) = values.split_at(fields.len());
     let zero = literal(model.scalar, 0.0);
     let regular = field_values
@@ -125,11 +126,16 @@ pub fn law(
         }
     };
 
-    let (control_body, try_control_body, control_ops) = per_call(&staged, model, 0, singular);
+    let params = quote!(x: &[#s; #n]);
+    let (control_method, control_body, try_control_body, control_ops) =
+        per_call(&staged, model, 0, singular, "__pi_control", params, quote!(x));
     let track = track.map(|track| {
         let offset = singular.len() + 1;
-        let (body, try_body, ops) = per_call(&staged, model, offset, &track.singular);
-        (Literal::usize_unsuffixed(track.values), body, try_body, ops)
+        let k = Literal::usize_unsuffixed(track.values);
+        let params = quote!(x: &[#s; #n], r: &[#s; #k]);
+        let (method, body, try_body, ops) =
+            per_call(&staged, model, offset, &track.singular, "__pi_track", params, quote!(x, r));
+        (k, body, try_body, ops, method)
     });
     let track_ops = track.as_ref().map(|t| t.3);
 
@@ -138,34 +144,33 @@ pub fn law(
          the struct's fields, precomputed, so a call of `control` does only the state-dependent \
          work ({control_ops} arithmetic operations)."
     );
-    let controller = match model.scalar {
-        Scalar::F32 => quote!(),
-        Scalar::F64 => {
-            let tracker = track.as_ref().map(|(k, _, _, _)| {
-                quote! {
-                    #[automatically_derived]
-                    impl ::pi_runtime::Tracker<#n, #k> for #law_name {
-                        #[inline]
-                        fn track(&self, x: &[f64; #n], r: &[f64; #k]) -> f64 { #law_name::track(self, x, r) }
-                        #[inline]
-                        fn try_track(&self, x: &[f64; #n], r: &[f64; #k]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #law_name::try_track(self, x, r) }
-                    }
-                }
-            });
-            quote! {
-                #[automatically_derived]
-                impl ::pi_runtime::Controller<#n> for #law_name {
-                    #[inline]
-                    fn control(&self, x: &[f64; #n]) -> f64 { #law_name::control(self, x) }
-                    #[inline]
-                    fn try_control(&self, x: &[f64; #n]) -> ::core::result::Result<f64, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
-                }
-                #tracker
+    // The runtime traits at the system's scalar (`Controller<N, f32>` for `scalar = f32`), as the
+    // plant implements them.
+    let tracker = track.as_ref().map(|(k, _, _, _, _)| {
+        quote! {
+            #[automatically_derived]
+            impl ::pi_runtime::Tracker<#n, #k, #s> for #law_name {
+                #[inline]
+                fn track(&self, x: &[#s; #n], r: &[#s; #k]) -> #s { #law_name::track(self, x, r) }
+                #[inline]
+                fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #law_name::try_track(self, x, r) }
             }
         }
+    });
+    let controller = quote! {
+        #[automatically_derived]
+        impl ::pi_runtime::Controller<#n, #s> for #law_name {
+            #[inline]
+            fn control(&self, x: &[#s; #n]) -> #s { #law_name::control(self, x) }
+            #[inline]
+            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
+        }
+        #tracker
     };
-    let track_methods = track.map(|(k, track_body, try_track_body, _)| {
+    let track_methods = track.map(|(k, track_body, try_track_body, _, method)| {
         quote! {
+            #method
+
             /// The tracking law u(x, r), as the plant's `track`, over the same precomputed values
             /// (the reference values `r` are per-call inputs).
             #[inline]
@@ -192,6 +197,8 @@ pub fn law(
             /// The number of states n.
             pub const STATE_DIM: usize = #n;
 
+            #control_method
+
             /// The control law u(x), as the plant's `control`, over the precomputed values.
             #[inline]
             pub fn control(&self, x: &[#s; #n]) -> #s #control_body
@@ -210,24 +217,28 @@ pub fn law(
     Law { method, items, control_ops, track_ops }
 }
 
-/// The bodies of the per-call law at `staged.roots[offset..]` (its `singular` values, then u),
-/// unchecked and checked as the plant's `try_control`/`try_track`, and the unchecked op count.
+/// The per-call law at `staged.roots[offset..]` (its `singular` values, then u): the private
+/// method `name(params)` computing them, the bodies calling it unchecked and checked as the
+/// plant's `try_control`/`try_track`, and the unchecked op count.
 fn per_call(
     staged: &Staged,
     model: &Model,
     offset: usize,
     singular: &[(NodeId, Singular)],
-) -> (TokenStream, TokenStream, usize) {
-    let u_root = staged.roots[offset + singular.len()];
-    let (statements, values, ops) = straight_line_staged(&staged.graph, model, &[u_root], staged.base);
-    let u = &values[0];
-    let body = quote!({ #(#statements)* #u });
+    name: &str,
+    params: TokenStream,
+    args: TokenStream,
+) -> (TokenStream, TokenStream, TokenStream, usize) {
+    let roots = &staged.roots[offset..=offset + singular.len()];
+    let u_root = roots[singular.len()];
+    let shared = Shared::new(name, u_root, roots.iter().copied());
+    let (method, ops) = shared.method(&staged.graph, model, params, Some(staged.base));
+    let call = shared.call(args);
+    let u = shared.get(u_root);
+    let body = quote!({ #call #u });
 
     // The same checks, in the same order, as the plant's.
-    let roots = &staged.roots[offset..=offset + singular.len()];
-    let (statements, values, _) = straight_line_staged(&staged.graph, model, roots, staged.base);
-    let (checked, u) = values.split_at(singular.len());
-    let u = &u[0];
+    let checked: Vec<TokenStream> = roots[..singular.len()].iter().map(|&r| shared.get(r)).collect();
     let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
         let error = match kind {
             Singular::Coupling(m) => {
@@ -250,7 +261,7 @@ fn per_call(
             return ::core::result::Result::Err(error);
         }
         #state_checks
-        #(#statements)*
+        #call
         #(#checks)*
         // A parameter-only divisor that vanished makes the unstaged law non-finite even where
         // staging cancelled the division.
@@ -261,5 +272,5 @@ fn per_call(
             ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
         }
     }};
-    (body, try_body, ops)
+    (method, body, try_body, ops)
 }

@@ -31,6 +31,9 @@ pub struct Emitted {
     pub staged_track_ops: Option<usize>,
     /// The tracking law, for a system with a reference.
     pub tracking: Option<Tracked>,
+    /// The DAG values each state-dependent generated method returns, by method name, for
+    /// checking every method against the DAG (`Derivation::evaluate_method`).
+    pub methods: Vec<(&'static str, Vec<NodeId>)>,
 }
 
 /// The tracking law a design emitted as `track`.
@@ -45,6 +48,71 @@ pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
     quote!({ #(#statements)* #value })
 }
 
+/// Several values of one law computed in one straight line by a private method, which every
+/// generated method needing some of them calls: each shared node is emitted once, however many
+/// methods use it. The method is `#[inline(always)]`, so each caller keeps only the part it uses
+/// (the rest is dead code after inlining): `control` computes only what `control` needs.
+pub struct Shared {
+    name: Ident,
+    roots: Vec<NodeId>,
+}
+
+impl Shared {
+    /// The method `name` computing the law `law` and the `others` (duplicates computed once).
+    /// The law is emitted first, so its code is laid out as when it is emitted alone (the
+    /// others are mostly its sub-expressions, and the order of a long straight line decides what
+    /// the register allocator has to spill).
+    pub fn new(name: &str, law: NodeId, others: impl IntoIterator<Item = NodeId>) -> Shared {
+        let mut distinct: Vec<NodeId> = vec![law];
+        for r in others {
+            if !distinct.contains(&r) {
+                distinct.push(r);
+            }
+        }
+        Shared { name: quote::format_ident!("{}", name), roots: distinct }
+    }
+
+    /// `fn name(&self, params) -> [S; K]` with the body, and the operations of the law alone
+    /// (what `control` or `track` costs); fields from `statics_base` up when the values belong to
+    /// a staged law (`crate::stage`).
+    pub fn method(&self, g: &Graph, model: &Model, params: TokenStream, statics_base: Option<u32>) -> (TokenStream, usize) {
+        let crate::emit::Body { statements, values, first_ops } = crate::emit::body(g, model, &self.roots, statics_base);
+        let (name, s, k) = (&self.name, model.scalar.ty(), Literal::usize_unsuffixed(self.roots.len()));
+        let method = quote! {
+            #[inline(always)]
+            fn #name(&self, #params) -> [#s; #k] {
+                #(#statements)*
+                [#(#values),*]
+            }
+        };
+        (method, first_ops)
+    }
+
+    /// `let [v0, v1, …] = self.name(args);`, which binds every value for [`Self::get`].
+    pub fn call(&self, args: TokenStream) -> TokenStream {
+        let name = &self.name;
+        let locals = (0..self.roots.len()).map(|k| quote::format_ident!("v{}", k));
+        quote!(let [#(#locals),*] = self.#name(#args);)
+    }
+
+    /// The local holding `node` after [`Self::call`] (every node a method asks for is one of
+    /// the roots; the tests compare each method with the DAG, so a missing one would show).
+    pub fn get(&self, node: NodeId) -> TokenStream {
+        match self.roots.iter().position(|&r| r == node) {
+            Some(k) => {
+                let local = quote::format_ident!("v{}", k);
+                quote!(#local)
+            }
+            None => quote!(::core::f64::NAN),
+        }
+    }
+
+    /// The locals of `nodes`, in order.
+    pub fn get_all(&self, nodes: &[NodeId]) -> Vec<TokenStream> {
+        nodes.iter().map(|&n| self.get(n)).collect()
+    }
+}
+
 /// `dynamics` of an input-affine design: its doc (every equation as written) and body.
 pub fn affine_dynamics(g: &Graph, model: &Model, omega: &[NodeId]) -> (String, TokenStream) {
     let (stmts, values, _) = straight_line(g, model, omega);
@@ -53,12 +121,6 @@ pub fn affine_dynamics(g: &Graph, model: &Model, omega: &[NodeId]) -> (String, T
         doc.push_str(&format!("- `{state}' = {}`\n", formula(g, &model.symbols, o)));
     }
     (doc, body(&stmts, quote!([#(#values),*])))
-}
-
-/// The body computing one value, and its operation count.
-pub fn value_body(g: &Graph, model: &Model, root: NodeId) -> (TokenStream, usize) {
-    let (stmts, values, ops) = straight_line(g, model, &[root]);
-    (body(&stmts, values[0].clone()), ops)
 }
 
 /// `try_control`'s first step: an error for the first non-finite state component.
@@ -132,7 +194,7 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
     };
     let plant_and_controller = plant_and_controller(model);
     let traits = quote!(#plant_and_controller #design_trait);
-    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None, methods: Vec::new() }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
@@ -178,9 +240,10 @@ const DERIVATION_SHOWN_IN_DOCS: usize = 4000;
 fn derivation_docs(derivation: &Written) -> (String, String) {
     let mut text = String::from(
         "The whole derivation of [`control`](Self::control), untruncated, as plain text: the design's \
-         steps in order, one `name = formula` each, every name defined before it is used. `w_k` names \
-         a sub-expression several steps share (written once instead of expanded); a line starting \
-         with `+` or `−` continues a long sum. The same as LaTeX: \
+         steps in order, one `name = formula` each, every name defined before it is used. `w₁`, `w₂`, … \
+         (`\\mathsf{w}_{k}` in LaTeX) name sub-expressions several steps share, written once instead \
+         of expanded, or that split a long formula; no name of the system can spell them. A line \
+         starting with `+` or `−` continues a long sum; a long derivation starts with a summary. The same as LaTeX: \
          [`derivation_latex`](Self::derivation_latex).",
     );
     if derivation.text.len() <= DERIVATION_SHOWN_IN_DOCS {
