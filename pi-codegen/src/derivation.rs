@@ -51,9 +51,11 @@ impl Step {
 /// The heading and the lines `x1' = Ω_1`, … of the dynamics as written, which every design's
 /// derivation starts from.
 pub fn dynamics_steps(model: &Model, omega: &[NodeId]) -> Vec<Step> {
+    let names: Vec<String> = model.inputs.iter().map(ToString::to_string).collect();
+    let latex_names: Vec<String> = names.iter().map(|n| latex_identifier(n)).collect();
     let mut steps = vec![Step::heading(
-        format!("Dynamics as written, x' = f(x, {}):", model.input),
-        format!("Dynamics as written, $\\dot{{x}} = f(x, {})$:", latex_identifier(&model.input.to_string())),
+        format!("Dynamics as written, x' = f(x, {}):", names.join(", ")),
+        format!("Dynamics as written, $\\dot{{x}} = f(x, {})$:", latex_names.join(", ")),
     )];
     for (state, &o) in model.states.iter().zip(omega) {
         let state = state.to_string();
@@ -176,7 +178,7 @@ pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
 /// next to Theorem 1's b_1) renamed `b_1_step`, so every name in the text means one thing. The
 /// input's name is left alone: the last step is the law for it.
 fn distinct_from_symbols(symbols: &Symbols, steps: &[Step]) -> Vec<Step> {
-    let taken = |name: &str| symbols.list.iter().any(|s| s.name == name && s.kind != SymbolKind::Input);
+    let taken = |name: &str| symbols.list.iter().any(|s| s.name == name && !matches!(s.kind, SymbolKind::Input(_)));
     steps
         .iter()
         .map(|step| match step {

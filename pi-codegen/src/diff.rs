@@ -33,10 +33,10 @@ impl Derivative {
     /// accepts `reference = r` differentiates in time through this.
     pub fn in_time(g: &mut Graph, symbols: &Symbols, states: impl IntoIterator<Item = (SymbolId, NodeId)>) -> Derivative {
         let mut seeds: Vec<(SymbolId, NodeId)> = states.into_iter().collect();
-        let mut k = 0;
-        while let (Some(r_k), Some(r_next)) = (symbols.reference(k), symbols.reference(k + 1)) {
-            seeds.push((r_k, g.symbol(r_next)));
-            k += 1;
+        for (l, k, r_k) in references(symbols) {
+            if let Some(r_next) = symbols.signal(l, k + 1) {
+                seeds.push((r_k, g.symbol(r_next)));
+            }
         }
         Derivative::along(seeds)
     }
@@ -150,13 +150,24 @@ fn outer_derivative(g: &mut Graph, function: Function, a: NodeId, node: NodeId) 
 /// tracking expression, docs/method.md §4).
 pub fn at_zero_reference(g: &mut Graph, symbols: &Symbols, id: NodeId) -> NodeId {
     let zero = g.constant(0.0);
-    let mut result = id;
-    let mut k = 0;
-    while let Some(r_k) = symbols.reference(k) {
-        result = substitute(g, result, r_k, zero);
-        k += 1;
+    let mut substitution = Substitution::default();
+    for (_, _, r_k) in references(symbols) {
+        substitution.set(g, r_k, zero);
     }
-    result
+    substitution.of(g, id)
+}
+
+/// Every reference value r_{l,k} of the model: `(l, k, symbol)`.
+fn references(symbols: &Symbols) -> Vec<(usize, usize, SymbolId)> {
+    symbols
+        .list
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| match s.kind {
+            crate::model::SymbolKind::Reference(l, k) => Some((l, k, SymbolId(i as u32))),
+            _ => None,
+        })
+        .collect()
 }
 
 /// `id` with `symbol` replaced by `value` everywhere, re-canonicalised.

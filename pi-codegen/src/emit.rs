@@ -298,9 +298,18 @@ impl<'a> Emitter<'a> {
                 let j = Literal::usize_unsuffixed(*j);
                 quote!(x[#j])
             }
-            SymbolKind::Input => quote!(u),
+            // The several-input design takes `u: &[_; M]` and `r: &[[_; K]; L]`.
+            SymbolKind::Input(j) if self.model.vector_input() => {
+                let j = Literal::usize_unsuffixed(*j);
+                quote!(u[#j])
+            }
+            SymbolKind::Input(_) => quote!(u),
+            SymbolKind::Reference(l, k) if self.model.vector_input() => {
+                let (l, k) = (Literal::usize_unsuffixed(*l), Literal::usize_unsuffixed(*k));
+                quote!(r[#l][#k])
+            }
             // The tracking methods take the reference values as `r: &[_; K]`.
-            SymbolKind::Reference(k) => {
+            SymbolKind::Reference(_, k) => {
                 let k = Literal::usize_unsuffixed(*k);
                 quote!(r[#k])
             }

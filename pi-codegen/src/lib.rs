@@ -128,6 +128,15 @@ impl Derivation {
         self.evaluate(self.control, x, &[], parameter, gains)
     }
 
+    /// Evaluates every input u_1..u_m of the derived law (one value for a single-input design)
+    /// by interpreting the DAG; `gains` are the rates, output 1's chain first.
+    pub fn evaluate_controls(&self, x: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> Vec<f64> {
+        if self.emitted.controls.is_empty() {
+            return vec![self.evaluate_control(x, parameter, gains)];
+        }
+        self.emitted.controls.iter().map(|&u| self.evaluate(u, x, &[], parameter, gains)).collect()
+    }
+
     /// Evaluates the derived tracking law u(x, r) by interpreting the DAG, for a system with a
     /// `reference`; `r` = [r_0, r_1, …]. `None` without a reference.
     pub fn evaluate_track(&self, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> Option<f64> {
@@ -142,12 +151,13 @@ impl Derivation {
             let symbol = symbols.get(s);
             match symbol.kind {
                 SymbolKind::State(j) => x.get(j).copied().unwrap_or(f64::NAN),
-                SymbolKind::Input => f64::NAN,
+                SymbolKind::Input(_) => f64::NAN,
                 SymbolKind::Parameter | SymbolKind::Rate => parameter(&symbol.name),
                 // The gain symbol is α_m/2.
                 SymbolKind::Gain(m) => gains.get(m).map_or(f64::NAN, |a| a / 2.0),
                 // Absent values are 0: the regulation law is the tracking law at r = 0.
-                SymbolKind::Reference(k) => r.get(k).copied().unwrap_or(0.0),
+                SymbolKind::Reference(0, k) => r.get(k).copied().unwrap_or(0.0),
+                SymbolKind::Reference(..) => 0.0,
             }
         })
     }

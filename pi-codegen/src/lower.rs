@@ -126,7 +126,7 @@ fn reference_derivative(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, call: &syn:
         }
         link = &c.receiver;
     }
-    let reference = scope.symbols.list.iter().find(|s| s.kind == SymbolKind::Reference(0)).map(|s| s.name.clone());
+    let reference = scope.symbols.list.iter().find(|s| matches!(s.kind, SymbolKind::Reference(_, 0))).map(|s| s.name.clone());
     let base_name = match base {
         Expr::Path(p) => p.path.get_ident().map(|i| i.to_string()),
         _ => None,
@@ -137,8 +137,8 @@ fn reference_derivative(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, call: &syn:
         (Some(r), _, _) if !scope.allows_reference() => {
             format!("`.dot()` cannot appear in {}: the plant does not depend on the reference; the derivatives `{r}.dot()`, … of the reference may appear only in the manifold Φ (the Theorem 1 form uses them by itself)", scope.context)
         }
-        (Some(_), Some(_), Some(SymbolKind::Reference(0))) => {
-            return match scope.symbols.reference(depth) {
+        (Some(_), Some(_), Some(SymbolKind::Reference(signal, 0))) => {
+            return match scope.symbols.signal(*signal, depth) {
                 Some(id) => Some(g.symbol(id)),
                 None => {
                     cx.error_spanned_by(call, "this derivative of the reference is not available here");
@@ -180,11 +180,11 @@ pub fn lower(cx: &mut Ctxt, g: &mut Graph, scope: &Scope, expr: &Expr) -> Option
             let name = ident.to_string();
             match scope.symbols.lookup(&name) {
                 Some(id) => {
-                    if scope.symbols.get(id).kind == SymbolKind::Input && !scope.allow_input {
+                    if matches!(scope.symbols.get(id).kind, SymbolKind::Input(_)) && !scope.allow_input {
                         cx.error_spanned_by(ident, format!("the input `{name}` cannot appear in {}, which must be a function of the state only", scope.context));
                         return None;
                     }
-                    if matches!(scope.symbols.get(id).kind, SymbolKind::Reference(_)) && !scope.allows_reference() {
+                    if matches!(scope.symbols.get(id).kind, SymbolKind::Reference(..)) && !scope.allows_reference() {
                         cx.error_spanned_by(
                             ident,
                             format!("the reference `{name}` cannot appear in {}: the plant does not depend on the reference; it enters only the controller (as φ_0 = {name} in the Theorem 1 form, through the manifold Φ in the manifold form)", scope.context),

@@ -43,13 +43,17 @@ pub enum Form {
     Chain { manifold: Expr, rate: Ident, rates_ty: Type, order: usize },
     /// Damping of a storage S around a nominal law u_0 (docs/method.md §6).
     Damping { storage: Expr, nominal: Expr },
+    /// Several inputs, one manifold each (docs/method.md §8): `manifold = [Φ_1, …, Φ_m]` (or
+    /// `input = [u1, …]`), `rate` names a `[f64; P]` field with P = ΣR_i.
+    MultiInput(crate::designs::multi_input::Declaration),
 }
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum SymbolKind {
     /// 0-based state index.
     State(usize),
-    Input,
+    /// 0-based input index (0 for the one input of a single-input design).
+    Input(usize),
     /// A scalar field of the struct: a constant for differentiation.
     Parameter,
     /// α_m/2 for the entry α_m, 0-based, of the gains array ([`Model::gains_field`]): the
@@ -57,9 +61,10 @@ pub enum SymbolKind {
     Gain(usize),
     /// α of the manifold form.
     Rate,
-    /// r_k, the k-th time derivative of the reference (docs/method.md §4): r_0 is the name the user
-    /// gave in `reference = r`, r_k (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
-    Reference(usize),
+    /// r_{l,k}: signal l (0-based; 0 for `reference = r`) and its k-th time derivative
+    /// (docs/method.md §4): r_{l,0} is the name the user gave in `reference = r` (or the l-th
+    /// of `reference = [r1, r2]`), r_{l,k} (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
+    Reference(usize, usize),
 }
 
 #[derive(Clone, Debug)]
@@ -78,10 +83,10 @@ pub struct Symbols {
 }
 
 impl Symbols {
-    fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
+    pub(crate) fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
         let id = SymbolId(self.list.len() as u32);
         // Gains and the reference's derivatives have no name of their own in expressions.
-        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(1..)) {
+        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(_, 1..)) {
             self.by_name.insert(name.clone(), id);
         }
         self.list.push(Symbol { name, kind });
@@ -100,7 +105,7 @@ impl Symbols {
     pub fn names(&self) -> Vec<&str> {
         self.list
             .iter()
-            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(1..)))
+            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(_, 1..)))
             .map(|s| s.name.as_str())
             .collect()
     }
@@ -108,7 +113,11 @@ impl Symbols {
         self.list.iter().position(|s| &s.kind == kind).map(|i| SymbolId(i as u32))
     }
     pub fn input(&self) -> SymbolId {
-        self.find_kind(&SymbolKind::Input).unwrap_or(SymbolId(u32::MAX))
+        self.input_at(0)
+    }
+    /// Input j (0-based).
+    pub fn input_at(&self, j: usize) -> SymbolId {
+        self.find_kind(&SymbolKind::Input(j)).unwrap_or(SymbolId(u32::MAX))
     }
     pub fn gain(&self, index: usize) -> SymbolId {
         self.find_kind(&SymbolKind::Gain(index)).unwrap_or(SymbolId(u32::MAX))
@@ -118,7 +127,11 @@ impl Symbols {
     }
     /// r_k, if the model has a reference with at least k + 1 values.
     pub fn reference(&self, k: usize) -> Option<SymbolId> {
-        self.find_kind(&SymbolKind::Reference(k))
+        self.signal(0, k)
+    }
+    /// r_{l,k}: the k-th derivative of reference signal l, if the model has it.
+    pub fn signal(&self, l: usize, k: usize) -> Option<SymbolId> {
+        self.find_kind(&SymbolKind::Reference(l, k))
     }
 }
 
@@ -136,7 +149,10 @@ pub struct Model {
     pub item: ItemStruct,
     pub scalar: Scalar,
     pub states: Vec<Ident>,
+    /// The first (for a single-input design, the only) input.
     pub input: Ident,
+    /// Every input, in order.
+    pub inputs: Vec<Ident>,
     pub dynamics: Vec<Expr>,
     pub form: Form,
     /// The reference to track, if any: then the law is derived as a tracking law too.
@@ -149,12 +165,19 @@ impl Model {
         self.states.len()
     }
 
+    /// Whether the input is the array `u: &[_; M]` (and references `r: &[[_; K]; L]`) in
+    /// generated code: the several-input design.
+    pub fn vector_input(&self) -> bool {
+        matches!(self.form, Form::MultiInput(_))
+    }
+
     /// The array field the [`SymbolKind::Gain`] symbols index: `gains` of Theorem 1, or `rate`
     /// of the chain design.
     pub fn gains_field(&self) -> Option<&Ident> {
         match &self.form {
             Form::StrictFeedback { gains } => Some(gains),
             Form::Chain { rate, .. } => Some(rate),
+            Form::MultiInput(declaration) => Some(&declaration.rate),
             Form::Manifold { .. } | Form::Damping { .. } => None,
         }
     }
@@ -236,18 +259,35 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
             }
         }
     }
-    let input = values.get("input").and_then(|(_, value)| match single_ident(value) {
-        Some(i) => Some(i.clone()),
-        None => {
-            cx.error_spanned_by(value, "`input` must be a single name, e.g. `input = u`");
+    // `input = [u1, …, um]` (or `manifold = [Φ_1, …]`) selects the several-input design.
+    let vector_input = ["input", "manifold"].iter().any(|key| values.get(key).is_some_and(|(_, v)| matches!(ungroup(v), Expr::Array(_))));
+    let inputs = values.get("input").and_then(|(_, value)| match (single_ident(value), ungroup(value)) {
+        (Some(i), _) => Some(vec![i.clone()]),
+        (None, Expr::Array(_)) => ident_list(cx, value, "input", "input = [u1, u2]").filter(|inputs| {
+            if inputs.is_empty() {
+                cx.error_spanned_by(value, "`input` is empty: a system needs at least one input");
+            }
+            !inputs.is_empty()
+        }),
+        _ => {
+            cx.error_spanned_by(value, "`input` must be a single name, e.g. `input = u`, or a list of names, e.g. `input = [u1, u2]`");
             None
         }
     });
-    if let (Some(states), Some(input)) = (&states, &input) {
-        if let Some(s) = states.iter().find(|s| *s == input) {
-            cx.error_spanned_by(input, format!("the input `{input}` has the same name as state `{s}`: rename one of them"));
+    if let Some(inputs) = &inputs {
+        let mut seen: HashMap<String, &Ident> = HashMap::new();
+        for input in inputs {
+            if let Some(s) = states.iter().flatten().find(|s| *s == input) {
+                cx.error_spanned_by(input, format!("the input `{input}` has the same name as state `{s}`: rename one of them"));
+            }
+            if let Some(first) = seen.insert(input.to_string(), input) {
+                let mut e = syn::Error::new_spanned(input, format!("duplicate input name `{input}`: each input needs its own name"));
+                e.combine(syn::Error::new_spanned(first, format!("`{input}` first declared here")));
+                cx.push(e);
+            }
         }
     }
+    let input = inputs.as_ref().and_then(|inputs| inputs.first().cloned());
     let dynamics = values.get("dynamics").and_then(|(_, value)| match ungroup(value) {
         Expr::Array(a) => Some(a.elems.iter().cloned().collect::<Vec<_>>()),
         other => {
@@ -270,18 +310,29 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         }
     }
 
-    let form = select_form(cx, &values, attr_span, item.as_ref());
-    let reference_name = reference_name(cx, &values, states.as_deref(), input.as_ref(), item.as_ref(), form.as_ref());
+    let form = if vector_input {
+        crate::designs::multi_input::keys::form(cx, &values, attr_span, item.as_ref(), inputs.as_deref(), states.as_deref())
+    } else {
+        select_form(cx, &values, attr_span, item.as_ref())
+    };
+    let reference_name = if vector_input {
+        None
+    } else {
+        reference_name(cx, &values, states.as_deref(), input.as_ref(), item.as_ref(), form.as_ref())
+    };
 
     let item = item?;
-    let (states, input, dynamics, form) = (states?, input?, dynamics?, form?);
+    let (states, input, inputs, dynamics, form) = (states?, input?, inputs?, dynamics?, form?);
     if states.is_empty() {
         if let Some((_, value)) = values.get("state") {
             cx.error_spanned_by(value, "`state` is empty: a system needs at least one state");
         }
         return None;
     }
-    let mut symbols = fields(cx, &item, scalar, &states, &input, &form)?;
+    let mut symbols = fields(cx, &item, scalar, &states, &inputs, &form)?;
+    if let Form::MultiInput(declaration) = &form {
+        declaration.add_references(&mut symbols, states.len());
+    }
     if states.len() != dynamics.len() {
         return None;
     }
@@ -290,16 +341,16 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
             Form::Manifold { manifold, .. } => crate::lower::reference_order(manifold, &name) + 2,
             Form::Chain { manifold, order, .. } => crate::lower::reference_order(manifold, &name) + order + 1,
             // Theorem 1 uses r_0..r_n (and damping, which does not track, derives nothing).
-            Form::StrictFeedback { .. } | Form::Damping { .. } => states.len() + 1,
+            Form::StrictFeedback { .. } | Form::Damping { .. } | Form::MultiInput(_) => states.len() + 1,
         };
         for k in 0..values {
-            symbols.add(format!("{name}{}", "'".repeat(k)), SymbolKind::Reference(k));
+            symbols.add(format!("{name}{}", "'".repeat(k)), SymbolKind::Reference(0, k));
         }
         Reference { name, values }
     });
     // Field problems (recorded in `cx`) do not stop the caller from also checking the
     // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
-    Some(Model { item, scalar, states, input, dynamics, form, reference, symbols })
+    Some(Model { item, scalar, states, input, inputs, dynamics, form, reference, symbols })
 }
 
 /// The name of `reference = r`, checked: a single name, unlike every state, the input and
@@ -345,7 +396,7 @@ fn reference_name(
     Some(reference.clone())
 }
 
-type Values = HashMap<&'static str, (Ident, Expr)>;
+pub(crate) type Values = HashMap<&'static str, (Ident, Expr)>;
 
 /// The design the keys select: Theorem 1 (`gains`), the manifold designs (`manifold` + `rate`;
 /// a `[f64; R]` rate field selects the chain of relative degree R) or damping (`storage` +
@@ -441,7 +492,7 @@ fn manifold_or_chain(manifold: &Expr, rate: &Ident, item: Option<&ItemStruct>) -
     }
 }
 
-fn ungroup_type(ty: &Type) -> &Type {
+pub(crate) fn ungroup_type(ty: &Type) -> &Type {
     match ty {
         Type::Group(g) => ungroup_type(&g.elem),
         Type::Paren(p) => ungroup_type(&p.elem),
@@ -462,21 +513,21 @@ fn describe_item(item: &Item) -> (&'static str, Span) {
 }
 
 /// `expr` without the invisible groups `macro_rules!` wraps `$x:expr` fragments in.
-fn ungroup(expr: &Expr) -> &Expr {
+pub(crate) fn ungroup(expr: &Expr) -> &Expr {
     match expr {
         Expr::Group(g) => ungroup(&g.expr),
         other => other,
     }
 }
 
-fn single_ident(expr: &Expr) -> Option<&Ident> {
+pub(crate) fn single_ident(expr: &Expr) -> Option<&Ident> {
     match ungroup(expr) {
         Expr::Path(p) if p.qself.is_none() && p.attrs.is_empty() => p.path.get_ident(),
         _ => None,
     }
 }
 
-fn ident_list(cx: &mut Ctxt, value: &Expr, key: &str, example: &str) -> Option<Vec<Ident>> {
+pub(crate) fn ident_list(cx: &mut Ctxt, value: &Expr, key: &str, example: &str) -> Option<Vec<Ident>> {
     let Expr::Array(array) = ungroup(value) else {
         cx.error_spanned_by(value, format!("`{key}` must be a list of names, e.g. `{example}`"));
         return None;
@@ -496,7 +547,7 @@ fn ident_list(cx: &mut Ctxt, value: &Expr, key: &str, example: &str) -> Option<V
 }
 
 /// Checks the struct and turns its scalar fields into parameter symbols.
-fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], input: &Ident, form: &Form) -> Option<Symbols> {
+fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], inputs: &[Ident], form: &Form) -> Option<Symbols> {
     use syn::spanned::Spanned;
     let n = states.len();
     if !item.generics.params.is_empty() || item.generics.where_clause.is_some() {
@@ -522,7 +573,9 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
         let index = symbols.list.len();
         symbols.add(s.to_string(), SymbolKind::State(index));
     }
-    symbols.add(input.to_string(), SymbolKind::Input);
+    for (j, input) in inputs.iter().enumerate() {
+        symbols.add(input.to_string(), SymbolKind::Input(j));
+    }
 
     let mut gains_found = false;
     let mut rate_found = false;
@@ -533,7 +586,7 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
             cx.error_spanned_by(name, format!("field `{name}` has the same name as state `{s}`: in the dynamics a name must mean one thing; rename the field or the state"));
             continue;
         }
-        if name == input {
+        if inputs.contains(name) {
             cx.error_spanned_by(name, format!("field `{name}` has the same name as the input: rename the field or the input"));
             continue;
         }
@@ -581,6 +634,12 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
                 }
                 continue;
             }
+            Form::MultiInput(declaration) if declaration.rate == *name => {
+                rate_found = true;
+                symbols.other_fields.insert(text.clone(), field.ty.clone());
+                declaration.check_rate_field(cx, &field.ty, scalar);
+                continue;
+            }
             _ => {}
         }
         if is_scalar(&field.ty, scalar) {
@@ -600,6 +659,16 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
                 scalar.name()
             ),
         ),
+        Form::MultiInput(declaration) if !rate_found => cx.error_spanned_by(
+            &declaration.rate,
+            format!(
+                "`rate = {0}` names no field of `{1}`{2}: add a field `{0}: [{3}; P]` holding the rates α_(i,k), P = R_1 + … + R_m, output 1's chain first",
+                declaration.rate,
+                item.ident,
+                suggestion(&declaration.rate.to_string(), field_names.iter().map(String::as_str)),
+                scalar.name()
+            ),
+        ),
         Form::Manifold { rate, .. } | Form::Chain { rate, .. } if !rate_found => cx.error_spanned_by(
             rate,
             format!(
@@ -614,6 +683,7 @@ fn fields(cx: &mut Ctxt, item: &ItemStruct, scalar: Scalar, states: &[Ident], in
     let gains = match form {
         Form::StrictFeedback { .. } => n,
         Form::Chain { order, .. } => *order,
+        Form::MultiInput(declaration) => declaration.order,
         Form::Manifold { .. } | Form::Damping { .. } => 0,
     };
     for m in 0..gains {
@@ -641,7 +711,7 @@ fn is_scalar(ty: &Type, scalar: Scalar) -> bool {
     }
 }
 
-fn is_array_of(ty: &Type, scalar: Scalar, n: usize) -> bool {
+pub(crate) fn is_array_of(ty: &Type, scalar: Scalar, n: usize) -> bool {
     match ty {
         Type::Array(a) => is_scalar(&a.elem, scalar) && literal_usize(&a.len) == Some(n),
         Type::Group(g) => is_array_of(&g.elem, scalar, n),
@@ -650,7 +720,7 @@ fn is_array_of(ty: &Type, scalar: Scalar, n: usize) -> bool {
 }
 
 /// An integer literal, also inside the invisible groups `macro_rules!` wraps fragments in.
-fn literal_usize(expr: &Expr) -> Option<usize> {
+pub(crate) fn literal_usize(expr: &Expr) -> Option<usize> {
     match expr {
         Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(i), .. }) => i.base10_parse().ok(),
         Expr::Group(g) => literal_usize(&g.expr),

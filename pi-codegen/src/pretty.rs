@@ -450,7 +450,7 @@ pub fn latex_symbol(symbol: &Symbol) -> String {
     match symbol.kind {
         SymbolKind::Gain(m) => format!("\\frac{{\\alpha_{{{}}}}}{{2}}", m + 1),
         // `r''` is the reference's second derivative: r^{(2)}.
-        SymbolKind::Reference(k) if k > 0 => {
+        SymbolKind::Reference(_, k) if k > 0 => {
             format!("{}^{{({k})}}", latex_identifier(symbol.name.trim_end_matches('\'')))
         }
         _ => latex_identifier(&symbol.name),

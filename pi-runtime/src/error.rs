@@ -34,6 +34,12 @@ pub enum ControlError {
         /// L_gΦ(x) at the state given.
         value: f64,
     },
+    /// |det D(x)|, the determinant of a several-input law's decoupling matrix, is below the
+    /// tolerance (or not finite): the inputs cannot assign every output here.
+    SingularDecoupling {
+        /// det D(x) at the state given.
+        determinant: f64,
+    },
     /// A gain α_m (or the manifold's rate) is zero, negative or not finite: the design needs
     /// every gain > 0 (with α_m ≤ 0 the assigned eigenvalue −α_m/2 is not in the left half
     /// plane, so the law would not stabilise).
@@ -72,6 +78,11 @@ impl fmt::Display for ControlError {
                 f,
                 "gain alpha[{index}] = {value} (α_{}) is not > 0: every gain must be positive",
                 index + 1
+            ),
+            ControlError::SingularDecoupling { determinant } => write!(
+                f,
+                "the decoupling matrix is singular here: det D(x) = {determinant:e} is {}, so the inputs cannot assign every output",
+                size(determinant)
             ),
             ControlError::SingularManifoldGain { value } => write!(
                 f,

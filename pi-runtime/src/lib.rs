@@ -40,6 +40,7 @@ pub mod designs;
 mod error;
 pub mod integrate;
 pub mod invariance;
+pub mod multi_input;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;

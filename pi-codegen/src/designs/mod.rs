@@ -8,6 +8,7 @@
 mod chain;
 mod damping;
 mod manifold;
+pub mod multi_input;
 mod theorem1;
 
 use proc_macro2::Span;
@@ -39,6 +40,7 @@ pub fn of(form: &Form) -> Box<dyn Design + '_> {
         Form::Manifold { manifold, rate } => Box::new(manifold::Manifold { manifold, rate }),
         Form::Chain { manifold, rate, rates_ty, order } => Box::new(chain::Chain { manifold, rate, rates_ty, order: *order }),
         Form::Damping { storage, nominal } => Box::new(damping::Damping { storage, nominal }),
+        Form::MultiInput(declaration) => Box::new(multi_input::MultiInput { declaration }),
     }
 }
 

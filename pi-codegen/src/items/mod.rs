@@ -31,6 +31,8 @@ pub struct Emitted {
     pub staged_track_ops: Option<usize>,
     /// The tracking law, for a system with a reference.
     pub tracking: Option<Tracked>,
+    /// u_1..u_m of a several-input design (empty for one input: `Designed::control`).
+    pub controls: Vec<NodeId>,
 }
 
 /// The tracking law a design emitted as `track`.
@@ -132,7 +134,7 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
     };
     let plant_and_controller = plant_and_controller(model);
     let traits = quote!(#plant_and_controller #design_trait);
-    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None, controls: Vec::new() }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
@@ -175,7 +177,7 @@ fn common_methods(model: &Model, common: Common) -> TokenStream {
 const DERIVATION_SHOWN_IN_DOCS: usize = 4000;
 
 /// The doc comments of `derivation()` and `derivation_latex()`.
-fn derivation_docs(derivation: &Written) -> (String, String) {
+pub(crate) fn derivation_docs(derivation: &Written) -> (String, String) {
     let mut text = String::from(
         "The whole derivation of [`control`](Self::control), untruncated, as plain text: the design's \
          steps in order, one `name = formula` each, every name defined before it is used. `w_k` names \

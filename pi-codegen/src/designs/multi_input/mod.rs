@@ -1,0 +1,40 @@
+//! Several inputs, one manifold per input (docs/method.md §8): `input = [u1, …, um]`,
+//! `manifold = [Φ_1, …, Φ_m]`, `rate = alpha` with `alpha: [f64; R_1 + … + R_m]`. Each output
+//! gets the chain of the relative-degree design; the inputs solve D(x)u = −b(x), so that
+//! Ψ' = AΨ with A block diagonal, one upper-bidiagonal block per output.
+
+pub mod keys;
+mod items;
+mod law;
+mod steps;
+
+pub use keys::Declaration;
+
+use proc_macro2::Span;
+
+use super::{overflow_check, Design, Designed};
+use crate::ctxt::Ctxt;
+use crate::dag::{Graph, NodeId};
+use crate::lower::{lower, Scope};
+use crate::model::Model;
+
+/// The design, over its declaration.
+pub struct MultiInput<'a> {
+    pub declaration: &'a Declaration,
+}
+
+impl Design for MultiInput<'_> {
+    fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
+        let scope = Scope { symbols: &model.symbols, allow_input: false, context: "a manifold Φ_i" };
+        let phi: Vec<Option<NodeId>> = self.declaration.manifolds.iter().map(|m| lower(cx, g, &scope, m)).collect();
+        cx.check()?;
+        let omega: Vec<_> = omega.into_iter().flatten().collect();
+        let phi: Vec<NodeId> = phi.into_iter().flatten().collect();
+        let laws = law::derive(cx, g, model, self.declaration, omega, phi);
+        cx.check()?;
+        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid several-input design"))?;
+        overflow_check(g)?;
+        let emitted = items::multi_input(g, model, self.declaration, &laws);
+        Ok(Designed { emitted, control: laws.regulation.controls[0] })
+    }
+}
