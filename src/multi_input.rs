@@ -12,13 +12,16 @@ use pi_runtime::pi_system;
 /// - `C(q, q')q' = [−m2l1l2·sin q2·(2w1w2 + w2²), m2l1l2·sin q2·w1²]`
 /// - `G = [(m1 + m2)g·l1·cos q1 + m2g·l2·cos(q1 + q2), m2g·l2·cos(q1 + q2)]`
 ///
-/// With `Φ_i = q_i − c_i` (set point c) the vector relative degree is (2, 2) and the law is the
-/// computed-torque law `τ = M(q)(−K_d q' − K_p e) + C q' + G`.
+/// With `Φ_i = q_i − r_i` for joint references r1, r2 the vector relative degree is (2, 2) and
+/// `track` is the computed-torque law `τ = M(q)(r'' − K_d e' − K_p e) + C(q, q')q' + G(q)`, e = q − r,
+/// with K_d = (α_(i,1) + α_(i,2))/2 and K_p = α_(i,1)α_(i,2)/4 per joint; a set point is a constant
+/// reference, and `control` is the set point q = 0.
 #[pi_system(
     state = [q1, q2, w1, w2],
     input = [t1, t2],
-    manifold = [q1 - c1, q2 - c2],
+    manifold = [q1 - r1, q2 - r2],
     rate = alpha,
+    reference = [r1, r2],
     dynamics = [
         w1,
         w2,
@@ -37,9 +40,88 @@ pub struct Arm2 {
     pub l1: f64,
     pub l2: f64,
     pub g: f64,
-    /// The set point (rad).
-    pub c1: f64,
-    pub c2: f64,
     /// [α_(1,1), α_(1,2), α_(2,1), α_(2,2)] (1/s).
+    pub alpha: [f64; 4],
+}
+
+/// A rigid body's attitude with three torques: roll, pitch, yaw (Z-Y-X Euler angles, rad),
+/// body rates wx, wy, wz (rad/s), torques tx, ty, tz (N·m) about principal axes with inertias
+/// jx, jy, jz (kg·m²). Euler's equations and the Euler-angle kinematics; the manifolds are the
+/// angle errors to three references, vector relative degree (2, 2, 2) and no residual dynamics.
+/// det D = 1/(jx·jy·jz·cos(pitch)): singular at pitch = ±90° (gimbal lock), which the
+/// certificate reports as min |det D|.
+#[pi_system(
+    state = [roll, pitch, yaw, wx, wy, wz],
+    input = [tx, ty, tz],
+    manifold = [roll - roll_ref, pitch - pitch_ref, yaw - yaw_ref],
+    rate = alpha,
+    reference = [roll_ref, pitch_ref, yaw_ref],
+    dynamics = [
+        wx + (wy * roll.sin() + wz * roll.cos()) * pitch.tan(),
+        wy * roll.cos() - wz * roll.sin(),
+        (wy * roll.sin() + wz * roll.cos()) / pitch.cos(),
+        ((jy - jz) * wy * wz + tx) / jx,
+        ((jz - jx) * wz * wx + ty) / jy,
+        ((jx - jy) * wx * wy + tz) / jz,
+    ],
+)]
+#[derive(Clone, Copy, Debug)]
+pub struct Attitude {
+    pub jx: f64,
+    pub jy: f64,
+    pub jz: f64,
+    /// Rates, roll's chain first (1/s).
+    pub alpha: [f64; 6],
+}
+
+/// A salient permanent-magnet synchronous motor in the rotor (d, q) frame: currents id, iq (A),
+/// mechanical speed w (rad/s), voltages vd, vq (V). Stator resistance rs (Ω), inductances ld, lq
+/// (H), magnet flux linkage psi_m (Wb), pole pairs np, inertia j (kg·m²), friction b (N·m·s),
+/// load torque t_load (N·m). The manifolds are `id` (relative degree 1: maximum torque per ampere
+/// for a surface motor, zero d-current) and the speed error `w − w_ref` (relative degree 2),
+/// so P = 3 = n: no residual dynamics. det D = 1.5·np·(psi_m + (ld − lq)·id)/(j·ld·lq).
+#[pi_system(
+    state = [id, iq, w],
+    input = [vd, vq],
+    manifold = [id, w - w_ref],
+    rate = alpha,
+    reference = w_ref,
+    dynamics = [
+        (vd - rs * id + np * w * lq * iq) / ld,
+        (vq - rs * iq - np * w * ld * id - np * w * psi_m) / lq,
+        (1.5 * np * (psi_m * iq + (ld - lq) * id * iq) - b * w - t_load) / j,
+    ],
+)]
+#[derive(Clone, Copy, Debug)]
+pub struct Pmsm {
+    pub rs: f64,
+    pub ld: f64,
+    pub lq: f64,
+    pub psi_m: f64,
+    pub np: f64,
+    pub j: f64,
+    pub b: f64,
+    pub t_load: f64,
+    /// [α_(id), α_(w,1), α_(w,2)] (1/s).
+    pub alpha: [f64; 3],
+}
+
+/// The unicycle with its speed as a state (a dynamic extension): position px, py (m), heading
+/// th (rad), speed v (m/s); inputs the acceleration a (m/s²) and the turn rate om (rad/s). With
+/// the speed as an input instead, the position outputs see only v at their first derivative and
+/// det D ≡ 0 (no static law exists; `tests/ui/multi_input/unicycle_without_extension.rs`):
+/// integrating v once makes both inputs appear at the second derivative, with det D = v, a
+/// run-time singularity at standstill only.
+#[pi_system(
+    state = [px, py, th, v],
+    input = [a, om],
+    manifold = [px - x_ref, py - y_ref],
+    rate = alpha,
+    reference = [x_ref, y_ref],
+    dynamics = [v * th.cos(), v * th.sin(), om, a],
+)]
+#[derive(Clone, Copy, Debug)]
+pub struct Unicycle {
+    /// [α_(x,1), α_(x,2), α_(y,1), α_(y,2)] (1/s).
     pub alpha: [f64; 4],
 }
