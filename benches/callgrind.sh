@@ -4,7 +4,7 @@
 #   instructions/call = (Ir(HI) − Ir(LO)) / ((HI − LO) · POINTS),
 # so start-up and set-up cancel exactly.  Writes a TSV (default benches/results/callgrind.tsv).
 #
-#   benches/callgrind.sh [OUT.tsv] [FILTER-REGEX]
+#   benches/callgrind.sh [OUT.tsv] [FILTER-REGEX]     (BENCH=multi_input for that bench's cases)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-benches/results/callgrind.tsv}
@@ -13,13 +13,14 @@ LO=${CALLGRIND_LO:-10}
 HI=${CALLGRIND_HI:-30}
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-/tmp/tgt-bench}
 
-BIN=$(cargo bench --bench compare --no-run --message-format=json 2>/dev/null |
+BENCH=${BENCH:-compare}
+BIN=$(cargo bench --bench "$BENCH" --no-run --message-format=json 2>/dev/null |
   python3 -c 'import sys, json
 for l in sys.stdin:
     m = json.loads(l)
-    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == "compare":
-        print(m["executable"])')
-[ -x "$BIN" ] || { echo "could not build the compare bench" >&2; exit 1; }
+    if m.get("reason") == "compiler-artifact" and m.get("executable") and m["target"]["name"] == sys.argv[1]:
+        print(m["executable"])' "$BENCH")
+[ -x "$BIN" ] || { echo "could not build the $BENCH bench" >&2; exit 1; }
 POINTS=$("$BIN" --points)
 
 ir() {

@@ -3,46 +3,93 @@
 
 use pi_runtime::pi_system;
 
-/// A two-link planar arm in a vertical plane: joint angles q1, q2 (rad), joint rates w1, w2
-/// (rad/s), joint torques t1, t2 (N·m). Point masses m1, m2 (kg) at the ends of links of lengths
-/// l1, l2 (m); gravity g (m/s²) along −y. The dynamics are `q'' = M(q)⁻¹(τ − C(q, q')q' − G(q))`
-/// written out with
-///
-/// - `M = [[(m1 + m2)l1² + m2l2² + 2m2l1l2·cos q2, m2l2² + m2l1l2·cos q2], [m2l2² + m2l1l2·cos q2, m2l2²]]`
-/// - `C(q, q')q' = [−m2l1l2·sin q2·(2w1w2 + w2²), m2l1l2·sin q2·w1²]`
-/// - `G = [(m1 + m2)g·l1·cos q1 + m2g·l2·cos(q1 + q2), m2g·l2·cos(q1 + q2)]`
-///
-/// With `Φ_i = q_i − r_i` for joint references r1, r2 the vector relative degree is (2, 2) and
-/// `track` is the computed-torque law `τ = M(q)(r'' − K_d e' − K_p e) + C(q, q')q' + G(q)`, e = q − r,
-/// with K_d = (α_(i,1) + α_(i,2))/2 and K_p = α_(i,1)α_(i,2)/4 per joint; a set point is a constant
-/// reference, and `control` is the set point q = 0.
-#[pi_system(
-    state = [q1, q2, w1, w2],
-    input = [t1, t2],
-    manifold = [q1 - r1, q2 - r2],
-    rate = alpha,
-    reference = [r1, r2],
-    dynamics = [
-        w1,
-        w2,
-        (m2 * l2 * l2 * (t1 + m2 * l1 * l2 * q2.sin() * (2.0 * w1 * w2 + w2 * w2) - (m1 + m2) * g * l1 * q1.cos() - m2 * g * l2 * (q1 + q2).cos())
-            - (m2 * l2 * l2 + m2 * l1 * l2 * q2.cos()) * (t2 - m2 * l1 * l2 * q2.sin() * w1 * w1 - m2 * g * l2 * (q1 + q2).cos()))
-            / (m1 * m2 * l1 * l1 * l2 * l2 + m2 * m2 * l1 * l1 * l2 * l2 * q2.sin() * q2.sin()),
-        (((m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * q2.cos()) * (t2 - m2 * l1 * l2 * q2.sin() * w1 * w1 - m2 * g * l2 * (q1 + q2).cos())
-            - (m2 * l2 * l2 + m2 * l1 * l2 * q2.cos()) * (t1 + m2 * l1 * l2 * q2.sin() * (2.0 * w1 * w2 + w2 * w2) - (m1 + m2) * g * l1 * q1.cos() - m2 * g * l2 * (q1 + q2).cos()))
-            / (m1 * m2 * l1 * l1 * l2 * l2 + m2 * m2 * l1 * l1 * l2 * l2 * q2.sin() * q2.sin()),
-    ],
-)]
-#[derive(Clone, Copy, Debug)]
-pub struct Arm2 {
-    pub m1: f64,
-    pub m2: f64,
-    pub l1: f64,
-    pub l2: f64,
-    pub g: f64,
-    /// [α_(1,1), α_(1,2), α_(2,1), α_(2,2)] (1/s).
-    pub alpha: [f64; 4],
+/// Declares the two-link arm at a scalar type (f64 for the gallery, f32 for firmware), from one
+/// text of its dynamics.
+macro_rules! two_link_arm {
+    ($(#[$doc:meta])* $name:ident, $s:ty, $scalar:ident) => {
+        $(#[$doc])*
+        #[pi_system(
+            state = [q1, q2, w1, w2],
+            input = [t1, t2],
+            manifold = [q1 - r1, q2 - r2],
+            rate = alpha,
+            reference = [r1, r2],
+            scalar = $scalar,
+            dynamics = [
+                w1,
+                w2,
+                (m2 * l2 * l2 * (t1 + m2 * l1 * l2 * q2.sin() * (2.0 * w1 * w2 + w2 * w2) - (m1 + m2) * g * l1 * q1.cos() - m2 * g * l2 * (q1 + q2).cos())
+                    - (m2 * l2 * l2 + m2 * l1 * l2 * q2.cos()) * (t2 - m2 * l1 * l2 * q2.sin() * w1 * w1 - m2 * g * l2 * (q1 + q2).cos()))
+                    / (m1 * m2 * l1 * l1 * l2 * l2 + m2 * m2 * l1 * l1 * l2 * l2 * q2.sin() * q2.sin()),
+                (((m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * q2.cos()) * (t2 - m2 * l1 * l2 * q2.sin() * w1 * w1 - m2 * g * l2 * (q1 + q2).cos())
+                    - (m2 * l2 * l2 + m2 * l1 * l2 * q2.cos()) * (t1 + m2 * l1 * l2 * q2.sin() * (2.0 * w1 * w2 + w2 * w2) - (m1 + m2) * g * l1 * q1.cos() - m2 * g * l2 * (q1 + q2).cos()))
+                    / (m1 * m2 * l1 * l1 * l2 * l2 + m2 * m2 * l1 * l1 * l2 * l2 * q2.sin() * q2.sin()),
+            ],
+        )]
+        #[derive(Clone, Copy, Debug)]
+        pub struct $name {
+            pub m1: $s,
+            pub m2: $s,
+            pub l1: $s,
+            pub l2: $s,
+            pub g: $s,
+            /// [α_(1,1), α_(1,2), α_(2,1), α_(2,2)] (1/s).
+            pub alpha: [$s; 4],
+        }
+    };
 }
+
+two_link_arm!(
+    /// A two-link planar arm in a vertical plane: joint angles q1, q2 (rad), joint rates w1, w2
+    /// (rad/s), joint torques t1, t2 (N·m). Point masses m1, m2 (kg) at the ends of links of lengths
+    /// l1, l2 (m); gravity g (m/s²) along −y. The dynamics are `q'' = M(q)⁻¹(τ − C(q, q')q' − G(q))`
+    /// written out with
+    ///
+    /// - `M = [[(m1 + m2)l1² + m2l2² + 2m2l1l2·cos q2, m2l2² + m2l1l2·cos q2], [m2l2² + m2l1l2·cos q2, m2l2²]]`
+    /// - `C(q, q')q' = [−m2l1l2·sin q2·(2w1w2 + w2²), m2l1l2·sin q2·w1²]`
+    /// - `G = [(m1 + m2)g·l1·cos q1 + m2g·l2·cos(q1 + q2), m2g·l2·cos(q1 + q2)]`
+    ///
+    /// With `Φ_i = q_i − r_i` for joint references r1, r2 the vector relative degree is (2, 2) and
+    /// `track` is the computed-torque law `τ = M(q)(r'' − K_d e' − K_p e) + C(q, q')q' + G(q)`, e = q − r,
+    /// with K_d = (α_(i,1) + α_(i,2))/2 and K_p = α_(i,1)α_(i,2)/4 per joint; a set point is a constant
+    /// reference, and `control` is the set point q = 0.
+    Arm2,
+    f64,
+    f64
+);
+
+/// The computed-torque law `τ = M(q)(r'' − K_d e' − K_p e) + C(q, q')q' + G(q)`, e = q − r,
+/// written by hand from the arm's textbook model (not from the generated code), with the gains
+/// the chains assign: e'' = −(a1 + a2)e' − a1·a2·e, a_k = α_(i,k)/2. The tests' independent
+/// reference for [`Arm2::track`], and the benchmarks' hand-written law.
+pub fn computed_torque(p: &Arm2, x: &[f64; 4], r: &[[f64; 3]; 2]) -> [f64; 2] {
+    let [q1, q2, w1, w2] = *x;
+    let (m1, m2, l1, l2, g) = (p.m1, p.m2, p.l1, p.l2, p.g);
+    let (s2, c2) = q2.sin_cos();
+    let m11 = (m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * c2;
+    let m12 = m2 * l2 * l2 + m2 * l1 * l2 * c2;
+    let m22 = m2 * l2 * l2;
+    let h = m2 * l1 * l2 * s2;
+    let coriolis = [-h * (2.0 * w1 * w2 + w2 * w2), h * w1 * w1];
+    let c12 = (q1 + q2).cos();
+    let gravity = [(m1 + m2) * g * l1 * q1.cos() + m2 * g * l2 * c12, m2 * g * l2 * c12];
+    let acceleration: [f64; 2] = core::array::from_fn(|i| {
+        let (a1, a2) = (p.alpha[2 * i] / 2.0, p.alpha[2 * i + 1] / 2.0);
+        let (kd, kp) = (a1 + a2, a1 * a2);
+        r[i][2] - kd * (x[2 + i] - r[i][1]) - kp * (x[i] - r[i][0])
+    });
+    [
+        m11 * acceleration[0] + m12 * acceleration[1] + coriolis[0] + gravity[0],
+        m12 * acceleration[0] + m22 * acceleration[1] + coriolis[1] + gravity[1],
+    ]
+}
+
+two_link_arm!(
+    /// [`Arm2`] in single precision, for firmware (`scalar = f32`).
+    Arm2F32,
+    f32,
+    f32
+);
 
 /// A rigid body's attitude with three torques: roll, pitch, yaw (Z-Y-X Euler angles, rad),
 /// body rates wx, wy, wz (rad/s), torques tx, ty, tz (N·m) about principal axes with inertias

@@ -3,38 +3,12 @@
 //! closed loop by a central-difference stencil in time, for several systems; each check has a
 //! companion that must fail.
 
-use pi_control::multi_input::Arm2;
+use pi_control::multi_input::{computed_torque, Arm2};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 fn arm() -> Arm2 {
     Arm2 { m1: 1.3, m2: 0.8, l1: 0.9, l2: 0.7, g: 9.81, alpha: [3.0, 5.0, 2.0, 7.0] }
-}
-
-/// The computed-torque law `τ = M(q)(q_d'' − K_d ė − K_p e) + C(q, q')q' + G(q)`, from the
-/// arm's textbook model (not from the generated code), with the gains the chains assign:
-/// e'' = −(a1 + a2)e' − a1·a2·e, a_k = α_(i,k)/2.
-fn computed_torque(p: &Arm2, x: &[f64; 4], r: &[[f64; 3]; 2]) -> [f64; 2] {
-    let [q1, q2, w1, w2] = *x;
-    let (m1, m2, l1, l2, g) = (p.m1, p.m2, p.l1, p.l2, p.g);
-    let c2 = q2.cos();
-    let m11 = (m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * c2;
-    let m12 = m2 * l2 * l2 + m2 * l1 * l2 * c2;
-    let m22 = m2 * l2 * l2;
-    let h = m2 * l1 * l2 * q2.sin();
-    let coriolis = [-h * (2.0 * w1 * w2 + w2 * w2), h * w1 * w1];
-    let gravity = [(m1 + m2) * g * l1 * q1.cos() + m2 * g * l2 * (q1 + q2).cos(), m2 * g * l2 * (q1 + q2).cos()];
-    let acceleration: [f64; 2] = std::array::from_fn(|i| {
-        let (a1, a2) = (p.alpha[2 * i] / 2.0, p.alpha[2 * i + 1] / 2.0);
-        let (kd, kp) = (a1 + a2, a1 * a2);
-        let e = x[i] - r[i][0];
-        let de = x[2 + i] - r[i][1];
-        r[i][2] - kd * de - kp * e
-    });
-    [
-        m11 * acceleration[0] + m12 * acceleration[1] + coriolis[0] + gravity[0],
-        m12 * acceleration[0] + m22 * acceleration[1] + coriolis[1] + gravity[1],
-    ]
 }
 
 fn random_state(rng: &mut StdRng) -> [f64; 4] {
@@ -239,4 +213,72 @@ fn psi_obeys_a_psi_along_the_closed_loop_for_the_extended_unicycle() {
         })
         .collect();
     report("unicycle", closed_loop_identity!(cart, wrong, samples));
+}
+
+#[test]
+fn a_singular_decoupling_matrix_is_a_typed_error_naming_the_determinant() {
+    use pi_control::multi_input::Unicycle;
+    use pi_runtime::ControlError;
+    let cart = Unicycle { alpha: [1.0, 2.0, 3.0, 4.0] };
+    // det D = v: at standstill the inputs cannot steer the position.
+    let at_rest = [0.3, -0.2, 0.5, 0.0];
+    let r = [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
+    assert_eq!(cart.decoupling_determinant(&at_rest), 0.0);
+    assert_eq!(cart.try_track(&at_rest, &r), Err(ControlError::SingularDecoupling { determinant: 0.0 }));
+    assert_eq!(cart.law().try_track(&at_rest, &r), Err(ControlError::SingularDecoupling { determinant: 0.0 }));
+    assert_eq!(cart.try_control(&at_rest), Err(ControlError::SingularDecoupling { determinant: 0.0 }));
+    let message = ControlError::SingularDecoupling { determinant: 0.0 }.to_string();
+    assert!(message.contains("det D(x)"), "{message}");
+    // Moving, it is regular, and the checked law equals the unchecked one.
+    let moving = [0.3, -0.2, 0.5, 0.7];
+    assert!((cart.decoupling_determinant(&moving) - 0.7).abs() < 1e-15);
+    assert_eq!(cart.try_track(&moving, &r).unwrap(), cart.track(&moving, &r));
+    // A rate that is not > 0 is refused before anything else.
+    let bad = Unicycle { alpha: [1.0, -2.0, 3.0, 4.0] };
+    assert_eq!(bad.try_track(&moving, &r), Err(ControlError::NonPositiveGain { index: 1, value: -2.0 }));
+    assert_eq!(bad.law().try_track(&moving, &r), Err(ControlError::NonPositiveGain { index: 1, value: -2.0 }));
+    assert!(matches!(cart.try_track(&[f64::NAN, 0.0, 0.0, 1.0], &r), Err(ControlError::NonFiniteState { index: 0 })));
+}
+
+#[test]
+fn the_decoupling_system_is_what_the_law_solves() {
+    // D(x)·u = −b(x) for the u `track` returns, with D and b from `decoupling_system`.
+    use pi_control::multi_input::Attitude;
+    let body = Attitude { jx: 0.8, jy: 1.1, jz: 1.7, alpha: [2.0, 3.0, 4.0, 5.0, 1.5, 2.5] };
+    let mut rng = StdRng::seed_from_u64(26);
+    for _ in 0..100 {
+        let x: [f64; 6] = std::array::from_fn(|i| if i == 1 { rng.random_range(-1.2..1.2) } else { rng.random_range(-2.0..2.0) });
+        let u = body.control(&x);
+        let (d, b) = body.decoupling_system(&x);
+        assert_eq!(d, body.decoupling_matrix(&x));
+        let residual: Vec<f64> = (0..3).map(|i| (0..3).map(|j| d[i][j] * u[j]).sum::<f64>() + b[i]).collect();
+        let scale = 1.0 + b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(residual.iter().all(|r| r.abs() <= 1e-12 * scale), "{residual:?}");
+        // det D = 1/(jx·jy·jz·cos(pitch)), by hand.
+        let det = 1.0 / (body.jx * body.jy * body.jz * x[1].cos());
+        assert!((body.decoupling_determinant(&x) - det).abs() <= 1e-12 * det.abs());
+    }
+}
+
+#[test]
+fn the_f32_arm_computes_the_f64_arms_law_in_single_precision() {
+    use pi_control::multi_input::Arm2F32;
+    let p = arm();
+    let q = Arm2F32 { m1: 1.3, m2: 0.8, l1: 0.9, l2: 0.7, g: 9.81, alpha: [3.0, 5.0, 2.0, 7.0] };
+    let mut rng = StdRng::seed_from_u64(27);
+    let mut worst = 0.0f64;
+    for _ in 0..200 {
+        let x = random_state(&mut rng);
+        let r = random_reference(&mut rng);
+        let x32 = x.map(|v| v as f32);
+        let r32 = r.map(|row| row.map(|v| v as f32));
+        // The f64 law at the f32-rounded point, so only the arithmetic differs.
+        let want = p.track(&x32.map(f64::from), &r32.map(|row| row.map(f64::from)));
+        for got in [q.track(&x32, &r32), q.law().track(&x32, &r32), q.try_track(&x32, &r32).unwrap()] {
+            worst = worst.max(relative_gap(&got.map(f64::from), &want));
+        }
+    }
+    println!("f32 arm vs f64 arm: worst relative gap {worst:.2e}");
+    // A few hundred f32 operations, each within ½ ulp (6e-8), on a well-conditioned law.
+    assert!(worst <= 1e-5, "worst relative gap {worst:e}");
 }

@@ -15,7 +15,7 @@ use rand::{Rng, SeedableRng};
 fn ui() {
     let t = trybuild::TestCases::new();
     t.pass("tests/ui/pass/*.rs");
-    for category in ["structure", "names", "functions", "shape", "gains", "keys", "item", "manifold", "chain", "damping", "reporting", "tracking"] {
+    for category in ["structure", "names", "functions", "shape", "gains", "keys", "item", "manifold", "chain", "damping", "reporting", "tracking", "multi_input"] {
         t.compile_fail(format!("tests/ui/{category}/*.rs"));
     }
     t.pass(random_accepted_systems(24));

@@ -86,6 +86,12 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
     let decoupling_body = body(&stmts, quote!([#(#rows),*]));
     let (stmts, vals, _) = straight_line(g, model, &[law.determinant]);
     let determinant_body = body(&stmts, vals[0].clone());
+    let mut system_roots = d.clone();
+    system_roots.extend(law.outputs.iter().map(|o| o.drift));
+    let (stmts, vals, _) = straight_line(g, model, &system_roots);
+    let (d_vals, b_vals) = vals.split_at(m * m);
+    let d_rows = d_vals.chunks(m).map(|row| quote!([#(#row),*]));
+    let system_body = body(&stmts, quote!(([#(#d_rows),*], [#(#b_vals),*])));
     let matrix_body = matrix_body(g, model, laws, p);
     let degrees_lit = laws.degrees.iter().map(|&d| Literal::usize_unsuffixed(d));
 
@@ -140,6 +146,12 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
             #[doc = #decoupling_doc]
             #[inline]
             pub fn decoupling_matrix(&self, x: &[#s; #n]) -> [[#s; #m_lit]; #m_lit] #decoupling_body
+
+            /// D(x) and b(x) together, the linear system `D(x)·u = −b(x)` that `control` solves in
+            /// closed form: for a solver of one's own (an allocation with constraints, say).
+            /// `b_i = L_fΨ_(i,R_i) + (α_(i,R_i)/2)·Ψ_(i,R_i)`.
+            #[inline]
+            pub fn decoupling_system(&self, x: &[#s; #n]) -> ([[#s; #m_lit]; #m_lit], [#s; #m_lit]) #system_body
 
             #[doc = #determinant_doc]
             #[inline]

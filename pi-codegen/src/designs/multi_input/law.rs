@@ -332,9 +332,9 @@ fn singular_everywhere(cx: &mut Ctxt, g: &mut Graph, model: &Model, declaration:
     cx.error_spanned_by(
         &declaration.manifold_value,
         format!(
-            "the decoupling matrix is singular for every state{which}: D(x) = [{}] (row i: L_(g_j)Ψ_(i,R_i), column j: input `{}`, …) has det D ≡ 0, so the outputs see the inputs only through fewer combinations than there are inputs and no static law u(x) assigns every output; remedy: a dynamic extension, i.e. integrate one input (make it a state, u_j' = v_j with a new input v_j) and differentiate that output once more, or choose other manifolds",
+            "the decoupling matrix is singular for every state{which}: D(x) = [{}] (row i: output i, D_ij = L_(g_j)Ψ_(i,R_i); columns: the inputs {}) has det D ≡ 0, so the outputs see the inputs only through fewer combinations than there are inputs and no static law u(x) assigns every output; remedy: a dynamic extension, i.e. integrate one input (make it a state, u_j' = v_j with a new input v_j) and differentiate that output once more, or choose other manifolds",
             shown.join(", "),
-            model.inputs[0]
+            model.inputs.iter().map(ToString::to_string).collect::<Vec<_>>().join(", ")
         ),
     );
     None

@@ -1,0 +1,14 @@
+use pi_runtime::pi_system;
+
+#[pi_system(
+    state = [x1, x2],
+    input = [u1, u2],
+    manifold = [x1, x2],
+    rate = alpha,
+    dynamics = [u1 + x2, x1 + u1 * u2],
+)]
+pub struct Plant {
+    pub alpha: [f64; 2],
+}
+
+fn main() {}
