@@ -12,7 +12,8 @@
 use std::collections::HashMap;
 
 use crate::dag::{Graph, Node, NodeId};
-use crate::model::{Model, SymbolKind, Symbols};
+use crate::model::Model;
+use crate::symbols::{SymbolKind, Symbols};
 use crate::pretty::{latex_identifier, latex_symbol, Latex, Names, Text};
 
 /// A shared sub-expression with at least this many operations gets a name.
@@ -72,7 +73,7 @@ pub fn dynamics_steps(model: &Model, omega: &[NodeId]) -> Vec<Step> {
 
 /// The input's name in text and in LaTeX, for headings and the law's line.
 pub fn input_names(model: &Model) -> (String, String) {
-    let u = model.input.to_string();
+    let u = model.input().to_string();
     let latex = latex_identifier(&u);
     (u, latex)
 }
@@ -429,7 +430,7 @@ fn wrap(lead: usize, parts: &[String]) -> Vec<usize> {
 mod tests {
     use super::*;
     use crate::dag::{Flattening, Function, SymbolId};
-    use crate::model::{Symbol, SymbolKind};
+    use crate::symbols::{Symbol, SymbolKind};
 
     fn symbols(names: &[&str]) -> Symbols {
         let mut s = Symbols::default();

@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 
 use crate::dag::{Function, Graph, Node, NodeId, SymbolId, SymbolSet};
-use crate::model::Symbols;
+use crate::symbols::Symbols;
 
 pub struct Derivative {
     seeds: HashMap<SymbolId, NodeId>,
@@ -164,7 +164,7 @@ fn references(symbols: &Symbols) -> Vec<(usize, usize, SymbolId)> {
         .iter()
         .enumerate()
         .filter_map(|(i, s)| match s.kind {
-            crate::model::SymbolKind::Reference(l, k) => Some((l, k, SymbolId(i as u32))),
+            crate::symbols::SymbolKind::Reference(l, k) => Some((l, k, SymbolId(i as u32))),
             _ => None,
         })
         .collect()

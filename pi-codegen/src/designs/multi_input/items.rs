@@ -4,7 +4,7 @@
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
 
-use super::keys::Declaration;
+use super::MultiInput as Declaration;
 use super::law::{MultiLaw, MultiLaws};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::write;
@@ -30,8 +30,8 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
     let law = &laws.regulation;
     let m = model.inputs.len();
     let p: usize = laws.degrees.iter().sum();
-    let values = laws.reference_values(declaration);
-    let refs = declaration.references.len();
+    let values = laws.reference_values(model, declaration);
+    let refs = model.references.len();
     let shape = Shape {
         n: Literal::usize_unsuffixed(model.n()),
         m: Literal::usize_unsuffixed(m),
@@ -73,7 +73,7 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
         degrees.join(", "),
         inputs.join(", ")
     );
-    if !declaration.references.is_empty() {
+    if !model.references.is_empty() {
         control_doc.push_str("\n\nThis system also tracks references: this regulation law is derived on the Φ_i at r = 0; see [`track`](Self::track).");
     }
     let try_control_body = try_body(g, model, &rate_checks, law);
@@ -95,7 +95,7 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
     let matrix_body = matrix_body(g, model, laws, p);
     let degrees_lit = laws.degrees.iter().map(|&d| Literal::usize_unsuffixed(d));
 
-    let tracking = laws.tracking.as_ref().map(|t| tracking_items(g, model, declaration, &shape, &rate_checks, t, values));
+    let tracking = laws.tracking.as_ref().map(|t| tracking_items(g, model, &shape, &rate_checks, t, values));
     let (tracking_methods, track_ops) = match &tracking {
         Some((methods, ops)) => (methods.clone(), Some(*ops)),
         None => (quote!(), None),
@@ -272,7 +272,6 @@ fn try_body(g: &Graph, model: &Model, rate_checks: &TokenStream, law: &MultiLaw)
 fn tracking_items(
     g: &Graph,
     model: &Model,
-    declaration: &Declaration,
     shape: &Shape,
     rate_checks: &TokenStream,
     law: &MultiLaw,
@@ -280,7 +279,7 @@ fn tracking_items(
 ) -> (TokenStream, usize) {
     let Shape { n, m, p, k, l, s } = shape;
     let inputs: Vec<String> = model.inputs.iter().map(ToString::to_string).collect();
-    let references: Vec<String> = declaration.references.iter().map(ToString::to_string).collect();
+    let references: Vec<String> = model.references.iter().map(|r| &r.name).map(ToString::to_string).collect();
     let order = Literal::usize_unsuffixed(values - 1);
     let (stmts, vals, track_ops) = straight_line(g, model, &law.controls);
     let track_body = body(&stmts, quote!([#(#vals),*]));

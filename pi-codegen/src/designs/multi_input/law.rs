@@ -16,11 +16,12 @@ use crate::ctxt::Ctxt;
 use crate::dag::{Flattening, Graph, NodeId, SymbolId};
 use crate::designs::{along_input, time_derivative};
 use crate::diff::{at_zero_reference, Derivative, Substitution};
-use crate::lower::{lower, sub_expressions, Scope};
+use crate::lower::{lower, Scope};
+use crate::syntax::sub_expressions;
 use crate::model::Model;
 use crate::pretty::formula;
 
-use super::keys::Declaration;
+use super::MultiInput as Declaration;
 
 /// One output's chain.
 pub struct Output {
@@ -56,14 +57,14 @@ pub struct MultiLaws {
 impl MultiLaws {
     /// K, the number of values of each reference `track` takes: r_{l,0..K−1}, where Φ_i using
     /// the references up to order o_i needs them up to o_i + R_i.
-    pub fn reference_values(&self, declaration: &Declaration) -> usize {
+    pub fn reference_values(&self, model: &Model, declaration: &Declaration) -> usize {
         let uses: Vec<usize> = declaration
             .manifolds
             .iter()
             .zip(&self.degrees)
-            .filter(|(phi, _)| declaration.references.iter().any(|r| mentions(phi, r)))
+            .filter(|(phi, _)| model.references.iter().map(|r| &r.name).any(|r| mentions(phi, r)))
             .map(|(phi, &degree)| {
-                let order = declaration.references.iter().map(|r| crate::lower::reference_order(phi, r)).max().unwrap_or(0);
+                let order = model.references.iter().map(|r| &r.name).map(|r| crate::syntax::reference_order(phi, r)).max().unwrap_or(0);
                 order + degree
             })
             .collect();
@@ -74,7 +75,7 @@ impl MultiLaws {
 /// Whether `name` occurs in `expr`.
 fn mentions(expr: &syn::Expr, name: &syn::Ident) -> bool {
     let mut found = Vec::new();
-    crate::lower::occurrences(expr, &name.to_string(), &mut found);
+    crate::syntax::occurrences(expr, &name.to_string(), &mut found);
     !found.is_empty()
 }
 
@@ -91,7 +92,7 @@ pub fn derive(cx: &mut Ctxt, g: &mut Graph, model: &Model, declaration: &Declara
     let split = split(cx, g, model, &omega)?;
     let at_rest: Vec<NodeId> = phi.iter().map(|&p| at_zero_reference(g, &model.symbols, p)).collect();
     let degrees = relative_degrees(cx, g, model, declaration, &split, &at_rest, "")?;
-    let tracked = !declaration.references.is_empty();
+    let tracked = !model.references.is_empty();
     let tracking_degrees = if tracked { Some(relative_degrees(cx, g, model, declaration, &split, &phi, " (with the references)")?) } else { None };
     if let Some(with_reference) = &tracking_degrees {
         if with_reference.iter().map(|(d, _)| d).ne(degrees.iter().map(|(d, _)| d)) {

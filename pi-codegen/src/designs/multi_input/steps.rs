@@ -1,6 +1,6 @@
 //! The named steps of a several-input derivation, for the generated `derivation()` text.
 
-use super::keys::Declaration;
+use super::MultiInput as Declaration;
 use super::law::{MultiLaw, MultiLaws};
 use crate::derivation::{dynamics_steps, latex_text, Step};
 use crate::model::Model;
