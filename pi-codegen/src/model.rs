@@ -309,6 +309,10 @@ fn inputs(cx: &mut Ctxt, value: &Expr, several: bool) -> Option<Vec<Ident>> {
         distinct(cx, &inputs, "input name", "each input needs its own name");
         return Some(inputs);
     }
+    if matches!(ungroup(value), Expr::Array(_)) {
+        cx.error_spanned_by(value, "this design has one input, so `input` must be a single name, e.g. `input = u`; several inputs take one manifold per input: `manifold = [Φ_1, …, Φ_m]` with `rate` (docs/method.md §8)");
+        return None;
+    }
     cx.error_spanned_by(value, "`input` must be a single name, e.g. `input = u`");
     None
 }

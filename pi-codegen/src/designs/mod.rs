@@ -67,7 +67,7 @@ pub trait Entry {
 }
 
 /// Every design, in the order the keys are tried: the first that [`Entry::selects`] is declared.
-pub const ALL: [&dyn Entry; 5] = [&multi_input::Entry, &damping::Entry, &theorem1::Entry, &chain::Entry, &manifold::Entry];
+pub const ALL: [&dyn Entry; 5] = [&damping::Entry, &theorem1::Entry, &multi_input::Entry, &chain::Entry, &manifold::Entry];
 
 /// The design declared when no design's keys are given: its check says which keys are missing.
 const DEFAULT: &dyn Entry = &theorem1::Entry;

@@ -45,20 +45,11 @@ impl crate::designs::Entry for Entry {
     }
 
     fn declare(&self, cx: &mut Ctxt, keys: &Keys, item: Option<&ItemStruct>) -> Option<Box<dyn Design>> {
+        // `gains` and `storage` select their designs first (`designs::ALL`), which refuse a list of
+        // inputs themselves.
         let mut ok = true;
-        for (other, design) in [("gains", "Theorem 1 (strict-feedback form)"), ("storage", "the damping design")] {
-            if let Some((key, _)) = keys.get(other) {
-                cx.error_spanned_by(
-                    key,
-                    format!("`{other}` selects {design}, which has one input; with several inputs give one manifold per input, `manifold = [Φ_1, …, Φ_m]`, and `rate = alpha` with `alpha: [f64; P]`, P = R_1 + … + R_m"),
-                );
-                ok = false;
-            }
-        }
         let Some((_, manifold_value)) = keys.get("manifold") else {
-            if ok {
-                cx.error_at(Span::call_site(), "missing key `manifold`: with several inputs give one manifold per input, e.g. `manifold = [q1 - c1, q2 - c2]` (docs/method.md §8)");
-            }
+            cx.error_at(Span::call_site(), "missing key `manifold`: with several inputs give one manifold per input, e.g. `manifold = [q1 - c1, q2 - c2]` (docs/method.md §8)");
             return None;
         };
         let manifolds: Vec<Expr> = match ungroup(manifold_value) {
