@@ -1,7 +1,7 @@
 //! Theorem 1 on a strict-feedback system (docs/method.md §1): `gains = alpha`, one α_m per state.
 
 mod declaration;
-mod items;
+pub(super) mod items;
 mod law;
 mod steps;
 mod structure;
