@@ -95,8 +95,8 @@ two_link_arm!(
 /// body rates wx, wy, wz (rad/s), torques tx, ty, tz (N·m) about principal axes with inertias
 /// jx, jy, jz (kg·m²). Euler's equations and the Euler-angle kinematics; the manifolds are the
 /// angle errors to three references, vector relative degree (2, 2, 2) and no residual dynamics.
-/// det D = 1/(jx·jy·jz·cos(pitch)): singular at pitch = ±90° (gimbal lock), which the
-/// certificate reports as min |det D|.
+/// det D = 1/(jx·jy·jz·cos(pitch)), regular wherever the Euler-angle kinematics are defined
+/// (|pitch| < 90°; at gimbal lock the kinematics themselves, not D, break down).
 #[pi_system(
     state = [roll, pitch, yaw, wx, wy, wz],
     input = [tx, ty, tz],

@@ -282,3 +282,55 @@ fn the_f32_arm_computes_the_f64_arms_law_in_single_precision() {
     // A few hundred f32 operations, each within ½ ulp (6e-8), on a well-conditioned law.
     assert!(worst <= 1e-5, "worst relative gap {worst:e}");
 }
+
+#[test]
+fn the_arm_is_certified_and_a_mistuned_law_is_not() {
+    use pi_runtime::check::{certify, certify_with, CertifyOptions, Item};
+    use pi_runtime::simulate::Simulation;
+    let p = arm();
+    let options = CertifyOptions::new([-1.0, -1.0, -1.0, -1.0], [1.0, 1.0, 1.0, 1.0]).grid(2).simulation(Simulation::new().dt(2e-3)).duration_from_rates();
+    let cert = certify(&p, &options);
+    println!("{cert}");
+    assert!(cert.is_certified(), "{cert}");
+    assert_eq!(cert.relative_degrees, [2, 2]);
+    assert_eq!(cert.output_of_rate, [0, 0, 1, 1]);
+    assert!(cert.identity.max < 1e-8 && cert.identity_along_runs.max < 1e-8, "{cert}");
+    assert!(cert.identity_along_runs.samples > 100);
+    let equilibrium = cert.equilibrium.unwrap();
+    assert!(equilibrium.iter().all(|v| v.abs() < 1e-9), "{equilibrium:?}");
+    // Each −α/2 is matched; no residual dynamics (ΣR_i = n).
+    let l = cert.linearisation.unwrap();
+    assert!(l.assigned_within() && l.residual_eigenvalues().is_empty());
+    assert!(cert.determinant_ratio() > 0.1);
+    // The staged law realises the same design.
+    assert!(certify_with(&p, &p.law(), &options).is_certified());
+    // Companion: a law tuned with other rates does not realise this design's Ψ' = AΨ.
+    let mut other = arm();
+    other.alpha[0] = 6.0;
+    let wrong = certify_with(&p, &other, &options);
+    assert!(wrong.failures().contains(Item::Identity), "{wrong}");
+    assert!(wrong.failures().contains(Item::AssignedEigenvalues), "{wrong}");
+}
+
+#[test]
+fn a_decoupling_matrix_singular_at_the_set_point_is_reported() {
+    use pi_control::multi_input::{Attitude, Unicycle};
+    use pi_runtime::check::{certify, CertifyOptions, Item};
+    use pi_runtime::simulate::Simulation;
+    // The attitude loop: det D = 1/(jx·jy·jz·cos pitch) is regular in the box, every item holds.
+    let body = Attitude { jx: 0.8, jy: 1.1, jz: 1.7, alpha: [2.0, 3.0, 4.0, 5.0, 1.5, 2.5] };
+    let box_ = [0.3, 0.5, 0.3, 0.3, 0.3, 0.3];
+    let options = CertifyOptions::new(box_.map(|v: f64| -v), box_).grid(2).simulation(Simulation::new().dt(2e-3)).duration_from_rates();
+    let attitude = certify(&body, &options);
+    assert!(attitude.is_certified(), "{attitude}");
+    assert_eq!(attitude.relative_degrees, [2, 2, 2]);
+    // The extended unicycle parked at the origin: det D = v = 0 at the set point, so no smooth
+    // static law holds it there (Brockett's condition); the certificate says so.
+    let cart = Unicycle { alpha: [1.0, 2.0, 3.0, 4.0] };
+    let options = CertifyOptions::new([-1.0, -1.0, -0.5, -0.5], [1.0, 1.0, 0.5, 0.5]).grid(2).simulation(Simulation::new().dt(2e-3)).duration_from_rates();
+    let parked = certify(&cart, &options);
+    println!("{parked}");
+    assert!(parked.failures().contains(Item::Decoupling), "{parked}");
+    assert!(parked.determinant_ratio().is_nan() || parked.determinant_ratio() < 1e-3);
+    assert!(parked.to_string().contains("NEAR SINGULAR"), "{parked}");
+}

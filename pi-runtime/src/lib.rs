@@ -51,6 +51,7 @@ mod traits;
 
 pub use error::ControlError;
 pub use scalar::Scalar;
+pub use multi_input::MultiInputSystem;
 pub use traits::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Signal, Tracker};
 
 /// The nalgebra this crate is built on. Generic code that calls [`check::certify`] or the

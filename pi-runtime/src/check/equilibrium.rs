@@ -87,15 +87,15 @@ pub const NEWTON_MAX_ITER: usize = 50;
 /// assert!((x[0] + 2.0).abs() < 1e-12);
 /// # Ok::<(), pi_runtime::check::EquilibriumError>(())
 /// ```
-pub fn find_equilibrium<const N: usize, T, P, C>(
+pub fn find_equilibrium<const N: usize, T, U, P, C>(
     plant: &P,
     controller: &C,
     guess: &[T; N],
 ) -> Result<[T; N], EquilibriumError>
 where
     T: Scalar,
-    P: Plant<N, T> + ?Sized,
-    C: Controller<N, T> + ?Sized,
+    P: Plant<N, T, U> + ?Sized,
+    C: Controller<N, T, U> + ?Sized,
 {
     let field = |x: &[f64; N]| closed_loop_f64(plant, controller, x);
     let sup = |v: &[f64; N]| v.iter().fold(0.0f64, |m, x| m.max(libm::fabs(*x)));

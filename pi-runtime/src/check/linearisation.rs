@@ -10,10 +10,10 @@ use crate::scalar::{narrow, widen};
 use crate::{Controller, Plant, Scalar};
 
 /// The closed-loop vector field `x ↦ f(x, k(x))`, with the controller's error if it refuses x.
-pub fn closed_loop<const N: usize, T, P, C>(plant: &P, controller: &C, x: &[T; N]) -> Result<[T; N], CheckError>
+pub fn closed_loop<const N: usize, T, U, P, C>(plant: &P, controller: &C, x: &[T; N]) -> Result<[T; N], CheckError>
 where
-    P: Plant<N, T> + ?Sized,
-    C: Controller<N, T> + ?Sized,
+    P: Plant<N, T, U> + ?Sized,
+    C: Controller<N, T, U> + ?Sized,
 {
     let u = controller.try_control(x)?;
     Ok(plant.dynamics(x, u))
@@ -21,37 +21,37 @@ where
 
 /// The closed loop of a system in scalar T, as an f64 function: the state rounded to T, the
 /// result widened.
-pub(crate) fn closed_loop_f64<const N: usize, T, P, C>(plant: &P, controller: &C, x: &[f64; N]) -> Result<[f64; N], CheckError>
+pub(crate) fn closed_loop_f64<const N: usize, T, U, P, C>(plant: &P, controller: &C, x: &[f64; N]) -> Result<[f64; N], CheckError>
 where
     T: Scalar,
-    P: Plant<N, T> + ?Sized,
-    C: Controller<N, T> + ?Sized,
+    P: Plant<N, T, U> + ?Sized,
+    C: Controller<N, T, U> + ?Sized,
 {
     closed_loop(plant, controller, &narrow::<N, T>(x)).map(|f| widen(&f))
 }
 
 /// Jacobian at `x` of the closed loop `x ↦ f(x, k(x))` (central differences), in f64 whatever
 /// the system's scalar T, with the step chosen for T's precision (module documentation).
-pub fn linearize<const N: usize, T, P, C>(plant: &P, controller: &C, x: &[T; N]) -> Result<[[f64; N]; N], CheckError>
+pub fn linearize<const N: usize, T, U, P, C>(plant: &P, controller: &C, x: &[T; N]) -> Result<[[f64; N]; N], CheckError>
 where
     T: Scalar,
-    P: Plant<N, T> + ?Sized,
-    C: Controller<N, T> + ?Sized,
+    P: Plant<N, T, U> + ?Sized,
+    C: Controller<N, T, U> + ?Sized,
 {
     jacobian_with_precision(|y: &[f64; N]| closed_loop_f64(plant, controller, y), &widen(x), T::EPS)
 }
 
 /// Eigenvalues of the closed-loop linearisation at `x`, sorted by real part.
 /// For a Theorem 1 controller at the equilibrium they are the `−α_m/2`.
-pub fn closed_loop_eigenvalues<const N: usize, T, P, C>(
+pub fn closed_loop_eigenvalues<const N: usize, T, U, P, C>(
     plant: &P,
     controller: &C,
     x: &[T; N],
 ) -> Result<[Complex<f64>; N], CheckError>
 where
     T: Scalar,
-    P: Plant<N, T> + ?Sized,
-    C: Controller<N, T> + ?Sized,
+    P: Plant<N, T, U> + ?Sized,
+    C: Controller<N, T, U> + ?Sized,
     Const<N>: Spectrum<N>,
 {
     eigenvalues(&linearize(plant, controller, x)?)
@@ -108,7 +108,7 @@ impl<const N: usize, const R: usize> SplitLinearisation<N, R> {
 /// e.g. the diagonal of `manifold_matrix()`) are matched to computed eigenvalues by a
 /// minimum-cost assignment with the Jordan-aware tolerance of [`crate::check::Certificate`]
 /// (η = `eta`); the other N − R are the residual dynamics'. For Theorem 1 pass all N gains.
-pub fn split_linearisation<const N: usize, const R: usize, T, P, C>(
+pub fn split_linearisation<const N: usize, const R: usize, T, U, P, C>(
     plant: &P,
     controller: &C,
     x_star: &[T; N],
@@ -117,8 +117,8 @@ pub fn split_linearisation<const N: usize, const R: usize, T, P, C>(
 ) -> SplitLinearisation<N, R>
 where
     T: Scalar,
-    P: Plant<N, T> + ?Sized,
-    C: Controller<N, T> + ?Sized,
+    P: Plant<N, T, U> + ?Sized,
+    C: Controller<N, T, U> + ?Sized,
     Const<N>: Spectrum<N>,
 {
     let jacobian = linearize(plant, controller, x_star);

@@ -50,6 +50,7 @@ mod diff;
 mod equilibrium;
 mod linalg;
 mod linearisation;
+mod multi_input;
 mod options;
 mod sweep;
 mod table;
@@ -72,6 +73,7 @@ pub use linalg::{
 pub use linearisation::{
     closed_loop, closed_loop_eigenvalues, linearize, split_linearisation, ResidualStability, SplitLinearisation,
 };
+pub use multi_input::{DecouplingAlongRuns, MultiInputCertificate};
 pub use options::CertifyOptions;
 pub use sweep::{RunRecord, RunVerdict, SweepReport, LISTED_RUNS, MAX_AUTO_STEPS};
 pub use theorem1::{zeta_residual, Certificate, ZetaResidual};
@@ -124,7 +126,7 @@ pub trait Verdict: fmt::Display {
 /// let cert = pi_runtime::check::certify(&Mine, &CertifyOptions::new([-1.0], [1.0]));
 /// assert!(cert.is_certified(), "{cert}");
 /// ```
-pub trait Certify<const N: usize, S: Scalar = f64>: Plant<N, S> {
+pub trait Certify<const N: usize, S: Scalar = f64, U = S>: Plant<N, S, U> {
     /// The design's certificate.
     type Certificate: Verdict;
     /// Certifies `controller` against this system's design: the system supplies the plant and
@@ -132,7 +134,7 @@ pub trait Certify<const N: usize, S: Scalar = f64>: Plant<N, S> {
     /// closed-loop quantity (u*, the linearisation, rates along the flow, the sweep).
     fn certificate<C, I>(&self, controller: &C, options: &CertifyOptions<N, I, S>) -> Self::Certificate
     where
-        C: Controller<N, S> + ?Sized,
+        C: Controller<N, S, U> + ?Sized,
         I: Integrator;
 }
 
@@ -167,10 +169,10 @@ pub trait Certify<const N: usize, S: Scalar = f64>: Plant<N, S> {
 /// assert!(cert.is_certified(), "{cert}");
 /// println!("{cert}"); // a table ending with the verdict
 /// ```
-pub fn certify<const N: usize, S, Sys, I>(system: &Sys, options: &CertifyOptions<N, I, S>) -> Sys::Certificate
+pub fn certify<const N: usize, S, U, Sys, I>(system: &Sys, options: &CertifyOptions<N, I, S>) -> Sys::Certificate
 where
     S: Scalar,
-    Sys: Certify<N, S> + Controller<N, S> + ?Sized,
+    Sys: Certify<N, S, U> + Controller<N, S, U> + ?Sized,
     I: Integrator,
 {
     system.certificate(system, options)
@@ -179,15 +181,15 @@ where
 /// [`certify`] with the input from a separate `controller`, e.g. the staged law `system.law()`:
 /// `system` supplies the plant and the design's objects, and every closed-loop quantity uses
 /// `controller`. So the certificate says whether `controller` realises the system's design.
-pub fn certify_with<const N: usize, S, Sys, C, I>(
+pub fn certify_with<const N: usize, S, U, Sys, C, I>(
     system: &Sys,
     controller: &C,
     options: &CertifyOptions<N, I, S>,
 ) -> Sys::Certificate
 where
     S: Scalar,
-    Sys: Certify<N, S> + ?Sized,
-    C: Controller<N, S> + ?Sized,
+    Sys: Certify<N, S, U> + ?Sized,
+    C: Controller<N, S, U> + ?Sized,
     I: Integrator,
 {
     system.certificate(controller, options)
@@ -198,6 +200,7 @@ where
 pub mod design {
     pub use super::chain::{chain, manifold};
     pub use super::damping::damping;
+    pub use super::multi_input::multi_input;
     pub use super::theorem1::theorem1;
 }
 
@@ -265,10 +268,13 @@ pub enum Item {
     StorageRate,
     /// A sweep run did not converge.
     Sweep,
+    /// The decoupling matrix D(x) of a several-input law comes near singular (|det D| small
+    /// against its value at x*) in the box or along a run.
+    Decoupling,
 }
 
 impl Item {
-    const ALL: [Item; 8] = [
+    const ALL: [Item; 9] = [
         Item::Equilibrium,
         Item::Gains,
         Item::Identity,
@@ -277,6 +283,7 @@ impl Item {
         Item::Lyapunov,
         Item::StorageRate,
         Item::Sweep,
+        Item::Decoupling,
     ];
     /// Short name, for the verdict line.
     pub fn name(self) -> &'static str {
@@ -289,6 +296,7 @@ impl Item {
             Item::Lyapunov => "Lyapunov P",
             Item::StorageRate => "storage rate S' <= 0",
             Item::Sweep => "sweep",
+            Item::Decoupling => "decoupling matrix",
         }
     }
 }

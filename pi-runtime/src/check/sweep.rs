@@ -5,7 +5,7 @@ use super::options::CertifyOptions;
 use crate::integrate::Integrator;
 use crate::scalar::widen;
 use crate::simulate::{norm, Sample, Settling, SimError, SimErrorKind};
-use crate::{Controller, Plant, Scalar};
+use crate::{Controller, Plant, Scalar, Signal};
 
 /// Cap on the integration steps of a run whose duration is chosen from the rates.
 pub const MAX_AUTO_STEPS: f64 = 1e5;
@@ -125,7 +125,7 @@ impl<const N: usize> SweepReport<N> {
 
 /// Runs the closed loop from every grid point of `options` and classifies each run (the
 /// sweep of every certificate). `observe` sees every sample of every run.
-pub(crate) fn run_sweep<const N: usize, T, P, C, I, F>(
+pub(crate) fn run_sweep<const N: usize, T, U, P, C, I, F>(
     plant: &P,
     controller: &C,
     x_star: &[T; N],
@@ -135,10 +135,11 @@ pub(crate) fn run_sweep<const N: usize, T, P, C, I, F>(
 ) -> SweepReport<N>
 where
     T: Scalar,
-    P: Plant<N, T> + ?Sized,
-    C: Controller<N, T> + ?Sized,
+    U: Signal<T>,
+    P: Plant<N, T, U> + ?Sized,
+    C: Controller<N, T, U> + ?Sized,
     I: Integrator,
-    F: FnMut(&Sample<N, T>),
+    F: FnMut(&Sample<N, T, U>),
 {
     let xs = widen(x_star);
     let (duration, duration_from_rates, duration_capped) = options.sweep_duration(&xs, slowest_rate);

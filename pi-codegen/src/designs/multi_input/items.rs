@@ -11,7 +11,7 @@ use crate::derivation::write;
 use crate::emit::{literal, static_field, straight_line, straight_line_staged};
 use crate::items::law::law_name;
 use crate::items::{body, gain_checks, state_checks, Emitted, Tracked};
-use crate::model::{Model, Scalar};
+use crate::model::Model;
 use crate::pretty::formula;
 use crate::stage::{stage_bodies, Level, Staged};
 
@@ -22,6 +22,8 @@ struct Shape {
     p: Literal,
     k: Literal,
     l: Literal,
+    /// K·L, the length of the stacked reference a `Tracker` reads.
+    kl: Literal,
     s: proc_macro2::Ident,
 }
 
@@ -38,6 +40,7 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
         p: Literal::usize_unsuffixed(p),
         k: Literal::usize_unsuffixed(values),
         l: Literal::usize_unsuffixed(refs),
+        kl: Literal::usize_unsuffixed(values * refs),
         s: model.scalar.ty(),
     };
     let Shape { n, m: m_lit, p: p_lit, s, .. } = &shape;
@@ -172,7 +175,7 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
         }
         #law_items
     };
-    let traits = trait_impls(model, &shape, declaration, laws.tracking.is_some());
+    let traits = trait_impls(model, &shape, laws.tracking.is_some());
     Emitted {
         tokens: quote!(#inherent #traits),
         control_ops,
@@ -277,7 +280,7 @@ fn tracking_items(
     law: &MultiLaw,
     values: usize,
 ) -> (TokenStream, usize) {
-    let Shape { n, m, p, k, l, s } = shape;
+    let Shape { n, m, p, k, l, s, .. } = shape;
     let inputs: Vec<String> = model.inputs.iter().map(ToString::to_string).collect();
     let references: Vec<String> = model.references.iter().map(|r| &r.name).map(ToString::to_string).collect();
     let order = Literal::usize_unsuffixed(values - 1);
@@ -440,21 +443,56 @@ fn staged_law(g: &Graph, model: &Model, shape: &Shape, rate_checks: &TokenStream
     (method, items, control_ops, track_ops)
 }
 
-/// The runtime trait impls.
-fn trait_impls(model: &Model, shape: &Shape, declaration: &Declaration, tracks: bool) -> TokenStream {
-    let Shape { n, m, p, k, l, s } = shape;
+/// The runtime trait impls: `Plant` and `Controller` with `U = [S; M]`, `MultiInputSystem`,
+/// `Certify`, and with references `Tracker<N, K·L, S, [S; M]>` (the references stacked, reference
+/// l's values at `[l·K, (l + 1)·K)`, as `pi_runtime::multi_input::Joint` gives them); the staged
+/// law implements `Controller` and `Tracker` too.
+fn trait_impls(model: &Model, shape: &Shape, tracks: bool) -> TokenStream {
+    let Shape { n, m, p, k, l, kl, s } = shape;
     let name = &model.item.ident;
-    let _ = (declaration, tracks, k, l, Scalar::F64);
+    let law = law_name(model);
+    let unstack = quote!(let r: [[#s; #k]; #l] = ::core::array::from_fn(|l| ::core::array::from_fn(|k| r[l * #k + k])););
+    let controller = |ty: &proc_macro2::Ident| {
+        let tracker = tracks.then(|| {
+            quote! {
+                #[automatically_derived]
+                impl ::pi_runtime::Tracker<#n, #kl, #s, [#s; #m]> for #ty {
+                    #[inline]
+                    fn track(&self, x: &[#s; #n], r: &[#s; #kl]) -> [#s; #m] {
+                        #unstack
+                        #ty::track(self, x, &r)
+                    }
+                    #[inline]
+                    fn try_track(&self, x: &[#s; #n], r: &[#s; #kl]) -> ::core::result::Result<[#s; #m], ::pi_runtime::ControlError> {
+                        #unstack
+                        #ty::try_track(self, x, &r)
+                    }
+                }
+            }
+        });
+        quote! {
+            #[automatically_derived]
+            impl ::pi_runtime::Controller<#n, #s, [#s; #m]> for #ty {
+                #[inline]
+                fn control(&self, x: &[#s; #n]) -> [#s; #m] { #ty::control(self, x) }
+                #[inline]
+                fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<[#s; #m], ::pi_runtime::ControlError> { #ty::try_control(self, x) }
+            }
+            #tracker
+        }
+    };
+    let (plant_controller, law_controller) = (controller(name), controller(&law));
     quote! {
         #[automatically_derived]
-        impl ::pi_runtime::multi_input::MultiInputSystem<#n, #m, #p, #s> for #name {
+        impl ::pi_runtime::Plant<#n, #s, [#s; #m]> for #name {
+            #[inline]
+            fn dynamics(&self, x: &[#s; #n], u: [#s; #m]) -> [#s; #n] { #name::dynamics(self, x, &u) }
+        }
+        #plant_controller
+        #law_controller
+        #[automatically_derived]
+        impl ::pi_runtime::MultiInputSystem<#n, #m, #p, #s> for #name {
             const RELATIVE_DEGREES: [usize; #m] = #name::RELATIVE_DEGREES;
-            #[inline]
-            fn dynamics(&self, x: &[#s; #n], u: &[#s; #m]) -> [#s; #n] { #name::dynamics(self, x, u) }
-            #[inline]
-            fn control(&self, x: &[#s; #n]) -> [#s; #m] { #name::control(self, x) }
-            #[inline]
-            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<[#s; #m], ::pi_runtime::ControlError> { #name::try_control(self, x) }
             #[inline]
             fn manifolds(&self, x: &[#s; #n]) -> [#s; #p] { #name::manifolds(self, x) }
             #[inline]
@@ -463,6 +501,17 @@ fn trait_impls(model: &Model, shape: &Shape, declaration: &Declaration, tracks: 
             fn decoupling_matrix(&self, x: &[#s; #n]) -> [[#s; #m]; #m] { #name::decoupling_matrix(self, x) }
             #[inline]
             fn decoupling_determinant(&self, x: &[#s; #n]) -> #s { #name::decoupling_determinant(self, x) }
+        }
+        #[automatically_derived]
+        impl ::pi_runtime::check::Certify<#n, #s, [#s; #m]> for #name {
+            type Certificate = ::pi_runtime::check::MultiInputCertificate<#n, #m, #p>;
+            fn certificate<C, I>(&self, controller: &C, options: &::pi_runtime::check::CertifyOptions<#n, I, #s>) -> Self::Certificate
+            where
+                C: ::pi_runtime::Controller<#n, #s, [#s; #m]> + ?::core::marker::Sized,
+                I: ::pi_runtime::integrate::Integrator,
+            {
+                ::pi_runtime::check::design::multi_input(self, controller, options)
+            }
         }
     }
 }

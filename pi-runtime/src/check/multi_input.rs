@@ -1,0 +1,315 @@
+//! The several-input certificate, [`MultiInputCertificate`] (docs/method.md §7, §8): Ψ' = AΨ
+//! over the box and along the sweep's runs, the ΣR_i assigned eigenvalues matched and told
+//! apart by output, the n − ΣR_i residual eigenvalues with their verdict, min |det D| over the
+//! box and along the runs with a verdict when it comes near zero, and the sweep.
+
+use core::fmt;
+
+use nalgebra::Const;
+
+use super::chain::{slowest_decay, IdentityResidual};
+use super::diff::{rate_along, relative_residual};
+use super::equilibrium::{find_equilibrium, EquilibriumError};
+use super::linalg::{lyapunov_certificate, widen_matrix, LyapunovCertificate, Spectrum};
+use super::linearisation::{closed_loop_f64, split_linearisation, ResidualStability, SplitLinearisation};
+use super::options::CertifyOptions;
+use super::sweep::{run_sweep, SweepReport};
+use super::table::{write_equilibrium, write_identity, write_residual, write_sweep, write_sweep_failure, write_verdict, Details, Fixed, Sci, Vector, LABEL};
+use super::{CheckError, Failures, Item, Verdict};
+use crate::integrate::Integrator;
+use crate::multi_input::MultiInputSystem;
+use crate::scalar::widen;
+use crate::{Controller, Scalar};
+
+/// |det D(x)| relative to |det D(x*)| below which the decoupling matrix counts as near
+/// singular: the law divides by det D, so there its inputs are 10³ times those at x* for the
+/// same drift.
+pub const NEAR_SINGULAR: f64 = 1e-3;
+
+/// Every this many samples of a sweep run, Ψ' = AΨ and det D are evaluated along it.
+const ALONG_RUN_EVERY: usize = 25;
+
+/// The smallest |det D(x)| met, and where.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecouplingAlongRuns<const N: usize> {
+    /// min |det D(x)|.
+    pub min_abs: f64,
+    /// Where.
+    pub at: [f64; N],
+    /// States evaluated.
+    pub samples: usize,
+}
+
+impl<const N: usize> DecouplingAlongRuns<N> {
+    fn new(at: [f64; N]) -> Self {
+        DecouplingAlongRuns { min_abs: f64::INFINITY, at, samples: 0 }
+    }
+    fn add(&mut self, det: f64, x: [f64; N]) {
+        self.samples += 1;
+        let size = libm::fabs(det);
+        // NaN counts as singular: the law is undefined there.
+        if !(size >= self.min_abs) {
+            self.min_abs = if size.is_nan() { 0.0 } else { size };
+            self.at = x;
+        }
+    }
+}
+
+/// What [`certify`](super::certify) found for a several-input design, in f64.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MultiInputCertificate<const N: usize, const M: usize, const P: usize> {
+    /// The system's scalar.
+    pub scalar: &'static str,
+    /// The vector relative degree (R_1, …, R_m).
+    pub relative_degrees: [usize; M],
+    /// x*, found by Newton's method from the options' guess.
+    pub equilibrium: Result<[f64; N], EquilibriumError>,
+    /// The rates α = −2·A_kk of `manifold_matrix()`, output 1's chain first.
+    pub rates: [f64; P],
+    /// For each rate, the output (0-based) whose chain it belongs to.
+    pub output_of_rate: [usize; P],
+    /// The first rate that is not > 0, as (0-based index, value).
+    pub nonpositive_rate: Option<(usize, f64)>,
+    /// A of Ψ' = AΨ.
+    pub manifold_matrix: [[f64; P]; P],
+    /// Ψ' = AΨ over the grid (and x*).
+    pub identity: IdentityResidual<N>,
+    /// Ψ' = AΨ along the sweep's runs.
+    pub identity_along_runs: IdentityResidual<N>,
+    /// The accepted identity residual.
+    pub identity_tolerance: f64,
+    /// Lyapunov P for A (Q = I).
+    pub lyapunov: Result<LyapunovCertificate<P>, CheckError>,
+    /// The linearisation at x*: the P assigned eigenvalues and the n − P residual ones.
+    pub linearisation: Option<SplitLinearisation<N, P>>,
+    /// |det D(x*)|, the scale of the near-singular verdict.
+    pub determinant_at_equilibrium: f64,
+    /// min |det D| over the grid (and x*).
+    pub determinant: DecouplingAlongRuns<N>,
+    /// min |det D| along the sweep's runs.
+    pub determinant_along_runs: DecouplingAlongRuns<N>,
+    /// The sweep.
+    pub sweep: SweepReport<N>,
+}
+
+impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M, P> {
+    /// The smallest |det D| met anywhere, relative to |det D(x*)|.
+    pub fn determinant_ratio(&self) -> f64 {
+        let least = self.determinant.min_abs.min(self.determinant_along_runs.min_abs);
+        least / self.determinant_at_equilibrium
+    }
+
+    /// The items that failed; empty when certified.
+    pub fn failures(&self) -> Failures {
+        let mut f = Failures::default();
+        f.note(Item::Equilibrium, self.equilibrium.is_err());
+        f.note(Item::Gains, self.nonpositive_rate.is_some());
+        let identity_fails = |r: &IdentityResidual<N>| r.samples == 0 || !(r.max <= self.identity_tolerance);
+        f.note(Item::Identity, identity_fails(&self.identity) || identity_fails(&self.identity_along_runs));
+        f.note(Item::Lyapunov, self.lyapunov.is_err());
+        match &self.linearisation {
+            Some(l) => {
+                f.note(Item::AssignedEigenvalues, !l.assigned_within());
+                f.note(Item::ResidualEigenvalues, !matches!(l.stability, ResidualStability::Stable | ResidualStability::None));
+            }
+            None => {
+                f.note(Item::AssignedEigenvalues, true);
+                f.note(Item::ResidualEigenvalues, true);
+            }
+        }
+        f.note(Item::Decoupling, !(self.determinant_ratio() >= NEAR_SINGULAR));
+        f.note(Item::Sweep, !self.sweep.all_converged());
+        f
+    }
+
+    /// Certified: x* found, every rate > 0, Ψ' = AΨ within tolerance over the grid and along
+    /// the runs, a Lyapunov P for A, each −α/2 matched, the residual eigenvalues stable, det D
+    /// nowhere below [`NEAR_SINGULAR`] times its value at x*, and every run converged.
+    pub fn is_certified(&self) -> bool {
+        self.failures().is_empty()
+    }
+}
+
+/// Residual of Ψ' = AΨ at one state under `controller`.
+fn residual<const N: usize, const M: usize, const P: usize, T, S, C>(system: &S, controller: &C, x: &[T; N]) -> Result<f64, CheckError>
+where
+    T: Scalar,
+    S: MultiInputSystem<N, M, P, T> + ?Sized,
+    C: Controller<N, T, [T; M]> + ?Sized,
+{
+    let xw = widen(x);
+    let f = closed_loop_f64(system, controller, &xw)?;
+    let a = widen_matrix(&system.manifold_matrix());
+    let psi = widen(&system.manifolds(x));
+    let a_psi: [f64; P] = core::array::from_fn(|i| (0..P).map(|j| a[i][j] * psi[j]).sum());
+    let d_psi = rate_along(|y: &[T; N]| system.manifolds(y), &xw, &f)?;
+    relative_residual(&d_psi, &a_psi)
+}
+
+/// Certifies a several-input design: equilibrium (Newton from the options' guess, default the
+/// box's centre), rates > 0, Ψ' = AΨ over the grid and along every sweep run (finite
+/// differences along the closed loop), a Lyapunov P for A, the linearisation at x* split into
+/// the ΣR_i assigned eigenvalues (each reported with its output) and the n − ΣR_i residual
+/// ones with their verdict, min |det D| over the grid and along the runs, and the sweep.
+pub fn multi_input<const N: usize, const M: usize, const P: usize, T, S, C, I>(
+    system: &S,
+    controller: &C,
+    options: &CertifyOptions<N, I, T>,
+) -> MultiInputCertificate<N, M, P>
+where
+    T: Scalar,
+    S: MultiInputSystem<N, M, P, T> + ?Sized,
+    C: Controller<N, T, [T; M]> + ?Sized,
+    I: Integrator,
+    Const<N>: Spectrum<N>,
+    Const<P>: Spectrum<P>,
+{
+    let a = widen_matrix(&system.manifold_matrix());
+    let diagonal: [f64; P] = core::array::from_fn(|k| a[k][k]);
+    let rates = diagonal.map(|d| -2.0 * d);
+    let degrees = S::RELATIVE_DEGREES;
+    let output_of_rate: [usize; P] = core::array::from_fn(|k| {
+        let mut end = 0;
+        degrees.iter().position(|&d| {
+            end += d;
+            k < end
+        })
+        .unwrap_or(M)
+    });
+    let nonpositive_rate = (0..P).map(|k| (k, rates[k])).find(|(_, r)| !(*r > 0.0 && r.is_finite()));
+    let q: [[f64; P]; P] = core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 } else { 0.0 }));
+    let lyapunov = lyapunov_certificate(&a, &q);
+    let equilibrium = find_equilibrium(system, controller, &options.guess());
+    let x_ref = match equilibrium {
+        Ok(x) => x,
+        Err(_) => options.guess(),
+    };
+    let determinant_at_equilibrium = libm::fabs(system.decoupling_determinant(&x_ref).widen());
+    let runs = options.runs();
+    let mut identity = IdentityResidual::new(widen(&x_ref));
+    let mut determinant = DecouplingAlongRuns::new(widen(&x_ref));
+    for idx in 0..=runs {
+        let x = if idx == runs { x_ref } else { options.grid_point(idx) };
+        identity.add(residual(system, controller, &x), widen(&x));
+        determinant.add(system.decoupling_determinant(&x).widen(), widen(&x));
+    }
+    let linearisation = equilibrium.ok().map(|x| split_linearisation(system, controller, &x, &diagonal, options.identity_tolerance));
+    let slowest = slowest_decay(&diagonal, linearisation.as_ref());
+    let mut identity_along_runs = IdentityResidual::new(widen(&x_ref));
+    let mut determinant_along_runs = DecouplingAlongRuns::new(widen(&x_ref));
+    let mut count = 0usize;
+    let sweep = run_sweep(system, controller, &x_ref, options, slowest, |s| {
+        if count % ALONG_RUN_EVERY == 0 {
+            identity_along_runs.add(residual(system, controller, &s.x), widen(&s.x));
+            determinant_along_runs.add(system.decoupling_determinant(&s.x).widen(), widen(&s.x));
+        }
+        count += 1;
+    });
+    MultiInputCertificate {
+        scalar: T::NAME,
+        relative_degrees: degrees,
+        equilibrium: equilibrium.map(|x| widen(&x)),
+        rates,
+        output_of_rate,
+        nonpositive_rate,
+        manifold_matrix: a,
+        identity,
+        identity_along_runs,
+        identity_tolerance: options.identity_tolerance,
+        lyapunov,
+        linearisation,
+        determinant_at_equilibrium,
+        determinant,
+        determinant_along_runs,
+        sweep,
+    }
+}
+
+impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInputCertificate<N, M, P> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let w = LABEL;
+        write!(f, "P&I several-input certificate (N = {N}, M = {M} inputs, relative degrees (")?;
+        for (i, d) in self.relative_degrees.iter().enumerate() {
+            write!(f, "{}{d}", if i > 0 { ", " } else { "" })?;
+        }
+        writeln!(f, "), {} system, checked in f64)", self.scalar)?;
+        writeln!(f, "{:-<78}", "")?;
+        write_equilibrium(f, &self.equilibrium)?;
+        if let Some((k, r)) = self.nonpositive_rate {
+            writeln!(f, "{:<w$}rate alpha[{k}] = {r} is not > 0", "rates")?;
+        }
+        write_identity(f, "max residual Psi' = A Psi (box)", &self.identity, self.identity_tolerance)?;
+        write_identity(f, "max residual Psi' = A Psi (runs)", &self.identity_along_runs, self.identity_tolerance)?;
+        match &self.lyapunov {
+            Ok(l) => writeln!(f, "{:<w$}{:.6}", "decay rate of V = Psi^T P Psi", l.decay_rate)?,
+            Err(e) => writeln!(f, "Lyapunov: {e}")?,
+        }
+        match &self.linearisation {
+            Some(l) => {
+                writeln!(f, "linearisation at x*: the sum(R_i) assigned eigenvalues, by output")?;
+                match &l.eigenvalues {
+                    Ok(_) => {
+                        writeln!(f, "  {:>6}  {:>4}  {:>12}  {:>26}  {:>10}  {:>10}", "output", "k", "-alpha/2", "matched eigenvalue", "|error|", "tolerance")?;
+                        let mut k_in_output = 0;
+                        for (k, e) in l.assigned.iter().enumerate() {
+                            if k > 0 && self.output_of_rate[k] != self.output_of_rate[k - 1] {
+                                k_in_output = 0;
+                            }
+                            k_in_output += 1;
+                            writeln!(
+                                f,
+                                "  {:>6}  {:>4}  {:>12}  {:>12} {:>+12.6}i  {:>10}  {:>10}{}",
+                                self.output_of_rate[k] + 1,
+                                k_in_output,
+                                Fixed(e.assigned),
+                                Fixed(e.computed.re),
+                                e.computed.im + 0.0,
+                                Sci(e.error, 2),
+                                Sci(e.tolerance, 2),
+                                if e.within() { "" } else { "  <- off" }
+                            )?;
+                        }
+                    }
+                    Err(e) => writeln!(f, "  eigenvalues: {e}")?,
+                }
+                write_residual(f, l)?;
+            }
+            None => writeln!(f, "linearisation: no equilibrium")?,
+        }
+        writeln!(f, "{:<w$}{}", "|det D(x*)|", Sci(self.determinant_at_equilibrium, 3))?;
+        for (label, d) in [("min |det D| (box)", &self.determinant), ("min |det D| (runs)", &self.determinant_along_runs)] {
+            writeln!(f, "{label:<w$}{} at {} ({} states)", Sci(d.min_abs, 3), Vector(&d.at), d.samples)?;
+        }
+        let ratio = self.determinant_ratio();
+        let verdict = if ratio >= NEAR_SINGULAR { "regular" } else { "NEAR SINGULAR" };
+        writeln!(f, "{:<w$}{} of |det D(x*)|: {verdict} (near singular below {})", "decoupling", Sci(ratio, 2), Sci(NEAR_SINGULAR, 0))?;
+        write_sweep(f, &self.sweep)?;
+        let details = |f: &mut fmt::Formatter<'_>, item: Item| match item {
+            Item::Gains => match self.nonpositive_rate {
+                Some((k, r)) => write!(f, "rates (alpha[{k}] = {r} is not > 0)"),
+                None => write!(f, "rates"),
+            },
+            Item::Identity => write!(
+                f,
+                "Psi' = A Psi (residual {} over the box, {} along runs, > {})",
+                Sci(self.identity.max, 2),
+                Sci(self.identity_along_runs.max, 2),
+                Sci(self.identity_tolerance, 2)
+            ),
+            Item::ResidualEigenvalues => match &self.linearisation {
+                Some(l) => write!(f, "residual eigenvalues ({:?})", l.stability),
+                None => write!(f, "residual eigenvalues (no equilibrium)"),
+            },
+            Item::Decoupling => write!(f, "decoupling matrix (min |det D| is {} of |det D(x*)|)", Sci(ratio, 2)),
+            Item::Sweep => write_sweep_failure(f, &self.sweep),
+            other => write!(f, "{}", other.name()),
+        };
+        write_verdict(f, &self.failures(), Details(self.failures(), &details))
+    }
+}
+
+impl<const N: usize, const M: usize, const P: usize> Verdict for MultiInputCertificate<N, M, P> {
+    fn failures(&self) -> Failures {
+        MultiInputCertificate::failures(self)
+    }
+}
