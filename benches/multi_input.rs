@@ -33,16 +33,23 @@ fn points<const N: usize>(scale: f64) -> Vec<[f64; N]> {
     (0..POINTS).map(|_| std::array::from_fn(|_| scale * next())).collect()
 }
 
-/// D u = −b by nalgebra's LU with partial pivoting (the fixed-size alternative to the closed form).
-#[inline(always)]
-fn lu_solve<const M: usize>((d, b): ([[f64; M]; M], [f64; M])) -> [f64; M] {
-    let d = SMatrix::<f64, M, M>::from_fn(|i, j| d[i][j]);
-    let rhs = SVector::<f64, M>::from_fn(|i, _| -b[i]);
-    match d.lu().solve(&rhs) {
-        Some(u) => std::array::from_fn(|i| u[i]),
-        None => [f64::NAN; M],
-    }
+/// D u = −b by nalgebra's LU with partial pivoting (the fixed-size alternative to the closed
+/// form), at the sizes nalgebra's `solve` names.
+macro_rules! lu_solve {
+    ($name:ident, $m:literal) => {
+        #[inline(always)]
+        fn $name((d, b): ([[f64; $m]; $m], [f64; $m])) -> [f64; $m] {
+            let d = SMatrix::<f64, $m, $m>::from_fn(|i, j| d[i][j]);
+            let rhs = SVector::<f64, $m>::from_fn(|i, _| -b[i]);
+            match d.lu().solve(&rhs) {
+                Some(u) => std::array::from_fn(|i| u[i]),
+                None => [f64::NAN; $m],
+            }
+        }
+    };
 }
+lu_solve!(lu_solve2, 2);
+lu_solve!(lu_solve3, 3);
 
 #[inline(never)]
 fn arm_generated(p: &Arm2, x: &[f64; 4]) -> [f64; 2] {
@@ -54,7 +61,7 @@ fn arm_staged(l: &pi_control::multi_input::Arm2Law, x: &[f64; 4]) -> [f64; 2] {
 }
 #[inline(never)]
 fn arm_lu(p: &Arm2, x: &[f64; 4]) -> [f64; 2] {
-    lu_solve(p.decoupling_system(x))
+    lu_solve2(p.decoupling_system(x))
 }
 #[inline(never)]
 fn arm_hand(p: &Arm2, x: &[f64; 4]) -> [f64; 2] {
@@ -70,7 +77,7 @@ fn attitude_staged(l: &pi_control::multi_input::AttitudeLaw, x: &[f64; 6]) -> [f
 }
 #[inline(never)]
 fn attitude_lu(p: &Attitude, x: &[f64; 6]) -> [f64; 3] {
-    lu_solve(p.decoupling_system(x))
+    lu_solve3(p.decoupling_system(x))
 }
 #[inline(never)]
 fn empty(x: &[f64; 4]) -> [f64; 2] {
@@ -80,8 +87,9 @@ fn empty(x: &[f64; 4]) -> [f64; 2] {
 type Case = (&'static str, Box<dyn Fn()>);
 
 fn cases() -> Vec<Case> {
-    let (a, b) = (Box::leak(Box::new(arm())), Box::leak(Box::new(body())));
-    let (al, bl) = (Box::leak(Box::new(a.law())), Box::leak(Box::new(b.law())));
+    let (a, b): (&'static Arm2, &'static Attitude) = (Box::leak(Box::new(arm())), Box::leak(Box::new(body())));
+    let al: &'static pi_control::multi_input::Arm2Law = Box::leak(Box::new(a.law()));
+    let bl: &'static pi_control::multi_input::AttitudeLaw = Box::leak(Box::new(b.law()));
     let xa: &'static [[f64; 4]] = Box::leak(points::<4>(1.5).into_boxed_slice());
     let xb: &'static [[f64; 6]] = Box::leak(points::<6>(1.0).into_boxed_slice());
     macro_rules! case {
@@ -95,13 +103,13 @@ fn cases() -> Vec<Case> {
     }
     vec![
         case!("harness/empty", xa, |x| empty(x)),
-        case!("arm2/hand", xa, |x| arm_hand(black_box(&*a), x)),
-        case!("arm2/generated", xa, |x| arm_generated(black_box(&*a), x)),
-        case!("arm2/staged", xa, |x| arm_staged(black_box(&*al), x)),
-        case!("arm2/lu", xa, |x| arm_lu(black_box(&*a), x)),
-        case!("attitude/generated", xb, |x| attitude_generated(black_box(&*b), x)),
-        case!("attitude/staged", xb, |x| attitude_staged(black_box(&*bl), x)),
-        case!("attitude/lu", xb, |x| attitude_lu(black_box(&*b), x)),
+        case!("arm2/hand", xa, |x| arm_hand(black_box(a), x)),
+        case!("arm2/generated", xa, |x| arm_generated(black_box(a), x)),
+        case!("arm2/staged", xa, |x| arm_staged(black_box(al), x)),
+        case!("arm2/lu", xa, |x| arm_lu(black_box(a), x)),
+        case!("attitude/generated", xb, |x| attitude_generated(black_box(b), x)),
+        case!("attitude/staged", xb, |x| attitude_staged(black_box(bl), x)),
+        case!("attitude/lu", xb, |x| attitude_lu(black_box(b), x)),
     ]
 }
 

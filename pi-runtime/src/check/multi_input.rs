@@ -281,8 +281,12 @@ impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInput
             writeln!(f, "{label:<w$}{} at {} ({} states)", Sci(d.min_abs, 3), Vector(&d.at), d.samples)?;
         }
         let ratio = self.determinant_ratio();
-        let verdict = if ratio >= NEAR_SINGULAR { "regular" } else { "NEAR SINGULAR" };
-        writeln!(f, "{:<w$}{} of |det D(x*)|: {verdict} (near singular below {})", "decoupling", Sci(ratio, 2), Sci(NEAR_SINGULAR, 0))?;
+        if self.determinant_at_equilibrium == 0.0 {
+            writeln!(f, "{:<w$}NEAR SINGULAR: det D = 0 at x* itself, no static law holds the set point", "decoupling")?;
+        } else {
+            let verdict = if ratio >= NEAR_SINGULAR { "regular" } else { "NEAR SINGULAR" };
+            writeln!(f, "{:<w$}{} of |det D(x*)|: {verdict} (near singular below {})", "decoupling", Sci(ratio, 2), Sci(NEAR_SINGULAR, 0))?;
+        }
         write_sweep(f, &self.sweep)?;
         let details = |f: &mut fmt::Formatter<'_>, item: Item| match item {
             Item::Gains => match self.nonpositive_rate {
@@ -300,6 +304,7 @@ impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInput
                 Some(l) => write!(f, "residual eigenvalues ({:?})", l.stability),
                 None => write!(f, "residual eigenvalues (no equilibrium)"),
             },
+            Item::Decoupling if self.determinant_at_equilibrium == 0.0 => write!(f, "decoupling matrix (det D = 0 at x*)"),
             Item::Decoupling => write!(f, "decoupling matrix (min |det D| is {} of |det D(x*)|)", Sci(ratio, 2)),
             Item::Sweep => write_sweep_failure(f, &self.sweep),
             other => write!(f, "{}", other.name()),

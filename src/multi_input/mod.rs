@@ -172,3 +172,5 @@ pub struct Unicycle {
     /// [α_(x,1), α_(x,2), α_(y,1), α_(y,2)] (1/s).
     pub alpha: [f64; 4],
 }
+
+pub mod runs;
