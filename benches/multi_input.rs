@@ -135,6 +135,41 @@ fn check() {
     println!("checked: every alternative equals the generated law at {POINTS} points");
 }
 
+/// The `#[pi_system(…)]` attribute and struct of `name` in src/multi_input/mod.rs, as written
+/// (the arm's macro body with its f64 arguments filled in).
+fn declaration(name: &str) -> (proc_macro2::TokenStream, proc_macro2::TokenStream) {
+    let source = include_str!("../src/multi_input/mod.rs");
+    let source = source.replace("$scalar", "f64").replace("$s", "f64").replace("$name", name);
+    let start = source.find(&format!("pub struct {name} {{")).or_else(|| source.find("pub struct f64 {")).expect("struct");
+    let attr_start = source[..start].rfind("#[pi_system(").expect("attribute") + "#[pi_system(".len();
+    // The attribute closes on a line of its own.
+    let mut attr_end = attr_start;
+    for line in source[attr_start..].split_inclusive('\n') {
+        if line.trim() == ")]" {
+            break;
+        }
+        attr_end += line.len();
+    }
+    let item_end = start + source[start..].find("\n}").expect("struct end") + 2;
+    let item = source[start..item_end].replace("pub struct f64", &format!("pub struct {name}"));
+    (source[attr_start..attr_end].parse().unwrap(), item.parse().unwrap())
+}
+
+/// Operations per call of the generated and staged laws (the emitter's counts).
+fn op_counts() {
+    for name in ["Arm2", "Attitude", "Pmsm", "Unicycle"] {
+        let (attr, item) = declaration(name);
+        let d = pi_codegen::Derivation::from_tokens(attr, item).unwrap_or_else(|e| panic!("{name}: {e}"));
+        println!(
+            "{name:<9} ops: control {}, staged control {}, track {:?}, staged track {:?}",
+            d.control_op_count(),
+            d.staged_op_count(),
+            d.track_op_count(),
+            d.staged_track_op_count()
+        );
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     if args.iter().any(|a| a == "--points") {
@@ -151,6 +186,7 @@ fn main() {
         return (0..iters).for_each(|_| f());
     }
     check();
+    op_counts();
     if args.iter().any(|a| a == "--check") {
         return;
     }
