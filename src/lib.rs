@@ -14,6 +14,8 @@ extern crate std;
 
 #[cfg(feature = "gallery")]
 pub mod gallery;
+
+pub mod multi_input;
 pub mod paper;
 
 /// The README's Rust snippets, compiled and run by `cargo test --workspace` so they stay true.

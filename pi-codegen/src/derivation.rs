@@ -56,9 +56,11 @@ impl Step {
 /// The heading and the lines `x1' = Ω_1`, … of the dynamics as written, which every design's
 /// derivation starts from.
 pub fn dynamics_steps(model: &Model, omega: &[NodeId]) -> Vec<Step> {
+    let names: Vec<String> = model.inputs.iter().map(ToString::to_string).collect();
+    let latex_names: Vec<String> = names.iter().map(|n| latex_identifier(n)).collect();
     let mut steps = vec![Step::heading(
-        format!("Dynamics as written, x' = f(x, {}):", model.input()),
-        format!("Dynamics as written, $\\dot{{x}} = f(x, {})$:", latex_identifier(&model.input().to_string())),
+        format!("Dynamics as written, x' = f(x, {}):", names.join(", ")),
+        format!("Dynamics as written, $\\dot{{x}} = f(x, {})$:", latex_names.join(", ")),
     )];
     for (state, &o) in model.states.iter().zip(omega) {
         let state = state.to_string();

@@ -115,8 +115,14 @@ pub struct Model {
     /// The inputs in order: one for `input = u`, m for `input = [u1, …, um]`.
     pub inputs: Vec<Ident>,
     pub dynamics: Vec<Expr>,
-    /// The reference to track, if any: then the law is derived as a tracking law too.
+    /// The reference to track, if any: then the law is derived as a tracking law too. With
+    /// `reference = [r1, …, rL]` (designs with several inputs) the first of [`Model::references`].
     pub reference: Option<Reference>,
+    /// Every reference signal, in order (`reference = [r1, …, rL]`; at most one otherwise).
+    pub references: Vec<Reference>,
+    /// Whether generated code takes the inputs as `u: &[_; M]` and the references as
+    /// `r: &[[_; K]; L]`: the design takes several inputs ([`Designs::several_inputs`]).
+    pub vector_input: bool,
     pub symbols: Symbols,
     /// The array field the [`SymbolKind::Gain`] symbols index ([`Declared::gains`]).
     gains_field: Option<Ident>,
@@ -125,6 +131,11 @@ pub struct Model {
 impl Model {
     pub fn n(&self) -> usize {
         self.states.len()
+    }
+
+    /// Whether generated code takes `u: &[_; M]` and `r: &[[_; K]; L]`.
+    pub fn vector_input(&self) -> bool {
+        self.vector_input
     }
 
     /// The input of a single-input design (the first of several).
@@ -216,7 +227,7 @@ pub fn build<D: Designs>(cx: &mut Ctxt, args: AttrArgs, item: Item, designs: &D)
     }
 
     let design = designs.declare(cx, &values, item.as_ref());
-    let reference_name = reference_name(cx, &values, states.as_deref(), inputs.as_deref(), item.as_ref(), design.as_deref());
+    let reference_names = reference_names(cx, &values, states.as_deref(), inputs.as_deref(), item.as_ref(), design.as_deref(), several_inputs);
 
     let item = item?;
     let (states, inputs, dynamics, design) = (states?, inputs?, dynamics?, design?);
@@ -230,17 +241,22 @@ pub fn build<D: Designs>(cx: &mut Ctxt, args: AttrArgs, item: Item, designs: &D)
     if states.len() != dynamics.len() {
         return None;
     }
-    let reference = reference_name.map(|name| {
-        let values = design.reference_values(&name, states.len());
-        for k in 0..values {
-            symbols.add(format!("{name}{}", "'".repeat(k)), SymbolKind::Reference(k));
-        }
-        Reference { name, values }
-    });
+    let references: Vec<Reference> = reference_names
+        .into_iter()
+        .enumerate()
+        .map(|(l, name)| {
+            let values = design.reference_values(&name, states.len());
+            for k in 0..values {
+                symbols.add(format!("{name}{}", "'".repeat(k)), SymbolKind::Reference(l, k));
+            }
+            Reference { name, values }
+        })
+        .collect();
+    let reference = references.first().map(|r| Reference { name: r.name.clone(), values: r.values });
     let gains_field = design.gains(states.len()).map(|(field, _)| field.clone());
     // Field problems (recorded in `cx`) do not stop the caller from also checking the
     // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
-    Some((Model { item, scalar, states, inputs, dynamics, reference, symbols, gains_field }, design))
+    Some((Model { item, scalar, states, inputs, dynamics, reference, references, vector_input: several_inputs, symbols, gains_field }, design))
 }
 
 /// The entries by key, each at most once and all known: the shared keys and every design's.
@@ -297,26 +313,50 @@ fn inputs(cx: &mut Ctxt, value: &Expr, several: bool) -> Option<Vec<Ident>> {
         distinct(cx, &inputs, "input name", "each input needs its own name");
         return Some(inputs);
     }
+    if matches!(ungroup(value), Expr::Array(_)) {
+        cx.error_spanned_by(value, "this design has one input, so `input` must be a single name, e.g. `input = u`; several inputs take one manifold per input: `manifold = [Φ_1, …, Φ_m]` with `rate` (docs/method.md §8)");
+        return None;
+    }
     cx.error_spanned_by(value, "`input` must be a single name, e.g. `input = u`");
     None
 }
 
-/// The name of `reference = r`, checked: a single name, unlike every state, the input and
-/// every field (`None` after recording why not, or without the key, so a bad reference is
-/// reported once and not again at every use of its name), with a design that tracks.
-fn reference_name(
+/// The names of `reference = r` (or, for a design with several inputs, `reference = [r1, …]`),
+/// each checked by [`reference_name`].
+fn reference_names(
     cx: &mut Ctxt,
     values: &Keys,
     states: Option<&[Ident]>,
     inputs: Option<&[Ident]>,
     item: Option<&ItemStruct>,
     design: Option<&(impl Declared + ?Sized)>,
-) -> Option<Ident> {
-    let (key, value) = values.get("reference")?;
+    several: bool,
+) -> Vec<Ident> {
+    let Some((key, value)) = values.get("reference") else { return Vec::new() };
+    if several && matches!(ungroup(value), Expr::Array(_)) {
+        let names = ident_list(cx, value, "reference", "reference = [r1, r2]").unwrap_or_default();
+        distinct(cx, &names, "reference name", "each reference needs its own name");
+        return names.iter().filter_map(|r| reference_name(cx, key, r, states, inputs, item, design)).collect();
+    }
     let Some(reference) = single_ident(value) else {
         cx.error_spanned_by(value, "`reference` must be a single name, e.g. `reference = r`: it stands for r(t); write its derivatives in the manifold as `r.dot()`, `r.dot().dot()`, …");
-        return None;
+        return Vec::new();
     };
+    reference_name(cx, key, reference, states, inputs, item, design).into_iter().collect()
+}
+
+/// The reference `reference`, checked: unlike every state, the input and every field (`None`
+/// after recording why not, so a bad reference is reported once and not again at every use of
+/// its name), with a design that tracks.
+fn reference_name(
+    cx: &mut Ctxt,
+    key: &Ident,
+    reference: &Ident,
+    states: Option<&[Ident]>,
+    inputs: Option<&[Ident]>,
+    item: Option<&ItemStruct>,
+    design: Option<&(impl Declared + ?Sized)>,
+) -> Option<Ident> {
     // One error, at the reference: where the other name is declared is said in its text.
     if let Some(states) = states {
         if let Some(position) = states.iter().position(|s| s == reference) {

@@ -20,9 +20,10 @@ pub enum SymbolKind {
     Gain(usize),
     /// α of the manifold form.
     Rate,
-    /// r_k, the k-th time derivative of the reference (docs/method.md §4): r_0 is the name the user
-    /// gave in `reference = r`, r_k (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
-    Reference(usize),
+    /// r_{l,k}: reference signal l (0-based; 0 for `reference = r`) and its k-th time derivative
+    /// (docs/method.md §4): r_{l,0} is the name the user gave in `reference = r` (or the l-th of
+    /// `reference = [r1, r2]`), r_{l,k} (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
+    Reference(usize, usize),
 }
 
 #[derive(Clone, Debug)]
@@ -44,7 +45,7 @@ impl Symbols {
     pub fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
         let id = SymbolId(self.list.len() as u32);
         // Gains and the reference's derivatives have no name of their own in expressions.
-        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(1..)) {
+        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(_, 1..)) {
             self.by_name.insert(name.clone(), id);
         }
         self.list.push(Symbol { name, kind });
@@ -63,7 +64,7 @@ impl Symbols {
     pub fn names(&self) -> Vec<&str> {
         self.list
             .iter()
-            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(1..)))
+            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(_, 1..)))
             .map(|s| s.name.as_str())
             .collect()
     }
@@ -74,6 +75,10 @@ impl Symbols {
     pub fn input(&self) -> SymbolId {
         self.find_kind(&SymbolKind::Input(0)).unwrap_or(SymbolId(u32::MAX))
     }
+    /// Input j (0-based).
+    pub fn input_at(&self, j: usize) -> SymbolId {
+        self.find_kind(&SymbolKind::Input(j)).unwrap_or(SymbolId(u32::MAX))
+    }
     pub fn gain(&self, index: usize) -> SymbolId {
         self.find_kind(&SymbolKind::Gain(index)).unwrap_or(SymbolId(u32::MAX))
     }
@@ -82,6 +87,10 @@ impl Symbols {
     }
     /// r_k, if the model has a reference with at least k + 1 values.
     pub fn reference(&self, k: usize) -> Option<SymbolId> {
-        self.find_kind(&SymbolKind::Reference(k))
+        self.signal(0, k)
+    }
+    /// r_{l,k}: the k-th derivative of reference signal l, if the model has it.
+    pub fn signal(&self, l: usize, k: usize) -> Option<SymbolId> {
+        self.find_kind(&SymbolKind::Reference(l, k))
     }
 }

@@ -40,6 +40,7 @@ mod error;
 pub mod integrate;
 pub mod invariance;
 pub mod law;
+pub mod multi_input;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;
@@ -50,6 +51,7 @@ mod traits;
 
 pub use error::ControlError;
 pub use scalar::Scalar;
+pub use multi_input::MultiInputSystem;
 pub use traits::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Signal, Tracker};
 
 /// The nalgebra this crate is built on. Generic code that calls [`check::certify`] or the

@@ -20,6 +20,7 @@
 mod chain;
 mod damping;
 mod manifold;
+mod multi_input;
 mod theorem1;
 
 use proc_macro2::Span;
@@ -67,7 +68,7 @@ pub trait Entry {
 
 /// Every design, in the order the keys are tried: the first that [`Entry::selects`] is declared,
 /// so a design whose keys overlap another's (the chain's `rate` array) comes before it.
-pub const ALL: [&dyn Entry; 4] = [&damping::Entry, &theorem1::Entry, &chain::Entry, &manifold::Entry];
+pub const ALL: [&dyn Entry; 5] = [&damping::Entry, &theorem1::Entry, &multi_input::Entry, &chain::Entry, &manifold::Entry];
 
 /// The design declared when no design's keys are given: its check says which keys are missing.
 const DEFAULT: &dyn Entry = &theorem1::Entry;

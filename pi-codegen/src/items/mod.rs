@@ -34,6 +34,8 @@ pub struct Emitted {
     /// The DAG values each state-dependent generated method returns, by method name, for
     /// checking every method against the DAG (`Derivation::evaluate_method`).
     pub methods: Vec<(&'static str, Vec<NodeId>)>,
+    /// u_1..u_m of a several-input design (empty for one input: `Designed::control`).
+    pub controls: Vec<NodeId>,
 }
 
 /// The tracking law a design emitted as `track`.
@@ -194,7 +196,7 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
     };
     let plant_and_controller = plant_and_controller(model);
     let traits = quote!(#plant_and_controller #design_trait);
-    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None, methods: Vec::new() }
+    Emitted { tokens: quote!(#inherent #traits), control_ops, staged_ops, staged_track_ops, derivation, tracking: None, methods: Vec::new(), controls: Vec::new() }
 }
 
 /// `STATE_DIM`, `dynamics`, `control` and `try_control`, inside the inherent impl.
@@ -237,7 +239,7 @@ fn common_methods(model: &Model, common: Common) -> TokenStream {
 const DERIVATION_SHOWN_IN_DOCS: usize = 4000;
 
 /// The doc comments of `derivation()` and `derivation_latex()`.
-fn derivation_docs(derivation: &Written) -> (String, String) {
+pub(crate) fn derivation_docs(derivation: &Written) -> (String, String) {
     let mut text = String::from(
         "The whole derivation of [`control`](Self::control), untruncated, as plain text: the design's \
          steps in order, one `name = formula` each, every name defined before it is used. `w₁`, `w₂`, … \
