@@ -119,7 +119,7 @@ fn the_f32_e2_is_certified_in_f32() {
     assert_eq!(cert.scalar, "f32");
     assert!(cert.is_certified(), "{cert}");
     // The identity residual is f32-sized (an f64 law gives ~1e-12), below the f32 tolerance.
-    assert!(cert.zeta.max > 1e-9 && cert.zeta.max < cert.zeta_tolerance, "{}", cert.zeta.max);
+    assert!(cert.zeta.max > 1e-9 && cert.zeta.worst_ratio <= 1.0, "{}", cert.zeta.max);
 }
 
 #[test]

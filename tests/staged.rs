@@ -343,7 +343,7 @@ fn the_staged_e2_law_certifies_as_the_plant_does() {
     let unstaged = certify(&e2, &options);
     assert!(unstaged.is_certified(), "{unstaged}");
     assert_eq!(staged.sweep.converged, unstaged.sweep.converged);
-    assert!(staged.zeta.max < staged.zeta_tolerance, "{}", staged.zeta.max);
+    assert!(staged.zeta.worst_ratio <= 1.0, "{}", staged.zeta.max);
     eprintln!("E2 certify: zeta residual staged {:.1e}, unstaged {:.1e}", staged.zeta.max, unstaged.zeta.max);
 
     // The companion: the law of other gains is a different closed loop, so the check of the

@@ -72,7 +72,7 @@ fn moore_greitzer_certifies_with_the_defaults() {
     // slowest rate α_1/2 = 1 and a start distance √2 against the radius 1e-6 ask for
     // 2·ln(√2·1e6) ≈ 28.3 time units.
     let mg = MooreGreitzer { alpha: [2.0, 4.0] };
-    let cert = certify(&mg, &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]));
+    let cert = certify(&mg, &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]).grid(3));
     println!("{cert}");
     assert!(cert.sweep.duration_from_rates && !cert.sweep.duration_capped);
     let want = 2.0 * (2f64.sqrt() / 1e-6).ln();
@@ -93,7 +93,7 @@ fn not_settled_yet_is_told_from_diverged_and_from_leaving_the_domain() {
     // 10 time units are too short for Moore–Greitzer: the runs approach x* but are not inside
     // the ball yet; the verdict says so and does not call it divergence.
     let mg = MooreGreitzer { alpha: [2.0, 4.0] };
-    let short = CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]).simulation(Simulation::new().duration(10.0));
+    let short = CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]).grid(3).simulation(Simulation::new().duration(10.0));
     let cert = certify(&mg, &short);
     assert!(!cert.sweep.duration_from_rates && cert.sweep.duration == 10.0);
     let s = &cert.sweep;
@@ -102,7 +102,7 @@ fn not_settled_yet_is_told_from_diverged_and_from_leaving_the_domain() {
     assert!(!cert.is_certified());
     let verdict = cert.to_string().lines().last().unwrap().to_string();
     let want = format!(
-        "sweep (converged {}/9: {} not settled yet, 0 diverged, 0 left the domain)",
+        "sweep (converged {}/9: {} not settled yet, 0 settled elsewhere, 0 diverged, 0 left the domain)",
         s.converged, s.not_settled
     );
     assert!(verdict.contains(&want), "{verdict}");
@@ -153,7 +153,7 @@ fn not_settled_yet_is_told_from_diverged_and_from_leaving_the_domain() {
     certify_by!(Reversed, 2, f64, pi_runtime::check::Certificate<2>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));
     let cert = certify(
         &Reversed(mg),
-        &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]).simulation(Simulation::new().duration(10.0)),
+        &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]).grid(3).simulation(Simulation::new().duration(10.0)),
     );
     assert_eq!(cert.sweep.diverged, 8, "{cert}");
     let failures = cert.failures();
@@ -190,7 +190,7 @@ fn maglev_with_the_papers_parameters_certifies_despite_its_jordan_block() {
         assert_eq!(e.multiplicity, 3);
         assert!(e.error > 1e-7 && e.error < e.tolerance, "{e:?}");
     }
-    assert_eq!(cert.sweep.runs, 27);
+    assert_eq!(cert.sweep.runs, 16 + 8, "16 Halton starts and the 8 corners");
     assert!(cert.sweep.duration_from_rates);
     // A law for α_3 = 2 against a claimed α_3 = 2.4: the eigenvalue −1.2 is not there.
     struct Claims(MagLev);
@@ -255,8 +255,8 @@ fn f32_systems_certify_with_f32_tolerances() {
     let c32 = certify(&P32 { alpha: [2.0, 4.0] }, &CertifyOptions::new([-1.0f32; 2], [1.0; 2]).grid(1));
     assert_eq!(c64.sweep.radius, 1e-6);
     assert!((c32.sweep.radius - 1e4 * f32::EPSILON as f64).abs() < 1e-12);
-    assert!((c64.zeta_tolerance - 1e3 * f64::EPSILON.powf(0.8)).abs() < 1e-20);
-    assert!(c32.zeta_tolerance > 1e-3 && c32.zeta_tolerance < 1e-2);
+    // The identity's resolution follows the scalar: its tolerances come from rounding estimates.
+    assert!(c64.zeta.resolution < 1e-9 && c32.zeta.resolution > 1e-7, "{c64}\n{c32}");
 }
 
 #[test]
@@ -264,11 +264,11 @@ fn theorem1_is_the_split_with_r_equal_to_n() {
     // For Theorem 1 every eigenvalue is assigned: no residual dynamics to judge.
     use pi_runtime::check::{split_linearisation, ResidualStability};
     let sys = Exa2 { alpha: [2.0, 4.0, 8.0] };
-    let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0, -4.0], 3e-10);
+    let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0, -4.0], &[1.0; 3]);
     assert_eq!(split.stability, ResidualStability::None);
     assert!(split.residual_eigenvalues().is_empty() && split.assigned_within());
     // Leaving out −4 makes it the one residual eigenvalue, judged stable.
-    let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0], 3e-10);
+    let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0], &[1.0; 3]);
     assert_eq!(split.stability, ResidualStability::Stable);
     assert!((split.residual_eigenvalues()[0].re + 4.0).abs() < 1e-8);
 }

@@ -178,7 +178,7 @@ fn certify_maglev() {
     println!("{cert}");
     assert!((cert.equilibrium[2] - 117.72).abs() < 1e-12);
     assert!(cert.equilibrium_residual < 1e-12);
-    assert!(cert.zeta.max < 1e-10 && cert.zeta.samples == 9 && cert.zeta.skipped == 0);
+    assert!(cert.zeta.max < 1e-10 && cert.zeta.samples == 8 + pi_runtime::check::IDENTITY_STATES && cert.zeta.skipped == 0);
     assert_eq!(cert.expected_eigenvalues, [-1.0; 3]);
     assert!(cert.charpoly_error < 1e-9);
     assert!(cert.eigenvalue_error < 2e-4, "Jordan block: ~(1e-13)^(1/3)");

@@ -352,11 +352,11 @@ fn unstable_residual_dynamics_are_reported_although_psi_decays_exactly() {
     assert!(cert.sweep.diverged > 0);
     assert!(cert.to_string().contains("UNSTABLE"));
     // The same split by hand, through the public function.
-    let split = split_linearisation(&sys, &sys, &[0.0; 3], &[-1.0, -2.0], 1e-9);
+    let split = split_linearisation(&sys, &sys, &[0.0; 3], &[-1.0, -2.0], &[1.0; 3]);
     assert_eq!(split.stability, ResidualStability::Unstable);
     // c = 0: x1 stays where Ψ reaches 0, the residual eigenvalue is 0: marginal, not certified.
     let line = UnstableZeroDynamics(0.0);
-    let split = split_linearisation(&line, &line, &[0.0; 3], &[-1.0, -2.0], 3e-10);
+    let split = split_linearisation(&line, &line, &[0.0; 3], &[-1.0, -2.0], &[1.0; 3]);
     assert_eq!(split.stability, ResidualStability::Marginal);
     assert!(split.residual_eigenvalues()[0].re.abs() <= split.band);
     let cert = certify(&line, &CertifyOptions::new([-0.5; 3], [0.5; 3]).grid(2));

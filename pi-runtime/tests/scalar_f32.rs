@@ -228,20 +228,10 @@ fn an_f32_system_is_certified_with_f32_tolerances_and_an_f32_sweep() {
     println!("{cert}");
     assert_eq!(cert.scalar, "f32");
     assert!(cert.is_certified(), "{cert}");
-    // The f32 law's identity residual is f32-sized, far above an f64 law's 1e-12.
-    assert!(
-        cert.zeta.max > 1e-9 && cert.zeta.max < cert.zeta_tolerance,
-        "{}",
-        cert.zeta.max
-    );
-    // The same f32 system judged with f64's tolerance fails the identity: the tolerance follows
-    // the scalar, it does not hide anything.
-    let strict = CertifyOptions::new([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0])
-        .grid(2)
-        .identity_tolerance(3e-10);
-    assert!(certify(&ml, &strict)
-        .failures()
-        .contains(pi_runtime::check::Item::Identity));
+    // The f32 law's identity residual is f32-sized, far above an f64 law's 1e-12, and within the
+    // tolerance its own rounding explains; the check still resolves 1e-3 of the identity's terms.
+    assert!(cert.zeta.max > 1e-9 && cert.zeta.worst_ratio <= 1.0, "{}", cert.zeta.max);
+    assert!(cert.zeta.resolution < 1e-3 && cert.zeta.resolved >= pi_runtime::check::MIN_RESOLVED, "{cert}");
 }
 
 /// W2a (relative degree 2) in f32: Ψ1 = x1 + x2, Ψ2 = F1 + x3 + a1Ψ1,

@@ -5,80 +5,49 @@ use core::fmt;
 
 use nalgebra::Const;
 
-use super::diff::{rate_along, relative_residual};
 use super::equilibrium::{find_equilibrium, EquilibriumError};
+use super::identity::{identity_at, over_states, IdentityAt, IdentityResidual};
 use super::linalg::{lyapunov_certificate, widen_matrix, LyapunovCertificate, Spectrum};
-use super::linearisation::{closed_loop_f64, split_linearisation, ResidualStability, SplitLinearisation};
+use super::linearisation::{split_linearisation, ResidualStability, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
 use super::table::{
-    write_equilibrium, write_identity, write_matched, write_residual, write_sweep, write_sweep_failure, write_verdict,
-    Details, Sci, LABEL,
+    write_assigned_failure, write_equilibrium, write_identity, write_identity_failure, write_matched, write_residual,
+    write_residual_failure, write_sweep, write_sweep_failure, write_verdict, Details, LABEL,
 };
 use super::{CheckError, Failures, Item, Verdict};
 use crate::integrate::Integrator;
 use crate::scalar::widen;
 use crate::{ControlError, Controller, ManifoldChain, ManifoldSystem, Plant, Scalar};
 
-/// Worst case of a closed-loop identity (Ψ' = AΨ, or S' = `storage_rate`) over sampled states.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct IdentityResidual<const N: usize> {
-    /// Largest relative residual `|d − e| / (1 + |d| + |e|)`, d by finite differences.
-    pub max: f64,
-    /// Where.
-    pub at: [f64; N],
-    /// States evaluated.
-    pub samples: usize,
-    /// States skipped because the controller refused them.
-    pub skipped: usize,
-}
-
-impl<const N: usize> IdentityResidual<N> {
-    pub(super) fn new(at: [f64; N]) -> Self {
-        IdentityResidual {
-            max: 0.0,
-            at,
-            samples: 0,
-            skipped: 0,
-        }
-    }
-    pub(super) fn add(&mut self, r: Result<f64, CheckError>, x: [f64; N]) {
-        match r {
-            Ok(r) => {
-                self.samples += 1;
-                if !(r <= self.max) || self.samples == 1 {
-                    self.max = if r > self.max { r } else { self.max };
-                    self.at = x;
-                }
-            }
-            Err(_) => self.skipped += 1,
-        }
-    }
-}
-
-/// Residual of Ψ' = AΨ at one state: Ψ' by finite differences along the closed loop.
+/// Relative residual of Ψ' = AΨ at one state, Ψ' by an error-controlled difference along the
+/// closed loop.
 pub fn manifold_residual<const N: usize, const R: usize, T, S>(system: &S, x: &[T; N]) -> Result<f64, CheckError>
 where
     T: Scalar,
     S: ManifoldChain<N, R, T> + ?Sized,
 {
-    manifold_residual_under(system, system, x)
+    manifold_identity(system, system, x, &[0.0; N]).map(|p| p.relative)
 }
 
-/// [`manifold_residual`] with the input from `controller`.
-fn manifold_residual_under<const N: usize, const R: usize, T, S, C>(system: &S, controller: &C, x: &[T; N]) -> Result<f64, CheckError>
+/// Ψ' = AΨ at one state under `controller`, with its tolerance.
+fn manifold_identity<const N: usize, const R: usize, T, S, C>(
+    system: &S,
+    controller: &C,
+    x: &[T; N],
+    widths: &[f64; N],
+) -> Result<IdentityAt, CheckError>
 where
     T: Scalar,
     S: ManifoldChain<N, R, T> + ?Sized,
     C: Controller<N, T> + ?Sized,
 {
-    let xw = widen(x);
-    let f = closed_loop_f64(system, controller, &xw)?;
     let a = widen_matrix(&system.manifold_matrix());
-    let psi = widen(&system.manifolds(x));
-    let a_psi: [f64; R] = core::array::from_fn(|i| (0..R).map(|j| a[i][j] * psi[j]).sum());
-    let d_psi = rate_along(|y: &[T; N]| system.manifolds(y), &xw, &f)?;
-    relative_residual(&d_psi, &a_psi)
+    let a_psi = |y: &[T; N]| {
+        let psi = widen(&system.manifolds(y));
+        core::array::from_fn(|i| (0..R).map(|j| a[i][j] * psi[j]).sum())
+    };
+    identity_at(system, controller, |y: &[T; N]| system.manifolds(y), a_psi, x, widths)
 }
 
 /// What [`certify_chain`] (and [`certify_manifold`], R = 1) found, in f64.
@@ -94,10 +63,8 @@ pub struct ChainCertificate<const N: usize, const R: usize> {
     pub nonpositive_rate: Option<(usize, f64)>,
     /// A of Ψ' = AΨ.
     pub manifold_matrix: [[f64; R]; R],
-    /// Ψ' = AΨ over the grid (and x*).
+    /// Ψ' = AΨ at the sweep starts and the identity's own states, with its tolerances.
     pub identity: IdentityResidual<N>,
-    /// The accepted identity residual.
-    pub identity_tolerance: f64,
     /// Lyapunov P for A (Q = I): `V = ΨᵀPΨ` is an exact certificate for the Ψ-part.
     pub lyapunov: Result<LyapunovCertificate<R>, CheckError>,
     /// The linearisation at x*, split into assigned and residual eigenvalues (absent without x*).
@@ -112,18 +79,12 @@ impl<const N: usize, const R: usize> ChainCertificate<N, R> {
         let mut f = Failures::default();
         f.note(Item::Equilibrium, self.equilibrium.is_err());
         f.note(Item::Gains, self.nonpositive_rate.is_some());
-        f.note(
-            Item::Identity,
-            self.identity.samples == 0 || !(self.identity.max <= self.identity_tolerance),
-        );
+        f.decide(Item::Identity, self.identity.decision());
         f.note(Item::Lyapunov, self.lyapunov.is_err());
         match &self.linearisation {
             Some(l) => {
-                f.note(Item::AssignedEigenvalues, !l.assigned_within());
-                f.note(
-                    Item::ResidualEigenvalues,
-                    !matches!(l.stability, ResidualStability::Stable | ResidualStability::None),
-                );
+                f.decide(Item::AssignedEigenvalues, l.assigned_decision());
+                f.decide(Item::ResidualEigenvalues, l.residual_decision());
             }
             None => {
                 f.note(Item::AssignedEigenvalues, true);
@@ -171,15 +132,9 @@ where
         Ok(x) => x,
         Err(_) => options.guess(),
     };
-    let runs = options.runs();
-    let mut identity = IdentityResidual::new(widen(&x_ref));
-    for idx in 0..=runs {
-        let x = if idx == runs { x_ref } else { options.grid_point(idx) };
-        identity.add(manifold_residual_under(system, controller, &x), widen(&x));
-    }
-    let linearisation = equilibrium
-        .ok()
-        .map(|x| split_linearisation(system, controller, &x, &diagonal, options.identity_tolerance));
+    let widths = options.widths();
+    let identity = over_states(options, widen(&x_ref), |x| manifold_identity(system, controller, x, &widths));
+    let linearisation = equilibrium.ok().map(|x| split_linearisation(system, controller, &x, &diagonal, &widths));
     let slowest = slowest_decay(&diagonal, linearisation.as_ref());
     let sweep = run_sweep(system, controller, &x_ref, options, slowest, |_| {});
     ChainCertificate {
@@ -189,7 +144,6 @@ where
         nonpositive_rate,
         manifold_matrix: a,
         identity,
-        identity_tolerance: options.identity_tolerance,
         lyapunov,
         linearisation,
         sweep,
@@ -272,7 +226,7 @@ impl<const N: usize, const R: usize> fmt::Display for ChainCertificate<N, R> {
         if let Some((k, r)) = self.nonpositive_rate {
             writeln!(f, "{:<w$}rate alpha[{k}] = {r} is not > 0", "rates")?;
         }
-        write_identity(f, "max residual Psi' = A Psi", &self.identity, self.identity_tolerance)?;
+        write_identity(f, "identity Psi' = A Psi", &self.identity)?;
         match &self.lyapunov {
             Ok(l) => writeln!(f, "{:<w$}{:.6}", "decay rate of V = Psi^T P Psi", l.decay_rate)?,
             Err(e) => writeln!(f, "Lyapunov: {e}")?,
@@ -294,14 +248,13 @@ impl<const N: usize, const R: usize> fmt::Display for ChainCertificate<N, R> {
                 Some((k, r)) => write!(f, "rates (alpha[{k}] = {r} is not > 0)"),
                 None => write!(f, "rates"),
             },
-            Item::Identity => write!(
-                f,
-                "Psi' = A Psi (residual {} > {})",
-                Sci(self.identity.max, 2),
-                Sci(self.identity_tolerance, 2)
-            ),
+            Item::Identity => write_identity_failure(f, "Psi' = A Psi", &self.identity),
+            Item::AssignedEigenvalues => match &self.linearisation {
+                Some(l) => write_assigned_failure(f, &l.assigned),
+                None => write!(f, "assigned eigenvalues (no equilibrium)"),
+            },
             Item::ResidualEigenvalues => match &self.linearisation {
-                Some(l) => write!(f, "residual eigenvalues ({:?})", l.stability),
+                Some(l) => write_residual_failure(f, l),
                 None => write!(f, "residual eigenvalues (no equilibrium)"),
             },
             Item::Sweep => write_sweep_failure(f, &self.sweep),

@@ -5,14 +5,18 @@ use core::fmt;
 
 use nalgebra::Const;
 
-use super::chain::{slowest_decay, IdentityResidual};
-use super::diff::{rate_along, relative_residual};
+use super::chain::slowest_decay;
+use super::diff::noise;
+use super::identity::{identity_at, over_states, IdentityResidual, SAFETY};
 use super::equilibrium::{find_equilibrium, EquilibriumError};
 use super::linalg::Spectrum;
-use super::linearisation::{closed_loop_f64, split_linearisation, ResidualStability, SplitLinearisation};
+use super::linearisation::{split_linearisation, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
-use super::table::{write_equilibrium, write_identity, write_residual, write_sweep, write_sweep_failure, write_verdict, Details, Sci, Vector, LABEL};
+use super::table::{
+    write_equilibrium, write_identity, write_identity_failure, write_residual, write_residual_failure, write_sweep,
+    write_sweep_failure, write_verdict, Details, Sci, Vector, LABEL,
+};
 use super::{Failures, Item, Verdict};
 use crate::integrate::Integrator;
 use crate::scalar::widen;
@@ -23,7 +27,7 @@ use crate::{Controller, DampedSystem, Scalar};
 pub struct StorageAlongRuns<const N: usize> {
     /// Samples checked.
     pub samples: usize,
-    /// Samples with `storage_rate > tolerance`.
+    /// Samples with `storage_rate` above its rounding allowance (SAFETY times its rounding noise).
     pub violations: usize,
     /// Largest `storage_rate / (1 + S)` seen, with its state.
     pub worst: (f64, [f64; N]),
@@ -36,12 +40,13 @@ pub struct DampingCertificate<const N: usize> {
     pub scalar: &'static str,
     /// x*, found by [`find_equilibrium`].
     pub equilibrium: Result<[f64; N], EquilibriumError>,
-    /// `storage_rate(x)` against d/dt S(x(t)) by finite differences, over the grid.
+    /// `storage_rate(x)` against d/dt S(x(t)) by finite differences, at the sweep starts and the
+    /// identity's own states, with its tolerances.
     pub identity: IdentityResidual<N>,
-    /// The accepted identity residual, and the allowance η·(1 + S) for S' > 0 from rounding.
-    pub identity_tolerance: f64,
-    /// Largest `storage_rate / (1 + S)` over the grid, with its state.
+    /// Largest `storage_rate / (1 + S)` over those states, with its state.
     pub grid_storage_rate: (f64, [f64; N]),
+    /// How many of those states have `storage_rate` above its rounding allowance.
+    pub grid_violations: usize,
     /// S' along every sample of the sweep.
     pub along_runs: StorageAlongRuns<N>,
     /// The linearisation at x*: the design assigns nothing, every eigenvalue is residual.
@@ -55,19 +60,12 @@ impl<const N: usize> DampingCertificate<N> {
     pub fn failures(&self) -> Failures {
         let mut f = Failures::default();
         f.note(Item::Equilibrium, self.equilibrium.is_err());
-        f.note(
-            Item::Identity,
-            self.identity.samples == 0 || !(self.identity.max <= self.identity_tolerance),
-        );
-        f.note(
-            Item::StorageRate,
-            !(self.grid_storage_rate.0 <= self.identity_tolerance) || self.along_runs.violations > 0,
-        );
-        f.note(
-            Item::ResidualEigenvalues,
-            self.linearisation
-                .map_or(true, |l| l.stability != ResidualStability::Stable),
-        );
+        f.decide(Item::Identity, self.identity.decision());
+        f.note(Item::StorageRate, self.grid_violations > 0 || self.along_runs.violations > 0);
+        match &self.linearisation {
+            Some(l) => f.decide(Item::ResidualEigenvalues, l.residual_decision()),
+            None => f.note(Item::ResidualEigenvalues, true),
+        }
         f.note(Item::Sweep, !self.sweep.all_converged());
         f
     }
@@ -94,29 +92,29 @@ where
     I: Integrator,
     Const<N>: Spectrum<N>,
 {
-    let eta = options.identity_tolerance;
+    let widths = options.widths();
     let equilibrium = find_equilibrium(system, controller, &options.guess());
     let x_ref = equilibrium.unwrap_or_else(|_| options.guess());
     let relative_rate = |x: &[T; N]| system.storage_rate(x).widen() / (1.0 + libm::fabs(system.storage(x).widen()));
-    let runs = options.runs();
-    let mut identity = IdentityResidual::new(widen(&x_ref));
+    // S' > 0 counts only above SAFETY times the rounding noise of storage_rate.
+    let violates = |x: &[T; N]| {
+        let rate = system.storage_rate(x).widen();
+        let allowance = noise(|y: &[T; N]| Ok([system.storage_rate(y).widen()]), x).map_or(0.0, |n| SAFETY * n[0]);
+        !(rate <= allowance)
+    };
     let mut grid_storage_rate = (f64::NEG_INFINITY, widen(&x_ref));
-    for idx in 0..=runs {
-        let x = if idx == runs { x_ref } else { options.grid_point(idx) };
-        let xw = widen(&x);
-        let r = closed_loop_f64(system, controller, &xw).and_then(|f| {
-            let d = rate_along(|y: &[T; N]| [system.storage(y)], &xw, &f)?;
-            relative_residual(&d, &[system.storage_rate(&x).widen()])
-        });
-        identity.add(r, xw);
-        let rate = relative_rate(&x);
+    let mut grid_violations = 0;
+    let identity = over_states(options, widen(&x_ref), |x| {
+        let rate = relative_rate(x);
         if !(rate <= grid_storage_rate.0) {
-            grid_storage_rate = (rate, xw);
+            grid_storage_rate = (rate, widen(x));
         }
-    }
-    let linearisation = equilibrium
-        .ok()
-        .map(|x| split_linearisation(system, controller, &x, &[], eta));
+        if violates(x) {
+            grid_violations += 1;
+        }
+        identity_at(system, controller, |y: &[T; N]| [system.storage(y)], |y: &[T; N]| [system.storage_rate(y).widen()], x, &widths)
+    });
+    let linearisation = equilibrium.ok().map(|x| split_linearisation(system, controller, &x, &[], &widths));
     let slowest = linearisation.as_ref().map_or(f64::NAN, |l| slowest_decay(&[], Some(l)));
     let mut along_runs = StorageAlongRuns {
         samples: 0,
@@ -126,7 +124,7 @@ where
     let sweep = run_sweep(system, controller, &x_ref, options, slowest, |s| {
         let rate = relative_rate(&s.x);
         along_runs.samples += 1;
-        if !(rate <= eta) {
+        if violates(&s.x) {
             along_runs.violations += 1;
         }
         if !(rate <= along_runs.worst.0) {
@@ -137,8 +135,8 @@ where
         scalar: T::NAME,
         equilibrium: equilibrium.map(|x| widen(&x)),
         identity,
-        identity_tolerance: eta,
         grid_storage_rate,
+        grid_violations,
         along_runs,
         linearisation,
         sweep,
@@ -155,18 +153,14 @@ impl<const N: usize> fmt::Display for DampingCertificate<N> {
         )?;
         writeln!(f, "{:-<78}", "")?;
         write_equilibrium(f, &self.equilibrium)?;
-        write_identity(
-            f,
-            "max residual S' = storage_rate",
-            &self.identity,
-            self.identity_tolerance,
-        )?;
+        write_identity(f, "identity S' = storage_rate", &self.identity)?;
         writeln!(
             f,
-            "{:<w$}{} at {}",
-            "max S'/(1+S) over the grid",
+            "{:<w$}{} at {} ({} states with S' > 0)",
+            "max S'/(1+S) over the states",
             Sci(self.grid_storage_rate.0, 3),
-            Vector(&self.grid_storage_rate.1)
+            Vector(&self.grid_storage_rate.1),
+            self.grid_violations
         )?;
         writeln!(
             f,
@@ -183,21 +177,18 @@ impl<const N: usize> fmt::Display for DampingCertificate<N> {
         }
         write_sweep(f, &self.sweep)?;
         let details = |f: &mut fmt::Formatter<'_>, item: Item| match item {
-            Item::Identity => write!(
-                f,
-                "S' = storage_rate (residual {} > {})",
-                Sci(self.identity.max, 2),
-                Sci(self.identity_tolerance, 2)
-            ),
+            Item::Identity => write_identity_failure(f, "S' = storage_rate", &self.identity),
             Item::StorageRate => write!(
                 f,
-                "S' <= 0 (max S'/(1+S) {} on the grid, {} of {} run samples with S' > 0)",
+                "S' <= 0 (max S'/(1+S) {} at {}; {} states and {} of {} run samples with S' > 0)",
                 Sci(self.grid_storage_rate.0, 2),
+                Vector(&self.grid_storage_rate.1),
+                self.grid_violations,
                 self.along_runs.violations,
                 self.along_runs.samples
             ),
             Item::ResidualEigenvalues => match &self.linearisation {
-                Some(l) => write!(f, "eigenvalues at x* ({:?})", l.stability),
+                Some(l) => write_residual_failure(f, l),
                 None => write!(f, "eigenvalues at x* (no equilibrium)"),
             },
             Item::Sweep => write_sweep_failure(f, &self.sweep),

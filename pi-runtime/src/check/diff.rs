@@ -1,90 +1,234 @@
-//! Finite differences: Richardson-extrapolated central differences, the Jacobian, and the rate
-//! of a function along a vector field (the module documentation of [`crate::check`] gives the
-//! scheme and its accuracy).
+//! Finite differences with error control: central differences at steps h₀, h₀/2, h₀/4, …,
+//! extrapolated by Richardson's tableau, each component taking the entry whose estimated error
+//! is smallest (Ridders' method), with the rounding error of the evaluations added. Steps start
+//! from a quarter of the sampled box along the direction, so a derivative is never taken with a
+//! step that is large next to the function's own scale without the estimate saying so.
 
 use super::CheckError;
 use crate::scalar::{narrow, widen};
-use crate::simulate::norm;
 use crate::Scalar;
 
-/// Finite-difference step for a component of size `v` of a function computed with machine
-/// epsilon `eps`: the power of two nearest above `b · max(1, |v|)`, b the power of two nearest
-/// to ε^{1/5} (2^{-10} for f64, 2^{-5} for f32; see the module documentation).
-pub(crate) fn fd_step(v: f64, eps: f64) -> f64 {
-    let base = fd_base(eps);
-    let scale = if libm::fabs(v) > 1.0 { libm::fabs(v) } else { 1.0 };
-    let mut h = base;
-    while h < scale * base && h.is_finite() {
-        h *= 2.0;
-    }
-    h
+/// Levels of the tableau: steps h₀ down to h₀·2^{−(LEVELS−1)}.
+const LEVELS: usize = 32;
+
+/// A derivative with its estimated error, component by component (absolute values).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate<const M: usize> {
+    /// The derivative.
+    pub value: [f64; M],
+    /// Its estimated error: the larger difference to the two neighbouring tableau entries of the
+    /// chosen one, plus the rounding of the evaluations amplified by the step.
+    pub error: [f64; M],
 }
 
-/// The power of two nearest (geometrically) to ε^{1/5}.
-fn fd_base(eps: f64) -> f64 {
-    let target = libm::pow(eps, 0.2);
-    let mut h = 1.0;
-    while h > target * core::f64::consts::SQRT_2 {
+/// `d/ds g(s)` at s = 0 with its error estimate. `g` returns the actual step it took (the state
+/// it was evaluated at may be rounded to the system's scalar) and its value; `h0` is the first
+/// step, `eps` the relative rounding of g's values and `noise` the absolute rounding noise of each
+/// component (the terms of g may be much larger than its value). A step at which g fails (outside the law's
+/// domain) is halved before the tableau starts; a failure after that ends the tableau.
+pub(crate) fn derivative<const M: usize>(
+    g: impl Fn(f64) -> Result<(f64, [f64; M]), CheckError>,
+    h0: f64,
+    eps: f64,
+    noise: &[f64; M],
+) -> Result<Estimate<M>, CheckError> {
+    derivative_with_jitter(g, |_| Ok([0.0; M]), h0, eps, noise)
+}
+
+/// [`derivative`] with `jitter(s)`, the rounding noise of g at step s (the terms of g at the
+/// stepped state may cancel to a value far smaller than themselves: at x* every term vanishes,
+/// but not at x* + h), added to the rounding of each level.
+pub(crate) fn derivative_with_jitter<const M: usize>(
+    g: impl Fn(f64) -> Result<(f64, [f64; M]), CheckError>,
+    jitter: impl Fn(f64) -> Result<[f64; M], CheckError>,
+    h0: f64,
+    eps: f64,
+    noise: &[f64; M],
+) -> Result<Estimate<M>, CheckError> {
+    let mut prev = [[0.0f64; M]; LEVELS];
+    let mut cur = [[0.0f64; M]; LEVELS];
+    let mut best = Estimate { value: [f64::NAN; M], error: [f64::INFINITY; M] };
+    let mut h = h0;
+    let mut level = 0usize;
+    let mut first_error = None;
+    while level < LEVELS && h.is_finite() && h > 0.0 {
+        let pair = g(h).and_then(|p| g(-h).map(|m| (p, m)));
+        let ((hp, p), (hm, m)) = match pair {
+            Ok(v) => v,
+            Err(e) if level == 0 => {
+                first_error.get_or_insert(e);
+                h *= 0.5;
+                if h < h0 * 1e-12 {
+                    break;
+                }
+                continue;
+            }
+            Err(_) => break,
+        };
+        let span = hp - hm;
+        if !(span > 0.0) {
+            break;
+        }
+        let jp = jitter(h).unwrap_or([0.0; M]);
+        let jm = jitter(-h).unwrap_or([0.0; M]);
+        let mut all_rounding_bound = true;
+        for c in 0..M {
+            if !(p[c].is_finite() && m[c].is_finite()) {
+                return Err(CheckError::NonFinite);
+            }
+            cur[0][c] = (p[c] - m[c]) / span;
+            // Rounding of the two values, amplified by 1/span and by at most ~2 in the tableau.
+            let rounding = 8.0 * (eps * (libm::fabs(p[c]) + libm::fabs(m[c])) + 2.0 * noise[c] + jp[c] + jm[c]) / span;
+            let mut factor = 1.0;
+            for k in 1..=level {
+                factor *= 4.0;
+                cur[k][c] = (factor * cur[k - 1][c] - prev[k - 1][c]) / (factor - 1.0);
+                let spread = libm::fabs(cur[k][c] - cur[k - 1][c]).max(libm::fabs(cur[k][c] - prev[k - 1][c]));
+                let err = spread + rounding;
+                if err < best.error[c] {
+                    best.error[c] = err;
+                    best.value[c] = cur[k][c];
+                }
+            }
+            if rounding < best.error[c] {
+                all_rounding_bound = false;
+            }
+        }
+        core::mem::swap(&mut prev, &mut cur);
+        level += 1;
+        // Smaller steps only add rounding once it exceeds the best error of every component.
+        if level >= 3 && all_rounding_bound {
+            break;
+        }
         h *= 0.5;
     }
+    if best.value.iter().any(|v| !v.is_finite()) {
+        return Err(first_error.unwrap_or(CheckError::NonFinite));
+    }
+    Ok(best)
+}
+
+/// The first step along `v` from `x`: a quarter of the box along the direction (the largest s with
+/// `|s·v_j| ≤ w_j/4` for every j), `w` the box's widths (a zero width counts as `max(1, |x_j|)`).
+pub(crate) fn first_step<const N: usize>(x: &[f64; N], v: &[f64; N], widths: &[f64; N]) -> f64 {
+    let mut h = f64::INFINITY;
+    for j in 0..N {
+        let w = if widths[j] > 0.0 { widths[j] } else { libm::fabs(x[j]).max(1.0) };
+        let a = libm::fabs(v[j]);
+        if a > 0.0 {
+            h = h.min(0.25 * w / a);
+        }
+    }
     h
 }
 
-/// `d/ds g(s)` at s = 0 by Richardson-extrapolated central differences with step `h`.
-pub(crate) fn derivative<const N: usize>(g: impl Fn(f64) -> Result<[f64; N], CheckError>, h: f64) -> Result<[f64; N], CheckError> {
-    let (p1, m1, p2, m2) = (g(h)?, g(-h)?, g(0.5 * h)?, g(-0.5 * h)?);
-    Ok(core::array::from_fn(|i| {
-        (8.0 * (p2[i] - m2[i]) - (p1[i] - m1[i])) / (6.0 * h)
-    }))
+/// `d/dt g(x(t))` at `x` along the vector field value `v` = x'(t), g evaluated in T at the state
+/// rounded to T, with its error estimate.
+pub(crate) fn rate_along<const N: usize, const M: usize, T: Scalar>(
+    g: impl Fn(&[T; N]) -> [T; M],
+    x: &[f64; N],
+    v: &[f64; N],
+    widths: &[f64; N],
+) -> Result<Estimate<M>, CheckError> {
+    if v.iter().all(|c| *c == 0.0) {
+        return Ok(Estimate { value: [0.0; M], error: [0.0; M] });
+    }
+    let h0 = first_step(x, v, widths);
+    let level = noise(|y: &[T; N]| Ok(widen(&g(y))), &narrow(x))?;
+    let at = |s: f64| -> [T; N] { narrow(&core::array::from_fn(|i| x[i] + s * v[i])) };
+    derivative_with_jitter(
+        |s| Ok((s, widen(&g(&at(s))))),
+        |s| noise_of(|y: &[T; N]| Ok(widen(&g(y))), &at(s), 2),
+        h0,
+        T::EPS,
+        &level,
+    )
 }
 
-/// Jacobian `∂f_i/∂x_j` of `f` at `x` by finite differences (rows i, columns j; see the
-/// module documentation for the scheme and its accuracy).
-pub fn jacobian<const N: usize, F>(f: F, x: &[f64; N]) -> Result<[[f64; N]; N], CheckError>
-where
-    F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
-{
-    jacobian_with_precision(f, x, f64::EPSILON)
-}
-
-/// [`jacobian`] for a function whose values carry relative rounding `eps` (the step follows it).
-pub(crate) fn jacobian_with_precision<const N: usize, F>(f: F, x: &[f64; N], eps: f64) -> Result<[[f64; N]; N], CheckError>
+/// Jacobian `∂f_i/∂x_j` of `f` (computed in scalar T: the stepped state is rounded to T and the
+/// step actually taken is used) at `x`, with the estimated error of every entry. Column j starts
+/// from a quarter of the box's width `widths[j]`.
+pub(crate) fn jacobian_estimate<const N: usize, T: Scalar, F>(
+    f: F,
+    x: &[f64; N],
+    widths: &[f64; N],
+) -> Result<([[f64; N]; N], [[f64; N]; N]), CheckError>
 where
     F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
 {
     let mut jac = [[0.0; N]; N];
+    let mut err = [[0.0; N]; N];
+    let level = noise(|y: &[T; N]| f(&widen(y)), &narrow::<N, T>(x))?;
     for j in 0..N {
-        let col = derivative(
+        let mut e = [0.0; N];
+        e[j] = 1.0;
+        let h0 = first_step(x, &e, widths);
+        let stepped = |s: f64| {
+            let mut y = *x;
+            y[j] = T::narrow(x[j] + s).widen();
+            y
+        };
+        let col = derivative_with_jitter(
             |s| {
-                let mut y = *x;
-                y[j] += s;
-                f(&y)
+                let y = stepped(s);
+                Ok((y[j] - x[j], f(&y)?))
             },
-            fd_step(x[j], eps),
+            |s| noise_of(|y: &[T; N]| f(&widen(y)), &narrow::<N, T>(&stepped(s)), 2),
+            h0,
+            T::EPS,
+            &level,
         )?;
         for i in 0..N {
-            jac[i][j] = col[i];
+            jac[i][j] = col.value[i];
+            err[i][j] = col.error[i];
         }
     }
-    if jac.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(CheckError::NonFinite);
-    }
-    Ok(jac)
+    Ok((jac, err))
 }
 
-/// `d/dt g(x(t))` at `x` along the vector field value `f` = x'(t), by Richardson differences
-/// along f (step ≈ ε^{1/5}·max(1, ‖x‖) in state space, ε the scalar's), g evaluated in T.
-pub(crate) fn rate_along<const N: usize, const M: usize, T: Scalar>(
-    g: impl Fn(&[T; N]) -> [T; M],
-    x: &[f64; N],
-    f: &[f64; N],
+/// Jacobian `∂f_i/∂x_j` of `f` at `x` by error-controlled finite differences (rows i, columns
+/// j), first steps a quarter of `max(1, |x_j|)`.
+pub fn jacobian<const N: usize, F>(f: F, x: &[f64; N]) -> Result<[[f64; N]; N], CheckError>
+where
+    F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
+{
+    jacobian_estimate::<N, f64, F>(f, x, &[0.0; N]).map(|(j, _)| j)
+}
+
+/// The rounding noise of a function of the state computed in T: the largest change of its
+/// value under a few perturbations of x by a few units in the last place (each component by
+/// `±k·ε·max(|x_j|, ε)` with k = 1..3 and alternating signs), at least `ε` times its size.
+pub(crate) fn noise<const N: usize, const M: usize, T: Scalar>(
+    g: impl Fn(&[T; N]) -> Result<[f64; M], CheckError>,
+    x: &[T; N],
 ) -> Result<[f64; M], CheckError> {
-    let fnorm = norm(f);
-    if fnorm == 0.0 {
-        return Ok([0.0; M]);
+    noise_of(g, x, 6)
+}
+
+/// [`noise`] from `count` perturbations.
+pub(crate) fn noise_of<const N: usize, const M: usize, T: Scalar>(
+    g: impl Fn(&[T; N]) -> Result<[f64; M], CheckError>,
+    x: &[T; N],
+    count: usize,
+) -> Result<[f64; M], CheckError> {
+    let base = g(x)?;
+    let mut out: [f64; M] = core::array::from_fn(|i| T::EPS * libm::fabs(base[i]));
+    let xw = widen(x);
+    for k in 1..=count {
+        let y: [T; N] = core::array::from_fn(|j| {
+            let sign = if (j + k) % 2 == 0 { 1.0 } else { -1.0 };
+            let size = libm::fabs(xw[j]).max(T::EPS);
+            T::narrow(xw[j] + sign * ((k + 1) / 2) as f64 * 2.0 * T::EPS * size)
+        });
+        let v = g(&y)?;
+        for i in 0..M {
+            let d = libm::fabs(v[i] - base[i]);
+            if d.is_finite() && d > out[i] {
+                out[i] = d;
+            }
+        }
     }
-    let h = fd_step(norm(x), T::EPS) / fnorm;
-    derivative(|s| Ok(widen(&g(&narrow(&core::array::from_fn(|i| x[i] + s * f[i]))))), h)
+    Ok(out)
 }
 
 /// `max_i |d_i − e_i| / (1 + |d_i| + |e_i|)`: relative for large values, absolute near zero.

@@ -5,7 +5,7 @@ use core::fmt;
 
 use nalgebra::{SMatrix, SVector};
 
-use super::diff::jacobian_with_precision;
+use super::diff::jacobian_estimate;
 use super::linearisation::closed_loop_f64;
 use super::CheckError;
 use crate::scalar::{narrow, widen};
@@ -67,7 +67,7 @@ impl From<CheckError> for EquilibriumError {
 pub const NEWTON_MAX_ITER: usize = 50;
 
 /// A closed-loop equilibrium, `f(x*, u(x*)) = 0`, by Newton's method from `guess`: the
-/// Jacobian by Richardson finite differences ([`crate::check::jacobian`]), the step by
+/// Jacobian by error-controlled finite differences ([`crate::check::jacobian`]), the step by
 /// nalgebra's (LU-based) inverse, halved while it does not reduce ‖f‖ (damped Newton). Converged when
 /// ‖f‖_∞ ≤ 1e3 · ε · (1 + ‖x‖_∞) · max(1, max |J_ij|) (ε the system's machine epsilon), i.e.
 /// at rounding level for the size of the terms, or when a full step moves x by less than
@@ -108,7 +108,7 @@ where
         if fx.iter().any(|v| !v.is_finite()) {
             return Err(EquilibriumError::NonFinite);
         }
-        let jac = jacobian_with_precision(field, &x, T::EPS)?;
+        let (jac, _) = jacobian_estimate::<N, T, _>(field, &x, &[0.0; N])?;
         let scale = jac.iter().flatten().fold(1.0f64, |m, v| m.max(libm::fabs(*v)));
         if sup(&fx) <= 1e3 * T::EPS * (1.0 + sup(&x)) * scale {
             return Ok(narrow(&x));

@@ -70,12 +70,13 @@ fn sort_complex<const N: usize>(v: &mut [Complex<f64>; N]) {
     v.sort_unstable_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
 }
 
-/// Eigenvalues of a real matrix, sorted by real part then imaginary part (nalgebra's Schur).
+/// Eigenvalues of a real matrix, sorted by real part then imaginary part (nalgebra's Schur of
+/// the balanced matrix, see [`balance`]).
 pub fn eigenvalues<const N: usize>(a: &[[f64; N]; N]) -> Result<[Complex<f64>; N], CheckError>
 where
     Const<N>: Spectrum<N>,
 {
-    <Const<N> as Spectrum<N>>::eigenvalues(a)
+    <Const<N> as Spectrum<N>>::eigenvalues(&balance(a).0)
 }
 
 /// Solves the Lyapunov equation `AᵀP + PA = −Q` for symmetric `P`.
@@ -205,7 +206,8 @@ pub struct LyapunovCertificate<const N: usize> {
 }
 
 /// An assigned eigenvalue −α_m/2 and the computed eigenvalue of the linearisation matched to
-/// it (a minimum-cost assignment over all eigenvalues, not two independent sorts).
+/// it (a minimum-cost assignment over all eigenvalues, not two independent sorts), with the
+/// tolerance that follows from the Jacobian's estimated error δ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MatchedEigenvalue {
     /// The value the design assigns (for Theorem 1, −α_m/2 in declaration order).
@@ -214,11 +216,18 @@ pub struct MatchedEigenvalue {
     pub computed: Complex<f64>,
     /// |computed − assigned|.
     pub error: f64,
-    /// How many assigned values coincide with this one (to 1e-3 of the matrix scale): the
-    /// size of the Jordan block a repeated gain gives.
+    /// How many assigned values equal this one: the size of the Jordan block equal gains give.
     pub multiplicity: usize,
-    /// The accepted error: `scale · η^{1/multiplicity}` (see [`Certificate::eigenvalue_precision`]).
+    /// The condition number `‖x‖‖y‖/|yᴴx|` of the computed eigenvalue (right and left
+    /// eigenvectors), for a simple one.
+    pub condition: f64,
+    /// The accepted error: [`EIGEN_MARGIN`](self) times the first-order change `|y|ᵀE|x|/|yᴴx|` the Jacobian's entry
+    /// errors E can cause, for a simple value; `2(δ·s^{k−1})^{1/k}` for a k-fold one (δ = ‖E‖_F,
+    /// s = ‖J − λI‖_F: a k×k Jordan block turns a perturbation δ into ~δ^{1/k}).
     pub tolerance: f64,
+    /// Whether the tolerance is clearly below what the check must tell apart: at most a tenth of
+    /// |assigned| and a quarter of the distance to the nearest other assigned value.
+    pub conclusive: bool,
 }
 
 impl MatchedEigenvalue {
@@ -226,6 +235,122 @@ impl MatchedEigenvalue {
     pub fn within(&self) -> bool {
         self.error <= self.tolerance
     }
+    /// Fail outside the tolerance, else inconclusive unless the tolerance is conclusive.
+    pub fn decision(&self) -> super::Decision {
+        if !self.within() {
+            super::Decision::Fail
+        } else if !self.conclusive {
+            super::Decision::Inconclusive
+        } else {
+            super::Decision::Pass
+        }
+    }
+}
+
+/// The sensitivity of the eigenvalue `mu` of `a` to an error bounded entrywise by `e`: with its
+/// right and left eigenvectors x, y (three steps of inverse iteration each), the condition number
+/// `κ = ‖x‖‖y‖/|yᴴx|` and the componentwise bound `|y|ᵀ e |x| / |yᴴx|` on the first-order change
+/// (both infinite where the vectors cannot be found).
+pub(crate) fn eigen_sensitivity<const N: usize>(a: &[[f64; N]; N], mu: Complex<f64>, e: &[[f64; N]; N]) -> (f64, f64) {
+    type C = Complex<f64>;
+    let scale = a.iter().flatten().fold(1.0f64, |m, v| m.max(libm::fabs(*v)));
+    // A shift just off mu keeps the systems solvable and the iteration on mu's vector.
+    let shift = mu + C::new(1e-10 * scale, 1e-10 * scale);
+    let m = SMatrix::<C, N, N>::from_fn(|i, j| C::new(a[i][j], 0.0) - if i == j { shift } else { C::new(0.0, 0.0) });
+    let mt = SMatrix::<C, N, N>::from_fn(|i, j| C::new(a[j][i], 0.0) - if i == j { shift.conj() } else { C::new(0.0, 0.0) });
+    let iterate = |m: &SMatrix<C, N, N>| -> Option<nalgebra::SVector<C, N>> {
+        let inv = m.clone().try_inverse()?;
+        let mut v = nalgebra::SVector::<C, N>::from_fn(|i, _| C::new(1.0 + 0.1 * i as f64, 0.3 * (i % 3) as f64));
+        for _ in 0..3 {
+            v = inv * v;
+            let n = v.norm();
+            if !(n > 0.0 && n.is_finite()) {
+                return None;
+            }
+            v /= C::new(n, 0.0);
+        }
+        Some(v)
+    };
+    match (iterate(&m), iterate(&mt)) {
+        (Some(x), Some(y)) => {
+            let d = y.dotc(&x).norm();
+            if !(d > 0.0) {
+                return (f64::INFINITY, f64::INFINITY);
+            }
+            let mut componentwise = 0.0;
+            for i in 0..N {
+                for j in 0..N {
+                    componentwise += y[i].norm() * e[i][j] * x[j].norm();
+                }
+            }
+            (1.0 / d, componentwise / d)
+        }
+        _ => (f64::INFINITY, f64::INFINITY),
+    }
+}
+
+/// The condition number `‖x‖‖y‖/|yᴴx|` of the eigenvalue `mu` of `a`.
+#[cfg(test)]
+pub(crate) fn eigen_condition<const N: usize>(a: &[[f64; N]; N], mu: Complex<f64>) -> f64 {
+    eigen_sensitivity(a, mu, &[[0.0; N]; N]).0
+}
+
+/// A diagonal similarity `D⁻¹ a D` (powers of two, so exact) that makes each row and column of
+/// comparable size (Parlett–Reinsch balancing): eigenvalues are unchanged and the eigensolver's
+/// rounding, proportional to the norm, shrinks for graded matrices like backstepping's. Returns
+/// the balanced matrix and D.
+pub(crate) fn balance<const N: usize>(a: &[[f64; N]; N]) -> ([[f64; N]; N], [f64; N]) {
+    let mut b = *a;
+    let mut d = [1.0f64; N];
+    for _ in 0..64 {
+        let mut changed = false;
+        for i in 0..N {
+            let (mut c, mut r) = (0.0f64, 0.0f64);
+            for k in 0..N {
+                if k != i {
+                    c += libm::fabs(b[k][i]);
+                    r += libm::fabs(b[i][k]);
+                }
+            }
+            if c == 0.0 || r == 0.0 || !(c.is_finite() && r.is_finite()) {
+                continue;
+            }
+            let (mut f, s) = (1.0f64, c + r);
+            let (mut c2, mut r2) = (c, r);
+            while c2 < r2 * 0.5 {
+                f *= 2.0;
+                c2 *= 2.0;
+                r2 *= 0.5;
+            }
+            while c2 >= r2 * 2.0 {
+                f *= 0.5;
+                c2 *= 0.5;
+                r2 *= 2.0;
+            }
+            if (c2 + r2) < 0.95 * s {
+                changed = true;
+                d[i] *= f;
+                for k in 0..N {
+                    b[i][k] /= f;
+                    b[k][i] *= f;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    (b, d)
+}
+
+/// Multiple of the first-order eigenvalue bound accepted: the bound is first order and the
+/// Jacobian's errors are estimates (on the 8-state test system the staged law's eigenvalue errors
+/// reach 2.1 times the bound of the estimated errors).
+pub(crate) const EIGEN_MARGIN: f64 = 8.0;
+
+/// `‖a‖_F`.
+pub(crate) fn frobenius<const N: usize, const M: usize>(a: &[[f64; M]; N]) -> f64 {
+    libm::sqrt(a.iter().flatten().map(|v| v * v).sum::<f64>())
 }
 
 /// Largest dimension [`assign`] handles with the Hungarian method (nalgebra's eigen-solvers
@@ -309,25 +434,40 @@ pub(crate) fn assign<const K: usize, const N: usize>(cost: impl Fn(usize, usize)
     out
 }
 
-/// Matches each assigned value to a computed eigenvalue (minimum total distance) and sets
-/// its Jordan-aware tolerance; also returns which computed eigenvalues were used.
+/// Matches each assigned value to a computed eigenvalue of `jacobian` (minimum total distance)
+/// and sets its tolerance from the bound `errors` on the Jacobian's entries (δ = ‖errors‖_F):
+/// twice the componentwise first-order bound `|y|ᵀ errors |x| / |yᴴx|` plus the eigensolver's
+/// rounding `κ·8N²ε‖J‖_F` (of the balanced J) for a simple assigned value, the Jordan bound for a k-fold one. Also
+/// returns which computed eigenvalues were used.
 pub(crate) fn match_assigned<const K: usize, const N: usize>(
     computed: &Result<[Complex<f64>; N], CheckError>,
     assigned: &[f64; K],
-    scale: f64,
-    eta: f64,
+    jacobian: &Result<[[f64; N]; N], CheckError>,
+    errors: &[[f64; N]; N],
 ) -> ([MatchedEigenvalue; K], [bool; N]) {
+    let delta = frobenius(errors);
     let mut used = [false; N];
-    let multiplicity = |m: usize| assigned.iter().filter(|a| libm::fabs(**a - assigned[m]) <= 1e-3 * scale).count();
-    let tolerance = |k: usize| scale * libm::pow(eta, 1.0 / k as f64);
+    let coincide = |a: f64, b: f64| libm::fabs(a - b) <= 1e-12 * (1.0 + libm::fabs(a));
+    let multiplicity = |m: usize| assigned.iter().filter(|a| coincide(**a, assigned[m])).count();
     let nan = Complex::new(f64::NAN, f64::NAN);
-    let mut out: [MatchedEigenvalue; K] = core::array::from_fn(|m| {
-        let k = multiplicity(m);
-        MatchedEigenvalue { assigned: assigned[m], computed: nan, error: f64::INFINITY, multiplicity: k, tolerance: tolerance(k) }
+    let mut out: [MatchedEigenvalue; K] = core::array::from_fn(|m| MatchedEigenvalue {
+        assigned: assigned[m],
+        computed: nan,
+        error: f64::INFINITY,
+        multiplicity: multiplicity(m),
+        condition: f64::INFINITY,
+        tolerance: f64::INFINITY,
+        conclusive: false,
     });
-    if let Ok(ev) = computed {
-        let dist = |i: usize, j: usize| {
-            let d = ev[j] - Complex::new(assigned[i], 0.0);
+    if let (Ok(ev), Ok(j0)) = (computed, jacobian) {
+        // Sensitivities on the balanced matrix: the componentwise bound is the same, the
+        // eigensolver's rounding (∝ ‖J‖) is that of the balanced matrix it is computed on.
+        let (jb, d) = balance(j0);
+        let errors: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|q| errors[r][q] * d[q] / d[r]));
+        let (j, errors) = (&jb, &errors);
+        let delta = frobenius(errors);
+        let dist = |i: usize, jj: usize| {
+            let d = ev[jj] - Complex::new(assigned[i], 0.0);
             let r = libm::sqrt(d.re * d.re + d.im * d.im);
             if r.is_finite() {
                 r
@@ -335,11 +475,35 @@ pub(crate) fn match_assigned<const K: usize, const N: usize>(
                 f64::MAX
             }
         };
+        let norm = frobenius(j);
         let columns = assign::<K, N>(dist);
-        for (m, &j) in columns.iter().enumerate() {
-            used[j] = true;
-            out[m].computed = ev[j];
-            out[m].error = dist(m, j);
+        for (m, &c) in columns.iter().enumerate() {
+            used[c] = true;
+            let e = &mut out[m];
+            e.computed = ev[c];
+            e.error = dist(m, c);
+            let k = e.multiplicity;
+            if k == 1 {
+                let (kappa, first_order) = eigen_sensitivity(j, ev[c], errors);
+                e.condition = kappa;
+                e.tolerance = EIGEN_MARGIN * (first_order + kappa * (8 * N * N) as f64 * f64::EPSILON * norm);
+            } else {
+                let s = libm::sqrt(
+                    (0..N)
+                        .flat_map(|r| (0..N).map(move |q| (r, q)))
+                        .map(|(r, q)| {
+                            let v = j[r][q] - if r == q { assigned[m] } else { 0.0 };
+                            v * v
+                        })
+                        .sum::<f64>(),
+                );
+                e.tolerance = 2.0 * libm::pow((delta + 8.0 * f64::EPSILON * norm) * libm::pow(s.max(delta), (k - 1) as f64), 1.0 / k as f64);
+            }
+            let gap = assigned
+                .iter()
+                .filter(|a| !coincide(**a, assigned[m]))
+                .fold(f64::INFINITY, |g, a| g.min(libm::fabs(a - assigned[m])));
+            e.conclusive = e.tolerance <= 0.1 * libm::fabs(assigned[m]) && e.tolerance <= 0.25 * gap;
         }
     }
     (out, used)
@@ -421,13 +585,29 @@ mod tests {
     fn two_sorts_would_mismatch_but_the_assignment_does_not() {
         // Computed eigenvalues in any order are matched to −α_m/2 in declaration order.
         let computed = Ok([Complex::new(-4.0, 0.0), Complex::new(-1.0, 0.0), Complex::new(-2.0, 0.0)]);
-        let (m, used) = match_assigned(&computed, &[-1.0, -4.0, -2.0], 4.0, 1e-10);
+        let j = Ok([[-4.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -2.0]]);
+        let e = [[1e-10 / 3.0; 3]; 3];
+        let (m, used) = match_assigned(&computed, &[-1.0, -4.0, -2.0], &j, &e);
         assert_eq!([m[0].computed.re, m[1].computed.re, m[2].computed.re], [-1.0, -4.0, -2.0]);
         assert!(used.iter().all(|u| *u) && m.iter().all(|e| e.error == 0.0 && e.multiplicity == 1));
-        // A repeated value gets the Jordan tolerance scale·η^{1/k}.
-        let (m, _) = match_assigned(&computed, &[-1.0, -1.0], 4.0, 1e-9);
+        // A normal matrix: κ = 1, the tolerance twice the diagonal entry's error (plus rounding).
+        assert!(m.iter().all(|e| (e.condition - 1.0).abs() < 1e-6 && e.tolerance < 1e-9 && e.conclusive), "{m:?}");
+        // A repeated value gets the Jordan tolerance 2(δ·s)^{1/2} with s = ‖J − λI‖_F = 1.
+        let jordan = Ok([[-1.0, 1.0], [0.0, -1.0]]);
+        let computed = Ok([Complex::new(-1.0 - 3e-5, 0.0), Complex::new(-1.0 + 3e-5, 0.0)]);
+        let (m, _) = match_assigned(&computed, &[-1.0, -1.0], &jordan, &[[0.5e-9; 2]; 2]);
         assert_eq!(m[0].multiplicity, 2);
-        assert!((m[0].tolerance - 4.0 * 1e-9f64.sqrt()).abs() < 1e-15);
+        assert!((m[0].tolerance - 2.0 * 1e-9f64.sqrt()).abs() < 1e-9, "{m:?}");
+    }
+
+    #[test]
+    fn the_condition_number_is_that_of_the_eigenvectors() {
+        // [[a, b], [0, d]]: x = (1, 0), y = (1, b/(a − d)) for a; κ = √(1 + (b/(a − d))²).
+        let a = [[-1.0, 100.0], [0.0, -2.0]];
+        let k = eigen_condition(&a, Complex::new(-1.0, 0.0));
+        assert!((k - (1.0f64 + 1e4).sqrt()).abs() < 1e-6 * k, "{k}");
+        let k = eigen_condition(&[[-1.0, 0.0], [0.0, -2.0]], Complex::new(-2.0, 0.0));
+        assert!((k - 1.0).abs() < 1e-9, "{k}");
     }
 
     #[test]

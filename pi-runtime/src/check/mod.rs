@@ -48,6 +48,7 @@ mod chain;
 mod damping;
 mod diff;
 mod equilibrium;
+mod identity;
 mod linalg;
 mod linearisation;
 mod options;
@@ -61,9 +62,10 @@ use core::fmt;
 use crate::integrate::Integrator;
 use crate::{ControlError, Controller, Plant, Scalar};
 
-pub use chain::{manifold_residual, ChainCertificate, IdentityResidual};
+pub use chain::{manifold_residual, ChainCertificate};
+pub use identity::{Decision, IdentityResidual, MIN_RESOLVED, RESOLVED};
 pub use damping::{DampingCertificate, StorageAlongRuns};
-pub use diff::jacobian;
+pub use diff::{jacobian, Estimate};
 pub use equilibrium::{find_equilibrium, EquilibriumError, NEWTON_MAX_ITER};
 pub use linalg::{
     characteristic_polynomial, eigenvalues, lyapunov, polynomial_from_roots, LyapunovCertificate, MatchedEigenvalue,
@@ -72,7 +74,7 @@ pub use linalg::{
 pub use linearisation::{
     closed_loop, closed_loop_eigenvalues, linearize, split_linearisation, ResidualStability, SplitLinearisation,
 };
-pub use options::CertifyOptions;
+pub use options::{CertifyOptions, DEFAULT_STARTS, IDENTITY_STATES};
 pub use sweep::{RunRecord, RunVerdict, SweepReport, LISTED_RUNS, MAX_AUTO_STEPS};
 pub use theorem1::{zeta_residual, Certificate, ZetaResidual};
 pub use tracking::{tracking_manifold_residual, tracking_zeta_residual};
@@ -296,25 +298,42 @@ impl Item {
 /// The items of a certificate that failed (a set of [`Item`]s); empty means certified.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Failures {
-    bits: u16,
+    failed: u16,
+    inconclusive: u16,
 }
 
 impl Failures {
-    /// Adds `item` if `failed`.
+    /// Adds `item` as failed if `failed`.
     pub(crate) fn note(&mut self, item: Item, failed: bool) {
         if failed {
-            self.bits |= 1 << item as u16;
+            self.failed |= 1 << item as u16;
         }
     }
-    /// Whether `item` failed.
+    /// Adds `item` as failed or inconclusive, by its decision.
+    pub(crate) fn decide(&mut self, item: Item, decision: Decision) {
+        match decision {
+            Decision::Pass => {}
+            Decision::Fail => self.failed |= 1 << item as u16,
+            Decision::Inconclusive => self.inconclusive |= 1 << item as u16,
+        }
+    }
+    /// Whether `item` stands in the way of the certificate: it failed or was inconclusive.
     pub fn contains(&self, item: Item) -> bool {
-        self.bits & (1 << item as u16) != 0
+        (self.failed | self.inconclusive) & (1 << item as u16) != 0
     }
-    /// Whether nothing failed.
+    /// Whether `item` was measured to be violated.
+    pub fn failed(&self, item: Item) -> bool {
+        self.failed & (1 << item as u16) != 0
+    }
+    /// Whether `item` could not be decided at the resolution of its measurement (and did not fail).
+    pub fn inconclusive(&self, item: Item) -> bool {
+        !self.failed(item) && self.inconclusive & (1 << item as u16) != 0
+    }
+    /// Whether nothing failed and nothing was inconclusive.
     pub fn is_empty(&self) -> bool {
-        self.bits == 0
+        self.failed | self.inconclusive == 0
     }
-    /// The failed items, in a fixed order.
+    /// The items that failed or were inconclusive, in a fixed order.
     pub fn iter(&self) -> impl Iterator<Item = Item> + '_ {
         Item::ALL.into_iter().filter(move |i| self.contains(*i))
     }
@@ -327,6 +346,9 @@ impl fmt::Display for Failures {
                 write!(f, ", ")?;
             }
             write!(f, "{}", item.name())?;
+            if self.inconclusive(item) {
+                write!(f, " (inconclusive)")?;
+            }
         }
         Ok(())
     }

@@ -19,19 +19,14 @@ pub struct CertifyOptions<const N: usize, I = Rk4, T = f64> {
     pub(super) lower: [T; N],
     /// Upper corner of the box of initial states.
     pub(super) upper: [T; N],
-    /// Grid points per axis (≥ 1; 1 means the box's centre): grid^N runs.
-    pub(super) grid: usize,
+    /// Which initial states the sweep starts from.
+    pub(super) sampling: Sampling,
     /// How each run is simulated.
     pub(super) simulation: Simulation<I, T>,
     /// Whether the run duration is chosen from the rates (see the type's documentation).
     pub(super) auto_duration: bool,
     /// Settling ball `‖x − x*‖ ≤ tolerance · (1 + ‖x*‖)`.
     pub(super) tolerance: f64,
-    /// Accepted relative residual of the closed-loop identity, and the Jacobian accuracy η
-    /// assumed for the eigenvalue tolerances: `1e3 · ε^{4/5}` by default (ε the scalar's
-    /// machine epsilon; 3.1e-10 for f64, 2.9e-3 for f32), the finite differences' accuracy
-    /// with a thousandfold margin.
-    pub(super) identity_tolerance: f64,
     /// Q of the Lyapunov equation (identity by default).
     pub(super) q: [[f64; N]; N],
     /// Start of the equilibrium search for designs without `equilibrium()` (the box's centre
@@ -40,19 +35,19 @@ pub struct CertifyOptions<const N: usize, I = Rk4, T = f64> {
 }
 
 impl<const N: usize, T: Scalar> CertifyOptions<N, Rk4, T> {
-    /// A 3-point-per-axis grid over `[lower, upper]` (corners in the system's scalar: f64, or
-    /// f32 for a `scalar = f32` system), RK4 with dt = 1e-3 over a duration chosen from the
+    /// [`DEFAULT_STARTS`] starts over `[lower, upper]` (corners in the system's scalar: f64, or
+    /// f32 for a `scalar = f32` system) plus the box's corners when there are at most
+    /// [`DEFAULT_STARTS`] of them, RK4 with dt = 1e-3 over a duration chosen from the
     /// rates, Q = I, and the settling tolerance `max(1e-6, 1e4 · ε)` (1.2e-3 for f32, whose
     /// rounding alone moves an equilibrium by ~ε times the size of its terms).
     pub fn new(lower: [T; N], upper: [T; N]) -> Self {
         CertifyOptions {
             lower,
             upper,
-            grid: 3,
+            sampling: Sampling::Starts(DEFAULT_STARTS),
             simulation: Simulation::<Rk4, T>::default().dt(T::narrow(1e-3)).duration(T::narrow(10.0)),
             auto_duration: true,
             tolerance: if 1e4 * T::EPS > 1e-6 { 1e4 * T::EPS } else { 1e-6 },
-            identity_tolerance: 1e3 * libm::pow(T::EPS, 0.8),
             q: core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 } else { 0.0 })),
             equilibrium_guess: None,
         }
@@ -66,9 +61,16 @@ impl<const N: usize, T: Scalar> CertifyOptions<N, Rk4, T> {
 }
 
 impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
-    /// Sets the grid points per axis.
+    /// Starts the sweep from `k` states of a low-discrepancy (Halton) design over the box, plus
+    /// its 2^N corners when 2^N ≤ k: the cost does not grow with N.
+    pub fn starts(mut self, k: usize) -> Self {
+        self.sampling = Sampling::Starts(k);
+        self
+    }
+    /// Starts the sweep from a full grid of `k` points per axis instead (`k^N` runs; 1 is the
+    /// box's centre).
     pub fn grid(mut self, k: usize) -> Self {
-        self.grid = k;
+        self.sampling = Sampling::Grid(k);
         self
     }
     /// Sets the simulation used for the sweep, including its duration.
@@ -76,11 +78,10 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
         CertifyOptions {
             lower: self.lower,
             upper: self.upper,
-            grid: self.grid,
+            sampling: self.sampling,
             simulation,
             auto_duration: false,
             tolerance: self.tolerance,
-            identity_tolerance: self.identity_tolerance,
             q: self.q,
             equilibrium_guess: self.equilibrium_guess,
         }
@@ -95,11 +96,6 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
         self.tolerance = tol;
         self
     }
-    /// Sets the accepted identity residual and Jacobian accuracy η.
-    pub fn identity_tolerance(mut self, tol: f64) -> Self {
-        self.identity_tolerance = tol;
-        self
-    }
     /// Sets Q.
     pub fn q(mut self, q: [[f64; N]; N]) -> Self {
         self.q = q;
@@ -111,20 +107,69 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
         self
     }
 
-    /// Grid point number `idx` (0 ≤ idx < grid^N), first axis fastest.
-    pub(super) fn grid_point(&self, mut idx: usize) -> [T; N] {
-        let k = self.grid.max(1);
+    /// Sweep start number `idx` (0 ≤ idx < [`Self::runs`]).
+    pub(super) fn grid_point(&self, idx: usize) -> [T; N] {
+        match self.sampling {
+            Sampling::Grid(k) => {
+                let k = k.max(1);
+                let mut rest = idx;
+                core::array::from_fn(|i| {
+                    let d = rest % k;
+                    rest /= k;
+                    let (lo, hi) = (self.lower[i].widen(), self.upper[i].widen());
+                    T::narrow(if k == 1 { 0.5 * (lo + hi) } else { lo + (hi - lo) * d as f64 / (k - 1) as f64 })
+                })
+            }
+            Sampling::Starts(k) => {
+                let corners = corners::<N>(k);
+                if idx < corners {
+                    core::array::from_fn(|i| if (idx >> i) & 1 == 0 { self.lower[i] } else { self.upper[i] })
+                } else {
+                    self.halton_point(idx - corners)
+                }
+            }
+        }
+    }
+
+    /// Point `idx` of the Halton design over the box (index offset so that no point is the
+    /// centre or a corner).
+    pub(super) fn halton_point(&self, idx: usize) -> [T; N] {
+        let mut prime = 1u64;
         core::array::from_fn(|i| {
-            let d = idx % k;
-            idx /= k;
+            prime = next_prime(prime);
+            let u = radical_inverse(idx as u64 + HALTON_OFFSET, prime);
             let (lo, hi) = (self.lower[i].widen(), self.upper[i].widen());
-            T::narrow(if k == 1 { 0.5 * (lo + hi) } else { lo + (hi - lo) * d as f64 / (k - 1) as f64 })
+            T::narrow(lo + (hi - lo) * u)
         })
     }
 
-    /// grid^N.
+    /// The number of sweep runs: k^N for a grid, k plus the corners for starts.
     pub(super) fn runs(&self) -> usize {
-        self.grid.max(1).checked_pow(N as u32).unwrap_or(usize::MAX)
+        match self.sampling {
+            Sampling::Grid(k) => k.max(1).checked_pow(N as u32).unwrap_or(usize::MAX),
+            Sampling::Starts(k) => k + corners::<N>(k),
+        }
+    }
+
+    /// Points per axis of a full grid.
+    pub(super) fn grid_size(&self) -> Option<usize> {
+        match self.sampling {
+            Sampling::Grid(k) => Some(k.max(1)),
+            Sampling::Starts(_) => None,
+        }
+    }
+
+    /// How many of the starts are the box's corners.
+    pub(super) fn corner_count(&self) -> usize {
+        match self.sampling {
+            Sampling::Grid(_) => 0,
+            Sampling::Starts(k) => corners::<N>(k),
+        }
+    }
+
+    /// The box's widths `upper − lower`, in f64.
+    pub(super) fn widths(&self) -> [f64; N] {
+        core::array::from_fn(|i| self.upper[i].widen() - self.lower[i].widen())
     }
 
     /// The box's centre, or the configured guess.
@@ -132,4 +177,53 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
         self.equilibrium_guess
             .unwrap_or_else(|| core::array::from_fn(|i| T::narrow(0.5 * (self.lower[i].widen() + self.upper[i].widen()))))
     }
+}
+
+/// Sweep starts of the default options.
+pub const DEFAULT_STARTS: usize = 16;
+
+/// States of the Halton design at which the identities are checked besides the sweep starts.
+pub const IDENTITY_STATES: usize = 32;
+
+/// Index offset of the Halton design: skips its first points, which lie near the centre.
+const HALTON_OFFSET: u64 = 11;
+
+/// How the sweep picks its initial states.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Sampling {
+    /// k Halton states plus the corners when 2^N ≤ k.
+    Starts(usize),
+    /// k points per axis.
+    Grid(usize),
+}
+
+/// 2^N when it is at most k, else 0.
+fn corners<const N: usize>(k: usize) -> usize {
+    if N < usize::BITS as usize && (1usize << N) <= k {
+        1usize << N
+    } else {
+        0
+    }
+}
+
+/// The smallest prime above p.
+fn next_prime(p: u64) -> u64 {
+    let mut c = p + 1;
+    loop {
+        if (2..c).take_while(|d| d * d <= c).all(|d| c % d != 0) {
+            return c;
+        }
+        c += 1;
+    }
+}
+
+/// The base-b radical inverse of i: its digits mirrored about the point, in [0, 1).
+fn radical_inverse(mut i: u64, b: u64) -> f64 {
+    let (mut inv, mut f) = (0.0, 1.0 / b as f64);
+    while i > 0 {
+        inv += (i % b) as f64 * f;
+        i /= b;
+        f /= b as f64;
+    }
+    inv
 }

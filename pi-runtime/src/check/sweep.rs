@@ -19,6 +19,9 @@ pub enum RunVerdict {
     NotSettledYet,
     /// Ended farther from x* than it started, or the state became non-finite.
     Diverged,
+    /// Came to rest away from x*: over the last fifth of the run it moved less than the
+    /// settling radius (an equilibrium other than x*, e.g. on a line of equilibria).
+    SettledElsewhere,
     /// The controller refused a state on the way (`try_control` failed or returned a
     /// non-finite input): the run left the domain where the law is defined.
     LeftDomain,
@@ -32,6 +35,7 @@ impl RunVerdict {
             RunVerdict::Converged => "converged",
             RunVerdict::NotSettledYet => "not settled yet",
             RunVerdict::Diverged => "diverged",
+            RunVerdict::SettledElsewhere => "settled elsewhere",
             RunVerdict::LeftDomain => "left the domain",
             RunVerdict::InvalidConfig => "invalid settings",
         }
@@ -58,16 +62,18 @@ pub struct RunRecord<const N: usize> {
 /// How many runs a [`SweepReport`] lists one by one (the counts cover every run).
 pub const LISTED_RUNS: usize = 32;
 
-/// Closed-loop runs from a grid of initial states.
+/// Closed-loop runs from the sampled initial states.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepReport<const N: usize> {
     /// Lower corner of the box.
     pub lower: [f64; N],
     /// Upper corner of the box.
     pub upper: [f64; N],
-    /// Grid points per axis.
-    pub grid: usize,
-    /// Runs made (grid^N).
+    /// Grid points per axis, for a full grid (`None` for the Halton starts).
+    pub grid: Option<usize>,
+    /// Of the runs, how many started at a corner of the box (Halton starts only).
+    pub corners: usize,
+    /// Runs made.
     pub runs: usize,
     /// Runs that ended inside the settling ball.
     pub converged: usize,
@@ -75,6 +81,8 @@ pub struct SweepReport<const N: usize> {
     pub not_settled: usize,
     /// Runs that ended farther from x* than they started, or whose state became non-finite.
     pub diverged: usize,
+    /// Runs that came to rest away from x*.
+    pub settled_elsewhere: usize,
     /// Runs stopped because the controller refused a state (outside the law's domain).
     pub left_domain: usize,
     /// Runs that failed with a [`SimError`] (of any kind: a subset of the three above, plus
@@ -147,11 +155,13 @@ where
     let mut sweep = SweepReport {
         lower: widen(&options.lower),
         upper: widen(&options.upper),
-        grid: options.grid.max(1),
+        grid: options.grid_size(),
+        corners: options.corner_count(),
         runs,
         converged: 0,
         not_settled: 0,
         diverged: 0,
+        settled_elsewhere: 0,
         left_domain: 0,
         failed: 0,
         radius: options.tolerance * (1.0 + norm(&xs)),
@@ -172,9 +182,15 @@ where
         let mut settle = Settling::around_relative(*x_star, T::narrow(options.tolerance));
         sweep.radius = settle.radius().widen();
         let start_distance = crate::simulate::distance(&x0, &xs);
+        // The state at 4/5 of the run: a run that moves less than the radius after it has come to rest.
+        let mut late: Option<[f64; N]> = None;
+        let late_from = 0.8 * duration;
         let result = options.simulation.run_for(T::narrow(duration), plant, controller, x0_t, |s| {
             settle.observe(s);
             observe(s);
+            if late.is_none() && s.t.widen() >= late_from {
+                late = Some(widen(&s.x));
+            }
             core::ops::ControlFlow::Continue(())
         });
         let record = match result {
@@ -184,8 +200,10 @@ where
                 }
                 let final_distance = settle.last_distance().widen();
                 let settling_time = settle.settling_time().map(|t| t.widen());
+                let at_rest = late.map_or(false, |x| crate::simulate::distance(&x, &widen(&out.last.x)) <= settle.radius().widen());
                 let verdict = match settling_time {
                     Some(_) => RunVerdict::Converged,
+                    None if at_rest => RunVerdict::SettledElsewhere,
                     None if final_distance < start_distance => RunVerdict::NotSettledYet,
                     None => RunVerdict::Diverged,
                 };
@@ -216,6 +234,7 @@ where
             }
             RunVerdict::NotSettledYet => sweep.not_settled += 1,
             RunVerdict::Diverged => sweep.diverged += 1,
+            RunVerdict::SettledElsewhere => sweep.settled_elsewhere += 1,
             RunVerdict::LeftDomain => sweep.left_domain += 1,
             RunVerdict::InvalidConfig => {}
         }

@@ -4,7 +4,7 @@
 
 use core::fmt;
 
-use super::chain::IdentityResidual;
+use super::identity::{Decision, IdentityResidual, MIN_RESOLVED, RESOLVED};
 use super::equilibrium::EquilibriumError;
 use super::linalg::MatchedEigenvalue;
 use super::linearisation::{ResidualStability, SplitLinearisation};
@@ -55,21 +55,61 @@ pub(crate) const LABEL: usize = 34;
 
 /// The matched-eigenvalue table (shared by the certificates).
 pub(crate) fn write_matched(f: &mut fmt::Formatter<'_>, matched: &[MatchedEigenvalue], label: &str) -> fmt::Result {
-    writeln!(f, "  {:>4}  {:>12}  {:>26}  {:>10}  {:>10}", "m", label, "matched eigenvalue", "|error|", "tolerance")?;
+    writeln!(
+        f,
+        "  {:>4}  {:>12}  {:>26}  {:>10}  {:>10}  {:>9}",
+        "m", label, "matched eigenvalue", "|error|", "tolerance", "condition"
+    )?;
     for (m, e) in matched.iter().enumerate() {
+        let note = match e.decision() {
+            Decision::Pass => "",
+            Decision::Fail => "  <- off",
+            Decision::Inconclusive => "  <- inconclusive",
+        };
+        let condition = if e.multiplicity > 1 { ShortStr::of(format_args!("{}-fold", e.multiplicity)) } else { ShortStr::of(Sci(e.condition, 1)) };
         writeln!(
             f,
-            "  {:>4}  {:>12}  {:>12} {:>+12.6}i  {:>10}  {:>10}{}",
+            "  {:>4}  {:>12}  {:>12} {:>+12.6}i  {:>10}  {:>10}  {:>9}{}",
             m + 1,
             Fixed(e.assigned),
             Fixed(e.computed.re),
             e.computed.im + 0.0,
             Pad(Sci(e.error, 2)),
             Pad(Sci(e.tolerance, 2)),
-            if e.within() { "" } else { "  <- off" }
+            condition,
+            note
         )?;
     }
     Ok(())
+}
+
+/// "assigned eigenvalues (m = 3: -40.4 off by 4.0e-1 > 1.2e-6; m = 1: tolerance 2.0 not below |λ|/10)".
+pub(crate) fn write_assigned_failure(f: &mut fmt::Formatter<'_>, matched: &[MatchedEigenvalue]) -> fmt::Result {
+    write!(f, "assigned eigenvalues (")?;
+    let mut first = true;
+    for (m, e) in matched.iter().enumerate() {
+        let d = e.decision();
+        if d == Decision::Pass {
+            continue;
+        }
+        if !first {
+            write!(f, "; ")?;
+        }
+        first = false;
+        match d {
+            Decision::Fail => write!(
+                f,
+                "m = {}: {} vs {}, off by {} > tolerance {}",
+                m + 1,
+                Fixed(e.computed.re),
+                Fixed(e.assigned),
+                Sci(e.error, 1),
+                Sci(e.tolerance, 1)
+            )?,
+            _ => write!(f, "m = {}: inconclusive, tolerance {} not clearly below |{}|", m + 1, Sci(e.tolerance, 1), Fixed(e.assigned))?,
+        }
+    }
+    write!(f, ")")
 }
 
 /// The sweep section (shared by the certificates).
@@ -81,15 +121,27 @@ pub(crate) fn write_sweep<const N: usize>(f: &mut fmt::Formatter<'_>, s: &SweepR
         (true, true) => " (from the slowest rate, capped)",
         _ => "",
     };
-    writeln!(f, "{:<w$}{}^{N} = {} runs of {:.4} time units{how}", "  grid", s.grid, s.runs, s.duration)?;
+    match s.grid {
+        Some(k) => writeln!(f, "{:<w$}{k}^{N} = {} runs of {:.4} time units{how}", "  grid", s.runs, s.duration)?,
+        None => writeln!(
+            f,
+            "{:<w$}{} Halton states + {} corners = {} runs of {:.4} time units{how}",
+            "  starts",
+            s.runs - s.corners,
+            s.corners,
+            s.runs,
+            s.duration
+        )?,
+    }
     writeln!(
         f,
-        "{:<w$}{}/{} ({:.1} %); {} not settled yet, {} diverged, {} left the domain",
+        "{:<w$}{}/{} ({:.1} %); {} not settled yet, {} settled elsewhere, {} diverged, {} left the domain",
         "  converged",
         s.converged,
         s.runs,
         100.0 * s.fraction_converged(),
         s.not_settled,
+        s.settled_elsewhere,
         s.diverged,
         s.left_domain
     )?;
@@ -138,7 +190,7 @@ impl ShortStr {
         s.buf[0] = b'-';
         s
     }
-    fn of(v: impl fmt::Display) -> Self {
+    pub(super) fn of(v: impl fmt::Display) -> Self {
         use fmt::Write;
         let mut s = ShortStr { buf: [0; 96], len: 0 };
         let _ = write!(s, "{v}");
@@ -200,8 +252,8 @@ pub(crate) fn write_verdict(f: &mut fmt::Formatter<'_>, failures: &Failures, det
 pub(crate) fn write_sweep_failure<const N: usize>(f: &mut fmt::Formatter<'_>, s: &SweepReport<N>) -> fmt::Result {
     write!(
         f,
-        "sweep (converged {}/{}: {} not settled yet, {} diverged, {} left the domain)",
-        s.converged, s.runs, s.not_settled, s.diverged, s.left_domain
+        "sweep (converged {}/{}: {} not settled yet, {} settled elsewhere, {} diverged, {} left the domain)",
+        s.converged, s.runs, s.not_settled, s.settled_elsewhere, s.diverged, s.left_domain
     )
 }
 
@@ -216,22 +268,46 @@ pub(super) fn write_equilibrium<const N: usize>(
     }
 }
 
-pub(super) fn write_identity<const N: usize>(
-    f: &mut fmt::Formatter<'_>,
-    label: &str,
-    r: &IdentityResidual<N>,
-    tolerance: f64,
-) -> fmt::Result {
+pub(super) fn write_identity<const N: usize>(f: &mut fmt::Formatter<'_>, label: &str, r: &IdentityResidual<N>) -> fmt::Result {
     let w = LABEL;
+    writeln!(f, "{label:<w$}max relative residual {}", Sci(r.max, 3))?;
     writeln!(
         f,
-        "{label:<w$}{} at {} ({} states, {} skipped; tolerance {})",
-        Sci(r.max, 3),
-        Vector(&r.at),
+        "{:<w$}worst |residual|/tolerance {} ({} / {}) at {}",
+        "",
+        Sci(r.worst_ratio, 2),
+        Sci(r.residual_at, 2),
+        Sci(r.tolerance_at, 2),
+        Vector(&r.at)
+    )?;
+    writeln!(
+        f,
+        "{:<w$}{} states, {} resolved (tolerance <= {} of the terms), {} skipped; resolves {} of the terms",
+        "",
         r.samples,
+        r.resolved,
+        Sci(RESOLVED, 0),
         r.skipped,
-        Sci(tolerance, 2)
+        Sci(r.resolution, 1)
     )
+}
+
+/// "zeta' = A(x) zeta (residual 6.2e-3 > tolerance 1.1e-10 at (…))", or why it is inconclusive.
+pub(super) fn write_identity_failure<const N: usize>(f: &mut fmt::Formatter<'_>, label: &str, r: &IdentityResidual<N>) -> fmt::Result {
+    match r.decision() {
+        Decision::Fail => write!(
+            f,
+            "{label} (residual {} > tolerance {} at {})",
+            Sci(r.residual_at, 2),
+            Sci(r.tolerance_at, 2),
+            Vector(&r.at)
+        ),
+        _ => write!(
+            f,
+            "{label} inconclusive ({} of {} states resolved, {} needed)",
+            r.resolved, r.samples, MIN_RESOLVED
+        ),
+    }
 }
 
 pub(super) fn write_residual<const N: usize, const R: usize>(
@@ -243,21 +319,36 @@ pub(super) fn write_residual<const N: usize, const R: usize>(
         ResidualStability::None => "none (R = n)",
         ResidualStability::Stable => "stable",
         ResidualStability::Marginal => "marginal (linearisation decides nothing)",
+        ResidualStability::Unstable if l.defective => "UNSTABLE (defective eigenvalue on the axis: polynomial drift)",
         ResidualStability::Unstable => "UNSTABLE",
         ResidualStability::Unknown => "unknown (eigenvalues failed)",
     };
     writeln!(
         f,
-        "{:<w$}{} ({} of them; marginal band |Re| <= {})",
+        "{:<w$}{} ({} of them; |Re| <= {} decides nothing; |J error|_F <= {})",
         "residual dynamics",
         verdict,
         N.saturating_sub(R),
-        Sci(l.band, 2)
+        Sci(l.band, 2),
+        Sci(l.perturbation, 2)
     )?;
     for e in l.residual_eigenvalues() {
         writeln!(f, "  {:>12} {:>+12.6}i", Fixed(e.re), e.im + 0.0)?;
     }
     Ok(())
+}
+
+/// "residual eigenvalues (UNSTABLE: 0.000012 defective on the axis)" with the rightmost value.
+pub(super) fn write_residual_failure<const N: usize, const R: usize>(f: &mut fmt::Formatter<'_>, l: &SplitLinearisation<N, R>) -> fmt::Result {
+    let right = l.residual_eigenvalues().iter().fold(f64::NEG_INFINITY, |m, e| m.max(e.re));
+    let what = match l.stability {
+        ResidualStability::Unstable if l.defective => "unstable: defective on the imaginary axis",
+        ResidualStability::Unstable => "unstable",
+        ResidualStability::Marginal => "inconclusive: on the imaginary axis",
+        ResidualStability::Unknown => "eigenvalues failed",
+        _ => "stable",
+    };
+    write!(f, "residual eigenvalues ({what}, max Re {} within band {})", Sci(right, 2), Sci(l.band, 2))
 }
 
 pub(super) struct Details<'a, F: Fn(&mut fmt::Formatter<'_>, Item) -> fmt::Result>(pub Failures, pub &'a F);

@@ -4,32 +4,25 @@ use core::fmt;
 
 use nalgebra::{Complex, Const};
 
-use super::diff::{rate_along, relative_residual};
+use super::identity::{identity_at, over_states, IdentityAt, IdentityResidual};
 use super::linalg::{
-    characteristic_polynomial, eigenvalues, lyapunov_certificate, match_assigned, matrix_scale, polynomial_from_roots,
+    characteristic_polynomial, eigenvalues, frobenius, lyapunov_certificate, match_assigned, matrix_scale, polynomial_from_roots,
     widen_matrix, LyapunovCertificate, MatchedEigenvalue, Spectrum,
 };
-use super::linearisation::{closed_loop_f64, linearize};
+use super::linearisation::{error_bound, linearisation_estimate, worse};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
-use super::table::{write_matched, write_sweep, write_sweep_failure, write_verdict, Fixed, Sci, Vector, LABEL};
-use super::{CheckError, Failures, Item, Verdict};
+use super::table::{
+    write_assigned_failure, write_identity, write_identity_failure, write_matched, write_sweep, write_sweep_failure,
+    write_verdict, Sci, Vector, LABEL,
+};
+use super::{CheckError, Decision, Failures, Item, Verdict};
 use crate::integrate::Integrator;
 use crate::scalar::widen;
 use crate::{ControlError, Controller, PiSystem, Scalar};
 
-/// Worst case of ζ' = A(x)ζ over the sampled states.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ZetaResidual<const N: usize> {
-    /// Largest residual (see [`zeta_residual`]).
-    pub max: f64,
-    /// The state where it occurred.
-    pub at: [f64; N],
-    /// States evaluated.
-    pub samples: usize,
-    /// Grid states skipped because the controller refused them (e.g. outside its domain).
-    pub skipped: usize,
-}
+/// ζ' = A(x)ζ over the sampled states.
+pub type ZetaResidual<const N: usize> = IdentityResidual<N>;
 
 /// Everything [`certify`] found, in one value, in f64 whatever the system's scalar.
 /// `Display` prints it as a table ending with one verdict line.
@@ -48,10 +41,9 @@ pub struct Certificate<const N: usize> {
     pub equilibrium_tolerance: f64,
     /// The first gain that is not > 0, as (0-based index, α_m), read from the diagonal of A(x*).
     pub nonpositive_gain: Option<(usize, f64)>,
-    /// ζ' = A(x)ζ checked over the grid.
+    /// ζ' = A(x)ζ checked at the sweep starts and the identity's own states, with its
+    /// tolerances and resolution.
     pub zeta: ZetaResidual<N>,
-    /// The accepted ζ residual ([`CertifyOptions::identity_tolerance`]).
-    pub zeta_tolerance: f64,
     /// A(x*).
     pub a_star: [[f64; N]; N],
     /// Closed-loop linearisation at x*.
@@ -62,10 +54,9 @@ pub struct Certificate<const N: usize> {
     pub expected_eigenvalues: [f64; N],
     /// Each −α_m/2, in declaration order (m = 1..N), with the computed eigenvalue matched to it.
     pub matched: [MatchedEigenvalue; N],
-    /// η, the relative accuracy assumed for the finite-difference Jacobian (the identity
-    /// tolerance): simple eigenvalues are accepted within `scale · η`, a k-fold repeated one
-    /// within `scale · η^{1/k}` (a k×k Jordan block turns a perturbation δ into ~δ^{1/k}).
-    pub eigenvalue_precision: f64,
+    /// δ, the bound on the finite-difference Jacobian's error (‖·‖_F, from the differences'
+    /// error estimates) that every eigenvalue tolerance follows from.
+    pub perturbation: f64,
     /// Largest |matched error| (infinite if the eigenvalues could not be computed).
     pub eigenvalue_error: f64,
     /// Largest `|c_k − ĉ_k| / (1 + |ĉ_k|)` between the characteristic polynomial of the
@@ -86,47 +77,51 @@ impl<const N: usize> Certificate<N> {
             self.u_at_equilibrium.is_err() || !(self.equilibrium_residual <= self.equilibrium_tolerance),
         );
         f.note(Item::Gains, self.nonpositive_gain.is_some());
-        f.note(Item::Identity, self.zeta.samples == 0 || !(self.zeta.max <= self.zeta_tolerance));
-        f.note(Item::AssignedEigenvalues, self.eigenvalues.is_err() || !self.matched.iter().all(|m| m.within()));
+        f.decide(Item::Identity, self.zeta.decision());
+        f.decide(
+            Item::AssignedEigenvalues,
+            if self.eigenvalues.is_err() {
+                Decision::Fail
+            } else {
+                self.matched.iter().fold(Decision::Pass, |d, m| worse(d, m.decision()))
+            },
+        );
         f.note(Item::Lyapunov, self.lyapunov.is_err());
         f.note(Item::Sweep, !self.sweep.all_converged());
         f
     }
     /// Certified: x* is an equilibrium, every gain > 0, the identity ζ' = A(x)ζ holds within
-    /// its tolerance over the grid, every −α_m/2 is matched within its tolerance, a Lyapunov
-    /// P ≻ 0 exists for A(x*), and every sweep run converged.
+    /// its tolerance at every sampled state and is resolved at enough of them, every −α_m/2 is
+    /// matched within a conclusive tolerance, a Lyapunov P ≻ 0 exists for A(x*), and every
+    /// sweep run converged.
     pub fn is_certified(&self) -> bool {
         self.failures().is_empty()
     }
 }
 
-/// Residual of ζ' = A(x)ζ at one state.
-///
-/// `ζ'` is obtained by the chain rule, `(∂ζ/∂x) · f(x, u(x))`, as a finite-difference
-/// derivative of ζ along the closed-loop vector field (module documentation). Returned: `max_i |ζ'_i − (Aζ)_i| / s_i` with the
-/// scale `s_i = 1 + |ζ'_i| + |(Aζ)_i|`: relative for large values, absolute near zero.
+/// Relative residual of ζ' = A(x)ζ at one state, `max_i |ζ'_i − (Aζ)_i| / (1 + |ζ'_i| + |(Aζ)_i|)`,
+/// ζ' by an error-controlled difference of ζ along the closed-loop vector field.
 pub fn zeta_residual<const N: usize, T, S>(system: &S, x: &[T; N]) -> Result<f64, CheckError>
 where
     T: Scalar,
     S: PiSystem<N, T> + ?Sized,
 {
-    zeta_residual_under(system, system, x)
+    zeta_identity(system, system, x, &[0.0; N]).map(|p| p.relative)
 }
 
-/// [`zeta_residual`] with the input from `controller` instead of the system's own law.
-fn zeta_residual_under<const N: usize, T, S, C>(system: &S, controller: &C, x: &[T; N]) -> Result<f64, CheckError>
+/// ζ' = A(x)ζ at one state under `controller`, with its tolerance.
+fn zeta_identity<const N: usize, T, S, C>(system: &S, controller: &C, x: &[T; N], widths: &[f64; N]) -> Result<IdentityAt, CheckError>
 where
     T: Scalar,
     S: PiSystem<N, T> + ?Sized,
     C: Controller<N, T> + ?Sized,
 {
-    let xw = widen(x);
-    let f = closed_loop_f64(system, controller, &xw)?;
-    let a = widen_matrix(&system.zeta_matrix(x));
-    let z = widen(&system.zeta(x));
-    let az: [f64; N] = core::array::from_fn(|i| (0..N).map(|j| a[i][j] * z[j]).sum());
-    let dz = rate_along(|y: &[T; N]| system.zeta(y), &xw, &f)?;
-    relative_residual(&dz, &az)
+    let a_zeta = |y: &[T; N]| {
+        let a = widen_matrix(&system.zeta_matrix(y));
+        let z = widen(&system.zeta(y));
+        core::array::from_fn(|i| (0..N).map(|j| a[i][j] * z[j]).sum())
+    };
+    identity_at(system, controller, |y: &[T; N]| system.zeta(y), a_zeta, x, widths)
 }
 
 /// Certifies a Theorem 1 closed loop: equilibrium, every gain > 0, ζ' = A(x)ζ over a grid,
@@ -165,10 +160,14 @@ where
     let mut expected = diagonal;
     expected.sort_unstable_by(|x, y| x.total_cmp(y));
 
-    let jac = linearize(system, controller, &x_star_t);
+    let widths = options.widths();
+    let estimate = linearisation_estimate(system, controller, &x_star_t, &widths);
+    let errors = estimate.as_ref().map_or([[f64::INFINITY; N]; N], |(_, e)| error_bound(e));
+    let delta = frobenius(&errors);
+    let jac = estimate.map(|(j, _)| j);
     let eigenvalues = jac.and_then(|j| eigenvalues(&j));
     let scale = matrix_scale(&jac);
-    let (matched, _) = match_assigned(&eigenvalues, &diagonal, scale, options.identity_tolerance);
+    let (matched, _) = match_assigned(&eigenvalues, &diagonal, &jac, &errors);
     let eigenvalue_error = matched.iter().fold(0.0f64, |m, e| if e.error > m { e.error } else { m });
     let charpoly_error = match &jac {
         Ok(j) => {
@@ -179,23 +178,7 @@ where
         Err(_) => f64::INFINITY,
     };
     let lyap = lyapunov_certificate(&a_star, &options.q);
-
-    // ζ' = A(x)ζ over the grid and at x* itself (ζ = 0 there, a corner case worth checking).
-    let runs = options.runs();
-    let mut zeta = ZetaResidual { max: 0.0, at: x_star, samples: 0, skipped: 0 };
-    for idx in 0..=runs {
-        let x0_t = if idx == runs { x_star_t } else { options.grid_point(idx) };
-        match zeta_residual_under(system, controller, &x0_t) {
-            Ok(r) => {
-                zeta.samples += 1;
-                if r > zeta.max || zeta.samples == 1 {
-                    zeta.max = zeta.max.max(r);
-                    zeta.at = widen(&x0_t);
-                }
-            }
-            Err(_) => zeta.skipped += 1,
-        }
-    }
+    let zeta = over_states(options, x_star, |x| zeta_identity(system, controller, x, &widths));
     let slowest = diagonal.iter().fold(f64::INFINITY, |m, d| m.min(-d));
     let sweep = run_sweep(system, controller, &x_star_t, options, slowest, |_| {});
     Certificate {
@@ -206,13 +189,12 @@ where
         equilibrium_tolerance: 1e3 * T::EPS * (1.0 + x_star.iter().fold(0.0f64, |m, v| m.max(libm::fabs(*v)))) * scale,
         nonpositive_gain,
         zeta,
-        zeta_tolerance: options.identity_tolerance,
         a_star,
         jacobian: jac,
         eigenvalues,
         expected_eigenvalues: expected,
         matched,
-        eigenvalue_precision: options.identity_tolerance,
+        perturbation: delta,
         eigenvalue_error,
         charpoly_error,
         lyapunov: lyap,
@@ -252,22 +234,10 @@ impl<const N: usize> fmt::Display for FailureDetails<'_, N> {
                     Some((m, a)) => write!(f, "gains (alpha[{m}] = {a} is not > 0)")?,
                     None => write!(f, "gains")?,
                 },
-                Item::Identity => write!(
-                    f,
-                    "zeta' = A(x) zeta (residual {} > {}, {} states)",
-                    Sci(c.zeta.max, 2),
-                    Sci(c.zeta_tolerance, 2),
-                    c.zeta.samples
-                )?,
+                Item::Identity => write_identity_failure(f, "zeta' = A(x) zeta", &c.zeta)?,
                 Item::AssignedEigenvalues => match &c.eigenvalues {
                     Err(e) => write!(f, "assigned eigenvalues ({e})")?,
-                    Ok(_) => {
-                        write!(f, "assigned eigenvalues (off for m =")?;
-                        for (m, e) in c.matched.iter().enumerate().filter(|(_, e)| !e.within()) {
-                            write!(f, " {}: {} vs {}", m + 1, Fixed(e.computed.re), Fixed(e.assigned))?;
-                        }
-                        write!(f, ")")?
-                    }
+                    Ok(_) => write_assigned_failure(f, &c.matched)?,
                 },
                 Item::Lyapunov => match &c.lyapunov {
                     Err(e) => write!(f, "Lyapunov P ({e})")?,
@@ -295,17 +265,12 @@ impl<const N: usize> fmt::Display for Certificate<N> {
         if let Some((m, a)) = self.nonpositive_gain {
             writeln!(f, "{:<w$}alpha[{m}] = {a} is not > 0", "gains")?;
         }
+        write_identity(f, "identity zeta' = A(x) zeta", &self.zeta)?;
         writeln!(
             f,
-            "{:<w$}{} at {} ({} states, {} skipped; tolerance {})",
-            "max residual zeta' = A(x) zeta",
-            Sci(self.zeta.max, 3),
-            Vector(&self.zeta.at),
-            self.zeta.samples,
-            self.zeta.skipped,
-            Sci(self.zeta_tolerance, 2)
+            "linearisation at x*: each -alpha_m/2 (declaration order) and its matched eigenvalue; |J error|_F <= {}",
+            Sci(self.perturbation, 2)
         )?;
-        writeln!(f, "linearisation at x*: each -alpha_m/2 (declaration order) and its matched eigenvalue")?;
         match &self.eigenvalues {
             Ok(_) => write_matched(f, &self.matched, "-alpha_m/2")?,
             Err(e) => writeln!(f, "  eigenvalues: {e}")?,

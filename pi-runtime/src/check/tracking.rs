@@ -3,15 +3,15 @@
 //! closed loop with `r_k' = r_{k+1}` by finite differences, independent of the derivation. They
 //! take the generated `tracking_zeta`/`zeta_matrix` or `tracking_manifold` as closures.
 
-use super::diff::{derivative, fd_step, relative_residual};
+use super::diff::{derivative, relative_residual};
 use super::CheckError;
 use crate::{Plant, Tracker};
 
 /// `d/dt q(x, r)` along the tracking closed loop at `(x, r)`: the derivative in the direction
 /// `(f(x, k(x, r)), [r_1, …, r_{K−1}, 0])`, i.e. with `r_k' = r_{k+1}`. `q` must not depend on
 /// `r_{K−1}`, whose rate the K values do not give (true of ζ and of Φ: the law uses one more
-/// derivative of r than they do). Richardson-extrapolated central differences (the scheme of
-/// [`crate::check`]) with a step of `2^{-10} · max(1, ‖(x, r)‖)` in `(x, r)`-space.
+/// derivative of r than they do). Error-controlled differences (the scheme of [`crate::check`])
+/// from a first step of a quarter of `max(1, ‖(x, r)‖)` in `(x, r)`-space.
 fn rate_along_loop<const N: usize, const K: usize, const M: usize, P, T>(
     plant: &P,
     tracker: &T,
@@ -37,15 +37,18 @@ where
     if speed == 0.0 {
         return Ok([0.0; M]);
     }
-    let h = fd_step(libm::sqrt(sq(x) + sq(r)), f64::EPSILON) / speed;
+    let h0 = 0.25 * libm::sqrt(sq(x) + sq(r)).max(1.0) / speed;
     derivative(
         |s| {
             let xs: [f64; N] = core::array::from_fn(|i| x[i] + s * dx[i]);
             let rs: [f64; K] = core::array::from_fn(|k| r[k] + s * dr[k]);
-            Ok(q(&xs, &rs))
+            Ok((s, q(&xs, &rs)))
         },
-        h,
+        h0,
+        f64::EPSILON,
+        &[0.0; M],
     )
+    .map(|d| d.value)
 }
 
 /// Residual of the Theorem 1 tracking identity `ζ' = A(x)ζ` at state `x` and reference values
