@@ -164,6 +164,11 @@ fn gallery_forwarding_ff2_certifies_and_ff3_printed_law_is_caught() {
     }
     // The hand-written S2' is right (it is the printed law that is wrong): the identity holds.
     assert!(!failures.contains(Item::Identity), "{cert}");
+    // Its runs come to rest on the line of equilibria x2 = x3 = 0, away from x*: "settled
+    // elsewhere", not "diverged".
+    println!("{cert}");
+    assert!(cert.sweep.settled_elsewhere > 0, "{cert}");
+    assert!(cert.to_string().contains("settled elsewhere"), "{cert}");
 }
 
 #[test]

@@ -222,9 +222,14 @@ fn checks_take_an_f32_system_and_compute_in_f64() {
 
 #[test]
 fn an_f32_system_is_certified_with_f32_tolerances_and_an_f32_sweep() {
-    use pi_runtime::check::{certify, CertifyOptions};
-    let ml = MagLev32::paper();
-    let cert = certify(&ml, &CertifyOptions::new([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0]));
+    use pi_runtime::check::{certify, CertifyOptions, Item};
+    let options = CertifyOptions::new([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0]);
+    // The paper's equal gains: a triple eigenvalue (Jordan block) that f32 differences cannot
+    // pin down, reported as inconclusive, not passed.
+    let equal = certify(&MagLev32::paper(), &options);
+    assert!(equal.failures().inconclusive(Item::AssignedEigenvalues), "{equal}");
+    let ml = MagLev32 { alpha: [2.0, 3.0, 4.0], ..MagLev32::paper() };
+    let cert = certify(&ml, &options);
     println!("{cert}");
     assert_eq!(cert.scalar, "f32");
     assert!(cert.is_certified(), "{cert}");

@@ -26,18 +26,10 @@ pub struct Estimate<const M: usize> {
 /// step, `eps` the relative rounding of g's values and `noise` the absolute rounding noise of each
 /// component (the terms of g may be much larger than its value). A step at which g fails (outside the law's
 /// domain) is halved before the tableau starts; a failure after that ends the tableau.
-pub(crate) fn derivative<const M: usize>(
-    g: impl Fn(f64) -> Result<(f64, [f64; M]), CheckError>,
-    h0: f64,
-    eps: f64,
-    noise: &[f64; M],
-) -> Result<Estimate<M>, CheckError> {
-    derivative_with_jitter(g, |_| Ok([0.0; M]), h0, eps, noise)
-}
-
-/// [`derivative`] with `jitter(s)`, the rounding noise of g at step s (the terms of g at the
-/// stepped state may cancel to a value far smaller than themselves: at x* every term vanishes,
-/// but not at x* + h), added to the rounding of each level.
+///
+/// `jitter(s)` is the rounding noise of g at step s (the terms of g at the stepped state may
+/// cancel to a value far smaller than themselves: at x* every term vanishes, but not at x* + h),
+/// added to the rounding of each level.
 pub(crate) fn derivative_with_jitter<const M: usize>(
     g: impl Fn(f64) -> Result<(f64, [f64; M]), CheckError>,
     jitter: impl Fn(f64) -> Result<[f64; M], CheckError>,
@@ -138,7 +130,7 @@ pub(crate) fn rate_along<const N: usize, const M: usize, T: Scalar>(
     let at = |s: f64| -> [T; N] { narrow(&core::array::from_fn(|i| x[i] + s * v[i])) };
     derivative_with_jitter(
         |s| Ok((s, widen(&g(&at(s))))),
-        |s| noise_of(|y: &[T; N]| Ok(widen(&g(y))), &at(s), 2),
+        |s| noise_of(|y: &[T; N]| Ok(widen(&g(y))), &at(s), 4),
         h0,
         T::EPS,
         &level,
@@ -173,7 +165,7 @@ where
                 let y = stepped(s);
                 Ok((y[j] - x[j], f(&y)?))
             },
-            |s| noise_of(|y: &[T; N]| f(&widen(y)), &narrow::<N, T>(&stepped(s)), 2),
+            |s| noise_of(|y: &[T; N]| f(&widen(y)), &narrow::<N, T>(&stepped(s)), 4),
             h0,
             T::EPS,
             &level,
@@ -196,8 +188,10 @@ where
 }
 
 /// The rounding noise of a function of the state computed in T: the largest change of its
-/// value under a few perturbations of x by a few units in the last place (each component by
-/// `±k·ε·max(|x_j|, ε)` with k = 1..3 and alternating signs), at least `ε` times its size.
+/// value under pairs of perturbations x ± δ_k of a few units in the last place (each component by
+/// `2k·ε·max(|x_j|, ε)`, k = 1, 2, 3, with alternating signs), measured by the second difference
+/// `|g(x + δ) + g(x − δ) − 2g(x)|/2` so that the function's own change under δ cancels; at least
+/// `ε` times its size.
 pub(crate) fn noise<const N: usize, const M: usize, T: Scalar>(
     g: impl Fn(&[T; N]) -> Result<[f64; M], CheckError>,
     x: &[T; N],
@@ -214,15 +208,19 @@ pub(crate) fn noise_of<const N: usize, const M: usize, T: Scalar>(
     let base = g(x)?;
     let mut out: [f64; M] = core::array::from_fn(|i| T::EPS * libm::fabs(base[i]));
     let xw = widen(x);
-    for k in 1..=count {
-        let y: [T; N] = core::array::from_fn(|j| {
-            let sign = if (j + k) % 2 == 0 { 1.0 } else { -1.0 };
-            let size = libm::fabs(xw[j]).max(T::EPS);
-            T::narrow(xw[j] + sign * ((k + 1) / 2) as f64 * 2.0 * T::EPS * size)
-        });
-        let v = g(&y)?;
+    // Pairs x ± δ: the second difference cancels the function's own (linear) change under δ and
+    // leaves the rounding.
+    for k in 1..=count.div_ceil(2) {
+        let shifted = |sign: f64| -> [T; N] {
+            core::array::from_fn(|j| {
+                let pattern = if (j + k) % 2 == 0 { 1.0 } else { -1.0 };
+                let size = libm::fabs(xw[j]).max(T::EPS);
+                T::narrow(xw[j] + sign * pattern * 2.0 * k as f64 * T::EPS * size)
+            })
+        };
+        let (p, m) = (g(&shifted(1.0))?, g(&shifted(-1.0))?);
         for i in 0..M {
-            let d = libm::fabs(v[i] - base[i]);
+            let d = 0.5 * libm::fabs(p[i] + m[i] - 2.0 * base[i]);
             if d.is_finite() && d > out[i] {
                 out[i] = d;
             }

@@ -273,14 +273,14 @@ pub(crate) fn eigen_sensitivity<const N: usize>(a: &[[f64; N]; N], mu: Complex<f
     };
     match (iterate(&m), iterate(&mt)) {
         (Some(x), Some(y)) => {
-            let d = y.dotc(&x).norm();
+            let d = modulus(y.dotc(&x));
             if !(d > 0.0) {
                 return (f64::INFINITY, f64::INFINITY);
             }
             let mut componentwise = 0.0;
             for i in 0..N {
                 for j in 0..N {
-                    componentwise += y[i].norm() * e[i][j] * x[j].norm();
+                    componentwise += modulus(y[i]) * e[i][j] * modulus(x[j]);
                 }
             }
             (1.0 / d, componentwise / d)
@@ -347,6 +347,11 @@ pub(crate) fn balance<const N: usize>(a: &[[f64; N]; N]) -> ([[f64; N]; N], [f64
 /// Jacobian's errors are estimates (on the 8-state test system the staged law's eigenvalue errors
 /// reach 2.1 times the bound of the estimated errors).
 pub(crate) const EIGEN_MARGIN: f64 = 8.0;
+
+/// |z| (num-complex's `norm` needs `std`).
+pub(crate) fn modulus(z: Complex<f64>) -> f64 {
+    libm::hypot(z.re, z.im)
+}
 
 /// `‖a‖_F`.
 pub(crate) fn frobenius<const N: usize, const M: usize>(a: &[[f64; M]; N]) -> f64 {
@@ -445,7 +450,6 @@ pub(crate) fn match_assigned<const K: usize, const N: usize>(
     jacobian: &Result<[[f64; N]; N], CheckError>,
     errors: &[[f64; N]; N],
 ) -> ([MatchedEigenvalue; K], [bool; N]) {
-    let delta = frobenius(errors);
     let mut used = [false; N];
     let coincide = |a: f64, b: f64| libm::fabs(a - b) <= 1e-12 * (1.0 + libm::fabs(a));
     let multiplicity = |m: usize| assigned.iter().filter(|a| coincide(**a, assigned[m])).count();

@@ -7,7 +7,7 @@ use nalgebra::SMatrix;
 
 use super::diff::jacobian_estimate;
 use super::identity::SAFETY;
-use super::linalg::{balance, eigen_sensitivity, EIGEN_MARGIN, eigenvalues, frobenius, match_assigned, MatchedEigenvalue, Spectrum};
+use super::linalg::{balance, eigen_sensitivity, modulus, EIGEN_MARGIN, eigenvalues, frobenius, match_assigned, MatchedEigenvalue, Spectrum};
 use super::{CheckError, Decision};
 use crate::scalar::{narrow, widen};
 use crate::{Controller, Plant, Scalar};
@@ -237,7 +237,7 @@ where
     for i in 0..res.len() {
         cluster[i] = i;
         for k in 0..i {
-            let gap = (res[i] - res[k]).norm();
+            let gap = modulus(res[i] - res[k]);
             if gap <= tol[i].max(tol[k]) {
                 cluster[i] = cluster[k];
                 break;
@@ -256,7 +256,7 @@ where
         let t = if members == 1 {
             tol[c]
         } else {
-            let s = norm + centre.norm();
+            let s = norm + modulus(centre);
             2.0 * libm::pow(d * libm::pow(s, (members - 1) as f64), 1.0 / members as f64)
         };
         let t = if t.is_finite() { t } else { f64::INFINITY };
@@ -285,8 +285,8 @@ fn nullity<const N: usize>(j: &[[f64; N]; N], z: Complex<f64>, delta: f64) -> us
 where
     Const<N>: Spectrum<N>,
 {
-    let s = frobenius(j) + z.norm();
-    let real = libm::fabs(z.im) <= delta.sqrt() * s.max(1.0).sqrt();
+    let s = frobenius(j) + modulus(z);
+    let real = libm::fabs(z.im) <= libm::sqrt(delta) * libm::sqrt(s.max(1.0));
     let m = SMatrix::<f64, N, N>::from_fn(|r, c| j[r][c] - if r == c { z.re } else { 0.0 });
     let (m, threshold, divide) = if real {
         (m, libm::sqrt(delta * s), 1)

@@ -3,7 +3,7 @@
 //! closed loop with `r_k' = r_{k+1}` by finite differences, independent of the derivation. They
 //! take the generated `tracking_zeta`/`zeta_matrix` or `tracking_manifold` as closures.
 
-use super::diff::{derivative, relative_residual};
+use super::diff::{derivative_with_jitter, relative_residual};
 use super::CheckError;
 use crate::{Plant, Tracker};
 
@@ -38,15 +38,38 @@ where
         return Ok([0.0; M]);
     }
     let h0 = 0.25 * libm::sqrt(sq(x) + sq(r)).max(1.0) / speed;
-    derivative(
+    let at = |s: f64| -> ([f64; N], [f64; K]) {
+        (core::array::from_fn(|i| x[i] + s * dx[i]), core::array::from_fn(|k| r[k] + s * dr[k]))
+    };
+    // The rounding noise of q at a stepped point: its change under perturbations of a few ulps.
+    let jitter = |s: f64| -> Result<[f64; M], CheckError> {
+        let (xs, rs) = at(s);
+        let base = q(&xs, &rs);
+        let mut out = [0.0f64; M];
+        for k in 1..=4u32 {
+            let f = libm::pow(2.0, k as f64) * f64::EPSILON * if k % 2 == 0 { 1.0 } else { -1.0 };
+            let xp: [f64; N] = core::array::from_fn(|i| xs[i] * (1.0 + f));
+            let rp: [f64; K] = core::array::from_fn(|i| rs[i] * (1.0 - f));
+            let v = q(&xp, &rp);
+            for c in 0..M {
+                let d = libm::fabs(v[c] - base[c]);
+                if d.is_finite() && d > out[c] {
+                    out[c] = d;
+                }
+            }
+        }
+        Ok(out)
+    };
+    let level = jitter(0.0)?;
+    derivative_with_jitter(
         |s| {
-            let xs: [f64; N] = core::array::from_fn(|i| x[i] + s * dx[i]);
-            let rs: [f64; K] = core::array::from_fn(|k| r[k] + s * dr[k]);
+            let (xs, rs) = at(s);
             Ok((s, q(&xs, &rs)))
         },
+        jitter,
         h0,
         f64::EPSILON,
-        &[0.0; M],
+        &level,
     )
     .map(|d| d.value)
 }
