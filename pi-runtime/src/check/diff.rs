@@ -137,6 +137,9 @@ pub(crate) fn rate_along<const N: usize, const M: usize, T: Scalar>(
     )
 }
 
+/// A Jacobian and the estimated error of each of its entries.
+pub(crate) type JacobianEstimate<const N: usize> = ([[f64; N]; N], [[f64; N]; N]);
+
 /// Jacobian `∂f_i/∂x_j` of `f` (computed in scalar T: the stepped state is rounded to T and the
 /// step actually taken is used) at `x`, with the estimated error of every entry. Column j starts
 /// from a quarter of the box's width `widths[j]`.
@@ -144,7 +147,7 @@ pub(crate) fn jacobian_estimate<const N: usize, T: Scalar, F>(
     f: F,
     x: &[f64; N],
     widths: &[f64; N],
-) -> Result<([[f64; N]; N], [[f64; N]; N]), CheckError>
+) -> Result<JacobianEstimate<N>, CheckError>
 where
     F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
 {

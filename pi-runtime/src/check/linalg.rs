@@ -259,7 +259,7 @@ pub(crate) fn eigen_sensitivity<const N: usize>(a: &[[f64; N]; N], mu: Complex<f
     let m = SMatrix::<C, N, N>::from_fn(|i, j| C::new(a[i][j], 0.0) - if i == j { shift } else { C::new(0.0, 0.0) });
     let mt = SMatrix::<C, N, N>::from_fn(|i, j| C::new(a[j][i], 0.0) - if i == j { shift.conj() } else { C::new(0.0, 0.0) });
     let iterate = |m: &SMatrix<C, N, N>| -> Option<nalgebra::SVector<C, N>> {
-        let inv = m.clone().try_inverse()?;
+        let inv = m.try_inverse()?;
         let mut v = nalgebra::SVector::<C, N>::from_fn(|i, _| C::new(1.0 + 0.1 * i as f64, 0.3 * (i % 3) as f64));
         for _ in 0..3 {
             v = inv * v;
@@ -299,6 +299,7 @@ pub(crate) fn eigen_condition<const N: usize>(a: &[[f64; N]; N], mu: Complex<f64
 /// comparable size (Parlett–Reinsch balancing): eigenvalues are unchanged and the eigensolver's
 /// rounding, proportional to the norm, shrinks for graded matrices like backstepping's. Returns
 /// the balanced matrix and D.
+#[allow(clippy::needless_range_loop)] // row i and column i are scaled together
 pub(crate) fn balance<const N: usize>(a: &[[f64; N]; N]) -> ([[f64; N]; N], [f64; N]) {
     let mut b = *a;
     let mut d = [1.0f64; N];

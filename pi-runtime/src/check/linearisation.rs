@@ -5,7 +5,7 @@ use nalgebra::{Complex, Const};
 
 use nalgebra::SMatrix;
 
-use super::diff::jacobian_estimate;
+use super::diff::{jacobian_estimate, JacobianEstimate};
 use super::identity::SAFETY;
 use super::linalg::{balance, eigen_sensitivity, modulus, EIGEN_MARGIN, eigenvalues, frobenius, match_assigned, MatchedEigenvalue, Spectrum};
 use super::{CheckError, Decision};
@@ -51,7 +51,7 @@ pub(crate) fn linearisation_estimate<const N: usize, T, P, C>(
     controller: &C,
     x: &[T; N],
     widths: &[f64; N],
-) -> Result<([[f64; N]; N], [[f64; N]; N]), CheckError>
+) -> Result<JacobianEstimate<N>, CheckError>
 where
     T: Scalar,
     P: Plant<N, T> + ?Sized,
@@ -219,6 +219,7 @@ where
 
 /// Judges the residual eigenvalues `res` of `j` given the entrywise error bound `errors`: the verdict,
 /// the tolerance band of the eigenvalues that decided it, and whether one on the axis is defective.
+#[allow(clippy::needless_range_loop)] // clusters index several arrays by eigenvalue number
 fn residual_verdict<const N: usize>(j: &[[f64; N]; N], res: &[Complex<f64>], errors: &[[f64; N]; N]) -> (ResidualStability, f64, bool)
 where
     Const<N>: Spectrum<N>,
