@@ -7,14 +7,17 @@ use core::fmt;
 
 use nalgebra::Const;
 
-use super::chain::{slowest_decay, IdentityResidual};
-use super::diff::{rate_along, relative_residual};
+use super::chain::slowest_decay;
+use super::identity::{identity_at, over_states, Decision, IdentityAt, IdentityResidual};
 use super::equilibrium::{find_equilibrium, EquilibriumError};
 use super::linalg::{lyapunov_certificate, widen_matrix, LyapunovCertificate, Spectrum};
-use super::linearisation::{closed_loop_f64, split_linearisation, ResidualStability, SplitLinearisation};
+use super::linearisation::{split_linearisation, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
-use super::table::{write_equilibrium, write_identity, write_residual, write_sweep, write_sweep_failure, write_verdict, Details, Fixed, Sci, Vector, LABEL};
+use super::table::{
+    write_assigned_failure, write_equilibrium, write_identity, write_identity_failure, write_residual, write_residual_failure, write_sweep,
+    write_sweep_failure, write_verdict, Details, Fixed, Sci, Vector, LABEL,
+};
 use super::{CheckError, Failures, Item, Verdict};
 use crate::integrate::Integrator;
 use crate::multi_input::MultiInputSystem;
@@ -72,12 +75,11 @@ pub struct MultiInputCertificate<const N: usize, const M: usize, const P: usize>
     pub nonpositive_rate: Option<(usize, f64)>,
     /// A of Ψ' = AΨ.
     pub manifold_matrix: [[f64; P]; P],
-    /// Ψ' = AΨ over the grid (and x*).
+    /// Ψ' = AΨ at the sweep starts and the identity's own states, with its tolerances.
     pub identity: IdentityResidual<N>,
-    /// Ψ' = AΨ along the sweep's runs.
+    /// Ψ' = AΨ along the sweep's runs (states near x*, where Ψ ≈ 0, resolve nothing and do not
+    /// count).
     pub identity_along_runs: IdentityResidual<N>,
-    /// The accepted identity residual.
-    pub identity_tolerance: f64,
     /// Lyapunov P for A (Q = I).
     pub lyapunov: Result<LyapunovCertificate<P>, CheckError>,
     /// The linearisation at x*: the P assigned eigenvalues and the n − P residual ones.
@@ -93,6 +95,15 @@ pub struct MultiInputCertificate<const N: usize, const M: usize, const P: usize>
 }
 
 impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M, P> {
+    /// The identity's decision: a violation over the box or along the runs fails it; otherwise
+    /// the box decides (the runs only add states, most of them near x* where nothing resolves).
+    pub fn identity_decision(&self) -> Decision {
+        match (self.identity.decision(), self.identity_along_runs.decision()) {
+            (Decision::Fail, _) | (_, Decision::Fail) => Decision::Fail,
+            (box_decision, _) => box_decision,
+        }
+    }
+
     /// The smallest |det D| met anywhere, relative to |det D(x*)|.
     pub fn determinant_ratio(&self) -> f64 {
         let least = self.determinant.min_abs.min(self.determinant_along_runs.min_abs);
@@ -104,13 +115,12 @@ impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M,
         let mut f = Failures::default();
         f.note(Item::Equilibrium, self.equilibrium.is_err());
         f.note(Item::Gains, self.nonpositive_rate.is_some());
-        let identity_fails = |r: &IdentityResidual<N>| r.samples == 0 || !(r.max <= self.identity_tolerance);
-        f.note(Item::Identity, identity_fails(&self.identity) || identity_fails(&self.identity_along_runs));
+        f.decide(Item::Identity, self.identity_decision());
         f.note(Item::Lyapunov, self.lyapunov.is_err());
         match &self.linearisation {
             Some(l) => {
-                f.note(Item::AssignedEigenvalues, !l.assigned_within());
-                f.note(Item::ResidualEigenvalues, !matches!(l.stability, ResidualStability::Stable | ResidualStability::None));
+                f.decide(Item::AssignedEigenvalues, l.assigned_decision());
+                f.decide(Item::ResidualEigenvalues, l.residual_decision());
             }
             None => {
                 f.note(Item::AssignedEigenvalues, true);
@@ -130,20 +140,24 @@ impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M,
     }
 }
 
-/// Residual of Ψ' = AΨ at one state under `controller`.
-fn residual<const N: usize, const M: usize, const P: usize, T, S, C>(system: &S, controller: &C, x: &[T; N]) -> Result<f64, CheckError>
+/// Ψ' = AΨ at one state under `controller`, with its tolerance.
+fn manifold_identity<const N: usize, const M: usize, const P: usize, T, S, C>(
+    system: &S,
+    controller: &C,
+    x: &[T; N],
+    widths: &[f64; N],
+) -> Result<IdentityAt, CheckError>
 where
     T: Scalar,
     S: MultiInputSystem<N, M, P, T> + ?Sized,
     C: Controller<N, T, [T; M]> + ?Sized,
 {
-    let xw = widen(x);
-    let f = closed_loop_f64(system, controller, &xw)?;
     let a = widen_matrix(&system.manifold_matrix());
-    let psi = widen(&system.manifolds(x));
-    let a_psi: [f64; P] = core::array::from_fn(|i| (0..P).map(|j| a[i][j] * psi[j]).sum());
-    let d_psi = rate_along(|y: &[T; N]| system.manifolds(y), &xw, &f)?;
-    relative_residual(&d_psi, &a_psi)
+    let a_psi = |y: &[T; N]| {
+        let psi = widen(&system.manifolds(y));
+        core::array::from_fn(|i| (0..P).map(|j| a[i][j] * psi[j]).sum())
+    };
+    identity_at(system, controller, |y: &[T; N]| system.manifolds(y), a_psi, x, widths)
 }
 
 /// Certifies a several-input design: equilibrium (Newton from the options' guess, default the
@@ -185,22 +199,21 @@ where
         Err(_) => options.guess(),
     };
     let determinant_at_equilibrium = libm::fabs(system.decoupling_determinant(&x_ref).widen());
-    let runs = options.runs();
-    let mut identity = IdentityResidual::new(widen(&x_ref));
+    let widths = options.widths();
     let mut determinant = DecouplingAlongRuns::new(widen(&x_ref));
-    for idx in 0..=runs {
-        let x = if idx == runs { x_ref } else { options.grid_point(idx) };
-        identity.add(residual(system, controller, &x), widen(&x));
-        determinant.add(system.decoupling_determinant(&x).widen(), widen(&x));
-    }
-    let linearisation = equilibrium.ok().map(|x| split_linearisation(system, controller, &x, &diagonal, options.identity_tolerance));
+    determinant.add(system.decoupling_determinant(&x_ref).widen(), widen(&x_ref));
+    let identity = over_states(options, widen(&x_ref), |x| {
+        determinant.add(system.decoupling_determinant(x).widen(), widen(x));
+        manifold_identity(system, controller, x, &widths)
+    });
+    let linearisation = equilibrium.ok().map(|x| split_linearisation(system, controller, &x, &diagonal, &widths));
     let slowest = slowest_decay(&diagonal, linearisation.as_ref());
     let mut identity_along_runs = IdentityResidual::new(widen(&x_ref));
     let mut determinant_along_runs = DecouplingAlongRuns::new(widen(&x_ref));
     let mut count = 0usize;
     let sweep = run_sweep(system, controller, &x_ref, options, slowest, |s| {
         if count % ALONG_RUN_EVERY == 0 {
-            identity_along_runs.add(residual(system, controller, &s.x), widen(&s.x));
+            identity_along_runs.add(manifold_identity(system, controller, &s.x, &widths), widen(&s.x));
             determinant_along_runs.add(system.decoupling_determinant(&s.x).widen(), widen(&s.x));
         }
         count += 1;
@@ -215,7 +228,6 @@ where
         manifold_matrix: a,
         identity,
         identity_along_runs,
-        identity_tolerance: options.identity_tolerance,
         lyapunov,
         linearisation,
         determinant_at_equilibrium,
@@ -238,8 +250,8 @@ impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInput
         if let Some((k, r)) = self.nonpositive_rate {
             writeln!(f, "{:<w$}rate alpha[{k}] = {r} is not > 0", "rates")?;
         }
-        write_identity(f, "max residual Psi' = A Psi (box)", &self.identity, self.identity_tolerance)?;
-        write_identity(f, "max residual Psi' = A Psi (runs)", &self.identity_along_runs, self.identity_tolerance)?;
+        write_identity(f, "identity Psi' = A Psi (box)", &self.identity)?;
+        write_identity(f, "identity Psi' = A Psi (runs)", &self.identity_along_runs)?;
         match &self.lyapunov {
             Ok(l) => writeln!(f, "{:<w$}{:.6}", "decay rate of V = Psi^T P Psi", l.decay_rate)?,
             Err(e) => writeln!(f, "Lyapunov: {e}")?,
@@ -293,15 +305,16 @@ impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInput
                 Some((k, r)) => write!(f, "rates (alpha[{k}] = {r} is not > 0)"),
                 None => write!(f, "rates"),
             },
-            Item::Identity => write!(
-                f,
-                "Psi' = A Psi (residual {} over the box, {} along runs, > {})",
-                Sci(self.identity.max, 2),
-                Sci(self.identity_along_runs.max, 2),
-                Sci(self.identity_tolerance, 2)
-            ),
+            Item::Identity if self.identity_along_runs.decision() == Decision::Fail => {
+                write_identity_failure(f, "Psi' = A Psi along runs", &self.identity_along_runs)
+            }
+            Item::Identity => write_identity_failure(f, "Psi' = A Psi", &self.identity),
+            Item::AssignedEigenvalues => match &self.linearisation {
+                Some(l) => write_assigned_failure(f, &l.assigned),
+                None => write!(f, "assigned eigenvalues (no equilibrium)"),
+            },
             Item::ResidualEigenvalues => match &self.linearisation {
-                Some(l) => write!(f, "residual eigenvalues ({:?})", l.stability),
+                Some(l) => write_residual_failure(f, l),
                 None => write!(f, "residual eigenvalues (no equilibrium)"),
             },
             Item::Decoupling if self.determinant_at_equilibrium == 0.0 => write!(f, "decoupling matrix (det D = 0 at x*)"),
