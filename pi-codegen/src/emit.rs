@@ -308,6 +308,21 @@ impl<'a> Emitter<'a> {
                 let field = format_ident!("{}", sym.name);
                 quote!(self.#field)
             }
+            // The adaptive methods take the estimate as `theta: &[_; P]`.
+            SymbolKind::Estimate(k) => {
+                let k = Literal::usize_unsuffixed(*k);
+                quote!(theta[#k])
+            }
+            SymbolKind::AdaptationGain(k) => {
+                let k = Literal::usize_unsuffixed(*k);
+                match &self.model.adaptive {
+                    Some(adaptive) => {
+                        let field = &adaptive.adaptation;
+                        quote!(self.#field[#k])
+                    }
+                    None => self.literal(f64::NAN),
+                }
+            }
             // The symbol is α_m/2: bound once per body, where first needed.
             SymbolKind::Gain(m) => {
                 let m = Literal::usize_unsuffixed(*m);

@@ -40,6 +40,7 @@ pub struct Derivation {
     graph: Graph,
     emitted: items::Emitted,
     control: dag::NodeId,
+    adapted: Option<designs::adaptive::Adapted>,
 }
 
 impl Derivation {
@@ -63,9 +64,9 @@ impl Derivation {
         let mut graph = Graph::new();
         let scope = Scope { symbols: &model.symbols, allow_input: true, context: "the dynamics" };
         let omega: Vec<_> = model.dynamics.iter().map(|e| lower(&mut cx, &mut graph, &scope, e)).collect();
-        let designed = designs::of(&model.form).derive(&mut cx, &mut graph, &model, omega)?;
+        let (designed, adapted) = designs::derive(&mut cx, &mut graph, &model, omega)?;
         let designs::Designed { emitted, control } = designed;
-        Ok(Derivation { model, graph, emitted, control })
+        Ok(Derivation { model, graph, emitted, control, adapted })
     }
 
     /// The number of states.
@@ -135,7 +136,47 @@ impl Derivation {
         Some(self.evaluate(law, x, r, parameter, gains))
     }
 
+    /// What the generated `adaptive_derivation()` returns, for a system with `unknown`.
+    pub fn adaptive_derivation_text(&self) -> Option<&str> {
+        self.adapted.as_ref().map(|a| a.written.text.as_str())
+    }
+
+    /// Evaluates the adaptive law by interpreting the DAG: `(u, θ̂')` at state `x`, estimate
+    /// `theta` and, with `r` non-empty and a reference declared, the tracking law at `r`.
+    /// `adaptation_gains` are γ_1..γ_P. `None` without `unknown`.
+    pub fn evaluate_adaptive(
+        &self,
+        x: &[f64],
+        theta: &[f64],
+        r: &[f64],
+        parameter: &dyn Fn(&str) -> f64,
+        gains: &[f64],
+        adaptation_gains: &[f64],
+    ) -> Option<(f64, Vec<f64>)> {
+        let laws = &self.adapted.as_ref()?.laws;
+        let law = match (&laws.tracking, r.is_empty()) {
+            (Some(tracking), false) => tracking,
+            _ => &laws.regulation,
+        };
+        let at = |root| self.evaluate_with(root, x, r, theta, parameter, gains, adaptation_gains);
+        Some((at(law.control), law.adaptation.iter().map(|&a| at(a)).collect()))
+    }
+
     fn evaluate(&self, root: dag::NodeId, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
+        self.evaluate_with(root, x, r, &[], parameter, gains, &[])
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_with(
+        &self,
+        root: dag::NodeId,
+        x: &[f64],
+        r: &[f64],
+        theta: &[f64],
+        parameter: &dyn Fn(&str) -> f64,
+        gains: &[f64],
+        adaptation_gains: &[f64],
+    ) -> f64 {
         use crate::model::SymbolKind;
         let symbols = &self.model.symbols;
         self.graph.eval(root, &|s| {
@@ -148,6 +189,8 @@ impl Derivation {
                 SymbolKind::Gain(m) => gains.get(m).map_or(f64::NAN, |a| a / 2.0),
                 // Absent values are 0: the regulation law is the tracking law at r = 0.
                 SymbolKind::Reference(k) => r.get(k).copied().unwrap_or(0.0),
+                SymbolKind::Estimate(k) => theta.get(k).copied().unwrap_or(f64::NAN),
+                SymbolKind::AdaptationGain(k) => adaptation_gains.get(k).copied().unwrap_or(f64::NAN),
             }
         })
     }

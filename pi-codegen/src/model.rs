@@ -60,6 +60,11 @@ pub enum SymbolKind {
     /// r_k, the k-th time derivative of the reference (docs/method.md §4): r_0 is the name the user
     /// gave in `reference = r`, r_k (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
     Reference(usize),
+    /// θ̂_k, the adaptive law's estimate of the k-th unknown (0-based, `designs::adaptive`): a
+    /// per-call input `theta[k]`.
+    Estimate(usize),
+    /// γ_k of Γ = diag(γ), the k-th entry of the `adaptation` field (0-based).
+    AdaptationGain(usize),
 }
 
 #[derive(Clone, Debug)]
@@ -78,10 +83,10 @@ pub struct Symbols {
 }
 
 impl Symbols {
-    fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
+    pub(crate) fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
         let id = SymbolId(self.list.len() as u32);
         // Gains and the reference's derivatives have no name of their own in expressions.
-        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(1..)) {
+        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(1..) | SymbolKind::Estimate(_) | SymbolKind::AdaptationGain(_)) {
             self.by_name.insert(name.clone(), id);
         }
         self.list.push(Symbol { name, kind });
@@ -100,7 +105,12 @@ impl Symbols {
     pub fn names(&self) -> Vec<&str> {
         self.list
             .iter()
-            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(1..)))
+            .filter(|s| {
+                !matches!(
+                    s.kind,
+                    SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(1..) | SymbolKind::Estimate(_) | SymbolKind::AdaptationGain(_)
+                )
+            })
             .map(|s| s.name.as_str())
             .collect()
     }
@@ -141,6 +151,8 @@ pub struct Model {
     pub form: Form,
     /// The reference to track, if any: then the law is derived as a tracking law too.
     pub reference: Option<Reference>,
+    /// `unknown = [..], adaptation = gamma`: the adaptive design on top of the form.
+    pub adaptive: Option<crate::designs::adaptive::Declaration>,
     pub symbols: Symbols,
 }
 
@@ -160,8 +172,10 @@ impl Model {
     }
 }
 
-const KEYS: [&str; 10] =
-    ["state", "input", "gains", "dynamics", "scalar", "manifold", "rate", "storage", "nominal", "reference"];
+const KEYS: [&str; 12] = [
+    "state", "input", "gains", "dynamics", "scalar", "manifold", "rate", "storage", "nominal", "reference", "unknown",
+    "adaptation",
+];
 
 /// Builds and validates the model. Returns `None` when errors were recorded in `cx`.
 pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
@@ -297,9 +311,10 @@ pub fn build(cx: &mut Ctxt, args: AttrArgs, item: Item) -> Option<Model> {
         }
         Reference { name, values }
     });
+    let adaptive = crate::designs::adaptive::declare(cx, values.get("unknown"), values.get("adaptation"), &item, scalar, &form, &mut symbols);
     // Field problems (recorded in `cx`) do not stop the caller from also checking the
     // expressions, so one compile shows every problem; it derives nothing while `cx` has errors.
-    Some(Model { item, scalar, states, input, dynamics, form, reference, symbols })
+    Some(Model { item, scalar, states, input, dynamics, form, reference, adaptive, symbols })
 }
 
 /// The name of `reference = r`, checked: a single name, unlike every state, the input and

@@ -453,6 +453,8 @@ pub fn latex_symbol(symbol: &Symbol) -> String {
         SymbolKind::Reference(k) if k > 0 => {
             format!("{}^{{({k})}}", latex_identifier(symbol.name.trim_end_matches('\'')))
         }
+        // θ̂ of the unknown `d` is named `d̂`: the hat on the LaTeX name.
+        SymbolKind::Estimate(_) => format!("\\hat{{{}}}", latex_identifier(symbol.name.trim_end_matches('\u{302}'))),
         _ => latex_identifier(&symbol.name),
     }
 }

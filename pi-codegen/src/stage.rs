@@ -109,7 +109,7 @@ pub fn stage_bodies(source: &Graph, model: &Model, bodies: &[&[NodeId]], level: 
     // input, and any per-call quantity a design adds, such as a reference) is per-call work.
     let mut dynamic = SymbolSet::default();
     for (i, symbol) in model.symbols.list.iter().enumerate() {
-        if !matches!(symbol.kind, SymbolKind::Parameter | SymbolKind::Gain(_) | SymbolKind::Rate) {
+        if !matches!(symbol.kind, SymbolKind::Parameter | SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::AdaptationGain(_)) {
             dynamic.insert(SymbolId(i as u32));
         }
     }

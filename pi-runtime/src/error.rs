@@ -44,6 +44,19 @@ pub enum ControlError {
         /// The gain's value.
         value: f64,
     },
+    /// An adaptation gain γ_k of the adaptive design is zero, negative or not finite: Γ =
+    /// diag(γ) must be positive definite for V = ½Σz² + ½θ̃ᵀΓ⁻¹θ̃ to be a storage.
+    NonPositiveAdaptationGain {
+        /// 0-based index into the adaptation array.
+        index: usize,
+        /// The gain's value.
+        value: f64,
+    },
+    /// Component `index` (0-based) of the adaptive law's estimate θ̂ is NaN or infinite.
+    NonFiniteEstimate {
+        /// 0-based index into the estimate.
+        index: usize,
+    },
 }
 
 impl fmt::Display for ControlError {
@@ -78,6 +91,14 @@ impl fmt::Display for ControlError {
                 "L_gΦ(x) = {value:e} is {}: the input does not act on the manifold here",
                 size(value)
             ),
+            ControlError::NonPositiveAdaptationGain { index, value } => write!(
+                f,
+                "adaptation gain γ_{} = {value} is not > 0: every adaptation gain must be positive",
+                index + 1
+            ),
+            ControlError::NonFiniteEstimate { index } => {
+                write!(f, "estimate component θ̂[{index}] is not finite")
+            }
         }
     }
 }

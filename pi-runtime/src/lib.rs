@@ -35,6 +35,7 @@ extern crate std;
 // Generated code names everything through `::pi_runtime`, including inside this crate's tests.
 extern crate self as pi_runtime;
 
+pub mod adaptive;
 pub mod check;
 pub mod designs;
 mod error;

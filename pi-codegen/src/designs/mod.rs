@@ -3,8 +3,10 @@
 //!
 //! Every design emits through `items::assemble` (the common methods and trait impls), so what
 //! all designs share is written once. Adding a design: a module here, a `Form` variant in
-//! `model`, and its line in [`of`].
+//! `model`, and its line in [`of`]. The adaptive design (`unknown`, `adaptation`) is an option on
+//! top of a form, applied in [`derive`].
 
+pub mod adaptive;
 mod chain;
 mod damping;
 mod manifold;
@@ -39,6 +41,18 @@ pub fn of(form: &Form) -> Box<dyn Design + '_> {
         Form::Manifold { manifold, rate } => Box::new(manifold::Manifold { manifold, rate }),
         Form::Chain { manifold, rate, rates_ty, order } => Box::new(chain::Chain { manifold, rate, rates_ty, order: *order }),
         Form::Damping { storage, nominal } => Box::new(damping::Damping { storage, nominal }),
+    }
+}
+
+/// Derives the model's design, and on top of it the adaptive design when the model declares
+/// `unknown` and `adaptation`.
+pub fn derive(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<(Designed, Option<adaptive::Adapted>)> {
+    match &model.adaptive {
+        None => Ok((of(&model.form).derive(cx, g, model, omega)?, None)),
+        Some(declaration) => {
+            let (designed, adapted) = adaptive::Adaptive { base: of(&model.form), declaration }.derive(cx, g, model, omega)?;
+            Ok((designed, Some(adapted)))
+        }
     }
 }
 

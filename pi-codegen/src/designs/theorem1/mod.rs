@@ -3,7 +3,7 @@
 mod items;
 mod law;
 mod steps;
-mod structure;
+pub(in crate::designs) mod structure;
 
 use proc_macro2::Span;
 use syn::Ident;
