@@ -95,7 +95,7 @@ pub fn declare(
         Form::Damping { .. } => {
             cx.error_spanned_by(
                 unknown_key,
-                "the damping design has no adaptive version: its storage S is the designer's and V = S + ½θ̃ᵀΓ⁻¹θ̃ needs θ out of the drift's S' terms, which is not derived; use Theorem 1 (`gains`) or the manifold form (`manifold`, `rate`)",
+                "the damping design has no adaptive version: u = u0 − L_gS leaves the unknowns' part of S' = L_fS + … to the drift, and no estimator is derived to cancel it; use Theorem 1 (`gains`) or the manifold form (`manifold`, `rate`)",
             );
             ok = false;
         }

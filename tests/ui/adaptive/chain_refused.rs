@@ -1,0 +1,8 @@
+// A manifold of relative degree 2 (`rate: [f64; 2]`): the chain design has no adaptive version.
+use pi_runtime::pi_system;
+
+#[pi_system(state = [x1, x2], input = u, manifold = x1, rate = alpha, unknown = [a], adaptation = gamma,
+            dynamics = [x2, a * x1 + u])]
+pub struct Cart { pub a: f64, pub alpha: [f64; 2], pub gamma: [f64; 1] }
+
+fn main() {}

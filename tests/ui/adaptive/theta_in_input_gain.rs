@@ -1,0 +1,7 @@
+use pi_runtime::pi_system;
+
+#[pi_system(state = [x1, x2], input = u, gains = alpha, unknown = [b], adaptation = gamma,
+            dynamics = [x2, x1.sin() + b * u])]
+pub struct Cart { pub b: f64, pub alpha: [f64; 2], pub gamma: [f64; 1] }
+
+fn main() {}
