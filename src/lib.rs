@@ -4,6 +4,7 @@
 // The README's snippets are doctests (below): they must compile without a single warning.
 #![doc(test(attr(deny(warnings))))]
 
+pub mod adaptive_gallery;
 pub mod paper;
 
 /// The README's Rust snippets, compiled and run by `cargo test --workspace` so they stay true.

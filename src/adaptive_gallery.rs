@@ -1,0 +1,318 @@
+//! The adaptive gallery (docs/method.md §9): three of the paper's plants with parameters the law
+//! is not told, each run with the plant keeping its true values and the adaptive law starting
+//! from a wrong estimate. The examples `adaptive_maglev`, `adaptive_slotine` and `adaptive_motor`
+//! print and plot these studies; `tests/adaptive_gallery.rs` checks their outcomes.
+
+use core::ops::ControlFlow;
+
+use pi_runtime::adaptive::{AdaptiveRun, AdaptiveSample, AdaptiveSystem};
+use pi_runtime::tracking::TrackingRun;
+use pi_runtime::pi_system;
+use pi_runtime::reference::{Reference, RestToRest};
+use pi_runtime::simulate::Simulation;
+
+/// E2 carrying a payload whose weight `load` (a force, in the model's units) the law does not
+/// know: it enters γ_2 linearly.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    unknown = [load],
+    adaptation = gamma,
+    dynamics = [
+        x2 / m_b,
+        x3 / (2.0 * c_c) - m_b * g - load,
+        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
+    ],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LevLoad {
+    /// Ball mass.
+    pub m_b: f64,
+    /// Gravity.
+    pub g: f64,
+    /// Coil resistance.
+    pub r_c: f64,
+    /// Inductance constant.
+    pub c_c: f64,
+    /// The payload's weight: the plant's true value (unknown to the adaptive law).
+    pub load: f64,
+    /// α_1..α_3.
+    pub alpha: [f64; 3],
+    /// γ of the estimator.
+    pub gamma: [f64; 1],
+}
+
+impl LevLoad {
+    /// The paper's E2 (m_b = 3, g = 9.81, R_c = 10, c_c = 2, α = (2, 2, 2)) carrying `load`.
+    pub fn paper(load: f64) -> LevLoad {
+        LevLoad { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, load, alpha: [2.0; 3], gamma: [4.0] }
+    }
+}
+
+/// A time series.
+pub type Series = Vec<(f64, f64)>;
+
+/// The payload study: the fixed law built for the empty ball against the adaptive one.
+pub struct MaglevStudy {
+    /// The true payload weight.
+    pub load: f64,
+    /// x1(T) under the fixed law (its steady-state offset; the target is x1 = 0).
+    pub fixed_offset: f64,
+    /// x1(T) under the adaptive law.
+    pub adaptive_offset: f64,
+    /// θ̂(T).
+    pub estimate: f64,
+    /// max over the run of V(t) − V(t − dt), relative to V(0): ≤ 0 up to rounding.
+    pub v_increase: f64,
+    /// x1(t) under each law, and θ̂(t).
+    pub fixed: Series,
+    /// x1(t) under the adaptive law.
+    pub adaptive: Series,
+    /// θ̂(t).
+    pub estimates: Series,
+}
+
+/// Where every maglev run starts: near the empty ball's equilibrium.
+pub const MAGLEV_X0: [f64; 3] = [0.1, 0.0, 110.0];
+
+/// Every `every`-th sample as (t, value).
+fn keep<T>(samples: &mut Series, step: usize, every: usize, t: f64, value: T)
+where
+    T: Into<f64>,
+{
+    if step % every == 0 {
+        samples.push((t, value.into()));
+    }
+}
+
+/// Runs E2 with `load` for `duration` (RK4, dt = 1e-3).
+pub fn maglev(load: f64, duration: f64) -> MaglevStudy {
+    let plant = LevLoad::paper(load);
+    let fixed_law = LevLoad::paper(0.0);
+    let sim = Simulation::new().dt(1e-3).duration(duration);
+    let mut fixed = Vec::new();
+    let mut step = 0;
+    let outcome = sim.run(&plant, &fixed_law, MAGLEV_X0, |s| {
+        keep(&mut fixed, step, 20, s.t, s.x[0]);
+        step += 1;
+    });
+    let fixed_offset = outcome.map(|o| o.last.x[0]).unwrap_or(f64::NAN);
+    let (mut adaptive, mut estimates) = (Vec::new(), Vec::new());
+    let (mut step, mut last_v, mut v_increase) = (0, f64::NAN, f64::NEG_INFINITY);
+    let v0 = plant.lyapunov(&MAGLEV_X0, &[0.0], &[]);
+    let end = AdaptiveRun::new().dt(1e-3).duration(duration).run(&plant, MAGLEV_X0, [0.0], |_| [], |s: &AdaptiveSample<3, 1, 0>| {
+        keep(&mut adaptive, step, 20, s.t, s.x[0]);
+        keep(&mut estimates, step, 20, s.t, s.estimate[0]);
+        let v = plant.lyapunov(&s.x, &s.estimate, &[]);
+        if last_v.is_finite() {
+            v_increase = v_increase.max((v - last_v) / v0);
+        }
+        last_v = v;
+        step += 1;
+        ControlFlow::Continue(())
+    });
+    let (adaptive_offset, estimate) = end.map(|e| (e.x[0], e.estimate[0])).unwrap_or((f64::NAN, f64::NAN));
+    MaglevStudy { load, fixed_offset, adaptive_offset, estimate, v_increase, fixed, adaptive, estimates }
+}
+
+/// M5 (Slotine's example) on Φ = α1 x1 + x3 + x1² − α2 x2 with all four θ unknown.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
+    rate = alpha,
+    unknown = [theta_a, theta_b, theta_c, theta_d],
+    adaptation = gamma,
+    dynamics = [
+        x3 - theta_a * x1,
+        -theta_b * x1 * x1 - x2,
+        x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u,
+    ],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineUnknown {
+    /// θ_a (true value).
+    pub theta_a: f64,
+    /// θ_b (true value).
+    pub theta_b: f64,
+    /// θ_c (true value).
+    pub theta_c: f64,
+    /// θ_d (true value).
+    pub theta_d: f64,
+    /// α1 of Φ.
+    pub a1: f64,
+    /// α2 of Φ.
+    pub a2: f64,
+    /// The rate α.
+    pub alpha: f64,
+    /// γ_1..γ_4.
+    pub gamma: [f64; 4],
+}
+
+impl SlotineUnknown {
+    /// The paper's plant θ = (−0.3, −0.8, −0.25, −0.75), α1 = 10, α2 = 0.1, α = 20, Γ = I.
+    pub fn paper() -> SlotineUnknown {
+        SlotineUnknown { theta_a: -0.3, theta_b: -0.8, theta_c: -0.25, theta_d: -0.75, a1: 10.0, a2: 0.1, alpha: 20.0, gamma: [1.0; 4] }
+    }
+}
+
+/// The paper's M5 initial state.
+pub const SLOTINE_X0: [f64; 3] = [0.5, -0.5, -0.2];
+
+/// The estimates the Slotine runs start from: θ̂(0) = 0 and the paper's wrong θ of its
+/// robustness study.
+pub const SLOTINE_STARTS: [(&str, [f64; 4]); 2] = [("theta_hat(0) = 0", [0.0; 4]), ("theta_hat(0) = (-2,-3,-4,-6)", [-2.0, -3.0, -4.0, -6.0])];
+
+/// One adaptive run of M5.
+pub struct SlotineRun {
+    /// Which start.
+    pub label: &'static str,
+    /// |Φ(T)| and |x1(T)|.
+    pub final_phi: f64,
+    /// |x1(T)| = |e_1(T)|.
+    pub final_e1: f64,
+    /// θ̂(T).
+    pub estimate: [f64; 4],
+    /// max relative increase of V between steps.
+    pub v_increase: f64,
+    /// |Φ(t)|, |x1(t)|, and θ̂_k(t).
+    pub phi: Series,
+    /// |x1(t)|.
+    pub e1: Series,
+    /// θ̂_k(t).
+    pub estimates: [Series; 4],
+}
+
+/// Both M5 runs over `duration` (RK4, dt = 1e-3).
+pub fn slotine(duration: f64) -> Vec<SlotineRun> {
+    let plant = SlotineUnknown::paper();
+    SLOTINE_STARTS
+        .iter()
+        .map(|&(label, start)| {
+            let (mut phi, mut e1) = (Vec::new(), Vec::new());
+            let mut estimates: [Series; 4] = Default::default();
+            let (mut step, mut last_v, mut v_increase) = (0, f64::NAN, f64::NEG_INFINITY);
+            let v0 = plant.lyapunov(&SLOTINE_X0, &start, &[]);
+            let end = AdaptiveRun::new().dt(1e-3).duration(duration).run(&plant, SLOTINE_X0, start, |_| [], |s: &AdaptiveSample<3, 4, 0>| {
+                keep(&mut phi, step, 10, s.t, plant.manifold(&s.x).abs());
+                keep(&mut e1, step, 10, s.t, s.x[0].abs());
+                for (k, series) in estimates.iter_mut().enumerate() {
+                    keep(series, step, 10, s.t, s.estimate[k]);
+                }
+                let v = plant.lyapunov(&s.x, &s.estimate, &[]);
+                if last_v.is_finite() {
+                    v_increase = v_increase.max((v - last_v) / v0);
+                }
+                last_v = v;
+                step += 1;
+                ControlFlow::Continue(())
+            });
+            let (final_phi, final_e1, estimate) = match end {
+                Ok(e) => (plant.manifold(&e.x).abs(), e.x[0].abs(), e.estimate),
+                Err(_) => (f64::NAN, f64::NAN, [f64::NAN; 4]),
+            };
+            SlotineRun { label, final_phi, final_e1, estimate, v_increase, phi, e1, estimates }
+        })
+        .collect()
+}
+
+/// E3 (DC motor and arm) with an unknown load torque `load` on the arm and unknown viscous
+/// friction `theta_b`; x1 tracks r.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    reference = r,
+    unknown = [theta_b, load],
+    adaptation = gamma,
+    dynamics = [
+        x2,
+        x3 - theta_a * x1.sin() - theta_b * x2 - load,
+        -theta_c * x2 - theta_d * x3 + u,
+    ],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotorLoad {
+    /// θ_a.
+    pub theta_a: f64,
+    /// θ_b, viscous friction: the true value.
+    pub theta_b: f64,
+    /// θ_c.
+    pub theta_c: f64,
+    /// θ_d.
+    pub theta_d: f64,
+    /// The load torque: the true value.
+    pub load: f64,
+    /// α_1..α_3.
+    pub alpha: [f64; 3],
+    /// γ_1, γ_2.
+    pub gamma: [f64; 2],
+}
+
+impl MotorLoad {
+    /// The paper's E3 θ with friction `theta_b` and load torque `load`, α = (10, 10, 10).
+    pub fn paper(theta_b: f64, load: f64) -> MotorLoad {
+        MotorLoad { theta_a: 35.5391, theta_b, theta_c: 2.3112, theta_d: 3.11e3, load, alpha: [10.0; 3], gamma: [50.0, 50.0] }
+    }
+}
+
+/// The motor's move: 0 → π/2 rad in 2 s from t = 0.5, then rest.
+pub fn motor_reference() -> RestToRest<4> {
+    RestToRest::new(0.0, core::f64::consts::FRAC_PI_2, 0.5, 2.0)
+}
+
+/// The motor study.
+pub struct MotorStudy {
+    /// The true (θ_b, load).
+    pub theta: [f64; 2],
+    /// |x1(T) − r(T)| under the known-parameter law built with θ_b = load = 0.
+    pub fixed_error: f64,
+    /// |x1(T) − r(T)| under the adaptive law from θ̂(0) = 0.
+    pub adaptive_error: f64,
+    /// max |x1 − r| during the move, adaptive.
+    pub adaptive_peak_error: f64,
+    /// θ̂(T).
+    pub estimate: [f64; 2],
+    /// e(t) = x1 − r under each law.
+    pub fixed: Series,
+    /// e(t) adaptive.
+    pub adaptive: Series,
+    /// θ̂_k(t).
+    pub estimates: [Series; 2],
+}
+
+/// Runs E3 tracking the move with friction θ_b and load torque `load` for `duration` (RK4,
+/// dt = 1e-4: h·θ_d = 0.31).
+pub fn motor(theta_b: f64, load: f64, duration: f64) -> MotorStudy {
+    let plant = MotorLoad::paper(theta_b, load);
+    let fixed_law = MotorLoad::paper(0.0, 0.0);
+    let reference = motor_reference();
+    let dt = 1e-4;
+    // The fixed law: the known-parameter tracking law with θ_b = load = 0, the plant true.
+    let mut fixed = Vec::new();
+    let mut step = 0;
+    let mut fixed_error = f64::NAN;
+    let sim = Simulation::new().dt(dt).duration(duration);
+    let end = sim.run_tracking(&plant, &fixed_law, &reference, [0.0; 3], |s| {
+        keep(&mut fixed, step, 100, s.t, s.x[0] - s.r[0]);
+        fixed_error = (s.x[0] - s.r[0]).abs();
+        step += 1;
+    });
+    if end.is_err() {
+        fixed_error = f64::NAN;
+    }
+    let (mut adaptive, mut estimates, mut peak) = (Vec::new(), <[Series; 2]>::default(), 0.0f64);
+    let mut step = 0;
+    let end = AdaptiveRun::new().dt(dt).duration(duration).run(&plant, [0.0; 3], [0.0; 2], |t| reference.at(t), |s: &AdaptiveSample<3, 2, 4>| {
+        keep(&mut adaptive, step, 100, s.t, s.x[0] - s.r[0]);
+        for (k, series) in estimates.iter_mut().enumerate() {
+            keep(series, step, 100, s.t, s.estimate[k]);
+        }
+        peak = peak.max((s.x[0] - s.r[0]).abs());
+        step += 1;
+        ControlFlow::Continue(())
+    });
+    let (adaptive_error, estimate) = end.map(|e| ((e.x[0] - e.r[0]).abs(), e.estimate)).unwrap_or((f64::NAN, [f64::NAN; 2]));
+    MotorStudy { theta: [theta_b, load], fixed_error, adaptive_error, adaptive_peak_error: peak, estimate, fixed, adaptive, estimates }
+}
