@@ -46,7 +46,7 @@ pub struct LevLoad {
 impl LevLoad {
     /// The paper's E2 (m_b = 3, g = 9.81, R_c = 10, c_c = 2, α = (2, 2, 2)) carrying `load`.
     pub fn paper(load: f64) -> LevLoad {
-        LevLoad { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, load, alpha: [2.0; 3], gamma: [4.0] }
+        LevLoad { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, load, alpha: [2.0; 3], gamma: [0.5] }
     }
 }
 
@@ -315,4 +315,91 @@ pub fn motor(theta_b: f64, load: f64, duration: f64) -> MotorStudy {
     });
     let (adaptive_error, estimate) = end.map(|e| ((e.x[0] - e.r[0]).abs(), e.estimate)).unwrap_or((f64::NAN, [f64::NAN; 2]));
     MotorStudy { theta: [theta_b, load], fixed_error, adaptive_error, adaptive_peak_error: peak, estimate, fixed, adaptive, estimates }
+}
+
+/// The figures of the studies (`pi_runtime::plot`).
+pub mod figures {
+    use pi_runtime::plot::{Axis, Curve, Figure, Panel};
+
+    use super::{MaglevStudy, MotorStudy, Series, SlotineRun};
+
+    fn abs(series: &Series) -> Series {
+        series.iter().map(|&(t, v)| (t, v.abs())).collect()
+    }
+
+    fn constant(series: &Series, value: f64) -> Series {
+        match (series.first(), series.last()) {
+            (Some(&(t0, _)), Some(&(t1, _))) => vec![(t0, value), (t1, value)],
+            _ => Vec::new(),
+        }
+    }
+
+    /// x1 under both laws, the offset on a log scale, and θ̂(t) against the true weight.
+    pub fn maglev(s: &MaglevStudy) -> Figure {
+        Figure::new("E2 with an unknown payload: fixed law (built for the empty ball) vs adaptive")
+            .panel(
+                Panel::new(Axis::new("x1: ball position", "model units"))
+                    .curve(Curve::new("fixed law", s.fixed.clone()).color(1))
+                    .curve(Curve::new("adaptive law", s.adaptive.clone()).color(0)),
+            )
+            .panel(
+                Panel::log(Axis::new("|x1|: offset", "model units"))
+                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(1))
+                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(0))
+                    .floor(1e-12),
+            )
+            .panel(
+                Panel::new(Axis::new("payload weight", "model units"))
+                    .curve(Curve::new("estimate θ̂(t)", s.estimates.clone()).color(0))
+                    .curve(Curve::new("true weight θ", constant(&s.estimates, s.load)).dashed().color(2)),
+            )
+    }
+
+    /// |Φ| and |e_1| on log scales, and each θ̂_k(t) against θ_k, for both starts.
+    pub fn slotine(runs: &[SlotineRun], theta: [f64; 4]) -> Figure {
+        let mut phi = Panel::log(Axis::new("|Φ|", "model units")).floor(1e-13);
+        let mut e1 = Panel::log(Axis::new("|e1| = |x1|", "model units")).floor(1e-13);
+        for (i, r) in runs.iter().enumerate() {
+            phi = phi.curve(Curve::new(r.label, r.phi.clone()).color(i));
+            e1 = e1.curve(Curve::new(r.label, r.e1.clone()).color(i));
+        }
+        let mut fig = Figure::new("M5 with all four θ unknown: adaptive law from two wrong estimates").panel(phi).panel(e1);
+        for (k, name) in ["θ_a", "θ_b", "θ_c", "θ_d"].iter().enumerate() {
+            let mut p = Panel::new(Axis::new(format!("{name}: estimate"), "model units"));
+            for (i, r) in runs.iter().enumerate() {
+                p = p.curve(Curve::new(format!("{}", r.label), r.estimates[k].clone()).color(i));
+            }
+            let true_line = constant(&runs[0].estimates[k], theta[k]);
+            fig = fig.panel(p.curve(Curve::new("true θ", true_line).dashed().color(2)));
+        }
+        fig
+    }
+
+    /// The tracking error under both laws, and θ̂(t) against (θ_b, load).
+    pub fn motor(s: &MotorStudy) -> Figure {
+        let mut fig = Figure::new("E3 tracking a rest-to-rest move with unknown friction and load torque")
+            .panel(
+                Panel::log(Axis::new("|x1 − r|", "rad"))
+                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(1))
+                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(0))
+                    .floor(1e-12),
+            );
+        for (k, name) in ["θ_b: viscous friction", "load torque"].iter().enumerate() {
+            fig = fig.panel(
+                Panel::new(Axis::new(*name, "model units"))
+                    .curve(Curve::new("estimate θ̂(t)", s.estimates[k].clone()).color(0))
+                    .curve(Curve::new("true θ", constant(&s.estimates[k], s.theta[k])).dashed().color(2)),
+            );
+        }
+        fig
+    }
+
+    /// `target/plots/NAME.svg` at the workspace root (created).
+    pub fn path(name: &str) -> std::path::PathBuf {
+        let manifest_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let root = manifest_dir.ancestors().find(|d| d.join("Cargo.lock").is_file()).unwrap_or(manifest_dir);
+        let dir = root.join("target").join("plots");
+        let _ = std::fs::create_dir_all(&dir);
+        dir.join(format!("{name}.svg"))
+    }
 }

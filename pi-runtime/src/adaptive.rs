@@ -349,40 +349,49 @@ impl core::fmt::Display for AdaptiveCertificate {
     }
 }
 
-/// d/dt of `v` at (x, θ̂) along the closed-loop field: Richardson of central differences with
-/// step h and h/2 along the flow, and its own error estimate.
-fn rate_along_loop<const N: usize, const P: usize, const K: usize, A: AdaptiveSystem<N, P, K>>(
-    system: &A,
-    x: &[f64; N],
-    estimate: &[f64; P],
-    r: &[f64; K],
-) -> (f64, f64) {
-    let u = system.control_with(x, estimate, r);
-    let dx = system.dynamics(x, u);
-    let de = system.estimate_rate(x, estimate, r);
-    let size = x.iter().chain(estimate).fold(1.0f64, |m, v| m.max(v.abs()));
-    let speed = dx.iter().chain(&de).fold(1.0f64, |m, v| m.max(v.abs()));
-    let h = 1e-3 * size / speed;
-    let v = |s: f64| {
-        let x: [f64; N] = core::array::from_fn(|i| x[i] + s * dx[i]);
-        let e: [f64; P] = core::array::from_fn(|k| estimate[k] + s * de[k]);
-        system.lyapunov(&x, &e, r)
-    };
-    let central = |h: f64| (-v(2.0 * h) + 8.0 * v(h) - 8.0 * v(-h) + v(-2.0 * h)) / (12.0 * h);
-    let (coarse, fine) = (central(h), central(h / 2.0));
-    ((16.0 * fine - coarse) / 15.0, (fine - coarse).abs())
-}
-
-/// The identity at one point: (residual, scale, decides).
+/// The identity at (x, θ̂): V' = Σ z_m ż_m − Σ θ̃_k θ̂'_k/γ_k with ż by Richardson of central
+/// differences (steps h and h/2 along the closed-loop flow), against −Σc z². Returns the
+/// residual relative to the sum of the terms' magnitudes, and whether the stencil's own error
+/// estimate (the difference of its two steps) is small enough for the point to decide.
 fn identity_at<const N: usize, const P: usize, const K: usize, A: AdaptiveSystem<N, P, K>>(
     system: &A,
     x: &[f64; N],
     estimate: &[f64; P],
     r: &[f64; K],
 ) -> (f64, bool) {
-    let (vdot, uncertainty) = rate_along_loop(system, x, estimate, r);
+    let u = system.control_with(x, estimate, r);
+    let dx = system.dynamics(x, u);
+    let de = system.estimate_rate(x, estimate, r);
+    let size = x.iter().chain(estimate).fold(1.0f64, |m, v| m.max(v.abs()));
+    let speed = dx.iter().chain(&de).fold(1.0f64, |m, v| m.max(v.abs()));
+    let h = 1e-3 * size / speed;
+    let z_at = |s: f64| {
+        let x: [f64; N] = core::array::from_fn(|i| x[i] + s * dx[i]);
+        let e: [f64; P] = core::array::from_fn(|k| estimate[k] + s * de[k]);
+        system.errors(&x, &e, r)
+    };
+    let central = |h: f64| {
+        let (p2, p1, m1, m2) = (z_at(2.0 * h), z_at(h), z_at(-h), z_at(-2.0 * h));
+        let d: [f64; N] = core::array::from_fn(|m| (-p2[m] + 8.0 * p1[m] - 8.0 * m1[m] + m2[m]) / (12.0 * h));
+        d
+    };
+    let (coarse, fine) = (central(h), central(h / 2.0));
+    let z = system.errors(x, estimate, r);
+    let (theta, gains) = (system.unknowns(), system.adaptation_gains());
+    let (mut vdot, mut scale, mut uncertainty) = (0.0, 0.0, 0.0);
+    for m in 0..N {
+        let zdot = (16.0 * fine[m] - coarse[m]) / 15.0;
+        vdot += z[m] * zdot;
+        scale += (z[m] * zdot).abs();
+        uncertainty += (z[m] * (fine[m] - coarse[m])).abs();
+    }
+    for k in 0..P {
+        let term = (theta[k] - estimate[k]) * de[k] / gains[k];
+        vdot -= term;
+        scale += term.abs();
+    }
     let decay = system.dissipation(x, estimate, r);
-    let scale = decay.abs() + vdot.abs() + 1e-300;
+    let scale = scale + decay.abs() + 1e-300;
     let residual = (vdot + decay).abs() / scale;
     (residual, uncertainty <= 0.1 * IDENTITY_TOLERANCE * scale && residual.is_finite())
 }

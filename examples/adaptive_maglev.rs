@@ -1,0 +1,26 @@
+//! E2 carrying a payload of unknown weight (it enters γ_2 linearly): the known-parameter law built
+//! for the empty ball leaves a steady offset, the adaptive law (docs/method.md §9) none, and its
+//! estimate θ̂(t) finds the weight. Writes `target/plots/adaptive_maglev.svg`.
+//!
+//! `cargo run --release --example adaptive_maglev`
+
+use pi_control::adaptive_gallery::{figures, maglev, LevLoad, MAGLEV_X0};
+use pi_runtime::adaptive::{certify, AdaptiveOptions, AdaptiveRun};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let load = 5.0;
+    let s = maglev(load, 40.0);
+    println!("E2, payload weight {load} (unknown to the adaptive law), x0 = {MAGLEV_X0:?}, RK4 dt = 1e-3, 40 s");
+    println!("  fixed law (built for the empty ball): x1(T) = {:+.6e}", s.fixed_offset);
+    println!("  adaptive law from θ̂(0) = 0:         x1(T) = {:+.6e}, θ̂(T) = {:.9}", s.adaptive_offset, s.estimate);
+    println!("  V(t) never increased: largest step change {:.2e} of V(0)\n", s.v_increase);
+    let plant = LevLoad::paper(load);
+    // RK4 at dt = 1e-4: the law's fast transient from θ̂(0) = 0 far from x* needs the short step.
+    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).run(AdaptiveRun::new().dt(1e-4).duration(30.0));
+    let certificate = certify(&plant, &options);
+    println!("{certificate}");
+    let path = figures::path("adaptive_maglev");
+    figures::maglev(&s).write_svg(&path)?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
