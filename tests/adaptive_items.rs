@@ -1,0 +1,210 @@
+//! The adaptive design's generated items besides the law's identity (tests/adaptive.rs): the
+//! stateful `<Name>Adaptive` against the plant's methods, the codegen interpreter against the
+//! emitted code, the f32 form, the typed errors of `try_adaptive_control`, and the runtime
+//! certificate, with a wrong law that it must refuse.
+
+use core::ops::ControlFlow;
+
+use pi_control::adaptive_gallery::LevLoad;
+use pi_runtime::adaptive::{certify, AdaptiveOptions, AdaptiveRun, AdaptiveSystem};
+use pi_runtime::{pi_system, ControlError, Controller, Plant};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+
+#[pi_system(state = [x1, x2, x3], input = u, gains = alpha, unknown = [a, b], adaptation = gamma, reference = r,
+            dynamics = [a * x1 + (1.0 + 0.5 * x1.sin()) * x2,
+                        x1 * x2 + b * x1.cos() + (1.5 + (x1 * x2).tanh()) * x3,
+                        a * x2 * x3 + b + x1 * x3 + (2.0 + x2.sin()) * u])]
+pub struct Three { pub a: f64, pub b: f64, pub alpha: [f64; 3], pub gamma: [f64; 2] }
+
+#[pi_system(scalar = f32, state = [x1, x2], input = u, gains = alpha, unknown = [d], adaptation = gamma,
+            dynamics = [x2 + x1.sin(), -d * x2 + u])]
+pub struct Cart32 { pub d: f32, pub alpha: [f32; 2], pub gamma: [f32; 1] }
+
+#[pi_system(state = [x1, x2], input = u, gains = alpha, unknown = [d], adaptation = gamma,
+            dynamics = [x2 + x1.sin(), -d * x2 + u])]
+pub struct Cart { pub d: f64, pub alpha: [f64; 2], pub gamma: [f64; 1] }
+
+const THREE: Three = Three { a: 0.9, b: -1.1, alpha: [2.0, 3.0, 4.0], gamma: [0.7, 1.9] };
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
+}
+
+#[test]
+fn the_stateful_law_equals_the_plants_methods_and_steps_the_estimate() {
+    let s = THREE;
+    let mut rng = StdRng::seed_from_u64(11);
+    for _ in 0..100 {
+        let x: [f64; 3] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let e: [f64; 2] = core::array::from_fn(|_| rng.random_range(-2.0..2.0));
+        let r: [f64; 4] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let mut law = s.adaptive(e);
+        // Staging regroups sums and products: equal up to rounding.
+        assert!(close(law.control(&x), s.adaptive_control(&x, &e), 1e-12));
+        assert!(close(law.try_control(&x).unwrap(), s.adaptive_control(&x, &e), 1e-12));
+        assert!(close(law.track(&x, &r), s.adaptive_track(&x, &e, &r), 1e-12));
+        let rate = s.adaptation(&x, &e);
+        for k in 0..2 {
+            assert!(close(law.rate(&x)[k], rate[k], 1e-12));
+            assert!(close(law.tracking_rate(&x, &r)[k], s.tracking_adaptation(&x, &e, &r)[k], 1e-12));
+        }
+        law.update(&x, 1e-3);
+        for k in 0..2 {
+            assert!(close(law.estimate()[k], e[k] + 1e-3 * rate[k], 1e-12));
+        }
+        assert!(close(Controller::control(&law, &x), law.control(&x), 0.0));
+    }
+    assert_eq!(Three::UNKNOWN_DIM, 2);
+    assert_eq!(s.unknowns(), [0.9, -1.1]);
+}
+
+#[test]
+fn the_interpreted_dag_equals_the_emitted_law() {
+    let (attr, item) = (
+        quote::quote!(state = [x1, x2, x3], input = u, gains = alpha, unknown = [a, b], adaptation = gamma, reference = r,
+            dynamics = [a * x1 + (1.0 + 0.5 * x1.sin()) * x2,
+                        x1 * x2 + b * x1.cos() + (1.5 + (x1 * x2).tanh()) * x3,
+                        a * x2 * x3 + b + x1 * x3 + (2.0 + x2.sin()) * u]),
+        quote::quote!(pub struct Three { pub a: f64, pub b: f64, pub alpha: [f64; 3], pub gamma: [f64; 2] }),
+    );
+    let d = pi_codegen::Derivation::from_tokens(attr, item).expect("derives");
+    // The interpreter never reads the unknowns' fields: NaN for them proves it.
+    let parameter = |name: &str| if name == "a" || name == "b" { f64::NAN } else { panic!("{name}") };
+    let s = THREE;
+    let mut rng = StdRng::seed_from_u64(12);
+    for _ in 0..50 {
+        let x: [f64; 3] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let e: [f64; 2] = core::array::from_fn(|_| rng.random_range(-2.0..2.0));
+        let r: [f64; 4] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let (u, rate) = d.evaluate_adaptive(&x, &e, &r, &parameter, &s.alpha, &s.gamma).unwrap();
+        assert!(close(u, s.adaptive_track(&x, &e, &r), 1e-13), "{u} vs {}", s.adaptive_track(&x, &e, &r));
+        let emitted = s.tracking_adaptation(&x, &e, &r);
+        assert!(close(rate[0], emitted[0], 1e-13) && close(rate[1], emitted[1], 1e-13));
+        let (u0, _) = d.evaluate_adaptive(&x, &e, &[], &parameter, &s.alpha, &s.gamma).unwrap();
+        assert!(close(u0, s.adaptive_control(&x, &e), 1e-13));
+    }
+    let text = d.adaptive_derivation_text().unwrap();
+    assert!(text.contains("τ_3[a]") && text.contains("z_3") && text.contains("a\u{302}' = Γ_1·τ_3[a]"), "{text}");
+    assert!(Three::adaptive_derivation_latex().contains("\\hat{a}"));
+}
+
+#[test]
+fn the_f32_law_agrees_with_the_f64_law() {
+    let s32 = Cart32 { d: 0.7, alpha: [2.0, 2.0], gamma: [1.0] };
+    let s64 = Cart { d: 0.7, alpha: [2.0, 2.0], gamma: [1.0] };
+    let mut rng = StdRng::seed_from_u64(13);
+    for _ in 0..100 {
+        let x: [f64; 2] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let e = [rng.random_range(-2.0..2.0)];
+        let x32 = x.map(|v| v as f32);
+        let e32 = e.map(|v| v as f32);
+        let u32_ = s32.adaptive_control(&x32, &e32) as f64;
+        let u64_ = s64.adaptive_control(&x32.map(f64::from), &e32.map(f64::from));
+        // f32 rounding of an O(10)-term law: a few hundred ulps of its largest term at most.
+        assert!(close(u32_, u64_, 1e-4), "{u32_} vs {u64_}");
+        let staged = s32.adaptive(e32);
+        assert!(close(staged.control(&x32) as f64, u64_, 1e-4));
+    }
+}
+
+#[test]
+fn try_adaptive_control_reports_each_error() {
+    let x = [0.3, -0.2, 0.1];
+    let e = [0.5, 0.5];
+    let bad_alpha = Three { alpha: [2.0, 0.0, 4.0], ..THREE };
+    assert_eq!(bad_alpha.try_adaptive_control(&x, &e), Err(ControlError::NonPositiveGain { index: 1, value: 0.0 }));
+    let bad_gamma = Three { gamma: [0.7, -1.0], ..THREE };
+    assert_eq!(bad_gamma.try_adaptive_control(&x, &e), Err(ControlError::NonPositiveAdaptationGain { index: 1, value: -1.0 }));
+    assert_eq!(bad_gamma.adaptive(e).try_control(&x), Err(ControlError::NonPositiveAdaptationGain { index: 1, value: -1.0 }));
+    assert_eq!(THREE.try_adaptive_control(&x, &[0.5, f64::NAN]), Err(ControlError::NonFiniteEstimate { index: 1 }));
+    assert_eq!(THREE.try_adaptive_control(&[f64::INFINITY, 0.0, 0.0], &e), Err(ControlError::NonFiniteState { index: 0 }));
+    assert!(THREE.try_adaptive_control(&x, &e).is_ok());
+    assert!(THREE.try_adaptive_track(&x, &e, &[0.1, 0.0, 0.0, 0.0]).is_ok());
+}
+
+#[pi_system(state = [x1], input = u, gains = alpha, unknown = [a], adaptation = gamma, dynamics = [a * x1 + x1 * u])]
+pub struct Vanishing { pub a: f64, pub alpha: [f64; 1], pub gamma: [f64; 1] }
+
+#[test]
+fn a_vanishing_input_gain_is_a_typed_error() {
+    let s = Vanishing { a: 1.0, alpha: [2.0], gamma: [1.0] };
+    assert_eq!(s.try_adaptive_control(&[0.0], &[0.0]), Err(ControlError::SingularInputGain { value: 0.0 }));
+    assert_eq!(s.adaptive([0.0]).try_control(&[0.0]), Err(ControlError::SingularInputGain { value: 0.0 }));
+}
+
+#[test]
+fn the_certificate_certifies_the_payload_maglev() {
+    let plant = LevLoad::paper(5.0);
+    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(AdaptiveRun::new().dt(1e-3).duration(30.0));
+    let c = certify(&plant, &options);
+    eprintln!("{c}");
+    assert!(c.is_certified(), "{c}");
+    assert!(c.to_string().ends_with("verdict: CERTIFIED"));
+}
+
+/// The payload maglev with a law that drops the terms of u that carry Γ, (∂φ_{m−1}/∂θ̂)Γτ_m and
+/// Σ z_j(∂φ_{j−1}/∂θ̂)Γw̄_m, while the estimator keeps the true Γ. Built from the generated pieces
+/// without touching the generator: u is the adaptive law of the same system with Γ = 0.
+struct WithoutEstimateRateTerm {
+    plant: LevLoad,
+}
+
+impl Plant<3> for WithoutEstimateRateTerm {
+    fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
+        self.plant.dynamics(x, u)
+    }
+}
+
+impl AdaptiveSystem<3, 1, 0> for WithoutEstimateRateTerm {
+    fn unknowns(&self) -> [f64; 1] {
+        self.plant.unknowns()
+    }
+    fn adaptation_gains(&self) -> [f64; 1] {
+        self.plant.gamma
+    }
+    fn control_with(&self, x: &[f64; 3], theta: &[f64; 1], _: &[f64; 0]) -> f64 {
+        LevLoad { gamma: [0.0], ..self.plant }.adaptive_control(x, theta)
+    }
+    fn try_control_with(&self, x: &[f64; 3], theta: &[f64; 1], r: &[f64; 0]) -> Result<f64, ControlError> {
+        Ok(self.control_with(x, theta, r))
+    }
+    fn estimate_rate(&self, x: &[f64; 3], theta: &[f64; 1], _: &[f64; 0]) -> [f64; 1] {
+        self.plant.adaptation(x, theta)
+    }
+    fn errors(&self, x: &[f64; 3], theta: &[f64; 1], r: &[f64; 0]) -> [f64; 3] {
+        self.plant.errors(x, theta, r)
+    }
+    fn lyapunov(&self, x: &[f64; 3], theta: &[f64; 1], r: &[f64; 0]) -> f64 {
+        self.plant.lyapunov(x, theta, r)
+    }
+    fn dissipation(&self, x: &[f64; 3], theta: &[f64; 1], r: &[f64; 0]) -> f64 {
+        self.plant.dissipation(x, theta, r)
+    }
+}
+
+#[test]
+fn the_certificate_refuses_a_law_without_the_estimate_rate_term() {
+    let wrong = WithoutEstimateRateTerm { plant: LevLoad::paper(5.0) };
+    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(AdaptiveRun::new().dt(1e-3).duration(30.0));
+    let c = certify(&wrong, &options);
+    eprintln!("{c}");
+    assert!(!c.is_certified() && c.failures().identity, "{c}");
+}
+
+#[test]
+fn sampled_and_held_runs_reach_the_target_too() {
+    let plant = LevLoad::paper(5.0);
+    let mut last = None;
+    let end = AdaptiveRun::new()
+        .dt(1e-4)
+        .duration(40.0)
+        .sample_period(1e-3)
+        .run(&plant, [0.1, 0.0, 110.0], [0.0], |_| [], |s| {
+            last = Some(s.estimate[0]);
+            ControlFlow::Continue(())
+        })
+        .unwrap();
+    assert!(end.x[0].abs() < 1e-6, "{:?}", end.x);
+    assert!((end.estimate[0] - 5.0).abs() < 1e-3, "{:?}", end.estimate);
+}
