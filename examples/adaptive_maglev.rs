@@ -5,7 +5,8 @@
 //! `cargo run --release --example adaptive_maglev`
 
 use pi_control::adaptive_gallery::{figures, maglev, LevLoad, MAGLEV_X0};
-use pi_runtime::adaptive::{certify, AdaptiveOptions, AdaptiveRun};
+use pi_runtime::adaptive::{certify, AdaptiveOptions};
+use pi_runtime::simulate::Simulation;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let load = 5.0;
@@ -16,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("  V(t) never increased: largest step change {:.2e} of V(0)\n", s.v_increase);
     let plant = LevLoad::paper(load);
     // RK4 at dt = 1e-4: the law's fast transient from θ̂(0) = 0 far from x* needs the short step.
-    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).run(AdaptiveRun::new().dt(1e-4).duration(30.0));
+    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).run(Simulation::new().dt(1e-4).duration(30.0));
     let certificate = certify(&plant, &options);
     println!("{certificate}");
     let path = figures::path("adaptive_maglev");

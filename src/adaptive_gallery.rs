@@ -3,12 +3,10 @@
 //! from a wrong estimate. The examples `adaptive_maglev`, `adaptive_slotine` and `adaptive_motor`
 //! print and plot these studies; `tests/adaptive_gallery.rs` checks their outcomes.
 
-use core::ops::ControlFlow;
-
-use pi_runtime::adaptive::{AdaptiveRun, AdaptiveSample, AdaptiveSystem};
-use pi_runtime::tracking::TrackingRun;
+use pi_runtime::adaptive::{Adaptive, AdaptiveSystem};
+use pi_runtime::law::Tracking;
 use pi_runtime::pi_system;
-use pi_runtime::reference::{Reference, RestToRest};
+use pi_runtime::reference::RestToRest;
 use pi_runtime::simulate::Simulation;
 
 /// E2 carrying a payload whose weight `load` (a force, in the model's units) the law does not
@@ -101,18 +99,18 @@ pub fn maglev(load: f64, duration: f64) -> MaglevStudy {
     let (mut adaptive, mut estimates) = (Vec::new(), Vec::new());
     let (mut step, mut last_v, mut v_increase) = (0, f64::NAN, f64::NEG_INFINITY);
     let v0 = plant.lyapunov(&MAGLEV_X0, &[0.0], &[]);
-    let end = AdaptiveRun::new().dt(1e-3).duration(duration).run(&plant, MAGLEV_X0, [0.0], |_| [], |s: &AdaptiveSample<3, 1, 0>| {
+    let law = Adaptive::new(&plant, [0.0]);
+    let end = sim.run(&plant, &law, MAGLEV_X0, |s| {
         keep(&mut adaptive, step, 20, s.t, s.x[0]);
-        keep(&mut estimates, step, 20, s.t, s.estimate[0]);
-        let v = plant.lyapunov(&s.x, &s.estimate, &[]);
+        keep(&mut estimates, step, 20, s.t, s.xi[0]);
+        let v = plant.lyapunov(&s.x, &s.xi, &[]);
         if last_v.is_finite() {
             v_increase = v_increase.max((v - last_v) / v0);
         }
         last_v = v;
         step += 1;
-        ControlFlow::Continue(())
     });
-    let (adaptive_offset, estimate) = end.map(|e| (e.x[0], e.estimate[0])).unwrap_or((f64::NAN, f64::NAN));
+    let (adaptive_offset, estimate) = end.map(|e| (e.last.x[0], e.last.xi[0])).unwrap_or((f64::NAN, f64::NAN));
     MaglevStudy { load, fixed_offset, adaptive_offset, estimate, v_increase, fixed, adaptive, estimates }
 }
 
@@ -194,22 +192,22 @@ pub fn slotine(duration: f64) -> Vec<SlotineRun> {
             let mut estimates: [Series; 4] = Default::default();
             let (mut step, mut last_v, mut v_increase) = (0, f64::NAN, f64::NEG_INFINITY);
             let v0 = plant.lyapunov(&SLOTINE_X0, &start, &[]);
-            let end = AdaptiveRun::new().dt(1e-3).duration(duration).run(&plant, SLOTINE_X0, start, |_| [], |s: &AdaptiveSample<3, 4, 0>| {
+            let law = Adaptive::new(&plant, start);
+            let end = Simulation::new().dt(1e-3).duration(duration).run(&plant, &law, SLOTINE_X0, |s| {
                 keep(&mut phi, step, 10, s.t, plant.manifold(&s.x).abs());
                 keep(&mut e1, step, 10, s.t, s.x[0].abs());
                 for (k, series) in estimates.iter_mut().enumerate() {
-                    keep(series, step, 10, s.t, s.estimate[k]);
+                    keep(series, step, 10, s.t, s.xi[k]);
                 }
-                let v = plant.lyapunov(&s.x, &s.estimate, &[]);
+                let v = plant.lyapunov(&s.x, &s.xi, &[]);
                 if last_v.is_finite() {
                     v_increase = v_increase.max((v - last_v) / v0);
                 }
                 last_v = v;
                 step += 1;
-                ControlFlow::Continue(())
             });
-            let (final_phi, final_e1, estimate) = match end {
-                Ok(e) => (plant.manifold(&e.x).abs(), e.x[0].abs(), e.estimate),
+            let (final_phi, final_e1, estimate) = match end.map(|o| o.last) {
+                Ok(e) => (plant.manifold(&e.x).abs(), e.x[0].abs(), e.xi),
                 Err(_) => (f64::NAN, f64::NAN, [f64::NAN; 4]),
             };
             SlotineRun { label, final_phi, final_e1, estimate, v_increase, phi, e1, estimates }
@@ -294,7 +292,7 @@ pub fn motor(theta_b: f64, load: f64, duration: f64) -> MotorStudy {
     let mut step = 0;
     let mut fixed_error = f64::NAN;
     let sim = Simulation::new().dt(dt).duration(duration);
-    let end = sim.run_tracking(&plant, &fixed_law, &reference, [0.0; 3], |s| {
+    let end = sim.run(&plant, &Tracking::new(&fixed_law, &reference), [0.0; 3], |s| {
         keep(&mut fixed, step, 100, s.t, s.x[0] - s.r[0]);
         fixed_error = (s.x[0] - s.r[0]).abs();
         step += 1;
@@ -304,16 +302,16 @@ pub fn motor(theta_b: f64, load: f64, duration: f64) -> MotorStudy {
     }
     let (mut adaptive, mut estimates, mut peak) = (Vec::new(), <[Series; 2]>::default(), 0.0f64);
     let mut step = 0;
-    let end = AdaptiveRun::new().dt(dt).duration(duration).run(&plant, [0.0; 3], [0.0; 2], |t| reference.at(t), |s: &AdaptiveSample<3, 2, 4>| {
+    let law = Adaptive::tracking(&plant, [0.0; 2], &reference);
+    let end = sim.run(&plant, &law, [0.0; 3], |s| {
         keep(&mut adaptive, step, 100, s.t, s.x[0] - s.r[0]);
         for (k, series) in estimates.iter_mut().enumerate() {
-            keep(series, step, 100, s.t, s.estimate[k]);
+            keep(series, step, 100, s.t, s.xi[k]);
         }
         peak = peak.max((s.x[0] - s.r[0]).abs());
         step += 1;
-        ControlFlow::Continue(())
     });
-    let (adaptive_error, estimate) = end.map(|e| ((e.x[0] - e.r[0]).abs(), e.estimate)).unwrap_or((f64::NAN, [f64::NAN; 2]));
+    let (adaptive_error, estimate) = end.map(|e| ((e.last.x[0] - e.last.r[0]).abs(), e.last.xi)).unwrap_or((f64::NAN, [f64::NAN; 2]));
     MotorStudy { theta: [theta_b, load], fixed_error, adaptive_error, adaptive_peak_error: peak, estimate, fixed, adaptive, estimates }
 }
 

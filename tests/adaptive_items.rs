@@ -3,10 +3,9 @@
 //! emitted code, the f32 form, the typed errors of `try_adaptive_control`, and the runtime
 //! certificate, with a wrong law that it must refuse.
 
-use core::ops::ControlFlow;
-
 use pi_control::adaptive_gallery::LevLoad;
-use pi_runtime::adaptive::{certify, AdaptiveOptions, AdaptiveRun, AdaptiveSystem};
+use pi_runtime::adaptive::{certify, Adaptive, AdaptiveOptions, AdaptiveSystem};
+use pi_runtime::simulate::Simulation;
 use pi_runtime::{pi_system, ControlError, Controller, Plant};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -85,7 +84,7 @@ fn the_interpreted_dag_equals_the_emitted_law() {
         assert!(close(u0, s.adaptive_control(&x, &e), 1e-13));
     }
     let text = d.adaptive_derivation_text().unwrap();
-    assert!(text.contains("τ_3[a]") && text.contains("z_3") && text.contains("a\u{302}' = Γ_1·τ_3[a]"), "{text}");
+    assert!(text.contains("τ_3[a]") && text.contains("z_3") && text.contains("a\u{302}' = gamma[0]·τ_3[a]"), "{text}");
     assert!(Three::adaptive_derivation_latex().contains("\\hat{a}"));
 }
 
@@ -136,7 +135,7 @@ fn a_vanishing_input_gain_is_a_typed_error() {
 #[test]
 fn the_certificate_certifies_the_payload_maglev() {
     let plant = LevLoad::paper(5.0);
-    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(AdaptiveRun::new().dt(1e-3).duration(30.0));
+    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(Simulation::new().dt(1e-3).duration(30.0));
     let c = certify(&plant, &options);
     eprintln!("{c}");
     assert!(c.is_certified(), "{c}");
@@ -186,7 +185,7 @@ impl AdaptiveSystem<3, 1, 0> for WithoutEstimateRateTerm {
 #[test]
 fn the_certificate_refuses_a_law_without_the_estimate_rate_term() {
     let wrong = WithoutEstimateRateTerm { plant: LevLoad::paper(5.0) };
-    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(AdaptiveRun::new().dt(1e-3).duration(30.0));
+    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(Simulation::new().dt(1e-3).duration(30.0));
     let c = certify(&wrong, &options);
     eprintln!("{c}");
     assert!(!c.is_certified() && c.failures().identity, "{c}");
@@ -195,16 +194,8 @@ fn the_certificate_refuses_a_law_without_the_estimate_rate_term() {
 #[test]
 fn sampled_and_held_runs_reach_the_target_too() {
     let plant = LevLoad::paper(5.0);
-    let mut last = None;
-    let end = AdaptiveRun::new()
-        .dt(1e-4)
-        .duration(40.0)
-        .sample_period(1e-3)
-        .run(&plant, [0.1, 0.0, 110.0], [0.0], |_| [], |s| {
-            last = Some(s.estimate[0]);
-            ControlFlow::Continue(())
-        })
-        .unwrap();
+    let law = Adaptive::new(&plant, [0.0]);
+    let end = Simulation::new().dt(1e-4).duration(40.0).zero_order_hold(1e-3).run(&plant, &law, [0.1, 0.0, 110.0], |_| {}).unwrap().last;
     assert!(end.x[0].abs() < 1e-6, "{:?}", end.x);
-    assert!((end.estimate[0] - 5.0).abs() < 1e-3, "{:?}", end.estimate);
+    assert!((end.xi[0] - 5.0).abs() < 1e-3, "{:?}", end.xi);
 }

@@ -7,7 +7,8 @@ use proc_macro2::{Ident, Literal, TokenStream, TokenTree};
 use quote::{format_ident, quote};
 
 use crate::dag::{Function, Graph, Node, NodeId};
-use crate::model::{Model, Scalar, SymbolKind};
+use crate::model::{Model, Scalar};
+use crate::symbols::SymbolKind;
 
 /// Emits the bindings one method body needs; counts the arithmetic it emits.
 struct Emitter<'a> {
@@ -298,7 +299,7 @@ impl<'a> Emitter<'a> {
                 let j = Literal::usize_unsuffixed(*j);
                 quote!(x[#j])
             }
-            SymbolKind::Input => quote!(u),
+            SymbolKind::Input(_) => quote!(u),
             // The tracking methods take the reference values as `r: &[_; K]`.
             SymbolKind::Reference(k) => {
                 let k = Literal::usize_unsuffixed(*k);
@@ -313,15 +314,11 @@ impl<'a> Emitter<'a> {
                 let k = Literal::usize_unsuffixed(*k);
                 quote!(theta[#k])
             }
+            // Named `field[k]`: the adaptation field's entry k.
             SymbolKind::AdaptationGain(k) => {
+                let field = format_ident!("{}", sym.name.split('[').next().unwrap_or_default());
                 let k = Literal::usize_unsuffixed(*k);
-                match &self.model.adaptive {
-                    Some(adaptive) => {
-                        let field = &adaptive.adaptation;
-                        quote!(self.#field[#k])
-                    }
-                    None => self.literal(f64::NAN),
-                }
+                quote!(self.#field[#k])
             }
             // The symbol is α_m/2: bound once per body, where first needed.
             SymbolKind::Gain(m) => {

@@ -4,7 +4,8 @@
 //!
 //! ```
 //! use pi_runtime::pi_system;
-//! use pi_runtime::adaptive::{AdaptiveRun, AdaptiveSystem};
+//! use pi_runtime::adaptive::{Adaptive, AdaptiveSystem};
+//! use pi_runtime::simulate::Simulation;
 //!
 //! // x1' = x2, x2' = -d·x2 + u with the damping d unknown to the law.
 //! #[pi_system(state = [x1, x2], input = u, gains = alpha, unknown = [d], adaptation = gamma,
@@ -12,15 +13,18 @@
 //! pub struct Cart { pub d: f64, pub alpha: [f64; 2], pub gamma: [f64; 1] }
 //!
 //! let cart = Cart { d: 0.7, alpha: [2.0, 2.0], gamma: [1.0] };
-//! let run = AdaptiveRun::new().dt(1e-3).duration(20.0);
-//! let end = run.run(&cart, [1.0, 0.0], [0.0], |_| 0.0f64, |_| core::ops::ControlFlow::Continue(())).unwrap();
+//! // The plant runs with the true d, the law from the estimate θ̂(0) = 0.
+//! let law = Adaptive::new(&cart, [0.0]);
+//! let end = Simulation::new().dt(1e-3).duration(20.0).run(&cart, &law, [1.0, 0.0], |_| {})?.last;
 //! assert!(end.x[0].abs() < 1e-3);
-//! // V never increased, and V' = −Σ c_m z_m² along the loop.
-//! assert!(cart.lyapunov(&end.x, &end.estimate, &[]) < cart.lyapunov(&[1.0, 0.0], &[0.0], &[]));
+//! // V = ½Σz² + ½θ̃²/γ never increases (V' = −Σ c_m z_m²).
+//! assert!(cart.lyapunov(&end.x, &end.xi, &[]) < cart.lyapunov(&[1.0, 0.0], &[0.0], &[]));
+//! # Ok::<(), pi_runtime::simulate::SimError<2>>(())
 //! ```
 
-use core::ops::ControlFlow;
-
+use crate::law::Law;
+use crate::reference::Reference;
+use crate::simulate::Simulation;
 use crate::{ControlError, Plant, Scalar};
 
 /// A plant with an adaptive P&I law: N states, P unknowns, K reference values (0 without a
@@ -45,161 +49,60 @@ pub trait AdaptiveSystem<const N: usize, const P: usize, const K: usize, S = f64
     fn dissipation(&self, x: &[S; N], theta: &[S; P], r: &[S; K]) -> S;
 }
 
-/// One instant of an adaptive run.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveSample<const N: usize, const P: usize, const K: usize, S = f64> {
-    /// Time.
-    pub t: S,
-    /// The plant's state.
-    pub x: [S; N],
-    /// The law's estimate θ̂.
-    pub estimate: [S; P],
-    /// The input applied from `t` on.
-    pub u: S,
-    /// The reference values at `t` (empty without a reference).
-    pub r: [S; K],
+/// The adaptive law as a [`Law`] with θ̂ as its state, for [`Simulation::run`]: the plant runs
+/// with its true θ, the law from the chosen θ̂(0), integrated together in the same integrator
+/// stages or, under a zero-order hold, with θ̂ stepped once per control period. [`Adaptive::new`]
+/// regulates (the law at r ≡ 0); [`Adaptive::tracking`] follows a [`Reference`].
+pub struct Adaptive<'a, A: ?Sized, const P: usize, const K: usize, S = f64> {
+    system: &'a A,
+    estimate: [S; P],
+    reference: Option<&'a dyn Reference<K>>,
 }
 
-/// Why an adaptive run stopped early.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AdaptiveError<S = f64> {
-    /// When.
-    pub t: S,
-    /// The law's refusal.
-    pub error: ControlError,
-}
-
-/// Settings of an adaptive closed-loop run: the plant with its true θ, the law with θ̂ from a
-/// chosen θ̂(0), integrated together by RK4 (`u` and θ̂' re-evaluated at every stage), or with
-/// `sample_period` as firmware runs it: u held between samples, θ̂ stepped once per sample by
-/// the estimator's Euler step.
-#[derive(Debug, Clone, Copy)]
-pub struct AdaptiveRun<S = f64> {
-    dt: S,
-    duration: S,
-    sample_period: Option<S>,
-}
-
-impl AdaptiveRun<f64> {
-    /// dt = 1e-3, duration = 10, integrated together.
-    pub fn new() -> Self {
-        AdaptiveRun { dt: 1e-3, duration: 10.0, sample_period: None }
+impl<'a, A: ?Sized, const P: usize, const K: usize, S: Scalar> Adaptive<'a, A, P, K, S> {
+    /// `system`'s adaptive regulation law from θ̂(0) = `estimate`.
+    pub fn new(system: &'a A, estimate: [S; P]) -> Self {
+        Adaptive { system, estimate, reference: None }
+    }
+    /// `system`'s adaptive tracking law from θ̂(0) = `estimate`, following `reference`.
+    pub fn tracking(system: &'a A, estimate: [S; P], reference: &'a dyn Reference<K>) -> Self {
+        Adaptive { system, estimate, reference: Some(reference) }
     }
 }
 
-impl Default for AdaptiveRun<f64> {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-impl<S: Scalar> AdaptiveRun<S> {
-    /// dt = 1e-3, duration = 10, integrated together, in the scalar S (f32 for firmware-like runs).
-    pub fn with_scalar() -> Self {
-        AdaptiveRun { dt: S::narrow(1e-3), duration: S::narrow(10.0), sample_period: None }
-    }
-
-    /// The integration step.
-    pub fn dt(mut self, dt: S) -> Self {
-        self.dt = dt;
-        self
-    }
-    /// The run's length.
-    pub fn duration(mut self, duration: S) -> Self {
-        self.duration = duration;
-        self
-    }
-    /// Hold u and step θ̂ at this period (a multiple of `dt`), as firmware does.
-    pub fn sample_period(mut self, period: S) -> Self {
-        self.sample_period = Some(period);
-        self
-    }
-
-    /// Runs `system` from `x0` with the law's estimate from `estimate0`, tracking `reference(t)`
-    /// (return `[]` for regulation). `observe` sees every step's sample and may stop the run.
-    /// Returns the last sample, or the law's refusal.
-    pub fn run<const N: usize, const P: usize, const K: usize, A, R, O>(
-        &self,
-        system: &A,
-        x0: [S; N],
-        estimate0: [S; P],
-        reference: R,
-        mut observe: O,
-    ) -> Result<AdaptiveSample<N, P, K, S>, AdaptiveError<S>>
-    where
-        A: AdaptiveSystem<N, P, K, S>,
-        R: Fn(S) -> [S; K],
-        O: FnMut(&AdaptiveSample<N, P, K, S>) -> ControlFlow<()>,
-    {
-        let steps = libm::round((self.duration / self.dt).widen()).max(0.0) as usize;
-        let hold = self.sample_period.map(|p| libm::round((p / self.dt).widen()).max(1.0) as usize);
-        let (mut x, mut estimate) = (x0, estimate0);
-        let mut t = S::zero();
-        let r0 = reference(t);
-        let u0 = system.try_control_with(&x, &estimate, &r0).map_err(|error| AdaptiveError { t, error })?;
-        let mut sample = AdaptiveSample { t, x, estimate, u: u0, r: r0 };
-        if observe(&sample).is_break() {
-            return Ok(sample);
-        }
-        let mut held = u0;
-        for step in 0..steps {
-            let dt = self.dt;
-            match hold {
-                None => {
-                    let f = |t: S, x: &[S; N], e: &[S; P]| {
-                        let r = reference(t);
-                        let u = system.control_with(x, e, &r);
-                        (system.dynamics(x, u), system.estimate_rate(x, e, &r))
-                    };
-                    let half = S::narrow(0.5) * dt;
-                    let (k1x, k1e) = f(t, &x, &estimate);
-                    let (k2x, k2e) = f(t + half, &axpy(&x, half, &k1x), &axpy(&estimate, half, &k1e));
-                    let (k3x, k3e) = f(t + half, &axpy(&x, half, &k2x), &axpy(&estimate, half, &k2e));
-                    let (k4x, k4e) = f(t + dt, &axpy(&x, dt, &k3x), &axpy(&estimate, dt, &k3e));
-                    x = rk4_combine(&x, dt, &k1x, &k2x, &k3x, &k4x);
-                    estimate = rk4_combine(&estimate, dt, &k1e, &k2e, &k3e, &k4e);
-                }
-                Some(every) => {
-                    if step % every == 0 {
-                        let r = reference(t);
-                        held = system.try_control_with(&x, &estimate, &r).map_err(|error| AdaptiveError { t, error })?;
-                        let period = dt * S::narrow(every as f64);
-                        let rate = system.estimate_rate(&x, &estimate, &r);
-                        estimate = axpy(&estimate, period, &rate);
-                    }
-                    let f = |x: &[S; N]| system.dynamics(x, held);
-                    let half = S::narrow(0.5) * dt;
-                    let k1 = f(&x);
-                    let k2 = f(&axpy(&x, half, &k1));
-                    let k3 = f(&axpy(&x, half, &k2));
-                    let k4 = f(&axpy(&x, dt, &k3));
-                    x = rk4_combine(&x, dt, &k1, &k2, &k3, &k4);
+// One impl per scalar, as for `law::Tracking`: a generic one could overlap the blanket impl of
+// `Law` for every `Controller`.
+macro_rules! adaptive_law {
+    ($($s:ty),*) => {$(
+        impl<const N: usize, const P: usize, const K: usize, A> Law<N, $s, $s> for Adaptive<'_, A, P, K, $s>
+        where
+            A: AdaptiveSystem<N, P, K, $s> + ?Sized,
+        {
+            type State = [$s; P];
+            type Reference = [$s; K];
+            #[inline(always)]
+            fn initial_state(&self) -> [$s; P] {
+                self.estimate
+            }
+            #[inline(always)]
+            fn reference(&self, t: $s) -> [$s; K] {
+                match self.reference {
+                    Some(r) => crate::scalar::narrow(&r.at(t.widen())),
+                    None => [0.0; K],
                 }
             }
-            t = dt * S::narrow((step + 1) as f64);
-            let r = reference(t);
-            let u = match hold {
-                None => system.try_control_with(&x, &estimate, &r).map_err(|error| AdaptiveError { t, error })?,
-                Some(_) => held,
-            };
-            sample = AdaptiveSample { t, x, estimate, u, r };
-            if observe(&sample).is_break() {
-                break;
+            #[inline(always)]
+            fn try_input(&self, x: &[$s; N], xi: &[$s; P], r: &[$s; K]) -> Result<$s, ControlError> {
+                self.system.try_control_with(x, xi, r)
+            }
+            #[inline(always)]
+            fn state_rate(&self, x: &[$s; N], xi: &[$s; P], r: &[$s; K]) -> [$s; P] {
+                self.system.estimate_rate(x, xi, r)
             }
         }
-        Ok(sample)
-    }
+    )*};
 }
-
-fn axpy<const N: usize, S: Scalar>(x: &[S; N], h: S, k: &[S; N]) -> [S; N] {
-    core::array::from_fn(|i| x[i] + h * k[i])
-}
-
-fn rk4_combine<const N: usize, S: Scalar>(x: &[S; N], dt: S, k1: &[S; N], k2: &[S; N], k3: &[S; N], k4: &[S; N]) -> [S; N] {
-    let two = S::narrow(2.0);
-    let sixth = dt / S::narrow(6.0);
-    core::array::from_fn(|i| x[i] + sixth * (k1[i] + two * k2[i] + two * k3[i] + k4[i]))
-}
+adaptive_law!(f64, f32);
 
 /// Settings of [`certify`]: the box of starts, the run, and the tolerances.
 #[derive(Debug, Clone, Copy)]
@@ -207,7 +110,7 @@ pub struct AdaptiveOptions<const N: usize> {
     lower: [f64; N],
     upper: [f64; N],
     starts: usize,
-    run: AdaptiveRun<f64>,
+    run: Simulation,
     settle: f64,
 }
 
@@ -215,15 +118,16 @@ impl<const N: usize> AdaptiveOptions<N> {
     /// Starts in the box `[lower, upper]` (its corners, its centre, then pseudo-random points; 16
     /// runs), each for 30 time units at dt = 1e-3, z → 0 meaning |z(T)| ≤ 1e-3·max(1, |z(0)|).
     pub fn new(lower: [f64; N], upper: [f64; N]) -> Self {
-        AdaptiveOptions { lower, upper, starts: 16, run: AdaptiveRun::new().duration(30.0), settle: 1e-3 }
+        AdaptiveOptions { lower, upper, starts: 16, run: Simulation::new().dt(1e-3).duration(30.0), settle: 1e-3 }
     }
     /// The number of runs.
     pub fn starts(mut self, starts: usize) -> Self {
         self.starts = starts;
         self
     }
-    /// Each run's settings.
-    pub fn run(mut self, run: AdaptiveRun<f64>) -> Self {
+    /// Each run's settings (integrator, step, duration; continuous input, so that V' = −Σc z²
+    /// holds along it).
+    pub fn run(mut self, run: Simulation) -> Self {
         self.run = run;
         self
     }
@@ -255,10 +159,10 @@ impl<const N: usize> AdaptiveOptions<N> {
 /// What [`certify`] measured on an adaptive system.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdaptiveCertificate {
-    /// Runs made, and runs that stopped early (the law refused).
+    /// Runs made.
     pub runs: usize,
-    /// Runs the law refused, with the first refusal.
-    pub refused: Option<AdaptiveError<f64>>,
+    /// The time of the first run that failed (the law refused, or the state left the domain).
+    pub refused: Option<f64>,
     /// max |V' + Σc z²| / scale over samples of the runs and over random states (stencil of V
     /// along the closed-loop field), and the number of samples that decided.
     pub identity: f64,
@@ -329,8 +233,8 @@ impl core::fmt::Display for AdaptiveCertificate {
         let mark = |failed: bool| if failed { "FAIL" } else { "ok" };
         let fl = self.failures();
         writeln!(f, "adaptive design (V = ½Σz² + ½θ̃ᵀΓ⁻¹θ̃), {} runs from θ̂(0) = 0", self.runs)?;
-        if let Some(e) = self.refused {
-            writeln!(f, "  law refused at t = {}: {}", e.t, e.error)?;
+        if let Some(t) = self.refused {
+            writeln!(f, "  a run failed at t = {t} (the law refused or the state left its domain)  FAIL")?;
         }
         writeln!(
             f,
@@ -439,29 +343,30 @@ pub fn certify<const N: usize, const P: usize, const K: usize, A: AdaptiveSystem
         let mut last_v = v0;
         let mut step = 0usize;
         let steps_between_checks = 97;
-        let result = options.run.run(system, x0, e0, |_| r, |s| {
-            let v = system.lyapunov(&s.x, &s.estimate, &r);
+        let law = Adaptive::<A, P, K, f64>::new(system, e0);
+        let result = options.run.run(system, &law, x0, |s| {
+            let v = system.lyapunov(&s.x, &s.xi, &r);
             cert.v_increase = cert.v_increase.max((v - last_v) / v0.max(1e-300));
             last_v = v;
             for k in 0..P {
                 let bound = libm::sqrt(2.0 * gains[k] * v0);
-                cert.estimate_bound = cert.estimate_bound.max((theta[k] - s.estimate[k]).abs() / bound.max(1e-300));
+                cert.estimate_bound = cert.estimate_bound.max((theta[k] - s.xi[k]).abs() / bound.max(1e-300));
             }
             if step % steps_between_checks == 0 {
-                let (x, e) = (s.x, s.estimate);
+                let (x, e) = (s.x, s.xi);
                 note(&mut cert, &x, &e);
             }
             step += 1;
-            ControlFlow::Continue(())
         });
         cert.runs += 1;
         match result {
             Err(e) => {
-                cert.refused.get_or_insert(e);
+                cert.refused.get_or_insert(e.t);
             }
-            Ok(end) => {
-                cert.final_error = cert.final_error.max(norm(&system.errors(&end.x, &end.estimate, &r)) / z0);
-                let error = (0..P).fold(0.0f64, |m, k| m.max((end.estimate[k] - theta[k]).abs() / theta[k].abs().max(1.0)));
+            Ok(outcome) => {
+                let end = outcome.last;
+                cert.final_error = cert.final_error.max(norm(&system.errors(&end.x, &end.xi, &r)) / z0);
+                let error = (0..P).fold(0.0f64, |m, k| m.max((end.xi[k] - theta[k]).abs() / theta[k].abs().max(1.0)));
                 cert.estimate_error = cert.estimate_error.max(error);
                 if error <= 1e-2 {
                     cert.estimates_converged += 1;

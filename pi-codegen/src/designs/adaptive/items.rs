@@ -8,25 +8,25 @@ use quote::{format_ident, quote};
 
 use super::law::{AdaptiveLaw, Laws};
 use super::structure::Structure;
-use super::Declaration;
+use super::{Base, Declaration, Symbolic};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::{write, Written};
 use crate::emit::{literal, static_field, straight_line, straight_line_staged};
 use crate::items::law::Singular;
 use crate::items::{body, gain_checks, state_checks};
-use crate::model::{Form, Model};
+use crate::model::Model;
 use crate::pretty::formula;
 use crate::stage::{stage_bodies, Level};
 
 /// The tokens of every adaptive item, and the adaptive derivation written out.
-pub fn adaptive(g: &Graph, model: &Model, decl: &Declaration, structure: &Structure, laws: &Laws) -> (TokenStream, Written) {
+pub fn adaptive(g: &Graph, model: &Model, decl: &Declaration, _sym: &Symbolic, structure: &Structure, laws: &Laws) -> (TokenStream, Written) {
     let name = &model.item.ident;
     let s = model.scalar.ty();
     let n = model.n();
     let p = decl.p();
     let n_lit = Literal::usize_unsuffixed(n);
     let p_lit = Literal::usize_unsuffixed(p);
-    let manifold = matches!(model.form, Form::Manifold { .. });
+    let manifold = matches!(decl.base, Base::Manifold { .. });
     let checks = all_gain_checks(model, decl);
     let unknown_fields = &decl.unknowns;
     let adaptation_field = &decl.adaptation;
@@ -132,10 +132,9 @@ pub fn adaptive(g: &Graph, model: &Model, decl: &Declaration, structure: &Struct
 /// The checks every checked adaptive method starts with: the form's gains (α_m or α), then each
 /// γ_k.
 fn all_gain_checks(model: &Model, decl: &Declaration) -> TokenStream {
-    let form_checks = match &model.form {
-        Form::StrictFeedback { gains } => gain_checks(gains, Some(model.n())),
-        Form::Manifold { rate, .. } => gain_checks(rate, None),
-        Form::Chain { .. } | Form::Damping { .. } => quote!(),
+    let form_checks = match &decl.base {
+        Base::StrictFeedback { gains } => gain_checks(gains, Some(model.n())),
+        Base::Manifold { rate, .. } => gain_checks(rate, None),
     };
     let field = &decl.adaptation;
     let adaptation_checks = (0..decl.p()).map(|k| {
@@ -182,7 +181,7 @@ fn law_methods(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStrea
     let s = model.scalar.ty();
     let n_lit = Literal::usize_unsuffixed(model.n());
     let p_lit = Literal::usize_unsuffixed(decl.p());
-    let manifold = matches!(model.form, Form::Manifold { .. });
+    let manifold = matches!(decl.base, Base::Manifold { .. });
     let symbols = &model.symbols;
     let (r_param, names) = if tracking {
         let k = Literal::usize_unsuffixed(model.reference.as_ref().map_or(0, |r| r.values));

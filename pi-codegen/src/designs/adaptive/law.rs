@@ -17,7 +17,7 @@
 //! `θ̂' = Γ(∇Φ·W)ᵀΦ`.
 
 use super::structure::Structure;
-use super::Declaration;
+use super::{Declaration, Symbolic};
 use crate::dag::{Graph, NodeId};
 use crate::designs::time_derivative;
 use crate::diff::{at_zero_reference, Derivative};
@@ -52,7 +52,7 @@ pub struct Laws {
     pub tracking: Option<AdaptiveLaw>,
 }
 
-pub fn derive(g: &mut Graph, model: &Model, decl: &Declaration, structure: &Structure) -> Laws {
+pub fn derive(g: &mut Graph, model: &Model, decl: &Declaration, sym: &Symbolic, structure: &Structure) -> Laws {
     match structure {
         Structure::StrictFeedback { gamma, w, theta, lambda, .. } => {
             let n = model.n();
@@ -71,21 +71,21 @@ pub fn derive(g: &mut Graph, model: &Model, decl: &Declaration, structure: &Stru
                 along_w: (0..p)
                     .map(|k| Derivative::along((0..n.saturating_sub(1)).map(|j| (symbols.state(j), w[j][k]))))
                     .collect(),
-                by_estimate: decl.estimates.iter().map(|&e| Derivative::partial(g, e)).collect(),
+                by_estimate: sym.estimates.iter().map(|&e| Derivative::partial(g, e)).collect(),
             };
             let parts = Parts { gamma, w, theta, lambda: *lambda };
             let zero = g.constant(0.0);
-            let regulation = tuning_functions(g, model, decl, &parts, &mut derivatives, zero);
+            let regulation = tuning_functions(g, model, decl, sym, &parts, &mut derivatives, zero);
             let tracking = symbols.reference(0).map(|r_0| {
                 let r_0 = g.symbol(r_0);
-                tuning_functions(g, model, decl, &parts, &mut derivatives, r_0)
+                tuning_functions(g, model, decl, sym, &parts, &mut derivatives, r_0)
             });
             Laws { regulation, tracking }
         }
         Structure::Manifold { phi, drift, w, input_field, .. } => {
             let at_rest = at_zero_reference(g, &model.symbols, *phi);
-            let regulation = on_manifold(g, model, decl, at_rest, drift, w, input_field);
-            let tracking = model.symbols.reference(0).map(|_| on_manifold(g, model, decl, *phi, drift, w, input_field));
+            let regulation = on_manifold(g, model, decl, sym, at_rest, drift, w, input_field);
+            let tracking = model.symbols.reference(0).map(|_| on_manifold(g, model, decl, sym, *phi, drift, w, input_field));
             Laws { regulation, tracking }
         }
     }
@@ -104,12 +104,12 @@ struct Parts<'a> {
     lambda: NodeId,
 }
 
-fn tuning_functions(g: &mut Graph, model: &Model, decl: &Declaration, parts: &Parts, d: &mut Derivatives, phi_0: NodeId) -> AdaptiveLaw {
+fn tuning_functions(g: &mut Graph, model: &Model, decl: &Declaration, sym: &Symbolic, parts: &Parts, d: &mut Derivatives, phi_0: NodeId) -> AdaptiveLaw {
     let n = model.n();
     let p = decl.p();
     let symbols = &model.symbols;
-    let estimate: Vec<NodeId> = decl.estimates.iter().map(|&s| g.symbol(s)).collect();
-    let adaptation_gain: Vec<NodeId> = decl.gains.iter().map(|&s| g.symbol(s)).collect();
+    let estimate: Vec<NodeId> = sym.estimates.iter().map(|&s| g.symbol(s)).collect();
+    let adaptation_gain: Vec<NodeId> = sym.gains.iter().map(|&s| g.symbol(s)).collect();
     let zero = g.constant(0.0);
     let mut phi = phi_0;
     let mut virtual_controls = vec![phi_0];
@@ -178,7 +178,7 @@ fn tuning_functions(g: &mut Graph, model: &Model, decl: &Declaration, parts: &Pa
             .collect();
         g.sum(&terms)
     };
-    let storage = storage(g, decl, &zeta);
+    let storage = storage(g, decl, sym, &zeta);
     let mut singular: Vec<(NodeId, Singular)> =
         parts.theta.iter().enumerate().map(|(m, &t)| (t, Singular::Coupling(m + 1))).collect();
     singular.push((parts.lambda, Singular::InputGain));
@@ -186,12 +186,12 @@ fn tuning_functions(g: &mut Graph, model: &Model, decl: &Declaration, parts: &Pa
 }
 
 /// ½Σ z_m² + ½Σ (θ_k − θ̂_k)²/γ_k.
-fn storage(g: &mut Graph, decl: &Declaration, zeta: &[NodeId]) -> NodeId {
+fn storage(g: &mut Graph, decl: &Declaration, sym: &Symbolic, zeta: &[NodeId]) -> NodeId {
     let mut terms: Vec<(f64, NodeId)> = zeta.iter().map(|&z| (0.5, g.powi(z, 2))).collect();
     for k in 0..decl.p() {
-        let theta = g.symbol(decl.unknown_symbols[k]);
-        let estimate = g.symbol(decl.estimates[k]);
-        let gain = g.symbol(decl.gains[k]);
+        let theta = g.symbol(sym.unknowns[k]);
+        let estimate = g.symbol(sym.estimates[k]);
+        let gain = g.symbol(sym.gains[k]);
         let error = g.sub(theta, estimate);
         terms.push((0.5, g.product(&[(error, 2), (gain, -1)])));
     }
@@ -202,6 +202,7 @@ fn on_manifold(
     g: &mut Graph,
     model: &Model,
     decl: &Declaration,
+    sym: &Symbolic,
     phi: NodeId,
     drift: &[NodeId],
     w: &[Vec<NodeId>],
@@ -230,7 +231,7 @@ fn on_manifold(
     };
     let mut terms: Vec<(f64, NodeId)> = vec![(-1.0, lie_f0), (-1.0, partial_t), (-1.0, g.mul(half_alpha, phi))];
     for k in 0..p {
-        let estimate = g.symbol(decl.estimates[k]);
+        let estimate = g.symbol(sym.estimates[k]);
         terms.push((-1.0, g.mul(regressor[k], estimate)));
     }
     let numerator = g.sum(&terms);
@@ -238,12 +239,12 @@ fn on_manifold(
     let tau: Vec<NodeId> = regressor.iter().map(|&r| g.mul(r, phi)).collect();
     let adaptation: Vec<NodeId> = (0..p)
         .map(|k| {
-            let gain = g.symbol(decl.gains[k]);
+            let gain = g.symbol(sym.gains[k]);
             g.mul(gain, tau[k])
         })
         .collect();
     let dissipation = g.product(&[(half_alpha, 1), (phi, 2)]);
-    let storage = storage(g, decl, &[phi]);
+    let storage = storage(g, decl, sym, &[phi]);
     AdaptiveLaw {
         zeta: vec![phi],
         virtual_controls: Vec::new(),

@@ -12,12 +12,14 @@ mod steps;
 mod structure;
 
 use proc_macro2::Span;
-use syn::{Expr, Ident, ItemStruct, Type};
+use syn::{Expr, Field, Ident, ItemStruct};
 
 use super::{Design, Designed};
 use crate::ctxt::{suggestion, Ctxt};
 use crate::dag::{Flattening, Graph, NodeId, SymbolId};
-use crate::model::{Form, Model, Scalar, SymbolKind, Symbols};
+use crate::model::{Declared, Keys, Model, Scalar};
+use crate::symbols::{SymbolKind, Symbols};
+use crate::syntax::{is_array_of, is_type_named, single_ident, ungroup};
 
 pub use law::Laws;
 
@@ -27,17 +29,29 @@ pub struct Adapted {
     pub written: crate::derivation::Written,
 }
 
-/// `unknown = [..], adaptation = gamma`, validated.
+/// The form the adaptive recursion runs on.
+pub enum Base {
+    /// Theorem 1's form, with its `[f64; n]` gains field.
+    StrictFeedback { gains: Ident },
+    /// The manifold form, with Φ as written and the scalar rate field.
+    Manifold { manifold: Expr, rate: Ident },
+}
+
+/// `unknown = [..], adaptation = gamma`, validated, over the design the other keys select.
 pub struct Declaration {
     /// The unknown fields, in declared order.
     pub unknowns: Vec<Ident>,
-    /// Their parameter symbols (the true values, which the plant's dynamics use).
-    pub unknown_symbols: Vec<SymbolId>,
     /// The `[f64; P]` field holding Γ = diag(γ).
     pub adaptation: Ident,
-    /// θ̂_k, per-call inputs of the adaptive methods.
+    pub base: Base,
+    /// The design the other keys select, which derives the known-parameter law.
+    design: Box<dyn Design>,
+}
+
+/// The declaration's symbols in the model: θ (the fields' parameter symbols), θ̂ and γ.
+pub struct Symbolic {
+    pub unknowns: Vec<SymbolId>,
     pub estimates: Vec<SymbolId>,
-    /// γ_k.
     pub gains: Vec<SymbolId>,
 }
 
@@ -45,22 +59,49 @@ impl Declaration {
     pub fn p(&self) -> usize {
         self.unknowns.len()
     }
+
+    fn symbolic(&self, symbols: &Symbols) -> Option<Symbolic> {
+        let of_kind = |kind: &SymbolKind| symbols.list.iter().position(|s| &s.kind == kind).map(|i| SymbolId(i as u32));
+        let unknowns = self.unknowns.iter().map(|u| symbols.lookup(&u.to_string())).collect::<Option<Vec<_>>>()?;
+        let estimates = (0..self.p()).map(|k| of_kind(&SymbolKind::Estimate(k))).collect::<Option<Vec<_>>>()?;
+        let gains = (0..self.p()).map(|k| of_kind(&SymbolKind::AdaptationGain(k))).collect::<Option<Vec<_>>>()?;
+        Some(Symbolic { unknowns, estimates, gains })
+    }
 }
 
-type Key<'a> = Option<&'a (Ident, Expr)>;
+/// The registry entry: selected by `unknown` or `adaptation`, it declares the design the other
+/// keys select and wraps it.
+pub struct Entry;
 
-/// Checks the two keys against the struct and the form, and adds θ̂ and γ to the symbols.
-/// `None` without the keys or after recording why not.
-pub fn declare(
-    cx: &mut Ctxt,
-    unknown: Key,
-    adaptation: Key,
-    item: &ItemStruct,
-    scalar: Scalar,
-    form: &Form,
-    symbols: &mut Symbols,
-) -> Option<Declaration> {
-    let (unknown_key, unknown_value) = match (unknown, adaptation) {
+impl crate::designs::Entry for Entry {
+    fn name(&self) -> &'static str {
+        "adaptive"
+    }
+
+    fn keys(&self) -> &'static [&'static str] {
+        &["unknown", "adaptation"]
+    }
+
+    fn selects(&self, keys: &Keys, _item: Option<&ItemStruct>) -> bool {
+        keys.contains_key("unknown") || keys.contains_key("adaptation")
+    }
+
+    fn declare(&self, cx: &mut Ctxt, keys: &Keys, item: Option<&ItemStruct>) -> Option<Box<dyn Design>> {
+        let base_entry = super::underneath(keys, item);
+        let design = base_entry.declare(cx, keys, item);
+        let declaration = declare(cx, keys, item?, base_entry.name())?;
+        let (unknowns, adaptation, base) = declaration;
+        Some(Box::new(Declaration { unknowns, adaptation, base, design: design? }))
+    }
+}
+
+/// Checks the two keys against the struct and the form underneath.
+fn declare(cx: &mut Ctxt, keys: &Keys, item: &ItemStruct, base_name: &str) -> Option<(Vec<Ident>, Ident, Base)> {
+    let scalar = match keys.get("scalar").and_then(|(_, v)| single_ident(v)).map(|i| i.to_string()).as_deref() {
+        Some("f32") => Scalar::F32,
+        _ => Scalar::F64,
+    };
+    let (unknown_key, unknown_value) = match (keys.get("unknown"), keys.get("adaptation")) {
         (None, None) => return None,
         (None, Some((key, _))) => {
             cx.error_spanned_by(
@@ -81,29 +122,35 @@ pub fn declare(
         }
         (Some((key, value)), Some(_)) => (key, value),
     };
-    let (_, adaptation_value) = adaptation?;
+    let (_, adaptation_value) = keys.get("adaptation")?;
     let mut ok = true;
-    match form {
-        Form::StrictFeedback { .. } | Form::Manifold { .. } => {}
-        Form::Chain { .. } => {
+    let base = match base_name {
+        "theorem1" => keys.get("gains").and_then(|(_, v)| single_ident(v)).map(|gains| Base::StrictFeedback { gains: gains.clone() }),
+        "manifold" => match (keys.get("manifold"), keys.get("rate").and_then(|(_, v)| single_ident(v))) {
+            (Some((_, manifold)), Some(rate)) => Some(Base::Manifold { manifold: manifold.clone(), rate: rate.clone() }),
+            _ => None,
+        },
+        "chain" => {
             cx.error_spanned_by(
                 unknown_key,
                 "the adaptive design covers Theorem 1 (`gains`) and the manifold form with a scalar `rate`; for a chain (`rate: [f64; R]`) the tuning functions would have to run through every manifold Ψ_k and their rates, which is not derived: design on Φ with a scalar rate, or make the parameters known",
             );
             ok = false;
+            None
         }
-        Form::Damping { .. } => {
+        _ => {
             cx.error_spanned_by(
                 unknown_key,
                 "the damping design has no adaptive version: u = u0 − L_gS leaves the unknowns' part of S' = L_fS + … to the drift, and no estimator is derived to cancel it; use Theorem 1 (`gains`) or the manifold form (`manifold`, `rate`)",
             );
             ok = false;
+            None
         }
-    }
-    let gains_field = match form {
-        Form::StrictFeedback { gains } => Some(gains),
-        Form::Manifold { rate, .. } | Form::Chain { rate, .. } => Some(rate),
-        Form::Damping { .. } => None,
+    };
+    let gains_field = match &base {
+        Some(Base::StrictFeedback { gains }) => Some(gains),
+        Some(Base::Manifold { rate, .. }) => Some(rate),
+        None => keys.get("rate").or(keys.get("gains")).and_then(|(_, v)| single_ident(v)),
     };
     let Expr::Array(list) = ungroup(unknown_value) else {
         cx.error_spanned_by(unknown_value, "`unknown` must be a list of field names, e.g. `unknown = [m_load, c_f]`");
@@ -111,7 +158,6 @@ pub fn declare(
     };
     let field_names: Vec<String> = item.fields.iter().filter_map(|f| f.ident.as_ref().map(|i| i.to_string())).collect();
     let mut unknowns: Vec<Ident> = Vec::new();
-    let mut unknown_symbols = Vec::new();
     for elem in &list.elems {
         let Some(name) = single_ident(elem) else {
             cx.error_spanned_by(elem, "`unknown` entries must be plain field names, e.g. `unknown = [m_load]`");
@@ -125,8 +171,7 @@ pub fn declare(
             ok = false;
             continue;
         }
-        let field = item.fields.iter().find(|f| f.ident.as_ref() == Some(name));
-        let Some(field) = field else {
+        let Some(field) = item.fields.iter().find(|f| f.ident.as_ref() == Some(name)) else {
             cx.error_spanned_by(
                 name,
                 format!(
@@ -149,18 +194,12 @@ pub fn declare(
             ok = false;
             continue;
         }
-        if !is_scalar(&field.ty, scalar) {
+        if !is_type_named(&field.ty, scalar.name()) {
             cx.error_spanned_by(&field.ty, format!("the unknown `{name}` must be a scalar field of type `{}`: each unknown is one number θ_k", scalar.name()));
             ok = false;
             continue;
         }
-        match symbols.lookup(&name.to_string()) {
-            Some(id) if symbols.get(id).kind == SymbolKind::Parameter => {
-                unknowns.push(name.clone());
-                unknown_symbols.push(id);
-            }
-            _ => ok = false,
-        }
+        unknowns.push(name.clone());
     }
     if list.elems.is_empty() {
         cx.error_spanned_by(unknown_value, "`unknown` is empty: list at least one field, or remove `unknown` and `adaptation`");
@@ -185,89 +224,75 @@ pub fn declare(
             ok = false;
         }
         Some(field) => {
-            if !is_array_of(&field.ty, scalar, p) {
-                let unknowns_text: Vec<String> = list.elems.iter().map(|e| quote::ToTokens::to_token_stream(e).to_string()).collect();
+            if !is_array_of(&field.ty, scalar.name(), p) {
+                let listed: Vec<String> = list.elems.iter().map(|e| quote::ToTokens::to_token_stream(e).to_string()).collect();
                 cx.error_spanned_by(
                     &field.ty,
                     format!(
                         "the adaptation field `{adaptation}` must have type `[{}; {p}]`: one gain γ_k > 0 per unknown, and `unknown` lists {p} ({})",
                         scalar.name(),
-                        unknowns_text.join(", ")
+                        listed.join(", ")
                     ),
                 );
                 ok = false;
             }
         }
     }
-    if !ok {
-        return None;
-    }
-    let estimates = unknowns.iter().enumerate().map(|(k, u)| symbols.add(format!("{u}̂"), SymbolKind::Estimate(k))).collect();
-    let gains = unknowns.iter().enumerate().map(|(k, _)| symbols.add(format!("Γ_{}", k + 1), SymbolKind::AdaptationGain(k))).collect();
-    Some(Declaration { unknowns, unknown_symbols, adaptation: adaptation.clone(), estimates, gains })
+    let base = base.filter(|_| ok)?;
+    Some((unknowns, adaptation.clone(), base))
 }
 
-fn ungroup(expr: &Expr) -> &Expr {
-    match expr {
-        Expr::Group(g) => ungroup(&g.expr),
-        other => other,
+/// The model's questions go to the design underneath; its own field check also adds θ̂ and γ.
+impl Declared for Declaration {
+    fn field(&self) -> Option<&Ident> {
+        self.design.field()
     }
-}
 
-fn single_ident(expr: &Expr) -> Option<&Ident> {
-    match ungroup(expr) {
-        Expr::Path(p) if p.qself.is_none() && p.attrs.is_empty() => p.path.get_ident(),
-        _ => None,
+    fn check_field(&self, cx: &mut Ctxt, field: &Field, scalar: Scalar, n: usize, symbols: &mut Symbols) {
+        self.design.check_field(cx, field, scalar, n, symbols);
+        for (k, u) in self.unknowns.iter().enumerate() {
+            symbols.add(format!("{u}\u{302}"), SymbolKind::Estimate(k));
+        }
+        for k in 0..self.p() {
+            symbols.add(format!("{}[{k}]", self.adaptation), SymbolKind::AdaptationGain(k));
+        }
     }
-}
 
-fn is_scalar(ty: &Type, scalar: Scalar) -> bool {
-    match ty {
-        Type::Path(p) => p.qself.is_none() && p.path.is_ident(scalar.name()),
-        Type::Group(g) => is_scalar(&g.elem, scalar),
-        Type::Paren(p) => is_scalar(&p.elem, scalar),
-        _ => false,
+    fn missing_field(&self, item: &ItemStruct, scalar: Scalar, n: usize, suggestion: &str) -> String {
+        self.design.missing_field(item, scalar, n, suggestion)
     }
-}
 
-fn is_array_of(ty: &Type, scalar: Scalar, n: usize) -> bool {
-    match ty {
-        Type::Array(a) => is_scalar(&a.elem, scalar) && literal_usize(&a.len) == Some(n),
-        Type::Group(g) => is_array_of(&g.elem, scalar, n),
-        _ => false,
+    fn gains(&self, n: usize) -> Option<(&Ident, usize)> {
+        self.design.gains(n)
+    }
+
+    fn reference_values(&self, reference: &Ident, n: usize) -> usize {
+        self.design.reference_values(reference, n)
+    }
+
+    fn refuses_reference(&self) -> Option<&'static str> {
+        self.design.refuses_reference()
     }
 }
 
-fn literal_usize(expr: &Expr) -> Option<usize> {
-    match expr {
-        Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(i), .. }) => i.base10_parse().ok(),
-        Expr::Group(g) => literal_usize(&g.expr),
-        Expr::Paren(p) => literal_usize(&p.expr),
-        _ => None,
-    }
-}
-
-/// The adaptive design over the form's own: the form derives the known-parameter law and its
-/// items unchanged; this adds the adaptive law and its items.
-pub struct Adaptive<'a> {
-    pub base: Box<dyn Design + 'a>,
-    pub declaration: &'a Declaration,
-}
-
-impl Adaptive<'_> {
+/// The form underneath derives the known-parameter law and its items unchanged; this adds the
+/// adaptive law and its items.
+impl Design for Declaration {
     /// Checks where θ enters (before the form's derivation, on the fully flattened DAG, so
     /// affinity is decided exactly), derives the form, then the adaptive law.
-    pub fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<(Designed, Adapted)> {
-        let structure = structure::parametric(cx, g, model, self.declaration, &omega);
-        let designed = self.base.derive(cx, g, model, omega)?;
+    fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
+        let symbolic = self.symbolic(&model.symbols).ok_or_else(|| syn::Error::new(Span::call_site(), "the adaptive design's symbols are missing"))?;
+        let structure = structure::parametric(cx, g, model, self, &symbolic, &omega);
+        let designed = self.design.derive(cx, g, model, omega)?;
         cx.check()?;
         let structure = structure.ok_or_else(|| syn::Error::new(Span::call_site(), "the unknowns do not enter as the adaptive design needs"))?;
         g.set_flattening(Flattening::Shared);
-        let laws = law::derive(g, model, self.declaration, &structure);
+        let laws = law::derive(g, model, self, &symbolic, &structure);
         super::overflow_check(g)?;
         let mut designed = designed;
-        let (tokens, written) = items::adaptive(g, model, self.declaration, &structure, &laws);
+        let (tokens, written) = items::adaptive(g, model, self, &symbolic, &structure, &laws);
         designed.emitted.tokens.extend(tokens);
-        Ok((designed, Adapted { laws, written }))
+        designed.adapted = Some(Adapted { laws, written });
+        Ok(designed)
     }
 }

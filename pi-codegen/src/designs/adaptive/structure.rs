@@ -8,13 +8,14 @@
 
 use syn::Expr;
 
-use super::Declaration;
+use super::{Base, Declaration, Symbolic};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId, SymbolId};
 use crate::designs::theorem1::structure::strict_feedback;
 use crate::diff::{substitute, Derivative};
-use crate::lower::{lower, occurrences, sub_expressions, Scope};
-use crate::model::{Form, Model};
+use crate::lower::{lower, Scope};
+use crate::syntax::{occurrences, sub_expressions};
+use crate::model::Model;
 use crate::structure::input_affine;
 
 /// The dynamics split around θ.
@@ -48,10 +49,10 @@ pub enum Structure {
 /// Splits `omega` around the unknowns of `decl`, recording an error for each term outside the
 /// design. `None` when the form's own structure check fails (the form reports that) or after
 /// recording errors.
-pub fn parametric(cx: &mut Ctxt, g: &mut Graph, model: &Model, decl: &Declaration, omega: &[Option<NodeId>]) -> Option<Structure> {
+pub fn parametric(cx: &mut Ctxt, g: &mut Graph, model: &Model, decl: &Declaration, symbolic: &Symbolic, omega: &[Option<NodeId>]) -> Option<Structure> {
     let mut quiet = Ctxt::new();
     let scope = Scope { symbols: &model.symbols, allow_input: true, context: "the dynamics" };
-    let unknowns = &decl.unknown_symbols;
+    let unknowns = &symbolic.unknowns;
     let input = model.symbols.input();
     let n = model.n();
     let mut ok = true;
@@ -64,8 +65,8 @@ pub fn parametric(cx: &mut Ctxt, g: &mut Graph, model: &Model, decl: &Declaratio
             ok = false;
         }
     }
-    match &model.form {
-        Form::StrictFeedback { .. } => {
+    match &decl.base {
+        Base::StrictFeedback { .. } => {
             let sf = strict_feedback(&mut quiet, g, model, omega)?;
             let mut gamma = Vec::with_capacity(n);
             let mut w = Vec::with_capacity(n);
@@ -74,7 +75,7 @@ pub fn parametric(cx: &mut Ctxt, g: &mut Graph, model: &Model, decl: &Declaratio
                 let (next, coefficient, what) = if i + 1 < n {
                     (model.symbols.state(i + 1), sf.theta[i], format!("the coupling ϑ_{} (the coefficient of `{}`)", i + 1, model.states[i + 1]))
                 } else {
-                    (input, sf.lambda, format!("the input gain λ (the coefficient of `{}`)", model.input))
+                    (input, sf.lambda, format!("the input gain λ (the coefficient of `{}`)", model.input()))
                 };
                 for (k, &theta_k) in unknowns.iter().enumerate() {
                     if g.depends_on(coefficient, theta_k) {
@@ -95,13 +96,13 @@ pub fn parametric(cx: &mut Ctxt, g: &mut Graph, model: &Model, decl: &Declaratio
                         ok = false;
                     }
                 }
-                let (gamma_i, w_i) = split(cx, g, &scope, decl, expr, sf.gamma[i], next, i, model, &mut ok);
+                let (gamma_i, w_i) = split(cx, g, &scope, decl, unknowns, expr, sf.gamma[i], next, i, model, &mut ok);
                 gamma.push(gamma_i);
                 w.push(w_i);
             }
             ok.then_some(Structure::StrictFeedback { omega: sf.omega, gamma, w, theta: sf.theta, lambda: sf.lambda })
         }
-        Form::Manifold { manifold, .. } => {
+        Base::Manifold { manifold, .. } => {
             let omega: Vec<NodeId> = omega.iter().copied().collect::<Option<Vec<_>>>()?;
             let affine = input_affine(&mut quiet, g, model, &omega, "the manifold design")?;
             let phi_scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Φ" };
@@ -136,24 +137,22 @@ pub fn parametric(cx: &mut Ctxt, g: &mut Graph, model: &Model, decl: &Declaratio
                             format!(
                                 "the unknown `{}` multiplies the input `{}` in equation {} ({}'): the adaptive design needs the input field g(x) known (x' = f₀(x) + W(x)θ + g(x)·{}); make `{}` known there, or remove it from `unknown`",
                                 decl.unknowns[k],
-                                model.input,
+                                model.input(),
                                 i + 1,
                                 model.states[i],
-                                model.input,
+                                model.input(),
                                 decl.unknowns[k]
                             ),
                         );
                         ok = false;
                     }
                 }
-                let (f0, w_i) = split(cx, g, &scope, decl, expr, affine.drift[i], input, i, model, &mut ok);
+                let (f0, w_i) = split(cx, g, &scope, decl, unknowns, expr, affine.drift[i], input, i, model, &mut ok);
                 drift.push(f0);
                 w.push(w_i);
             }
             ok.then_some(Structure::Manifold { omega, phi, drift, w, input_field: affine.input_field })
         }
-        // Refused in `declare`.
-        Form::Chain { .. } | Form::Damping { .. } => None,
     }
 }
 
@@ -165,6 +164,7 @@ fn split(
     g: &mut Graph,
     scope: &Scope,
     decl: &Declaration,
+    unknowns: &[SymbolId],
     expr: &Expr,
     rest: NodeId,
     next: SymbolId,
@@ -172,7 +172,6 @@ fn split(
     model: &Model,
     ok: &mut bool,
 ) -> (NodeId, Vec<NodeId>) {
-    let unknowns = &decl.unknown_symbols;
     let depends_on_theta = |g: &Graph, e: NodeId| unknowns.iter().any(|&t| g.depends_on(e, t));
     let mut w_i = Vec::with_capacity(unknowns.len());
     for (k, &theta_k) in unknowns.iter().enumerate() {
