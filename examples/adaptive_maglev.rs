@@ -6,6 +6,7 @@
 
 use pi_control::adaptive_gallery::{figures, maglev, LevLoad, MAGLEV_X0};
 use pi_runtime::adaptive::{certify, AdaptiveOptions};
+use pi_runtime::check::Verdict as _;
 use pi_runtime::simulate::Simulation;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

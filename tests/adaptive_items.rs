@@ -5,6 +5,7 @@
 
 use pi_control::adaptive_gallery::LevLoad;
 use pi_runtime::adaptive::{certify, Adaptive, AdaptiveOptions, AdaptiveSystem};
+use pi_runtime::check::{Item, Verdict};
 use pi_runtime::simulate::Simulation;
 use pi_runtime::{pi_system, ControlError, Controller, Plant};
 use rand::rngs::StdRng;
@@ -139,7 +140,7 @@ fn the_certificate_certifies_the_payload_maglev() {
     let c = certify(&plant, &options);
     eprintln!("{c}");
     assert!(c.is_certified(), "{c}");
-    assert!(c.to_string().ends_with("verdict: CERTIFIED"));
+    assert!(c.to_string().trim_end().ends_with("verdict: CERTIFIED"));
 }
 
 /// The payload maglev with a law that drops the terms of u that carry Γ, (∂φ_{m−1}/∂θ̂)Γτ_m and
@@ -188,7 +189,7 @@ fn the_certificate_refuses_a_law_without_the_estimate_rate_term() {
     let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(Simulation::new().dt(1e-3).duration(30.0));
     let c = certify(&wrong, &options);
     eprintln!("{c}");
-    assert!(!c.is_certified() && c.failures().identity, "{c}");
+    assert!(!c.is_certified() && c.failures().contains(Item::Identity), "{c}");
 }
 
 #[test]

@@ -44,6 +44,7 @@
 // `map_or` rather than `is_none_or` for the crate's rust-version (1.80).
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_is_multiple_of, clippy::unnecessary_map_or)]
 
+pub mod adaptive;
 mod chain;
 mod damping;
 mod diff;
@@ -265,10 +266,12 @@ pub enum Item {
     StorageRate,
     /// A sweep run did not converge.
     Sweep,
+    /// An adaptive law's estimate θ̂ left the bound V ≤ V(0) gives it.
+    EstimateBound,
 }
 
 impl Item {
-    const ALL: [Item; 8] = [
+    const ALL: [Item; 9] = [
         Item::Equilibrium,
         Item::Gains,
         Item::Identity,
@@ -277,6 +280,7 @@ impl Item {
         Item::Lyapunov,
         Item::StorageRate,
         Item::Sweep,
+        Item::EstimateBound,
     ];
     /// Short name, for the verdict line.
     pub fn name(self) -> &'static str {
@@ -289,6 +293,7 @@ impl Item {
             Item::Lyapunov => "Lyapunov P",
             Item::StorageRate => "storage rate S' <= 0",
             Item::Sweep => "sweep",
+            Item::EstimateBound => "estimate bound",
         }
     }
 }
