@@ -79,6 +79,8 @@ pub use nalgebra;
 /// | `rate` | a field `f64`, or `[f64; R]` | the manifold's rate α (§2), or rates α_1..α_R for relative degree R (§5) |
 /// | `reference` | `r` | tracking: x_1 follows r(t), or Φ uses `r`, `r.dot()`, … (§4) |
 /// | `storage`, `nominal` | expressions S(x), u_0(x) | damping: u = u_0 − L_gS (§6) |
+/// | `unknown` | `[θ1, …]`, scalar fields | the adaptive design on top of `gains` or `manifold`: the law estimates these fields' values itself (§9) |
+/// | `adaptation` | a field `[f64; P]` | Γ = diag(γ) > 0 of the estimator θ̂' = Γτ, one γ_k per unknown (§9) |
 /// | `scalar` | `f32` | single precision throughout (default: `f64`) |
 ///
 /// Every rule is checked at compile time. A broken one is a compile error spanned at the offending
