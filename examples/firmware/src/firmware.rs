@@ -110,6 +110,7 @@ fn main() -> ! {
     hprintln!("square roots alone: libm sqrt (f64) {:.1}, libm sqrtf {:.1}, math32::sqrt (FPU vsqrt.f32) {:.1}", n_sqrt64, n_sqrtf, n_vsqrt);
 
     all_ok &= crate::tracking::run(&counter);
+    all_ok &= crate::adaptive::run(&counter);
 
     if all_ok {
         hprintln!("all runs converged");

@@ -2,6 +2,8 @@
 #![cfg_attr(target_os = "none", no_std, no_main)]
 
 #[cfg(target_os = "none")]
+mod adaptive;
+#[cfg(target_os = "none")]
 mod count;
 #[cfg(target_os = "none")]
 mod firmware;

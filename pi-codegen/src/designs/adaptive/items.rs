@@ -293,7 +293,12 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
         bodies.push(tracking.adaptation.clone());
     }
     let body_refs: Vec<&[NodeId]> = bodies.iter().map(Vec::as_slice).collect();
-    let staged = stage_bodies(g, model, &body_refs, Level::Split);
+    // As for `law()`: collection usually saves work over the plain split but can lose on deep
+    // shared DAGs; keep whichever emits the least for `control` and the estimator together.
+    let cost = |staged: &crate::stage::Staged| straight_line_staged(&staged.graph, model, &staged.roots, staged.base).2;
+    let collected = stage_bodies(g, model, &body_refs, Level::Collect);
+    let split = stage_bodies(g, model, &body_refs, Level::Split);
+    let staged = if cost(&split) < cost(&collected) { split } else { collected };
     let fields: Vec<proc_macro2::Ident> = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
     let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
     law_roots.extend(&staged.denominators);
