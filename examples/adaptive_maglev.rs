@@ -4,9 +4,8 @@
 //!
 //! `cargo run --release --example adaptive_maglev`
 
-use pi_control::adaptive_gallery::{figures, maglev, LevLoad, MAGLEV_X0};
+use pi_control::gallery::adaptive::{figures, maglev, LevLoad, MAGLEV_X0};
 use pi_runtime::adaptive::{certify, AdaptiveOptions};
-use pi_runtime::check::Verdict as _;
 use pi_runtime::simulate::Simulation;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -21,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).run(Simulation::new().dt(1e-4).duration(30.0));
     let certificate = certify(&plant, &options);
     println!("{certificate}");
-    let path = figures::path("adaptive_maglev");
+    let path = pi_control::gallery::plot_path("adaptive_maglev");
     figures::maglev(&s).write_svg(&path)?;
     println!("wrote {}", path.display());
     Ok(())

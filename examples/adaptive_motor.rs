@@ -5,7 +5,7 @@
 //!
 //! `cargo run --release --example adaptive_motor`
 
-use pi_control::adaptive_gallery::{figures, motor};
+use pi_control::gallery::adaptive::{figures, motor};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (friction, load) = (0.8, 5.0);
@@ -14,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("  fixed law (θ_b = load = 0): |x1 − r|(T) = {:.3e}", s.fixed_error);
     println!("  adaptive law from θ̂(0) = 0: |x1 − r|(T) = {:.3e}, max during the move {:.3e}", s.adaptive_error, s.adaptive_peak_error);
     println!("  θ̂(T) = [{:+.6}, {:+.6}] (the load is identified at rest; friction only while moving)", s.estimate[0], s.estimate[1]);
-    let path = figures::path("adaptive_motor");
+    let path = pi_control::gallery::plot_path("adaptive_motor");
     figures::motor(&s).write_svg(&path)?;
     println!("wrote {}", path.display());
     Ok(())

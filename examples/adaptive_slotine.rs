@@ -6,7 +6,7 @@
 //!
 //! `cargo run --release --example adaptive_slotine`
 
-use pi_control::adaptive_gallery::{figures, slotine, SlotineUnknown, SLOTINE_X0};
+use pi_control::gallery::adaptive::{figures, slotine, SlotineUnknown, SLOTINE_X0};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plant = SlotineUnknown::paper();
@@ -24,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     println!("θ̂ need not reach θ: the motion excites the regressors only while Φ ≠ 0 (no persistent excitation).");
-    let path = figures::path("adaptive_slotine");
+    let path = pi_control::gallery::plot_path("adaptive_slotine");
     figures::slotine(&runs, theta).write_svg(&path)?;
     println!("wrote {}", path.display());
     Ok(())

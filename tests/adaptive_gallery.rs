@@ -1,7 +1,7 @@
 //! The adaptive gallery's studies (`pi_control::adaptive_gallery`, run by the examples
 //! `adaptive_maglev`, `adaptive_slotine`, `adaptive_motor`): what each shows, checked.
 
-use pi_control::adaptive_gallery::{maglev, motor, slotine};
+use pi_control::gallery::adaptive::{maglev, motor, slotine};
 
 #[test]
 fn maglev_payload_fixed_law_offset_adaptive_none() {

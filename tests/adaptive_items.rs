@@ -3,7 +3,7 @@
 //! emitted code, the f32 form, the typed errors of `try_adaptive_control`, and the runtime
 //! certificate, with a wrong law that it must refuse.
 
-use pi_control::adaptive_gallery::LevLoad;
+use pi_control::gallery::adaptive::LevLoad;
 use pi_runtime::adaptive::{certify, Adaptive, AdaptiveOptions, AdaptiveSystem};
 use pi_runtime::check::{Item, Verdict};
 use pi_runtime::simulate::Simulation;

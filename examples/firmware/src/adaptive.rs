@@ -15,34 +15,12 @@
 use core::hint::black_box;
 
 use cortex_m_semihosting::hprintln;
+use pi_control::paper::{LevLoad, LevLoadAdaptive, LevLoadLaw};
 use pi_runtime::integrate::{Integrator, Rk4};
-use pi_runtime::pi_system;
 
 use crate::count::Counter;
 
-/// E2 with the payload's weight `load` unknown to the adaptive law.
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    unknown = [load],
-    adaptation = gamma,
-    dynamics = [
-        x2 / m_b,
-        x3 / (2.0 * c_c) - m_b * g - load,
-        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
-    ],
-)]
-pub struct LevLoad {
-    pub m_b: f64,
-    pub g: f64,
-    pub r_c: f64,
-    pub c_c: f64,
-    pub load: f64,
-    pub alpha: [f64; 3],
-    pub gamma: [f64; 1],
-}
-
+/// `pi_control::paper::LevLoad::paper(5.0)`: E2 with α = (2, 2, 2), γ = 0.5, carrying the payload 5.
 const PLANT: LevLoad = LevLoad { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, load: 5.0, alpha: [2.0; 3], gamma: [0.5] };
 const EMPTY: LevLoad = LevLoad { load: 0.0, ..PLANT };
 

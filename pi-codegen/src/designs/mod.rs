@@ -68,8 +68,9 @@ pub trait Entry {
     }
 }
 
-/// Every design, in the order the keys are tried: the first that [`Entry::selects`] is declared.
-/// The adaptive design comes first: it declares the design the other keys select underneath.
+/// Every design, in the order the keys are tried: the first that [`Entry::selects`] is declared,
+/// so a design whose keys overlap another's (the chain's `rate` array) comes before it. The
+/// adaptive design comes first: it declares the design the other keys select underneath.
 pub const ALL: [&dyn Entry; 5] = [&adaptive::Entry, &damping::Entry, &theorem1::Entry, &chain::Entry, &manifold::Entry];
 
 /// The design declared when no design's keys are given: its check says which keys are missing.

@@ -209,57 +209,51 @@ fn declare(cx: &mut Ctxt, keys: &Keys, item: &ItemStruct, base_name: &str) -> Op
         cx.error_spanned_by(adaptation_value, "`adaptation` must name a field of type `[f64; P]`, e.g. `adaptation = gamma`");
         return None;
     };
-    let p = list.elems.len();
-    match item.fields.iter().find(|f| f.ident.as_ref() == Some(adaptation)) {
-        None => {
-            cx.error_spanned_by(
-                adaptation,
-                format!(
-                    "`adaptation = {adaptation}` names no field of `{}`{}: add a field `{adaptation}: [{}; {p}]`, one adaptation gain γ_k > 0 per unknown",
-                    item.ident,
-                    suggestion(&adaptation.to_string(), field_names.iter().map(String::as_str)),
-                    scalar.name()
-                ),
-            );
-            ok = false;
-        }
-        Some(field) => {
-            if !is_array_of(&field.ty, scalar.name(), p) {
-                let listed: Vec<String> = list.elems.iter().map(|e| quote::ToTokens::to_token_stream(e).to_string()).collect();
-                cx.error_spanned_by(
-                    &field.ty,
-                    format!(
-                        "the adaptation field `{adaptation}` must have type `[{}; {p}]`: one gain γ_k > 0 per unknown, and `unknown` lists {p} ({})",
-                        scalar.name(),
-                        listed.join(", ")
-                    ),
-                );
-                ok = false;
-            }
-        }
-    }
     let base = base.filter(|_| ok)?;
     Some((unknowns, adaptation.clone(), base))
 }
 
-/// The model's questions go to the design underneath; its own field check also adds θ̂ and γ.
+/// The model's questions go to the design underneath, except for the adaptation field, which
+/// this design checks, and θ̂ and γ, which it adds.
 impl Declared for Declaration {
-    fn field(&self) -> Option<&Ident> {
-        self.design.field()
+    fn fields(&self) -> Vec<&Ident> {
+        let mut fields = self.design.fields();
+        fields.push(&self.adaptation);
+        fields
     }
 
     fn check_field(&self, cx: &mut Ctxt, field: &Field, scalar: Scalar, n: usize, symbols: &mut Symbols) {
-        self.design.check_field(cx, field, scalar, n, symbols);
-        for (k, u) in self.unknowns.iter().enumerate() {
-            symbols.add(format!("{u}\u{302}"), SymbolKind::Estimate(k));
+        if field.ident.as_ref() != Some(&self.adaptation) {
+            return self.design.check_field(cx, field, scalar, n, symbols);
         }
-        for k in 0..self.p() {
-            symbols.add(format!("{}[{k}]", self.adaptation), SymbolKind::AdaptationGain(k));
+        // Not a parameter: using it in an expression gets the non-scalar-field error.
+        symbols.other_fields.insert(self.adaptation.to_string(), field.ty.clone());
+        let p = self.p();
+        if !is_array_of(&field.ty, scalar.name(), p) {
+            let listed: Vec<String> = self.unknowns.iter().map(ToString::to_string).collect();
+            cx.error_spanned_by(
+                &field.ty,
+                format!(
+                    "the adaptation field `{}` must have type `[{}; {p}]`: one gain γ_k > 0 per unknown, and `unknown` lists {p} ({}){}",
+                    self.adaptation,
+                    scalar.name(),
+                    listed.join(", "),
+                    scalar.other_scalar_hint(&field.ty)
+                ),
+            );
         }
     }
 
-    fn missing_field(&self, item: &ItemStruct, scalar: Scalar, n: usize, suggestion: &str) -> String {
-        self.design.missing_field(item, scalar, n, suggestion)
+    fn missing_field(&self, name: &Ident, item: &ItemStruct, scalar: Scalar, n: usize, suggestion: &str) -> String {
+        if name != &self.adaptation {
+            return self.design.missing_field(name, item, scalar, n, suggestion);
+        }
+        format!(
+            "`adaptation = {name}` names no field of `{}`{suggestion}: add a field `{name}: [{}; {}]`, one adaptation gain γ_k > 0 per unknown",
+            item.ident,
+            scalar.name(),
+            self.p()
+        )
     }
 
     fn gains(&self, n: usize) -> Option<(&Ident, usize)> {
@@ -268,6 +262,16 @@ impl Declared for Declaration {
 
     fn reference_values(&self, reference: &Ident, n: usize) -> usize {
         self.design.reference_values(reference, n)
+    }
+
+    fn add_symbols(&self, symbols: &mut Symbols, n: usize) {
+        self.design.add_symbols(symbols, n);
+        for (k, u) in self.unknowns.iter().enumerate() {
+            symbols.add(format!("{u}\u{302}"), SymbolKind::Estimate(k));
+        }
+        for k in 0..self.p() {
+            symbols.add(format!("{}[{k}]", self.adaptation), SymbolKind::AdaptationGain(k));
+        }
     }
 
     fn refuses_reference(&self) -> Option<&'static str> {
