@@ -390,3 +390,125 @@ pub struct Chain7 {
     /// The gains α_1..α_7.
     pub alpha: [f64; 7],
 }
+
+// ---- Unknown parameters: the adaptive design (docs/method.md §9) -------------------------------
+
+/// E2 carrying a payload whose weight `load` (a force, in the model's units) the law does not
+/// know: it enters γ_2 linearly.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    unknown = [load],
+    adaptation = gamma,
+    dynamics = [
+        x2 / m_b,
+        x3 / (2.0 * c_c) - m_b * g - load,
+        -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u,
+    ],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LevLoad {
+    /// Ball mass.
+    pub m_b: f64,
+    /// Gravity.
+    pub g: f64,
+    /// Coil resistance.
+    pub r_c: f64,
+    /// Inductance constant.
+    pub c_c: f64,
+    /// The payload's weight: the plant's true value (unknown to the adaptive law).
+    pub load: f64,
+    /// α_1..α_3.
+    pub alpha: [f64; 3],
+    /// γ of the estimator.
+    pub gamma: [f64; 1],
+}
+
+impl LevLoad {
+    /// The paper's E2 (m_b = 3, g = 9.81, R_c = 10, c_c = 2, α = (2, 2, 2)) carrying `load`.
+    pub fn paper(load: f64) -> LevLoad {
+        LevLoad { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, load, alpha: [2.0; 3], gamma: [0.5] }
+    }
+}
+
+/// M5 (Slotine's example) on Φ = α1 x1 + x3 + x1² − α2 x2 with all four θ unknown.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
+    rate = alpha,
+    unknown = [theta_a, theta_b, theta_c, theta_d],
+    adaptation = gamma,
+    dynamics = [
+        x3 - theta_a * x1,
+        -theta_b * x1 * x1 - x2,
+        x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u,
+    ],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineUnknown {
+    /// θ_a (true value).
+    pub theta_a: f64,
+    /// θ_b (true value).
+    pub theta_b: f64,
+    /// θ_c (true value).
+    pub theta_c: f64,
+    /// θ_d (true value).
+    pub theta_d: f64,
+    /// α1 of Φ.
+    pub a1: f64,
+    /// α2 of Φ.
+    pub a2: f64,
+    /// The rate α.
+    pub alpha: f64,
+    /// γ_1..γ_4.
+    pub gamma: [f64; 4],
+}
+
+impl SlotineUnknown {
+    /// The paper's plant θ = (−0.3, −0.8, −0.25, −0.75), α1 = 10, α2 = 0.1, α = 20, Γ = I.
+    pub fn paper() -> SlotineUnknown {
+        SlotineUnknown { theta_a: -0.3, theta_b: -0.8, theta_c: -0.25, theta_d: -0.75, a1: 10.0, a2: 0.1, alpha: 20.0, gamma: [1.0; 4] }
+    }
+}
+
+/// E3 (DC motor and arm) with an unknown load torque `load` on the arm and unknown viscous
+/// friction `theta_b`; x1 tracks r.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    gains = alpha,
+    reference = r,
+    unknown = [theta_b, load],
+    adaptation = gamma,
+    dynamics = [
+        x2,
+        x3 - theta_a * x1.sin() - theta_b * x2 - load,
+        -theta_c * x2 - theta_d * x3 + u,
+    ],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotorLoad {
+    /// θ_a.
+    pub theta_a: f64,
+    /// θ_b, viscous friction: the true value.
+    pub theta_b: f64,
+    /// θ_c.
+    pub theta_c: f64,
+    /// θ_d.
+    pub theta_d: f64,
+    /// The load torque: the true value.
+    pub load: f64,
+    /// α_1..α_3.
+    pub alpha: [f64; 3],
+    /// γ_1, γ_2.
+    pub gamma: [f64; 2],
+}
+
+impl MotorLoad {
+    /// The paper's E3 θ with friction `theta_b` and load torque `load`, α = (10, 10, 10).
+    pub fn paper(theta_b: f64, load: f64) -> MotorLoad {
+        MotorLoad { theta_a: 35.5391, theta_b, theta_c: 2.3112, theta_d: 3.11e3, load, alpha: [10.0; 3], gamma: [50.0, 50.0] }
+    }
+}

@@ -326,6 +326,17 @@ impl<'a> Emitter<'a> {
                 let field = format_ident!("{}", sym.name);
                 quote!(self.#field)
             }
+            // The adaptive methods take the estimate as `theta: &[_; P]`.
+            SymbolKind::Estimate(k) => {
+                let k = Literal::usize_unsuffixed(*k);
+                quote!(theta[#k])
+            }
+            // Named `field[k]`: the adaptation field's entry k.
+            SymbolKind::AdaptationGain(k) => {
+                let field = format_ident!("{}", sym.name.split('[').next().unwrap_or_default());
+                let k = Literal::usize_unsuffixed(*k);
+                quote!(self.#field[#k])
+            }
             // The symbol is α_m/2: bound once per body, where first needed.
             SymbolKind::Gain(m) => {
                 let m = Literal::usize_unsuffixed(*m);

@@ -44,6 +44,7 @@ pub struct Derivation {
     graph: Graph,
     emitted: items::Emitted,
     control: dag::NodeId,
+    adapted: Option<designs::adaptive::Adapted>,
 }
 
 impl Derivation {
@@ -68,8 +69,8 @@ impl Derivation {
         let scope = Scope { symbols: &model.symbols, allow_input: true, context: "the dynamics" };
         let omega: Vec<_> = model.dynamics.iter().map(|e| lower(&mut cx, &mut graph, &scope, e)).collect();
         let designed = design.derive(&mut cx, &mut graph, &model, omega)?;
-        let designs::Designed { emitted, control } = designed;
-        Ok(Derivation { model, graph, emitted, control })
+        let designs::Designed { emitted, control, adapted } = designed;
+        Ok(Derivation { model, graph, emitted, control, adapted })
     }
 
     /// The number of states.
@@ -163,7 +164,7 @@ impl Derivation {
         gains: &[f64],
     ) -> Option<Vec<f64>> {
         let (_, roots) = self.emitted.methods.iter().find(|(name, _)| *name == method)?;
-        Some(self.evaluate_all(roots, x, r, parameter, gains))
+        Some(self.evaluate_all(roots, x, r, &[], parameter, gains, &[]))
     }
 
     /// The methods [`Self::evaluate_method`] evaluates.
@@ -171,11 +172,61 @@ impl Derivation {
         self.emitted.methods.iter().map(|(name, _)| *name).collect()
     }
 
-    fn evaluate(&self, root: dag::NodeId, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
-        self.evaluate_all(&[root], x, r, parameter, gains)[0]
+    /// What the generated `adaptive_derivation()` returns, for a system with `unknown`.
+    pub fn adaptive_derivation_text(&self) -> Option<&str> {
+        self.adapted.as_ref().map(|a| a.written.text.as_str())
     }
 
-    fn evaluate_all(&self, roots: &[dag::NodeId], x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> Vec<f64> {
+    /// Evaluates the adaptive law by interpreting the DAG: `(u, θ̂')` at state `x`, estimate
+    /// `theta` and, with `r` non-empty and a reference declared, the tracking law at `r`.
+    /// `adaptation_gains` are γ_1..γ_P. `None` without `unknown`.
+    pub fn evaluate_adaptive(
+        &self,
+        x: &[f64],
+        theta: &[f64],
+        r: &[f64],
+        parameter: &dyn Fn(&str) -> f64,
+        gains: &[f64],
+        adaptation_gains: &[f64],
+    ) -> Option<(f64, Vec<f64>)> {
+        let laws = &self.adapted.as_ref()?.laws;
+        let law = match (&laws.tracking, r.is_empty()) {
+            (Some(tracking), false) => tracking,
+            _ => &laws.regulation,
+        };
+        let at = |root| self.evaluate_with(root, x, r, theta, parameter, gains, adaptation_gains);
+        Some((at(law.control), law.adaptation.iter().map(|&a| at(a)).collect()))
+    }
+
+    fn evaluate(&self, root: dag::NodeId, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
+        self.evaluate_with(root, x, r, &[], parameter, gains, &[])
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_with(
+        &self,
+        root: dag::NodeId,
+        x: &[f64],
+        r: &[f64],
+        theta: &[f64],
+        parameter: &dyn Fn(&str) -> f64,
+        gains: &[f64],
+        adaptation_gains: &[f64],
+    ) -> f64 {
+        self.evaluate_all(&[root], x, r, theta, parameter, gains, adaptation_gains)[0]
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn evaluate_all(
+        &self,
+        roots: &[dag::NodeId],
+        x: &[f64],
+        r: &[f64],
+        theta: &[f64],
+        parameter: &dyn Fn(&str) -> f64,
+        gains: &[f64],
+        adaptation_gains: &[f64],
+    ) -> Vec<f64> {
         use crate::symbols::SymbolKind;
         let symbols = &self.model.symbols;
         self.graph.eval_all(roots, &|s| {
@@ -189,6 +240,8 @@ impl Derivation {
                 // Absent values are 0: the regulation law is the tracking law at r = 0.
                 SymbolKind::Reference(0, k) => r.get(k).copied().unwrap_or(0.0),
                 SymbolKind::Reference(..) => 0.0,
+                SymbolKind::Estimate(k) => theta.get(k).copied().unwrap_or(f64::NAN),
+                SymbolKind::AdaptationGain(k) => adaptation_gains.get(k).copied().unwrap_or(f64::NAN),
             }
         })
     }

@@ -504,6 +504,9 @@ pub fn latex_symbol(symbol: &Symbol) -> String {
         SymbolKind::Reference(_, k) if k > 0 => {
             format!("{}^{{({k})}}", latex_identifier(symbol.name.trim_end_matches('\'')))
         }
+        // θ̂ of the unknown `d` is named `d̂`: the hat on the LaTeX name.
+        SymbolKind::Estimate(_) => format!("\\hat{{{}}}", latex_identifier(symbol.name.trim_end_matches('\u{302}'))),
+        SymbolKind::AdaptationGain(k) => format!("\\Gamma_{{{}}}", k + 1),
         _ => latex_identifier(&symbol.name),
     }
 }

@@ -24,6 +24,11 @@ pub enum SymbolKind {
     /// (docs/method.md §4): r_{l,0} is the name the user gave in `reference = r` (or the l-th of
     /// `reference = [r1, r2]`), r_{l,k} (k ≥ 1) is written `r.dot()…` with k `.dot()`s.
     Reference(usize, usize),
+    /// θ̂_k, the adaptive law's estimate of the k-th unknown (0-based, `designs::adaptive`): a
+    /// per-call input `theta[k]`.
+    Estimate(usize),
+    /// γ_k of Γ = diag(γ): entry k of the adaptation field, named `field[k]`.
+    AdaptationGain(usize),
 }
 
 #[derive(Clone, Debug)]
@@ -45,7 +50,7 @@ impl Symbols {
     pub fn add(&mut self, name: String, kind: SymbolKind) -> SymbolId {
         let id = SymbolId(self.list.len() as u32);
         // Gains and the reference's derivatives have no name of their own in expressions.
-        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(_, 1..)) {
+        if !matches!(kind, SymbolKind::Gain(_) | SymbolKind::Reference(_, 1..) | SymbolKind::Estimate(_) | SymbolKind::AdaptationGain(_)) {
             self.by_name.insert(name.clone(), id);
         }
         self.list.push(Symbol { name, kind });
@@ -64,7 +69,12 @@ impl Symbols {
     pub fn names(&self) -> Vec<&str> {
         self.list
             .iter()
-            .filter(|s| !matches!(s.kind, SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(_, 1..)))
+            .filter(|s| {
+                !matches!(
+                    s.kind,
+                    SymbolKind::Gain(_) | SymbolKind::Rate | SymbolKind::Reference(_, 1..) | SymbolKind::Estimate(_) | SymbolKind::AdaptationGain(_)
+                )
+            })
             .map(|s| s.name.as_str())
             .collect()
     }

@@ -11,6 +11,7 @@
 //! for anything else build a `Figure` of `Panel`s of `Curve`s directly.
 #![allow(clippy::too_many_arguments, clippy::manual_is_multiple_of)]
 
+pub mod adaptive;
 pub mod chain;
 pub mod manifold;
 pub mod tracking;

@@ -111,6 +111,7 @@ fn main() -> ! {
 
     all_ok &= crate::tracking::run(&counter);
     all_ok &= crate::arm::run(&counter);
+    all_ok &= crate::adaptive::run(&counter);
 
     if all_ok {
         hprintln!("all runs converged");

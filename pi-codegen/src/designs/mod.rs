@@ -17,6 +17,7 @@
 //! - ui cases under `tests/ui/<name>/` for its messages, and its section and keys in
 //!   docs/method.md and the README.
 
+pub mod adaptive;
 mod chain;
 mod damping;
 mod manifold;
@@ -36,6 +37,8 @@ use crate::model::{Declared, Designs, Keys, Model};
 pub struct Designed {
     pub emitted: Emitted,
     pub control: NodeId,
+    /// The adaptive laws, when the model declares `unknown` (`adaptive`).
+    pub adapted: Option<adaptive::Adapted>,
 }
 
 /// One P&I design, declared ([`Declared`]) and derived.
@@ -67,8 +70,9 @@ pub trait Entry {
 }
 
 /// Every design, in the order the keys are tried: the first that [`Entry::selects`] is declared,
-/// so a design whose keys overlap another's (the chain's `rate` array) comes before it.
-pub const ALL: [&dyn Entry; 5] = [&damping::Entry, &theorem1::Entry, &multi_input::Entry, &chain::Entry, &manifold::Entry];
+/// so a design whose keys overlap another's (the chain's `rate` array) comes before it. The
+/// adaptive design comes first: it declares the design the other keys select underneath.
+pub const ALL: [&dyn Entry; 6] = [&adaptive::Entry, &damping::Entry, &theorem1::Entry, &multi_input::Entry, &chain::Entry, &manifold::Entry];
 
 /// The design declared when no design's keys are given: its check says which keys are missing.
 const DEFAULT: &dyn Entry = &theorem1::Entry;
@@ -76,6 +80,11 @@ const DEFAULT: &dyn Entry = &theorem1::Entry;
 /// The design the keys select.
 pub fn of(keys: &Keys, item: Option<&ItemStruct>) -> &'static dyn Entry {
     ALL.into_iter().find(|entry| entry.selects(keys, item)).unwrap_or(DEFAULT)
+}
+
+/// The design the keys select besides the adaptive option: the form the adaptive design runs on.
+pub fn underneath(keys: &Keys, item: Option<&ItemStruct>) -> &'static dyn Entry {
+    ALL.into_iter().filter(|entry| entry.name() != "adaptive").find(|entry| entry.selects(keys, item)).unwrap_or(DEFAULT)
 }
 
 /// The registry the model consults ([`model::Designs`](crate::model::Designs)).
@@ -100,8 +109,9 @@ impl Designs for Registry {
 
     fn declare(&self, cx: &mut Ctxt, keys: &Keys, item: Option<&ItemStruct>) -> Option<Box<dyn Design>> {
         let selected = of(keys, item);
+        let underneath = underneath(keys, item);
         for entry in ALL {
-            if entry.name() != selected.name() {
+            if entry.name() != selected.name() && entry.name() != underneath.name() {
                 entry.stray(cx, keys);
             }
         }

@@ -44,6 +44,7 @@
 // `map_or` rather than `is_none_or` for the crate's rust-version (1.80).
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_is_multiple_of, clippy::unnecessary_map_or)]
 
+pub mod adaptive;
 mod chain;
 mod damping;
 mod diff;
@@ -273,10 +274,12 @@ pub enum Item {
     /// The decoupling matrix D(x) of a several-input law comes near singular (|det D| small
     /// against its value at x*) in the box or along a run.
     Decoupling,
+    /// An adaptive law's estimate θ̂ left the bound V ≤ V(0) gives it.
+    EstimateBound,
 }
 
 impl Item {
-    const ALL: [Item; 9] = [
+    const ALL: [Item; 10] = [
         Item::Equilibrium,
         Item::Gains,
         Item::Identity,
@@ -286,6 +289,7 @@ impl Item {
         Item::StorageRate,
         Item::Sweep,
         Item::Decoupling,
+        Item::EstimateBound,
     ];
     /// Short name, for the verdict line.
     pub fn name(self) -> &'static str {
@@ -299,6 +303,7 @@ impl Item {
             Item::StorageRate => "storage rate S' <= 0",
             Item::Sweep => "sweep",
             Item::Decoupling => "decoupling matrix",
+            Item::EstimateBound => "estimate bound",
         }
     }
 }

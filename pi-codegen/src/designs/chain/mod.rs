@@ -39,6 +39,6 @@ impl Design for Chain {
         cx.check()?;
         let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
         overflow_check(g)?;
-        Ok(Designed { emitted: items::chain(g, model, &self.rate, &laws), control: laws.regulation.control })
+        Ok(Designed { emitted: items::chain(g, model, &self.rate, &laws), control: laws.regulation.control, adapted: None })
     }
 }

@@ -37,6 +37,6 @@ impl Design for Damping {
         cx.check()?;
         let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid damping design"))?;
         overflow_check(g)?;
-        Ok(Designed { emitted: items::damping(g, model, &law), control: law.control })
+        Ok(Designed { emitted: items::damping(g, model, &law), control: law.control, adapted: None })
     }
 }

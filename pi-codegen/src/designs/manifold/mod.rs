@@ -35,6 +35,6 @@ impl Design for Manifold {
         cx.check()?;
         let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
         overflow_check(g)?;
-        Ok(Designed { emitted: items::manifold(g, model, &self.rate, &laws), control: laws.regulation.control })
+        Ok(Designed { emitted: items::manifold(g, model, &self.rate, &laws), control: laws.regulation.control, adapted: None })
     }
 }

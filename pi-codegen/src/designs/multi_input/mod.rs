@@ -42,6 +42,6 @@ impl Design for MultiInput {
         let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid several-input design"))?;
         overflow_check(g)?;
         let emitted = items::multi_input(g, model, self, &laws);
-        Ok(Designed { emitted, control: laws.regulation.controls[0] })
+        Ok(Designed { emitted, control: laws.regulation.controls[0], adapted: None })
     }
 }

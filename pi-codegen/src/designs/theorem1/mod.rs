@@ -4,7 +4,7 @@ mod declaration;
 pub(super) mod items;
 mod law;
 mod steps;
-mod structure;
+pub(in crate::designs) mod structure;
 
 pub use declaration::Entry;
 
@@ -30,6 +30,6 @@ impl Design for Theorem1 {
         let sf = sf.ok_or_else(|| syn::Error::new(Span::call_site(), "the dynamics are not in strict-feedback form"))?;
         let laws = law::theorem1(g, model, &sf);
         overflow_check(g)?;
-        Ok(Designed { emitted: items::theorem1(g, model, &self.gains, &sf, &laws), control: laws.regulation.control })
+        Ok(Designed { emitted: items::theorem1(g, model, &self.gains, &sf, &laws), control: laws.regulation.control, adapted: None })
     }
 }
