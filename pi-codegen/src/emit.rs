@@ -18,9 +18,8 @@ struct Emitter<'a> {
     negations: HashMap<NodeId, TokenStream>,
     /// Bound integer powers of nodes.
     powers: HashMap<(NodeId, u32), TokenStream>,
-    /// `let name = expr;` in emission order (children before parents); `true` for a value
-    /// that may not be copied into its use (a `sincos` pair, read twice as `.0` and `.1`).
-    statements: Vec<(Ident, TokenStream, bool)>,
+    /// `let name = expr;` in emission order (children before parents).
+    statements: Vec<(Ident, TokenStream)>,
     next: usize,
     /// Arithmetic operations and function calls emitted so far.
     ops: usize,
@@ -85,7 +84,7 @@ impl<'a> Emitter<'a> {
     fn bind(&mut self, expr: TokenStream) -> TokenStream {
         let name = format_ident!("t{}", self.next);
         self.next += 1;
-        self.statements.push((name.clone(), expr, false));
+        self.statements.push((name.clone(), expr));
         quote!(#name)
     }
 
@@ -208,7 +207,7 @@ impl<'a> Emitter<'a> {
                         let (math, argument) = (self.math(), v.tokens);
                         let name = format_ident!("t{}", self.next);
                         self.next += 1;
-                        self.statements.push((name.clone(), quote!(#math::sincos(#argument)), true));
+                        self.statements.push((name.clone(), quote!(#math::sincos(#argument))));
                         self.sincos.insert(a, quote!(#name));
                         quote!(#name)
                     }
@@ -491,25 +490,34 @@ pub fn static_field(k: u32) -> Ident {
 /// many lets that hand on, as one tuple, the values used later, so the nesting stays shallow.
 const LETS_PER_BLOCK: usize = 128;
 
-fn chunked(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) -> Vec<TokenStream> {
-    type Statement = (Ident, TokenStream, bool);
+fn chunked(statements: Vec<(Ident, TokenStream)>, tail: &[TokenStream]) -> Vec<TokenStream> {
+    type Statement = (Ident, TokenStream);
     let lets = |chunk: &[Statement]| -> Vec<TokenStream> {
-        chunk.iter().map(|(name, expr, _)| quote!(let #name = #expr;)).collect()
+        chunk.iter().map(|(name, expr)| quote!(let #name = #expr;)).collect()
     };
     if statements.len() <= LETS_PER_BLOCK {
         return lets(&statements);
     }
     let chunks: Vec<&[Statement]> = statements.chunks(LETS_PER_BLOCK).collect();
     // last_use[k]: the last chunk that mentions binding `t<k>` (chunks.len() for the tail).
-    let size = statements.iter().filter_map(|(n, _, _)| binding_index(&n.to_string())).max().map_or(0, |m| m + 1);
+    let size = statements.iter().filter_map(|(n, _)| binding_index(&n.to_string())).max().map_or(0, |m| m + 1);
     let mut last_use = vec![0usize; size];
     for (c, chunk) in chunks.iter().enumerate() {
-        for (_, expr, _) in chunk.iter() {
-            visit_bindings(expr, &mut |k| last_use[k] = last_use[k].max(c));
+        for (_, expr) in chunk.iter() {
+            // A field named like a binding (`self.t3`) only makes that binding exported.
+            visit_bindings(expr, &mut |k| {
+                if let Some(last) = last_use.get_mut(k) {
+                    *last = (*last).max(c);
+                }
+            });
         }
     }
     for t in tail {
-        visit_bindings(t, &mut |k| last_use[k] = chunks.len());
+        visit_bindings(t, &mut |k| {
+            if let Some(last) = last_use.get_mut(k) {
+                *last = chunks.len();
+            }
+        });
     }
     chunks
         .iter()
@@ -517,10 +525,10 @@ fn chunked(statements: Vec<(Ident, TokenStream, bool)>, tail: &[TokenStream]) ->
         .map(|(c, chunk)| {
             let exports: Vec<&Statement> = chunk
                 .iter()
-                .filter(|(n, _, _)| binding_index(&n.to_string()).is_some_and(|k| last_use[k] > c))
+                .filter(|(n, _)| binding_index(&n.to_string()).is_some_and(|k| last_use[k] > c))
                 .collect();
             let body = lets(chunk);
-            let names = exports.iter().map(|(n, _, _)| n);
+            let names = exports.iter().map(|(n, _)| n);
             let names2 = names.clone();
             quote!(let (#(#names,)*) = { #(#body)* (#(#names2,)*) };)
         })
@@ -547,3 +555,19 @@ fn visit_bindings(tokens: &TokenStream, f: &mut dyn FnMut(usize)) {
     }
 }
 
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_field_named_like_a_binding_does_not_upset_the_blocks() {
+        // chain-6 with a parameter `t100000`: its body is cut into blocks, and the field's name
+        // reads like binding 100000, beyond every binding there is.
+        let (attr, item) = crate::chain_family(6);
+        let attr = attr.to_string().replace("- x1 . powi (3)", "- t100000 * x1 . powi (3)");
+        assert!(attr.contains("t100000"), "{attr}");
+        let item = item.to_string().replace("pub alpha", "pub t100000 : f64 , pub alpha");
+        let d = crate::Derivation::from_tokens(attr.parse().unwrap(), item.parse().unwrap()).unwrap();
+        let tokens = d.to_tokens().to_string();
+        assert!(tokens.contains("self . t100000") && tokens.matches("let (").count() > 1, "not cut into blocks");
+    }
+}
