@@ -34,6 +34,9 @@ measure() { # LABEL REV
   local src=$WORK/src-$label
   mkdir -p "$src"
   git archive "$rev" | tar -x -C "$src"
+  # git archive dates every file at its commit: without this, cargo would take the artifacts of
+  # a later commit built in the same target directory for up to date.
+  find "$src" -type f -exec touch {} +
   # The same measuring code and fixture for both commits: only the generator differs.
   cp benches/derive.rs "$src/benches/derive.rs"
   mkdir -p "$src/benches/fixtures" && cp benches/fixtures/* "$src/benches/fixtures/"
