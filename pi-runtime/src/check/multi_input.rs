@@ -32,6 +32,19 @@ pub const NEAR_SINGULAR: f64 = 1e-3;
 /// Every this many samples of a sweep run, Ψ' = AΨ and det D are evaluated along it.
 const ALONG_RUN_EVERY: usize = 25;
 
+/// Along a run, the identity is checked only while max |Ψ| is above this fraction of its value at
+/// the run's start: once Ψ has decayed to rounding level, its rate is cancellation of much larger
+/// terms that the rounding estimate does not see, so those states decide nothing (the box's states
+/// decide there). The determinant is still tracked at every checked sample.
+const ALONG_RUN_FLOOR: f64 = 1e-6;
+
+/// The relative residual `|d − e| / (1 + |d| + |e|)` above which a state along a run violates
+/// Ψ' = AΨ. Along a run the check is coarse on purpose: near x* the terms cancel to rounding level
+/// and the per-state tolerance is too tight to be trusted there, so the runs catch gross errors
+/// (a wrong rate or a dropped term leaves 1e-2 and more) and the box's states, each with its
+/// resolution, decide the fine check.
+pub const ALONG_RUN_GROSS: f64 = 1e-6;
+
 /// The smallest |det D(x)| met, and where.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecouplingAlongRuns<const N: usize> {
@@ -95,13 +108,18 @@ pub struct MultiInputCertificate<const N: usize, const M: usize, const P: usize>
 }
 
 impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M, P> {
-    /// The identity's decision: a violation over the box or along the runs fails it; otherwise
-    /// the box decides (the runs only add states, most of them near x* where nothing resolves).
+    /// The identity's decision: the box's states decide it, each with its resolution; a gross
+    /// violation along the runs ([`ALONG_RUN_GROSS`]) fails it too.
     pub fn identity_decision(&self) -> Decision {
-        match (self.identity.decision(), self.identity_along_runs.decision()) {
-            (Decision::Fail, _) | (_, Decision::Fail) => Decision::Fail,
-            (box_decision, _) => box_decision,
+        match (self.identity.decision(), self.identity_fails_along_runs()) {
+            (Decision::Fail, _) | (_, true) => Decision::Fail,
+            (box_decision, false) => box_decision,
         }
+    }
+
+    /// Whether some state along the runs left Ψ' = AΨ by more than [`ALONG_RUN_GROSS`].
+    pub fn identity_fails_along_runs(&self) -> bool {
+        !(self.identity_along_runs.max <= ALONG_RUN_GROSS)
     }
 
     /// The smallest |det D| met anywhere, relative to |det D(x*)|.
@@ -211,9 +229,17 @@ where
     let mut identity_along_runs = IdentityResidual::new(widen(&x_ref));
     let mut determinant_along_runs = DecouplingAlongRuns::new(widen(&x_ref));
     let mut count = 0usize;
+    let mut start_size = 0.0f64;
     let sweep = run_sweep(system, controller, &x_ref, options, slowest, |s| {
+        let size = widen(&system.manifolds(&s.x)).iter().fold(0.0f64, |m, v| m.max(libm::fabs(*v)));
+        if s.t == T::zero() {
+            start_size = size;
+            count = 0;
+        }
         if count % ALONG_RUN_EVERY == 0 {
-            identity_along_runs.add(manifold_identity(system, controller, &s.x, &widths), widen(&s.x));
+            if size > ALONG_RUN_FLOOR * start_size {
+                identity_along_runs.add(manifold_identity(system, controller, &s.x, &widths), widen(&s.x));
+            }
             determinant_along_runs.add(system.decoupling_determinant(&s.x).widen(), widen(&s.x));
         }
         count += 1;
@@ -305,9 +331,13 @@ impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInput
                 Some((k, r)) => write!(f, "rates (alpha[{k}] = {r} is not > 0)"),
                 None => write!(f, "rates"),
             },
-            Item::Identity if self.identity_along_runs.decision() == Decision::Fail => {
-                write_identity_failure(f, "Psi' = A Psi along runs", &self.identity_along_runs)
-            }
+            Item::Identity if self.identity_fails_along_runs() => write!(
+                f,
+                "Psi' = A Psi along runs (relative residual {} > {} at {})",
+                Sci(self.identity_along_runs.max, 2),
+                Sci(ALONG_RUN_GROSS, 0),
+                Vector(&self.identity_along_runs.at)
+            ),
             Item::Identity => write_identity_failure(f, "Psi' = A Psi", &self.identity),
             Item::AssignedEigenvalues => match &self.linearisation {
                 Some(l) => write_assigned_failure(f, &l.assigned),
