@@ -62,6 +62,9 @@ two_link_arm!(
 /// written by hand from the arm's textbook model (not from the generated code), with the gains
 /// the chains assign: e'' = −(a1 + a2)e' − a1·a2·e, a_k = α_(i,k)/2. The tests' independent
 /// reference for [`Arm2::track`], and the benchmarks' hand-written law.
+// f64's trigonometry comes with std, which the `gallery` feature brings (the firmware, no_std,
+// keeps its own hand-written reference).
+#[cfg(feature = "gallery")]
 pub fn computed_torque(p: &Arm2, x: &[f64; 4], r: &[[f64; 3]; 2]) -> [f64; 2] {
     let [q1, q2, w1, w2] = *x;
     let (m1, m2, l1, l2, g) = (p.m1, p.m2, p.l1, p.l2, p.g);
