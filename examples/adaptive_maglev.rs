@@ -4,7 +4,8 @@
 //!
 //! `cargo run --release --example adaptive_maglev`
 
-use pi_control::gallery::adaptive::{figures, maglev, LevLoad, MAGLEV_X0};
+use pi_control::gallery::adaptive::figures;
+use pi_control::gallery::adaptive_maglev::{maglev, LevLoad, MAGLEV_X0};
 use pi_runtime::adaptive::{certify, AdaptiveOptions};
 use pi_runtime::simulate::Simulation;
 

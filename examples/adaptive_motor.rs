@@ -5,7 +5,8 @@
 //!
 //! `cargo run --release --example adaptive_motor`
 
-use pi_control::gallery::adaptive::{figures, motor};
+use pi_control::gallery::adaptive::figures;
+use pi_control::gallery::adaptive_motor::motor;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (friction, load) = (0.8, 5.0);

@@ -6,7 +6,8 @@
 //!
 //! `cargo run --release --example adaptive_slotine`
 
-use pi_control::gallery::adaptive::{figures, slotine, SlotineUnknown, SLOTINE_X0};
+use pi_control::gallery::adaptive::figures;
+use pi_control::gallery::adaptive_slotine::{slotine, SlotineUnknown, SLOTINE_X0};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let plant = SlotineUnknown::paper();

@@ -12,6 +12,9 @@
 #![allow(clippy::too_many_arguments, clippy::manual_is_multiple_of)]
 
 pub mod adaptive;
+pub mod adaptive_maglev;
+pub mod adaptive_motor;
+pub mod adaptive_slotine;
 pub mod chain;
 pub mod manifold;
 pub mod tracking;
