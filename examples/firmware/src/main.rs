@@ -3,6 +3,7 @@
 
 #[cfg(target_os = "none")]
 mod adaptive;
+#[cfg(target_os = "none")]
 mod arm;
 #[cfg(target_os = "none")]
 mod count;
