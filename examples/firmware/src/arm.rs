@@ -18,39 +18,13 @@ use core::hint::black_box;
 
 use cortex_m_semihosting::hprintln;
 use pi_runtime::integrate::{Integrator, Rk4};
-use pi_runtime::pi_system;
 use pi_runtime::reference::{Reference, RestToRest};
 
 use crate::count::Counter;
 
-/// The arm of `pi_control::multi_input::Arm2` in single precision (the gallery crate needs std,
-/// so the firmware declares it again).
-#[pi_system(
-    state = [q1, q2, w1, w2],
-    input = [t1, t2],
-    manifold = [q1 - r1, q2 - r2],
-    rate = alpha,
-    reference = [r1, r2],
-    scalar = f32,
-    dynamics = [
-        w1,
-        w2,
-        (m2 * l2 * l2 * (t1 + m2 * l1 * l2 * q2.sin() * (2.0 * w1 * w2 + w2 * w2) - (m1 + m2) * g * l1 * q1.cos() - m2 * g * l2 * (q1 + q2).cos())
-            - (m2 * l2 * l2 + m2 * l1 * l2 * q2.cos()) * (t2 - m2 * l1 * l2 * q2.sin() * w1 * w1 - m2 * g * l2 * (q1 + q2).cos()))
-            / (m1 * m2 * l1 * l1 * l2 * l2 + m2 * m2 * l1 * l1 * l2 * l2 * q2.sin() * q2.sin()),
-        (((m1 + m2) * l1 * l1 + m2 * l2 * l2 + 2.0 * m2 * l1 * l2 * q2.cos()) * (t2 - m2 * l1 * l2 * q2.sin() * w1 * w1 - m2 * g * l2 * (q1 + q2).cos())
-            - (m2 * l2 * l2 + m2 * l1 * l2 * q2.cos()) * (t1 + m2 * l1 * l2 * q2.sin() * (2.0 * w1 * w2 + w2 * w2) - (m1 + m2) * g * l1 * q1.cos() - m2 * g * l2 * (q1 + q2).cos()))
-            / (m1 * m2 * l1 * l1 * l2 * l2 + m2 * m2 * l1 * l1 * l2 * l2 * q2.sin() * q2.sin()),
-    ],
-)]
-pub struct Arm {
-    pub m1: f32,
-    pub m2: f32,
-    pub l1: f32,
-    pub l2: f32,
-    pub g: f32,
-    pub alpha: [f32; 4],
-}
+/// The arm of the gallery and the tests, declared once in `pi_control::multi_input`, in single
+/// precision.
+use pi_control::multi_input::{Arm2F32 as Arm, Arm2F32Law as ArmLaw};
 
 const ARM: Arm = Arm { m1: 1.3, m2: 0.8, l1: 0.9, l2: 0.7, g: 9.81, alpha: [6.0, 10.0, 6.0, 10.0] };
 
