@@ -149,7 +149,7 @@ fn gallery_figures_carry_units_and_the_sweep_shows_all_of_it_with_its_legend_cle
         assert!(svg.contains(label), "{label}");
     }
     assert!(svg.matches("<polyline").count() >= 4 * sweep.len(), "one curve per run in each of 4 panels");
-    // The legacy helper labels what it cannot know as model units, still with time in s.
+    // The unit-less helper labels what it cannot know as model units, still with time in s.
     let runs = exa2::runs(0.5);
     let path = std::env::temp_dir().join(format!("pi-control-gallery-units-{}.svg", std::process::id()));
     gallery::plot_runs(&path, "units", &["x1", "x2", "x3"], &runs, 0.5).unwrap();

@@ -696,7 +696,7 @@ mod tests {
     #[test]
     fn docs_that_cut_a_formula_point_at_the_derivation_and_define_b() {
         let tokens = chain(12).to_tokens().to_string();
-        assert!(!tokens.contains("see the generated code"), "the old dead-end note is back");
+        assert!(!tokens.contains("see the generated code"), "the dead-end note \"see the generated code\" is back");
         // u and the deep φ_m are too long for a doc page: their docs say where the full text is.
         assert!(tokens.contains("(too long for this page: the whole derivation is in Self::derivation())"));
         assert!(tokens.contains("[`derivation()`](Self::derivation) has it in full"));

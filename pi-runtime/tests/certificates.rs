@@ -218,7 +218,7 @@ fn maglev_with_the_papers_parameters_certifies_despite_its_jordan_block() {
             self.0.storage(x)
         }
         fn equilibrium(&self) -> [f64; 3] {
-            // −0.0 and a rounding −1.3e-16 where the value is 0 (issue 13: print clean zeros)
+            // −0.0 and a rounding −1.3e-16 where the value is 0 (printed as clean zeros)
             [-0.0, -1.3e-16, self.0.equilibrium()[2]]
         }
         fn zeta_matrix(&self, x: &[f64; 3]) -> [[f64; 3]; 3] {

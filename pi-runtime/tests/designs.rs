@@ -1,4 +1,4 @@
-//! Residual dynamics and certificates for every design (issue 11 §3), on hand-written laws of
+//! Residual dynamics and certificates for every design, on hand-written laws of
 //! the paper's W2a (relative degree 2), the NT normal form and FF2 (damping), derived from
 //! docs/method.md §5–§6 independently of `#[pi_system]`, with companions that must fail.
 
