@@ -54,7 +54,7 @@ use crate::simulate::Sample;
 use crate::Scalar;
 
 /// The curve colours, in the order labels are first seen (matplotlib's "tab10").
-pub const PALETTE: [(u8, u8, u8); 10] = [
+pub(crate) const PALETTE: [(u8, u8, u8); 10] = [
     (31, 119, 180),
     (214, 39, 40),
     (44, 160, 44),

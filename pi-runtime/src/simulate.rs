@@ -836,6 +836,14 @@ mod trajectory {
         pub samples: Vec<Sample<N, S, U, R, X>>,
     }
 
+    /// The samples as a slice: `len()`, `is_empty()`, `last()`, `iter()` and indexing.
+    impl<const N: usize, S, U, R, X> core::ops::Deref for Trajectory<N, S, U, R, X> {
+        type Target = [Sample<N, S, U, R, X>];
+        fn deref(&self) -> &Self::Target {
+            &self.samples
+        }
+    }
+
     impl<const N: usize, S: Scalar, U: Signal<S>, R: Signal<S>, X: Signal<S>> Trajectory<N, S, U, R, X> {
         /// An empty trajectory.
         pub fn new() -> Self {
@@ -844,18 +852,6 @@ mod trajectory {
         /// Appends a sample.
         pub fn push(&mut self, s: Sample<N, S, U, R, X>) {
             self.samples.push(s);
-        }
-        /// Number of samples.
-        pub fn len(&self) -> usize {
-            self.samples.len()
-        }
-        /// Whether there is no sample.
-        pub fn is_empty(&self) -> bool {
-            self.samples.is_empty()
-        }
-        /// The last sample.
-        pub fn last(&self) -> Option<&Sample<N, S, U, R, X>> {
-            self.samples.last()
         }
         /// Largest |u_i| over the samples and the input's components.
         pub fn peak_abs_u(&self) -> S {
