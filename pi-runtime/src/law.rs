@@ -152,10 +152,10 @@ impl<'a, T: ?Sized, R: Reference<K> + ?Sized, const K: usize> Tracking<'a, T, R,
 // overlap the blanket impl for controllers (a downstream crate may implement `Controller` for
 // `Tracking` at a scalar type of its own), which these concrete ones cannot.
 macro_rules! tracking_law {
-    ($($s:ty),*) => {$(
-        impl<const N: usize, const K: usize, T, R> Law<N, $s, $s> for Tracking<'_, T, R, K>
+    ($s:ty, $u:ty $(, const $m:ident)?) => {
+        impl<const N: usize, const K: usize, $(const $m: usize,)? T, R> Law<N, $s, $u> for Tracking<'_, T, R, K>
         where
-            T: Tracker<N, K, $s, $s> + ?Sized,
+            T: Tracker<N, K, $s, $u> + ?Sized,
             R: Reference<K> + ?Sized,
         {
             type State = [$s; 0];
@@ -169,7 +169,7 @@ macro_rules! tracking_law {
                 crate::scalar::narrow(&self.reference.at(t.widen()))
             }
             #[inline(always)]
-            fn try_input(&self, x: &[$s; N], _xi: &[$s; 0], r: &[$s; K]) -> Result<$s, ControlError> {
+            fn try_input(&self, x: &[$s; N], _xi: &[$s; 0], r: &[$s; K]) -> Result<$u, ControlError> {
                 self.tracker.try_track(x, r)
             }
             #[inline(always)]
@@ -177,31 +177,9 @@ macro_rules! tracking_law {
                 []
             }
         }
-
-        impl<const N: usize, const K: usize, const M: usize, T, R> Law<N, $s, [$s; M]> for Tracking<'_, T, R, K>
-        where
-            T: Tracker<N, K, $s, [$s; M]> + ?Sized,
-            R: Reference<K> + ?Sized,
-        {
-            type State = [$s; 0];
-            type Reference = [$s; K];
-            #[inline(always)]
-            fn initial_state(&self) -> [$s; 0] {
-                []
-            }
-            #[inline(always)]
-            fn reference(&self, t: $s) -> [$s; K] {
-                crate::scalar::narrow(&self.reference.at(t.widen()))
-            }
-            #[inline(always)]
-            fn try_input(&self, x: &[$s; N], _xi: &[$s; 0], r: &[$s; K]) -> Result<[$s; M], ControlError> {
-                self.tracker.try_track(x, r)
-            }
-            #[inline(always)]
-            fn state_rate(&self, _x: &[$s; N], _xi: &[$s; 0], _r: &[$s; K]) -> [$s; 0] {
-                []
-            }
-        }
-    )*};
+    };
 }
-tracking_law!(f64, f32);
+tracking_law!(f64, f64);
+tracking_law!(f64, [f64; M], const M);
+tracking_law!(f32, f32);
+tracking_law!(f32, [f32; M], const M);

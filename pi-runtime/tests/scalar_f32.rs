@@ -79,30 +79,21 @@ impl Controller<3, f32> for MagLev32 {
     }
 }
 
-impl PiSystem<3, f32> for MagLev32 {
-    fn virtual_controls(&self, x: &[f32; 3]) -> [f32; 3] {
-        let (p1, p2) = self.phis(x);
+common::hand_pi_system!(MagLev32, 3, f32, |s, x|
+    virtual_controls: {
+        let (p1, p2) = s.phis(x);
         [0.0, p1, p2]
-    }
-    fn zeta(&self, x: &[f32; 3]) -> [f32; 3] {
-        let (p1, p2) = self.phis(x);
-        [x[0], x[1] - p1, x[2] - p2]
-    }
-    fn storage(&self, x: &[f32; 3]) -> f32 {
-        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f32>()
-    }
-    fn equilibrium(&self) -> [f32; 3] {
-        [0.0, 0.0, 2.0 * self.c_c * self.m_b * self.g]
-    }
-    fn zeta_matrix(&self, _x: &[f32; 3]) -> [[f32; 3]; 3] {
-        let a = self.alpha.map(|a| -a / 2.0);
+    },
+    equilibrium: [0.0, 0.0, 2.0 * s.c_c * s.m_b * s.g],
+    zeta_matrix: {
+        let a = s.alpha.map(|a| -a / 2.0);
         [
-            [a[0], 1.0 / self.m_b, 0.0],
-            [0.0, a[1], 1.0 / (2.0 * self.c_c)],
+            [a[0], 1.0 / s.m_b, 0.0],
+            [0.0, a[1], 1.0 / (2.0 * s.c_c)],
             [0.0, 0.0, a[2]],
         ]
-    }
-}
+    },
+);
 
 /// The firmware example's own f32 RK4 (examples/firmware/src/sim.rs), as the oracle for the
 /// runtime's f32 step.

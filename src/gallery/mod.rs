@@ -50,7 +50,8 @@ use std::path::PathBuf;
 
 use pi_runtime::plot::{Axis, Curve, Figure};
 use pi_runtime::simulate::{distance, norm, Sample, Settling, SimError, Simulation, Trajectory};
-use pi_runtime::{Controller, Plant};
+use pi_runtime::law::Law;
+use pi_runtime::{Controller, Plant, Signal};
 
 /// One closed-loop run: its label, what was recorded, and how it ended.
 pub struct Run<const N: usize> {
@@ -86,29 +87,9 @@ where
     P: Plant<N>,
     C: Controller<N>,
 {
-    let sim = sim.sample_every(1);
     let mut settle = Settling::relative(x_star, tol);
-    let mut trajectory = Trajectory::new();
-    let mut k = 0usize;
-    let mut last = None;
-    let result = sim.run(plant, controller, x0, |s| {
-        settle.observe(s);
-        if k % record_every.max(1) == 0 {
-            trajectory.push(*s);
-        }
-        last = Some(*s);
-        k += 1;
-    });
-    // keep the final sample for the plots and the table
-    if let Some(s) = last {
-        if trajectory.last() != Some(&s) {
-            trajectory.push(s);
-        }
-    }
-    let (error, peak_abs_u) = match result {
-        Ok(out) => (None, out.peak_abs_u),
-        Err(e) => (Some(e), trajectory.peak_abs_u()),
-    };
+    let sim = sim.sample_every(1);
+    let (trajectory, error, peak_abs_u) = record_thinned(&sim, plant, controller, x0, record_every, |s| settle.observe(s));
     let final_distance = trajectory.last().map_or(f64::NAN, |s| distance(&s.x, &x_star));
     Run {
         label: label.into(),
@@ -119,6 +100,47 @@ where
         final_distance,
         peak_abs_u,
     }
+}
+
+/// Runs `law` on `plant` from `x0` under `sim`, calling `each` on every sample and
+/// keeping every `record_every`-th sample and the last one (for the plots and the tables).
+/// Returns the samples, the failure if the run did not reach the end, and the largest |u| applied
+/// (every evaluation when the run completed, the recorded samples otherwise).
+pub(crate) fn record_thinned<const N: usize, U, P, L>(
+    sim: &Simulation,
+    plant: &P,
+    law: &L,
+    x0: [f64; N],
+    record_every: usize,
+    mut each: impl FnMut(&Sample<N, f64, U, L::Reference, L::State>),
+) -> (Trajectory<N, f64, U, L::Reference, L::State>, Option<SimError<N>>, f64)
+where
+    U: Signal<f64> + PartialEq,
+    L::Reference: PartialEq,
+    L::State: PartialEq,
+    P: Plant<N, f64, U> + ?Sized,
+    L: Law<N, f64, U> + ?Sized,
+{
+    let mut trajectory = Trajectory::new();
+    let (mut k, mut last) = (0usize, None);
+    let result = sim.run(plant, law, x0, |s| {
+        each(s);
+        if k % record_every.max(1) == 0 {
+            trajectory.push(*s);
+        }
+        last = Some(*s);
+        k += 1;
+    });
+    if let Some(s) = last {
+        if trajectory.last() != Some(&s) {
+            trajectory.push(s);
+        }
+    }
+    let (error, peak_abs_u) = match result {
+        Ok(out) => (None, out.peak_abs_u),
+        Err(e) => (Some(e), trajectory.peak_abs_u()),
+    };
+    (trajectory, error, peak_abs_u)
 }
 
 /// One [`run`] of `sys` (plant and law at once) under `sim` from each of `starts`, labelled by

@@ -68,30 +68,17 @@ where
     R: Reference<K>,
 {
     let mut summary = TrackingSummary::new(after, tube);
-    let mut trajectory = Trajectory::new();
     let mut residual = if check_every == 0 { f64::NAN } else { 0.0f64 };
-    let (mut k, mut last) = (0usize, None);
-    let result = sim.run(plant, &Tracking::new(tracker, reference), x0, |s| {
+    let mut k = 0usize;
+    let law = Tracking::new(tracker, reference);
+    let (trajectory, error, peak_abs_u) = gallery::record_thinned(sim, plant, &law, x0, record_every, |s| {
         summary.observe(s);
-        if k % record_every.max(1) == 0 {
-            trajectory.push(*s);
-        }
         if check_every > 0 && k % check_every == 0 {
             let r = identity(s);
             residual = if r.is_nan() { r } else { residual.max(r) };
         }
-        last = Some(*s);
         k += 1;
     });
-    if let Some(s) = last {
-        if trajectory.last() != Some(&s) {
-            trajectory.push(s);
-        }
-    }
-    let (error, peak_abs_u) = match result {
-        Ok(out) => (None, out.peak_abs_u),
-        Err(e) => (Some(e), trajectory.peak_abs_u()),
-    };
     TrackRun {
         label: label.into(),
         x0,

@@ -2,7 +2,7 @@
 //! hand from docs/method.md §1, so the runtime can be tested independently of `#[pi_system]`.
 #![allow(dead_code, clippy::neg_cmp_op_on_partial_ord)]
 
-use pi_runtime::{ControlError, Controller, PiSystem, Plant};
+use pi_runtime::{ControlError, Controller, Plant};
 
 fn finite_or<const N: usize>(x: &[f64; N]) -> Result<(), ControlError> {
     match x.iter().position(|v| !v.is_finite()) {
@@ -29,6 +29,37 @@ fn bidiagonal<const N: usize>(alpha: &[f64; N], theta: &[f64]) -> [[f64; N]; N] 
     }
     a
 }
+
+/// `impl PiSystem<N, S> for Ty` of a hand-written strict-feedback law from its virtual controls
+/// (0, φ1, …, φ_{n−1}): ζ = x − (0, φ1, …), S = ½|ζ|².
+macro_rules! hand_pi_system {
+    ($ty:ty, $n:literal, $s:ty, |$this:ident, $x:ident| virtual_controls: $v:expr, equilibrium: $eq:expr, zeta_matrix: $a:expr $(,)?) => {
+        #[allow(unused_variables)]
+        impl pi_runtime::PiSystem<$n, $s> for $ty {
+            fn virtual_controls(&self, $x: &[$s; $n]) -> [$s; $n] {
+                let $this = self;
+                $v
+            }
+            fn zeta(&self, x: &[$s; $n]) -> [$s; $n] {
+                let v = self.virtual_controls(x);
+                core::array::from_fn(|i| x[i] - v[i])
+            }
+            fn storage(&self, x: &[$s; $n]) -> $s {
+                0.5 * self.zeta(x).iter().map(|z| z * z).sum::<$s>()
+            }
+            fn equilibrium(&self) -> [$s; $n] {
+                let $this = self;
+                $eq
+            }
+            fn zeta_matrix(&self, $x: &[$s; $n]) -> [[$s; $n]; $n] {
+                let $this = self;
+                $a
+            }
+        }
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use hand_pi_system;
 
 /// E1: x1' = −x1³ + x2, x2' = x3, x3' = u.
 #[derive(Clone, Copy, Debug)]
@@ -68,25 +99,14 @@ impl Controller<3> for Exa2 {
     }
 }
 
-impl PiSystem<3> for Exa2 {
-    fn virtual_controls(&self, x: &[f64; 3]) -> [f64; 3] {
-        let (p1, p2, ..) = self.phis(x);
+hand_pi_system!(Exa2, 3, f64, |s, x|
+    virtual_controls: {
+        let (p1, p2, ..) = s.phis(x);
         [0.0, p1, p2]
-    }
-    fn zeta(&self, x: &[f64; 3]) -> [f64; 3] {
-        let (p1, p2, ..) = self.phis(x);
-        [x[0], x[1] - p1, x[2] - p2]
-    }
-    fn storage(&self, x: &[f64; 3]) -> f64 {
-        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f64>()
-    }
-    fn equilibrium(&self) -> [f64; 3] {
-        [0.0; 3]
-    }
-    fn zeta_matrix(&self, _x: &[f64; 3]) -> [[f64; 3]; 3] {
-        bidiagonal(&self.alpha, &[1.0, 1.0])
-    }
-}
+    },
+    equilibrium: [0.0; 3],
+    zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
+);
 
 /// E2: magnetic levitation.
 #[derive(Clone, Copy, Debug)]
@@ -149,25 +169,14 @@ impl Controller<3> for MagLev {
     }
 }
 
-impl PiSystem<3> for MagLev {
-    fn virtual_controls(&self, x: &[f64; 3]) -> [f64; 3] {
-        let (p1, p2) = self.phis(x);
+hand_pi_system!(MagLev, 3, f64, |s, x|
+    virtual_controls: {
+        let (p1, p2) = s.phis(x);
         [0.0, p1, p2]
-    }
-    fn zeta(&self, x: &[f64; 3]) -> [f64; 3] {
-        let (p1, p2) = self.phis(x);
-        [x[0], x[1] - p1, x[2] - p2]
-    }
-    fn storage(&self, x: &[f64; 3]) -> f64 {
-        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f64>()
-    }
-    fn equilibrium(&self) -> [f64; 3] {
-        [0.0, 0.0, 2.0 * self.c_c * self.m_b * self.g]
-    }
-    fn zeta_matrix(&self, _x: &[f64; 3]) -> [[f64; 3]; 3] {
-        bidiagonal(&self.alpha, &[1.0 / self.m_b, 1.0 / (2.0 * self.c_c)])
-    }
-}
+    },
+    equilibrium: [0.0, 0.0, 2.0 * s.c_c * s.m_b * s.g],
+    zeta_matrix: bidiagonal(&s.alpha, &[1.0 / s.m_b, 1.0 / (2.0 * s.c_c)]),
+);
 
 /// E3: DC motor driving an arm. `printed_typo` reproduces the paper's misprinted b_2
 /// (`(α1/2) x1` instead of `(α1/2) x2`) so tests can show the checks catch it.
@@ -220,25 +229,14 @@ impl Controller<3> for DcMotor {
     }
 }
 
-impl PiSystem<3> for DcMotor {
-    fn virtual_controls(&self, x: &[f64; 3]) -> [f64; 3] {
-        let (p1, p2, ..) = self.phis(x);
+hand_pi_system!(DcMotor, 3, f64, |s, x|
+    virtual_controls: {
+        let (p1, p2, ..) = s.phis(x);
         [0.0, p1, p2]
-    }
-    fn zeta(&self, x: &[f64; 3]) -> [f64; 3] {
-        let (p1, p2, ..) = self.phis(x);
-        [x[0], x[1] - p1, x[2] - p2]
-    }
-    fn storage(&self, x: &[f64; 3]) -> f64 {
-        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f64>()
-    }
-    fn equilibrium(&self) -> [f64; 3] {
-        [0.0; 3]
-    }
-    fn zeta_matrix(&self, _x: &[f64; 3]) -> [[f64; 3]; 3] {
-        bidiagonal(&self.alpha, &[1.0, 1.0])
-    }
-}
+    },
+    equilibrium: [0.0; 3],
+    zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
+);
 
 /// The Moore–Greitzer compressor, two-state form in strict feedback: x1 = φ (mass flow),
 /// x2 = ψ (pressure rise): φ' = −ψ − 1.5φ² − 0.5φ³, ψ' = u. So γ1 = −1.5x1² − 0.5x1³,
@@ -277,23 +275,11 @@ impl Controller<2> for MooreGreitzer {
     }
 }
 
-impl PiSystem<2> for MooreGreitzer {
-    fn virtual_controls(&self, x: &[f64; 2]) -> [f64; 2] {
-        [0.0, self.phi1(x[0])]
-    }
-    fn zeta(&self, x: &[f64; 2]) -> [f64; 2] {
-        [x[0], x[1] - self.phi1(x[0])]
-    }
-    fn storage(&self, x: &[f64; 2]) -> f64 {
-        0.5 * self.zeta(x).iter().map(|z| z * z).sum::<f64>()
-    }
-    fn equilibrium(&self) -> [f64; 2] {
-        [0.0, 0.0]
-    }
-    fn zeta_matrix(&self, _x: &[f64; 2]) -> [[f64; 2]; 2] {
-        bidiagonal(&self.alpha, &[-1.0])
-    }
-}
+hand_pi_system!(MooreGreitzer, 2, f64, |s, x|
+    virtual_controls: [0.0, s.phi1(x[0])],
+    equilibrium: [0.0, 0.0],
+    zeta_matrix: bidiagonal(&s.alpha, &[-1.0]),
+);
 
 /// `impl Certify<N, S> for Ty` calling the design's certificate: `certify_by!(Ty, N, S, Cert,
 /// |system, controller, options| design::…(system, controller, options))`.
