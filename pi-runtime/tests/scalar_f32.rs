@@ -12,87 +12,9 @@ use pi_runtime::integrate::{Integrator, Rk4};
 use pi_runtime::simulate::{Settling, Simulation};
 use pi_runtime::{ControlError, Controller, PiSystem, Plant, Scalar};
 
-/// E2 in f32, written the way `#[pi_system(scalar = f32)]` writes it: every operation in f32.
-#[derive(Clone, Copy, Debug)]
-struct MagLev32 {
-    m_b: f32,
-    g: f32,
-    r_c: f32,
-    c_c: f32,
-    alpha: [f32; 3],
-}
-
-impl MagLev32 {
-    fn paper() -> Self {
-        MagLev32 {
-            m_b: 3.0,
-            g: 9.81,
-            r_c: 10.0,
-            c_c: 2.0,
-            alpha: [2.0; 3],
-        }
-    }
-    fn phis(&self, x: &[f32; 3]) -> (f32, f32) {
-        let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
-        let phi1 = -self.m_b * a1 * x[0];
-        let b2 = a2 * (x[1] - phi1) + a1 * x[1];
-        (phi1, 2.0 * self.c_c * self.m_b * self.g - 2.0 * self.c_c * b2)
-    }
-}
-
-impl Plant<3, f32> for MagLev32 {
-    fn dynamics(&self, x: &[f32; 3], u: f32) -> [f32; 3] {
-        [
-            x[1] / self.m_b,
-            x[2] / (2.0 * self.c_c) - self.m_b * self.g,
-            -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2] + 2.0 * x[2].sqrt() * u,
-        ]
-    }
-}
-
-impl Controller<3, f32> for MagLev32 {
-    fn control(&self, x: &[f32; 3]) -> f32 {
-        let (a1, a2, a3) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0, self.alpha[2] / 2.0);
-        let (_, phi2) = self.phis(x);
-        let d1 = -2.0 * self.c_c * a2 * self.m_b * a1;
-        let d2 = -2.0 * self.c_c * (a2 + a1);
-        let om1 = x[1] / self.m_b;
-        let om2 = x[2] / (2.0 * self.c_c) - self.m_b * self.g;
-        let b3 = a3 * (x[2] - phi2) - (d1 * om1 + d2 * om2);
-        let gamma3 = -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2];
-        -(gamma3 + b3) / (2.0 * x[2].sqrt())
-    }
-    fn try_control(&self, x: &[f32; 3]) -> Result<f32, ControlError> {
-        if let Some(index) = x.iter().position(|v| !v.is_finite()) {
-            return Err(ControlError::NonFiniteState { index });
-        }
-        let lambda = 2.0 * x[2].sqrt();
-        if !(lambda.abs() as f64 >= pi_runtime::SINGULARITY_TOLERANCE) {
-            return Err(ControlError::SingularInputGain { value: lambda as f64 });
-        }
-        let u = self.control(x);
-        if u.is_finite() {
-            Ok(u)
-        } else {
-            Err(ControlError::NonFiniteOutput { value: u as f64 })
-        }
-    }
-}
-
-common::hand_pi_system!(MagLev32, 3, f32, |s, x|
-    virtual_controls: {
-        let (p1, p2) = s.phis(x);
-        [0.0, p1, p2]
-    },
-    equilibrium: [0.0, 0.0, 2.0 * s.c_c * s.m_b * s.g],
-    zeta_matrix: {
-        let a = s.alpha.map(|a| -a / 2.0);
-        [
-            [a[0], 1.0 / s.m_b, 0.0],
-            [0.0, a[1], 1.0 / (2.0 * s.c_c)],
-            [0.0, 0.0, a[2]],
-        ]
-    },
+common::maglev_by_hand!(
+    /// E2 in f32, written the way `#[pi_system(scalar = f32)]` writes it: every operation in f32.
+    MagLev32, f32
 );
 
 /// The firmware example's own f32 RK4 (examples/firmware/src/sim.rs), as the oracle for the

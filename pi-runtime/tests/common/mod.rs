@@ -108,74 +108,91 @@ hand_pi_system!(Exa2, 3, f64, |s, x|
     zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
 );
 
-/// E2: magnetic levitation.
-#[derive(Clone, Copy, Debug)]
-pub struct MagLev {
-    pub m_b: f64,
-    pub g: f64,
-    pub r_c: f64,
-    pub c_c: f64,
-    pub alpha: [f64; 3],
-}
-
-impl MagLev {
-    pub fn paper() -> Self {
-        MagLev {
-            m_b: 3.0,
-            g: 9.81,
-            r_c: 10.0,
-            c_c: 2.0,
-            alpha: [2.0; 3],
+/// E2 (magnetic levitation) by hand, in the scalar `$s`: every operation of the law in `$s`, the
+/// way `#[pi_system(scalar = …)]` writes it.
+macro_rules! maglev_by_hand {
+    ($(#[$doc:meta])* $vis:vis $name:ident, $s:ty) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug)]
+        $vis struct $name {
+            pub m_b: $s,
+            pub g: $s,
+            pub r_c: $s,
+            pub c_c: $s,
+            pub alpha: [$s; 3],
         }
-    }
-    fn phis(&self, x: &[f64; 3]) -> (f64, f64) {
-        let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
-        let phi1 = -self.m_b * a1 * x[0];
-        let b2 = a2 * (x[1] - phi1) + a1 * x[1];
-        let phi2 = 2.0 * self.c_c * self.m_b * self.g - 2.0 * self.c_c * b2;
-        (phi1, phi2)
-    }
-}
 
-impl Plant<3> for MagLev {
-    fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
-        [
-            x[1] / self.m_b,
-            x[2] / (2.0 * self.c_c) - self.m_b * self.g,
-            -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2] + 2.0 * x[2].sqrt() * u,
-        ]
-    }
-}
-
-impl Controller<3> for MagLev {
-    fn control(&self, x: &[f64; 3]) -> f64 {
-        let (a1, a2, a3) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0, self.alpha[2] / 2.0);
-        let (_, phi2) = self.phis(x);
-        let d1 = -2.0 * self.c_c * a2 * self.m_b * a1;
-        let d2 = -2.0 * self.c_c * (a2 + a1);
-        let om1 = x[1] / self.m_b;
-        let om2 = x[2] / (2.0 * self.c_c) - self.m_b * self.g;
-        let b3 = a3 * (x[2] - phi2) - (d1 * om1 + d2 * om2);
-        let gamma3 = -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2];
-        -(gamma3 + b3) / (2.0 * x[2].sqrt())
-    }
-    fn try_control(&self, x: &[f64; 3]) -> Result<f64, ControlError> {
-        finite_or(x)?;
-        let lambda = 2.0 * x[2].sqrt();
-        if !(lambda.abs() >= pi_runtime::SINGULARITY_TOLERANCE) {
-            return Err(ControlError::SingularInputGain { value: lambda });
+        impl $name {
+            pub fn paper() -> Self {
+                $name { m_b: 3.0, g: 9.81, r_c: 10.0, c_c: 2.0, alpha: [2.0; 3] }
+            }
+            fn phis(&self, x: &[$s; 3]) -> ($s, $s) {
+                let (a1, a2) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0);
+                let phi1 = -self.m_b * a1 * x[0];
+                let b2 = a2 * (x[1] - phi1) + a1 * x[1];
+                (phi1, 2.0 * self.c_c * self.m_b * self.g - 2.0 * self.c_c * b2)
+            }
         }
-        checked(self.control(x))
-    }
-}
 
-hand_pi_system!(MagLev, 3, f64, |s, x|
-    virtual_controls: {
-        let (p1, p2) = s.phis(x);
-        [0.0, p1, p2]
-    },
-    equilibrium: [0.0, 0.0, 2.0 * s.c_c * s.m_b * s.g],
-    zeta_matrix: bidiagonal(&s.alpha, &[1.0 / s.m_b, 1.0 / (2.0 * s.c_c)]),
+        impl pi_runtime::Plant<3, $s> for $name {
+            fn dynamics(&self, x: &[$s; 3], u: $s) -> [$s; 3] {
+                [
+                    x[1] / self.m_b,
+                    x[2] / (2.0 * self.c_c) - self.m_b * self.g,
+                    -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2] + 2.0 * x[2].sqrt() * u,
+                ]
+            }
+        }
+
+        impl pi_runtime::Controller<3, $s> for $name {
+            fn control(&self, x: &[$s; 3]) -> $s {
+                let (a1, a2, a3) = (self.alpha[0] / 2.0, self.alpha[1] / 2.0, self.alpha[2] / 2.0);
+                let (_, phi2) = self.phis(x);
+                let d1 = -2.0 * self.c_c * a2 * self.m_b * a1;
+                let d2 = -2.0 * self.c_c * (a2 + a1);
+                let om1 = x[1] / self.m_b;
+                let om2 = x[2] / (2.0 * self.c_c) - self.m_b * self.g;
+                let b3 = a3 * (x[2] - phi2) - (d1 * om1 + d2 * om2);
+                let gamma3 = -2.0 * self.r_c / self.c_c * (1.0 - x[0]) * x[2];
+                -(gamma3 + b3) / (2.0 * x[2].sqrt())
+            }
+            fn try_control(&self, x: &[$s; 3]) -> Result<$s, pi_runtime::ControlError> {
+                use pi_runtime::ControlError;
+                if let Some(index) = x.iter().position(|v| !v.is_finite()) {
+                    return Err(ControlError::NonFiniteState { index });
+                }
+                let lambda = 2.0 * x[2].sqrt();
+                if !(lambda.abs() as f64 >= pi_runtime::SINGULARITY_TOLERANCE) {
+                    return Err(ControlError::SingularInputGain { value: lambda as f64 });
+                }
+                let u = self.control(x);
+                if u.is_finite() {
+                    Ok(u)
+                } else {
+                    Err(ControlError::NonFiniteOutput { value: u as f64 })
+                }
+            }
+        }
+
+        $crate::common::hand_pi_system!($name, 3, $s, |s, x|
+            virtual_controls: {
+                let (p1, p2) = s.phis(x);
+                [0.0, p1, p2]
+            },
+            equilibrium: [0.0, 0.0, 2.0 * s.c_c * s.m_b * s.g],
+            zeta_matrix: {
+                let a = s.alpha.map(|a| -a / 2.0);
+                [[a[0], 1.0 / s.m_b, 0.0], [0.0, a[1], 1.0 / (2.0 * s.c_c)], [0.0, 0.0, a[2]]]
+            },
+        );
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use maglev_by_hand;
+
+maglev_by_hand!(
+    /// E2: magnetic levitation.
+    pub MagLev, f64
 );
 
 /// E3: DC motor driving an arm. `printed_typo` reproduces the paper's misprinted b_2
