@@ -6,8 +6,7 @@
 
 use pi_control::gallery::adaptive::figures;
 use pi_control::gallery::adaptive_maglev::{maglev, LevLoad, MAGLEV_X0};
-use pi_runtime::adaptive::{certify, AdaptiveOptions};
-use pi_runtime::simulate::Simulation;
+use pi_runtime::check::{certify, CertifyOptions};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let load = 5.0;
@@ -17,9 +16,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("  adaptive law from θ̂(0) = 0:         x1(T) = {:+.6e}, θ̂(T) = {:.9}", s.adaptive_offset, s.estimate);
     println!("  V(t) never increased: largest step change {:.2e} of V(0)\n", s.v_increase);
     let plant = LevLoad::paper(load);
-    // RK4 at dt = 1e-4: the law's fast transient from θ̂(0) = 0 far from x* needs the short step.
-    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).run(Simulation::new().dt(1e-4).duration(30.0));
-    let certificate = certify(&plant, &options);
+    // The known-parameter law's certificate (Theorem 1) and the adaptive law's checks, in one.
+    let certificate = certify(&plant, &CertifyOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]));
     println!("{certificate}");
     let path = pi_control::gallery::plot_path("adaptive_maglev");
     figures::maglev(&s).write_svg(&path)?;

@@ -4,8 +4,9 @@
 //! certificate, with a wrong law that it must refuse.
 
 use pi_control::gallery::adaptive::LevLoad;
-use pi_runtime::adaptive::{certify, Adaptive, AdaptiveOptions, AdaptiveSystem};
-use pi_runtime::check::{Item, Verdict};
+use pi_runtime::adaptive::{Adaptive, AdaptiveSystem};
+use pi_runtime::check::{self, design, AdaptiveCertificate, Certificate, CertifyOptions, Item, Verdict};
+use pi_runtime::integrate::Integrator;
 use pi_runtime::simulate::Simulation;
 use pi_runtime::{pi_system, ControlError, Controller, Plant};
 use rand::rngs::StdRng;
@@ -133,63 +134,162 @@ fn a_vanishing_input_gain_is_a_typed_error() {
     assert_eq!(s.adaptive([0.0]).try_control(&[0.0]), Err(ControlError::SingularInputGain { value: 0.0 }));
 }
 
+fn maglev_options() -> CertifyOptions<3> {
+    CertifyOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6)
+}
+
 #[test]
-fn the_certificate_certifies_the_payload_maglev() {
+fn check_certify_certifies_the_payload_maglev_by_its_adaptive_design() {
     let plant = LevLoad::paper(5.0);
-    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(Simulation::new().dt(1e-3).duration(30.0));
-    let c = certify(&plant, &options);
+    let c = check::certify(&plant, &maglev_options());
     eprintln!("{c}");
     assert!(c.is_certified(), "{c}");
+    // Both parts decided: the known-parameter law's Theorem 1 certificate and the adaptive checks.
+    assert!(c.known.is_certified() && c.known.sweep.converged == c.known.sweep.runs);
+    assert!(c.runs == 6 && c.identity_samples.0 > 100 && c.identity <= 1e-6, "{c}");
     assert!(c.to_string().trim_end().ends_with("verdict: CERTIFIED"));
+    // certify_with certifies a separate controller against the same design: the staged law.
+    let staged = check::certify_with(&plant, &plant.law(), &maglev_options());
+    assert!(staged.is_certified(), "{staged}");
 }
 
-/// The payload maglev with a law that drops the terms of u that carry Γ, (∂φ_{m−1}/∂θ̂)Γτ_m and
-/// Σ z_j(∂φ_{j−1}/∂θ̂)Γw̄_m, while the estimator keeps the true Γ. Built from the generated pieces
-/// without touching the generator: u is the adaptive law of the same system with Γ = 0.
-struct WithoutEstimateRateTerm {
+#[test]
+fn check_certify_certifies_an_f32_adaptive_system_in_f64_arithmetic() {
+    let s32 = Cart32 { d: 0.7, alpha: [2.0, 2.0], gamma: [1.0] };
+    let c = check::certify(&s32, &CertifyOptions::new([-1.0f32, -1.0], [1.0, 1.0]));
+    eprintln!("{c}");
+    assert!(c.is_certified(), "{c}");
+    assert_eq!(c.scalar, "f32");
+    // The f32 tolerance follows f32's ε: max(1e-6, 1e4·ε) = 1.2e-3.
+    assert!(c.identity_tolerance > 1e-3 && c.identity <= c.identity_tolerance);
+}
+
+/// The payload maglev's adaptive law with one piece changed, as a hand-written system that
+/// implements `Certify` by the adaptive design over Theorem 1, as a generated one does.
+struct Altered {
     plant: LevLoad,
+    change: Change,
 }
 
-impl Plant<3> for WithoutEstimateRateTerm {
+#[derive(Clone, Copy)]
+enum Change {
+    /// u drops the terms that carry Γ, (∂φ_{m−1}/∂θ̂)Γτ_m and Σ z_j(∂φ_{j−1}/∂θ̂)Γw̄_m, while
+    /// the estimator keeps the true Γ: u is the adaptive law of the same system with Γ = 0.
+    WithoutEstimateRateTerm,
+    /// The estimator moves against its tuning function: θ̂' = −Γτ.
+    WrongAdaptationSign,
+    /// V is written with 2Γ where the law uses Γ.
+    WrongGammaInV,
+}
+
+impl Plant<3> for Altered {
     fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
         self.plant.dynamics(x, u)
     }
 }
 
-impl AdaptiveSystem<3, 1, 0> for WithoutEstimateRateTerm {
+impl Controller<3> for Altered {
+    fn control(&self, x: &[f64; 3]) -> f64 {
+        self.plant.control(x)
+    }
+    fn try_control(&self, x: &[f64; 3]) -> Result<f64, ControlError> {
+        self.plant.try_control(x)
+    }
+}
+
+impl AdaptiveSystem<3, 1, 0> for Altered {
     fn unknowns(&self) -> [f64; 1] {
         self.plant.unknowns()
     }
     fn adaptation_gains(&self) -> [f64; 1] {
-        self.plant.gamma
+        match self.change {
+            Change::WrongGammaInV => [2.0 * self.plant.gamma[0]],
+            _ => self.plant.gamma,
+        }
     }
     fn control_with(&self, x: &[f64; 3], theta: &[f64; 1], _: &[f64; 0]) -> f64 {
-        LevLoad { gamma: [0.0], ..self.plant }.adaptive_control(x, theta)
+        match self.change {
+            Change::WithoutEstimateRateTerm => LevLoad { gamma: [0.0], ..self.plant }.adaptive_control(x, theta),
+            _ => self.plant.adaptive_control(x, theta),
+        }
     }
     fn try_control_with(&self, x: &[f64; 3], theta: &[f64; 1], r: &[f64; 0]) -> Result<f64, ControlError> {
         Ok(self.control_with(x, theta, r))
     }
     fn estimate_rate(&self, x: &[f64; 3], theta: &[f64; 1], _: &[f64; 0]) -> [f64; 1] {
-        self.plant.adaptation(x, theta)
+        let rate = self.plant.adaptation(x, theta);
+        match self.change {
+            Change::WrongAdaptationSign => [-rate[0]],
+            _ => rate,
+        }
     }
     fn errors(&self, x: &[f64; 3], theta: &[f64; 1], r: &[f64; 0]) -> [f64; 3] {
         self.plant.errors(x, theta, r)
     }
     fn lyapunov(&self, x: &[f64; 3], theta: &[f64; 1], r: &[f64; 0]) -> f64 {
-        self.plant.lyapunov(x, theta, r)
+        let z = self.plant.errors(x, theta, r);
+        let g = self.adaptation_gains()[0];
+        0.5 * z.iter().map(|v| v * v).sum::<f64>() + 0.5 * (self.plant.load - theta[0]).powi(2) / g
     }
     fn dissipation(&self, x: &[f64; 3], theta: &[f64; 1], r: &[f64; 0]) -> f64 {
         self.plant.dissipation(x, theta, r)
     }
 }
 
+impl check::Certify<3> for Altered {
+    type Certificate = AdaptiveCertificate<Certificate<3>>;
+    fn certificate<C, I>(&self, controller: &C, options: &CertifyOptions<3, I>) -> Self::Certificate
+    where
+        C: Controller<3> + ?Sized,
+        I: Integrator,
+    {
+        design::adaptive(self, design::theorem1(&self.plant, controller, options), options)
+    }
+}
+
 #[test]
-fn the_certificate_refuses_a_law_without_the_estimate_rate_term() {
-    let wrong = WithoutEstimateRateTerm { plant: LevLoad::paper(5.0) };
-    let options = AdaptiveOptions::new([-0.1, -0.1, 130.0], [0.1, 0.1, 145.0]).starts(6).run(Simulation::new().dt(1e-3).duration(30.0));
-    let c = certify(&wrong, &options);
+fn the_hand_written_system_with_nothing_changed_would_certify() {
+    // The companions below differ from the generated law in one piece each; V here is written
+    // by hand (½Σz² + ½θ̃²/γ), so first show that this V itself agrees with the generated one.
+    let plant = LevLoad::paper(5.0);
+    let same = Altered { plant: LevLoad::paper(5.0), change: Change::WrongGammaInV };
+    let x = [0.05, -0.02, 140.0];
+    let v_generated = plant.lyapunov(&x, &[1.0], &[]);
+    let z = plant.errors(&x, &[1.0], &[]);
+    let v_hand = 0.5 * z.iter().map(|v| v * v).sum::<f64>() + 0.5 * (5.0f64 - 1.0).powi(2) / plant.gamma[0];
+    assert!((v_generated - v_hand).abs() <= 1e-12 * v_hand, "{v_generated} vs {v_hand}");
+    assert!(same.lyapunov(&x, &[1.0], &[]) < v_hand);
+}
+
+#[test]
+fn check_certify_refuses_a_law_without_the_estimate_rate_term() {
+    let wrong = Altered { plant: LevLoad::paper(5.0), change: Change::WithoutEstimateRateTerm };
+    let c = check::certify(&wrong, &maglev_options());
     eprintln!("{c}");
-    assert!(!c.is_certified() && c.failures().contains(Item::Identity), "{c}");
+    // The known-parameter part is the generated law's and passes; the adaptive identity fails.
+    assert!(c.known.is_certified());
+    assert!(!c.is_certified() && c.failures().failed(Item::Identity), "{c}");
+    assert!(c.identity > 1e3 * c.identity_tolerance, "{c}");
+    let verdict = c.to_string();
+    assert!(verdict.trim_end().lines().last().unwrap().contains("adaptive V' + Σc z² = 0 ("), "{verdict}");
+}
+
+#[test]
+fn check_certify_refuses_an_estimator_with_the_wrong_sign() {
+    let wrong = Altered { plant: LevLoad::paper(5.0), change: Change::WrongAdaptationSign };
+    let c = check::certify(&wrong, &maglev_options());
+    eprintln!("{c}");
+    assert!(!c.is_certified() && c.failures().failed(Item::Identity), "{c}");
+    assert!(c.identity > 1e3 * c.identity_tolerance, "{c}");
+}
+
+#[test]
+fn check_certify_refuses_a_storage_with_the_wrong_gamma() {
+    let wrong = Altered { plant: LevLoad::paper(5.0), change: Change::WrongGammaInV };
+    let c = check::certify(&wrong, &maglev_options());
+    eprintln!("{c}");
+    assert!(!c.is_certified() && c.failures().failed(Item::Identity), "{c}");
+    assert!(c.identity > 1e3 * c.identity_tolerance, "{c}");
 }
 
 #[test]

@@ -1,8 +1,9 @@
 //! The adaptive design at run time (docs/method.md §9): the trait `#[pi_system(unknown = [..],
 //! adaptation = gamma)]` implements, and its law as a [`Law`] with the estimate θ̂ as its state,
-//! so [`Simulation::run`] runs the plant with its true θ and the law from a chosen θ̂(0). The
-//! certificate of V = ½Σz² + ½θ̃ᵀΓ⁻¹θ̃ is [`check::adaptive`](crate::check::adaptive), re-exported
-//! here.
+//! so [`Simulation::run`] runs the plant with its true θ and the law from a chosen θ̂(0).
+//! [`check::certify`](crate::check::certify) of such a system returns an
+//! [`AdaptiveCertificate`](crate::check::AdaptiveCertificate): its form's certificate of the law
+//! with the fields' values, and the checks of V = ½Σz² + ½θ̃ᵀΓ⁻¹θ̃ along the adaptive law.
 //!
 //! ```
 //! use pi_runtime::pi_system;
@@ -21,6 +22,12 @@
 //! assert!(end.x[0].abs() < 1e-3);
 //! // V = ½Σz² + ½θ̃²/γ never increases (V' = −Σ c_m z_m²).
 //! assert!(cart.lyapunov(&end.x, &end.xi, &[]) < cart.lyapunov(&[1.0, 0.0], &[0.0], &[]));
+//!
+//! // One certify for every design: the form's certificate of the law with the fields' values,
+//! // and the adaptive law's checks along its own runs from θ̂(0) = 0.
+//! use pi_runtime::check::{certify, CertifyOptions, Verdict};
+//! let cert = certify(&cart, &CertifyOptions::new([-1.0, -1.0], [1.0, 1.0]));
+//! assert!(cert.known.is_certified() && cert.is_certified(), "{cert}");
 //! # Ok::<(), pi_runtime::simulate::SimError<2>>(())
 //! ```
 
@@ -29,8 +36,6 @@ use crate::reference::Reference;
 #[allow(unused_imports)]
 use crate::simulate::Simulation;
 use crate::{ControlError, Plant, Scalar};
-
-pub use crate::check::adaptive::{certify, AdaptiveCertificate, AdaptiveOptions};
 
 /// A plant with an adaptive P&I law: N states, P unknowns, K reference values (0 without a
 /// reference; with one, the methods are the tracking law's, which at r = 0 is the regulation

@@ -1,13 +1,13 @@
 //! Certificates of the generated laws, and the numerics they are built from: one call,
 //! [`certify`] (or [`certify_with`] for a separate controller such as the staged law), for
 //! every design, dispatched by the [`Certify`] trait that `#[pi_system]` implements; every
-//! certificate implements [`Verdict`] (docs/method.md §1, §5–§7).
+//! certificate implements [`Verdict`] (docs/method.md §1, §5–§9).
 //!
 //! The parts, one file each: linear algebra (eigenvalues, the Lyapunov equation, polynomials,
 //! the assignment of computed to assigned eigenvalues), finite differences, the closed-loop
 //! linearisation, the equilibrium search, the sweep of closed-loop runs, one file per
-//! certificate (Theorem 1, manifold and chain, damping, and the tracking identities), and the
-//! table printer.
+//! certificate (Theorem 1, manifold and chain, damping, several inputs, the adaptive design,
+//! and the tracking identities), and the table printer.
 //!
 //! Everything works on fixed-size arrays (no allocation, `no_std`). Derivatives are taken by
 //! finite differences: these are *checks* of the generated code, independent of it, not part
@@ -44,7 +44,7 @@
 // `map_or` rather than `is_none_or` for the crate's rust-version (1.80).
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::manual_is_multiple_of, clippy::unnecessary_map_or)]
 
-pub mod adaptive;
+mod adaptive;
 mod chain;
 mod damping;
 mod diff;
@@ -64,6 +64,7 @@ use core::fmt;
 use crate::integrate::Integrator;
 use crate::{ControlError, Controller, Plant, Scalar};
 
+pub use adaptive::AdaptiveCertificate;
 pub use chain::{manifold_residual, ChainCertificate};
 pub use identity::{Decision, IdentityResidual, MIN_RESOLVED, RESOLVED};
 pub use damping::{DampingCertificate, StorageAlongRuns};
@@ -143,7 +144,9 @@ pub trait Certify<const N: usize, S: Scalar = f64, U = S>: Plant<N, S, U> {
 
 /// Certifies a system's own law against its design (whatever the design): see [`Certify`] and
 /// the certificate types ([`Certificate`] for Theorem 1, [`ChainCertificate`] for the manifold
-/// and chain designs, [`DampingCertificate`] for damping). An f32 system is evaluated in f32,
+/// and chain designs, [`DampingCertificate`] for damping, [`MultiInputCertificate`] for several
+/// inputs, and for a system with `unknown = [..]` an [`AdaptiveCertificate`] holding its form's
+/// certificate of the law with the fields' values and the checks of the adaptive law). An f32 system is evaluated in f32,
 /// simulated in f32, and checked in f64.
 ///
 /// ```
@@ -201,6 +204,7 @@ where
 /// The certificate of each design, as a [`Certify`] implementation calls it (the generated
 /// ones and hand-written ones alike). Users call [`certify`] or [`certify_with`].
 pub mod design {
+    pub use super::adaptive::adaptive;
     pub use super::chain::{chain, manifold};
     pub use super::damping::damping;
     pub use super::multi_input::multi_input;

@@ -464,3 +464,22 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
     };
     (constructor, items)
 }
+
+/// The certificate type and call of the `check::Certify` impl a form emits (`certify_impl`):
+/// for a system with unknowns, the adaptive certificate holding the form's certificate of the
+/// controller, with the checks of the adaptive law; without, the form's as given.
+pub fn certificate(model: &Model, certificate: TokenStream, call: TokenStream) -> (TokenStream, TokenStream) {
+    use crate::symbols::SymbolKind;
+    let p = model.symbols.list.iter().filter(|s| matches!(s.kind, SymbolKind::Estimate(_))).count();
+    if p == 0 {
+        return (certificate, call);
+    }
+    let s = model.scalar.ty();
+    let n = Literal::usize_unsuffixed(model.n());
+    let p = Literal::usize_unsuffixed(p);
+    let k = Literal::usize_unsuffixed(model.reference.as_ref().map_or(0, |r| r.values));
+    (
+        quote!(::pi_runtime::check::AdaptiveCertificate<#certificate>),
+        quote!(::pi_runtime::check::design::adaptive::<#n, #p, #k, #s, Self, _, I>(self, #call, options)),
+    )
+}

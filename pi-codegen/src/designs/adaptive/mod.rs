@@ -21,6 +21,7 @@ use crate::model::{Declared, Keys, Model, Scalar};
 use crate::symbols::{SymbolKind, Symbols};
 use crate::syntax::{is_array_of, is_type_named, single_ident, ungroup};
 
+pub use items::certificate;
 pub use law::Laws;
 
 /// The adaptive laws and their written derivation.

@@ -346,6 +346,8 @@ pub(in crate::designs) fn certify_impl(
     let name = &model.item.ident;
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
+    // With unknowns the system's certificate is the adaptive design's, holding this one.
+    let (certificate, call) = crate::designs::adaptive::certificate(model, certificate, call);
     quote! {
         #[automatically_derived]
         impl ::pi_runtime::check::Certify<#n, #s> for #name {
