@@ -3,7 +3,7 @@
 //! emitted code, the f32 form, the typed errors of `try_adaptive_control`, and the runtime
 //! certificate, with a wrong law that it must refuse.
 
-use pi_control::gallery::adaptive::LevLoad;
+use pi_control::gallery::adaptive::{LevLoad, SlotineUnknown};
 use pi_runtime::adaptive::{Adaptive, AdaptiveSystem};
 use pi_runtime::check::{self, design, AdaptiveCertificate, Certificate, CertifyOptions, Item, Verdict};
 use pi_runtime::integrate::Integrator;
@@ -299,4 +299,18 @@ fn sampled_and_held_runs_reach_the_target_too() {
     let end = Simulation::new().dt(1e-4).duration(40.0).zero_order_hold(1e-3).run(&plant, &law, [0.1, 0.0, 110.0], |_| {}).unwrap().last;
     assert!(end.x[0].abs() < 1e-6, "{:?}", end.x);
     assert!((end.xi[0] - 5.0).abs() < 1e-3, "{:?}", end.xi);
+}
+
+#[test]
+fn check_certify_certifies_the_manifold_form_and_a_tracking_system_by_their_adaptive_designs() {
+    // The manifold form: the known part is the manifold certificate (Φ' = −(α/2)Φ).
+    let slotine = SlotineUnknown::paper();
+    let c = check::certify(&slotine, &CertifyOptions::new([-0.5; 3], [0.5; 3]).starts(4));
+    eprintln!("{c}");
+    assert!(c.is_certified() && c.known.is_certified(), "{c}");
+    assert!(c.identity_samples.0 > 50, "{c}");
+    // A system with a reference (and state-dependent couplings, p = 2): its laws at r ≡ 0.
+    let c = check::certify(&THREE, &CertifyOptions::new([-0.5; 3], [0.5; 3]).starts(4));
+    eprintln!("{c}");
+    assert!(c.is_certified(), "{c}");
 }
