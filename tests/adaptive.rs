@@ -5,8 +5,9 @@
 //! vector field (ẋ = the plant's dynamics at u = the adaptive law, θ̂' = the estimator, r_k' =
 //! r_{k+1}), so the test trusts only the generated values of z, u and θ̂', not their derivatives.
 //!
-//! Also: a hand-derived closed form for n = 2 matches the generated law, and two hand-built wrong
-//! laws (without the ∂φ/∂θ̂·Γτ term, without the cross term −ϑ_1 z_1) fail the same identity.
+//! Also: hand-derived closed forms for n = 2 and n = 3 match the generated law, and three
+//! hand-built wrong laws (without the ∂φ/∂θ̂·Γτ term, without the cross term −ϑ_1 z_1, and at
+//! n = 3 without only the Σ_{j≥2} z_j(∂φ_{j−1}/∂θ̂)Γw̄_m term) fail the same identity.
 
 use pi_runtime::adaptive::AdaptiveSystem;
 use pi_runtime::pi_system;
@@ -323,3 +324,103 @@ fn companion_without_the_cross_term_fails() {
     assert!(w.inconclusive <= 0.1 && w.worst > 1e-2, "a law without −ϑ_1 z_1 passed the identity: {w:?}");
 }
 
+
+// The n = 3 system of the second hand derivation: x1' = x2 + a·x1², x2' = x3, x3' = u
+// (ϑ_1 = ϑ_2 = λ = 1, w = (x1², 0, 0)), where the Σ_{j=2}^{m−1} z_j(∂φ_{j−1}/∂θ̂)Γw̄_m term of the
+// tuning functions first appears (m = 3) and is nonzero: z_2·(−x1²)·γ·w̄_3.
+#[pi_system(state = [x1, x2, x3], input = u, gains = alpha, unknown = [a], adaptation = gamma,
+            dynamics = [x2 + a * x1 * x1, x3, u])]
+pub struct HandThree { pub a: f64, pub alpha: [f64; 3], pub gamma: [f64; 1] }
+
+/// The tuning-function law for `HandThree`, derived by hand (c_m = α_m/2, Γ = γ, e = θ̂), every
+/// partial derivative written out; `sum_term` keeps z_2(∂φ_1/∂θ̂)Γw̄_3 in u. Returns (z, u, θ̂').
+///
+/// φ_1 = −c1 x1 − e x1², d1 = ∂φ_1/∂x1 = −c1 − 2e x1, z_2 = x2 − φ_1, w̄_2 = −d1 x1², τ_2 = x1³ + w̄_2 z_2,
+/// φ_2 = −c2 z2 − z1 − w̄_2 e + d1 x2 + (∂φ_1/∂θ̂)γτ_2 with ∂φ_1/∂θ̂ = −x1²,
+/// z_3 = x3 − φ_2, w̄_3 = −(∂φ_2/∂x1) x1², τ_3 = τ_2 + w̄_3 z_3,
+/// u = −c3 z3 − z2 − w̄_3 e + (∂φ_2/∂x1) x2 + (∂φ_2/∂x2) x3 + (∂φ_2/∂θ̂)γτ_3 + z_2(∂φ_1/∂θ̂)γw̄_3.
+fn hand_three(s: &HandThree, x: &[f64], e: f64, sum_term: bool) -> ([f64; 3], f64, f64) {
+    let (c1, c2, c3, g) = (s.alpha[0] / 2.0, s.alpha[1] / 2.0, s.alpha[2] / 2.0, s.gamma[0]);
+    let (x1, x2, x3) = (x[0], x[1], x[2]);
+    let z1 = x1;
+    let phi1 = -c1 * x1 - e * x1 * x1;
+    let d1 = -c1 - 2.0 * e * x1;
+    let dphi1_de = -x1 * x1;
+    let z2 = x2 - phi1;
+    let (dz2_dx1, dz2_de) = (-d1, x1 * x1);
+    // w̄_2 = (c1 + 2e x1) x1².
+    let wbar2 = -d1 * x1 * x1;
+    let (dwbar2_dx1, dwbar2_de) = (2.0 * c1 * x1 + 6.0 * e * x1 * x1, 2.0 * x1.powi(3));
+    let tau2 = x1.powi(3) + wbar2 * z2;
+    let dtau2_dx1 = 3.0 * x1 * x1 + dwbar2_dx1 * z2 + wbar2 * dz2_dx1;
+    let dtau2_dx2 = wbar2;
+    let dtau2_de = dwbar2_de * z2 + wbar2 * dz2_de;
+    let phi2 = -c2 * z2 - z1 - wbar2 * e + d1 * x2 + dphi1_de * g * tau2;
+    // ∂d1/∂x1 = −2e, ∂d1/∂e = −2x1, ∂(∂φ_1/∂θ̂)/∂x1 = −2x1.
+    let dphi2_dx1 = -c2 * dz2_dx1 - 1.0 - e * dwbar2_dx1 - 2.0 * e * x2 - 2.0 * x1 * g * tau2 + dphi1_de * g * dtau2_dx1;
+    let dphi2_dx2 = -c2 + d1 + dphi1_de * g * dtau2_dx2;
+    let dphi2_de = -c2 * dz2_de - wbar2 - e * dwbar2_de - 2.0 * x1 * x2 + dphi1_de * g * dtau2_de;
+    let z3 = x3 - phi2;
+    let wbar3 = -dphi2_dx1 * x1 * x1;
+    let tau3 = tau2 + wbar3 * z3;
+    let mut u = -c3 * z3 - z2 - wbar3 * e + dphi2_dx1 * x2 + dphi2_dx2 * x3 + dphi2_de * g * tau3;
+    if sum_term {
+        u += z2 * dphi1_de * g * wbar3;
+    }
+    ([z1, z2, z3], u, g * tau3)
+}
+
+fn hand_three_worst(s: &HandThree, sum_term: bool) -> Verdict {
+    let z = |x: &[f64], e: &[f64], _: &[f64]| hand_three(s, x, e[0], sum_term).0.to_vec();
+    let field = |x: &[f64], e: &[f64], _: &[f64]| {
+        let (_, u, rate) = hand_three(s, x, e[0], sum_term);
+        // The plant as written, with the true a.
+        (vec![x[1] + s.a * x[0] * x[0], x[2], u], vec![rate], vec![])
+    };
+    let l = Loop { z: &z, field: &field, c: half(&s.alpha), gamma: s.gamma.to_vec(), theta: vec![s.a] };
+    let mut rng = StdRng::seed_from_u64(17);
+    Verdict::of((0..200).map(|_| {
+        let x: Vec<f64> = (0..3).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let e = [rng.random_range(-2.0..2.0)];
+        residual(&l, &x, &e, &[])
+    }))
+}
+
+const HAND_THREE: HandThree = HandThree { a: 0.6, alpha: [2.0, 3.0, 4.0], gamma: [1.3] };
+
+#[test]
+fn hand_derived_closed_form_n3_matches_the_generated_law_and_the_identity() {
+    let s = HAND_THREE;
+    let mut rng = StdRng::seed_from_u64(18);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs() + b.abs());
+    for _ in 0..200 {
+        let x: [f64; 3] = core::array::from_fn(|_| rng.random_range(-1.5..1.5));
+        let e = [rng.random_range(-2.0..2.0)];
+        let (z, u, rate) = hand_three(&s, &x, e[0], true);
+        assert!(close(s.adaptive_control(&x, &e), u), "u at {x:?}, {e:?}: {} vs {u}", s.adaptive_control(&x, &e));
+        assert!(close(s.adaptation(&x, &e)[0], rate));
+        let gz = s.adaptive_zeta(&x, &e);
+        assert!((0..3).all(|m| close(gz[m], z[m])));
+    }
+    hand_three_worst(&s, true).assert_holds();
+}
+
+#[test]
+fn companion_without_the_sum_over_earlier_levels_fails() {
+    // The term is nonzero where the identity is sampled: |z_2(∂φ_1/∂θ̂)γw̄_3| averages O(1).
+    let s = HAND_THREE;
+    let mut rng = StdRng::seed_from_u64(19);
+    let mean_term = (0..200)
+        .map(|_| {
+            let x: Vec<f64> = (0..3).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let e = rng.random_range(-2.0..2.0);
+            (hand_three(&s, &x, e, true).1 - hand_three(&s, &x, e, false).1).abs()
+        })
+        .sum::<f64>()
+        / 200.0;
+    eprintln!("mean |Σ term| = {mean_term:e}");
+    assert!(mean_term > 1e-2);
+    let w = hand_three_worst(&s, false);
+    eprintln!("{w:?}");
+    assert!(w.inconclusive <= 0.1 && w.worst > 1e-2, "a law without Σ_j z_j(∂φ_(j−1)/∂θ̂)Γw̄_m passed the identity: {w:?}");
+}
