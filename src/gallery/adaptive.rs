@@ -206,6 +206,13 @@ pub mod figures {
 
     use super::{MaglevStudy, MotorStudy, Series, SlotineRun};
 
+    /// The palette entries of the series, one each, so that no two series of a figure share a
+    /// colour: the fixed law, the adaptive law (or the first start), θ̂ and the true θ.
+    const FIXED: usize = 1;
+    const ADAPTIVE: usize = 0;
+    const ESTIMATE: usize = 3;
+    const TRUE_VALUE: usize = 2;
+
     fn abs(series: &Series) -> Series {
         series.iter().map(|&(t, v)| (t, v.abs())).collect()
     }
@@ -222,19 +229,19 @@ pub mod figures {
         Figure::new("E2 with an unknown payload: fixed law (built for the empty ball) vs adaptive")
             .panel(
                 Panel::new(Axis::new("x1: ball position", "model units"))
-                    .curve(Curve::new("fixed law", s.fixed.clone()).color(1))
-                    .curve(Curve::new("adaptive law", s.adaptive.clone()).color(0)),
+                    .curve(Curve::new("fixed law", s.fixed.clone()).color(FIXED))
+                    .curve(Curve::new("adaptive law", s.adaptive.clone()).color(ADAPTIVE)),
             )
             .panel(
                 Panel::log(Axis::new("|x1|: offset", "model units"))
-                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(1))
-                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(0))
+                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(FIXED))
+                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(ADAPTIVE))
                     .floor(1e-12),
             )
             .panel(
                 Panel::new(Axis::new("payload weight", "model units"))
-                    .curve(Curve::new("estimate θ̂(t)", s.estimates.clone()).color(0))
-                    .curve(Curve::new("true weight θ", constant(&s.estimates, s.load)).dashed().color(2)),
+                    .curve(Curve::new("estimate θ̂(t)", s.estimates.clone()).color(ESTIMATE))
+                    .curve(Curve::new("true weight θ", constant(&s.estimates, s.load)).dashed().color(TRUE_VALUE)),
             )
     }
 
@@ -253,7 +260,7 @@ pub mod figures {
                 p = p.curve(Curve::new(format!("{}", r.label), r.estimates[k].clone()).color(i));
             }
             let true_line = constant(&runs[0].estimates[k], theta[k]);
-            fig = fig.panel(p.curve(Curve::new("true θ", true_line).dashed().color(2)));
+            fig = fig.panel(p.curve(Curve::new("true θ", true_line).dashed().color(TRUE_VALUE)));
         }
         fig
     }
@@ -263,15 +270,15 @@ pub mod figures {
         let mut fig = Figure::new("E3 tracking a rest-to-rest move with unknown friction and load torque")
             .panel(
                 Panel::log(Axis::new("|x1 − r|", "rad"))
-                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(1))
-                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(0))
+                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(FIXED))
+                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(ADAPTIVE))
                     .floor(1e-12),
             );
         for (k, name) in ["θ_b: viscous friction", "load torque"].iter().enumerate() {
             fig = fig.panel(
                 Panel::new(Axis::new(*name, "model units"))
-                    .curve(Curve::new("estimate θ̂(t)", s.estimates[k].clone()).color(0))
-                    .curve(Curve::new("true θ", constant(&s.estimates[k], s.theta[k])).dashed().color(2)),
+                    .curve(Curve::new("estimate θ̂(t)", s.estimates[k].clone()).color(ESTIMATE))
+                    .curve(Curve::new("true θ", constant(&s.estimates[k], s.theta[k])).dashed().color(TRUE_VALUE)),
             );
         }
         fig
