@@ -473,6 +473,47 @@ impl SlotineUnknown {
     }
 }
 
+/// ST with all four θ unknown. ST's Φ holds θ_a (the feedforward θ_a·xd), and the adaptive
+/// design refuses θ in Φ, so this Φ leaves it out: Φ = x3 − xd' + α1 (x1 − xd) + x1² − α2 x2. On
+/// Φ = 0 the error e = x1 − xd obeys e' = −(α1 + θ_a) e − θ_a xd − x1² + α2 x2: the dropped term
+/// joins the forcing that α1 divides, which ST's own law leaves too (its error is O(1/α1)).
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    reference = xd,
+    manifold = x3 - xd.dot() + a1 * (x1 - xd) + x1 * x1 - a2 * x2,
+    rate = alpha,
+    unknown = [theta_a, theta_b, theta_c, theta_d],
+    adaptation = gamma,
+    dynamics = [x3 - theta_a * x1, -theta_b * x1 * x1 - x2, x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineTrackingUnknown {
+    /// θ_a (true value).
+    pub theta_a: f64,
+    /// θ_b (true value).
+    pub theta_b: f64,
+    /// θ_c (true value).
+    pub theta_c: f64,
+    /// θ_d (true value).
+    pub theta_d: f64,
+    /// α1 of Φ.
+    pub a1: f64,
+    /// α2 of Φ.
+    pub a2: f64,
+    /// The rate α.
+    pub alpha: f64,
+    /// γ_1..γ_4.
+    pub gamma: [f64; 4],
+}
+
+impl SlotineTrackingUnknown {
+    /// ST's plant θ = (−0.3, −0.8, −0.25, −0.75), α2 = 0.1, α = 2, Γ = I and the given α1.
+    pub fn paper(a1: f64) -> SlotineTrackingUnknown {
+        SlotineTrackingUnknown { theta_a: -0.3, theta_b: -0.8, theta_c: -0.25, theta_d: -0.75, a1, a2: 0.1, alpha: 2.0, gamma: [1.0; 4] }
+    }
+}
+
 /// E3 (DC motor and arm) with an unknown load torque `load` on the arm and unknown viscous
 /// friction `theta_b`; x1 tracks r.
 #[pi_system(

@@ -8,8 +8,8 @@ use std::prelude::rust_2021::*;
 
 use pi_runtime::adaptive::{Adaptive, AdaptiveSystem};
 use pi_runtime::law::Tracking;
-pub use crate::paper::{LevLoad, MotorLoad, SlotineUnknown};
-use pi_runtime::reference::RestToRest;
+pub use crate::paper::{LevLoad, MotorLoad, SlotineTrackingUnknown, SlotineUnknown};
+use pi_runtime::reference::{Reference, RestToRest};
 use pi_runtime::simulate::Simulation;
 
 /// A time series.
@@ -136,6 +136,76 @@ pub fn slotine(duration: f64) -> Vec<SlotineRun> {
             SlotineRun { label, final_phi, final_e1, estimate, v_increase, phi, e1, estimates }
         })
         .collect()
+}
+
+/// One ST run tracking x1d = sin t: a fixed law (ST's, built with a θ) or the adaptive law on
+/// the θ-free Φ of [`SlotineTrackingUnknown`] (from a θ̂(0)).
+pub struct SlotineTrackingRun {
+    /// Legend label.
+    pub label: String,
+    /// RMS of e = x1 − xd over t ∈ [10, T] (the paper's window).
+    pub rms_error: f64,
+    /// |Φ(T)|, of the law's own manifold.
+    pub final_phi: f64,
+    /// θ̂(T) (the fixed laws: their θ).
+    pub estimate: [f64; 4],
+    /// max step increase of V relative to V(0) (the fixed laws: NaN).
+    pub v_increase: f64,
+}
+
+/// ST with α1 = `a1` tracking sin t from x0 = (0.5, −0.5, −0.2) over `duration` (RK4, dt =
+/// 1e-3): ST's fixed law built with each θ of the paper's robustness study, and the adaptive law
+/// on the θ-free manifold from θ̂(0) = each of those θ, the plant keeping the nominal θ.
+pub fn slotine_tracking(a1: f64, duration: f64) -> Vec<SlotineTrackingRun> {
+    use super::slotine_tracking::{reference, system, AFTER, ROBUST_THETA, THETA, X0};
+    let sim = Simulation::new().dt(1e-3).duration(duration);
+    let plant = system(THETA, a1);
+    let xd = reference();
+    let stats = |sq: f64, count: usize| if count > 0 { (sq / count as f64).sqrt() } else { f64::NAN };
+    let mut runs = Vec::new();
+    for (name, theta) in [("the true theta", THETA)].into_iter().chain(ROBUST_THETA) {
+        let fixed = system(theta, a1);
+        let (mut sq, mut count) = (0.0, 0usize);
+        let end = sim.run(&plant, &Tracking::new(&fixed, &xd), X0, |s| {
+            if s.t >= AFTER {
+                sq += (s.x[0] - s.r[0]).powi(2);
+                count += 1;
+            }
+        });
+        let (rms_error, final_phi) = match end {
+            Ok(o) => (stats(sq, count), fixed.tracking_manifold(&o.last.x, &o.last.r).abs()),
+            Err(_) => (f64::NAN, f64::NAN),
+        };
+        runs.push(SlotineTrackingRun {
+            label: format!("fixed ST law, {name}"),
+            rms_error,
+            final_phi,
+            estimate: theta,
+            v_increase: f64::NAN,
+        });
+    }
+    let adaptive = SlotineTrackingUnknown::paper(a1);
+    for (name, theta) in ROBUST_THETA {
+        let law = Adaptive::tracking(&adaptive, theta, &xd);
+        let (mut sq, mut count) = (0.0, 0usize);
+        let v0 = adaptive.lyapunov(&X0, &theta, &xd.at(0.0));
+        let (mut last_v, mut v_increase) = (v0, f64::NEG_INFINITY);
+        let end = sim.run(&adaptive, &law, X0, |s| {
+            let v = adaptive.lyapunov(&s.x, &s.xi, &s.r);
+            v_increase = v_increase.max((v - last_v) / v0);
+            last_v = v;
+            if s.t >= AFTER {
+                sq += (s.x[0] - s.r[0]).powi(2);
+                count += 1;
+            }
+        });
+        let (rms_error, final_phi, estimate) = match end {
+            Ok(o) => (stats(sq, count), adaptive.tracking_manifold(&o.last.x, &o.last.r).abs(), o.last.xi),
+            Err(_) => (f64::NAN, f64::NAN, [f64::NAN; 4]),
+        };
+        runs.push(SlotineTrackingRun { label: format!("adaptive, θ-free Φ, θ̂(0): {name}"), rms_error, final_phi, estimate, v_increase });
+    }
+    runs
 }
 
 /// The motor's move: 0 → π/2 rad in 2 s from t = 0.5, then rest.
