@@ -84,8 +84,9 @@ pub fn derive(g: &mut Graph, model: &Model, decl: &Declaration, sym: &Symbolic, 
         }
         Structure::Manifold { phi, drift, w, input_field, .. } => {
             let at_rest = at_zero_reference(g, &model.symbols, *phi);
-            let regulation = on_manifold(g, model, decl, sym, at_rest, drift, w, input_field);
-            let tracking = model.symbols.reference(0).map(|_| on_manifold(g, model, decl, sym, *phi, drift, w, input_field));
+            let plant = ManifoldPlant { drift, w, input_field };
+            let regulation = on_manifold(g, model, decl, sym, at_rest, &plant);
+            let tracking = model.symbols.reference(0).map(|_| on_manifold(g, model, decl, sym, *phi, &plant));
             Laws { regulation, tracking }
         }
     }
@@ -198,16 +199,18 @@ fn storage(g: &mut Graph, decl: &Declaration, sym: &Symbolic, zeta: &[NodeId]) -
     g.sum(&terms)
 }
 
-fn on_manifold(
-    g: &mut Graph,
-    model: &Model,
-    decl: &Declaration,
-    sym: &Symbolic,
-    phi: NodeId,
-    drift: &[NodeId],
-    w: &[Vec<NodeId>],
-    input_field: &[NodeId],
-) -> AdaptiveLaw {
+/// The plant as the manifold form splits it: f = f₀ + Wθ + g·u.
+struct ManifoldPlant<'a> {
+    /// f₀, the drift without the unknowns.
+    drift: &'a [NodeId],
+    /// W, row i the regressor of x_i'.
+    w: &'a [Vec<NodeId>],
+    /// g, the input field.
+    input_field: &'a [NodeId],
+}
+
+fn on_manifold(g: &mut Graph, model: &Model, decl: &Declaration, sym: &Symbolic, phi: NodeId, plant: &ManifoldPlant) -> AdaptiveLaw {
+    let ManifoldPlant { drift, w, input_field } = *plant;
     let symbols = &model.symbols;
     let n = model.n();
     let p = decl.p();
@@ -230,9 +233,9 @@ fn on_manifold(
         g.scale(0.5, alpha)
     };
     let mut terms: Vec<(f64, NodeId)> = vec![(-1.0, lie_f0), (-1.0, partial_t), (-1.0, g.mul(half_alpha, phi))];
-    for k in 0..p {
-        let estimate = g.symbol(sym.estimates[k]);
-        terms.push((-1.0, g.mul(regressor[k], estimate)));
+    for (&column, &estimate) in regressor.iter().zip(&sym.estimates) {
+        let estimate = g.symbol(estimate);
+        terms.push((-1.0, g.mul(column, estimate)));
     }
     let numerator = g.sum(&terms);
     let control = g.div(numerator, lie_g);
