@@ -24,11 +24,16 @@ const STEP: f64 = 1e-3;
 /// law leaves an O(1) relative residual (the companions measure ≥ 0.25), so 1e-7 decides.
 const TOLERANCE: f64 = 1e-7;
 
+/// z(x, θ̂, r) over flat vectors.
+type Errors<'a> = &'a dyn Fn(&[f64], &[f64], &[f64]) -> Vec<f64>;
+/// The closed-loop vector field (ẋ, θ̂', ṙ) at (x, θ̂, r).
+type Field<'a> = &'a dyn Fn(&[f64], &[f64], &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>);
+
 /// The closed loop at one point, as closures over flat vectors: z(x, θ̂, r), and the vector
 /// field (ẋ, θ̂', ṙ).
 struct Loop<'a> {
-    z: &'a dyn Fn(&[f64], &[f64], &[f64]) -> Vec<f64>,
-    field: &'a dyn Fn(&[f64], &[f64], &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>),
+    z: Errors<'a>,
+    field: Field<'a>,
     /// c_m = α_m/2.
     c: Vec<f64>,
     /// γ_k.

@@ -46,13 +46,13 @@ fn the_stateful_law_equals_the_plants_methods_and_steps_the_estimate() {
         assert!(close(law.try_control(&x).unwrap(), s.adaptive_control(&x, &e), 1e-12));
         assert!(close(law.track(&x, &r), s.adaptive_track(&x, &e, &r), 1e-12));
         let rate = s.adaptation(&x, &e);
-        for k in 0..2 {
-            assert!(close(law.rate(&x)[k], rate[k], 1e-12));
+        for (k, &rate_k) in rate.iter().enumerate() {
+            assert!(close(law.rate(&x)[k], rate_k, 1e-12));
             assert!(close(law.tracking_rate(&x, &r)[k], s.tracking_adaptation(&x, &e, &r)[k], 1e-12));
         }
         law.update(&x, 1e-3);
-        for k in 0..2 {
-            assert!(close(law.estimate()[k], e[k] + 1e-3 * rate[k], 1e-12));
+        for (k, &rate_k) in rate.iter().enumerate() {
+            assert!(close(law.estimate()[k], e[k] + 1e-3 * rate_k, 1e-12));
         }
         assert!(close(Controller::control(&law, &x), law.control(&x), 0.0));
     }

@@ -327,7 +327,7 @@ pub mod figures {
         for (k, name) in ["θ_a", "θ_b", "θ_c", "θ_d"].iter().enumerate() {
             let mut p = Panel::new(Axis::new(format!("{name}: estimate"), "model units"));
             for (i, r) in runs.iter().enumerate() {
-                p = p.curve(Curve::new(format!("{}", r.label), r.estimates[k].clone()).color(i));
+                p = p.curve(Curve::new(r.label, r.estimates[k].clone()).color(i));
             }
             let true_line = constant(&runs[0].estimates[k], theta[k]);
             fig = fig.panel(p.curve(Curve::new("true θ", true_line).dashed().color(TRUE_VALUE)));
