@@ -8,8 +8,8 @@ use std::prelude::rust_2021::*;
 
 use pi_runtime::adaptive::{Adaptive, AdaptiveSystem};
 use pi_runtime::law::Tracking;
-pub use crate::paper::{LevLoad, MotorLoad, SlotineUnknown};
-use pi_runtime::reference::RestToRest;
+pub use crate::paper::{LevLoad, MotorLoad, SlotineTrackingUnknown, SlotineUnknown};
+use pi_runtime::reference::{Reference, RestToRest};
 use pi_runtime::simulate::Simulation;
 
 /// A time series.
@@ -138,6 +138,76 @@ pub fn slotine(duration: f64) -> Vec<SlotineRun> {
         .collect()
 }
 
+/// One ST run tracking x1d = sin t: a fixed law (ST's, built with a θ) or the adaptive law on
+/// the θ-free Φ of [`SlotineTrackingUnknown`] (from a θ̂(0)).
+pub struct SlotineTrackingRun {
+    /// Legend label.
+    pub label: String,
+    /// RMS of e = x1 − xd over t ∈ [10, T] (the paper's window).
+    pub rms_error: f64,
+    /// |Φ(T)|, of the law's own manifold.
+    pub final_phi: f64,
+    /// θ̂(T) (the fixed laws: their θ).
+    pub estimate: [f64; 4],
+    /// max step increase of V relative to V(0) (the fixed laws: NaN).
+    pub v_increase: f64,
+}
+
+/// ST with α1 = `a1` tracking sin t from x0 = (0.5, −0.5, −0.2) over `duration` (RK4, dt =
+/// 1e-3): ST's fixed law built with each θ of the paper's robustness study, and the adaptive law
+/// on the θ-free manifold from θ̂(0) = each of those θ, the plant keeping the nominal θ.
+pub fn slotine_tracking(a1: f64, duration: f64) -> Vec<SlotineTrackingRun> {
+    use super::slotine_tracking::{reference, system, AFTER, ROBUST_THETA, THETA, X0};
+    let sim = Simulation::new().dt(1e-3).duration(duration);
+    let plant = system(THETA, a1);
+    let xd = reference();
+    let stats = |sq: f64, count: usize| if count > 0 { (sq / count as f64).sqrt() } else { f64::NAN };
+    let mut runs = Vec::new();
+    for (name, theta) in [("the true theta", THETA)].into_iter().chain(ROBUST_THETA) {
+        let fixed = system(theta, a1);
+        let (mut sq, mut count) = (0.0, 0usize);
+        let end = sim.run(&plant, &Tracking::new(&fixed, &xd), X0, |s| {
+            if s.t >= AFTER {
+                sq += (s.x[0] - s.r[0]).powi(2);
+                count += 1;
+            }
+        });
+        let (rms_error, final_phi) = match end {
+            Ok(o) => (stats(sq, count), fixed.tracking_manifold(&o.last.x, &o.last.r).abs()),
+            Err(_) => (f64::NAN, f64::NAN),
+        };
+        runs.push(SlotineTrackingRun {
+            label: format!("fixed ST law, {name}"),
+            rms_error,
+            final_phi,
+            estimate: theta,
+            v_increase: f64::NAN,
+        });
+    }
+    let adaptive = SlotineTrackingUnknown::paper(a1);
+    for (name, theta) in ROBUST_THETA {
+        let law = Adaptive::tracking(&adaptive, theta, &xd);
+        let (mut sq, mut count) = (0.0, 0usize);
+        let v0 = adaptive.lyapunov(&X0, &theta, &xd.at(0.0));
+        let (mut last_v, mut v_increase) = (v0, f64::NEG_INFINITY);
+        let end = sim.run(&adaptive, &law, X0, |s| {
+            let v = adaptive.lyapunov(&s.x, &s.xi, &s.r);
+            v_increase = v_increase.max((v - last_v) / v0);
+            last_v = v;
+            if s.t >= AFTER {
+                sq += (s.x[0] - s.r[0]).powi(2);
+                count += 1;
+            }
+        });
+        let (rms_error, final_phi, estimate) = match end {
+            Ok(o) => (stats(sq, count), adaptive.tracking_manifold(&o.last.x, &o.last.r).abs(), o.last.xi),
+            Err(_) => (f64::NAN, f64::NAN, [f64::NAN; 4]),
+        };
+        runs.push(SlotineTrackingRun { label: format!("adaptive, θ-free Φ, θ̂(0): {name}"), rms_error, final_phi, estimate, v_increase });
+    }
+    runs
+}
+
 /// The motor's move: 0 → π/2 rad in 2 s from t = 0.5, then rest.
 pub fn motor_reference() -> RestToRest<4> {
     RestToRest::new(0.0, core::f64::consts::FRAC_PI_2, 0.5, 2.0)
@@ -206,6 +276,13 @@ pub mod figures {
 
     use super::{MaglevStudy, MotorStudy, Series, SlotineRun};
 
+    /// The palette entries of the series, one each, so that no two series of a figure share a
+    /// colour: the fixed law, the adaptive law (or the first start), θ̂ and the true θ.
+    const FIXED: usize = 1;
+    const ADAPTIVE: usize = 0;
+    const ESTIMATE: usize = 3;
+    const TRUE_VALUE: usize = 2;
+
     fn abs(series: &Series) -> Series {
         series.iter().map(|&(t, v)| (t, v.abs())).collect()
     }
@@ -222,19 +299,19 @@ pub mod figures {
         Figure::new("E2 with an unknown payload: fixed law (built for the empty ball) vs adaptive")
             .panel(
                 Panel::new(Axis::new("x1: ball position", "model units"))
-                    .curve(Curve::new("fixed law", s.fixed.clone()).color(1))
-                    .curve(Curve::new("adaptive law", s.adaptive.clone()).color(0)),
+                    .curve(Curve::new("fixed law", s.fixed.clone()).color(FIXED))
+                    .curve(Curve::new("adaptive law", s.adaptive.clone()).color(ADAPTIVE)),
             )
             .panel(
                 Panel::log(Axis::new("|x1|: offset", "model units"))
-                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(1))
-                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(0))
+                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(FIXED))
+                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(ADAPTIVE))
                     .floor(1e-12),
             )
             .panel(
                 Panel::new(Axis::new("payload weight", "model units"))
-                    .curve(Curve::new("estimate θ̂(t)", s.estimates.clone()).color(0))
-                    .curve(Curve::new("true weight θ", constant(&s.estimates, s.load)).dashed().color(2)),
+                    .curve(Curve::new("estimate θ̂(t)", s.estimates.clone()).color(ESTIMATE))
+                    .curve(Curve::new("true weight θ", constant(&s.estimates, s.load)).dashed().color(TRUE_VALUE)),
             )
     }
 
@@ -250,10 +327,10 @@ pub mod figures {
         for (k, name) in ["θ_a", "θ_b", "θ_c", "θ_d"].iter().enumerate() {
             let mut p = Panel::new(Axis::new(format!("{name}: estimate"), "model units"));
             for (i, r) in runs.iter().enumerate() {
-                p = p.curve(Curve::new(format!("{}", r.label), r.estimates[k].clone()).color(i));
+                p = p.curve(Curve::new(r.label, r.estimates[k].clone()).color(i));
             }
             let true_line = constant(&runs[0].estimates[k], theta[k]);
-            fig = fig.panel(p.curve(Curve::new("true θ", true_line).dashed().color(2)));
+            fig = fig.panel(p.curve(Curve::new("true θ", true_line).dashed().color(TRUE_VALUE)));
         }
         fig
     }
@@ -263,15 +340,15 @@ pub mod figures {
         let mut fig = Figure::new("E3 tracking a rest-to-rest move with unknown friction and load torque")
             .panel(
                 Panel::log(Axis::new("|x1 − r|", "rad"))
-                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(1))
-                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(0))
+                    .curve(Curve::new("fixed law", abs(&s.fixed)).color(FIXED))
+                    .curve(Curve::new("adaptive law", abs(&s.adaptive)).color(ADAPTIVE))
                     .floor(1e-12),
             );
         for (k, name) in ["θ_b: viscous friction", "load torque"].iter().enumerate() {
             fig = fig.panel(
                 Panel::new(Axis::new(*name, "model units"))
-                    .curve(Curve::new("estimate θ̂(t)", s.estimates[k].clone()).color(0))
-                    .curve(Curve::new("true θ", constant(&s.estimates[k], s.theta[k])).dashed().color(2)),
+                    .curve(Curve::new("estimate θ̂(t)", s.estimates[k].clone()).color(ESTIMATE))
+                    .curve(Curve::new("true θ", constant(&s.estimates[k], s.theta[k])).dashed().color(TRUE_VALUE)),
             );
         }
         fig
