@@ -64,7 +64,7 @@ impl From<CheckError> for EquilibriumError {
 }
 
 /// Newton iterations before [`find_equilibrium`] gives up.
-pub const NEWTON_MAX_ITER: usize = 50;
+pub(crate) const NEWTON_MAX_ITER: usize = 50;
 
 /// A closed-loop equilibrium, `f(x*, u(x*)) = 0`, by Newton's method from `guess`: the
 /// Jacobian by error-controlled finite differences ([`crate::check::jacobian`]), the step by

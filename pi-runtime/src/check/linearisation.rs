@@ -139,14 +139,14 @@ impl<const N: usize, const R: usize> SplitLinearisation<N, R> {
         self.eigenvalues.is_ok() && self.assigned.iter().all(|m| m.within())
     }
     /// Fail if an assigned value is off, inconclusive if one is not resolved.
-    pub fn assigned_decision(&self) -> Decision {
+    pub(crate) fn assigned_decision(&self) -> Decision {
         if self.eigenvalues.is_err() {
             return Decision::Fail;
         }
         self.assigned.iter().fold(Decision::Pass, |d, m| worse(d, m.decision()))
     }
     /// Fail if unstable, inconclusive if marginal or unknown.
-    pub fn residual_decision(&self) -> Decision {
+    pub(crate) fn residual_decision(&self) -> Decision {
         match self.stability {
             ResidualStability::None | ResidualStability::Stable => Decision::Pass,
             ResidualStability::Unstable => Decision::Fail,

@@ -69,7 +69,7 @@ pub use chain::{manifold_residual, ChainCertificate};
 pub use identity::{Decision, IdentityResidual, MIN_RESOLVED, RESOLVED};
 pub use damping::{DampingCertificate, StorageAlongRuns};
 pub use diff::{jacobian, Estimate};
-pub use equilibrium::{find_equilibrium, EquilibriumError, NEWTON_MAX_ITER};
+pub use equilibrium::{find_equilibrium, EquilibriumError};
 pub use linalg::{
     characteristic_polynomial, eigenvalues, lyapunov, polynomial_from_roots, LyapunovCertificate, MatchedEigenvalue,
     Spectrum,

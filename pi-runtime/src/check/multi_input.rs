@@ -27,7 +27,7 @@ use crate::{Controller, Scalar};
 /// |det D(x)| relative to |det D(x*)| below which the decoupling matrix counts as near
 /// singular: the law divides by det D, so there its inputs are 10³ times those at x* for the
 /// same drift.
-pub const NEAR_SINGULAR: f64 = 1e-3;
+pub(crate) const NEAR_SINGULAR: f64 = 1e-3;
 
 /// Every this many samples of a sweep run, Ψ' = AΨ and det D are evaluated along it.
 const ALONG_RUN_EVERY: usize = 25;
@@ -43,7 +43,7 @@ const ALONG_RUN_FLOOR: f64 = 1e-6;
 /// and the per-state tolerance is too tight to be trusted there, so the runs catch gross errors
 /// (a wrong rate or a dropped term leaves 1e-2 and more) and the box's states, each with its
 /// resolution, decide the fine check.
-pub const ALONG_RUN_GROSS: f64 = 1e-6;
+pub(crate) const ALONG_RUN_GROSS: f64 = 1e-6;
 
 /// The smallest |det D(x)| met, and where.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -109,16 +109,16 @@ pub struct MultiInputCertificate<const N: usize, const M: usize, const P: usize>
 
 impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M, P> {
     /// The identity's decision: the box's states decide it, each with its resolution; a gross
-    /// violation along the runs ([`ALONG_RUN_GROSS`]) fails it too.
-    pub fn identity_decision(&self) -> Decision {
+    /// violation along the runs (ALONG_RUN_GROSS (relative 1e-6)) fails it too.
+    pub(crate) fn identity_decision(&self) -> Decision {
         match (self.identity.decision(), self.identity_fails_along_runs()) {
             (Decision::Fail, _) | (_, true) => Decision::Fail,
             (box_decision, false) => box_decision,
         }
     }
 
-    /// Whether some state along the runs left Ψ' = AΨ by more than [`ALONG_RUN_GROSS`].
-    pub fn identity_fails_along_runs(&self) -> bool {
+    /// Whether some state along the runs left Ψ' = AΨ by more than ALONG_RUN_GROSS (relative 1e-6).
+    pub(crate) fn identity_fails_along_runs(&self) -> bool {
         !(self.identity_along_runs.max <= ALONG_RUN_GROSS)
     }
 
@@ -152,7 +152,7 @@ impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M,
 
     /// Certified: x* found, every rate > 0, Ψ' = AΨ within tolerance over the grid and along
     /// the runs, a Lyapunov P for A, each −α/2 matched, the residual eigenvalues stable, det D
-    /// nowhere below [`NEAR_SINGULAR`] times its value at x*, and every run converged.
+    /// nowhere below 1e-3 times its value at x*, and every run converged.
     pub fn is_certified(&self) -> bool {
         self.failures().is_empty()
     }
