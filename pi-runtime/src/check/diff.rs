@@ -11,6 +11,10 @@ use crate::Scalar;
 /// Levels of the tableau: steps h₀ down to h₀·2^{−(LEVELS−1)}.
 const LEVELS: usize = 32;
 
+/// Ridders' termination factor: a component's tableau ends when its highest-order entry moves by
+/// this multiple of the best error so far.
+const STOP: f64 = 2.0;
+
 /// A derivative with its estimated error, component by component (absolute values).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate<const M: usize> {
@@ -43,6 +47,12 @@ pub(crate) fn derivative_with_jitter<const M: usize>(
     let mut h = h0;
     let mut level = 0usize;
     let mut first_error = None;
+    // Components whose tableau has stopped improving (Ridders' termination): once the
+    // highest-order entry moves by more than twice the best error, smaller steps only add
+    // rounding. Going on would invite a worse failure: at tiny steps a law's arithmetic becomes
+    // exactly linear, every halving reproduces the same rounded quotient, and the tableau's
+    // spread drops to zero at a value off by that rounding.
+    let mut done = [false; M];
     while level < LEVELS && h.is_finite() && h > 0.0 {
         let pair = g(h).and_then(|p| g(-h).map(|m| (p, m)));
         let ((hp, p), (hm, m)) = match pair {
@@ -71,18 +81,30 @@ pub(crate) fn derivative_with_jitter<const M: usize>(
             cur[0][c] = (p[c] - m[c]) / span;
             // Rounding of the two values, amplified by 1/span and by at most ~2 in the tableau.
             let rounding = 8.0 * (eps * (libm::fabs(p[c]) + libm::fabs(m[c])) + 2.0 * noise[c] + jp[c] + jm[c]) / span;
+            if done[c] {
+                continue;
+            }
             let mut factor = 1.0;
             for k in 1..=level {
                 factor *= 4.0;
                 cur[k][c] = (factor * cur[k - 1][c] - prev[k - 1][c]) / (factor - 1.0);
-                let spread = libm::fabs(cur[k][c] - cur[k - 1][c]).max(libm::fabs(cur[k][c] - prev[k - 1][c]));
+                // The entry's distance to its two parents, and to the same order one step coarser:
+                // three values agreeing by accident is much rarer than two (a tableau of 32
+                // levels offers many chances for two).
+                let mut spread = libm::fabs(cur[k][c] - cur[k - 1][c]).max(libm::fabs(cur[k][c] - prev[k - 1][c]));
+                if k < level {
+                    spread = spread.max(libm::fabs(cur[k][c] - prev[k][c]));
+                }
                 let err = spread + rounding;
                 if err < best.error[c] {
                     best.error[c] = err;
                     best.value[c] = cur[k][c];
                 }
             }
-            if rounding < best.error[c] {
+            if level >= 2 && libm::fabs(cur[level][c] - prev[level - 1][c]) >= STOP * best.error[c] {
+                done[c] = true;
+            }
+            if rounding < best.error[c] && !done[c] {
                 all_rounding_bound = false;
             }
         }
@@ -192,7 +214,7 @@ where
 
 /// The rounding noise of a function of the state computed in T: the largest change of its
 /// value under pairs of perturbations x ± δ_k of a few units in the last place (each component by
-/// `2k·ε·max(|x_j|, ε)`, k = 1, 2, 3, with alternating signs), measured by the second difference
+/// `2k·ε·max(|x_j|, 1)`, k = 1, 2, 3, with alternating signs), measured by the second difference
 /// `|g(x + δ) + g(x − δ) − 2g(x)|/2` so that the function's own change under δ cancels; at least
 /// `ε` times its size.
 pub(crate) fn noise<const N: usize, const M: usize, T: Scalar>(
@@ -217,7 +239,10 @@ pub(crate) fn noise_of<const N: usize, const M: usize, T: Scalar>(
         let shifted = |sign: f64| -> [T; N] {
             core::array::from_fn(|j| {
                 let pattern = if (j + k) % 2 == 0 { 1.0 } else { -1.0 };
-                let size = libm::fabs(xw[j]).max(T::EPS);
+                // At least one ulp of 1 for a component at or near zero: terms like `exp(x) − 1`
+                // carry an absolute rounding of ε whatever the state's size, which ulps of a
+                // tiny component never expose.
+                let size = libm::fabs(xw[j]).max(1.0);
                 T::narrow(xw[j] + sign * pattern * 2.0 * k as f64 * T::EPS * size)
             })
         };

@@ -222,7 +222,7 @@ pub struct MatchedEigenvalue {
     /// eigenvectors), for a simple one.
     pub condition: f64,
     /// The accepted error: [`EIGEN_MARGIN`](self) times the first-order change `|y|ᵀE|x|/|yᴴx|` the Jacobian's entry
-    /// errors E can cause, for a simple value; `2(δ·s^{k−1})^{1/k}` for a k-fold one (δ = ‖E‖_F,
+    /// errors E can cause plus a bound on the second-order one (`Σ_j κκ_j δ²/|λ − λ_j|`), for a simple value; `2(δ·s^{k−1})^{1/k}` for a k-fold one (δ = ‖E‖_F,
     /// s = ‖J − λI‖_F: a k×k Jordan block turns a perturbation δ into ~δ^{1/k}).
     pub tolerance: f64,
     /// Whether the tolerance is clearly below what the check must tell apart: at most a tenth of
@@ -442,7 +442,8 @@ pub(crate) fn assign<const K: usize, const N: usize>(cost: impl Fn(usize, usize)
 
 /// Matches each assigned value to a computed eigenvalue of `jacobian` (minimum total distance)
 /// and sets its tolerance from the bound `errors` on the Jacobian's entries (δ = ‖errors‖_F):
-/// twice the componentwise first-order bound `|y|ᵀ errors |x| / |yᴴx|` plus the eigensolver's
+/// [`EIGEN_MARGIN`] times the componentwise first-order bound `|y|ᵀ errors |x| / |yᴴx|`, the
+/// second-order bound `Σ_j κκ_j δ²/|λ − λ_j|` and the eigensolver's
 /// rounding `κ·8N²ε‖J‖_F` (of the balanced J) for a simple assigned value, the Jordan bound for a k-fold one. Also
 /// returns which computed eigenvalues were used.
 pub(crate) fn match_assigned<const K: usize, const N: usize>(
@@ -482,6 +483,8 @@ pub(crate) fn match_assigned<const K: usize, const N: usize>(
         };
         let norm = frobenius(j);
         let columns = assign::<K, N>(dist);
+        // Condition numbers of every computed eigenvalue: the second-order term couples them.
+        let kappas: [f64; N] = core::array::from_fn(|c| eigen_sensitivity(j, ev[c], errors).0);
         for (m, &c) in columns.iter().enumerate() {
             used[c] = true;
             let e = &mut out[m];
@@ -491,7 +494,8 @@ pub(crate) fn match_assigned<const K: usize, const N: usize>(
             if k == 1 {
                 let (kappa, first_order) = eigen_sensitivity(j, ev[c], errors);
                 e.condition = kappa;
-                e.tolerance = EIGEN_MARGIN * (first_order + kappa * (8 * N * N) as f64 * f64::EPSILON * norm);
+                e.tolerance = EIGEN_MARGIN
+                    * (first_order + second_order(ev, &kappas, c, delta) + kappa * (8 * N * N) as f64 * f64::EPSILON * norm);
             } else {
                 let s = libm::sqrt(
                     (0..N)
@@ -512,6 +516,18 @@ pub(crate) fn match_assigned<const K: usize, const N: usize>(
         }
     }
     (out, used)
+}
+
+/// A bound on the second-order change of the simple eigenvalue `ev[c]` under a perturbation of
+/// norm `delta`: `Σ_{j≠c} κ_c κ_j δ² / |λ_c − λ_j|` (each term of the second-order expansion is
+/// `(y_cᴴEx_j)(y_jᴴEx_c) / ((λ_c − λ_j)(y_cᴴx_c)(y_jᴴx_j))`). Where eigenvalues are ill conditioned
+/// and close, it exceeds the first-order bound and the tolerance grows with it: an eigenvalue the
+/// measurement cannot pin down is then inconclusive, not off.
+fn second_order<const N: usize>(ev: &[Complex<f64>; N], kappas: &[f64; N], c: usize, delta: f64) -> f64 {
+    (0..N).filter(|j| *j != c).fold(0.0, |s, j| {
+        let term = kappas[c] * kappas[j] * delta * delta / modulus(ev[c] - ev[j]);
+        s + if term.is_nan() { f64::INFINITY } else { term }
+    })
 }
 
 /// max(1, max |a_ij|): the scale of a Jacobian, for absolute eigenvalue tolerances.

@@ -79,7 +79,7 @@ pub use linearisation::{
 pub use multi_input::{DecouplingAlongRuns, MultiInputCertificate};
 pub use options::{CertifyOptions, DEFAULT_STARTS, IDENTITY_STATES};
 pub use sweep::{RunRecord, RunVerdict, SweepReport, LISTED_RUNS, MAX_AUTO_STEPS};
-pub use theorem1::{zeta_residual, Certificate, ZetaResidual};
+pub use theorem1::{zeta_residual, Certificate, Similarity, ZetaResidual};
 pub use tracking::{tracking_manifold_residual, tracking_zeta_residual};
 
 /// What a certificate says: which items failed, and, printed, a table ending in one verdict

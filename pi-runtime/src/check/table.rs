@@ -145,6 +145,9 @@ pub(crate) fn write_sweep<const N: usize>(f: &mut fmt::Formatter<'_>, s: &SweepR
         s.diverged,
         s.left_domain
     )?;
+    if s.extended > 0 {
+        writeln!(f, "{:<w$}{} runs not settled at that duration, run again for 2x, 4x, ... (up to the cap)", "  extended", s.extended)?;
+    }
     writeln!(f, "{:<w$}{}", "  settling radius |x - x*|", Sci(s.radius, 3))?;
     writeln!(f, "  {:>4}  {:<40} {:<16} {:>11} {:>11} {:>10}", "run", "x0", "verdict", "|x0 - x*|", "final dist", "settled at")?;
     for (k, r) in s.listed_runs().iter().enumerate() {

@@ -4,7 +4,8 @@ use core::fmt;
 
 use nalgebra::{Complex, Const};
 
-use super::identity::{identity_at, over_states, IdentityAt, IdentityResidual};
+use super::diff::{jacobian_estimate, noise, JacobianEstimate};
+use super::identity::{identity_at, over_states, IdentityAt, IdentityResidual, RESOLVED, SAFETY};
 use super::linalg::{
     characteristic_polynomial, eigenvalues, frobenius, lyapunov_certificate, match_assigned, matrix_scale, polynomial_from_roots,
     widen_matrix, LyapunovCertificate, MatchedEigenvalue, Spectrum,
@@ -18,7 +19,7 @@ use super::table::{
 };
 use super::{CheckError, Decision, Failures, Item, Verdict};
 use crate::integrate::Integrator;
-use crate::scalar::widen;
+use crate::scalar::{narrow, widen};
 use crate::{ControlError, Controller, PiSystem, Scalar};
 
 /// ζ' = A(x)ζ over the sampled states.
@@ -59,6 +60,9 @@ pub struct Certificate<const N: usize> {
     pub perturbation: f64,
     /// Largest |matched error| (infinite if the eigenvalues could not be computed).
     pub eigenvalue_error: f64,
+    /// T'J = A(x*)T' at x*, the linearisation of ζ' = A(x)ζ: when it holds, J is similar to
+    /// A(x*) and has its spectrum, however ill conditioned J's own eigenvalues are.
+    pub similarity: Similarity,
     /// Largest `|c_k − ĉ_k| / (1 + |ĉ_k|)` between the characteristic polynomial of the
     /// linearisation and `Π (s + α_m/2)`.
     pub charpoly_error: f64,
@@ -78,21 +82,31 @@ impl<const N: usize> Certificate<N> {
         );
         f.note(Item::Gains, self.nonpositive_gain.is_some());
         f.decide(Item::Identity, self.zeta.decision());
-        f.decide(
-            Item::AssignedEigenvalues,
-            if self.eigenvalues.is_err() {
-                Decision::Fail
-            } else {
-                self.matched.iter().fold(Decision::Pass, |d, m| worse(d, m.decision()))
-            },
-        );
+        f.decide(Item::AssignedEigenvalues, self.assigned_decision());
         f.note(Item::Lyapunov, self.lyapunov.is_err());
         f.note(Item::Sweep, !self.sweep.all_converged());
         f
     }
+    /// The eigenvalues of J, computed directly, decide where their perturbation bounds are
+    /// conclusive; the similarity T'J = A(x*)T' decides where J's eigenvalues are too ill
+    /// conditioned (or, at equal gains, too defective) to be pinned down by differences. Either
+    /// measured violation fails; either conclusive pass, without a violation, passes.
+    pub fn assigned_decision(&self) -> Decision {
+        let direct = if self.eigenvalues.is_err() {
+            Decision::Fail
+        } else {
+            self.matched.iter().fold(Decision::Pass, |d, m| worse(d, m.decision()))
+        };
+        match (direct, self.similarity.decision()) {
+            (Decision::Fail, _) | (_, Decision::Fail) => Decision::Fail,
+            (Decision::Pass, _) | (_, Decision::Pass) => Decision::Pass,
+            _ => Decision::Inconclusive,
+        }
+    }
     /// Certified: x* is an equilibrium, every gain > 0, the identity ζ' = A(x)ζ holds within
     /// its tolerance at every sampled state and is resolved at enough of them, every −α_m/2 is
-    /// matched within a conclusive tolerance, a Lyapunov P ≻ 0 exists for A(x*), and every
+    /// matched within a conclusive tolerance (or J is similar to A(x*) to a conclusive
+    /// resolution), a Lyapunov P ≻ 0 exists for A(x*), and every
     /// sweep run converged.
     pub fn is_certified(&self) -> bool {
         self.failures().is_empty()
@@ -162,6 +176,7 @@ where
 
     let widths = options.widths();
     let estimate = linearisation_estimate(system, controller, &x_star_t, &widths);
+    let estimate_kept = estimate;
     let errors = estimate.as_ref().map_or([[f64::INFINITY; N]; N], |(_, e)| error_bound(e));
     let delta = frobenius(&errors);
     let jac = estimate.map(|(j, _)| j);
@@ -176,6 +191,10 @@ where
             (0..N).fold(0.0f64, |m, k| m.max(libm::fabs(c[k] - c_hat[k]) / (1.0 + libm::fabs(c_hat[k]))))
         }
         Err(_) => f64::INFINITY,
+    };
+    let similarity = match &estimate_kept {
+        Ok(jacobian) => similarity(system, &x_star_t, jacobian, &widths),
+        Err(_) => Similarity::failed(),
     };
     let lyap = lyapunov_certificate(&a_star, &options.q);
     let zeta = over_states(options, x_star, |x| zeta_identity(system, controller, x, &widths));
@@ -196,6 +215,7 @@ where
         matched,
         perturbation: delta,
         eigenvalue_error,
+        similarity,
         charpoly_error,
         lyapunov: lyap,
         sweep,
@@ -235,9 +255,20 @@ impl<const N: usize> fmt::Display for FailureDetails<'_, N> {
                     None => write!(f, "gains")?,
                 },
                 Item::Identity => write_identity_failure(f, "zeta' = A(x) zeta", &c.zeta)?,
-                Item::AssignedEigenvalues => match &c.eigenvalues {
-                    Err(e) => write!(f, "assigned eigenvalues ({e})")?,
-                    Ok(_) => write_assigned_failure(f, &c.matched)?,
+                Item::AssignedEigenvalues => match (&c.eigenvalues, c.similarity.decision()) {
+                    (_, Decision::Fail) => {
+                        let s = &c.similarity;
+                        write!(
+                            f,
+                            "assigned eigenvalues (T'J - A(x*)T' at ({}, {}): {} > tolerance {})",
+                            s.entry.0 + 1,
+                            s.entry.1 + 1,
+                            Sci(s.residual_at, 1),
+                            Sci(s.tolerance_at, 1)
+                        )?
+                    }
+                    (Err(e), _) => write!(f, "assigned eigenvalues ({e})")?,
+                    (Ok(_), _) => write_assigned_failure(f, &c.matched)?,
                 },
                 Item::Lyapunov => match &c.lyapunov {
                     Err(e) => write!(f, "Lyapunov P ({e})")?,
@@ -277,6 +308,30 @@ impl<const N: usize> fmt::Display for Certificate<N> {
         }
         writeln!(f, "{:<w$}{}", "  max |eigenvalue error|", Sci(self.eigenvalue_error, 3))?;
         writeln!(f, "{:<w$}{}", "  char. polynomial rel. error", Sci(self.charpoly_error, 3))?;
+        let s = &self.similarity;
+        let note = match s.decision() {
+            Decision::Pass => "",
+            Decision::Fail => "  <- violated",
+            Decision::Inconclusive => "  <- inconclusive",
+        };
+        writeln!(
+            f,
+            "{:<w$}worst |R|/tolerance {} ({} / {} at ({}, {})); resolves {} of the terms{note}",
+            "  similarity T'J = A(x*)T'",
+            Sci(s.worst_ratio, 2),
+            Sci(s.residual_at, 2),
+            Sci(s.tolerance_at, 2),
+            s.entry.0 + 1,
+            s.entry.1 + 1,
+            Sci(s.resolution, 1)
+        )?;
+        writeln!(
+            f,
+            "{:<w$}sigma_min(T') / |T' error| = {}; A(x*) {}",
+            "",
+            Sci(s.invertibility, 1),
+            if s.triangular { "upper triangular: spec = its diagonal" } else { "not triangular: spectrum computed" }
+        )?;
         match &self.lyapunov {
             Ok(l) => {
                 writeln!(f, "Lyapunov A(x*)^T P + P A(x*) = -Q:")?;
@@ -298,4 +353,147 @@ impl<const N: usize> Verdict for Certificate<N> {
     fn failures(&self) -> Failures {
         Certificate::failures(self)
     }
+}
+
+/// The linearisation of ζ' = A(x)ζ at x*: `T'J = A(x*)T'`, with T' = ∂ζ/∂x and J the closed
+/// loop's Jacobian, both by error-controlled differences. Differentiating `T'(x)f(x) = A(x)ζ(x)`
+/// at x*, where f and ζ vanish, gives it exactly for a right law; with T' invertible it makes J
+/// similar to A(x*), so spec(J) = spec(A(x*)): the diagonal −α_m/2 when A(x*) is upper
+/// triangular. Backstepping's J can have eigenvalues with condition numbers of 1e8 (no
+/// difference Jacobian pins those down), while the residual R = T'J − A(x*)T' is an entrywise
+/// comparison whose tolerance follows from the estimates' errors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Similarity {
+    /// Largest `|R_ij| / τ_ij` (a violation when > 1).
+    pub worst_ratio: f64,
+    /// Its entry (row, column), `|R_ij|` and `τ_ij` there.
+    pub entry: (usize, usize),
+    /// `|R_ij|` at `entry`.
+    pub residual_at: f64,
+    /// `τ_ij` at `entry`: [`SAFETY`](self) times the first-order effect of the estimated errors
+    /// of T' and J, plus the measured rounding noise of A(x*) and the rounding of the products.
+    pub tolerance_at: f64,
+    /// Largest `max_j τ_ij / max_j s_ij` over rows i, s the size of the terms
+    /// `|T'||J| + |A(x*)||T'|`: an error of the law's linearisation smaller than this fraction of
+    /// its terms can pass.
+    pub resolution: f64,
+    /// σ_min(T') against the bound on its error: T' is invertible when the ratio exceeds 1.
+    pub invertibility: f64,
+    /// Whether A(x*) is upper triangular, so its eigenvalues are its diagonal exactly. Otherwise
+    /// its eigenvalues are computed and matched to the diagonal with rounding-level tolerances.
+    pub triangular: bool,
+    /// Whether A(x*)'s eigenvalues match −α_m/2 (always, when triangular), and conclusively.
+    pub spectrum: Decision,
+}
+
+impl Similarity {
+    fn failed() -> Self {
+        Similarity {
+            worst_ratio: f64::INFINITY,
+            entry: (0, 0),
+            residual_at: f64::NAN,
+            tolerance_at: f64::NAN,
+            resolution: f64::INFINITY,
+            invertibility: 0.0,
+            triangular: false,
+            spectrum: Decision::Inconclusive,
+        }
+    }
+    /// Fail on a violation (or a spectrum of A(x*) off −α_m/2); inconclusive when the resolution
+    /// exceeds [`RESOLVED`](super::RESOLVED) or T' may be singular; else pass.
+    pub fn decision(&self) -> Decision {
+        if !(self.worst_ratio <= 1.0) || self.spectrum == Decision::Fail {
+            Decision::Fail
+        } else if !(self.resolution <= RESOLVED) || !(self.invertibility > 1.0) || self.spectrum == Decision::Inconclusive {
+            Decision::Inconclusive
+        } else {
+            Decision::Pass
+        }
+    }
+}
+
+/// [`Similarity`] at x* from the closed loop's Jacobian estimate `jacobian`.
+#[allow(clippy::needless_range_loop)] // rows and columns of three matrices index together
+fn similarity<const N: usize, T, S>(system: &S, x_star: &[T; N], jacobian: &JacobianEstimate<N>, widths: &[f64; N]) -> Similarity
+where
+    T: Scalar,
+    S: PiSystem<N, T> + ?Sized,
+    Const<N>: Spectrum<N>,
+{
+    let (j, ej) = jacobian;
+    let x = widen(x_star);
+    let zeta_f64 = |y: &[f64; N]| Ok(widen(&system.zeta(&narrow::<N, T>(y))));
+    let Ok((t, et)) = jacobian_estimate::<N, T, _>(zeta_f64, &x, widths) else {
+        return Similarity::failed();
+    };
+    let a = widen_matrix(&system.zeta_matrix(x_star));
+    // The rounding noise of A(x*), row by row, measured as the identity measures its right-hand side.
+    let mut a_noise = [[0.0f64; N]; N];
+    for i in 0..N {
+        match noise(|y: &[T; N]| Ok(widen(&system.zeta_matrix(y)[i])), x_star) {
+            Ok(n) => a_noise[i] = n,
+            Err(_) => return Similarity::failed(),
+        }
+    }
+    let rounding = 4.0 * (N as f64 + 2.0) * f64::EPSILON;
+    let mut out = Similarity {
+        worst_ratio: 0.0,
+        entry: (0, 0),
+        residual_at: 0.0,
+        tolerance_at: 0.0,
+        resolution: 0.0,
+        invertibility: 0.0,
+        triangular: (0..N).all(|i| (0..i).all(|k| a[i][k] == 0.0)),
+        spectrum: Decision::Pass,
+    };
+    for i in 0..N {
+        let (mut tol_row, mut size_row) = (0.0f64, 0.0f64);
+        for c in 0..N {
+            let (mut r, mut size, mut err) = (0.0, 0.0, 0.0);
+            for k in 0..N {
+                r += t[i][k] * j[k][c] - a[i][k] * t[k][c];
+                size += libm::fabs(t[i][k] * j[k][c]) + libm::fabs(a[i][k] * t[k][c]);
+                err += libm::fabs(t[i][k]) * ej[k][c]
+                    + et[i][k] * libm::fabs(j[k][c])
+                    + libm::fabs(a[i][k]) * et[k][c]
+                    + a_noise[i][k] * libm::fabs(t[k][c]);
+            }
+            let tau = SAFETY * err + rounding * size;
+            let r = libm::fabs(r);
+            if !(r.is_finite() && tau.is_finite()) {
+                return Similarity::failed();
+            }
+            let ratio = if tau > 0.0 { r / tau } else if r > 0.0 { f64::INFINITY } else { 0.0 };
+            if ratio > out.worst_ratio || (i, c) == (0, 0) {
+                out.worst_ratio = ratio;
+                out.entry = (i, c);
+                out.residual_at = r;
+                out.tolerance_at = tau;
+            }
+            tol_row = tol_row.max(tau);
+            size_row = size_row.max(size);
+        }
+        if size_row > 0.0 {
+            out.resolution = out.resolution.max(tol_row / size_row);
+        } else if tol_row > 0.0 {
+            out.resolution = f64::INFINITY;
+        }
+    }
+    // σ_min(T') from the eigenvalues of T'ᵀT', against ‖error of T'‖_F: T' + E stays invertible.
+    let tt: [[f64; N]; N] = core::array::from_fn(|r| core::array::from_fn(|c| (0..N).map(|k| t[k][r] * t[k][c]).sum()));
+    let t_error = SAFETY * frobenius(&et);
+    out.invertibility = match <Const<N> as Spectrum<N>>::symmetric_eigenvalues(&tt) {
+        Ok(ev) => {
+            let sigma = libm::sqrt(ev[0].max(0.0));
+            if t_error > 0.0 { sigma / t_error } else if sigma > 0.0 { f64::INFINITY } else { 0.0 }
+        }
+        Err(_) => 0.0,
+    };
+    if !out.triangular {
+        let diagonal: [f64; N] = core::array::from_fn(|m| a[m][m]);
+        let noise_bound = a_noise.map(|row| row.map(|v| SAFETY * v));
+        let (matched, _) = match_assigned(&eigenvalues(&a), &diagonal, &Ok(a), &noise_bound);
+        out.spectrum = matched.iter().fold(Decision::Pass, |d, m| worse(d, m.decision()));
+    }
+    out
 }
