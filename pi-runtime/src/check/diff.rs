@@ -11,10 +11,6 @@ use crate::Scalar;
 /// Levels of the tableau: steps h₀ down to h₀·2^{−(LEVELS−1)}.
 const LEVELS: usize = 32;
 
-/// Ridders' termination factor: a component's tableau ends when its highest-order entry moves by
-/// this multiple of the best error so far.
-const STOP: f64 = 2.0;
-
 /// A derivative with its estimated error, component by component (absolute values).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate<const M: usize> {
@@ -31,13 +27,46 @@ pub struct Estimate<const M: usize> {
 /// component (the terms of g may be much larger than its value). A step at which g fails (outside the law's
 /// domain) is halved before the tableau starts; a failure after that ends the tableau.
 ///
+/// Steps below `h_min` (after the first three levels) are not taken: below √ε of the state's
+/// scale the evaluations' rounding, ≥ ε|g|/h, exceeds what any smooth function's truncation error
+/// is at larger steps, and the measured noise can miss rounding that scales with the step (see
+/// `done` below).
+///
 /// `jitter(s)` is the rounding noise of g at step s (the terms of g at the stepped state may
 /// cancel to a value far smaller than themselves: at x* every term vanishes, but not at x* + h),
 /// added to the rounding of each level.
+///
+/// Two tableaux are run, from h₀ and from ¾h₀ (so that no step of one is a power-of-two multiple
+/// of a step of the other), and the error is at least their disagreement. Below some step a law's
+/// arithmetic becomes exactly linear: every halving reproduces the same rounded quotient, the
+/// tableau's spread drops to zero at a value off by that frozen rounding (1e-8 relative for a
+/// 10-state law), and no perturbation of a few ulps shows it. The second sequence freezes at a
+/// different value.
 pub(crate) fn derivative_with_jitter<const M: usize>(
     g: impl Fn(f64) -> Result<(f64, [f64; M]), CheckError>,
     jitter: impl Fn(f64) -> Result<[f64; M], CheckError>,
     h0: f64,
+    h_min: f64,
+    eps: f64,
+    noise: &[f64; M],
+) -> Result<Estimate<M>, CheckError> {
+    let a = tableau(&g, &jitter, h0, h_min, eps, noise)?;
+    let b = tableau(&g, &jitter, 0.75 * h0, h_min, eps, noise)?;
+    let mut out = a;
+    for c in 0..M {
+        let (best, other) = if a.error[c] <= b.error[c] { (a, b) } else { (b, a) };
+        out.value[c] = best.value[c];
+        out.error[c] = best.error[c].max(libm::fabs(best.value[c] - other.value[c]));
+    }
+    Ok(out)
+}
+
+/// One Ridders tableau from `h0` (see [`derivative_with_jitter`]).
+fn tableau<const M: usize>(
+    g: &impl Fn(f64) -> Result<(f64, [f64; M]), CheckError>,
+    jitter: &impl Fn(f64) -> Result<[f64; M], CheckError>,
+    h0: f64,
+    h_min: f64,
     eps: f64,
     noise: &[f64; M],
 ) -> Result<Estimate<M>, CheckError> {
@@ -47,13 +76,12 @@ pub(crate) fn derivative_with_jitter<const M: usize>(
     let mut h = h0;
     let mut level = 0usize;
     let mut first_error = None;
-    // Components whose tableau has stopped improving (Ridders' termination): once the
-    // highest-order entry moves by more than twice the best error, smaller steps only add
-    // rounding. Going on would invite a worse failure: at tiny steps a law's arithmetic becomes
-    // exactly linear, every halving reproduces the same rounded quotient, and the tableau's
-    // spread drops to zero at a value off by that rounding.
+    // Components whose tableau is done: once the rounding of a level exceeds the best error,
+    // smaller steps only add rounding (which grows as 1/h). Going on would invite a worse failure:
+    // at tiny steps a law's arithmetic becomes exactly linear, every halving reproduces the same
+    // rounded quotient, and the tableau's spread drops to zero at a value off by that rounding.
     let mut done = [false; M];
-    while level < LEVELS && h.is_finite() && h > 0.0 {
+    while level < LEVELS && h.is_finite() && h > 0.0 && (level < 3 || h >= h_min) {
         let pair = g(h).and_then(|p| g(-h).map(|m| (p, m)));
         let ((hp, p), (hm, m)) = match pair {
             Ok(v) => v,
@@ -101,11 +129,10 @@ pub(crate) fn derivative_with_jitter<const M: usize>(
                     best.value[c] = cur[k][c];
                 }
             }
-            if level >= 2 && libm::fabs(cur[level][c] - prev[level - 1][c]) >= STOP * best.error[c] {
-                done[c] = true;
-            }
-            if rounding < best.error[c] && !done[c] {
+            if rounding < best.error[c] {
                 all_rounding_bound = false;
+            } else if level >= 2 {
+                done[c] = true;
             }
         }
         core::mem::swap(&mut prev, &mut cur);
@@ -148,12 +175,14 @@ pub(crate) fn rate_along<const N: usize, const M: usize, T: Scalar>(
         return Ok(Estimate { value: [0.0; M], error: [0.0; M] });
     }
     let h0 = first_step(x, v, widths);
+    let h_min = libm::sqrt(T::EPS) * (0..N).filter(|j| v[*j] != 0.0).fold(f64::INFINITY, |m, j| m.min(libm::fabs(x[j]).max(1.0) / libm::fabs(v[j])));
     let level = noise(|y: &[T; N]| Ok(widen(&g(y))), &narrow(x))?;
     let at = |s: f64| -> [T; N] { narrow(&core::array::from_fn(|i| x[i] + s * v[i])) };
     derivative_with_jitter(
         |s| Ok((s, widen(&g(&at(s))))),
         |s| noise_of(|y: &[T; N]| Ok(widen(&g(y))), &at(s), 4),
         h0,
+        h_min,
         T::EPS,
         &level,
     )
@@ -192,6 +221,7 @@ where
             },
             |s| noise_of(|y: &[T; N]| f(&widen(y)), &narrow::<N, T>(&stepped(s)), 4),
             h0,
+            libm::sqrt(T::EPS) * libm::fabs(x[j]).max(1.0),
             T::EPS,
             &level,
         )?;

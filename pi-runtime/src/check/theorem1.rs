@@ -399,12 +399,16 @@ impl Similarity {
             spectrum: Decision::Inconclusive,
         }
     }
-    /// Fail on a violation (or a spectrum of A(x*) off −α_m/2); inconclusive when the resolution
-    /// exceeds [`RESOLVED`](super::RESOLVED) or T' may be singular; else pass.
+    /// Inconclusive when the resolution exceeds [`RESOLVED`](super::RESOLVED) or T' may be
+    /// singular: the tolerance propagates the estimated errors to first order, which bounds the
+    /// residual's error only where those errors are small against the terms. Otherwise fail on a
+    /// violation (or a spectrum of A(x*) off −α_m/2), else pass.
     pub fn decision(&self) -> Decision {
-        if !(self.worst_ratio <= 1.0) || self.spectrum == Decision::Fail {
+        if !(self.resolution <= RESOLVED) || !(self.invertibility > 1.0) {
+            Decision::Inconclusive
+        } else if !(self.worst_ratio <= 1.0) || self.spectrum == Decision::Fail {
             Decision::Fail
-        } else if !(self.resolution <= RESOLVED) || !(self.invertibility > 1.0) || self.spectrum == Decision::Inconclusive {
+        } else if self.spectrum == Decision::Inconclusive {
             Decision::Inconclusive
         } else {
             Decision::Pass

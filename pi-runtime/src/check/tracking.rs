@@ -68,6 +68,7 @@ where
         },
         jitter,
         h0,
+        0.0,
         f64::EPSILON,
         &level,
     )
