@@ -4,9 +4,9 @@
 //! whose residual dynamics are a Jordan block at 0. Each wrong law is refused at the defaults and
 //! at every sampling option; each right law certifies.
 
-use pi_runtime::check::{certify, certify_with, design, CertifyOptions, Item, ResidualStability};
+use pi_runtime::check::{certify, certify_with, design, CertifyOptions, Decision, Item, ResidualStability};
 use pi_runtime::simulate::Simulation;
-use pi_runtime::{pi_system, ControlError, Controller};
+use pi_runtime::{pi_system, ControlError, Controller, PiSystem};
 
 #[pi_system(
     state = [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10],
@@ -71,10 +71,8 @@ fn ten_state_law_plus_3_x10_is_refused_at_every_sampling() {
         let f = cert.failures();
         println!("{name}: {}", cert.to_string().lines().last().unwrap());
         assert!(!cert.is_certified(), "{name}: {cert}");
-        assert!(
-            f.failed(Item::Identity) || f.failed(Item::AssignedEigenvalues),
-            "{name}: refused for a definite violation, not only inconclusive: {cert}"
-        );
+        assert!(f.failed(Item::AssignedEigenvalues), "{name}: the similarity at x* sees the wrong law: {cert}");
+        assert_eq!(cert.similarity.decision(), Decision::Fail, "{name}: {cert}");
     }
 }
 
@@ -89,23 +87,71 @@ fn ten_state_law_off_by_a_small_multiple_of_one_state_is_refused() {
         for (name, options) in samplings::<10>(-0.02, 0.02) {
             let cert = certify_with(&p, &off, &options);
             assert!(cert.failures().failed(Item::Identity), "{name}, {gain}·x{}: {cert}", k + 1);
+            assert_eq!(cert.similarity.decision(), Decision::Fail, "{name}, {gain}·x{}: {cert}", k + 1);
         }
     }
 }
 
 #[test]
-fn ten_state_right_law_passes_the_identity_and_its_ill_conditioned_spectrum_is_not_certified() {
-    // The law is right: ζ' = A(x)ζ holds to its tolerance at every state. Its linearisation's
-    // eigenvalues have condition numbers 1e4..3e7, so the difference Jacobian cannot confirm
-    // them, and half the runs leave the law's domain in the simulation: not certified.
+fn ten_state_right_law_certifies_with_the_defaults() {
+    // Its linearisation's eigenvalues have condition numbers up to 4e7; the similarity
+    // T'J = A(x*)T' is what pins them to −α_m/2 (here the direct match passes too).
     let p = ten();
-    let options = CertifyOptions::new([-0.02; 10], [0.02; 10]);
-    let cert = certify(&p, &options);
+    let cert = certify(&p, &CertifyOptions::new([-0.005; 10], [0.005; 10]));
     println!("{cert}");
-    assert!(!cert.failures().contains(Item::Identity), "{cert}");
+    assert!(cert.is_certified(), "{cert}");
     assert!(cert.zeta.resolved >= 40, "{cert}");
-    assert!(!cert.is_certified());
+    assert_eq!(cert.similarity.decision(), Decision::Pass, "{cert}");
+    assert!(cert.similarity.triangular && cert.similarity.resolution < 1e-9, "{cert}");
     assert_eq!(cert.sweep.runs, pi_runtime::check::DEFAULT_STARTS, "starts do not grow with N");
+}
+
+/// The design's own closed loop ζ' = A(x)ζ from ζ(x0), with x recovered from ζ through the
+/// virtual controls (x_m = ζ_m + φ_{m−1}(x_1..x_{m−1})): the largest |u| at the steps over `t`
+/// time units, and ζ at the end.
+/// A(x) is upper bidiagonal with bounded entries here, so this run is well conditioned where the
+/// one in x is not.
+fn peak_input_in_zeta_coordinates(p: &Ten, x0: &[f64; 10], t: f64, dt: f64) -> (f64, [f64; 10]) {
+    let x_of = |z: &[f64; 10]| {
+        let mut x = [0.0; 10];
+        for m in 0..10 {
+            x[m] = z[m] + p.virtual_controls(&x)[m];
+        }
+        x
+    };
+    let rate = |z: &[f64; 10]| -> [f64; 10] {
+        let a = p.zeta_matrix(&x_of(z));
+        core::array::from_fn(|i| (0..10).map(|j| a[i][j] * z[j]).sum())
+    };
+    let mut z = p.zeta(x0);
+    let mut peak = 0.0f64;
+    for _ in 0..(t / dt) as usize {
+        let k1 = rate(&z);
+        let k2 = rate(&core::array::from_fn(|i| z[i] + 0.5 * dt * k1[i]));
+        let k3 = rate(&core::array::from_fn(|i| z[i] + 0.5 * dt * k2[i]));
+        let k4 = rate(&core::array::from_fn(|i| z[i] + dt * k3[i]));
+        z = core::array::from_fn(|i| z[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        peak = peak.max(p.control(&x_of(&z)).abs());
+    }
+    (peak, z)
+}
+
+#[test]
+fn from_a_wider_box_the_ten_state_sweep_refuses_for_a_real_reason() {
+    // From ±0.02, ζ(x0) reaches 7e2 (the law's terms are ~1e5·|x|); the closed loop converges
+    // in ζ, but on the way through x10 ≈ 1e38 with |u| ≈ 1e23, which no simulation in x follows.
+    // The identity and the eigenvalues pass; the sweep alone refuses.
+    let p = ten();
+    let cert = certify(&p, &CertifyOptions::new([-0.02; 10], [0.02; 10]));
+    println!("{cert}");
+    let f = cert.failures();
+    assert!(!f.contains(Item::Identity) && !f.contains(Item::AssignedEigenvalues), "{cert}");
+    assert!(f.failed(Item::Sweep) && cert.sweep.left_domain > 0, "{cert}");
+    let x0 = cert.sweep.first_not_converged.expect("a run that did not converge");
+    let (coarse, fine) = (peak_input_in_zeta_coordinates(&p, &x0, 0.5, 1e-3), peak_input_in_zeta_coordinates(&p, &x0, 0.5, 5e-4));
+    let moved = (0..10).fold(0.0f64, |m, i| m.max((coarse.1[i] - fine.1[i]).abs() / (1.0 + fine.1[i].abs())));
+    assert!(moved < 1e-6, "the ζ run is resolved: its end moves by {moved:e} when dt halves");
+    assert!(coarse.0.min(fine.0) > 1e15, "the true closed loop needs |u| = {:e}", fine.0);
 }
 
 /// An 8-state strict-feedback chain with mild trig, tanh, atan and exp couplings.
@@ -313,4 +359,49 @@ fn a_defective_zero_eigenvalue_is_unstable_not_marginal() {
     assert!(lin.defective, "{cert}");
     assert!(cert.to_string().contains("defective"), "{cert}");
     assert!(cert.failures().failed(Item::ResidualEigenvalues));
+}
+
+/// An f32 law off by `gain · x_k` (k 0-based).
+struct Off32<'a, C> {
+    law: &'a C,
+    k: usize,
+    gain: f32,
+}
+
+impl<const N: usize, C: Controller<N, f32>> Controller<N, f32> for Off32<'_, C> {
+    fn control(&self, x: &[f32; N]) -> f32 {
+        self.law.control(x) + self.gain * x[self.k]
+    }
+    fn try_control(&self, x: &[f32; N]) -> Result<f32, ControlError> {
+        self.law.try_control(x).map(|u| u + self.gain * x[self.k])
+    }
+}
+
+#[test]
+fn f32_maglev_with_equal_gains_certifies_and_a_law_off_by_a_small_term_is_refused() {
+    // E2 in f32 with the paper's equal gains α = (2, 2, 2): J has a triple eigenvalue −1, a
+    // Jordan block f32 differences cannot pin down (Jordan bound ~0.3 against |λ| = 1). A(x*) is
+    // upper bidiagonal, so the similarity T'J = A(x*)T' gives the spectrum exactly; its
+    // tolerance follows from the f32 law's measured rounding.
+    use pi_control::paper::MagLevF32;
+    let e2 = MagLevF32::paper();
+    let (lo, hi) = ([-0.3f32, -1.0, 60.0], [0.3f32, 1.0, 150.0]);
+    let cert = certify(&e2, &CertifyOptions::new(lo, hi));
+    println!("{cert}");
+    assert_eq!(cert.scalar, "f32");
+    assert!(cert.is_certified(), "{cert}");
+    assert_eq!(cert.similarity.decision(), Decision::Pass, "{cert}");
+    assert!(cert.matched.iter().all(|m| m.multiplicity == 3), "{cert}");
+    // The f32 law's rounding is measured, not assumed: the similarity's worst entry is f32-sized.
+    assert!(cert.similarity.residual_at > 1e-7 && cert.similarity.resolution < 1e-3, "{cert}");
+    // 0.01·x1 next to the law's own gains (hundreds): refused by the similarity at x*, whatever
+    // the sampling.
+    let law = MagLevF32::paper();
+    let off = Off32 { law: &law, k: 0, gain: 0.01 };
+    let o = || CertifyOptions::new(lo, hi).simulation(Simulation::new().dt(1e-3).duration(2.0).scalar::<f32>());
+    for (name, options) in [("defaults", CertifyOptions::new(lo, hi)), ("grid(1)", o().grid(1)), ("starts(1)", o().starts(1))] {
+        let cert = certify_with(&e2, &off, &options);
+        println!("{name}: {}", cert.to_string().lines().last().unwrap());
+        assert!(cert.failures().failed(Item::AssignedEigenvalues), "{name}: {cert}");
+    }
 }
