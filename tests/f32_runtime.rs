@@ -75,14 +75,12 @@ fn the_f32_e2_simulated_by_the_runtime_follows_the_f64_e2() {
 
 #[test]
 fn the_f32_e2_is_certified_in_f32() {
-    // The paper's equal gains make x* a triple eigenvalue, a Jordan block: f32 differences
-    // (|J error|_F ≈ 0.3) cannot pin it down (Jordan bound 1.4 against |λ| = 1), and the
-    // certificate says inconclusive rather than passing it.
+    // The paper's equal gains make x* a triple eigenvalue, a Jordan block that f32 differences
+    // cannot pin down directly; the similarity T'J = A(x*)T' gives the spectrum exactly.
     let e2 = MagLevF32::paper();
     let options = CertifyOptions::new([-0.3f32, -1.0, 60.0], [0.3, 1.0, 150.0]);
     let equal = certify(&e2, &options);
-    assert!(equal.failures().inconclusive(pi_runtime::check::Item::AssignedEigenvalues), "{equal}");
-    assert!(!equal.is_certified());
+    assert!(equal.is_certified(), "{equal}");
     // Distinct gains: simple eigenvalues, certified in f32.
     let e2 = MagLevF32 { alpha: [2.0, 3.0, 4.0], ..e2 };
     let cert = certify(&e2, &options);
