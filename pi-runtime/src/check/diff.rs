@@ -27,13 +27,46 @@ pub struct Estimate<const M: usize> {
 /// component (the terms of g may be much larger than its value). A step at which g fails (outside the law's
 /// domain) is halved before the tableau starts; a failure after that ends the tableau.
 ///
+/// Steps below `h_min` (after the first three levels) are not taken: below √ε of the state's
+/// scale the evaluations' rounding, ≥ ε|g|/h, exceeds what any smooth function's truncation error
+/// is at larger steps, and the measured noise can miss rounding that scales with the step (see
+/// `done` below).
+///
 /// `jitter(s)` is the rounding noise of g at step s (the terms of g at the stepped state may
 /// cancel to a value far smaller than themselves: at x* every term vanishes, but not at x* + h),
 /// added to the rounding of each level.
+///
+/// Two tableaux are run, from h₀ and from ¾h₀ (so that no step of one is a power-of-two multiple
+/// of a step of the other), and the error is at least their disagreement. Below some step a law's
+/// arithmetic becomes exactly linear: every halving reproduces the same rounded quotient, the
+/// tableau's spread drops to zero at a value off by that frozen rounding (1e-8 relative for a
+/// 10-state law), and no perturbation of a few ulps shows it. The second sequence freezes at a
+/// different value.
 pub(crate) fn derivative_with_jitter<const M: usize>(
     g: impl Fn(f64) -> Result<(f64, [f64; M]), CheckError>,
     jitter: impl Fn(f64) -> Result<[f64; M], CheckError>,
     h0: f64,
+    h_min: f64,
+    eps: f64,
+    noise: &[f64; M],
+) -> Result<Estimate<M>, CheckError> {
+    let a = tableau(&g, &jitter, h0, h_min, eps, noise)?;
+    let b = tableau(&g, &jitter, 0.75 * h0, h_min, eps, noise)?;
+    let mut out = a;
+    for c in 0..M {
+        let (best, other) = if a.error[c] <= b.error[c] { (a, b) } else { (b, a) };
+        out.value[c] = best.value[c];
+        out.error[c] = best.error[c].max(libm::fabs(best.value[c] - other.value[c]));
+    }
+    Ok(out)
+}
+
+/// One Ridders tableau from `h0` (see [`derivative_with_jitter`]).
+fn tableau<const M: usize>(
+    g: &impl Fn(f64) -> Result<(f64, [f64; M]), CheckError>,
+    jitter: &impl Fn(f64) -> Result<[f64; M], CheckError>,
+    h0: f64,
+    h_min: f64,
     eps: f64,
     noise: &[f64; M],
 ) -> Result<Estimate<M>, CheckError> {
@@ -43,7 +76,12 @@ pub(crate) fn derivative_with_jitter<const M: usize>(
     let mut h = h0;
     let mut level = 0usize;
     let mut first_error = None;
-    while level < LEVELS && h.is_finite() && h > 0.0 {
+    // Components whose tableau is done: once the rounding of a level exceeds the best error,
+    // smaller steps only add rounding (which grows as 1/h). Going on would invite a worse failure:
+    // at tiny steps a law's arithmetic becomes exactly linear, every halving reproduces the same
+    // rounded quotient, and the tableau's spread drops to zero at a value off by that rounding.
+    let mut done = [false; M];
+    while level < LEVELS && h.is_finite() && h > 0.0 && (level < 3 || h >= h_min) {
         let pair = g(h).and_then(|p| g(-h).map(|m| (p, m)));
         let ((hp, p), (hm, m)) = match pair {
             Ok(v) => v,
@@ -71,11 +109,20 @@ pub(crate) fn derivative_with_jitter<const M: usize>(
             cur[0][c] = (p[c] - m[c]) / span;
             // Rounding of the two values, amplified by 1/span and by at most ~2 in the tableau.
             let rounding = 8.0 * (eps * (libm::fabs(p[c]) + libm::fabs(m[c])) + 2.0 * noise[c] + jp[c] + jm[c]) / span;
+            if done[c] {
+                continue;
+            }
             let mut factor = 1.0;
             for k in 1..=level {
                 factor *= 4.0;
                 cur[k][c] = (factor * cur[k - 1][c] - prev[k - 1][c]) / (factor - 1.0);
-                let spread = libm::fabs(cur[k][c] - cur[k - 1][c]).max(libm::fabs(cur[k][c] - prev[k - 1][c]));
+                // The entry's distance to its two parents, and to the same order one step coarser:
+                // three values agreeing by accident is much rarer than two (a tableau of 32
+                // levels offers many chances for two).
+                let mut spread = libm::fabs(cur[k][c] - cur[k - 1][c]).max(libm::fabs(cur[k][c] - prev[k - 1][c]));
+                if k < level {
+                    spread = spread.max(libm::fabs(cur[k][c] - prev[k][c]));
+                }
                 let err = spread + rounding;
                 if err < best.error[c] {
                     best.error[c] = err;
@@ -84,6 +131,8 @@ pub(crate) fn derivative_with_jitter<const M: usize>(
             }
             if rounding < best.error[c] {
                 all_rounding_bound = false;
+            } else if level >= 2 {
+                done[c] = true;
             }
         }
         core::mem::swap(&mut prev, &mut cur);
@@ -126,12 +175,14 @@ pub(crate) fn rate_along<const N: usize, const M: usize, T: Scalar>(
         return Ok(Estimate { value: [0.0; M], error: [0.0; M] });
     }
     let h0 = first_step(x, v, widths);
+    let h_min = libm::sqrt(T::EPS) * (0..N).filter(|j| v[*j] != 0.0).fold(f64::INFINITY, |m, j| m.min(libm::fabs(x[j]).max(1.0) / libm::fabs(v[j])));
     let level = noise(|y: &[T; N]| Ok(widen(&g(y))), &narrow(x))?;
     let at = |s: f64| -> [T; N] { narrow(&core::array::from_fn(|i| x[i] + s * v[i])) };
     derivative_with_jitter(
         |s| Ok((s, widen(&g(&at(s))))),
         |s| noise_of(|y: &[T; N]| Ok(widen(&g(y))), &at(s), 4),
         h0,
+        h_min,
         T::EPS,
         &level,
     )
@@ -170,6 +221,7 @@ where
             },
             |s| noise_of(|y: &[T; N]| f(&widen(y)), &narrow::<N, T>(&stepped(s)), 4),
             h0,
+            libm::sqrt(T::EPS) * libm::fabs(x[j]).max(1.0),
             T::EPS,
             &level,
         )?;
@@ -192,7 +244,7 @@ where
 
 /// The rounding noise of a function of the state computed in T: the largest change of its
 /// value under pairs of perturbations x ± δ_k of a few units in the last place (each component by
-/// `2k·ε·max(|x_j|, ε)`, k = 1, 2, 3, with alternating signs), measured by the second difference
+/// `2k·ε·max(|x_j|, 1)`, k = 1, 2, 3, with alternating signs), measured by the second difference
 /// `|g(x + δ) + g(x − δ) − 2g(x)|/2` so that the function's own change under δ cancels; at least
 /// `ε` times its size.
 pub(crate) fn noise<const N: usize, const M: usize, T: Scalar>(
@@ -217,7 +269,10 @@ pub(crate) fn noise_of<const N: usize, const M: usize, T: Scalar>(
         let shifted = |sign: f64| -> [T; N] {
             core::array::from_fn(|j| {
                 let pattern = if (j + k) % 2 == 0 { 1.0 } else { -1.0 };
-                let size = libm::fabs(xw[j]).max(T::EPS);
+                // At least one ulp of 1 for a component at or near zero: terms like `exp(x) − 1`
+                // carry an absolute rounding of ε whatever the state's size, which ulps of a
+                // tiny component never expose.
+                let size = libm::fabs(xw[j]).max(1.0);
                 T::narrow(xw[j] + sign * pattern * 2.0 * k as f64 * T::EPS * size)
             })
         };
