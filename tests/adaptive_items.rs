@@ -154,6 +154,19 @@ fn check_certify_certifies_the_payload_maglev_by_its_adaptive_design() {
 }
 
 #[test]
+fn check_certify_certifies_the_motor_with_an_unknown_load_whose_friction_estimate_is_not_excited() {
+    // At rest the friction regressor vanishes, so θ̂_b stays wherever the transient left it and
+    // near x* the terms of V' are below what the stencil can resolve: those states must decide
+    // nothing (they read V' + Σc z² = V' with ż rounded to 0), and the others must pass.
+    let plant = pi_control::paper::MotorLoad::paper(0.2821, 1.0);
+    let options = CertifyOptions::new([-0.5; 3], [0.5; 3]).starts(6).simulation(Simulation::new().dt(1e-4).duration(8.0));
+    let c = check::certify(&plant, &options);
+    eprintln!("{c}");
+    assert!(c.is_certified(), "{c}");
+    assert!(c.identity_samples.0 > 100 && c.identity_samples.1 > 0 && c.identity <= 1e-6, "{c}");
+}
+
+#[test]
 fn check_certify_certifies_an_f32_adaptive_system_in_f64_arithmetic() {
     let s32 = Cart32 { d: 0.7, alpha: [2.0, 2.0], gamma: [1.0] };
     let c = check::certify(&s32, &CertifyOptions::new([-1.0f32, -1.0], [1.0, 1.0]));

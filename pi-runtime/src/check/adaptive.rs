@@ -212,8 +212,11 @@ impl<B: Verdict> fmt::Display for AdaptiveDetails<'_, B> {
 /// The identity at (x, θ̂): V' = Σ z_m ż_m − Σ θ̃_k θ̂'_k/γ_k with ż by Richardson of
 /// five-point central differences (steps h and h/2 along the closed-loop flow, h ≈ ε^{1/5} of
 /// the state's size over its speed, ε the system's machine epsilon), against −Σc z². Returns
-/// the residual relative to the sum of the terms' magnitudes, and whether the stencil's own
-/// error estimate (the difference of its two steps) is below a tenth of `tolerance` there.
+/// the residual relative to the sum of the terms' magnitudes, and whether the stencil's error
+/// estimate is below a tenth of `tolerance` there. That estimate is the difference of its two
+/// steps plus the rounding of ż, ε·(the largest of the state, θ̂, u and the speed)·1.5/h: near
+/// x*, where the flow moves the state by less than its rounding over the stencil, ż cannot be
+/// resolved and the state decides nothing (the steps' difference alone would read 0 there).
 fn identity_at<const N: usize, const P: usize, const K: usize, S: Scalar, A: AdaptiveSystem<N, P, K, S> + ?Sized>(
     system: &A,
     x: &[S; N],
@@ -239,6 +242,9 @@ fn identity_at<const N: usize, const P: usize, const K: usize, S: Scalar, A: Ada
         d
     };
     let (coarse, fine) = (central(h), central(h / 2.0));
+    // 1.5 = (1 + 8 + 8 + 1)/12, the stencil's weights on the rounding of each z evaluation.
+    let magnitude = size.max(speed).max(u.widen().abs());
+    let rounding = 1.5 * S::EPS * magnitude / (h / 2.0);
     let z = widen(&system.errors(x, estimate, r));
     let (theta, gains) = (widen(&system.unknowns()), widen(&system.adaptation_gains()));
     let (mut vdot, mut scale, mut uncertainty) = (0.0, 0.0, 0.0);
@@ -246,7 +252,7 @@ fn identity_at<const N: usize, const P: usize, const K: usize, S: Scalar, A: Ada
         let zdot = (16.0 * fine[m] - coarse[m]) / 15.0;
         vdot += z[m] * zdot;
         scale += (z[m] * zdot).abs();
-        uncertainty += (z[m] * (fine[m] - coarse[m])).abs();
+        uncertainty += (z[m] * (fine[m] - coarse[m])).abs() + (z[m] * rounding).abs();
     }
     for k in 0..P {
         let term = (theta[k] - ew[k]) * de[k] / gains[k];
