@@ -6,7 +6,7 @@
 
 use pi_runtime::check::{certify, certify_with, design, CertifyOptions, Decision, Item, ResidualStability};
 use pi_runtime::simulate::Simulation;
-use pi_runtime::{pi_system, ControlError, Controller, PiSystem};
+use pi_runtime::{pi_system, ControlError, Controller};
 
 #[pi_system(
     state = [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10],

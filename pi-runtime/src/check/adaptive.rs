@@ -30,7 +30,7 @@ pub struct AdaptiveCertificate<B> {
     /// Runs of the adaptive law made (the sweep's starts, θ̂(0) = 0).
     pub runs: usize,
     /// How long each run lasted; when `until_settled`, the longest it could last
-    /// ([`MAX_AUTO_STEPS`] steps).
+    /// (1e5 steps).
     pub duration: f64,
     /// Whether each run stopped once |z| ≤ `settle`·max(1, |z(0)|) (the options chose no
     /// duration: how fast z settles depends on Γ and the excitation, not on the gains alone).
@@ -269,7 +269,7 @@ fn identity_at<const N: usize, const P: usize, const K: usize, S: Scalar, A: Ada
 /// with the known-parameter design's certificate `known` of its controller: runs the system's
 /// adaptive law (with a reference, its law at r ≡ 0) from the sweep's starts of `options` with
 /// θ̂(0) = 0 and the plant with its true θ, each for the duration of the options' simulation
-/// when one is set, else until |z| settles (at most [`MAX_AUTO_STEPS`] steps), and checks V' = −Σc z² at samples of
+/// when one is set, else until |z| settles (at most 1e5 steps), and checks V' = −Σc z² at samples of
 /// the runs and at the starts and the identity's states of the box with θ̂ ∈ θ ± 1, V
 /// non-increasing, |z(T)| within the options' settling tolerance of max(1, |z(0)|), θ̂ bounded,
 /// and reports whether θ̂ → θ. The system is evaluated and simulated in its scalar, the checks

@@ -43,7 +43,7 @@ pub struct IdentityResidual<const N: usize> {
     /// The residual `|d − e|` there.
     pub residual_at: f64,
     /// Its tolerance: the derivative's estimated error, the rounding of both sides and of the
-    /// law's input, times [`SAFETY`](self).
+    /// law's input, times 8 (a safety factor).
     pub tolerance_at: f64,
     /// The largest relative resolution (tolerance / size of the terms) among the resolved
     /// states: an error in the identity smaller than this fraction of its terms can be missed.

@@ -71,7 +71,7 @@ fn sort_complex<const N: usize>(v: &mut [Complex<f64>; N]) {
 }
 
 /// Eigenvalues of a real matrix, sorted by real part then imaginary part (nalgebra's Schur of
-/// the balanced matrix, see [`balance`]).
+/// the balanced matrix, see `balance`).
 pub fn eigenvalues<const N: usize>(a: &[[f64; N]; N]) -> Result<[Complex<f64>; N], CheckError>
 where
     Const<N>: Spectrum<N>,
@@ -164,7 +164,7 @@ pub fn characteristic_polynomial<const N: usize>(a: &[[f64; N]; N]) -> [f64; N] 
 }
 
 /// Coefficients of `Π (s − r_m)` for real roots, in the layout of [`characteristic_polynomial`].
-pub fn polynomial_from_roots<const N: usize>(roots: &[f64; N]) -> [f64; N] {
+pub(crate) fn polynomial_from_roots<const N: usize>(roots: &[f64; N]) -> [f64; N] {
     // c[k] = coefficient of s^k of the monic product so far, of degree d (s^d implicit).
     let mut c = [0.0; N];
     for (d, &r) in roots.iter().enumerate() {
@@ -221,7 +221,7 @@ pub struct MatchedEigenvalue {
     /// The condition number `‖x‖‖y‖/|yᴴx|` of the computed eigenvalue (right and left
     /// eigenvectors), for a simple one.
     pub condition: f64,
-    /// The accepted error: [`EIGEN_MARGIN`](self) times the first-order change `|y|ᵀE|x|/|yᴴx|` the Jacobian's entry
+    /// The accepted error: 8.0 (a safety factor) times the first-order change `|y|ᵀE|x|/|yᴴx|` the Jacobian's entry
     /// errors E can cause plus a bound on the second-order one (`Σ_j κκ_j δ²/|λ − λ_j|`), for a simple value; `2(δ·s^{k−1})^{1/k}` for a k-fold one (δ = ‖E‖_F,
     /// s = ‖J − λI‖_F: a k×k Jordan block turns a perturbation δ into ~δ^{1/k}).
     pub tolerance: f64,

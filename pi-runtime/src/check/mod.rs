@@ -71,7 +71,7 @@ pub use damping::{DampingCertificate, StorageAlongRuns};
 pub use diff::{jacobian, Estimate};
 pub use equilibrium::{find_equilibrium, EquilibriumError};
 pub use linalg::{
-    characteristic_polynomial, eigenvalues, lyapunov, polynomial_from_roots, LyapunovCertificate, MatchedEigenvalue,
+    characteristic_polynomial, eigenvalues, lyapunov, LyapunovCertificate, MatchedEigenvalue,
     Spectrum,
 };
 pub use linearisation::{
@@ -79,7 +79,7 @@ pub use linearisation::{
 };
 pub use multi_input::{DecouplingAlongRuns, MultiInputCertificate};
 pub use options::{CertifyOptions, DEFAULT_STARTS, IDENTITY_STATES};
-pub use sweep::{RunRecord, RunVerdict, SweepReport, LISTED_RUNS, MAX_AUTO_STEPS};
+pub use sweep::{RunRecord, RunVerdict, SweepReport};
 pub use theorem1::{zeta_residual, Certificate, Similarity, ZetaResidual};
 pub use tracking::{tracking_manifold_residual, tracking_zeta_residual};
 

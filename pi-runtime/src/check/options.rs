@@ -4,13 +4,13 @@ use crate::integrate::{Integrator, Rk4};
 use crate::simulate::Simulation;
 use crate::Scalar;
 
-/// Options of [`certify`] (and the other certificates): the box of initial states and how to
+/// Options of [`certify`](super::certify) (and the other certificates): the box of initial states and how to
 /// simulate from them, in the system's scalar T (f64 by default).
 ///
 /// By default the duration of each run is chosen from the slowest assigned rate
 /// σ = min_m α_m/2: long enough for `e^{−σt}` to shrink the largest start distance d₀ below
 /// the settling radius r twice over, `t = 2 ln(max(d₀/r, e))/σ` (the factor 2 leaves room for
-/// transients: Jordan blocks of equal gains, couplings), capped at [`MAX_AUTO_STEPS`] steps.
+/// transients: Jordan blocks of equal gains, couplings), capped at 1e5 steps.
 /// Setting a [`simulation`](Self::simulation) fixes its duration instead; call
 /// [`duration_from_rates`](Self::duration_from_rates) afterwards to keep the choice automatic.
 #[derive(Debug, Clone, Copy)]

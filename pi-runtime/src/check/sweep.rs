@@ -8,7 +8,7 @@ use crate::simulate::{norm, Sample, Settling, SimError, SimErrorKind};
 use crate::{Controller, Plant, Scalar, Signal};
 
 /// Cap on the integration steps of a run whose duration is chosen from the rates.
-pub const MAX_AUTO_STEPS: f64 = 1e5;
+pub(crate) const MAX_AUTO_STEPS: f64 = 1e5;
 
 /// How one run of the sweep ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,7 +60,7 @@ pub struct RunRecord<const N: usize> {
 }
 
 /// How many runs a [`SweepReport`] lists one by one (the counts cover every run).
-pub const LISTED_RUNS: usize = 32;
+pub(crate) const LISTED_RUNS: usize = 32;
 
 /// Closed-loop runs from the sampled initial states.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -94,7 +94,7 @@ pub struct SweepReport<const N: usize> {
     pub duration: f64,
     /// Whether `duration` was chosen from the slowest assigned rate (see [`CertifyOptions`]).
     pub duration_from_rates: bool,
-    /// Whether that choice hit the cap of [`MAX_AUTO_STEPS`] integration steps.
+    /// Whether that choice hit the cap of 1e5 integration steps.
     pub duration_capped: bool,
     /// Runs that had not settled yet at `duration` (chosen from the rates) and were run again
     /// for twice as long, and again, up to the cap: the rates bound the decay of the design's
@@ -110,7 +110,7 @@ pub struct SweepReport<const N: usize> {
     pub first_not_converged: Option<[f64; N]>,
     /// The error of the first failed run, if any.
     pub first_error: Option<SimError<N>>,
-    /// The first [`LISTED_RUNS`] runs, in grid order (`records[..listed]` are valid).
+    /// The first 32 runs, in grid order (`records[..listed]` are valid).
     pub records: [RunRecord<N>; LISTED_RUNS],
     /// How many of `records` are valid: `min(runs, LISTED_RUNS)`.
     pub listed: usize,

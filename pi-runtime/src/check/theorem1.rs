@@ -25,7 +25,7 @@ use crate::{ControlError, Controller, PiSystem, Scalar};
 /// ζ' = A(x)ζ over the sampled states.
 pub type ZetaResidual<const N: usize> = IdentityResidual<N>;
 
-/// Everything [`certify`] found, in one value, in f64 whatever the system's scalar.
+/// Everything [`certify`](super::certify) found, in one value, in f64 whatever the system's scalar.
 /// `Display` prints it as a table ending with one verdict line.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Certificate<const N: usize> {
@@ -370,7 +370,7 @@ pub struct Similarity {
     pub entry: (usize, usize),
     /// `|R_ij|` at `entry`.
     pub residual_at: f64,
-    /// `τ_ij` at `entry`: [`SAFETY`](self) times the first-order effect of the estimated errors
+    /// `τ_ij` at `entry`: 8 (a safety factor) times the first-order effect of the estimated errors
     /// of T' and J, plus the measured rounding noise of A(x*) and the rounding of the products.
     pub tolerance_at: f64,
     /// Largest `max_j τ_ij / max_j s_ij` over rows i, s the size of the terms
