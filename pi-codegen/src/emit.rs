@@ -413,6 +413,8 @@ pub struct Body {
     /// The operations of the first root alone: emitted first, it is what a body computing only
     /// that root costs (the op count `control` and `track` report).
     pub first_ops: usize,
+    /// The operations of all roots.
+    pub ops: usize,
 }
 
 /// Emits `roots` as a [`Body`]; symbols from `statics_base` up (a staged law) are its
@@ -435,8 +437,9 @@ pub fn body(g: &Graph, model: &Model, roots: &[NodeId], statics_base: Option<u32
         .collect();
     let path = math_path(model.scalar);
     let mut statements = vec![quote!(#[allow(unused_imports)] use #path as math;)];
+    let ops = e.ops;
     statements.extend(e.finish(&values));
-    Body { statements, values, first_ops }
+    Body { statements, values, first_ops, ops }
 }
 
 /// The operations `roots` cost when emitted as one body (`crate::stage` fields from

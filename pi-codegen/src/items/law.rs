@@ -35,6 +35,15 @@ pub struct TrackLaw {
 
 /// The staged-law items of one system.
 pub struct Law {
+    /// `fn __pi_statics(&self) -> <Name>Law`, for the plant's inherent impl: the precomputed
+    /// values without the gain checks, which the plant's own methods build their law from.
+    pub statics_method: TokenStream,
+    /// Operations of `__pi_statics`.
+    pub statics_ops: usize,
+    /// The per-call values of `control`, for the plant's methods: [`Shared::on_law`].
+    pub control: Shared,
+    /// The per-call values of `track`, for a system with a reference.
+    pub track: Option<Shared>,
     /// `pub fn law(&self) -> <Name>Law`, for the plant's inherent impl.
     pub method: TokenStream,
     /// The struct, its inherent impl and its `Controller` (and `Tracker`) impl.
@@ -63,6 +72,23 @@ pub fn law(
     gain_checks: &TokenStream,
     track: Option<TrackLaw>,
 ) -> Law {
+    law_with(g, model, control, &[], singular, gain_checks, track, &[])
+}
+
+/// [`law`], whose per-call methods also return the values `control_extra` (with `control`)
+/// and `track_extra` (with `track`), so the plant's methods that need them (ζ, the virtual
+/// controls, …) project the staged law instead of emitting the recursion once more.
+#[allow(clippy::too_many_arguments)]
+pub fn law_with(
+    g: &Graph,
+    model: &Model,
+    control: NodeId,
+    control_extra: &[NodeId],
+    singular: &[(NodeId, Singular)],
+    gain_checks: &TokenStream,
+    track: Option<TrackLaw>,
+    track_extra: &[NodeId],
+) -> Law {
     let name = &model.item.ident;
     let law_name = law_name(model);
     let vis = &model.item.vis;
@@ -70,13 +96,15 @@ pub fn law(
     let n = Literal::usize_unsuffixed(model.n());
 
     // Control and tracking are staged together, so both read one set of precomputed fields.
-    let body = |singular: &[(NodeId, Singular)], u: NodeId| {
+    let body = |singular: &[(NodeId, Singular)], u: NodeId, extra: &[NodeId]| {
         let mut roots: Vec<NodeId> = singular.iter().map(|(r, _)| *r).collect();
         roots.push(u);
+        roots.extend(extra);
         roots
     };
-    let mut bodies = vec![body(singular, control)];
-    bodies.extend(track.as_ref().map(|track| body(&track.singular, track.control)));
+    let mut bodies = vec![body(singular, control, control_extra)];
+    bodies.extend(track.as_ref().map(|track| body(&track.singular, track.control, track_extra)));
+    let sources = bodies.clone();
     let bodies: Vec<&[NodeId]> = bodies.iter().map(Vec::as_slice).collect();
     // Collection is meant to save work over the plain split, but its local rules can lose on
     // deep shared DAGs (chain-n: +4 %); keep whichever emits the least (ties to collection).
@@ -98,7 +126,7 @@ pub fn law(
     // law(): the precomputed values, and whether every one is finite and no divisor vanished.
     let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
     law_roots.extend(&staged.denominators);
-    let crate::emit::Body { statements, values, .. } = crate::emit::body(&staged.graph, model, &law_roots, None);
+    let crate::emit::Body { statements, values, ops: statics_ops, .. } = crate::emit::body(&staged.graph, model, &law_roots, None);
     let (field_values, denominators) = values.split_at(fields.len());
     let zero = literal(model.scalar, 0.0);
     let regular = field_values
@@ -121,20 +149,28 @@ pub fn law(
                 #gain_checks
                 ::core::result::Result::Ok(())
             })();
+            #law_name { gain_error: gains.err(), ..self.__pi_statics() }
+        }
+    };
+    let statics_method = quote! {
+        #[inline(always)]
+        fn __pi_statics(&self) -> #law_name {
             #(#statements)*
-            #law_name { #(#fields: #field_values,)* regular: #regular, gain_error: gains.err() }
+            #law_name { #(#fields: #field_values,)* regular: #regular, gain_error: ::core::option::Option::None }
         }
     };
 
     let params = quote!(x: &[#s; #n]);
-    let (control_method, control_body, try_control_body, control_ops) =
-        per_call(&staged, model, 0, singular, "__pi_control", params, quote!(x));
+    let (control_method, control_body, try_control_body, control_ops, control_shared) =
+        per_call(&staged, model, 0, &sources[0], singular, "__pi_control", params, quote!(x));
+    let mut track_shared = None;
     let track = track.map(|track| {
-        let offset = singular.len() + 1;
+        let offset = sources[0].len();
         let k = Literal::usize_unsuffixed(track.values);
         let params = quote!(x: &[#s; #n], r: &[#s; #k]);
-        let (method, body, try_body, ops) =
-            per_call(&staged, model, offset, &track.singular, "__pi_track", params, quote!(x, r));
+        let (method, body, try_body, ops, shared) =
+            per_call(&staged, model, offset, &sources[1], &track.singular, "__pi_track", params, quote!(x, r));
+        track_shared = Some(shared);
         (k, body, try_body, ops, method)
     });
     let track_ops = track.as_ref().map(|t| t.3);
@@ -214,31 +250,33 @@ pub fn law(
 
         #controller
     };
-    Law { method, items, control_ops, track_ops }
+    Law { method, items, control_ops, track_ops, statics_method, statics_ops, control: control_shared, track: track_shared }
 }
 
 /// The per-call law at `staged.roots[offset..]` (its `singular` values, then u): the private
 /// method `name(params)` computing them, the bodies calling it unchecked and checked as the
 /// plant's `try_control`/`try_track`, and the unchecked op count.
+#[allow(clippy::too_many_arguments)]
 fn per_call(
     staged: &Staged,
     model: &Model,
     offset: usize,
+    sources: &[NodeId],
     singular: &[(NodeId, Singular)],
     name: &str,
     params: TokenStream,
     args: TokenStream,
-) -> (TokenStream, TokenStream, TokenStream, usize) {
-    let roots = &staged.roots[offset..=offset + singular.len()];
+) -> (TokenStream, TokenStream, TokenStream, usize, Shared) {
+    let roots = &staged.roots[offset..offset + sources.len()];
     let u_root = roots[singular.len()];
-    let shared = Shared::new(name, u_root, roots.iter().copied());
+    let shared = Shared::staged(name, u_root, roots, sources);
     let (method, ops) = shared.method(&staged.graph, model, params, Some(staged.base));
     let call = shared.call(args);
-    let u = shared.get(u_root);
+    let u = shared.get(sources[singular.len()]);
     let body = quote!({ #call #u });
 
     // The same checks, in the same order, as the plant's.
-    let checked: Vec<TokenStream> = roots[..singular.len()].iter().map(|&r| shared.get(r)).collect();
+    let checked: Vec<TokenStream> = sources[..singular.len()].iter().map(|&r| shared.get(r)).collect();
     let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
         let error = match kind {
             Singular::Coupling(m) => {
@@ -272,5 +310,5 @@ fn per_call(
             ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
         }
     }};
-    (method, body, try_body, ops)
+    (method, body, try_body, ops, shared)
 }

@@ -54,9 +54,17 @@ pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
 /// generated method needing some of them calls: each shared node is emitted once, however many
 /// methods use it. The method is `#[inline(always)]`, so each caller keeps only the part it uses
 /// (the rest is dead code after inlining): `control` computes only what `control` needs.
+#[derive(Clone)]
 pub struct Shared {
     name: Ident,
+    /// The values the method returns, in order (distinct).
     roots: Vec<NodeId>,
+    /// `(node a caller asks for, index into roots)`: the nodes of the law the values were
+    /// derived from, which differ from `roots` when the method is a staged law's.
+    keys: Vec<(NodeId, usize)>,
+    /// Where the method is called: `self`, or, for the plant's methods over its staged law, a
+    /// law built by `__pi_statics` first.
+    on_law: bool,
 }
 
 impl Shared {
@@ -71,14 +79,34 @@ impl Shared {
                 distinct.push(r);
             }
         }
-        Shared { name: quote::format_ident!("{}", name), roots: distinct }
+        let keys = distinct.iter().enumerate().map(|(k, &r)| (r, k)).collect();
+        Shared { name: quote::format_ident!("{}", name), roots: distinct, keys, on_law: false }
+    }
+
+    /// The method `name` of a staged law computing `roots` (staged nodes, its law `law` among
+    /// them), where caller asks for `sources[k]`, the node of the unstaged law that `roots[k]`
+    /// stands for.
+    pub fn staged(name: &str, law: NodeId, roots: &[NodeId], sources: &[NodeId]) -> Shared {
+        let mut shared = Shared::new(name, law, roots.iter().copied());
+        shared.keys = sources
+            .iter()
+            .zip(roots)
+            .map(|(&source, r)| (source, shared.roots.iter().position(|x| x == r).unwrap_or(0)))
+            .collect();
+        shared
+    }
+
+    /// The same values for the plant's own methods: [`Self::call`] first builds the staged law
+    /// from the plant's fields (`__pi_statics`, bound to `__pi_law`), then calls the method on it.
+    pub fn on_law(&self) -> Shared {
+        Shared { on_law: true, ..self.clone() }
     }
 
     /// `fn name(&self, params) -> [S; K]` with the body, and the operations of the law alone
     /// (what `control` or `track` costs); fields from `statics_base` up when the values belong to
     /// a staged law (`crate::stage`).
     pub fn method(&self, g: &Graph, model: &Model, params: TokenStream, statics_base: Option<u32>) -> (TokenStream, usize) {
-        let crate::emit::Body { statements, values, first_ops } = crate::emit::body(g, model, &self.roots, statics_base);
+        let crate::emit::Body { statements, values, first_ops, .. } = crate::emit::body(g, model, &self.roots, statics_base);
         let (name, s, k) = (&self.name, model.scalar.ty(), Literal::usize_unsuffixed(self.roots.len()));
         let method = quote! {
             #[inline(always)]
@@ -94,14 +122,18 @@ impl Shared {
     pub fn call(&self, args: TokenStream) -> TokenStream {
         let name = &self.name;
         let locals = (0..self.roots.len()).map(|k| quote::format_ident!("v{}", k));
-        quote!(let [#(#locals),*] = self.#name(#args);)
+        if self.on_law {
+            quote!(let __pi_law = self.__pi_statics(); let [#(#locals),*] = __pi_law.#name(#args);)
+        } else {
+            quote!(let [#(#locals),*] = self.#name(#args);)
+        }
     }
 
     /// The local holding `node` after [`Self::call`] (every node a method asks for is one of
     /// the roots; the tests compare each method with the DAG, so a missing one would show).
     pub fn get(&self, node: NodeId) -> TokenStream {
-        match self.roots.iter().position(|&r| r == node) {
-            Some(k) => {
+        match self.keys.iter().find(|(r, _)| *r == node) {
+            Some(&(_, k)) => {
                 let local = quote::format_ident!("v{}", k);
                 quote!(#local)
             }
@@ -184,12 +216,14 @@ pub fn assemble(model: &Model, common: Common, methods: TokenStream, design_trai
     let derivation = common.derivation.clone();
     let (staged_ops, staged_track_ops) = (common.law.control_ops, common.law.track_ops);
     let (law_method, law_items) = (common.law.method.clone(), common.law.items.clone());
+    let statics_method = common.law.statics_method.clone();
     let common = common_methods(model, common);
     let inherent = quote! {
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
         impl #name {
             #common
             #law_method
+            #statics_method
             #methods
         }
         #law_items

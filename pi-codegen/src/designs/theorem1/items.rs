@@ -7,7 +7,7 @@ use syn::Ident;
 use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
-use crate::items::law::{law, Singular, TrackLaw};
+use crate::items::law::{law_with, Singular, TrackLaw};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Shared, Track, Tracked};
 use crate::model::Model;
@@ -45,23 +45,38 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     }
     dynamics_doc.push_str(&format!("- `λ = {}`\n", formula(g, symbols, sf.lambda)));
 
-    // One private method computes every state-dependent value of the regulation law; the
-    // methods below project it.
-    let mut roots: Vec<NodeId> = sf.theta.clone();
-    roots.push(sf.lambda);
-    roots.extend(&t1.virtual_controls);
-    roots.extend(&t1.zeta);
-    roots.extend(&t1.diagonal);
-    roots.push(t1.storage);
-    roots.push(t1.control);
-    let shared = Shared::new("__pi_regulation", t1.control, roots);
-    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let mut singular: Vec<(NodeId, Singular)> =
+        sf.theta.iter().enumerate().map(|(m, &theta)| (theta, Singular::Coupling(m + 1))).collect();
+    singular.push((sf.lambda, Singular::InputGain));
+    // The plant's `try_track` checks the same ϑ_m and λ as `try_control` (they depend on x only).
+    let values = model.reference.as_ref().map_or(n + 1, |r| r.values);
+    let track =
+        laws.tracking.as_ref().map(|tracking| TrackLaw { control: tracking.control, singular: singular.clone(), values });
+    // Every state-dependent value of a law is computed by the staged law's private per-call
+    // method, which the plant's methods call too, over the staged values built from its fields:
+    // the recursion is emitted once per law, and the plant's `control` costs what the staged
+    // one does plus the parameter-only values.
+    let mut control_extra: Vec<NodeId> = t1.virtual_controls.clone();
+    control_extra.extend(&t1.zeta);
+    control_extra.extend(&t1.diagonal);
+    control_extra.push(t1.storage);
+    let mut track_extra: Vec<NodeId> = Vec::new();
+    if let Some(tracking) = &laws.tracking {
+        track_extra.extend(&tracking.virtual_controls);
+        track_extra.extend(&tracking.zeta);
+    }
+    let law = law_with(g, model, t1.control, &control_extra, &singular, &gain_checks, track, &track_extra);
+    let shared = law.control.on_law();
+    let law_ops = law.statics_ops + law.control_ops;
     let call = shared.call(quote!(x));
 
     // control
     let control_ops = law_ops;
     let u = shared.get(t1.control);
-    let control_body = quote!({ #call #u });
+    let nan = literal(model.scalar, f64::NAN);
+    // A parameter-only divisor that vanished makes the law non-finite even where staging
+    // cancelled the division.
+    let control_body = quote!({ #call if __pi_law.regular { #u } else { #nan } });
     let mut control_doc = format!(
         "Theorem 1's control law (P&I on a strict-feedback system), derived symbolically at compile time:\n\n\
          `u(x) = −(γ_n + b_n)/λ`, where `b_m = (α_m/2)·(x_m − φ_{{m−1}}) − φ_{{m−1}}'` (φ_0 = 0, φ' the time \
@@ -123,15 +138,13 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         a
     });
 
-    let mut singular: Vec<(NodeId, Singular)> =
-        sf.theta.iter().enumerate().map(|(m, &theta)| (theta, Singular::Coupling(m + 1))).collect();
-    singular.push((sf.lambda, Singular::InputGain));
-    // The plant's `try_track` checks the same ϑ_m and λ as `try_control` (they depend on x only).
-    let values = model.reference.as_ref().map_or(n + 1, |r| r.values);
-    let track =
-        laws.tracking.as_ref().map(|tracking| TrackLaw { control: tracking.control, singular: singular.clone(), values });
-    let law = law(g, model, t1.control, &singular, &gain_checks, track);
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, &gain_checks, sf, tracking));
+    let track_shared = law.track.as_ref().map(Shared::on_law);
+    let track_ops = law.statics_ops + law.track_ops.unwrap_or(0);
+    let tracking = laws
+        .tracking
+        .as_ref()
+        .zip(track_shared.as_ref())
+        .map(|(tracking, shared)| tracking_items(g, model, &gains, &gain_checks, sf, tracking, shared, track_ops));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -139,8 +152,6 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let derivation = write(g, symbols, &super::steps::steps(model, &gains, sf, laws));
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law };
     let methods = quote! {
-        #shared_method
-
         #[doc = #virtual_doc]
         #[inline]
         pub fn virtual_controls(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #virtual_body
@@ -243,10 +254,11 @@ fn checked(
         if !is_regular(#lambda as f64) {
             return ::core::result::Result::Err(::pi_runtime::ControlError::SingularInputGain { value: #lambda as f64 });
         }
-        if #u.is_finite() {
+        if #u.is_finite() && __pi_law.regular {
             ::core::result::Result::Ok(#u)
         } else {
-            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
+            let value = if __pi_law.regular { #u as f64 } else { f64::NAN };
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value })
         }
     }}
 }
@@ -259,6 +271,8 @@ fn tracking_items(
     gain_checks: &proc_macro2::TokenStream,
     sf: &StrictFeedback,
     tracking: &Theorem1,
+    shared: &Shared,
+    track_ops: usize,
 ) -> (proc_macro2::TokenStream, proc_macro2::TokenStream, usize) {
     let n = model.n();
     let s = model.scalar.ty();
@@ -268,18 +282,11 @@ fn tracking_items(
     let k_lit = Literal::usize_unsuffixed(values);
     let r_name = model.reference.as_ref().map(|r| r.name.to_string()).unwrap_or_default();
 
-    let mut roots: Vec<NodeId> = sf.theta.clone();
-    roots.push(sf.lambda);
-    roots.extend(&tracking.virtual_controls);
-    roots.extend(&tracking.zeta);
-    roots.push(tracking.control);
-    let shared = Shared::new("__pi_tracking", tracking.control, roots);
-    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
     let call = shared.call(quote!(x, r));
-    let track_ops = law_ops;
 
     let u = shared.get(tracking.control);
-    let track_body = quote!({ #call #u });
+    let nan = literal(model.scalar, f64::NAN);
+    let track_body = quote!({ #call if __pi_law.regular { #u } else { #nan } });
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
     let track_doc = format!(
         "Theorem 1's tracking law (docs/method.md §4): x_1 follows the reference `{r_name}`. Derived symbolically at \
@@ -308,7 +315,8 @@ fn tracking_items(
     let zetas = shared.get_all(&tracking.zeta);
     let zeta_body = quote!({ #call [#(#zetas),*] });
 
-    // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the DAG.
+    // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the
+    // DAG, so a component that is exactly zero folds to +0.0.
     let desired = crate::emit::body(g, model, &tracking.equilibrium, None);
     let (stmts, xd) = (&desired.statements, &desired.values);
     let reference_state_body = quote!({ #(#stmts)* [#(#xd),*] });
@@ -317,7 +325,6 @@ fn tracking_items(
     let (common_tracking, tracker) = track_items(model, values, track);
     let methods = quote! {
         #common_tracking
-        #shared_method
 
         #[doc = #virtual_doc]
         #[inline]
