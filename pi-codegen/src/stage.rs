@@ -104,6 +104,13 @@ pub fn stage(source: &Graph, model: &Model, roots: &[NodeId], level: Level) -> S
 /// rather than merged into its user) is decided per body — the most users it has in any one —
 /// since work repeated across two bodies is not repeated within a call.
 pub fn stage_bodies(source: &Graph, model: &Model, bodies: &[&[NodeId]], level: Level) -> Staged {
+    stage_bodies_counted(source, model, bodies, bodies.len(), level)
+}
+
+/// [`stage_bodies`], where only the first `counted` bodies decide which sums are shared: the
+/// later ones are values some other method projects out of the same per-call code, which must
+/// not change how the counted bodies are staged (their per-call cost).
+pub fn stage_bodies_counted(source: &Graph, model: &Model, bodies: &[&[NodeId]], counted: usize, level: Level) -> Staged {
     let roots: Vec<NodeId> = bodies.concat();
     let roots = &roots[..];
     // Only the struct's fields are known when `law()` runs; every other symbol (states, the
@@ -135,7 +142,7 @@ pub fn stage_bodies(source: &Graph, model: &Model, bodies: &[&[NodeId]], level: 
         denominators: Vec::new(),
         deferred: HashMap::new(),
     };
-    for body in bodies {
+    for body in &bodies[..counted] {
         let uses = s.count_uses(body);
         for (id, n) in uses {
             let most = s.uses.entry(id).or_insert(0);

@@ -10,7 +10,7 @@ use super::{state_checks, Shared};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, op_count, static_field};
 use crate::model::Model;
-use crate::stage::{stage_bodies, Level, Staged};
+use crate::stage::{stage_bodies_counted, Level, Staged};
 
 /// A value the law divides by, checked by `try_control` (in this order, after the state).
 #[derive(Clone, Copy)]
@@ -96,16 +96,24 @@ pub fn law_with(
     let n = Literal::usize_unsuffixed(model.n());
 
     // Control and tracking are staged together, so both read one set of precomputed fields.
-    let body = |singular: &[(NodeId, Singular)], u: NodeId, extra: &[NodeId]| {
+    let body = |singular: &[(NodeId, Singular)], u: NodeId| {
         let mut roots: Vec<NodeId> = singular.iter().map(|(r, _)| *r).collect();
         roots.push(u);
-        roots.extend(extra);
         roots
     };
-    let mut bodies = vec![body(singular, control, control_extra)];
-    bodies.extend(track.as_ref().map(|track| body(&track.singular, track.control, track_extra)));
-    let sources = bodies.clone();
-    let bodies: Vec<&[NodeId]> = bodies.iter().map(Vec::as_slice).collect();
+    // The laws' own bodies first; the values the plant's other methods project come after them,
+    // staged with them but not counted in how they are staged.
+    let mut owned = vec![body(singular, control)];
+    owned.extend(track.as_ref().map(|track| body(&track.singular, track.control)));
+    let counted = owned.len();
+    owned.push(control_extra.to_vec());
+    if track.is_some() {
+        owned.push(track_extra.to_vec());
+    }
+    let bodies: Vec<&[NodeId]> = owned.iter().map(Vec::as_slice).collect();
+    // Where each body's roots start in `Staged::roots`.
+    let starts: Vec<usize> = bodies.iter().scan(0, |at, b| { let start = *at; *at += b.len(); Some(start) }).collect();
+    let counted_len = starts.get(counted).copied().unwrap_or(0);
     // Collection is meant to save work over the plain split, but its local rules can lose on
     // deep shared DAGs (chain-n: +4 %); keep whichever emits the least (ties to collection).
     // `Level::Cancel` is skipped: it never beat both on the benchmark systems, and every level
@@ -113,11 +121,13 @@ pub fn law_with(
     // a regulation loop runs), then all roots: staged with `track`, the shared sums differ.
     let ops = |staged: &Staged, roots: &[NodeId]| op_count(&staged.graph, model, roots, Some(staged.base));
     let control = |staged: &Staged| ops(staged, &staged.roots[..=singular.len()]);
-    let mut staged = stage_bodies(g, model, &bodies, Level::Collect);
-    let split = stage_bodies(g, model, &bodies, Level::Split);
+    let mut staged = stage_bodies_counted(g, model, &bodies, counted, Level::Collect);
+    let split = stage_bodies_counted(g, model, &bodies, counted, Level::Split);
     let (collected, plain) = (control(&staged), control(&split));
     // All roots are counted only to break a tie, and differ from control's only with `track`.
-    let tie = plain == collected && bodies.len() > 1 && ops(&split, &split.roots) < ops(&staged, &staged.roots);
+    let tie = plain == collected
+        && counted > 1
+        && ops(&split, &split.roots[..counted_len]) < ops(&staged, &staged.roots[..counted_len]);
     if plain < collected || tie {
         staged = split;
     }
@@ -161,15 +171,24 @@ pub fn law_with(
     };
 
     let params = quote!(x: &[#s; #n]);
+    // A law's roots and sources: its own body's, then its projected values'.
+    let parts = |own: usize, extra: usize| {
+        let mut roots = staged.roots[starts[own]..starts[own] + bodies[own].len()].to_vec();
+        roots.extend(&staged.roots[starts[extra]..starts[extra] + bodies[extra].len()]);
+        let mut sources = bodies[own].to_vec();
+        sources.extend(bodies[extra]);
+        (roots, sources)
+    };
+    let (roots, sources) = parts(0, counted);
     let (control_method, control_body, try_control_body, control_ops, control_shared) =
-        per_call(&staged, model, 0, &sources[0], singular, "__pi_control", params, quote!(x));
+        per_call(&staged, model, &roots, &sources, singular, "__pi_control", params, quote!(x));
     let mut track_shared = None;
     let track = track.map(|track| {
-        let offset = sources[0].len();
+        let (roots, sources) = parts(1, counted + 1);
         let k = Literal::usize_unsuffixed(track.values);
         let params = quote!(x: &[#s; #n], r: &[#s; #k]);
         let (method, body, try_body, ops, shared) =
-            per_call(&staged, model, offset, &sources[1], &track.singular, "__pi_track", params, quote!(x, r));
+            per_call(&staged, model, &roots, &sources, &track.singular, "__pi_track", params, quote!(x, r));
         track_shared = Some(shared);
         (k, body, try_body, ops, method)
     });
@@ -260,14 +279,13 @@ pub fn law_with(
 fn per_call(
     staged: &Staged,
     model: &Model,
-    offset: usize,
+    roots: &[NodeId],
     sources: &[NodeId],
     singular: &[(NodeId, Singular)],
     name: &str,
     params: TokenStream,
     args: TokenStream,
 ) -> (TokenStream, TokenStream, TokenStream, usize, Shared) {
-    let roots = &staged.roots[offset..offset + sources.len()];
     let u_root = roots[singular.len()];
     let shared = Shared::staged(name, u_root, roots, sources);
     let (method, ops) = shared.method(&staged.graph, model, params, Some(staged.base));

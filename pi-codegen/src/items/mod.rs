@@ -129,6 +129,16 @@ impl Shared {
         }
     }
 
+    /// After [`Self::call`], whether the law's parameter-only divisors are all non-zero (always,
+    /// for an unstaged law).
+    pub fn regular(&self) -> TokenStream {
+        if self.on_law {
+            quote!(__pi_law.regular)
+        } else {
+            quote!(true)
+        }
+    }
+
     /// The local holding `node` after [`Self::call`] (every node a method asks for is one of
     /// the roots; the tests compare each method with the DAG, so a missing one would show).
     pub fn get(&self, node: NodeId) -> TokenStream {
@@ -240,7 +250,7 @@ fn common_methods(model: &Model, common: Common) -> TokenStream {
     let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body, derivation, .. } =
         common;
     let (derivation_doc, latex_doc) = derivation_docs(&derivation);
-    let Written { text, latex } = derivation;
+    let (text, latex) = (raw_string(&derivation.text), raw_string(&derivation.latex));
     quote! {
         /// The number of states n.
         pub const STATE_DIM: usize = #n;
@@ -267,6 +277,17 @@ fn common_methods(model: &Model, common: Common) -> TokenStream {
             #latex
         }
     }
+}
+
+/// `text` as a raw string literal `r#"…"#`: the derivation's backslashes (LaTeX) and line
+/// breaks are written as they are, not escaped, which keeps the expansion a tenth shorter.
+pub(crate) fn raw_string(text: &str) -> Literal {
+    let mut hashes = String::from("#");
+    while text.contains(&format!("\"{hashes}")) {
+        hashes.push('#');
+    }
+    let source = format!("r{hashes}\"{text}\"{hashes}");
+    source.parse().unwrap_or_else(|_| Literal::string(text))
 }
 
 /// A derivation this long or shorter is also shown on the doc page of `derivation()`.

@@ -56,27 +56,33 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     // method, which the plant's methods call too, over the staged values built from its fields:
     // the recursion is emitted once per law, and the plant's `control` costs what the staged
     // one does plus the parameter-only values.
-    let mut control_extra: Vec<NodeId> = t1.virtual_controls.clone();
-    control_extra.extend(&t1.zeta);
-    control_extra.extend(&t1.diagonal);
-    control_extra.push(t1.storage);
-    let mut track_extra: Vec<NodeId> = Vec::new();
-    if let Some(tracking) = &laws.tracking {
-        track_extra.extend(&tracking.virtual_controls);
-        track_extra.extend(&tracking.zeta);
-    }
+    // ζ_m = x_m − φ_{m−1}, S = ½ Σ ζ_m² and A's diagonal −α_m/2 are written from the virtual
+    // controls and the gains where they are used, so ζ is exactly x − φ.
+    let control_extra: Vec<NodeId> = t1.virtual_controls.clone();
+    let track_extra: Vec<NodeId> = laws.tracking.as_ref().map_or(Vec::new(), |t| t.virtual_controls.clone());
     let law = law_with(g, model, t1.control, &control_extra, &singular, &gain_checks, track, &track_extra);
-    let shared = law.control.on_law();
-    let law_ops = law.statics_ops + law.control_ops;
+    // In f32 the staged law's precomputed parameter products are rounded to f32 before they
+    // meet the state, and the linearisation the certificate takes by finite differences notices
+    // (E2 f32: inconclusive eigenvalues): there the plant keeps its own emission of the law.
+    let own = matches!(model.scalar, crate::model::Scalar::F32);
+    let (shared, shared_method, law_ops) = if own {
+        let mut roots: Vec<NodeId> = sf.theta.clone();
+        roots.push(sf.lambda);
+        roots.extend(&control_extra);
+        let shared = Shared::new("__pi_regulation", t1.control, roots);
+        let (method, ops) = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+        (shared, method, ops)
+    } else {
+        (law.control.on_law(), quote!(), law.statics_ops + law.control_ops)
+    };
     let call = shared.call(quote!(x));
 
     // control
     let control_ops = law_ops;
     let u = shared.get(t1.control);
-    let nan = literal(model.scalar, f64::NAN);
-    // A parameter-only divisor that vanished makes the law non-finite even where staging
-    // cancelled the division.
-    let control_body = quote!({ #call if __pi_law.regular { #u } else { #nan } });
+    // As the staged law's `control`: unchecked (a parameter-only divisor that vanished is
+    // reported by `try_control`).
+    let control_body = quote!({ #call #u });
     let mut control_doc = format!(
         "Theorem 1's control law (P&I on a strict-feedback system), derived symbolically at compile time:\n\n\
          `u(x) = −(γ_n + b_n)/λ`, where `b_m = (α_m/2)·(x_m − φ_{{m−1}}) − φ_{{m−1}}'` (φ_0 = 0, φ' the time \
@@ -108,10 +114,11 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     for (m, &phi) in t1.virtual_controls.iter().enumerate().skip(1) {
         virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
-    let values = shared.get_all(&t1.zeta);
-    let zeta_body = quote!({ #call [#(#values),*] });
-    let storage = shared.get(t1.storage);
-    let storage_body = quote!({ #call #storage });
+    let zetas = zeta_values(&shared.get_all(&t1.virtual_controls));
+    let zeta_body = quote!({ #call [#(#zetas),*] });
+    let squares = zetas.iter().map(|z| quote!((#z) * (#z)));
+    let half = literal(model.scalar, 0.5);
+    let storage_body = quote!({ #call #half * (#(#squares)+*) });
 
     // equilibrium by forward substitution, x*_1 = 0, x*_{m+1} = φ_m(x*), done in the DAG.
     let equilibrium = crate::emit::body(g, model, &t1.equilibrium, None);
@@ -120,10 +127,10 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let zero = literal(model.scalar, 0.0);
 
     // A(x): diagonal −α_m/2, superdiagonal ϑ_m(x).
-    let diagonal = t1.diagonal.iter().enumerate().map(|(m, &d)| {
-        let v = shared.get(d);
+    let gains_field = model.gains_field();
+    let diagonal = (0..n).map(|m| {
         let m = Literal::usize_unsuffixed(m);
-        quote!(a[#m][#m] = #v;)
+        quote!(a[#m][#m] = -(#half * self.#gains_field[#m]);)
     });
     let superdiagonal = sf.theta.iter().enumerate().map(|(m, &theta)| {
         let v = shared.get(theta);
@@ -138,8 +145,18 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         a
     });
 
-    let track_shared = law.track.as_ref().map(Shared::on_law);
-    let track_ops = law.statics_ops + law.track_ops.unwrap_or(0);
+    let (track_shared, track_method, track_ops) = match (&laws.tracking, own) {
+        (Some(tracking), true) => {
+            let k_lit = Literal::usize_unsuffixed(model.reference.as_ref().map_or(n + 1, |r| r.values));
+            let mut roots: Vec<NodeId> = sf.theta.clone();
+            roots.push(sf.lambda);
+            roots.extend(&track_extra);
+            let shared = Shared::new("__pi_tracking", tracking.control, roots);
+            let (method, ops) = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
+            (Some(shared), method, ops)
+        }
+        _ => (law.track.as_ref().map(Shared::on_law), quote!(), law.statics_ops + law.track_ops.unwrap_or(0)),
+    };
     let tracking = laws
         .tracking
         .as_ref()
@@ -152,6 +169,9 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let derivation = write(g, symbols, &super::steps::steps(model, &gains, sf, laws));
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law };
     let methods = quote! {
+        #shared_method
+        #track_method
+
         #[doc = #virtual_doc]
         #[inline]
         pub fn virtual_controls(&self, x: &[#s; #n_lit]) -> [#s; #n_lit] #virtual_body
@@ -219,6 +239,17 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     emitted
 }
 
+/// ζ_m = x_m − φ_{m−1} from the locals `phis` of φ_0..φ_{n−1}.
+fn zeta_values(phis: &[proc_macro2::TokenStream]) -> Vec<proc_macro2::TokenStream> {
+    phis.iter()
+        .enumerate()
+        .map(|(m, phi)| {
+            let m = Literal::usize_unsuffixed(m);
+            quote!(x[#m] - #phi)
+        })
+        .collect()
+}
+
 /// The body of `try_control` (or `try_track`, for the tracking law `u`): the gains, then the
 /// law plus its singular values from the shared method, checked.
 fn checked(
@@ -231,6 +262,7 @@ fn checked(
 ) -> proc_macro2::TokenStream {
     // All values first, then the checks: on a singular state the law's value is simply not used.
     let call = shared.call(args);
+    let regular = shared.regular();
     let thetas = shared.get_all(&sf.theta);
     let (lambda, u) = (shared.get(sf.lambda), shared.get(u));
     let checks = thetas.iter().enumerate().map(|(m, v)| {
@@ -254,10 +286,10 @@ fn checked(
         if !is_regular(#lambda as f64) {
             return ::core::result::Result::Err(::pi_runtime::ControlError::SingularInputGain { value: #lambda as f64 });
         }
-        if #u.is_finite() && __pi_law.regular {
+        if #u.is_finite() && #regular {
             ::core::result::Result::Ok(#u)
         } else {
-            let value = if __pi_law.regular { #u as f64 } else { f64::NAN };
+            let value = if #regular { #u as f64 } else { f64::NAN };
             ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value })
         }
     }}
@@ -285,8 +317,7 @@ fn tracking_items(
     let call = shared.call(quote!(x, r));
 
     let u = shared.get(tracking.control);
-    let nan = literal(model.scalar, f64::NAN);
-    let track_body = quote!({ #call if __pi_law.regular { #u } else { #nan } });
+    let track_body = quote!({ #call #u });
     let primes: Vec<String> = (0..values).map(|k| format!("{r_name}{}", "'".repeat(k))).collect();
     let track_doc = format!(
         "Theorem 1's tracking law (docs/method.md §4): x_1 follows the reference `{r_name}`. Derived symbolically at \
@@ -312,7 +343,7 @@ fn tracking_items(
     for (m, &phi) in tracking.virtual_controls.iter().enumerate().skip(1) {
         virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
-    let zetas = shared.get_all(&tracking.zeta);
+    let zetas = zeta_values(&phis);
     let zeta_body = quote!({ #call [#(#zetas),*] });
 
     // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the
