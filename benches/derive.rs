@@ -207,6 +207,19 @@ fn count_lets(ts: &proc_macro2::TokenStream) -> usize {
         .sum()
 }
 
+/// Leaf tokens (identifiers, punctuation, literals) anywhere in `ts`: a string literal, however
+/// long, is one.
+fn count_tokens(ts: &proc_macro2::TokenStream) -> usize {
+    use proc_macro2::TokenTree;
+    ts.clone()
+        .into_iter()
+        .map(|t| match t {
+            TokenTree::Group(g) => count_tokens(&g.stream()),
+            _ => 1,
+        })
+        .sum()
+}
+
 /// Bytes of the string literals in `ts` (doc comments, the derivation text and LaTeX), as
 /// `to_string` prints them.
 fn string_bytes(ts: &proc_macro2::TokenStream) -> usize {
@@ -270,7 +283,7 @@ fn functions(ts: &proc_macro2::TokenStream, owner: &str, out: &mut Vec<(String, 
 /// `--expansion`: the 10-state system (benches/fixtures/ten_state.rs) and chain-12.
 fn expansion(write: Option<String>, sources: Option<String>, dump: Option<String>, detail: bool) {
     let cases = [("ten-state", ten_state_tokens()), ("chain-12", pi_codegen::chain_family(12))];
-    let mut tsv = String::from("system\tbytes\tcode_bytes\tlets\texpand_min_ms\texpand_median_ms\texpand_cpu_ms\treps\tcontrol_ops\tstaged_ops\ttrack_ops\tstaged_track_ops\tderivation_lines\n");
+    let mut tsv = String::from("system\tbytes\tcode_bytes\ttokens\tlets\texpand_min_ms\texpand_median_ms\texpand_cpu_ms\treps\tcontrol_ops\tstaged_ops\ttrack_ops\tstaged_track_ops\tderivation_lines\n");
     println!("{:<10} {:>10} {:>10} {:>8} {:>14} {:>14} {:>14} {:>5}", "system", "bytes", "code bytes", "lets", "expand min ms", "expand med ms", "expand CPU ms", "reps");
     for (name, (attr, item)) in cases {
         let mut times = Vec::new();
@@ -298,9 +311,10 @@ fn expansion(write: Option<String>, sources: Option<String>, dump: Option<String
         let d = pi_codegen::Derivation::from_tokens(attr.clone(), item.clone()).unwrap();
         let opt = |v: Option<usize>| v.map_or("-".to_string(), |v| v.to_string());
         tsv += &format!(
-            "{name}\t{}\t{}\t{lets}\t{min:.2}\t{median:.2}\t{cpu_mean:.2}\t{}\t{}\t{}\t{}\t{}\t{}\n",
+            "{name}\t{}\t{}\t{}\t{lets}\t{min:.2}\t{median:.2}\t{cpu_mean:.2}\t{}\t{}\t{}\t{}\t{}\t{}\n",
             text.len(),
             text.len() - string_bytes(&ts),
+            count_tokens(&ts),
             times.len(),
             d.control_op_count(),
             d.staged_op_count(),
