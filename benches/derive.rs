@@ -64,8 +64,9 @@ fn control_shape(ts: &proc_macro2::TokenStream) -> (usize, usize) {
         }
         None
     }
-    // `control`'s straight line is the regulation law's shared method, where there is one.
-    match find(ts, "__pi_regulation").or_else(|| find(ts, "control")) {
+    // `control`'s straight line is the regulation law's shared method, where there is one: the
+    // plant's own, or the staged law's per-call one that the plant's `control` calls.
+    match find(ts, "__pi_regulation").or_else(|| find(ts, "__pi_control")).or_else(|| find(ts, "control")) {
         Some(body) => (depth(&body), lets(&body)),
         None => (0, 0),
     }
