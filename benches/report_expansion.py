@@ -67,6 +67,12 @@ def main():
             row(what, cb, ca, 1.0, "{:,.1f}")
         row("derivation lines", int(b["derivation_lines"]), int(a["derivation_lines"]))
 
+    # What the bytes consist of after: the string literals (derivation text, LaTeX, docs) and code.
+    notes = []
+    for system in ("ten-state", "chain-12"):
+        a = exp["after"][system]
+        strings = int(a["bytes"]) - int(a["code_bytes"])
+        notes.append(f"{system}: {strings:,} of {int(a['bytes']):,} bytes ({strings / int(a['bytes']):.0%}) are string literals")
     section = f"""<!-- expansion:begin -->
 ## Expansion size and build cost (issue 18)
 
@@ -91,6 +97,18 @@ instructions ≤ 1.
 | system | what | before | after | after / before | target met |
 |---|---|---|---|---|---|
 {chr(10).join(rows)}
+
+Which measure meets which target: the code (bytes without the string literals), its tokens and
+its `let`s are what the compiler and rust-analyzer work through, and each is within 1/4; the
+expanded bytes with the string literals are not, because the derivation is written out whole,
+once as text and once as LaTeX ({'; '.join(notes)}). The clean build is mostly the macro itself
+(a debug build of pi-codegen, as cargo builds proc-macros by default) and the type check of the
+emitted code; its CPU time varies by tens of percent between runs on this shared machine, so a
+ratio near 1/3 is to be read with that margin. The plant's methods call the staged law's
+per-call code over the staged values computed from the fields in the same call; where staging
+saves little (chain-12: the values are the gain halves only), computing them all at the start
+of the call, where the unstaged law bound each where first needed, leaves the plant's `control`
+a few instructions above the unstaged law's.
 
 <!-- expansion:end -->"""
     path = ROOT / "BENCHMARKS.md"
