@@ -3,7 +3,7 @@
 
 use std::collections::{HashMap, HashSet};
 
-use proc_macro2::{Ident, Literal, TokenStream, TokenTree};
+use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::dag::{Function, Graph, Node, NodeId};
@@ -564,17 +564,26 @@ fn binding_index(name: &str) -> Option<usize> {
     name.strip_prefix('t').and_then(|k| k.parse().ok())
 }
 
-/// Calls `f(k)` for each mention of a binding `t<k>` (below the table's size) in `tokens`.
+/// Calls `f(k)` for each mention of a binding `t<k>` in `tokens`: each identifier `t<digits>`
+/// of its printed form. One conversion to text per statement, rather than a walk over its
+/// tokens, which inside the compiler is a round trip through the proc-macro bridge per token.
 fn visit_bindings(tokens: &TokenStream, f: &mut dyn FnMut(usize)) {
-    for tree in tokens.clone() {
-        match tree {
-            TokenTree::Ident(i) => {
-                if let Some(k) = binding_index(&i.to_string()) {
+    let text = tokens.to_string();
+    let bytes = text.as_bytes();
+    let word = |b: u8| b.is_ascii_alphanumeric() || b == b'_' || b >= 0x80;
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b't' && (i == 0 || !word(bytes[i - 1])) {
+            let digits = bytes[i + 1..].iter().take_while(|b| b.is_ascii_digit()).count();
+            let end = i + 1 + digits;
+            if digits > 0 && (end == bytes.len() || !word(bytes[end])) {
+                if let Ok(k) = text[i + 1..end].parse() {
                     f(k);
                 }
             }
-            TokenTree::Group(g) => visit_bindings(&g.stream(), f),
-            _ => {}
+            i = end.max(i + 1);
+        } else {
+            i += 1;
         }
     }
 }
