@@ -3,7 +3,7 @@
 
 use std::collections::{HashMap, HashSet};
 
-use proc_macro2::{Ident, Literal, TokenStream, TokenTree};
+use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::dag::{Function, Graph, Node, NodeId};
@@ -413,6 +413,8 @@ pub struct Body {
     /// The operations of the first root alone: emitted first, it is what a body computing only
     /// that root costs (the op count `control` and `track` report).
     pub first_ops: usize,
+    /// The operations of all roots.
+    pub ops: usize,
 }
 
 /// Emits `roots` as a [`Body`]; symbols from `statics_base` up (a staged law) are its
@@ -435,8 +437,9 @@ pub fn body(g: &Graph, model: &Model, roots: &[NodeId], statics_base: Option<u32
         .collect();
     let path = math_path(model.scalar);
     let mut statements = vec![quote!(#[allow(unused_imports)] use #path as math;)];
+    let ops = e.ops;
     statements.extend(e.finish(&values));
-    Body { statements, values, first_ops }
+    Body { statements, values, first_ops, ops }
 }
 
 /// The operations `roots` cost when emitted as one body (`crate::stage` fields from
@@ -561,17 +564,26 @@ fn binding_index(name: &str) -> Option<usize> {
     name.strip_prefix('t').and_then(|k| k.parse().ok())
 }
 
-/// Calls `f(k)` for each mention of a binding `t<k>` (below the table's size) in `tokens`.
+/// Calls `f(k)` for each mention of a binding `t<k>` in `tokens`: each identifier `t<digits>`
+/// of its printed form. One conversion to text per statement, rather than a walk over its
+/// tokens, which inside the compiler is a round trip through the proc-macro bridge per token.
 fn visit_bindings(tokens: &TokenStream, f: &mut dyn FnMut(usize)) {
-    for tree in tokens.clone() {
-        match tree {
-            TokenTree::Ident(i) => {
-                if let Some(k) = binding_index(&i.to_string()) {
+    let text = tokens.to_string();
+    let bytes = text.as_bytes();
+    let word = |b: u8| b.is_ascii_alphanumeric() || b == b'_' || b >= 0x80;
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b't' && (i == 0 || !word(bytes[i - 1])) {
+            let digits = bytes[i + 1..].iter().take_while(|b| b.is_ascii_digit()).count();
+            let end = i + 1 + digits;
+            if digits > 0 && (end == bytes.len() || !word(bytes[end])) {
+                if let Ok(k) = text[i + 1..end].parse() {
                     f(k);
                 }
             }
-            TokenTree::Group(g) => visit_bindings(&g.stream(), f),
-            _ => {}
+            i = end.max(i + 1);
+        } else {
+            i += 1;
         }
     }
 }

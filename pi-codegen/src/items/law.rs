@@ -10,7 +10,7 @@ use super::{state_checks, Shared};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, op_count, static_field};
 use crate::model::Model;
-use crate::stage::{stage_bodies, Level, Staged};
+use crate::stage::{stage_bodies_counted, Level, Staged};
 
 /// A value the law divides by, checked by `try_control` (in this order, after the state).
 #[derive(Clone, Copy)]
@@ -35,6 +35,15 @@ pub struct TrackLaw {
 
 /// The staged-law items of one system.
 pub struct Law {
+    /// `fn __pi_statics(&self) -> <Name>Law`, for the plant's inherent impl: the precomputed
+    /// values without the gain checks, which the plant's own methods build their law from.
+    pub statics_method: TokenStream,
+    /// Operations of `__pi_statics`.
+    pub statics_ops: usize,
+    /// The per-call values of `control`, for the plant's methods: [`Shared::on_law`].
+    pub control: Shared,
+    /// The per-call values of `track`, for a system with a reference.
+    pub track: Option<Shared>,
     /// `pub fn law(&self) -> <Name>Law`, for the plant's inherent impl.
     pub method: TokenStream,
     /// The struct, its inherent impl and its `Controller` (and `Tracker`) impl.
@@ -63,6 +72,23 @@ pub fn law(
     gain_checks: &TokenStream,
     track: Option<TrackLaw>,
 ) -> Law {
+    law_with(g, model, control, &[], singular, gain_checks, track, &[])
+}
+
+/// [`law`], whose per-call methods also return the values `control_extra` (with `control`)
+/// and `track_extra` (with `track`), so the plant's methods that need them (ζ, the virtual
+/// controls, …) project the staged law instead of emitting the recursion once more.
+#[allow(clippy::too_many_arguments)]
+pub fn law_with(
+    g: &Graph,
+    model: &Model,
+    control: NodeId,
+    control_extra: &[NodeId],
+    singular: &[(NodeId, Singular)],
+    gain_checks: &TokenStream,
+    track: Option<TrackLaw>,
+    track_extra: &[NodeId],
+) -> Law {
     let name = &model.item.ident;
     let law_name = law_name(model);
     let vis = &model.item.vis;
@@ -75,9 +101,19 @@ pub fn law(
         roots.push(u);
         roots
     };
-    let mut bodies = vec![body(singular, control)];
-    bodies.extend(track.as_ref().map(|track| body(&track.singular, track.control)));
-    let bodies: Vec<&[NodeId]> = bodies.iter().map(Vec::as_slice).collect();
+    // The laws' own bodies first; the values the plant's other methods project come after them,
+    // staged with them but not counted in how they are staged.
+    let mut owned = vec![body(singular, control)];
+    owned.extend(track.as_ref().map(|track| body(&track.singular, track.control)));
+    let counted = owned.len();
+    owned.push(control_extra.to_vec());
+    if track.is_some() {
+        owned.push(track_extra.to_vec());
+    }
+    let bodies: Vec<&[NodeId]> = owned.iter().map(Vec::as_slice).collect();
+    // Where each body's roots start in `Staged::roots`.
+    let starts: Vec<usize> = bodies.iter().scan(0, |at, b| { let start = *at; *at += b.len(); Some(start) }).collect();
+    let counted_len = starts.get(counted).copied().unwrap_or(0);
     // Collection is meant to save work over the plain split, but its local rules can lose on
     // deep shared DAGs (chain-n: +4 %); keep whichever emits the least (ties to collection).
     // `Level::Cancel` is skipped: it never beat both on the benchmark systems, and every level
@@ -85,11 +121,13 @@ pub fn law(
     // a regulation loop runs), then all roots: staged with `track`, the shared sums differ.
     let ops = |staged: &Staged, roots: &[NodeId]| op_count(&staged.graph, model, roots, Some(staged.base));
     let control = |staged: &Staged| ops(staged, &staged.roots[..=singular.len()]);
-    let mut staged = stage_bodies(g, model, &bodies, Level::Collect);
-    let split = stage_bodies(g, model, &bodies, Level::Split);
+    let mut staged = stage_bodies_counted(g, model, &bodies, counted, Level::Collect);
+    let split = stage_bodies_counted(g, model, &bodies, counted, Level::Split);
     let (collected, plain) = (control(&staged), control(&split));
     // All roots are counted only to break a tie, and differ from control's only with `track`.
-    let tie = plain == collected && bodies.len() > 1 && ops(&split, &split.roots) < ops(&staged, &staged.roots);
+    let tie = plain == collected
+        && counted > 1
+        && ops(&split, &split.roots[..counted_len]) < ops(&staged, &staged.roots[..counted_len]);
     if plain < collected || tie {
         staged = split;
     }
@@ -98,7 +136,7 @@ pub fn law(
     // law(): the precomputed values, and whether every one is finite and no divisor vanished.
     let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
     law_roots.extend(&staged.denominators);
-    let crate::emit::Body { statements, values, .. } = crate::emit::body(&staged.graph, model, &law_roots, None);
+    let crate::emit::Body { statements, values, ops: statics_ops, .. } = crate::emit::body(&staged.graph, model, &law_roots, None);
     let (field_values, denominators) = values.split_at(fields.len());
     let zero = literal(model.scalar, 0.0);
     let regular = field_values
@@ -121,20 +159,37 @@ pub fn law(
                 #gain_checks
                 ::core::result::Result::Ok(())
             })();
+            #law_name { gain_error: gains.err(), ..self.__pi_statics() }
+        }
+    };
+    let statics_method = quote! {
+        #[inline(always)]
+        fn __pi_statics(&self) -> #law_name {
             #(#statements)*
-            #law_name { #(#fields: #field_values,)* regular: #regular, gain_error: gains.err() }
+            #law_name { #(#fields: #field_values,)* regular: #regular, gain_error: ::core::option::Option::None }
         }
     };
 
     let params = quote!(x: &[#s; #n]);
-    let (control_method, control_body, try_control_body, control_ops) =
-        per_call(&staged, model, 0, singular, "__pi_control", params, quote!(x));
+    // A law's roots and sources: its own body's, then its projected values'.
+    let parts = |own: usize, extra: usize| {
+        let mut roots = staged.roots[starts[own]..starts[own] + bodies[own].len()].to_vec();
+        roots.extend(&staged.roots[starts[extra]..starts[extra] + bodies[extra].len()]);
+        let mut sources = bodies[own].to_vec();
+        sources.extend(bodies[extra]);
+        (roots, sources)
+    };
+    let (roots, sources) = parts(0, counted);
+    let (control_method, control_body, try_control_body, control_ops, control_shared) =
+        per_call(&staged, model, &roots, &sources, singular, "__pi_control", params, quote!(x));
+    let mut track_shared = None;
     let track = track.map(|track| {
-        let offset = singular.len() + 1;
+        let (roots, sources) = parts(1, counted + 1);
         let k = Literal::usize_unsuffixed(track.values);
         let params = quote!(x: &[#s; #n], r: &[#s; #k]);
-        let (method, body, try_body, ops) =
-            per_call(&staged, model, offset, &track.singular, "__pi_track", params, quote!(x, r));
+        let (method, body, try_body, ops, shared) =
+            per_call(&staged, model, &roots, &sources, &track.singular, "__pi_track", params, quote!(x, r));
+        track_shared = Some(shared);
         (k, body, try_body, ops, method)
     });
     let track_ops = track.as_ref().map(|t| t.3);
@@ -214,31 +269,32 @@ pub fn law(
 
         #controller
     };
-    Law { method, items, control_ops, track_ops }
+    Law { method, items, control_ops, track_ops, statics_method, statics_ops, control: control_shared, track: track_shared }
 }
 
 /// The per-call law at `staged.roots[offset..]` (its `singular` values, then u): the private
 /// method `name(params)` computing them, the bodies calling it unchecked and checked as the
 /// plant's `try_control`/`try_track`, and the unchecked op count.
+#[allow(clippy::too_many_arguments)]
 fn per_call(
     staged: &Staged,
     model: &Model,
-    offset: usize,
+    roots: &[NodeId],
+    sources: &[NodeId],
     singular: &[(NodeId, Singular)],
     name: &str,
     params: TokenStream,
     args: TokenStream,
-) -> (TokenStream, TokenStream, TokenStream, usize) {
-    let roots = &staged.roots[offset..=offset + singular.len()];
+) -> (TokenStream, TokenStream, TokenStream, usize, Shared) {
     let u_root = roots[singular.len()];
-    let shared = Shared::new(name, u_root, roots.iter().copied());
+    let shared = Shared::staged(name, u_root, roots, sources);
     let (method, ops) = shared.method(&staged.graph, model, params, Some(staged.base));
     let call = shared.call(args);
-    let u = shared.get(u_root);
+    let u = shared.get(sources[singular.len()]);
     let body = quote!({ #call #u });
 
     // The same checks, in the same order, as the plant's.
-    let checked: Vec<TokenStream> = roots[..singular.len()].iter().map(|&r| shared.get(r)).collect();
+    let checked: Vec<TokenStream> = sources[..singular.len()].iter().map(|&r| shared.get(r)).collect();
     let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
         let error = match kind {
             Singular::Coupling(m) => {
@@ -272,5 +328,5 @@ fn per_call(
             ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
         }
     }};
-    (method, body, try_body, ops)
+    (method, body, try_body, ops, shared)
 }

@@ -7,7 +7,7 @@ use syn::Ident;
 use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
-use crate::items::law::{law, Singular, TrackLaw};
+use crate::items::law::{law_with, Singular, TrackLaw};
 use crate::emit::{literal, straight_line};
 use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Shared, Track, Tracked};
 use crate::model::Model;
@@ -45,22 +45,43 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     }
     dynamics_doc.push_str(&format!("- `λ = {}`\n", formula(g, symbols, sf.lambda)));
 
-    // One private method computes every state-dependent value of the regulation law; the
-    // methods below project it.
-    let mut roots: Vec<NodeId> = sf.theta.clone();
-    roots.push(sf.lambda);
-    roots.extend(&t1.virtual_controls);
-    roots.extend(&t1.zeta);
-    roots.extend(&t1.diagonal);
-    roots.push(t1.storage);
-    roots.push(t1.control);
-    let shared = Shared::new("__pi_regulation", t1.control, roots);
-    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+    let mut singular: Vec<(NodeId, Singular)> =
+        sf.theta.iter().enumerate().map(|(m, &theta)| (theta, Singular::Coupling(m + 1))).collect();
+    singular.push((sf.lambda, Singular::InputGain));
+    // The plant's `try_track` checks the same ϑ_m and λ as `try_control` (they depend on x only).
+    let values = model.reference.as_ref().map_or(n + 1, |r| r.values);
+    let track =
+        laws.tracking.as_ref().map(|tracking| TrackLaw { control: tracking.control, singular: singular.clone(), values });
+    // Every state-dependent value of a law is computed by the staged law's private per-call
+    // method, which the plant's methods call too, over the staged values built from its fields:
+    // the recursion is emitted once per law, and the plant's `control` costs what the staged
+    // one does plus the parameter-only values.
+    // ζ_m = x_m − φ_{m−1}, S = ½ Σ ζ_m² and A's diagonal −α_m/2 are written from the virtual
+    // controls and the gains where they are used, so ζ is exactly x − φ.
+    let control_extra: Vec<NodeId> = t1.virtual_controls.clone();
+    let track_extra: Vec<NodeId> = laws.tracking.as_ref().map_or(Vec::new(), |t| t.virtual_controls.clone());
+    let law = law_with(g, model, t1.control, &control_extra, &singular, &gain_checks, track, &track_extra);
+    // In f32 the staged law's precomputed parameter products are rounded to f32 before they
+    // meet the state, and the linearisation the certificate takes by finite differences notices
+    // (E2 f32: inconclusive eigenvalues): there the plant keeps its own emission of the law.
+    let own = matches!(model.scalar, crate::model::Scalar::F32);
+    let (shared, shared_method, law_ops) = if own {
+        let mut roots: Vec<NodeId> = sf.theta.clone();
+        roots.push(sf.lambda);
+        roots.extend(&control_extra);
+        let shared = Shared::new("__pi_regulation", t1.control, roots);
+        let (method, ops) = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+        (shared, method, ops)
+    } else {
+        (law.control.on_law(), quote!(), law.statics_ops + law.control_ops)
+    };
     let call = shared.call(quote!(x));
 
     // control
     let control_ops = law_ops;
     let u = shared.get(t1.control);
+    // As the staged law's `control`: unchecked (a parameter-only divisor that vanished is
+    // reported by `try_control`).
     let control_body = quote!({ #call #u });
     let mut control_doc = format!(
         "Theorem 1's control law (P&I on a strict-feedback system), derived symbolically at compile time:\n\n\
@@ -93,10 +114,11 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     for (m, &phi) in t1.virtual_controls.iter().enumerate().skip(1) {
         virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
-    let values = shared.get_all(&t1.zeta);
-    let zeta_body = quote!({ #call [#(#values),*] });
-    let storage = shared.get(t1.storage);
-    let storage_body = quote!({ #call #storage });
+    let zetas = zeta_values(&shared.get_all(&t1.virtual_controls));
+    let zeta_body = quote!({ #call [#(#zetas),*] });
+    let squares = zetas.iter().map(|z| quote!((#z) * (#z)));
+    let half = literal(model.scalar, 0.5);
+    let storage_body = quote!({ #call #half * (#(#squares)+*) });
 
     // equilibrium by forward substitution, x*_1 = 0, x*_{m+1} = φ_m(x*), done in the DAG.
     let equilibrium = crate::emit::body(g, model, &t1.equilibrium, None);
@@ -105,10 +127,10 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let zero = literal(model.scalar, 0.0);
 
     // A(x): diagonal −α_m/2, superdiagonal ϑ_m(x).
-    let diagonal = t1.diagonal.iter().enumerate().map(|(m, &d)| {
-        let v = shared.get(d);
+    let gains_field = model.gains_field();
+    let diagonal = (0..n).map(|m| {
         let m = Literal::usize_unsuffixed(m);
-        quote!(a[#m][#m] = #v;)
+        quote!(a[#m][#m] = -(#half * self.#gains_field[#m]);)
     });
     let superdiagonal = sf.theta.iter().enumerate().map(|(m, &theta)| {
         let v = shared.get(theta);
@@ -123,15 +145,23 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         a
     });
 
-    let mut singular: Vec<(NodeId, Singular)> =
-        sf.theta.iter().enumerate().map(|(m, &theta)| (theta, Singular::Coupling(m + 1))).collect();
-    singular.push((sf.lambda, Singular::InputGain));
-    // The plant's `try_track` checks the same ϑ_m and λ as `try_control` (they depend on x only).
-    let values = model.reference.as_ref().map_or(n + 1, |r| r.values);
-    let track =
-        laws.tracking.as_ref().map(|tracking| TrackLaw { control: tracking.control, singular: singular.clone(), values });
-    let law = law(g, model, t1.control, &singular, &gain_checks, track);
-    let tracking = laws.tracking.as_ref().map(|tracking| tracking_items(g, model, &gains, &gain_checks, sf, tracking));
+    let (track_shared, track_method, track_ops) = match (&laws.tracking, own) {
+        (Some(tracking), true) => {
+            let k_lit = Literal::usize_unsuffixed(model.reference.as_ref().map_or(n + 1, |r| r.values));
+            let mut roots: Vec<NodeId> = sf.theta.clone();
+            roots.push(sf.lambda);
+            roots.extend(&track_extra);
+            let shared = Shared::new("__pi_tracking", tracking.control, roots);
+            let (method, ops) = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
+            (Some(shared), method, ops)
+        }
+        _ => (law.track.as_ref().map(Shared::on_law), quote!(), law.statics_ops + law.track_ops.unwrap_or(0)),
+    };
+    let tracking = laws
+        .tracking
+        .as_ref()
+        .zip(track_shared.as_ref())
+        .map(|(tracking, shared)| tracking_items(g, model, &gains, &gain_checks, sf, tracking, shared, track_ops));
     let (tracking_methods, tracker, track_ops) = match tracking {
         Some((methods, tracker, ops)) => (methods, tracker, Some(ops)),
         None => (quote!(), quote!(), None),
@@ -140,6 +170,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let common = Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc: TRY_CONTROL_DOC, try_control_body, derivation, law };
     let methods = quote! {
         #shared_method
+        #track_method
 
         #[doc = #virtual_doc]
         #[inline]
@@ -208,6 +239,17 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     emitted
 }
 
+/// ζ_m = x_m − φ_{m−1} from the locals `phis` of φ_0..φ_{n−1}.
+fn zeta_values(phis: &[proc_macro2::TokenStream]) -> Vec<proc_macro2::TokenStream> {
+    phis.iter()
+        .enumerate()
+        .map(|(m, phi)| {
+            let m = Literal::usize_unsuffixed(m);
+            quote!(x[#m] - #phi)
+        })
+        .collect()
+}
+
 /// The body of `try_control` (or `try_track`, for the tracking law `u`): the gains, then the
 /// law plus its singular values from the shared method, checked.
 fn checked(
@@ -220,6 +262,7 @@ fn checked(
 ) -> proc_macro2::TokenStream {
     // All values first, then the checks: on a singular state the law's value is simply not used.
     let call = shared.call(args);
+    let regular = shared.regular();
     let thetas = shared.get_all(&sf.theta);
     let (lambda, u) = (shared.get(sf.lambda), shared.get(u));
     let checks = thetas.iter().enumerate().map(|(m, v)| {
@@ -243,10 +286,11 @@ fn checked(
         if !is_regular(#lambda as f64) {
             return ::core::result::Result::Err(::pi_runtime::ControlError::SingularInputGain { value: #lambda as f64 });
         }
-        if #u.is_finite() {
+        if #u.is_finite() && #regular {
             ::core::result::Result::Ok(#u)
         } else {
-            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: #u as f64 })
+            let value = if #regular { #u as f64 } else { f64::NAN };
+            ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value })
         }
     }}
 }
@@ -259,6 +303,8 @@ fn tracking_items(
     gain_checks: &proc_macro2::TokenStream,
     sf: &StrictFeedback,
     tracking: &Theorem1,
+    shared: &Shared,
+    track_ops: usize,
 ) -> (proc_macro2::TokenStream, proc_macro2::TokenStream, usize) {
     let n = model.n();
     let s = model.scalar.ty();
@@ -268,15 +314,7 @@ fn tracking_items(
     let k_lit = Literal::usize_unsuffixed(values);
     let r_name = model.reference.as_ref().map(|r| r.name.to_string()).unwrap_or_default();
 
-    let mut roots: Vec<NodeId> = sf.theta.clone();
-    roots.push(sf.lambda);
-    roots.extend(&tracking.virtual_controls);
-    roots.extend(&tracking.zeta);
-    roots.push(tracking.control);
-    let shared = Shared::new("__pi_tracking", tracking.control, roots);
-    let (shared_method, law_ops) = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
     let call = shared.call(quote!(x, r));
-    let track_ops = law_ops;
 
     let u = shared.get(tracking.control);
     let track_body = quote!({ #call #u });
@@ -305,10 +343,11 @@ fn tracking_items(
     for (m, &phi) in tracking.virtual_controls.iter().enumerate().skip(1) {
         virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
-    let zetas = shared.get_all(&tracking.zeta);
+    let zetas = zeta_values(&phis);
     let zeta_body = quote!({ #call [#(#zetas),*] });
 
-    // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the DAG.
+    // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the
+    // DAG, so a component that is exactly zero folds to +0.0.
     let desired = crate::emit::body(g, model, &tracking.equilibrium, None);
     let (stmts, xd) = (&desired.statements, &desired.values);
     let reference_state_body = quote!({ #(#stmts)* [#(#xd),*] });
@@ -317,7 +356,6 @@ fn tracking_items(
     let (common_tracking, tracker) = track_items(model, values, track);
     let methods = quote! {
         #common_tracking
-        #shared_method
 
         #[doc = #virtual_doc]
         #[inline]
