@@ -8,7 +8,7 @@ use nalgebra::Const;
 use super::equilibrium::{find_equilibrium, EquilibriumError};
 use super::identity::{identity_at, over_states, IdentityAt, IdentityResidual};
 use super::linalg::{lyapunov_certificate, widen_matrix, LyapunovCertificate, Spectrum};
-use super::linearisation::{split_linearisation, ResidualStability, SplitLinearisation};
+use super::linearisation::{note_split, split_linearisation, ResidualStability, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
 use super::table::{
@@ -81,16 +81,7 @@ impl<const N: usize, const R: usize> ChainCertificate<N, R> {
         f.note(Item::Gains, self.nonpositive_rate.is_some());
         f.decide(Item::Identity, self.identity.decision());
         f.note(Item::Lyapunov, self.lyapunov.is_err());
-        match &self.linearisation {
-            Some(l) => {
-                f.decide(Item::AssignedEigenvalues, l.assigned_decision());
-                f.decide(Item::ResidualEigenvalues, l.residual_decision());
-            }
-            None => {
-                f.note(Item::AssignedEigenvalues, true);
-                f.note(Item::ResidualEigenvalues, true);
-            }
-        }
+        note_split(&mut f, self.linearisation.as_ref());
         f.note(Item::Sweep, !self.sweep.all_converged());
         f
     }

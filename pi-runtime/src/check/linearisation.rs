@@ -8,7 +8,7 @@ use nalgebra::SMatrix;
 use super::diff::{jacobian_estimate, JacobianEstimate};
 use super::identity::SAFETY;
 use super::linalg::{balance, eigen_sensitivity, modulus, EIGEN_MARGIN, eigenvalues, frobenius, match_assigned, MatchedEigenvalue, Spectrum};
-use super::{CheckError, Decision};
+use super::{CheckError, Decision, Failures, Item};
 use crate::scalar::{narrow, widen};
 use crate::{Controller, Plant, Scalar};
 
@@ -151,6 +151,21 @@ impl<const N: usize, const R: usize> SplitLinearisation<N, R> {
             ResidualStability::None | ResidualStability::Stable => Decision::Pass,
             ResidualStability::Unstable => Decision::Fail,
             ResidualStability::Marginal | ResidualStability::Unknown => Decision::Inconclusive,
+        }
+    }
+}
+
+/// Notes the assigned and residual eigenvalue items of a split linearisation in `failures`;
+/// both fail when there is none (x* not found, or the Jacobian not computed).
+pub(crate) fn note_split<const N: usize, const R: usize>(failures: &mut Failures, linearisation: Option<&SplitLinearisation<N, R>>) {
+    match linearisation {
+        Some(l) => {
+            failures.decide(Item::AssignedEigenvalues, l.assigned_decision());
+            failures.decide(Item::ResidualEigenvalues, l.residual_decision());
+        }
+        None => {
+            failures.note(Item::AssignedEigenvalues, true);
+            failures.note(Item::ResidualEigenvalues, true);
         }
     }
 }

@@ -11,7 +11,7 @@ use super::chain::slowest_decay;
 use super::identity::{identity_at, over_states, Decision, IdentityAt, IdentityResidual};
 use super::equilibrium::{find_equilibrium, EquilibriumError};
 use super::linalg::{lyapunov_certificate, widen_matrix, LyapunovCertificate, Spectrum};
-use super::linearisation::{split_linearisation, SplitLinearisation};
+use super::linearisation::{note_split, split_linearisation, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
 use super::table::{
@@ -135,16 +135,7 @@ impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M,
         f.note(Item::Gains, self.nonpositive_rate.is_some());
         f.decide(Item::Identity, self.identity_decision());
         f.note(Item::Lyapunov, self.lyapunov.is_err());
-        match &self.linearisation {
-            Some(l) => {
-                f.decide(Item::AssignedEigenvalues, l.assigned_decision());
-                f.decide(Item::ResidualEigenvalues, l.residual_decision());
-            }
-            None => {
-                f.note(Item::AssignedEigenvalues, true);
-                f.note(Item::ResidualEigenvalues, true);
-            }
-        }
+        note_split(&mut f, self.linearisation.as_ref());
         f.note(Item::Decoupling, !(self.determinant_ratio() >= NEAR_SINGULAR));
         f.note(Item::Sweep, !self.sweep.all_converged());
         f
