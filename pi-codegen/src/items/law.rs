@@ -131,19 +131,10 @@ pub fn law_with(
     if plain < collected || tie {
         staged = split;
     }
-    let fields: Vec<Ident> = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
-
     // law(): the precomputed values, and whether every one is finite and no divisor vanished.
-    let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
-    law_roots.extend(&staged.denominators);
+    let (fields, law_roots) = static_roots(&staged);
     let crate::emit::Body { statements, values, ops: statics_ops, .. } = crate::emit::body(&staged.graph, model, &law_roots, None);
-    let (field_values, denominators) = values.split_at(fields.len());
-    let zero = literal(model.scalar, 0.0);
-    let regular = field_values
-        .iter()
-        .map(|v| quote!(#v.is_finite()))
-        .chain(denominators.iter().map(|d| quote!(#d != #zero)))
-        .fold(quote!(true), |acc, c| quote!(#acc && #c));
+    let (field_values, regular) = regular_test(model, &values, fields.len());
     let law_doc = format!(
         "The staged control law: the parameter- and gain-only parts of [`control`](Self::control), \
          computed once. Build it again after changing a field. `law().control(x)` equals \
@@ -329,4 +320,26 @@ fn per_call(
         }
     }};
     (method, body, try_body, ops, shared)
+}
+
+/// The staged law's stored values: a field per parameter-only value, and the roots that compute
+/// them followed by the divisors the law needs.
+pub(crate) fn static_roots(staged: &Staged) -> (Vec<Ident>, Vec<NodeId>) {
+    let fields = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
+    let mut roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
+    roots.extend(&staged.denominators);
+    (fields, roots)
+}
+
+/// Splits the values of [`static_roots`] into the fields' values and the test that every one is
+/// finite and no divisor vanished.
+pub(crate) fn regular_test<'v>(model: &Model, values: &'v [TokenStream], fields: usize) -> (&'v [TokenStream], TokenStream) {
+    let (field_values, denominators) = values.split_at(fields);
+    let zero = literal(model.scalar, 0.0);
+    let regular = field_values
+        .iter()
+        .map(|v| quote!(#v.is_finite()))
+        .chain(denominators.iter().map(|d| quote!(#d != #zero)))
+        .fold(quote!(true), |acc, c| quote!(#acc && #c));
+    (field_values, regular)
 }

@@ -11,8 +11,8 @@ use super::structure::Structure;
 use super::{Base, Declaration, Symbolic};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::{write, Written};
-use crate::emit::{literal, static_field, straight_line, straight_line_staged};
-use crate::items::law::Singular;
+use crate::emit::{literal, straight_line, straight_line_staged};
+use crate::items::law::{regular_test, static_roots, Singular};
 use crate::items::{body, gain_checks, state_checks};
 use crate::model::Model;
 use crate::pretty::formula;
@@ -299,17 +299,9 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
     let collected = stage_bodies(g, model, &body_refs, Level::Collect);
     let split = stage_bodies(g, model, &body_refs, Level::Split);
     let staged = if cost(&split) < cost(&collected) { split } else { collected };
-    let fields: Vec<proc_macro2::Ident> = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
-    let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
-    law_roots.extend(&staged.denominators);
+    let (fields, law_roots) = static_roots(&staged);
     let (statements, values, _) = straight_line(&staged.graph, model, &law_roots);
-    let (field_values, denominators) = values.split_at(fields.len());
-    let zero = literal(model.scalar, 0.0);
-    let regular = field_values
-        .iter()
-        .map(|v| quote!(#v.is_finite()))
-        .chain(denominators.iter().map(|d| quote!(#d != #zero)))
-        .fold(quote!(true), |acc, c| quote!(#acc && #c));
+    let (field_values, regular) = regular_test(model, &values, fields.len());
 
     // Root offsets of each body in `staged.roots`.
     let mut offsets = Vec::new();

@@ -8,8 +8,8 @@ use super::MultiInput as Declaration;
 use super::law::{MultiLaw, MultiLaws};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::write;
-use crate::emit::{literal, static_field, straight_line, straight_line_staged};
-use crate::items::law::law_name;
+use crate::emit::{literal, straight_line, straight_line_staged};
+use crate::items::law::{law_name, regular_test, static_roots};
 use crate::items::{body, gain_checks, state_checks, Emitted, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
@@ -344,17 +344,9 @@ fn staged_law(g: &Graph, model: &Model, shape: &Shape, rate_checks: &TokenStream
     if ops(&split) < ops(&staged) {
         staged = split;
     }
-    let fields: Vec<proc_macro2::Ident> = staged.statics.iter().map(|&(k, _)| static_field(k as u32)).collect();
-    let mut law_roots: Vec<NodeId> = staged.statics.iter().map(|&(_, e)| e).collect();
-    law_roots.extend(&staged.denominators);
+    let (fields, law_roots) = static_roots(&staged);
     let (statements, values, _) = straight_line(&staged.graph, model, &law_roots);
-    let (field_values, denominators) = values.split_at(fields.len());
-    let zero = literal(model.scalar, 0.0);
-    let regular = field_values
-        .iter()
-        .map(|v| quote!(#v.is_finite()))
-        .chain(denominators.iter().map(|d| quote!(#d != #zero)))
-        .fold(quote!(true), |acc, c| quote!(#acc && #c));
+    let (field_values, regular) = regular_test(model, &values, fields.len());
     let law_doc = format!(
         "The staged law: the parameter- and rate-only parts of [`control`](Self::control), computed once. \
          Build it again after changing a field. `law().control(x)` equals `control(x)` up to rounding; \
