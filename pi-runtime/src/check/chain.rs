@@ -12,8 +12,8 @@ use super::linearisation::{note_split, split_linearisation, ResidualStability, S
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
 use super::table::{
-    write_assigned_failure, write_equilibrium, write_identity, write_identity_failure, write_matched, write_residual,
-    write_residual_failure, write_sweep, write_sweep_failure, write_verdict, Details, LABEL,
+    write_assigned_failure, write_equilibrium, write_identity_failure, write_matched, write_rate_identities_lyapunov, write_residual,
+    write_residual_failure, write_sweep, write_sweep_failure, write_verdict, Details,
 };
 use super::{CheckError, Failures, Item, Verdict};
 use crate::integrate::Integrator;
@@ -206,7 +206,6 @@ where
 
 impl<const N: usize, const R: usize> fmt::Display for ChainCertificate<N, R> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let w = LABEL;
         writeln!(
             f,
             "P&I manifold certificate (N = {N}, relative degree R = {R}, {} system, checked in f64)",
@@ -214,14 +213,7 @@ impl<const N: usize, const R: usize> fmt::Display for ChainCertificate<N, R> {
         )?;
         writeln!(f, "{:-<78}", "")?;
         write_equilibrium(f, &self.equilibrium)?;
-        if let Some((k, r)) = self.nonpositive_rate {
-            writeln!(f, "{:<w$}rate alpha[{k}] = {r} is not > 0", "rates")?;
-        }
-        write_identity(f, "identity Psi' = A Psi", &self.identity)?;
-        match &self.lyapunov {
-            Ok(l) => writeln!(f, "{:<w$}{:.6}", "decay rate of V = Psi^T P Psi", l.decay_rate)?,
-            Err(e) => writeln!(f, "Lyapunov: {e}")?,
-        }
+        write_rate_identities_lyapunov(f, self.nonpositive_rate, &[("identity Psi' = A Psi", &self.identity)], &self.lyapunov)?;
         match &self.linearisation {
             Some(l) => {
                 writeln!(f, "linearisation at x*: the R assigned eigenvalues")?;

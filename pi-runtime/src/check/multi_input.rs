@@ -15,7 +15,7 @@ use super::linearisation::{note_split, split_linearisation, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
 use super::table::{
-    write_assigned_failure, write_equilibrium, write_identity, write_identity_failure, write_residual, write_residual_failure, write_sweep,
+    write_assigned_failure, write_equilibrium, write_identity_failure, write_rate_identities_lyapunov, write_residual, write_residual_failure, write_sweep,
     write_sweep_failure, write_verdict, Details, Fixed, Sci, Vector, LABEL,
 };
 use super::{CheckError, Failures, Item, Verdict};
@@ -264,15 +264,8 @@ impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInput
         writeln!(f, "), {} system, checked in f64)", self.scalar)?;
         writeln!(f, "{:-<78}", "")?;
         write_equilibrium(f, &self.equilibrium)?;
-        if let Some((k, r)) = self.nonpositive_rate {
-            writeln!(f, "{:<w$}rate alpha[{k}] = {r} is not > 0", "rates")?;
-        }
-        write_identity(f, "identity Psi' = A Psi (box)", &self.identity)?;
-        write_identity(f, "identity Psi' = A Psi (runs)", &self.identity_along_runs)?;
-        match &self.lyapunov {
-            Ok(l) => writeln!(f, "{:<w$}{:.6}", "decay rate of V = Psi^T P Psi", l.decay_rate)?,
-            Err(e) => writeln!(f, "Lyapunov: {e}")?,
-        }
+        let identities = [("identity Psi' = A Psi (box)", &self.identity), ("identity Psi' = A Psi (runs)", &self.identity_along_runs)];
+        write_rate_identities_lyapunov(f, self.nonpositive_rate, &identities, &self.lyapunov)?;
         match &self.linearisation {
             Some(l) => {
                 writeln!(f, "linearisation at x*: the sum(R_i) assigned eigenvalues, by output")?;

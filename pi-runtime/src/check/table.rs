@@ -6,10 +6,10 @@ use core::fmt;
 
 use super::identity::{Decision, IdentityResidual, MIN_RESOLVED, RESOLVED};
 use super::equilibrium::EquilibriumError;
-use super::linalg::MatchedEigenvalue;
+use super::linalg::{LyapunovCertificate, MatchedEigenvalue};
 use super::linearisation::{ResidualStability, SplitLinearisation};
 use super::sweep::SweepReport;
-use super::{Failures, Item};
+use super::{CheckError, Failures, Item};
 
 /// A value printed with 6 decimals, without a sign when it rounds to zero (an exact −0 or a
 /// −1e-16 of rounding is printed 0.000000).
@@ -268,6 +268,28 @@ pub(super) fn write_equilibrium<const N: usize>(
     match x {
         Ok(x) => writeln!(f, "{:<w$}{} (Newton)", "equilibrium x*", Vector(x)),
         Err(e) => writeln!(f, "{:<w$}not found: {e}", "equilibrium x*"),
+    }
+}
+
+/// The lines of the manifold-form certificates (one or several inputs) between the equilibrium
+/// and the linearisation: the first rate that is not > 0, if any, each identity, and the decay
+/// rate of V = ΨᵀPΨ.
+pub(super) fn write_rate_identities_lyapunov<const N: usize, const P: usize>(
+    f: &mut fmt::Formatter<'_>,
+    nonpositive_rate: Option<(usize, f64)>,
+    identities: &[(&str, &IdentityResidual<N>)],
+    lyapunov: &Result<LyapunovCertificate<P>, CheckError>,
+) -> fmt::Result {
+    let w = LABEL;
+    if let Some((k, r)) = nonpositive_rate {
+        writeln!(f, "{:<w$}rate alpha[{k}] = {r} is not > 0", "rates")?;
+    }
+    for (label, identity) in identities {
+        write_identity(f, label, identity)?;
+    }
+    match lyapunov {
+        Ok(l) => writeln!(f, "{:<w$}{:.6}", "decay rate of V = Psi^T P Psi", l.decay_rate),
+        Err(e) => writeln!(f, "Lyapunov: {e}"),
     }
 }
 
