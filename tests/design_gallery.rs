@@ -6,7 +6,7 @@
 use pi_control::gallery::{forwarding, interlaced, normal_form, w2};
 
 use pi_runtime::check::Item;
-use pi_runtime::check::ResidualStability;
+use pi_runtime::check::{ResidualStability, Verdict};
 use pi_runtime::simulate::{norm, SimErrorKind};
 use pi_runtime::ControlError;
 

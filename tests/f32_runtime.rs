@@ -3,7 +3,7 @@
 //! f32 law a firmware runs is simulated and certified on the host next to the f64 one.
 
 use pi_control::paper::{MagLev, MagLevF32, M1F32, SepulchreF32, W2a, W2aF32};
-use pi_runtime::check::{certify, design, CertifyOptions};
+use pi_runtime::check::{certify, design, CertifyOptions, Verdict};
 use pi_runtime::integrate::Rk4;
 use pi_runtime::simulate::Simulation;
 use pi_runtime::{Controller, DampedSystem, ManifoldChain, ManifoldSystem, PiSystem, Plant, Tracker};

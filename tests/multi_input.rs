@@ -3,6 +3,7 @@
 //! closed loop by a central-difference stencil in time, for several systems; each check has a
 //! companion that must fail.
 
+use pi_runtime::check::Verdict;
 use pi_control::multi_input::{computed_torque, Arm2};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};

@@ -4,7 +4,7 @@
 //! whose residual dynamics are a Jordan block at 0. Each wrong law is refused at the defaults and
 //! at every sampling option; each right law certifies.
 
-use pi_runtime::check::{certify, certify_with, design, CertifyOptions, Decision, Item, ResidualStability};
+use pi_runtime::check::{certify, certify_with, design, CertifyOptions, Decision, Item, ResidualStability, Verdict};
 use pi_runtime::simulate::Simulation;
 use pi_runtime::{pi_system, ControlError, Controller};
 

@@ -57,8 +57,9 @@
 //! pub struct M3 { pub alpha: f64 }
 //!
 //! let sys = M3 { alpha: 4.0 };
-//! let sim = Simulation::new().dt(1e-3).duration(5.0);
-//! let mut monitor = DecayMonitor::new(sys.alpha, sim.get_dt())?;
+//! let dt = 1e-3;
+//! let sim = Simulation::new().dt(dt).duration(5.0);
+//! let mut monitor = DecayMonitor::new(sys.alpha, dt)?;
 //! let mut failure = None;
 //! sim.run(&sys, &sys, [0.5, -1.0, 2.0], |s| {
 //!     if let Err(e) = monitor.observe(&sys, s) { failure.get_or_insert(e); }
@@ -365,7 +366,7 @@ impl DecayMonitor {
 
 /// The factor by which one step of `integrator` multiplies φ in `φ' = −(α/2)φ`: the method's
 /// stability polynomial `R(z)` at `z = −αh/2` (for RK4, `1 + z + z²/2 + z³/6 + z⁴/24`).
-pub fn decay_factor<I: Integrator>(integrator: &I, alpha: f64, h: f64) -> f64 {
+pub(crate) fn decay_factor<I: Integrator>(integrator: &I, alpha: f64, h: f64) -> f64 {
     integrator.step(|p: &[f64; 1]| [-0.5 * alpha * p[0]], &[1.0], h)[0]
 }
 

@@ -326,9 +326,7 @@ pub const SINGULARITY_TOLERANCE: f64 = 1e-9;
 /// What generated code needs at run time. Not a public API: it may change at any time.
 #[doc(hidden)]
 pub mod __private {
-    pub use crate::error::ControlError;
     pub use crate::SINGULARITY_TOLERANCE;
-    pub use ::core::{array, result::Result};
 
     /// One module of elementary functions on the float type `$t`: the platform's with `std`,
     /// the `libm` crate's (the names after each `=>`) without; `sqrt` without `std` is `$sqrt`.

@@ -51,12 +51,12 @@ impl Scalar for f32 {
 
 /// Every component widened to f64.
 #[inline]
-pub fn widen<const N: usize, S: Scalar>(x: &[S; N]) -> [f64; N] {
+pub(crate) fn widen<const N: usize, S: Scalar>(x: &[S; N]) -> [f64; N] {
     core::array::from_fn(|i| x[i].widen())
 }
 
 /// Every component rounded to `S`.
 #[inline]
-pub fn narrow<const N: usize, S: Scalar>(x: &[f64; N]) -> [S; N] {
+pub(crate) fn narrow<const N: usize, S: Scalar>(x: &[f64; N]) -> [S; N] {
     core::array::from_fn(|i| S::narrow(x[i]))
 }

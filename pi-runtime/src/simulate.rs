@@ -327,11 +327,11 @@ impl<I: Integrator, S: Scalar> Simulation<I, S> {
     }
 
     /// The configured largest integration step.
-    pub fn get_dt(&self) -> S {
+    pub(crate) fn step(&self) -> S {
         self.dt
     }
     /// The configured duration.
-    pub fn get_duration(&self) -> S {
+    pub(crate) fn configured_duration(&self) -> S {
         self.duration
     }
 
@@ -742,21 +742,9 @@ pub struct Settling<const N: usize, S = f64> {
     last_distance: S,
 }
 
-impl<const N: usize> Settling<N> {
-    /// A ball of absolute radius `radius` around `target` (f64; [`Settling::around`] for any scalar).
-    pub fn new(target: [f64; N], radius: f64) -> Self {
-        Self::around(target, radius)
-    }
-    /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`: relative to the equilibrium's size,
-    /// absolute near the origin (f64; [`Settling::around_relative`] for any scalar).
-    pub fn relative(target: [f64; N], rel: f64) -> Self {
-        Self::around_relative(target, rel)
-    }
-}
-
 impl<const N: usize, S: Scalar> Settling<N, S> {
     /// A ball of absolute radius `radius` around `target`, in the scalar of `target`.
-    pub fn around(target: [S; N], radius: S) -> Self {
+    pub fn new(target: [S; N], radius: S) -> Self {
         Settling {
             target,
             radius,
@@ -764,9 +752,10 @@ impl<const N: usize, S: Scalar> Settling<N, S> {
             last_distance: S::infinity(),
         }
     }
-    /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`, in the scalar of `target`.
-    pub fn around_relative(target: [S; N], rel: S) -> Self {
-        Self::around(target, rel * (S::one() + norm(&target)))
+    /// The ball `‖x − target‖ ≤ rel · (1 + ‖target‖)`: relative to the equilibrium's size,
+    /// absolute near the origin, in the scalar of `target`.
+    pub fn relative(target: [S; N], rel: S) -> Self {
+        Self::new(target, rel * (S::one() + norm(&target)))
     }
     /// Records one sample (of any run: only its time and state are read).
     pub fn observe<U, R, X>(&mut self, s: &Sample<N, S, U, R, X>) {
@@ -907,12 +896,6 @@ mod trajectory {
                 writeln!(w)?;
             }
             Ok(())
-        }
-        /// Writes the CSV to a file (see [`Self::write_csv`]).
-        pub fn save_csv<P: AsRef<std::path::Path>>(&self, path: P, names: Option<&[&str]>) -> io::Result<()> {
-            let mut w = io::BufWriter::new(std::fs::File::create(path)?);
-            self.write_csv(&mut w, names)?;
-            w.flush()
         }
     }
 }

@@ -83,7 +83,7 @@ impl TrackingSummary {
         self.observe_error(s.t.widen(), first(&s.x) - first(&s.r));
     }
     /// Records the error `e` at time `t` (for errors not read from a [`Sample`]).
-    pub fn observe_error(&mut self, t: f64, e: f64) {
+    pub(crate) fn observe_error(&mut self, t: f64, e: f64) {
         let a = libm::fabs(e);
         self.last_abs_error = a;
         if a <= self.tube {

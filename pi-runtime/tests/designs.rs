@@ -7,7 +7,7 @@ mod common;
 use common::certify_by;
 use pi_runtime::check::{
     certify, design, find_equilibrium, manifold_residual, split_linearisation, CertifyOptions, ChainCertificate,
-    DampingCertificate, EquilibriumError, Item, ResidualStability,
+    DampingCertificate, EquilibriumError, Item, ResidualStability, Verdict,
 };
 use pi_runtime::{ControlError, Controller, DampedSystem, ManifoldChain, ManifoldSystem, Plant};
 

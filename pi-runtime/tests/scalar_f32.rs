@@ -7,7 +7,7 @@
 
 mod common;
 
-use pi_runtime::check::{linearize, zeta_residual};
+use pi_runtime::check::{linearize, zeta_residual, Verdict};
 use pi_runtime::integrate::{Integrator, Rk4};
 use pi_runtime::simulate::{Settling, Simulation};
 use pi_runtime::{ControlError, Controller, PiSystem, Plant, Scalar};
@@ -48,10 +48,8 @@ fn the_f32_law_simulated_on_the_host_matches_the_f64_one_to_f32_precision() {
     let (ml32, ml64) = (MagLev32::paper(), common::MagLev::paper());
     let sim64 = Simulation::new().dt(1e-3).duration(20.0).zero_order_hold(1e-2);
     let sim32: Simulation<Rk4, f32> = sim64.scalar::<f32>();
-    assert_eq!(sim32.get_dt(), 1e-3f32);
-    assert_eq!(sim32.get_duration(), 20.0f32);
     let x_star32 = ml32.equilibrium();
-    let mut settle32 = Settling::around_relative(x_star32, 1e-4f32);
+    let mut settle32 = Settling::relative(x_star32, 1e-4f32);
     let mut worst = 0.0f64;
     let mut traj64 = Vec::new();
     sim64.run(&ml64, &ml64, X0, |s| traj64.push(*s)).unwrap();
@@ -78,6 +76,10 @@ fn the_f32_law_simulated_on_the_host_matches_the_f64_one_to_f32_precision() {
     assert!(worst > 1e-9, "the f32 run must be f32: difference {worst:e}");
     assert!(settle32.settling_time().is_some(), "f32 run settles near x*");
     assert!(out32.last.x[2] > 100.0 && out32.peak_abs_u > 0.0);
+    // `scalar::<f32>()` kept the schedule: 20 s in steps of 1e-3 (the hold period over ten
+    // steps, so the step and the end time are the f32 roundings of 1e-3 and 20).
+    assert_eq!(out32.steps, 20_000);
+    assert!((out32.step - 1e-3).abs() <= 1e-9 && (out32.last.t - 20.0).abs() <= 1e-4, "{out32:?}");
 }
 
 #[test]

@@ -233,7 +233,7 @@ fn settling_is_the_start_of_the_final_stay_inside() {
         xi: [],
     });
     assert_eq!(s.settling_time(), None);
-    assert!((Settling::relative([3.0, 4.0], 1e-6).radius() - 6e-6).abs() < 1e-18);
+    assert!((Settling::relative([3.0f64, 4.0], 1e-6).radius() - 6e-6).abs() < 1e-18);
 }
 
 #[test]

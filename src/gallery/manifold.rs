@@ -42,7 +42,9 @@ where
     M: ManifoldSystem<N>,
 {
     let run = gallery::run(label, sim, plant, controller, x0, x_star, tol, 1);
-    let decay = decay(&run, manifold, alpha, sim.get_dt());
+    // Every step is recorded (`sample_every` 1), so the first interval is the integration step.
+    let h = run.trajectory.samples.get(1).map_or(0.0, |s| s.t) - run.trajectory.samples[0].t;
+    let decay = decay(&run, manifold, alpha, h);
     ManifoldRun { run, decay }
 }
 

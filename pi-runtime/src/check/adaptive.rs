@@ -71,7 +71,7 @@ impl<B: Verdict> AdaptiveCertificate<B> {
     /// The adaptive law's items that failed: the runs (`Sweep`: a run failed or z did not reach
     /// 0), V' = −Σc z² (`Identity`; inconclusive where no sample decided), V non-increasing
     /// (`StorageRate`), θ̂ in its bound (`EstimateBound`).
-    pub fn adaptive_failures(&self) -> Failures {
+    pub(crate) fn adaptive_failures(&self) -> Failures {
         let mut f = Failures::default();
         f.note(Item::Sweep, self.refused.is_some() || !(self.final_error <= self.settle));
         if self.identity_samples.0 == 0 {
@@ -291,9 +291,9 @@ where
     let gains = widen(&system.adaptation_gains());
     let until_settled = options.auto_duration;
     let duration = if until_settled {
-        MAX_AUTO_STEPS * options.simulation.get_dt().widen()
+        MAX_AUTO_STEPS * options.simulation.step().widen()
     } else {
-        options.simulation.get_duration().widen()
+        options.simulation.configured_duration().widen()
     };
     let identity_tolerance = (1e4 * S::EPS).max(1e-6);
     let settle = options.tolerance;

@@ -12,8 +12,8 @@ use super::linearisation::{note_split, split_linearisation, ResidualStability, S
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
 use super::table::{
-    write_assigned_failure, write_equilibrium, write_identity_failure, write_matched, write_rate_identities_lyapunov, write_residual,
-    write_residual_failure, write_sweep, write_sweep_failure, write_verdict, Details,
+    write_equilibrium, write_identity_failure, write_matched, write_rate_identities_lyapunov, write_residual,
+    write_split_failure, write_sweep, write_verdict, Details,
 };
 use super::{CheckError, Failures, Item, Verdict};
 use crate::integrate::Integrator;
@@ -73,24 +73,6 @@ pub struct ChainCertificate<const N: usize, const R: usize> {
     pub sweep: SweepReport<N>,
 }
 
-impl<const N: usize, const R: usize> ChainCertificate<N, R> {
-    /// The items that failed; empty when certified.
-    pub fn failures(&self) -> Failures {
-        let mut f = Failures::default();
-        f.note(Item::Equilibrium, self.equilibrium.is_err());
-        f.note(Item::Gains, self.nonpositive_rate.is_some());
-        f.decide(Item::Identity, self.identity.decision());
-        f.note(Item::Lyapunov, self.lyapunov.is_err());
-        note_split(&mut f, self.linearisation.as_ref());
-        f.note(Item::Sweep, !self.sweep.all_converged());
-        f
-    }
-    /// Certified: x* found, every rate > 0, Ψ' = AΨ within tolerance over the grid, a
-    /// Lyapunov P for A, each −α_k/2 matched, the residual eigenvalues stable, every run converged.
-    pub fn is_certified(&self) -> bool {
-        self.failures().is_empty()
-    }
-}
 
 /// Certifies a recursive manifold design of relative degree R: equilibrium (Newton from
 /// `options.equilibrium_guess`, default the box's centre), rates > 0, Ψ' = AΨ over the grid by
@@ -227,28 +209,24 @@ impl<const N: usize, const R: usize> fmt::Display for ChainCertificate<N, R> {
         }
         write_sweep(f, &self.sweep)?;
         let details = |f: &mut fmt::Formatter<'_>, item: Item| match item {
-            Item::Gains => match self.nonpositive_rate {
-                Some((k, r)) => write!(f, "rates (alpha[{k}] = {r} is not > 0)"),
-                None => write!(f, "rates"),
-            },
             Item::Identity => write_identity_failure(f, "Psi' = A Psi", &self.identity),
-            Item::AssignedEigenvalues => match &self.linearisation {
-                Some(l) => write_assigned_failure(f, &l.assigned),
-                None => write!(f, "assigned eigenvalues (no equilibrium)"),
-            },
-            Item::ResidualEigenvalues => match &self.linearisation {
-                Some(l) => write_residual_failure(f, l),
-                None => write!(f, "residual eigenvalues (no equilibrium)"),
-            },
-            Item::Sweep => write_sweep_failure(f, &self.sweep),
-            other => write!(f, "{}", other.name()),
+            other => write_split_failure(f, other, self.nonpositive_rate, self.linearisation.as_ref(), &self.sweep),
         };
         write_verdict(f, &self.failures(), Details(self.failures(), &details))
     }
 }
 
+/// Certified: x* found, every rate > 0, Ψ' = AΨ within tolerance over the grid, a
+/// Lyapunov P for A, each −α_k/2 matched, the residual eigenvalues stable, every run converged.
 impl<const N: usize, const R: usize> Verdict for ChainCertificate<N, R> {
     fn failures(&self) -> Failures {
-        ChainCertificate::failures(self)
+        let mut f = Failures::default();
+        f.note(Item::Equilibrium, self.equilibrium.is_err());
+        f.note(Item::Gains, self.nonpositive_rate.is_some());
+        f.decide(Item::Identity, self.identity.decision());
+        f.note(Item::Lyapunov, self.lyapunov.is_err());
+        note_split(&mut f, self.linearisation.as_ref());
+        f.note(Item::Sweep, !self.sweep.all_converged());
+        f
     }
 }

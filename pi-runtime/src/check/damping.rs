@@ -14,8 +14,8 @@ use super::linearisation::{split_linearisation, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
 use super::table::{
-    write_equilibrium, write_identity, write_identity_failure, write_residual, write_residual_failure, write_sweep,
-    write_sweep_failure, write_verdict, Details, Sci, Vector, LABEL,
+    write_equilibrium, write_identity, write_identity_failure, write_residual, write_split_failure, write_sweep,
+    write_verdict, Details, Sci, Vector, LABEL,
 };
 use super::{Failures, Item, Verdict};
 use crate::integrate::Integrator;
@@ -55,26 +55,6 @@ pub struct DampingCertificate<const N: usize> {
     pub sweep: SweepReport<N>,
 }
 
-impl<const N: usize> DampingCertificate<N> {
-    /// The items that failed; empty when certified.
-    pub fn failures(&self) -> Failures {
-        let mut f = Failures::default();
-        f.note(Item::Equilibrium, self.equilibrium.is_err());
-        f.decide(Item::Identity, self.identity.decision());
-        f.note(Item::StorageRate, self.grid_violations > 0 || self.along_runs.violations > 0);
-        match &self.linearisation {
-            Some(l) => f.decide(Item::ResidualEigenvalues, l.residual_decision()),
-            None => f.note(Item::ResidualEigenvalues, true),
-        }
-        f.note(Item::Sweep, !self.sweep.all_converged());
-        f
-    }
-    /// Certified: x* found, `storage_rate` is S' (finite differences), S' ≤ 0 over the grid and
-    /// along every run, the linearisation at x* stable, every run converged.
-    pub fn is_certified(&self) -> bool {
-        self.failures().is_empty()
-    }
-}
 
 /// Certifies a damping design: equilibrium (Newton), `storage_rate` = d/dt S along the closed
 /// loop over the grid, S' ≤ 0 over the grid and at every sample of the sweep (up to rounding,
@@ -187,19 +167,26 @@ impl<const N: usize> fmt::Display for DampingCertificate<N> {
                 self.along_runs.violations,
                 self.along_runs.samples
             ),
-            Item::ResidualEigenvalues => match &self.linearisation {
-                Some(l) => write_residual_failure(f, l),
-                None => write!(f, "eigenvalues at x* (no equilibrium)"),
-            },
-            Item::Sweep => write_sweep_failure(f, &self.sweep),
-            other => write!(f, "{}", other.name()),
+            Item::ResidualEigenvalues if self.linearisation.is_none() => write!(f, "eigenvalues at x* (no equilibrium)"),
+            other => write_split_failure(f, other, None, self.linearisation.as_ref(), &self.sweep),
         };
         write_verdict(f, &self.failures(), Details(self.failures(), &details))
     }
 }
 
+/// Certified: x* found, `storage_rate` is S' (finite differences), S' ≤ 0 over the grid and
+/// along every run, the linearisation at x* stable, every run converged.
 impl<const N: usize> Verdict for DampingCertificate<N> {
     fn failures(&self) -> Failures {
-        DampingCertificate::failures(self)
+        let mut f = Failures::default();
+        f.note(Item::Equilibrium, self.equilibrium.is_err());
+        f.decide(Item::Identity, self.identity.decision());
+        f.note(Item::StorageRate, self.grid_violations > 0 || self.along_runs.violations > 0);
+        match &self.linearisation {
+            Some(l) => f.decide(Item::ResidualEigenvalues, l.residual_decision()),
+            None => f.note(Item::ResidualEigenvalues, true),
+        }
+        f.note(Item::Sweep, !self.sweep.all_converged());
+        f
     }
 }

@@ -13,12 +13,12 @@ const LEVELS: usize = 32;
 
 /// A derivative with its estimated error, component by component (absolute values).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Estimate<const M: usize> {
+pub(crate) struct Estimate<const M: usize> {
     /// The derivative.
-    pub value: [f64; M],
+    pub(crate) value: [f64; M],
     /// Its estimated error: the larger difference to the two neighbouring tableau entries of the
     /// chosen one, plus the rounding of the evaluations amplified by the step.
-    pub error: [f64; M],
+    pub(crate) error: [f64; M],
 }
 
 /// `d/ds g(s)` at s = 0 with its error estimate. `g` returns the actual step it took (the state
@@ -231,15 +231,6 @@ where
         }
     }
     Ok((jac, err))
-}
-
-/// Jacobian `∂f_i/∂x_j` of `f` at `x` by error-controlled finite differences (rows i, columns
-/// j), first steps a quarter of `max(1, |x_j|)`.
-pub fn jacobian<const N: usize, F>(f: F, x: &[f64; N]) -> Result<[[f64; N]; N], CheckError>
-where
-    F: Fn(&[f64; N]) -> Result<[f64; N], CheckError>,
-{
-    jacobian_estimate::<N, f64, F>(f, x, &[0.0; N]).map(|(j, _)| j)
 }
 
 /// The rounding noise of a function of the state computed in T: the largest change of its

@@ -67,7 +67,7 @@ impl From<CheckError> for EquilibriumError {
 pub(crate) const NEWTON_MAX_ITER: usize = 50;
 
 /// A closed-loop equilibrium, `f(x*, u(x*)) = 0`, by Newton's method from `guess`: the
-/// Jacobian by error-controlled finite differences ([`crate::check::jacobian`]), the step by
+/// Jacobian by error-controlled finite differences (the estimates of `check::diff`), the step by
 /// nalgebra's (LU-based) inverse, halved while it does not reduce ‖f‖ (damped Newton). Converged when
 /// ‖f‖_∞ ≤ 1e3 · ε · (1 + ‖x‖_∞) · max(1, max |J_ij|) (ε the system's machine epsilon), i.e.
 /// at rounding level for the size of the terms, or when a full step moves x by less than

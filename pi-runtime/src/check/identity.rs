@@ -11,7 +11,7 @@ use crate::scalar::widen;
 use crate::{Controller, Plant, Scalar, Signal};
 
 /// A state resolves the identity when its tolerance is at most this fraction of the terms.
-pub const RESOLVED: f64 = 1e-2;
+pub(crate) const RESOLVED: f64 = 1e-2;
 
 /// The fewest resolved states a conclusive identity check needs.
 pub const MIN_RESOLVED: usize = 4;
@@ -50,7 +50,7 @@ pub struct IdentityResidual<const N: usize> {
     pub resolution: f64,
     /// States evaluated.
     pub samples: usize,
-    /// States whose tolerance was at most [`RESOLVED`] of the terms.
+    /// States whose tolerance was at most 1e-2 of the terms.
     pub resolved: usize,
     /// States skipped because the controller refused them (e.g. outside its domain).
     pub skipped: usize,

@@ -66,9 +66,8 @@ use crate::{ControlError, Controller, Plant, Scalar};
 
 pub use adaptive::AdaptiveCertificate;
 pub use chain::{manifold_residual, ChainCertificate};
-pub use identity::{Decision, IdentityResidual, MIN_RESOLVED, RESOLVED};
+pub use identity::{Decision, IdentityResidual, MIN_RESOLVED};
 pub use damping::{DampingCertificate, StorageAlongRuns};
-pub use diff::{jacobian, Estimate};
 pub use equilibrium::{find_equilibrium, EquilibriumError};
 pub use linalg::{
     characteristic_polynomial, eigenvalues, lyapunov, LyapunovCertificate, MatchedEigenvalue,
@@ -80,7 +79,7 @@ pub use linearisation::{
 pub use multi_input::{DecouplingAlongRuns, MultiInputCertificate};
 pub use options::{CertifyOptions, DEFAULT_STARTS, IDENTITY_STATES};
 pub use sweep::{RunRecord, RunVerdict, SweepReport};
-pub use theorem1::{zeta_residual, Certificate, Similarity, ZetaResidual};
+pub use theorem1::{zeta_residual, Certificate, Similarity};
 pub use tracking::{tracking_manifold_residual, tracking_zeta_residual};
 
 /// What a certificate says: which items failed, and, printed, a table ending in one verdict

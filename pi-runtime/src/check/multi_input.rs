@@ -15,8 +15,8 @@ use super::linearisation::{note_split, split_linearisation, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
 use super::table::{
-    write_assigned_failure, write_equilibrium, write_identity_failure, write_rate_identities_lyapunov, write_residual, write_residual_failure, write_sweep,
-    write_sweep_failure, write_verdict, Details, Fixed, Sci, Vector, LABEL,
+    write_equilibrium, write_identity_failure, write_rate_identities_lyapunov, write_residual, write_split_failure, write_sweep,
+    write_verdict, Details, Fixed, Sci, Vector, LABEL,
 };
 use super::{CheckError, Failures, Item, Verdict};
 use crate::integrate::Integrator;
@@ -126,26 +126,6 @@ impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M,
     pub fn determinant_ratio(&self) -> f64 {
         let least = self.determinant.min_abs.min(self.determinant_along_runs.min_abs);
         least / self.determinant_at_equilibrium
-    }
-
-    /// The items that failed; empty when certified.
-    pub fn failures(&self) -> Failures {
-        let mut f = Failures::default();
-        f.note(Item::Equilibrium, self.equilibrium.is_err());
-        f.note(Item::Gains, self.nonpositive_rate.is_some());
-        f.decide(Item::Identity, self.identity_decision());
-        f.note(Item::Lyapunov, self.lyapunov.is_err());
-        note_split(&mut f, self.linearisation.as_ref());
-        f.note(Item::Decoupling, !(self.determinant_ratio() >= NEAR_SINGULAR));
-        f.note(Item::Sweep, !self.sweep.all_converged());
-        f
-    }
-
-    /// Certified: x* found, every rate > 0, Ψ' = AΨ within tolerance over the grid and along
-    /// the runs, a Lyapunov P for A, each −α/2 matched, the residual eigenvalues stable, det D
-    /// nowhere below 1e-3 times its value at x*, and every run converged.
-    pub fn is_certified(&self) -> bool {
-        self.failures().is_empty()
     }
 }
 
@@ -311,10 +291,6 @@ impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInput
         }
         write_sweep(f, &self.sweep)?;
         let details = |f: &mut fmt::Formatter<'_>, item: Item| match item {
-            Item::Gains => match self.nonpositive_rate {
-                Some((k, r)) => write!(f, "rates (alpha[{k}] = {r} is not > 0)"),
-                None => write!(f, "rates"),
-            },
             Item::Identity if self.identity_fails_along_runs() => write!(
                 f,
                 "Psi' = A Psi along runs (relative residual {} > {} at {})",
@@ -323,25 +299,27 @@ impl<const N: usize, const M: usize, const P: usize> fmt::Display for MultiInput
                 Vector(&self.identity_along_runs.at)
             ),
             Item::Identity => write_identity_failure(f, "Psi' = A Psi", &self.identity),
-            Item::AssignedEigenvalues => match &self.linearisation {
-                Some(l) => write_assigned_failure(f, &l.assigned),
-                None => write!(f, "assigned eigenvalues (no equilibrium)"),
-            },
-            Item::ResidualEigenvalues => match &self.linearisation {
-                Some(l) => write_residual_failure(f, l),
-                None => write!(f, "residual eigenvalues (no equilibrium)"),
-            },
             Item::Decoupling if self.determinant_at_equilibrium == 0.0 => write!(f, "decoupling matrix (det D = 0 at x*)"),
             Item::Decoupling => write!(f, "decoupling matrix (min |det D| is {} of |det D(x*)|)", Sci(ratio, 2)),
-            Item::Sweep => write_sweep_failure(f, &self.sweep),
-            other => write!(f, "{}", other.name()),
+            other => write_split_failure(f, other, self.nonpositive_rate, self.linearisation.as_ref(), &self.sweep),
         };
         write_verdict(f, &self.failures(), Details(self.failures(), &details))
     }
 }
 
+/// Certified: x* found, every rate > 0, Ψ' = AΨ within tolerance over the grid and along
+/// the runs, a Lyapunov P for A, each −α/2 matched, the residual eigenvalues stable, det D
+/// nowhere below 1e-3 times its value at x*, and every run converged.
 impl<const N: usize, const M: usize, const P: usize> Verdict for MultiInputCertificate<N, M, P> {
     fn failures(&self) -> Failures {
-        MultiInputCertificate::failures(self)
+        let mut f = Failures::default();
+        f.note(Item::Equilibrium, self.equilibrium.is_err());
+        f.note(Item::Gains, self.nonpositive_rate.is_some());
+        f.decide(Item::Identity, self.identity_decision());
+        f.note(Item::Lyapunov, self.lyapunov.is_err());
+        note_split(&mut f, self.linearisation.as_ref());
+        f.note(Item::Decoupling, !(self.determinant_ratio() >= NEAR_SINGULAR));
+        f.note(Item::Sweep, !self.sweep.all_converged());
+        f
     }
 }

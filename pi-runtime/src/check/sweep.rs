@@ -118,7 +118,7 @@ pub struct SweepReport<const N: usize> {
 
 impl<const N: usize> SweepReport<N> {
     /// Fraction of runs that converged.
-    pub fn fraction_converged(&self) -> f64 {
+    pub(crate) fn fraction_converged(&self) -> f64 {
         if self.runs == 0 {
             0.0
         } else {
@@ -126,7 +126,7 @@ impl<const N: usize> SweepReport<N> {
         }
     }
     /// Whether every run converged (and there was at least one).
-    pub fn all_converged(&self) -> bool {
+    pub(crate) fn all_converged(&self) -> bool {
         self.runs > 0 && self.converged == self.runs
     }
     /// The runs listed one by one.
@@ -182,7 +182,7 @@ where
         records: [none; LISTED_RUNS],
         listed: 0,
     };
-    let cap = MAX_AUTO_STEPS * options.simulation.get_dt().widen();
+    let cap = MAX_AUTO_STEPS * options.simulation.step().widen();
     for idx in 0..runs {
         let x0_t = options.grid_point(idx);
         let mut run_duration = duration;
@@ -246,7 +246,7 @@ where
 {
     let xs = widen(x_star);
     let x0 = widen(&x0_t);
-    let mut settle = Settling::around_relative(*x_star, T::narrow(options.tolerance));
+    let mut settle = Settling::relative(*x_star, T::narrow(options.tolerance));
     sweep.radius = settle.radius().widen();
     let start_distance = crate::simulate::distance(&x0, &xs);
     // The state at 4/5 of the run: a run that moves less than the radius after it has come to rest.
@@ -296,7 +296,7 @@ where
 impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
     /// Run duration and whether it was chosen from the rates and capped (type documentation).
     fn sweep_duration(&self, x_star: &[f64; N], slowest_rate: f64) -> (f64, bool, bool) {
-        let fixed = self.simulation.get_duration().widen();
+        let fixed = self.simulation.configured_duration().widen();
         if !(self.auto_duration && slowest_rate > 0.0 && slowest_rate.is_finite()) {
             return (fixed, false, false);
         }
@@ -305,7 +305,7 @@ impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
         let ratio = d0 / radius;
         let ratio = if ratio > core::f64::consts::E { ratio } else { core::f64::consts::E };
         let t = 2.0 * libm::log(ratio) / slowest_rate;
-        let cap = MAX_AUTO_STEPS * self.simulation.get_dt().widen();
+        let cap = MAX_AUTO_STEPS * self.simulation.step().widen();
         if t > cap {
             (cap, true, true)
         } else {

@@ -376,6 +376,29 @@ pub(super) fn write_residual_failure<const N: usize, const R: usize>(f: &mut fmt
     write!(f, "residual eigenvalues ({what}, max Re {} within band {})", Sci(right, 2), Sci(l.band, 2))
 }
 
+/// The failure line of an item every split-linearisation certificate words alike (the rates, the
+/// assigned and residual eigenvalues, the sweep), and the item's name for any other.
+pub(super) fn write_split_failure<const N: usize, const R: usize>(
+    f: &mut fmt::Formatter<'_>,
+    item: Item,
+    nonpositive_rate: Option<(usize, f64)>,
+    linearisation: Option<&SplitLinearisation<N, R>>,
+    sweep: &SweepReport<N>,
+) -> fmt::Result {
+    match (item, linearisation) {
+        (Item::Gains, _) => match nonpositive_rate {
+            Some((k, r)) => write!(f, "rates (alpha[{k}] = {r} is not > 0)"),
+            None => write!(f, "rates"),
+        },
+        (Item::AssignedEigenvalues, Some(l)) => write_assigned_failure(f, &l.assigned),
+        (Item::AssignedEigenvalues, None) => write!(f, "assigned eigenvalues (no equilibrium)"),
+        (Item::ResidualEigenvalues, Some(l)) => write_residual_failure(f, l),
+        (Item::ResidualEigenvalues, None) => write!(f, "residual eigenvalues (no equilibrium)"),
+        (Item::Sweep, _) => write_sweep_failure(f, sweep),
+        (other, _) => write!(f, "{}", other.name()),
+    }
+}
+
 pub(super) struct Details<'a, F: Fn(&mut fmt::Formatter<'_>, Item) -> fmt::Result>(pub Failures, pub &'a F);
 
 impl<F: Fn(&mut fmt::Formatter<'_>, Item) -> fmt::Result> fmt::Display for Details<'_, F> {

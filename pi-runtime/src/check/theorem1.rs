@@ -22,9 +22,6 @@ use crate::integrate::Integrator;
 use crate::scalar::{narrow, widen};
 use crate::{ControlError, Controller, PiSystem, Scalar};
 
-/// ζ' = A(x)ζ over the sampled states.
-pub type ZetaResidual<const N: usize> = IdentityResidual<N>;
-
 /// Everything [`certify`](super::certify) found, in one value, in f64 whatever the system's scalar.
 /// `Display` prints it as a table ending with one verdict line.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,7 +41,7 @@ pub struct Certificate<const N: usize> {
     pub nonpositive_gain: Option<(usize, f64)>,
     /// ζ' = A(x)ζ checked at the sweep starts and the identity's own states, with its
     /// tolerances and resolution.
-    pub zeta: ZetaResidual<N>,
+    pub zeta: IdentityResidual<N>,
     /// A(x*).
     pub a_star: [[f64; N]; N],
     /// Closed-loop linearisation at x*.
@@ -91,7 +88,7 @@ impl<const N: usize> Certificate<N> {
     /// conclusive; the similarity T'J = A(x*)T' decides where J's eigenvalues are too ill
     /// conditioned (or, at equal gains, too defective) to be pinned down by differences. Either
     /// measured violation fails; either conclusive pass, without a violation, passes.
-    pub fn assigned_decision(&self) -> Decision {
+    pub(crate) fn assigned_decision(&self) -> Decision {
         let direct = if self.eigenvalues.is_err() {
             Decision::Fail
         } else {
@@ -399,7 +396,7 @@ impl Similarity {
             spectrum: Decision::Inconclusive,
         }
     }
-    /// Inconclusive when the resolution exceeds [`RESOLVED`](super::RESOLVED) or T' may be
+    /// Inconclusive when the resolution exceeds 1e-2 of its terms or T' may be
     /// singular: the tolerance propagates the estimated errors to first order, which bounds the
     /// residual's error only where those errors are small against the terms. Otherwise fail on a
     /// violation (or a spectrum of A(x*) off −α_m/2), else pass.
