@@ -182,16 +182,66 @@ where
         records: [none; LISTED_RUNS],
         listed: 0,
     };
+    // One run from `x0_t` over `duration`: its record (a failed run's error and the peak input
+    // go into `sweep`).
+    let mut run_once = |duration: f64, x0_t: [T; N], sweep: &mut SweepReport<N>| -> RunRecord<N> {
+        let x0 = widen(&x0_t);
+        let mut settle = Settling::relative(*x_star, T::narrow(options.tolerance));
+        sweep.radius = settle.radius().widen();
+        let start_distance = crate::simulate::distance(&x0, &xs);
+        // The state at 4/5 of the run: a run that moves less than the radius after it has come to rest.
+        let mut late: Option<[f64; N]> = None;
+        let late_from = 0.8 * duration;
+        let result = options.simulation.run_for(T::narrow(duration), plant, controller, x0_t, |s| {
+            settle.observe(s);
+            observe(s);
+            if late.is_none() && s.t.widen() >= late_from {
+                late = Some(widen(&s.x));
+            }
+            core::ops::ControlFlow::Continue(())
+        });
+        match result {
+            Ok(out) => {
+                if out.peak_abs_u.widen() > sweep.peak_abs_u.0 {
+                    sweep.peak_abs_u = (out.peak_abs_u.widen(), x0);
+                }
+                let final_distance = settle.last_distance().widen();
+                let settling_time = settle.settling_time().map(|t| t.widen());
+                let at_rest = late.map_or(false, |x| crate::simulate::distance(&x, &widen(&out.last.x)) <= settle.radius().widen());
+                let verdict = match settling_time {
+                    Some(_) => RunVerdict::Converged,
+                    None if at_rest => RunVerdict::SettledElsewhere,
+                    None if final_distance < start_distance => RunVerdict::NotSettledYet,
+                    None => RunVerdict::Diverged,
+                };
+                RunRecord { x0, verdict, start_distance, final_distance, end_time: out.last.t.widen(), settling_time }
+            }
+            Err(e) => {
+                sweep.failed += 1;
+                let e = e.widen();
+                if sweep.first_error.is_none() {
+                    sweep.first_error = Some(e);
+                }
+                let verdict = match e.kind {
+                    SimErrorKind::Control(_) | SimErrorKind::NonFiniteInput { .. } => RunVerdict::LeftDomain,
+                    SimErrorKind::NonFiniteState { .. } | SimErrorKind::NonFiniteLawState { .. } => RunVerdict::Diverged,
+                    SimErrorKind::InvalidConfig(_) | SimErrorKind::NonFiniteReference { .. } => RunVerdict::InvalidConfig,
+                };
+                let final_distance = crate::simulate::distance(&e.x, &xs);
+                RunRecord { x0, verdict, start_distance, final_distance, end_time: e.t, settling_time: None }
+            }
+        }
+    };
     let cap = MAX_AUTO_STEPS * options.simulation.step().widen();
     for idx in 0..runs {
         let x0_t = options.grid_point(idx);
         let mut run_duration = duration;
-        let mut record = run_once(plant, controller, x_star, options, run_duration, x0_t, &mut sweep, &mut observe);
+        let mut record = run_once(run_duration, x0_t, &mut sweep);
         let mut extended = false;
         while record.verdict == RunVerdict::NotSettledYet && duration_from_rates && 2.0 * run_duration <= cap {
             run_duration *= 2.0;
             extended = true;
-            record = run_once(plant, controller, x_star, options, run_duration, x0_t, &mut sweep, &mut observe);
+            record = run_once(run_duration, x0_t, &mut sweep);
         }
         sweep.extended += extended as usize;
         let x0 = record.x0;
@@ -221,76 +271,6 @@ where
         }
     }
     sweep
-}
-
-/// One run of the sweep from `x0_t` over `duration`: its record (a failed run's error and the
-/// peak input go into `sweep`).
-#[allow(clippy::too_many_arguments)]
-fn run_once<const N: usize, T, U, P, C, I, F>(
-    plant: &P,
-    controller: &C,
-    x_star: &[T; N],
-    options: &CertifyOptions<N, I, T>,
-    duration: f64,
-    x0_t: [T; N],
-    sweep: &mut SweepReport<N>,
-    observe: &mut F,
-) -> RunRecord<N>
-where
-    T: Scalar,
-    U: Signal<T>,
-    P: Plant<N, T, U> + ?Sized,
-    C: Controller<N, T, U> + ?Sized,
-    I: Integrator,
-    F: FnMut(&Sample<N, T, U>),
-{
-    let xs = widen(x_star);
-    let x0 = widen(&x0_t);
-    let mut settle = Settling::relative(*x_star, T::narrow(options.tolerance));
-    sweep.radius = settle.radius().widen();
-    let start_distance = crate::simulate::distance(&x0, &xs);
-    // The state at 4/5 of the run: a run that moves less than the radius after it has come to rest.
-    let mut late: Option<[f64; N]> = None;
-    let late_from = 0.8 * duration;
-    let result = options.simulation.run_for(T::narrow(duration), plant, controller, x0_t, |s| {
-        settle.observe(s);
-        observe(s);
-        if late.is_none() && s.t.widen() >= late_from {
-            late = Some(widen(&s.x));
-        }
-        core::ops::ControlFlow::Continue(())
-    });
-    match result {
-        Ok(out) => {
-            if out.peak_abs_u.widen() > sweep.peak_abs_u.0 {
-                sweep.peak_abs_u = (out.peak_abs_u.widen(), x0);
-            }
-            let final_distance = settle.last_distance().widen();
-            let settling_time = settle.settling_time().map(|t| t.widen());
-            let at_rest = late.map_or(false, |x| crate::simulate::distance(&x, &widen(&out.last.x)) <= settle.radius().widen());
-            let verdict = match settling_time {
-                Some(_) => RunVerdict::Converged,
-                None if at_rest => RunVerdict::SettledElsewhere,
-                None if final_distance < start_distance => RunVerdict::NotSettledYet,
-                None => RunVerdict::Diverged,
-            };
-            RunRecord { x0, verdict, start_distance, final_distance, end_time: out.last.t.widen(), settling_time }
-        }
-        Err(e) => {
-            sweep.failed += 1;
-            let e = e.widen();
-            if sweep.first_error.is_none() {
-                sweep.first_error = Some(e);
-            }
-            let verdict = match e.kind {
-                SimErrorKind::Control(_) | SimErrorKind::NonFiniteInput { .. } => RunVerdict::LeftDomain,
-                SimErrorKind::NonFiniteState { .. } | SimErrorKind::NonFiniteLawState { .. } => RunVerdict::Diverged,
-                SimErrorKind::InvalidConfig(_) | SimErrorKind::NonFiniteReference { .. } => RunVerdict::InvalidConfig,
-            };
-            let final_distance = crate::simulate::distance(&e.x, &xs);
-            RunRecord { x0, verdict, start_distance, final_distance, end_time: e.t, settling_time: None }
-        }
-    }
 }
 
 impl<const N: usize, I: Integrator, T: Scalar> CertifyOptions<N, I, T> {
