@@ -6,8 +6,8 @@ use core::fmt;
 use nalgebra::Const;
 
 use super::equilibrium::{find_equilibrium, EquilibriumError};
-use super::identity::{identity_at, over_states, IdentityAt, IdentityResidual};
-use super::linalg::{lyapunov_certificate, widen_matrix, LyapunovCertificate, Spectrum};
+use super::identity::{identity_at, over_states, IdentityResidual};
+use super::linalg::{lyapunov_certificate, mat_vec, widen_matrix, LyapunovCertificate, Spectrum};
 use super::linearisation::{note_split, split_linearisation, ResidualStability, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
@@ -27,27 +27,9 @@ where
     T: Scalar,
     S: ManifoldChain<N, R, T> + ?Sized,
 {
-    manifold_identity(system, system, x, &[0.0; N]).map(|p| p.relative)
-}
-
-/// Ψ' = AΨ at one state under `controller`, with its tolerance.
-fn manifold_identity<const N: usize, const R: usize, T, S, C>(
-    system: &S,
-    controller: &C,
-    x: &[T; N],
-    widths: &[f64; N],
-) -> Result<IdentityAt, CheckError>
-where
-    T: Scalar,
-    S: ManifoldChain<N, R, T> + ?Sized,
-    C: Controller<N, T> + ?Sized,
-{
     let a = widen_matrix(&system.manifold_matrix());
-    let a_psi = |y: &[T; N]| {
-        let psi = widen(&system.manifolds(y));
-        core::array::from_fn(|i| (0..R).map(|j| a[i][j] * psi[j]).sum())
-    };
-    identity_at(system, controller, |y: &[T; N]| system.manifolds(y), a_psi, x, widths)
+    let a_psi = |y: &[T; N]| mat_vec(&a, &widen(&system.manifolds(y)));
+    identity_at(system, system, |y: &[T; N]| system.manifolds(y), a_psi, x, &[0.0; N]).map(|p| p.relative)
 }
 
 /// What [`certify`](super::certify) found for a manifold design (R = 1) or a chain, in f64.
@@ -106,7 +88,8 @@ where
         Err(_) => options.guess(),
     };
     let widths = options.widths();
-    let identity = over_states(options, widen(&x_ref), |x| manifold_identity(system, controller, x, &widths));
+    let a_psi = |y: &[T; N]| mat_vec(&a, &widen(&system.manifolds(y)));
+    let identity = over_states(options, widen(&x_ref), |x| identity_at(system, controller, |y: &[T; N]| system.manifolds(y), a_psi, x, &widths));
     let linearisation = equilibrium.ok().map(|x| split_linearisation(system, controller, &x, &diagonal, &widths));
     let slowest = slowest_decay(&diagonal, linearisation.as_ref());
     let sweep = run_sweep(system, controller, &x_ref, options, slowest, |_| {});

@@ -19,6 +19,11 @@ fn to_array<const N: usize>(m: &Mat<N>) -> [[f64; N]; N] {
     core::array::from_fn(|i| core::array::from_fn(|j| m[(i, j)]))
 }
 
+/// `A v`.
+pub(crate) fn mat_vec<const N: usize, const M: usize>(a: &[[f64; M]; N], v: &[f64; M]) -> [f64; N] {
+    core::array::from_fn(|i| (0..M).map(|j| a[i][j] * v[j]).sum())
+}
+
 pub(crate) fn widen_matrix<const N: usize, const M: usize, T: Scalar>(a: &[[T; M]; N]) -> [[f64; M]; N] {
     core::array::from_fn(|i| widen(&a[i]))
 }

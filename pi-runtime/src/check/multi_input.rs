@@ -8,9 +8,9 @@ use core::fmt;
 use nalgebra::Const;
 
 use super::chain::slowest_decay;
-use super::identity::{identity_at, over_states, Decision, IdentityAt, IdentityResidual};
+use super::identity::{identity_at, over_states, Decision, IdentityResidual};
 use super::equilibrium::{find_equilibrium, EquilibriumError};
-use super::linalg::{lyapunov_certificate, widen_matrix, LyapunovCertificate, Spectrum};
+use super::linalg::{lyapunov_certificate, mat_vec, widen_matrix, LyapunovCertificate, Spectrum};
 use super::linearisation::{note_split, split_linearisation, SplitLinearisation};
 use super::options::CertifyOptions;
 use super::sweep::{run_sweep, SweepReport};
@@ -129,26 +129,6 @@ impl<const N: usize, const M: usize, const P: usize> MultiInputCertificate<N, M,
     }
 }
 
-/// Ψ' = AΨ at one state under `controller`, with its tolerance.
-fn manifold_identity<const N: usize, const M: usize, const P: usize, T, S, C>(
-    system: &S,
-    controller: &C,
-    x: &[T; N],
-    widths: &[f64; N],
-) -> Result<IdentityAt, CheckError>
-where
-    T: Scalar,
-    S: MultiInputSystem<N, M, P, T> + ?Sized,
-    C: Controller<N, T, [T; M]> + ?Sized,
-{
-    let a = widen_matrix(&system.manifold_matrix());
-    let a_psi = |y: &[T; N]| {
-        let psi = widen(&system.manifolds(y));
-        core::array::from_fn(|i| (0..P).map(|j| a[i][j] * psi[j]).sum())
-    };
-    identity_at(system, controller, |y: &[T; N]| system.manifolds(y), a_psi, x, widths)
-}
-
 /// Certifies a several-input design: equilibrium (Newton from the options' guess, default the
 /// box's centre), rates > 0, Ψ' = AΨ over the grid and along every sweep run (finite
 /// differences along the closed loop), a Lyapunov P for A, the linearisation at x* split into
@@ -191,9 +171,11 @@ where
     let widths = options.widths();
     let mut determinant = DecouplingAlongRuns::new(widen(&x_ref));
     determinant.add(system.decoupling_determinant(&x_ref).widen(), widen(&x_ref));
+    let a_psi = |y: &[T; N]| mat_vec(&a, &widen(&system.manifolds(y)));
+    let psi_identity = |x: &[T; N]| identity_at(system, controller, |y: &[T; N]| system.manifolds(y), a_psi, x, &widths);
     let identity = over_states(options, widen(&x_ref), |x| {
         determinant.add(system.decoupling_determinant(x).widen(), widen(x));
-        manifold_identity(system, controller, x, &widths)
+        psi_identity(x)
     });
     let linearisation = equilibrium.ok().map(|x| split_linearisation(system, controller, &x, &diagonal, &widths));
     let slowest = slowest_decay(&diagonal, linearisation.as_ref());
@@ -209,7 +191,7 @@ where
         }
         if count % ALONG_RUN_EVERY == 0 {
             if size > ALONG_RUN_FLOOR * start_size {
-                identity_along_runs.add(manifold_identity(system, controller, &s.x, &widths), widen(&s.x));
+                identity_along_runs.add(psi_identity(&s.x), widen(&s.x));
             }
             determinant_along_runs.add(system.decoupling_determinant(&s.x).widen(), widen(&s.x));
         }
