@@ -87,7 +87,7 @@ fn the_interpreted_dag_equals_the_emitted_law() {
     }
     let text = d.adaptive_derivation_text().unwrap();
     assert!(text.contains("τ_3[a]") && text.contains("z_3") && text.contains("a\u{302}' = gamma[0]·τ_3[a]"), "{text}");
-    assert!(Three::adaptive_derivation_latex().contains("\\hat{a}"));
+    assert!(Three::adaptive_derivation_latex().to_string().contains("\\hat{a}"));
 }
 
 #[test]

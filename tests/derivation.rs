@@ -478,7 +478,7 @@ fn f32_systems_have_the_derivation_too() {
     // f32 arithmetic: 1e-5 relative (a few dozen roundings of 6e-8 each, with margin).
     let u = f64::from(sys.control(&x));
     assert!((env["u"] - u).abs() <= 1e-5 * (1.0 + u.abs()), "text {} vs f32 law {u}", env["u"]);
-    assert!(SinglePrecision::derivation_latex().contains("\\begin{align*}"));
+    assert!(SinglePrecision::derivation_latex().to_string().contains("\\begin{align*}"));
 }
 
 // ---- LaTeX ----
@@ -559,18 +559,18 @@ fn latex_problems(latex: &str) -> Vec<String> {
 #[test]
 fn latex_is_well_formed_for_every_paper_system() {
     let all = [
-        ("E1", Exa2::derivation_latex()),
-        ("E2", MagLev::derivation_latex()),
-        ("E3", DcMotor::derivation_latex()),
-        ("M1", M1::derivation_latex()),
-        ("M5", Slotine::derivation_latex()),
-        ("M6", Wheel::derivation_latex()),
+        ("E1", Exa2::derivation_latex().to_string()),
+        ("E2", MagLev::derivation_latex().to_string()),
+        ("E3", DcMotor::derivation_latex().to_string()),
+        ("M1", M1::derivation_latex().to_string()),
+        ("M5", Slotine::derivation_latex().to_string()),
+        ("M6", Wheel::derivation_latex().to_string()),
     ];
     for (name, latex) in all {
-        let problems = latex_problems(latex);
+        let problems = latex_problems(&latex);
         assert!(problems.is_empty(), "{name}: {problems:?}\n{latex}");
     }
-    let latex = MagLev::derivation_latex();
+    let latex = MagLev::derivation_latex().to_string();
     for piece in ["\\varphi_{1} &= -m_{b} \\cdot b_{1}", "\\frac{x_{2}}{m_{b}}", "\\sqrt{x_{3}}", "u &= "] {
         assert!(latex.contains(piece), "no {piece} in\n{latex}");
     }
@@ -578,8 +578,8 @@ fn latex_is_well_formed_for_every_paper_system() {
 
 #[test]
 fn the_latex_checks_catch_broken_latex() {
-    let latex = MagLev::derivation_latex();
-    assert!(latex_problems(latex).is_empty());
+    let latex = MagLev::derivation_latex().to_string();
+    assert!(latex_problems(&latex).is_empty());
     assert!(!latex_problems(&latex.replacen("\\frac{x_{2}}{m_{b}}", "\\frac{x_{2}{m_{b}}", 1)).is_empty());
     assert!(!latex_problems(&latex.replacen("\\sqrt", "\\squareroot", 1)).is_empty());
     assert!(!latex_problems(&latex.replacen("\\right)", "", 1)).is_empty());
@@ -588,7 +588,7 @@ fn the_latex_checks_catch_broken_latex() {
 }
 
 /// Runs pdflatex on the example's document; `None` when pdflatex is not installed.
-fn pdflatex(name: &str, body: &str) -> Option<Result<(), String>> {
+fn pdflatex(name: &str, body: impl std::fmt::Display) -> Option<Result<(), String>> {
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("derivation-latex");
     std::fs::create_dir_all(&dir).ok()?;
     let tex = dir.join(format!("{name}.tex"));
@@ -620,7 +620,7 @@ fn latex_compiles_with_pdflatex_where_installed() {
     pdflatex("chain", ChainOfThree::derivation_latex()).unwrap().unwrap();
     pdflatex("forwarding", Forwarding::derivation_latex()).unwrap().unwrap();
     // And it fails on a broken document, so the check is real.
-    let broken = MagLev::derivation_latex().replacen("\\sqrt", "\\squareroot", 1);
+    let broken = MagLev::derivation_latex().to_string().replacen("\\sqrt", "\\squareroot", 1);
     assert!(pdflatex("broken", &broken).unwrap().is_err());
 }
 
@@ -631,7 +631,7 @@ fn the_gallery_example_writes_e2s_derivation() {
     let written = std::fs::read_to_string(path).unwrap();
     assert!(written.starts_with("\\documentclass{article}\n\\usepackage{amsmath}"));
     assert!(written.trim_end().ends_with("\\end{document}"));
-    assert!(written.contains(MagLev::derivation_latex()));
+    assert!(written.contains(&MagLev::derivation_latex().to_string()));
 }
 
 // ---- the relative-degree chain and the damping design ----
@@ -676,8 +676,8 @@ fn chain_and_damping_texts_reproduce_their_laws() {
         ]);
         compare(&env, &expected).unwrap();
     }
-    for latex in [ChainOfThree::derivation_latex(), Forwarding::derivation_latex()] {
-        let problems = latex_problems(latex);
+    for latex in [ChainOfThree::derivation_latex().to_string(), Forwarding::derivation_latex().to_string()] {
+        let problems = latex_problems(&latex);
         assert!(problems.is_empty(), "{problems:?}\n{latex}");
     }
 }
@@ -742,11 +742,11 @@ fn tracking_texts_reproduce_track() {
         compare(&env, &named(&[("u", manifold.control(&y)), ("uʳ", manifold.track(&y, &rr))])).unwrap();
     }
     for latex in [
-        TrackingChain::derivation_latex(),
-        TrackingRelativeDegree2::derivation_latex(),
-        TrackingManifold::derivation_latex(),
+        TrackingChain::derivation_latex().to_string(),
+        TrackingRelativeDegree2::derivation_latex().to_string(),
+        TrackingManifold::derivation_latex().to_string(),
     ] {
-        let problems = latex_problems(latex);
+        let problems = latex_problems(&latex);
         assert!(problems.is_empty(), "{problems:?}\n{latex}");
     }
     if let Some(result) = pdflatex("tracking", TrackingChain::derivation_latex()) {
@@ -785,9 +785,9 @@ fn intermediates_cannot_be_spelled_by_the_systems_names() {
         compare(&env, &named(&[("u", sys.control(&x))])).unwrap();
     }
     // In LaTeX the intermediates are sans-serif, which no name of the system renders as.
-    let latex = NamedLikeIntermediates::derivation_latex();
+    let latex = NamedLikeIntermediates::derivation_latex().to_string();
     assert!(latex.contains("\\mathsf{w}_{1} &= "), "{latex}");
-    assert!(latex_problems(latex).is_empty(), "{:?}", latex_problems(latex));
+    assert!(latex_problems(&latex).is_empty(), "{:?}", latex_problems(&latex));
     // The companion: a reader that took `w₁` for the state w1 would get another law.
     let renamed = text.replace("w₁", "w1");
     let x = [0.3, -0.2, 0.4];
@@ -864,10 +864,10 @@ fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
         let env = run(text, &known).unwrap();
         compare(&env, &named(&[("u", sys.control(&x)), ("uʳ", sys.track(&x, &r))])).unwrap();
     }
-    let latex = TenState::derivation_latex();
+    let latex = TenState::derivation_latex().to_string();
     assert!(latex.starts_with("Summary: "), "{}", &latex[..200]);
-    assert!(latex_problems(latex).is_empty(), "{:?}", latex_problems(latex));
-    if let Some(result) = pdflatex("tenstate", latex) {
+    assert!(latex_problems(&latex).is_empty(), "{:?}", latex_problems(&latex));
+    if let Some(result) = pdflatex("tenstate", &latex) {
         result.unwrap();
     }
 }
@@ -880,4 +880,178 @@ fn the_readability_checks_catch_a_repeated_term_and_a_plus_minus() {
     assert!(formula.contains("+ −"));
     let terms = top_level_terms("w₅ + x1 − w₅");
     assert!(terms.iter().enumerate().any(|(i, t)| terms[..i].contains(t)));
+}
+
+// ---- derivation_latex(): rendered at run time from the text, against the macro's printer ----
+
+/// A `#[pi_system]` declaration read from a source file: (struct name, attribute, struct).
+type Declaration = (String, proc_macro2::TokenStream, proc_macro2::TokenStream);
+
+/// `in_f64_and_f32! { #[pi_system(…)] /// doc pub struct Name / Name32 { pub p, pub alpha: [3], } }`
+/// (src/paper.rs), read as the f64 struct that macro declares.
+struct InF64AndF32(Declaration);
+
+impl syn::parse::Parse for InF64AndF32 {
+    fn parse(input: syn::parse::ParseStream) -> syn::Result<Self> {
+        let attrs = input.call(syn::Attribute::parse_outer)?;
+        input.parse::<syn::Token![pub]>()?;
+        input.parse::<syn::Token![struct]>()?;
+        let name: syn::Ident = input.parse()?;
+        input.parse::<syn::Token![/]>()?;
+        input.parse::<syn::Ident>()?;
+        let body;
+        syn::braced!(body in input);
+        let mut fields = Vec::new();
+        while !body.is_empty() {
+            body.call(syn::Attribute::parse_outer)?;
+            body.parse::<syn::Token![pub]>()?;
+            let field: syn::Ident = body.parse()?;
+            if body.peek(syn::Token![:]) {
+                body.parse::<syn::Token![:]>()?;
+                let len;
+                syn::bracketed!(len in body);
+                let len: syn::LitInt = len.parse()?;
+                fields.push(quote::quote!(pub #field: [f64; #len]));
+            } else {
+                fields.push(quote::quote!(pub #field: f64));
+            }
+            body.parse::<syn::Token![,]>()?;
+        }
+        let attr = pi_system_attribute(&attrs).ok_or_else(|| input.error("no #[pi_system]"))?;
+        Ok(InF64AndF32((name.to_string(), attr, quote::quote!(pub struct #name { #(#fields),* }))))
+    }
+}
+
+fn pi_system_attribute(attrs: &[syn::Attribute]) -> Option<proc_macro2::TokenStream> {
+    attrs.iter().find(|a| a.path().is_ident("pi_system")).and_then(|a| match &a.meta {
+        syn::Meta::List(list) => Some(list.tokens.clone()),
+        _ => None,
+    })
+}
+
+/// Every `#[pi_system]` declaration of a source file (structs, and `in_f64_and_f32!`).
+fn declarations(source: &str) -> Vec<Declaration> {
+    let file = syn::parse_file(source).expect("the source parses");
+    let mut out = Vec::new();
+    for item in file.items {
+        match item {
+            syn::Item::Struct(mut s) => {
+                if let Some(attr) = pi_system_attribute(&s.attrs) {
+                    s.attrs.retain(|a| !a.path().is_ident("pi_system"));
+                    out.push((s.ident.to_string(), attr, quote::quote!(#s)));
+                }
+            }
+            syn::Item::Macro(m) if m.mac.path.is_ident("in_f64_and_f32") => {
+                out.push(m.mac.parse_body::<InF64AndF32>().expect("an in_f64_and_f32! declaration").0);
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The macro's own LaTeX of a declaration (its `derivation_latex`, or the adaptive one), after
+/// checking that its text is the generated one (so the declaration is the system's).
+fn reference_latex(declarations: &[Declaration], name: &str, text: &str, adaptive: bool) -> String {
+    let (_, attr, item) = declarations.iter().find(|(n, ..)| n == name).unwrap_or_else(|| panic!("no declaration of {name}"));
+    let d = pi_codegen::Derivation::from_tokens(attr.clone(), item.clone()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (reference_text, latex) = if adaptive {
+        (d.adaptive_derivation_text().unwrap(), d.adaptive_derivation_latex().unwrap())
+    } else {
+        (d.derivation_text(), d.derivation_latex())
+    };
+    assert_eq!(reference_text, text, "{name}: the declaration read is not the system's");
+    latex.to_string()
+}
+
+/// `rendered` against `printed`, showing where they first differ.
+fn same_latex(name: &str, rendered: &str, printed: &str) -> Result<(), String> {
+    if rendered == printed {
+        return Ok(());
+    }
+    let at = rendered.bytes().zip(printed.bytes()).take_while(|(a, b)| a == b).count();
+    let context = |s: &str| s.char_indices().filter(|(i, _)| i + 120 >= at && *i <= at + 120).map(|(_, c)| c).collect::<String>();
+    Err(format!("{name}: the rendered LaTeX differs at byte {at}:\n{}\n---- the macro printed ----\n{}", context(rendered), context(printed)))
+}
+
+/// What the runtime renders `text` into with the tables pi-codegen gives the generated code.
+fn rendered(text: &str, d: &pi_codegen::Derivation) -> String {
+    let leak = |s: &str| -> &'static str { Box::leak(s.to_string().into_boxed_str()) };
+    let (names, prose) = d.derivation_latex_tables();
+    let names: Vec<(&'static str, &'static str)> = names.iter().map(|(n, l)| (leak(n), leak(l))).collect();
+    let prose: Vec<&'static str> = prose.iter().map(|p| leak(p)).collect();
+    pi_runtime::__private::Latex::new(leak(text), Box::leak(names.into_boxed_slice()), Box::leak(prose.into_boxed_slice()))
+        .to_string()
+}
+
+#[test]
+fn the_rendered_latex_is_the_macros_latex_for_every_system() {
+    use pi_control::multi_input::{Attitude, Pmsm, Unicycle};
+    use pi_control::paper::*;
+    let paper = declarations(include_str!("../src/paper.rs"));
+    let several = declarations(include_str!("../src/multi_input.rs"));
+    let here = declarations(include_str!("derivation.rs"));
+    let ten = declarations(include_str!("../benches/fixtures/ten_state.rs"));
+    macro_rules! systems {
+        ($($decls:ident: $($name:ident)*;)*) => {
+            vec![$($((stringify!($name), &$decls, $name::derivation(), $name::derivation_latex().to_string(), false),)*)*]
+        };
+    }
+    let mut all = systems! {
+        paper: Exa2 MagLev DcMotor M1 M2 M3 M4 Slotine SlotineTracking Wheel M7 W2a W2b NormalForm Sepulchre
+            Interlaced Chain7 LevLoad SlotineUnknown SlotineTrackingUnknown MotorLoad;
+        several: Attitude Pmsm Unicycle;
+        here: SinglePrecision ChainOfThree Forwarding TrackingChain TrackingRelativeDegree2 TrackingManifold
+            NamedLikeIntermediates;
+        ten: TenState;
+    };
+    macro_rules! adaptive {
+        ($($name:ident)*) => {
+            $(all.push((stringify!($name), &paper, $name::adaptive_derivation(), $name::adaptive_derivation_latex().to_string(), true));)*
+        };
+    }
+    adaptive!(LevLoad SlotineUnknown SlotineTrackingUnknown MotorLoad);
+    // Every system declared in this file and in src/paper.rs is compared.
+    for (name, ..) in here.iter().chain(&paper) {
+        assert!(all.iter().any(|(n, ..)| n == name), "{name} is not compared");
+    }
+    let mut failures = Vec::new();
+    for (name, decls, text, latex, adaptive) in &all {
+        if let Err(e) = same_latex(name, latex, &reference_latex(decls, name, text, *adaptive)) {
+            failures.push(e);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+    // And the chain family through pi-codegen, to chain-12's thousand intermediates.
+    for n in 1..=12 {
+        let (attr, item) = pi_codegen::chain_family(n);
+        let d = pi_codegen::Derivation::from_tokens(attr, item).unwrap();
+        same_latex(&format!("chain-{n}"), &rendered(d.derivation_text(), &d), d.derivation_latex()).unwrap();
+    }
+}
+
+#[test]
+fn a_changed_operator_or_name_changes_the_rendered_latex() {
+    // The companion: the comparison above sees a one-character change of the text.
+    let d = pi_codegen::Derivation::from_tokens(
+        "state = [x1, x2, x3], input = u, gains = alpha, dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, \
+         -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u]"
+            .parse()
+            .unwrap(),
+        "pub struct E2 { pub m_b: f64, pub g: f64, pub r_c: f64, pub c_c: f64, pub alpha: [f64; 3] }".parse().unwrap(),
+    )
+    .unwrap();
+    let text = d.derivation_text();
+    same_latex("E2", &rendered(text, &d), d.derivation_latex()).unwrap();
+    for (from, to, piece) in [
+        ("φ_1 = −m_b·b_1", "φ_1 = −m_b / b_1", "\\varphi_{1} &= -\\frac{m_{b}}{b_{1}}"),
+        ("x1' = x2 / m_b", "x1' = x2·m_b", "\\dot{x}_{1} &= x_{2} \\cdot m_{b}"),
+        ("x1' = x2 / m_b", "x1' = x2 / g", "\\dot{x}_{1} &= \\frac{x_{2}}{g}"),
+    ] {
+        let changed = text.replacen(from, to, 1);
+        assert_ne!(changed, text, "no `{from}` in\n{text}");
+        let latex = rendered(&changed, &d);
+        assert!(same_latex("E2 changed", &latex, d.derivation_latex()).is_err(), "{from} → {to} went unnoticed");
+        assert!(latex.contains(piece), "no {piece} in\n{latex}");
+    }
 }

@@ -124,6 +124,11 @@ pub struct Written {
     /// LaTeX for a document body (needs `amsmath`): each heading a paragraph, each group of
     /// definitions an `align*` block.
     pub latex: String,
+    /// What the generated `derivation_latex()` renders `text` into `latex` with
+    /// (`pi_runtime::derivation::Latex`): the LaTeX of each heading, the summary first.
+    pub prose: Vec<String>,
+    /// The same: each step's and symbol's name that `text` uses, with its LaTeX.
+    pub names: Vec<(String, String)>,
 }
 
 /// Writes `steps` out, naming shared sub-expressions once.
@@ -176,10 +181,40 @@ pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
         }
     }
     let body = layout(&writer.lines);
-    match writer.summary(&body) {
-        Some(summary) => Written { text: summary.text + &body.text, latex: summary.latex + &body.latex },
+    // The summary is a heading of its own, before the first.
+    let (text, latex) = match writer.summary(&body.0) {
+        Some(summary) => {
+            writer.lines.insert(0, summary);
+            layout(&writer.lines)
+        }
         None => body,
+    };
+    let prose = writer
+        .lines
+        .iter()
+        .filter_map(|line| match line {
+            Line::Heading { latex, .. } => Some(latex.clone()),
+            Line::Definition { .. } => None,
+        })
+        .collect();
+    Written { names: name_table(symbols, steps, &text), text, latex, prose }
+}
+
+/// Each step's and symbol's text name that `text` mentions, with its LaTeX (the first, for a
+/// name given twice: the input's, which is also the law's).
+fn name_table(symbols: &Symbols, steps: &[Step], text: &str) -> Vec<(String, String)> {
+    let steps = steps.iter().filter_map(|s| match s {
+        Step::Define { text, latex, .. } => Some((text.clone(), latex.clone())),
+        Step::Heading { .. } => None,
+    });
+    let symbols = symbols.list.iter().map(|s| (s.name.clone(), latex_symbol(s)));
+    let mut names: Vec<(String, String)> = Vec::new();
+    for (name, latex) in steps.chain(symbols) {
+        if text.contains(name.as_str()) && !names.iter().any(|(n, _)| *n == name) {
+            names.push((name, latex));
+        }
     }
+    names
 }
 
 /// The steps, with a step whose name is also a field or state of the model (a parameter `b_1`
@@ -367,10 +402,11 @@ impl Writer<'_> {
         }
     }
 
-    /// For a long derivation, a few lines to navigate it by: its size, where each part starts,
-    /// and which intermediates are shared and the most used. `body` is the laid-out derivation.
-    fn summary(&self, body: &Written) -> Option<Written> {
-        let lines: Vec<&str> = body.text.lines().collect();
+    /// For a long derivation, a heading of a few lines to navigate it by: its size, where each
+    /// part starts, and which intermediates are shared and the most used. `body` is the text of
+    /// the laid-out derivation.
+    fn summary(&self, body: &str) -> Option<Line> {
+        let lines: Vec<&str> = body.lines().collect();
         if lines.len() < SUMMARY_FROM_LINES {
             return None;
         }
@@ -407,25 +443,25 @@ impl Writer<'_> {
             ),
             "Parts:".to_string(),
         ];
-        // The parts' line numbers count the summary itself: its length is known before them.
+        // The parts' line numbers count the summary itself and the blank line after it.
         let offset = head.len() + sections.len() + 1;
         for (i, title, definitions) in &sections {
             head.push(format!("- line {}: {title} ({definitions} definitions)", i + 1 + offset));
         }
-        let text = format!("{}\n\n", head.join("\n"));
+        let text = head.join("\n");
         let latex = format!(
             "Summary: {steps} steps of the design and {n} intermediates ${}$, each defined once, before the first \
              line that uses it; {shared} of them are shared (used on several lines), the others split long formulas. \
-             The most used: {}.\n\n",
+             The most used: {}.",
             if n > 1 { format!("{}, \\dots, {}", intermediate_latex(1), intermediate_latex(n)) } else { intermediate_latex(1) },
             most_latex.join(", ")
         );
-        Some(Written { text, latex })
+        Some(Line::Heading { text, latex })
     }
 }
 
-/// The two documents from the lines; long sums wrap at the same terms in both.
-fn layout(lines: &[Line]) -> Written {
+/// The two documents from the lines, text and LaTeX; long sums wrap at the same terms in both.
+fn layout(lines: &[Line]) -> (String, String) {
     let mut text = String::new();
     let mut latex = String::new();
     let mut in_block = false;
@@ -497,7 +533,7 @@ fn layout(lines: &[Line]) -> Written {
     if in_block {
         latex.push_str("\n\\end{align*}\n");
     }
-    Written { text, latex }
+    (text, latex)
 }
 
 /// Indices of the parts that start a new line, so text lines stay within [`WIDTH`] where the
@@ -703,7 +739,10 @@ mod tests {
         // b_n is named only next to its definition.
         assert!(tokens.contains("where `b_m = (α_m/2)·(x_m − φ_{m−1}) − φ_{m−1}'`"));
         assert!(tokens.contains("pub fn derivation () -> & 'static str"), "no derivation() item");
-        assert!(tokens.contains("pub fn derivation_latex () -> & 'static str"), "no derivation_latex() item");
+        assert!(
+            tokens.contains("pub fn derivation_latex () -> :: pi_runtime :: __private :: Latex"),
+            "no derivation_latex() item"
+        );
         // A short law is shown in full.
         let tokens = chain(2).to_tokens().to_string();
         assert!(!tokens.contains("too long"), "chain-2's law fits on the page");

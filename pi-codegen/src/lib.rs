@@ -88,9 +88,15 @@ impl Derivation {
         &self.emitted.derivation.text
     }
 
-    /// What the generated `derivation_latex()` returns.
+    /// What the generated `derivation_latex()` writes out, printed from the DAG.
     pub fn derivation_latex(&self) -> &str {
         &self.emitted.derivation.latex
+    }
+
+    /// The LaTeX of the names and of the headings the generated `derivation_latex()` renders
+    /// [`Self::derivation_text`] with (`pi_runtime::derivation::Latex`).
+    pub fn derivation_latex_tables(&self) -> (&[(String, String)], &[String]) {
+        (&self.emitted.derivation.names, &self.emitted.derivation.prose)
     }
 
     /// Arithmetic operations and function calls in the staged law's `control` (the per-call part;
@@ -175,6 +181,11 @@ impl Derivation {
     /// What the generated `adaptive_derivation()` returns, for a system with `unknown`.
     pub fn adaptive_derivation_text(&self) -> Option<&str> {
         self.adapted.as_ref().map(|a| a.written.text.as_str())
+    }
+
+    /// What the generated `adaptive_derivation_latex()` writes out, printed from the DAG.
+    pub fn adaptive_derivation_latex(&self) -> Option<&str> {
+        self.adapted.as_ref().map(|a| a.written.latex.as_str())
     }
 
     /// Evaluates the adaptive law by interpreting the DAG: `(u, θ̂')` at state `x`, estimate

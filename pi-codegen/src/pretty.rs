@@ -199,9 +199,16 @@ impl Text<'_> {
                 out.push(')');
             }
             Node::Powf(a, b) => {
+                // `(a^b)²`, not `a^b²`, which reads as a^(b²).
+                if prec > 1 {
+                    out.push('(');
+                }
                 self.child(*a, 2, out)?;
                 out.push('^');
                 self.child(*b, 2, out)?;
+                if prec > 1 {
+                    out.push(')');
+                }
             }
         }
         Ok(())
@@ -295,6 +302,18 @@ impl Latex<'_> {
         }
     }
 
+    /// Whether the term `c·t` of a sum prints as a `\\frac` at its top (see [`Self::term`]).
+    fn fraction(&self, t: NodeId, c: f64) -> bool {
+        let quotient = || match self.g.node(t) {
+            Node::Product(factors) if !self.names.contains_key(&t) => factors.iter().any(|(_, p)| *p < 0),
+            _ => false,
+        };
+        c > 0.0
+            && ((c != 1.0 && reciprocal(self.g, self.names, t).is_some())
+                || integer_reciprocal(c).is_some()
+                || (c == 1.0 && quotient()))
+    }
+
     fn node(&self, id: NodeId, prec: u8, out: &mut String) {
         match self.g.node(id) {
             Node::Const(c) => {
@@ -326,7 +345,10 @@ impl Latex<'_> {
                     }
                     return;
                 }
-                let paren = prec > 0;
+                // A lone positive fraction, `a·(0.5 / x)` in the text, is a `\\frac` like any
+                // quotient in a product: unbracketed, so the text's brackets decide the LaTeX's.
+                let fraction = prec == 1 && constant == 0.0 && terms.len() == 1 && self.fraction(terms[0].0, terms[0].1);
+                let paren = prec > 0 && !fraction;
                 if paren {
                     out.push_str("\\left(");
                 }
@@ -379,10 +401,17 @@ impl Latex<'_> {
                 }
             }
             Node::Powf(a, b) => {
+                // Bracketed as a power base, as in the text: no double superscript `a^{b}^{2}`.
+                if prec > 1 {
+                    out.push_str("\\left(");
+                }
                 self.child(*a, 2, out);
                 out.push_str("^{");
                 self.child(*b, 0, out);
                 out.push('}');
+                if prec > 1 {
+                    out.push_str("\\right)");
+                }
             }
         }
     }

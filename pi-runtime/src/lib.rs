@@ -37,6 +37,7 @@ extern crate self as pi_runtime;
 
 pub mod adaptive;
 pub mod check;
+pub mod derivation;
 mod error;
 pub mod integrate;
 pub mod invariance;
@@ -326,6 +327,7 @@ pub const SINGULARITY_TOLERANCE: f64 = 1e-9;
 /// What generated code needs at run time. Not a public API: it may change at any time.
 #[doc(hidden)]
 pub mod __private {
+    pub use crate::derivation::Latex;
     pub use crate::error::ControlError;
     pub use crate::SINGULARITY_TOLERANCE;
     pub use ::core::{array, result::Result};

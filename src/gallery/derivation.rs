@@ -7,7 +7,7 @@ use std::path::PathBuf;
 pub use crate::paper::MagLev;
 
 /// A standalone LaTeX document around a `derivation_latex()` body.
-pub fn document(title: &str, body: &str) -> String {
+pub fn document(title: &str, body: impl core::fmt::Display) -> String {
     format!(
         "\\documentclass{{article}}\n\\usepackage{{amsmath}}\n\\usepackage[margin=2cm]{{geometry}}\n\
          \\begin{{document}}\n\\section*{{{title}}}\n{body}\\end{{document}}\n"

@@ -250,7 +250,8 @@ fn common_methods(model: &Model, common: Common) -> TokenStream {
     let Common { dynamics_doc, dynamics_body, control_doc, control_body, try_control_doc, try_control_body, derivation, .. } =
         common;
     let (derivation_doc, latex_doc) = derivation_docs(&derivation);
-    let (text, latex) = (raw_string(&derivation.text), raw_string(&derivation.latex));
+    let text = raw_string(&derivation.text);
+    let latex = latex_value(&derivation, quote!(Self::derivation()));
     quote! {
         /// The number of states n.
         pub const STATE_DIM: usize = #n;
@@ -273,10 +274,22 @@ fn common_methods(model: &Model, common: Common) -> TokenStream {
         }
 
         #[doc = #latex_doc]
-        pub fn derivation_latex() -> &'static str {
+        pub fn derivation_latex() -> ::pi_runtime::__private::Latex {
             #latex
         }
     }
+}
+
+/// The body of `derivation_latex()`: the text `text` returns (the generated `derivation()`)
+/// with the LaTeX of its headings and names, which the runtime renders the formulas with; the
+/// derivation itself is compiled in once.
+pub(crate) fn latex_value(derivation: &Written, text: TokenStream) -> TokenStream {
+    let names = derivation.names.iter().map(|(name, latex)| {
+        let (name, latex) = (raw_string(name), raw_string(latex));
+        quote!((#name, #latex))
+    });
+    let prose = derivation.prose.iter().map(|p| raw_string(p));
+    quote!(::pi_runtime::__private::Latex::new(#text, &[#(#names),*], &[#(#prose),*]))
 }
 
 /// `text` as a raw string literal `r#"…"#`: the derivation's backslashes (LaTeX) and line
@@ -313,7 +326,9 @@ pub(crate) fn derivation_docs(derivation: &Written) -> (String, String) {
     }
     let mut latex = String::from(
         "The same derivation as [`derivation`](Self::derivation), as LaTeX for the body of a document \
-         that loads `amsmath`: each heading a paragraph, each group of definitions an `align*` block.",
+         that loads `amsmath`: each heading a paragraph, each group of definitions an `align*` block. \
+         The value writes it out (`{}` in `format!`/`println!`, or `.to_string()`), rendering the text \
+         of [`derivation`](Self::derivation) as it goes.",
     );
     if derivation.latex.len() <= DERIVATION_SHOWN_IN_DOCS {
         latex.push_str("\n\n```latex\n");

@@ -70,7 +70,7 @@ pub fn adaptive(g: &Graph, model: &Model, decl: &Declaration, _sym: &Symbolic, s
     let (constructor, stateful) = stateful(g, model, decl, &checks, laws);
     let stateful_name = format_ident!("{}Adaptive", name);
     let derivation_text = &written.text;
-    let derivation_latex = &written.latex;
+    let derivation_latex = crate::items::latex_value(&written, quote!(Self::adaptive_derivation()));
     let form = if manifold { "the manifold form (§9, the n = 1 case)" } else { "Theorem 1's form with tuning functions" };
     let tokens = quote! {
         #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables)]
@@ -92,8 +92,8 @@ pub fn adaptive(g: &Graph, model: &Model, decl: &Declaration, _sym: &Symbolic, s
                 #derivation_text
             }
 
-            /// The same as [`adaptive_derivation`](Self::adaptive_derivation), as LaTeX (needs `amsmath`).
-            pub fn adaptive_derivation_latex() -> &'static str {
+            /// The same as [`adaptive_derivation`](Self::adaptive_derivation), as LaTeX (needs `amsmath`), written out by `{}` or `.to_string()`.
+            pub fn adaptive_derivation_latex() -> ::pi_runtime::__private::Latex {
                 #derivation_latex
             }
 

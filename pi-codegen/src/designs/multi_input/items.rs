@@ -105,7 +105,8 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
     };
     let derivation = write(g, symbols, &super::steps::steps(model, declaration, laws));
     let (derivation_doc, latex_doc) = crate::items::derivation_docs(&derivation);
-    let (text, latex) = (crate::items::raw_string(&derivation.text), crate::items::raw_string(&derivation.latex));
+    let text = crate::items::raw_string(&derivation.text);
+    let latex = crate::items::latex_value(&derivation, quote!(Self::derivation()));
     let staged = staged_law(g, model, &shape, &rate_checks, laws);
     let (law_method, law_items, staged_ops, staged_track_ops) = staged;
     let manifolds_doc = format!("Every Ψ_(i,k), output by output (`[Ψ_(1,1), …, Ψ_(1,R_1), Ψ_(2,1), …]`):\n\n{chains}");
@@ -166,7 +167,7 @@ pub fn multi_input(g: &Graph, model: &Model, declaration: &Declaration, laws: &M
             }
 
             #[doc = #latex_doc]
-            pub fn derivation_latex() -> &'static str {
+            pub fn derivation_latex() -> ::pi_runtime::__private::Latex {
                 #latex
             }
 
