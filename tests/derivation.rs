@@ -152,8 +152,8 @@ impl Reader<'_> {
             Some(c) if c.is_alphabetic() || c == '_' => {
                 let start = self.at;
                 while let Some(c) = self.chars.get(self.at) {
-                    // Subscript digits: the intermediates w₁, w₂, …
-                    if c.is_alphabetic() || c.is_ascii_digit() || *c == '_' || *c == '\'' || ('₀'..='₉').contains(c) {
+                    // `#`: the intermediates w#1, w#2, …
+                    if c.is_alphabetic() || c.is_ascii_digit() || *c == '_' || *c == '\'' || *c == '#' {
                         self.at += 1;
                     } else {
                         break;
@@ -183,9 +183,9 @@ impl Reader<'_> {
     }
 }
 
-/// Whether `name` is an intermediate's: `w` and subscript digits.
+/// Whether `name` is an intermediate's: `w#` and digits.
 fn is_intermediate(name: &str) -> bool {
-    name.strip_prefix('w').is_some_and(|k| !k.is_empty() && k.chars().all(|c| ('₀'..='₉').contains(&c)))
+    name.strip_prefix("w#").is_some_and(|k| !k.is_empty() && k.chars().all(|c| c.is_ascii_digit()))
 }
 
 fn evaluate(formula: &str, env: &HashMap<String, f64>) -> Result<f64, String> {
@@ -333,9 +333,9 @@ fn a_wrong_e2_text_fails_the_check() {
     assert_ne!(flipped, text);
     assert!(maglev_check(&flipped, &sys, x, 1.0).unwrap_err().contains("φ_1"));
     // A shared name whose definition is missing.
-    let w1 = text.lines().find(|l| l.trim_start().starts_with("w₁ = ")).expect("E2 shares w₁");
+    let w1 = text.lines().find(|l| l.trim_start().starts_with("w#1 = ")).expect("E2 shares w#1");
     let missing = text.replace(&format!("{w1}\n"), "");
-    assert!(maglev_check(&missing, &sys, x, 1.0).unwrap_err().contains("`w₁` is used before it is defined"));
+    assert!(maglev_check(&missing, &sys, x, 1.0).unwrap_err().contains("`w#1` is used before it is defined"));
     // The paper's closed form rejects a law with a wrong gain on b_3.
     let mut known = gains(&[2.0, 2.0, 3.0]);
     known.extend(named(&[("m_b", sys.m_b), ("g", sys.g), ("r_c", sys.r_c), ("c_c", sys.c_c), ("u", 0.0)]));
@@ -788,14 +788,30 @@ fn intermediates_cannot_be_spelled_by_the_systems_names() {
     let latex = NamedLikeIntermediates::derivation_latex().to_string();
     assert!(latex.contains("\\mathsf{w}_{1} &= "), "{latex}");
     assert!(latex_problems(&latex).is_empty(), "{:?}", latex_problems(&latex));
-    // The companion: a reader that took `w₁` for the state w1 would get another law.
-    let renamed = text.replace("w₁", "w1");
+    // The companion: a reader that took `w#1` for the state w1 would get another law (`w#12`
+    // and the like left alone, and w#1's own line dropped).
+    let renamed: String = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("w#1 = "))
+        .map(|l| {
+            let mut out = String::new();
+            let mut rest = l;
+            while let Some(at) = rest.find("w#1") {
+                let next = rest[at + 3..].chars().next();
+                out.push_str(&rest[..at]);
+                out.push_str(if next.is_some_and(|c| c.is_ascii_digit()) { "w#1" } else { "w1" });
+                rest = &rest[at + 3..];
+            }
+            out + rest + "\n"
+        })
+        .collect();
+    assert!(renamed != text && !renamed.contains("w#1 ") && !renamed.contains("w#1·"), "{renamed}");
     let x = [0.3, -0.2, 0.4];
     let mut known = named(&[("w1", x[0]), ("x2", x[1]), ("x3", x[2]), ("w_1", sys.w_1), ("u", 0.0)]);
     known.extend(gains(&sys.alpha));
     let u = sys.control(&x);
     let wrong = run(&renamed, &known).and_then(|env| compare(&env, &named(&[("u", u)])));
-    assert!(wrong.is_err(), "w₁ read as w1 went unnoticed");
+    assert!(wrong.is_err(), "w#1 read as w1 went unnoticed");
 }
 
 mod ten_state {
@@ -833,7 +849,7 @@ fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
     let sys = TenState { k: 0.5, c: 0.3, alpha: [2.0, 3.0, 2.5, 4.0, 3.0, 2.0, 3.5, 2.0, 3.0, 4.0] };
     // The summary: sizes, the parts by line, the shared intermediates.
     let head: Vec<&str> = text.lines().take_while(|l| !l.is_empty()).collect();
-    assert!(head[0].starts_with("Summary: ") && head[0].contains("intermediates w₁…w"), "{}", head.join("\n"));
+    assert!(head[0].starts_with("Summary: ") && head[0].contains("intermediates w#1…w#"), "{}", head.join("\n"));
     assert!(head[0].contains(" of them are shared") && head[0].contains("The most used: w"), "{}", head[0]);
     let lines: Vec<&str> = text.lines().collect();
     for part in head.iter().filter(|l| l.starts_with("- line ")) {
@@ -875,10 +891,10 @@ fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
 #[test]
 fn the_readability_checks_catch_a_repeated_term_and_a_plus_minus() {
     // The companion: the checks above must see what they look for.
-    assert_eq!(top_level_terms("a·(b + c) − w₅ + w₅"), ["a·(b + c)", "w₅", "w₅"]);
+    assert_eq!(top_level_terms("a·(b + c) − w#5 + w#5"), ["a·(b + c)", "w#5", "w#5"]);
     let formula = "x1 + −x2";
     assert!(formula.contains("+ −"));
-    let terms = top_level_terms("w₅ + x1 − w₅");
+    let terms = top_level_terms("w#5 + x1 − w#5");
     assert!(terms.iter().enumerate().any(|(i, t)| terms[..i].contains(t)));
 }
 

@@ -320,13 +320,11 @@ fn own_ops(node: &Node) -> usize {
     }
 }
 
-/// The text name of intermediate k: `w` with subscript digits, `w₁₂`, which no Rust identifier
-/// (a state, parameter or gain) can spell, since subscript digits are not identifier characters.
+/// The text name of intermediate k, `w#12`, which no Rust identifier (a state, parameter or
+/// gain) can spell: `#` is not an identifier character, and a raw identifier `r#…` is not
+/// followed by digits. ASCII digits keep the text short (a subscript digit is three bytes).
 pub fn intermediate_text(k: usize) -> String {
-    const DIGITS: [char; 10] = ['₀', '₁', '₂', '₃', '₄', '₅', '₆', '₇', '₈', '₉'];
-    let mut name = String::from("w");
-    name.extend(k.to_string().chars().map(|c| DIGITS[c.to_digit(10).unwrap_or(0) as usize]));
-    name
+    format!("w#{k}")
 }
 
 /// The LaTeX name of intermediate k: a sans-serif `\mathsf{w}_{12}`, which the user's names
@@ -584,16 +582,16 @@ mod tests {
         out
     }
 
-    /// Whether `name` is an intermediate's: `w` and subscript digits.
+    /// Whether `name` is an intermediate's: `w#` and digits.
     fn is_intermediate(name: &str) -> bool {
-        name.strip_prefix('w').is_some_and(|k| !k.is_empty() && k.chars().all(|c| ('₀'..='₉').contains(&c)))
+        name.strip_prefix("w#").is_some_and(|k| !k.is_empty() && k.chars().all(|c| c.is_ascii_digit()))
     }
 
     /// Every intermediate used in a formula is defined on an earlier line, and defined once.
     fn assert_defined_before_use(text: &str) {
         let mut defined: Vec<String> = Vec::new();
         for (name, formula) in definitions(text) {
-            let word = |c: char| c.is_alphabetic() || c.is_ascii_digit() || c == '_' || ('₀'..='₉').contains(&c);
+            let word = |c: char| c.is_alphabetic() || c.is_ascii_digit() || c == '_' || c == '#';
             for word in formula.split(|c: char| !word(c)) {
                 if is_intermediate(word) {
                     assert!(defined.iter().any(|d| d == word), "{word} used before it is defined in\n{text}");
@@ -619,11 +617,11 @@ mod tests {
         let steps = [Step::indexed("a", "a", 1, a), Step::indexed("b", "b", 1, b)];
         let written = write(&g, &symbols(&["x", "y"]), &steps);
         let defs = definitions(&written.text);
-        assert_eq!(defs[0], ("w₁".to_string(), "2·x + y·sin(x) + x·y".to_string()), "{}", written.text);
+        assert_eq!(defs[0], ("w#1".to_string(), "2·x + y·sin(x) + x·y".to_string()), "{}", written.text);
         assert_eq!(defs[1].0, "a_1");
-        assert!(defs[1].1 == "w₁·x" || defs[1].1 == "x·w₁", "{}", written.text);
+        assert!(defs[1].1 == "w#1·x" || defs[1].1 == "x·w#1", "{}", written.text);
         // b uses a by its name, and s by its shared name.
-        assert!(defs[2].1.contains("a_1") && defs[2].1.contains("w₁"), "{}", written.text);
+        assert!(defs[2].1.contains("a_1") && defs[2].1.contains("w#1"), "{}", written.text);
         assert_eq!(defs.len(), 3);
         assert_defined_before_use(&written.text);
         assert!(

@@ -435,7 +435,7 @@ impl Latex<'_> {
 
 /// The terms a sum is printed with, `(constant, [(term, coefficient)])`: an unnamed sum among
 /// them with coefficient 1 is merged in (it would print as its terms anyway), so like terms
-/// across the nesting are collected (`w₅ + w₅` is `2·w₅`) and no term reads `+ −…`; a
+/// across the nesting are collected (`w#5 + w#5` is `2·w#5`) and no term reads `+ −…`; a
 /// subtracted sum stays bracketed, `a − (b + c)`. Zero terms are dropped; first-seen order.
 fn flat_terms(g: &Graph, names: &Names, constant: f64, terms: &[(NodeId, crate::dag::Real)]) -> (f64, Vec<(NodeId, f64)>) {
     fn add(g: &Graph, names: &Names, scale: f64, constant: f64, terms: &[(NodeId, crate::dag::Real)], k: &mut f64, out: &mut Vec<(NodeId, f64)>) {
@@ -761,9 +761,9 @@ mod tests {
         let (x, k) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(2)));
         let sum = g.add(x, k);
         let e = g.mul(sum, x);
-        let names: Names = [(sum, "w₁".to_string())].into_iter().collect();
+        let names: Names = [(sum, "w#1".to_string())].into_iter().collect();
         let text = Text { g: &g, symbols: &symbols(), names: &names, limit: usize::MAX };
-        assert_eq!(text.root(e).unwrap(), "x·w₁");
+        assert_eq!(text.root(e).unwrap(), "x·w#1");
         assert_eq!(text.root(sum).unwrap(), "x + k");
     }
 

@@ -9,7 +9,7 @@ use core::fmt::{self, Formatter, Write as _};
 /// allocating: `println!("{}", MagLev::derivation_latex())`, or `.to_string()` with `std`.
 ///
 /// Only the headings and the system's names are stored in LaTeX; the formulas are translated
-/// from the text as they are written (`a / b` as `\frac{a}{b}`, `x1²` as `x_{1}^{2}`, `w₁₂` as
+/// from the text as they are written (`a / b` as `\frac{a}{b}`, `x1²` as `x_{1}^{2}`, `w#12` as
 /// `\mathsf{w}_{12}`, …).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Latex {
@@ -307,17 +307,13 @@ impl Writer<'_, '_> {
         }
     }
 
-    /// A name: an intermediate `w₁₂` as `\mathsf{w}_{12}`, a step's or symbol's from the table,
+    /// A name: an intermediate `w#12` as `\mathsf{w}_{12}`, a step's or symbol's from the table,
     /// braced or bracketed as a power base when its LaTeX has a superscript or is a `\frac`.
     fn name(&mut self, s: &str, at: At) -> fmt::Result {
-        if let Some(digits) = s.strip_prefix('w') {
-            if intermediate_len(s) == Some(s.len()) {
-                self.put("\\mathsf{w}_{")?;
-                for c in digits.chars() {
-                    self.out.write_char(subscript_digit(c).unwrap_or('?'))?;
-                }
-                return self.put("}");
-            }
+        if let (Some(number), true) = (s.strip_prefix("w#"), intermediate_len(s) == Some(s.len())) {
+            self.put("\\mathsf{w}_{")?;
+            self.put(number)?;
+            return self.put("}");
         }
         let latex = self.names.iter().find(|(name, _)| *name == s).map_or(s, |(_, latex)| latex);
         match at {
@@ -386,16 +382,12 @@ fn unwrap(s: &str) -> &str {
     }
 }
 
-/// The length of the intermediate `w₁₂…` that `s` starts with: `w` and subscript digits, which
-/// no name of a system can spell.
+/// The length of the intermediate `w#12` that `s` starts with: `w#` and digits, which no name
+/// of a system can spell.
 fn intermediate_len(s: &str) -> Option<usize> {
-    let digits = s.strip_prefix('w')?;
-    let len = digits.len() - digits.trim_start_matches(|c| subscript_digit(c).is_some()).len();
-    (len > 0).then_some(1 + len)
-}
-
-fn subscript_digit(c: char) -> Option<char> {
-    ('₀'..='₉').contains(&c).then(|| char::from(b'0' + (c as u32 - '₀' as u32) as u8))
+    let digits = s.strip_prefix("w#")?;
+    let len = digits.len() - digits.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+    (len > 0).then_some(2 + len)
 }
 
 fn superscript(c: char) -> bool {
@@ -424,7 +416,7 @@ mod tests {
 
     #[test]
     fn formulas_become_latex() {
-        let latex = render("Dynamics:\n  x1' = −x1 + (α_1/2)²·sin(x1)·(x1 + m) / (m·w₁₂) − (x1 / m) + 1e-7\n");
+        let latex = render("Dynamics:\n  x1' = −x1 + (α_1/2)²·sin(x1)·(x1 + m) / (m·w#12) − (x1 / m) + 1e-7\n");
         let expected = "Dynamics:\n\\begin{align*}\n  \\dot{x}_{1} &= -x_{1} + \\frac{\\left(\\frac{\\alpha_{1}}{2}\\right)^{2} \\cdot \
                         \\sin\\left(x_{1}\\right) \\cdot \\left(x_{1} + m\\right)}{m \\cdot \\mathsf{w}_{12}} - \\frac{x_{1}}{m} \
                         + 1 \\cdot 10^{-7}\n\\end{align*}\n";

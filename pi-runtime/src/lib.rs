@@ -107,7 +107,8 @@ pub use nalgebra;
 /// `try_control` also refuses a gain or rate that is not > 0 ([`ControlError::NonPositiveGain`]).
 /// `cargo doc` on the user's crate shows the derived formulas on each generated method, and
 /// `Name::derivation()` / `Name::derivation_latex()` return the whole derivation untruncated, as
-/// text and as LaTeX, with shared sub-expressions named once.
+/// text and as LaTeX (a [`derivation::Latex`], written out by `{}`), with shared sub-expressions
+/// named once.
 ///
 /// For firmware loops, `law(&self) -> NameLaw` computes once every value that depends only on the
 /// struct's fields (α/2, products, quotients and reciprocals of parameters) and returns a `Copy`

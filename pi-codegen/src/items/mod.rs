@@ -310,7 +310,7 @@ const DERIVATION_SHOWN_IN_DOCS: usize = 4000;
 pub(crate) fn derivation_docs(derivation: &Written) -> (String, String) {
     let mut text = String::from(
         "The whole derivation of [`control`](Self::control), untruncated, as plain text: the design's \
-         steps in order, one `name = formula` each, every name defined before it is used. `w₁`, `w₂`, … \
+         steps in order, one `name = formula` each, every name defined before it is used. `w#1`, `w#2`, … \
          (`\\mathsf{w}_{k}` in LaTeX) name sub-expressions several steps share, written once instead \
          of expanded, or that split a long formula; no name of the system can spell them. A line \
          starting with `+` or `−` continues a long sum; a long derivation starts with a summary. The same as LaTeX: \
