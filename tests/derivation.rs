@@ -619,6 +619,9 @@ fn latex_compiles_with_pdflatex_where_installed() {
     pdflatex("dcmotor", DcMotor::derivation_latex()).unwrap().unwrap();
     pdflatex("chain", ChainOfThree::derivation_latex()).unwrap().unwrap();
     pdflatex("forwarding", Forwarding::derivation_latex()).unwrap().unwrap();
+    pdflatex("attitude", pi_control::multi_input::Attitude::derivation_latex()).unwrap().unwrap();
+    pdflatex("motorload", pi_control::paper::MotorLoad::adaptive_derivation_latex()).unwrap().unwrap();
+    pdflatex("slotineunknown", pi_control::paper::SlotineUnknown::adaptive_derivation_latex()).unwrap().unwrap();
     // And it fails on a broken document, so the check is real.
     let broken = MagLev::derivation_latex().to_string().replacen("\\sqrt", "\\squareroot", 1);
     assert!(pdflatex("broken", &broken).unwrap().is_err());
