@@ -217,7 +217,7 @@ impl Writer<'_, '_> {
                 self.atom(atom, At::Base)?;
                 self.put("^{")?;
                 for c in rest[..power].chars() {
-                    self.out.write_char(superscript(c).then(|| ascii_digit(c)).unwrap_or('?'))?;
+                    self.out.write_char(ascii_digit(c))?;
                 }
                 self.put("}")?;
                 rest = &rest[power..];
@@ -253,10 +253,10 @@ impl Writer<'_, '_> {
         if s.starts_with('(') {
             return closing(s);
         }
-        let number = s.len()
-            - s.trim_start_matches(|c: char| c.is_ascii_digit() || c == '.' || c == 'e' || c == '-' || c == '+').len();
-        if number > 0 {
-            return number;
+        if s.starts_with(|c: char| c.is_ascii_digit()) {
+            // `2`, `0.25`, `1e-7`.
+            return s.len()
+                - s.trim_start_matches(|c: char| c.is_ascii_digit() || c == '.' || c == 'e' || c == '-' || c == '+').len();
         }
         if s.starts_with("NaN") || s.starts_with("inf") {
             return 3;
@@ -394,6 +394,7 @@ fn superscript(c: char) -> bool {
     matches!(c, '⁰' | '¹' | '²' | '³' | '⁴' | '⁵' | '⁶' | '⁷' | '⁸' | '⁹')
 }
 
+/// The digit of a superscript digit.
 fn ascii_digit(c: char) -> char {
     match c {
         '¹' => '1',
