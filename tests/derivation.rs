@@ -152,8 +152,8 @@ impl Reader<'_> {
             Some(c) if c.is_alphabetic() || c == '_' => {
                 let start = self.at;
                 while let Some(c) = self.chars.get(self.at) {
-                    // Subscript digits: the intermediates w₁, w₂, …
-                    if c.is_alphabetic() || c.is_ascii_digit() || *c == '_' || *c == '\'' || ('₀'..='₉').contains(c) {
+                    // `#`: the intermediates w#1, w#2, …
+                    if c.is_alphabetic() || c.is_ascii_digit() || *c == '_' || *c == '\'' || *c == '#' {
                         self.at += 1;
                     } else {
                         break;
@@ -183,9 +183,9 @@ impl Reader<'_> {
     }
 }
 
-/// Whether `name` is an intermediate's: `w` and subscript digits.
+/// Whether `name` is an intermediate's: `w#` and digits.
 fn is_intermediate(name: &str) -> bool {
-    name.strip_prefix('w').is_some_and(|k| !k.is_empty() && k.chars().all(|c| ('₀'..='₉').contains(&c)))
+    name.strip_prefix("w#").is_some_and(|k| !k.is_empty() && k.chars().all(|c| c.is_ascii_digit()))
 }
 
 fn evaluate(formula: &str, env: &HashMap<String, f64>) -> Result<f64, String> {
@@ -333,9 +333,9 @@ fn a_wrong_e2_text_fails_the_check() {
     assert_ne!(flipped, text);
     assert!(maglev_check(&flipped, &sys, x, 1.0).unwrap_err().contains("φ_1"));
     // A shared name whose definition is missing.
-    let w1 = text.lines().find(|l| l.trim_start().starts_with("w₁ = ")).expect("E2 shares w₁");
+    let w1 = text.lines().find(|l| l.trim_start().starts_with("w#1 = ")).expect("E2 shares w#1");
     let missing = text.replace(&format!("{w1}\n"), "");
-    assert!(maglev_check(&missing, &sys, x, 1.0).unwrap_err().contains("`w₁` is used before it is defined"));
+    assert!(maglev_check(&missing, &sys, x, 1.0).unwrap_err().contains("`w#1` is used before it is defined"));
     // The paper's closed form rejects a law with a wrong gain on b_3.
     let mut known = gains(&[2.0, 2.0, 3.0]);
     known.extend(named(&[("m_b", sys.m_b), ("g", sys.g), ("r_c", sys.r_c), ("c_c", sys.c_c), ("u", 0.0)]));
@@ -478,7 +478,7 @@ fn f32_systems_have_the_derivation_too() {
     // f32 arithmetic: 1e-5 relative (a few dozen roundings of 6e-8 each, with margin).
     let u = f64::from(sys.control(&x));
     assert!((env["u"] - u).abs() <= 1e-5 * (1.0 + u.abs()), "text {} vs f32 law {u}", env["u"]);
-    assert!(SinglePrecision::derivation_latex().contains("\\begin{align*}"));
+    assert!(SinglePrecision::derivation_latex().to_string().contains("\\begin{align*}"));
 }
 
 // ---- LaTeX ----
@@ -559,18 +559,18 @@ fn latex_problems(latex: &str) -> Vec<String> {
 #[test]
 fn latex_is_well_formed_for_every_paper_system() {
     let all = [
-        ("E1", Exa2::derivation_latex()),
-        ("E2", MagLev::derivation_latex()),
-        ("E3", DcMotor::derivation_latex()),
-        ("M1", M1::derivation_latex()),
-        ("M5", Slotine::derivation_latex()),
-        ("M6", Wheel::derivation_latex()),
+        ("E1", Exa2::derivation_latex().to_string()),
+        ("E2", MagLev::derivation_latex().to_string()),
+        ("E3", DcMotor::derivation_latex().to_string()),
+        ("M1", M1::derivation_latex().to_string()),
+        ("M5", Slotine::derivation_latex().to_string()),
+        ("M6", Wheel::derivation_latex().to_string()),
     ];
     for (name, latex) in all {
-        let problems = latex_problems(latex);
+        let problems = latex_problems(&latex);
         assert!(problems.is_empty(), "{name}: {problems:?}\n{latex}");
     }
-    let latex = MagLev::derivation_latex();
+    let latex = MagLev::derivation_latex().to_string();
     for piece in ["\\varphi_{1} &= -m_{b} \\cdot b_{1}", "\\frac{x_{2}}{m_{b}}", "\\sqrt{x_{3}}", "u &= "] {
         assert!(latex.contains(piece), "no {piece} in\n{latex}");
     }
@@ -578,8 +578,8 @@ fn latex_is_well_formed_for_every_paper_system() {
 
 #[test]
 fn the_latex_checks_catch_broken_latex() {
-    let latex = MagLev::derivation_latex();
-    assert!(latex_problems(latex).is_empty());
+    let latex = MagLev::derivation_latex().to_string();
+    assert!(latex_problems(&latex).is_empty());
     assert!(!latex_problems(&latex.replacen("\\frac{x_{2}}{m_{b}}", "\\frac{x_{2}{m_{b}}", 1)).is_empty());
     assert!(!latex_problems(&latex.replacen("\\sqrt", "\\squareroot", 1)).is_empty());
     assert!(!latex_problems(&latex.replacen("\\right)", "", 1)).is_empty());
@@ -588,7 +588,7 @@ fn the_latex_checks_catch_broken_latex() {
 }
 
 /// Runs pdflatex on the example's document; `None` when pdflatex is not installed.
-fn pdflatex(name: &str, body: &str) -> Option<Result<(), String>> {
+fn pdflatex(name: &str, body: impl std::fmt::Display) -> Option<Result<(), String>> {
     let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("derivation-latex");
     std::fs::create_dir_all(&dir).ok()?;
     let tex = dir.join(format!("{name}.tex"));
@@ -619,8 +619,11 @@ fn latex_compiles_with_pdflatex_where_installed() {
     pdflatex("dcmotor", DcMotor::derivation_latex()).unwrap().unwrap();
     pdflatex("chain", ChainOfThree::derivation_latex()).unwrap().unwrap();
     pdflatex("forwarding", Forwarding::derivation_latex()).unwrap().unwrap();
+    pdflatex("attitude", pi_control::multi_input::Attitude::derivation_latex()).unwrap().unwrap();
+    pdflatex("motorload", pi_control::paper::MotorLoad::adaptive_derivation_latex()).unwrap().unwrap();
+    pdflatex("slotineunknown", pi_control::paper::SlotineUnknown::adaptive_derivation_latex()).unwrap().unwrap();
     // And it fails on a broken document, so the check is real.
-    let broken = MagLev::derivation_latex().replacen("\\sqrt", "\\squareroot", 1);
+    let broken = MagLev::derivation_latex().to_string().replacen("\\sqrt", "\\squareroot", 1);
     assert!(pdflatex("broken", &broken).unwrap().is_err());
 }
 
@@ -631,7 +634,7 @@ fn the_gallery_example_writes_e2s_derivation() {
     let written = std::fs::read_to_string(path).unwrap();
     assert!(written.starts_with("\\documentclass{article}\n\\usepackage{amsmath}"));
     assert!(written.trim_end().ends_with("\\end{document}"));
-    assert!(written.contains(MagLev::derivation_latex()));
+    assert!(written.contains(&MagLev::derivation_latex().to_string()));
 }
 
 // ---- the relative-degree chain and the damping design ----
@@ -676,8 +679,8 @@ fn chain_and_damping_texts_reproduce_their_laws() {
         ]);
         compare(&env, &expected).unwrap();
     }
-    for latex in [ChainOfThree::derivation_latex(), Forwarding::derivation_latex()] {
-        let problems = latex_problems(latex);
+    for latex in [ChainOfThree::derivation_latex().to_string(), Forwarding::derivation_latex().to_string()] {
+        let problems = latex_problems(&latex);
         assert!(problems.is_empty(), "{problems:?}\n{latex}");
     }
 }
@@ -742,11 +745,11 @@ fn tracking_texts_reproduce_track() {
         compare(&env, &named(&[("u", manifold.control(&y)), ("uʳ", manifold.track(&y, &rr))])).unwrap();
     }
     for latex in [
-        TrackingChain::derivation_latex(),
-        TrackingRelativeDegree2::derivation_latex(),
-        TrackingManifold::derivation_latex(),
+        TrackingChain::derivation_latex().to_string(),
+        TrackingRelativeDegree2::derivation_latex().to_string(),
+        TrackingManifold::derivation_latex().to_string(),
     ] {
-        let problems = latex_problems(latex);
+        let problems = latex_problems(&latex);
         assert!(problems.is_empty(), "{problems:?}\n{latex}");
     }
     if let Some(result) = pdflatex("tracking", TrackingChain::derivation_latex()) {
@@ -785,17 +788,33 @@ fn intermediates_cannot_be_spelled_by_the_systems_names() {
         compare(&env, &named(&[("u", sys.control(&x))])).unwrap();
     }
     // In LaTeX the intermediates are sans-serif, which no name of the system renders as.
-    let latex = NamedLikeIntermediates::derivation_latex();
+    let latex = NamedLikeIntermediates::derivation_latex().to_string();
     assert!(latex.contains("\\mathsf{w}_{1} &= "), "{latex}");
-    assert!(latex_problems(latex).is_empty(), "{:?}", latex_problems(latex));
-    // The companion: a reader that took `w₁` for the state w1 would get another law.
-    let renamed = text.replace("w₁", "w1");
+    assert!(latex_problems(&latex).is_empty(), "{:?}", latex_problems(&latex));
+    // The companion: a reader that took `w#1` for the state w1 would get another law (`w#12`
+    // and the like left alone, and w#1's own line dropped).
+    let renamed: String = text
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("w#1 = "))
+        .map(|l| {
+            let mut out = String::new();
+            let mut rest = l;
+            while let Some(at) = rest.find("w#1") {
+                let next = rest[at + 3..].chars().next();
+                out.push_str(&rest[..at]);
+                out.push_str(if next.is_some_and(|c| c.is_ascii_digit()) { "w#1" } else { "w1" });
+                rest = &rest[at + 3..];
+            }
+            out + rest + "\n"
+        })
+        .collect();
+    assert!(renamed != text && !renamed.contains("w#1 ") && !renamed.contains("w#1·"), "{renamed}");
     let x = [0.3, -0.2, 0.4];
     let mut known = named(&[("w1", x[0]), ("x2", x[1]), ("x3", x[2]), ("w_1", sys.w_1), ("u", 0.0)]);
     known.extend(gains(&sys.alpha));
     let u = sys.control(&x);
     let wrong = run(&renamed, &known).and_then(|env| compare(&env, &named(&[("u", u)])));
-    assert!(wrong.is_err(), "w₁ read as w1 went unnoticed");
+    assert!(wrong.is_err(), "w#1 read as w1 went unnoticed");
 }
 
 mod ten_state {
@@ -833,7 +852,7 @@ fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
     let sys = TenState { k: 0.5, c: 0.3, alpha: [2.0, 3.0, 2.5, 4.0, 3.0, 2.0, 3.5, 2.0, 3.0, 4.0] };
     // The summary: sizes, the parts by line, the shared intermediates.
     let head: Vec<&str> = text.lines().take_while(|l| !l.is_empty()).collect();
-    assert!(head[0].starts_with("Summary: ") && head[0].contains("intermediates w₁…w"), "{}", head.join("\n"));
+    assert!(head[0].starts_with("Summary: ") && head[0].contains("intermediates w#1…w#"), "{}", head.join("\n"));
     assert!(head[0].contains(" of them are shared") && head[0].contains("The most used: w"), "{}", head[0]);
     let lines: Vec<&str> = text.lines().collect();
     for part in head.iter().filter(|l| l.starts_with("- line ")) {
@@ -864,10 +883,10 @@ fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
         let env = run(text, &known).unwrap();
         compare(&env, &named(&[("u", sys.control(&x)), ("uʳ", sys.track(&x, &r))])).unwrap();
     }
-    let latex = TenState::derivation_latex();
+    let latex = TenState::derivation_latex().to_string();
     assert!(latex.starts_with("Summary: "), "{}", &latex[..200]);
-    assert!(latex_problems(latex).is_empty(), "{:?}", latex_problems(latex));
-    if let Some(result) = pdflatex("tenstate", latex) {
+    assert!(latex_problems(&latex).is_empty(), "{:?}", latex_problems(&latex));
+    if let Some(result) = pdflatex("tenstate", &latex) {
         result.unwrap();
     }
 }
@@ -875,9 +894,183 @@ fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
 #[test]
 fn the_readability_checks_catch_a_repeated_term_and_a_plus_minus() {
     // The companion: the checks above must see what they look for.
-    assert_eq!(top_level_terms("a·(b + c) − w₅ + w₅"), ["a·(b + c)", "w₅", "w₅"]);
+    assert_eq!(top_level_terms("a·(b + c) − w#5 + w#5"), ["a·(b + c)", "w#5", "w#5"]);
     let formula = "x1 + −x2";
     assert!(formula.contains("+ −"));
-    let terms = top_level_terms("w₅ + x1 − w₅");
+    let terms = top_level_terms("w#5 + x1 − w#5");
     assert!(terms.iter().enumerate().any(|(i, t)| terms[..i].contains(t)));
+}
+
+// ---- derivation_latex(): rendered at run time from the text, against the macro's printer ----
+
+/// A `#[pi_system]` declaration read from a source file: (struct name, attribute, struct).
+type Declaration = (String, proc_macro2::TokenStream, proc_macro2::TokenStream);
+
+/// `in_f64_and_f32! { #[pi_system(…)] /// doc pub struct Name / Name32 { pub p, pub alpha: [3], } }`
+/// (src/paper.rs), read as the f64 struct that macro declares.
+struct InF64AndF32(Declaration);
+
+impl syn::parse::Parse for InF64AndF32 {
+    fn parse(input: syn::parse::ParseStream) -> syn::Result<Self> {
+        let attrs = input.call(syn::Attribute::parse_outer)?;
+        input.parse::<syn::Token![pub]>()?;
+        input.parse::<syn::Token![struct]>()?;
+        let name: syn::Ident = input.parse()?;
+        input.parse::<syn::Token![/]>()?;
+        input.parse::<syn::Ident>()?;
+        let body;
+        syn::braced!(body in input);
+        let mut fields = Vec::new();
+        while !body.is_empty() {
+            body.call(syn::Attribute::parse_outer)?;
+            body.parse::<syn::Token![pub]>()?;
+            let field: syn::Ident = body.parse()?;
+            if body.peek(syn::Token![:]) {
+                body.parse::<syn::Token![:]>()?;
+                let len;
+                syn::bracketed!(len in body);
+                let len: syn::LitInt = len.parse()?;
+                fields.push(quote::quote!(pub #field: [f64; #len]));
+            } else {
+                fields.push(quote::quote!(pub #field: f64));
+            }
+            body.parse::<syn::Token![,]>()?;
+        }
+        let attr = pi_system_attribute(&attrs).ok_or_else(|| input.error("no #[pi_system]"))?;
+        Ok(InF64AndF32((name.to_string(), attr, quote::quote!(pub struct #name { #(#fields),* }))))
+    }
+}
+
+fn pi_system_attribute(attrs: &[syn::Attribute]) -> Option<proc_macro2::TokenStream> {
+    attrs.iter().find(|a| a.path().is_ident("pi_system")).and_then(|a| match &a.meta {
+        syn::Meta::List(list) => Some(list.tokens.clone()),
+        _ => None,
+    })
+}
+
+/// Every `#[pi_system]` declaration of a source file (structs, and `in_f64_and_f32!`).
+fn declarations(source: &str) -> Vec<Declaration> {
+    let file = syn::parse_file(source).expect("the source parses");
+    let mut out = Vec::new();
+    for item in file.items {
+        match item {
+            syn::Item::Struct(mut s) => {
+                if let Some(attr) = pi_system_attribute(&s.attrs) {
+                    s.attrs.retain(|a| !a.path().is_ident("pi_system"));
+                    out.push((s.ident.to_string(), attr, quote::quote!(#s)));
+                }
+            }
+            syn::Item::Macro(m) if m.mac.path.is_ident("in_f64_and_f32") => {
+                out.push(m.mac.parse_body::<InF64AndF32>().expect("an in_f64_and_f32! declaration").0);
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The macro's own LaTeX of a declaration (its `derivation_latex`, or the adaptive one), after
+/// checking that its text is the generated one (so the declaration is the system's).
+fn reference_latex(declarations: &[Declaration], name: &str, text: &str, adaptive: bool) -> String {
+    let (_, attr, item) = declarations.iter().find(|(n, ..)| n == name).unwrap_or_else(|| panic!("no declaration of {name}"));
+    let d = pi_codegen::Derivation::from_tokens(attr.clone(), item.clone()).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let (reference_text, latex) = if adaptive {
+        (d.adaptive_derivation_text().unwrap(), d.adaptive_derivation_latex().unwrap())
+    } else {
+        (d.derivation_text(), d.derivation_latex())
+    };
+    assert_eq!(reference_text, text, "{name}: the declaration read is not the system's");
+    latex.to_string()
+}
+
+/// `rendered` against `printed`, showing where they first differ.
+fn same_latex(name: &str, rendered: &str, printed: &str) -> Result<(), String> {
+    if rendered == printed {
+        return Ok(());
+    }
+    let at = rendered.bytes().zip(printed.bytes()).take_while(|(a, b)| a == b).count();
+    let context = |s: &str| s.char_indices().filter(|(i, _)| i + 120 >= at && *i <= at + 120).map(|(_, c)| c).collect::<String>();
+    Err(format!("{name}: the rendered LaTeX differs at byte {at}:\n{}\n---- the macro printed ----\n{}", context(rendered), context(printed)))
+}
+
+/// What the runtime renders `text` into with the tables pi-codegen gives the generated code.
+fn rendered(text: &str, d: &pi_codegen::Derivation) -> String {
+    let leak = |s: &str| -> &'static str { Box::leak(s.to_string().into_boxed_str()) };
+    let (names, prose) = d.derivation_latex_tables();
+    let names: Vec<(&'static str, &'static str)> = names.iter().map(|(n, l)| (leak(n), leak(l))).collect();
+    let prose: Vec<&'static str> = prose.iter().map(|p| leak(p)).collect();
+    pi_runtime::derivation::Latex::new(leak(text), Box::leak(names.into_boxed_slice()), Box::leak(prose.into_boxed_slice()))
+        .to_string()
+}
+
+#[test]
+fn the_rendered_latex_is_the_macros_latex_for_every_system() {
+    use pi_control::multi_input::{Attitude, Pmsm, Unicycle};
+    use pi_control::paper::*;
+    let paper = declarations(include_str!("../src/paper.rs"));
+    let several = declarations(include_str!("../src/multi_input.rs"));
+    let here = declarations(include_str!("derivation.rs"));
+    let ten = declarations(include_str!("../benches/fixtures/ten_state.rs"));
+    macro_rules! systems {
+        ($($decls:ident: $($name:ident)*;)*) => {
+            vec![$($((stringify!($name), &$decls, $name::derivation(), $name::derivation_latex().to_string(), false),)*)*]
+        };
+    }
+    let mut all = systems! {
+        paper: Exa2 MagLev DcMotor M1 M2 M3 M4 Slotine SlotineTracking Wheel M7 W2a W2b NormalForm Sepulchre
+            Interlaced Chain7 LevLoad SlotineUnknown SlotineTrackingUnknown MotorLoad;
+        several: Attitude Pmsm Unicycle;
+        here: SinglePrecision ChainOfThree Forwarding TrackingChain TrackingRelativeDegree2 TrackingManifold
+            NamedLikeIntermediates;
+        ten: TenState;
+    };
+    macro_rules! adaptive {
+        ($($name:ident)*) => {
+            $(all.push((stringify!($name), &paper, $name::adaptive_derivation(), $name::adaptive_derivation_latex().to_string(), true));)*
+        };
+    }
+    adaptive!(LevLoad SlotineUnknown SlotineTrackingUnknown MotorLoad);
+    // Every system declared in this file and in src/paper.rs is compared.
+    for (name, ..) in here.iter().chain(&paper) {
+        assert!(all.iter().any(|(n, ..)| n == name), "{name} is not compared");
+    }
+    let mut failures = Vec::new();
+    for (name, decls, text, latex, adaptive) in &all {
+        if let Err(e) = same_latex(name, latex, &reference_latex(decls, name, text, *adaptive)) {
+            failures.push(e);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+    // And the chain family through pi-codegen, to chain-12's thousand intermediates.
+    for n in 1..=12 {
+        let (attr, item) = pi_codegen::chain_family(n);
+        let d = pi_codegen::Derivation::from_tokens(attr, item).unwrap();
+        same_latex(&format!("chain-{n}"), &rendered(d.derivation_text(), &d), d.derivation_latex()).unwrap();
+    }
+}
+
+#[test]
+fn a_changed_operator_or_name_changes_the_rendered_latex() {
+    // The companion: the comparison above sees a one-character change of the text.
+    let d = pi_codegen::Derivation::from_tokens(
+        "state = [x1, x2, x3], input = u, gains = alpha, dynamics = [x2 / m_b, x3 / (2.0 * c_c) - m_b * g, \
+         -2.0 * r_c / c_c * (1.0 - x1) * x3 + 2.0 * x3.sqrt() * u]"
+            .parse()
+            .unwrap(),
+        "pub struct E2 { pub m_b: f64, pub g: f64, pub r_c: f64, pub c_c: f64, pub alpha: [f64; 3] }".parse().unwrap(),
+    )
+    .unwrap();
+    let text = d.derivation_text();
+    same_latex("E2", &rendered(text, &d), d.derivation_latex()).unwrap();
+    for (from, to, piece) in [
+        ("φ_1 = −m_b·b_1", "φ_1 = −m_b / b_1", "\\varphi_{1} &= -\\frac{m_{b}}{b_{1}}"),
+        ("x1' = x2 / m_b", "x1' = x2·m_b", "\\dot{x}_{1} &= x_{2} \\cdot m_{b}"),
+        ("x1' = x2 / m_b", "x1' = x2 / g", "\\dot{x}_{1} &= \\frac{x_{2}}{g}"),
+    ] {
+        let changed = text.replacen(from, to, 1);
+        assert_ne!(changed, text, "no `{from}` in\n{text}");
+        let latex = rendered(&changed, &d);
+        assert!(same_latex("E2 changed", &latex, d.derivation_latex()).is_err(), "{from} → {to} went unnoticed");
+        assert!(latex.contains(piece), "no {piece} in\n{latex}");
+    }
 }

@@ -199,9 +199,16 @@ impl Text<'_> {
                 out.push(')');
             }
             Node::Powf(a, b) => {
+                // `(a^b)²`, not `a^b²`, which reads as a^(b²).
+                if prec > 1 {
+                    out.push('(');
+                }
                 self.child(*a, 2, out)?;
                 out.push('^');
                 self.child(*b, 2, out)?;
+                if prec > 1 {
+                    out.push(')');
+                }
             }
         }
         Ok(())
@@ -295,6 +302,18 @@ impl Latex<'_> {
         }
     }
 
+    /// Whether the term `c·t` of a sum prints as a `\\frac` at its top (see [`Self::term`]).
+    fn fraction(&self, t: NodeId, c: f64) -> bool {
+        let quotient = || match self.g.node(t) {
+            Node::Product(factors) if !self.names.contains_key(&t) => factors.iter().any(|(_, p)| *p < 0),
+            _ => false,
+        };
+        c > 0.0
+            && ((c != 1.0 && reciprocal(self.g, self.names, t).is_some())
+                || integer_reciprocal(c).is_some()
+                || (c == 1.0 && quotient()))
+    }
+
     fn node(&self, id: NodeId, prec: u8, out: &mut String) {
         match self.g.node(id) {
             Node::Const(c) => {
@@ -326,7 +345,10 @@ impl Latex<'_> {
                     }
                     return;
                 }
-                let paren = prec > 0;
+                // A lone positive fraction, `a·(0.5 / x)` in the text, is a `\\frac` like any
+                // quotient in a product: unbracketed, so the text's brackets decide the LaTeX's.
+                let fraction = prec == 1 && constant == 0.0 && terms.len() == 1 && self.fraction(terms[0].0, terms[0].1);
+                let paren = prec > 0 && !fraction;
                 if paren {
                     out.push_str("\\left(");
                 }
@@ -379,10 +401,17 @@ impl Latex<'_> {
                 }
             }
             Node::Powf(a, b) => {
+                // Bracketed as a power base, as in the text: no double superscript `a^{b}^{2}`.
+                if prec > 1 {
+                    out.push_str("\\left(");
+                }
                 self.child(*a, 2, out);
                 out.push_str("^{");
                 self.child(*b, 0, out);
                 out.push('}');
+                if prec > 1 {
+                    out.push_str("\\right)");
+                }
             }
         }
     }
@@ -406,7 +435,7 @@ impl Latex<'_> {
 
 /// The terms a sum is printed with, `(constant, [(term, coefficient)])`: an unnamed sum among
 /// them with coefficient 1 is merged in (it would print as its terms anyway), so like terms
-/// across the nesting are collected (`w₅ + w₅` is `2·w₅`) and no term reads `+ −…`; a
+/// across the nesting are collected (`w#5 + w#5` is `2·w#5`) and no term reads `+ −…`; a
 /// subtracted sum stays bracketed, `a − (b + c)`. Zero terms are dropped; first-seen order.
 fn flat_terms(g: &Graph, names: &Names, constant: f64, terms: &[(NodeId, crate::dag::Real)]) -> (f64, Vec<(NodeId, f64)>) {
     fn add(g: &Graph, names: &Names, scale: f64, constant: f64, terms: &[(NodeId, crate::dag::Real)], k: &mut f64, out: &mut Vec<(NodeId, f64)>) {
@@ -732,9 +761,9 @@ mod tests {
         let (x, k) = (g.symbol(SymbolId(0)), g.symbol(SymbolId(2)));
         let sum = g.add(x, k);
         let e = g.mul(sum, x);
-        let names: Names = [(sum, "w₁".to_string())].into_iter().collect();
+        let names: Names = [(sum, "w#1".to_string())].into_iter().collect();
         let text = Text { g: &g, symbols: &symbols(), names: &names, limit: usize::MAX };
-        assert_eq!(text.root(e).unwrap(), "x·w₁");
+        assert_eq!(text.root(e).unwrap(), "x·w#1");
         assert_eq!(text.root(sum).unwrap(), "x + k");
     }
 
