@@ -3,7 +3,7 @@
 //! closed loop by a central-difference stencil in time, for several systems; each check has a
 //! companion that must fail.
 
-use pi_runtime::check::Verdict;
+use pi_runtime::check::{Decision, Verdict};
 use pi_control::multi_input::{computed_torque, Arm2};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -301,7 +301,7 @@ fn the_arm_is_certified_and_a_mistuned_law_is_not() {
     assert!(equilibrium.iter().all(|v| v.abs() < 1e-9), "{equilibrium:?}");
     // Each −α/2 is matched; no residual dynamics (ΣR_i = n).
     let l = cert.linearisation.unwrap();
-    assert!(l.assigned_within() && l.residual_eigenvalues().is_empty());
+    assert!(l.assigned_decision() == Decision::Pass && l.residual_eigenvalues().is_empty());
     assert!(cert.determinant_ratio() > 0.1);
     // The staged law realises the same design.
     assert!(certify_with(&p, &p.law(), &options).is_certified());

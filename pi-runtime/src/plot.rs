@@ -130,7 +130,7 @@ impl Axis {
     }
 
     /// The time axis of every figure unless [`Figure::time_axis`] says otherwise: `time (s)`.
-    pub fn time() -> Axis {
+    pub(crate) fn time() -> Axis {
         Axis::new("time", "s")
     }
 

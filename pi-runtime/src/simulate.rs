@@ -778,7 +778,7 @@ impl<const N: usize, S: Scalar> Settling<N, S> {
         self.radius
     }
     /// ‖x − target‖ at the last observed sample (infinite before any).
-    pub fn last_distance(&self) -> S {
+    pub(crate) fn last_distance(&self) -> S {
         self.last_distance
     }
 }

@@ -60,7 +60,6 @@ pub struct TrackingSummary {
     sum_of_squares: f64,
     counted: usize,
     entered: Option<f64>,
-    last_abs_error: f64,
 }
 
 impl TrackingSummary {
@@ -74,7 +73,6 @@ impl TrackingSummary {
             sum_of_squares: 0.0,
             counted: 0,
             entered: None,
-            last_abs_error: f64::INFINITY,
         }
     }
     /// Records one sample of a run with a reference: its error `x_1 − r_0`, widened to f64.
@@ -85,7 +83,6 @@ impl TrackingSummary {
     /// Records the error `e` at time `t` (for errors not read from a [`Sample`]).
     pub(crate) fn observe_error(&mut self, t: f64, e: f64) {
         let a = libm::fabs(e);
-        self.last_abs_error = a;
         if a <= self.tube {
             if self.entered.is_none() {
                 self.entered = Some(t);
@@ -122,10 +119,6 @@ impl TrackingSummary {
     /// sample is outside the tube.
     pub fn tube_entry_time(&self) -> Option<f64> {
         self.entered
-    }
-    /// |e| at the last sample (infinite before any).
-    pub fn last_abs_error(&self) -> f64 {
-        self.last_abs_error
     }
     /// The `after` of [`Self::new`].
     pub fn after(&self) -> f64 {

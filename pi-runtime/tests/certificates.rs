@@ -5,7 +5,7 @@
 mod common;
 
 use common::{certify_by, Exa2, MagLev, MooreGreitzer};
-use pi_runtime::check::{certify, CertifyOptions, Item, RunVerdict};
+use pi_runtime::check::{certify, CertifyOptions, Decision, Item, RunVerdict};
 use pi_runtime::simulate::Simulation;
 use pi_runtime::{ControlError, Controller, PiSystem, Plant};
 
@@ -58,7 +58,7 @@ fn each_assigned_eigenvalue_is_matched_to_its_own_gain() {
             (e.computed.re - want).abs() < 1e-8 && e.computed.im.abs() < 1e-8,
             "{e:?}"
         );
-        assert!(e.within() && e.multiplicity == 1);
+        assert!(e.decision() == Decision::Pass && e.multiplicity == 1);
     }
     assert!(cert.is_certified(), "{cert}");
     let text = cert.to_string();
@@ -266,7 +266,7 @@ fn theorem1_is_the_split_with_r_equal_to_n() {
     let sys = Exa2 { alpha: [2.0, 4.0, 8.0] };
     let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0, -4.0], &[1.0; 3]);
     assert_eq!(split.stability, ResidualStability::None);
-    assert!(split.residual_eigenvalues().is_empty() && split.assigned_within());
+    assert!(split.residual_eigenvalues().is_empty() && split.assigned_decision() == Decision::Pass);
     // Leaving out −4 makes it the one residual eigenvalue, judged stable.
     let split = split_linearisation(&sys, &sys, &sys.equilibrium(), &[-1.0, -2.0], &[1.0; 3]);
     assert_eq!(split.stability, ResidualStability::Stable);

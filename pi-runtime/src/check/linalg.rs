@@ -237,7 +237,7 @@ pub struct MatchedEigenvalue {
 
 impl MatchedEigenvalue {
     /// Whether the computed eigenvalue is within the tolerance of the assigned one.
-    pub fn within(&self) -> bool {
+    pub(crate) fn within(&self) -> bool {
         self.error <= self.tolerance
     }
     /// Fail outside the tolerance, else inconclusive unless the tolerance is conclusive.

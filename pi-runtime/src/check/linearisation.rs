@@ -134,12 +134,8 @@ impl<const N: usize, const R: usize> SplitLinearisation<N, R> {
     pub fn residual_eigenvalues(&self) -> &[Complex<f64>] {
         &self.residual[..N.saturating_sub(R)]
     }
-    /// Whether every assigned value is matched within its tolerance.
-    pub fn assigned_within(&self) -> bool {
-        self.eigenvalues.is_ok() && self.assigned.iter().all(|m| m.within())
-    }
     /// Fail if an assigned value is off, inconclusive if one is not resolved.
-    pub(crate) fn assigned_decision(&self) -> Decision {
+    pub fn assigned_decision(&self) -> Decision {
         if self.eigenvalues.is_err() {
             return Decision::Fail;
         }
