@@ -858,7 +858,12 @@ fn the_ten_state_derivation_reads_back_as_its_laws_and_starts_with_a_summary() {
     for part in head.iter().filter(|l| l.starts_with("- line ")) {
         // Each part's line number points at its heading.
         let number: usize = part["- line ".len()..].split(':').next().unwrap().parse().unwrap();
-        let title = part.split_once(": ").unwrap().1.rsplit_once(" (").unwrap().0;
+        let after = part.split_once(": ").unwrap().1;
+        let title = match after.rsplit_once(" (") {
+            Some((title, count)) if count.ends_with(" definitions)") || count == "1 definition)" => title,
+            _ => after,
+        };
+        assert!(!after.ends_with("(0 definitions)") && !after.ends_with("(1 definitions)"), "{part}");
         assert!(lines[number - 1].starts_with(title), "{part}: line {number} is {:?}", lines[number - 1]);
     }
     assert!(head.len() >= 6, "a part per heading: {}", head.join("\n"));

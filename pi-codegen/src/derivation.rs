@@ -419,16 +419,21 @@ impl Writer<'_> {
         let most_latex: Vec<String> = most.iter().map(|&(k, uses)| format!("${}$ ({uses} lines)", intermediate_latex(k))).collect();
         let range = |first: String, last: String| if n > 1 { format!("{first}…{last}") } else { first };
         let mut sections: Vec<(usize, String, usize)> = Vec::new();
+        // A heading may run over several unindented lines (the recursion's formula line): one part.
+        let mut in_heading = false;
         for (i, line) in lines.iter().enumerate() {
             if line.is_empty() {
+                in_heading = false;
                 continue;
             }
-            if !line.starts_with("  ") {
+            let heading = !line.starts_with("  ");
+            if heading && !in_heading {
                 let title: String = line.split([':', ',', '(']).next().unwrap_or(line).trim().chars().take(70).collect();
                 sections.push((i, title, 0));
-            } else if let (Some(last), false) = (sections.last_mut(), line.trim_start().starts_with(['+', '−'])) {
+            } else if let (false, Some(last), false) = (heading, sections.last_mut(), line.trim_start().starts_with(['+', '−'])) {
                 last.2 += 1;
             }
+            in_heading = heading;
         }
         let mut head = vec![
             format!(
@@ -444,7 +449,12 @@ impl Writer<'_> {
         // The parts' line numbers count the summary itself and the blank line after it.
         let offset = head.len() + sections.len() + 1;
         for (i, title, definitions) in &sections {
-            head.push(format!("- line {}: {title} ({definitions} definitions)", i + 1 + offset));
+            let count = match definitions {
+                0 => String::new(),
+                1 => " (1 definition)".to_string(),
+                k => format!(" ({k} definitions)"),
+            };
+            head.push(format!("- line {}: {title}{count}", i + 1 + offset));
         }
         let text = head.join("\n");
         let latex = format!(
