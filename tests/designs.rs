@@ -18,19 +18,15 @@ use pi_runtime::{pi_system, ControlError, DampedSystem, ManifoldChain, ManifoldS
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+mod common;
+use common::assert_close;
+
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0xde51_9a5e)
 }
 
 fn cube<const N: usize>(r: &mut StdRng, lo: f64, hi: f64) -> [f64; N] {
     core::array::from_fn(|_| r.random_range(lo..hi))
-}
-
-/// |got − want| ≤ tol · scale, with a readable failure.
-fn assert_close(what: &str, got: f64, want: f64, scale: f64, tol: f64) {
-    assert!(got.is_finite() && want.is_finite(), "{what}: got {got}, want {want}");
-    let err = (got - want).abs();
-    assert!(err <= tol * scale, "{what}: got {got}, want {want}, |err| = {err:e} > {tol:e}·{scale:e}");
 }
 
 /// A hand-written law as its terms: the value is their sum, the scale the sum of magnitudes.

@@ -10,14 +10,11 @@ use pi_runtime::ManifoldSystem;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+mod common;
+use common::assert_close;
+
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0x3a71_f01d)
-}
-
-fn assert_close(what: &str, got: f64, want: f64, scale: f64, tol: f64) {
-    assert!(got.is_finite() && want.is_finite(), "{what}: got {got}, want {want}");
-    let err = (got - want).abs();
-    assert!(err <= tol * scale, "{what}: got {got}, want {want}, |err| = {err:e} > {tol:e}·{scale:e}");
 }
 
 #[test]

@@ -20,6 +20,9 @@ use pi_runtime::{pi_system, Controller, PiSystem};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+mod common;
+use common::assert_close;
+
 /// n = 1 with a state-dependent input gain.
 #[pi_system(state = [x], input = u, gains = alpha, dynamics = [k * x.sin() + (2 + x.cos()) * u])]
 pub struct Scalar1 {
@@ -38,13 +41,6 @@ pub struct Chain12 {
 
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0x5eed_1234)
-}
-
-/// |a − b| ≤ tol · scale, with a readable failure.
-fn assert_close(what: &str, got: f64, want: f64, scale: f64, tol: f64) {
-    assert!(got.is_finite() && want.is_finite(), "{what}: got {got}, want {want}");
-    let err = (got - want).abs();
-    assert!(err <= tol * scale, "{what}: got {got}, want {want}, |err| = {err:e} > {tol:e} · {scale:e}");
 }
 
 // ---------- E1 -------------------------------------------------------------------------------

@@ -23,6 +23,9 @@ use pi_runtime::{pi_system, PiSystem, Plant, Tracker};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+mod common;
+use common::assert_close;
+
 /// n = 1: x1 follows r with a state-dependent input gain.
 #[pi_system(state = [x], input = u, gains = alpha, reference = r, dynamics = [k * x.sin() + (2 + x.cos()) * u])]
 pub struct Scalar1 {
@@ -52,13 +55,6 @@ pub struct Chain6 {
 
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0x7ac4_1e55)
-}
-
-/// |a − b| ≤ tol · scale, with a readable failure.
-fn assert_close(what: &str, got: f64, want: f64, scale: f64, tol: f64) {
-    assert!(got.is_finite() && want.is_finite(), "{what}: got {got}, want {want}");
-    let err = (got - want).abs();
-    assert!(err <= tol * scale, "{what}: got {got}, want {want}, |err| = {err:e} > {tol:e} · {scale:e}");
 }
 
 /// A sine reference `offset + amplitude·sin(ω t + phase)` and its exact derivatives r_0..r_{K−1}.
