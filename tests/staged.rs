@@ -84,26 +84,26 @@ fn with_bad<const N: usize>(mut xs: Vec<[f64; N]>, singular: &[[f64; N]]) -> Vec
     xs
 }
 
+/// `agree` on `xs`, and `errors_agree` on `xs` with `singular` and the bad inputs of `with_bad`.
+fn staged_equals<const N: usize>(name: &str, plant: &impl Controller<N>, law: &impl Controller<N>, xs: &[[f64; N]], singular: &[[f64; N]]) {
+    agree(name, plant, law, xs);
+    errors_agree(name, plant, law, &with_bad(xs.to_vec(), singular));
+}
+
 #[test]
 fn theorem1_examples_staged_equal_unstaged() {
     let e1 = Exa2::paper();
-    let xs = states(1, [-1.5; 3], [1.5; 3]);
-    agree("E1", &e1, &e1.law(), &xs);
-    errors_agree("E1", &e1, &e1.law(), &with_bad(xs, &[]));
+    staged_equals("E1", &e1, &e1.law(), &states(1, [-1.5; 3], [1.5; 3]), &[]);
 
     for alpha in [[2.0; 3], [3.0, 5.0, 7.0]] {
         let e2 = MagLev { alpha, ..MagLev::paper() };
-        let xs = states(2, [-0.5, -0.5, 50.0], [0.5, 0.5, 200.0]);
-        agree("E2", &e2, &e2.law(), &xs);
         // λ = 2√x3 vanishes at x3 = 0 and is NaN below.
-        errors_agree("E2", &e2, &e2.law(), &with_bad(xs, &[[0.1, 0.2, 0.0], [0.1, 0.2, -1.0], [0.0, 0.0, 1e-20]]));
+        staged_equals("E2", &e2, &e2.law(), &states(2, [-0.5, -0.5, 50.0], [0.5, 0.5, 200.0]), &[[0.1, 0.2, 0.0], [0.1, 0.2, -1.0], [0.0, 0.0, 1e-20]]);
     }
 
     for alpha in [[4.0, 6.0, 8.0], [20.0; 3]] {
         let e3 = DcMotor::paper(alpha);
-        let xs = states(3, [-2.0; 3], [2.0; 3]);
-        agree("E3", &e3, &e3.law(), &xs);
-        errors_agree("E3", &e3, &e3.law(), &with_bad(xs, &[]));
+        staged_equals("E3", &e3, &e3.law(), &states(3, [-2.0; 3], [2.0; 3]), &[]);
     }
 }
 
@@ -111,8 +111,7 @@ fn theorem1_examples_staged_equal_unstaged() {
 fn chain7_staged_equals_unstaged() {
     let sys = Chain7 { c: 0.8, alpha: [2.0, 3.0, 4.0, 2.5, 3.5, 2.0, 5.0] };
     let xs = states(7, [-1.0; 7], [1.0; 7]);
-    agree("chain-7", &sys, &sys.law(), &xs);
-    errors_agree("chain-7", &sys, &sys.law(), &with_bad(xs.clone(), &[]));
+    staged_equals("chain-7", &sys, &sys.law(), &xs, &[]);
     // c = 0: ϑ_3 = c·(1 + x3²) vanishes (SingularCoupling, equation 3) and x7/c divides by zero.
     let degenerate = Chain7 { c: 0.0, ..sys };
     errors_agree("chain-7, c = 0", &degenerate, &degenerate.law(), &xs);
@@ -122,43 +121,30 @@ fn chain7_staged_equals_unstaged() {
 #[test]
 fn manifold_examples_staged_equal_unstaged() {
     let m1 = M1 { theta_a: 0.5, alpha: 4.0 };
-    let xs = states(11, [-1.5; 2], [1.5; 2]);
-    agree("M1", &m1, &m1.law(), &xs);
-    errors_agree("M1", &m1, &m1.law(), &with_bad(xs, &[]));
+    staged_equals("M1", &m1, &m1.law(), &states(11, [-1.5; 2], [1.5; 2]), &[]);
 
     let m2 = M2 { a2: 20.0, alpha: 10.0 };
-    let xs = states(12, [-1.5; 3], [1.5; 3]);
-    agree("M2", &m2, &m2.law(), &xs);
-    errors_agree("M2", &m2, &m2.law(), &with_bad(xs, &[]));
+    staged_equals("M2", &m2, &m2.law(), &states(12, [-1.5; 3], [1.5; 3]), &[]);
 
     let m3 = M3 { alpha: 6.0 };
-    let xs = states(13, [-1.5; 3], [1.5; 3]);
-    agree("M3", &m3, &m3.law(), &xs);
-    errors_agree("M3", &m3, &m3.law(), &with_bad(xs, &[]));
+    staged_equals("M3", &m3, &m3.law(), &states(13, [-1.5; 3], [1.5; 3]), &[]);
 
     let m4 = M4 { a1: 2.0, a2: 10.0, alpha: 20.0 };
     let xs = states(14, [-1.5; 3], [1.5; 3]);
-    agree("M4", &m4, &m4.law(), &xs);
-    errors_agree("M4", &m4, &m4.law(), &with_bad(xs.clone(), &[]));
+    staged_equals("M4", &m4, &m4.law(), &xs, &[]);
     // a2 = 1: L_gΦ = 1 − a2 ≡ 0, a parameter-only singular gain.
     let singular = M4 { a2: 1.0, ..m4 };
     errors_agree("M4, a2 = 1", &singular, &singular.law(), &xs);
     assert!(matches!(singular.law().try_control(&xs[0]), Err(ControlError::SingularManifoldGain { .. })));
 
     let m5 = Slotine::paper();
-    let xs = states(15, [-1.5; 3], [1.5; 3]);
-    agree("M5", &m5, &m5.law(), &xs);
-    errors_agree("M5", &m5, &m5.law(), &with_bad(xs, &[]));
+    staged_equals("M5", &m5, &m5.law(), &states(15, [-1.5; 3], [1.5; 3]), &[]);
 
     let m6 = Wheel { theta_m: 9.0, b: 0.5, k: 1.5, alpha: 2.0 };
-    let xs = states(16, [-1.5; 4], [1.5; 4]);
-    agree("M6", &m6, &m6.law(), &xs);
-    errors_agree("M6", &m6, &m6.law(), &with_bad(xs, &[]));
+    staged_equals("M6", &m6, &m6.law(), &states(16, [-1.5; 4], [1.5; 4]), &[]);
 
     let m7 = M7 { alpha: 2.0 };
-    let xs = states(17, [-1.5; 2], [1.5; 2]);
-    agree("M7", &m7, &m7.law(), &xs);
-    errors_agree("M7", &m7, &m7.law(), &with_bad(xs, &[]));
+    staged_equals("M7", &m7, &m7.law(), &states(17, [-1.5; 2], [1.5; 2]), &[]);
 }
 
 #[test]
