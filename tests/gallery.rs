@@ -187,32 +187,22 @@ fn gallery_track_maglev_follows_the_profile() {
     for r in &runs[..3] {
         assert!(r.identity_residual < 1e-9, "{}: {:e}", r.label, r.identity_residual);
     }
-    // α = 2: a triple pole at −1, ζ ~ t²e^{−t}ζ(0); at t = 10 that is ≈ 5e-3·|ζ(0)| (ζ(0) ≈ 0.1
-    // from x*, ≈ 1 from (0.1, 0, 100) where ζ_3 carries the flux deficit): 1e-3 and 1e-2.
-    assert!(
-        runs[0].summary.max_abs_error() < 1e-3,
-        "{:e}",
-        runs[0].summary.max_abs_error()
-    );
-    assert!(
-        runs[1].summary.max_abs_error() < 1e-2,
-        "{:e}",
-        runs[1].summary.max_abs_error()
-    );
-    // α = 6: poles at −3, t²e^{−3t} ≈ 1e-11 at t = 10: 1e-9.
-    assert!(
-        runs[2].summary.max_abs_error() < 1e-9,
-        "{:e}",
-        runs[2].summary.max_abs_error()
-    );
-    // 1 kHz hold: the held input lags the law by up to one period T_s = 1e-3 while the reference
-    // still moves at |r'| ≤ 0.1 (the sine), an error of order T_s·|r'| = 1e-4 (measured 1.2e-4);
-    // bound 5e-4, the firmware's.
-    assert!(
-        runs[3].summary.max_abs_error() < 5e-4,
-        "{:e}",
-        runs[3].summary.max_abs_error()
-    );
+    let bounds = [
+        // α = 2: a triple pole at −1, ζ ~ t²e^{−t}ζ(0); at t = 10 that is ≈ 5e-3·|ζ(0)| (ζ(0) ≈ 0.1
+        // from x*, ≈ 1 from (0.1, 0, 100) where ζ_3 carries the flux deficit): 1e-3 and 1e-2.
+        1e-3,
+        1e-2,
+        // α = 6: poles at −3, t²e^{−3t} ≈ 1e-11 at t = 10: 1e-9.
+        1e-9,
+        // 1 kHz hold: the held input lags the law by up to one period T_s = 1e-3 while the
+        // reference still moves at |r'| ≤ 0.1 (the sine), an error of order T_s·|r'| = 1e-4
+        // (measured 1.2e-4); bound 5e-4, the firmware's.
+        5e-4,
+    ];
+    for (r, bound) in runs.iter().zip(bounds) {
+        let error = r.summary.max_abs_error();
+        assert!(error < bound, "{}: {error:e}", r.label);
+    }
     assert!(runs[3].summary.max_abs_error() > runs[2].summary.max_abs_error());
     // The desired trajectory: reference_state has ζ = 0 and x3_d = 2 c_c m_b (g + r'').
     let sys = track_maglev::system([2.0; 3]);
