@@ -3,13 +3,12 @@
 
 use std::prelude::rust_2021::*;
 
-use pi_runtime::simulate::Simulation;
-
 use crate::gallery;
 
 /// Declared once for the gallery and the tests: see `pi_control::paper`.
 pub use crate::paper::M4;
-
+/// The step and tolerance every manifold example runs with.
+pub use crate::gallery::manifold::{DT, TOL};
 
 /// The paper's gains: α1 = 2, α2 = 10, α = 20.
 pub fn system() -> M4 {
@@ -21,14 +20,8 @@ pub fn initial_states() -> Vec<[f64; 3]> {
     vec![[0.5, 0.5, 0.5], [9.0, 9.0, 9.0]]
 }
 
-/// Integration step (RK4, u at every stage).
-pub const DT: f64 = 1e-3;
-/// Settling tolerance: ‖x‖ ≤ TOL.
-pub const TOL: f64 = 1e-6;
-
 /// Both runs over `duration`.
 pub fn runs(duration: f64) -> Vec<gallery::manifold::ManifoldRun<3>> {
     let sys = system();
-    let sim = Simulation::new().dt(DT).duration(duration);
-    gallery::manifold::run_each(&sim, &sys, sys.alpha, initial_states(), TOL)
+    gallery::manifold::runs(&sys, sys.alpha, initial_states(), duration)
 }

@@ -23,10 +23,8 @@ pub fn with_theta(theta: [f64; 4]) -> Slotine {
 
 /// The paper's initial state.
 pub const X0: [f64; 3] = [0.5, -0.5, -0.2];
-/// Integration step (RK4, u at every stage).
-pub const DT: f64 = 1e-3;
-/// Settling tolerance: ‖x‖ ≤ TOL.
-pub const TOL: f64 = 1e-6;
+/// The step and tolerance every manifold example runs with.
+pub use crate::gallery::manifold::{DT, TOL};
 
 /// The controllers of the study: (label, θ used by the controller).
 pub const CONTROLLERS: [(&str, [f64; 4]); 3] = [

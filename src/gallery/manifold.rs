@@ -55,6 +55,20 @@ where
     starts.into_iter().map(|x0| run(gallery::short(&x0), sim, sys, sys, sys, alpha, x0, [0.0; N], tol)).collect()
 }
 
+/// The manifold examples' integration step (RK4, u at every stage).
+pub const DT: f64 = 1e-3;
+/// The manifold examples' settling tolerance: ‖x‖ ≤ TOL.
+pub const TOL: f64 = 1e-6;
+
+/// [`run_each`] of `sys` (rate `alpha`) from `starts` over `duration`, at the step [`DT`] and
+/// settling to the origin within [`TOL`].
+pub fn runs<const N: usize, S>(sys: &S, alpha: f64, starts: Vec<[f64; N]>, duration: f64) -> Vec<ManifoldRun<N>>
+where
+    S: Plant<N> + Controller<N> + ManifoldSystem<N>,
+{
+    run_each(&Simulation::new().dt(DT).duration(duration), sys, alpha, starts, TOL)
+}
+
 /// The Φ-decay check over the recorded samples of `run`.
 pub fn decay<const N: usize, M: ManifoldSystem<N>>(
     run: &Run<N>,
