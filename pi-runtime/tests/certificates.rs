@@ -121,9 +121,7 @@ fn not_settled_yet_is_told_from_diverged_and_from_leaving_the_domain() {
     // A law with the wrong sign drives the state away: diverged.
     struct Reversed(MooreGreitzer);
     impl Plant<2> for Reversed {
-        fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] {
-            self.0.dynamics(x, u)
-        }
+        common::pass_through!(2, f64: dynamics);
     }
     impl Controller<2> for Reversed {
         fn control(&self, x: &[f64; 2]) -> f64 {
@@ -134,21 +132,7 @@ fn not_settled_yet_is_told_from_diverged_and_from_leaving_the_domain() {
         }
     }
     impl PiSystem<2> for Reversed {
-        fn virtual_controls(&self, x: &[f64; 2]) -> [f64; 2] {
-            self.0.virtual_controls(x)
-        }
-        fn zeta(&self, x: &[f64; 2]) -> [f64; 2] {
-            self.0.zeta(x)
-        }
-        fn storage(&self, x: &[f64; 2]) -> f64 {
-            self.0.storage(x)
-        }
-        fn equilibrium(&self) -> [f64; 2] {
-            self.0.equilibrium()
-        }
-        fn zeta_matrix(&self, x: &[f64; 2]) -> [[f64; 2]; 2] {
-            self.0.zeta_matrix(x)
-        }
+        common::pass_through!(2, f64: virtual_controls, zeta, storage, equilibrium, zeta_matrix);
     }
     certify_by!(Reversed, 2, f64, pi_runtime::check::Certificate<2>, |s, c, o| pi_runtime::check::design::theorem1(s, c, o));
     let cert = certify(
@@ -195,28 +179,13 @@ fn maglev_with_the_papers_parameters_certifies_despite_its_jordan_block() {
     // A law for α_3 = 2 against a claimed α_3 = 2.4: the eigenvalue −1.2 is not there.
     struct Claims(MagLev);
     impl Plant<3> for Claims {
-        fn dynamics(&self, x: &[f64; 3], u: f64) -> [f64; 3] {
-            self.0.dynamics(x, u)
-        }
+        common::pass_through!(3, f64: dynamics);
     }
     impl Controller<3> for Claims {
-        fn control(&self, x: &[f64; 3]) -> f64 {
-            self.0.control(x)
-        }
-        fn try_control(&self, x: &[f64; 3]) -> Result<f64, ControlError> {
-            self.0.try_control(x)
-        }
+        common::pass_through!(3, f64: control, try_control);
     }
     impl PiSystem<3> for Claims {
-        fn virtual_controls(&self, x: &[f64; 3]) -> [f64; 3] {
-            self.0.virtual_controls(x)
-        }
-        fn zeta(&self, x: &[f64; 3]) -> [f64; 3] {
-            self.0.zeta(x)
-        }
-        fn storage(&self, x: &[f64; 3]) -> f64 {
-            self.0.storage(x)
-        }
+        common::pass_through!(3, f64: virtual_controls, zeta, storage);
         fn equilibrium(&self) -> [f64; 3] {
             // −0.0 and a rounding −1.3e-16 where the value is 0 (printed as clean zeros)
             [-0.0, -1.3e-16, self.0.equilibrium()[2]]

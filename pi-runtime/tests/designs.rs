@@ -400,22 +400,13 @@ fn a_damping_design_whose_storage_grows_is_not_certified() {
     // A storage_rate that is not S' (the formula with a sign slip) fails the identity.
     struct WrongRate(Ff2);
     impl Plant<2> for WrongRate {
-        fn dynamics(&self, x: &[f64; 2], u: f64) -> [f64; 2] {
-            self.0.dynamics(x, u)
-        }
+        common::pass_through!(2, f64: dynamics);
     }
     impl Controller<2> for WrongRate {
-        fn control(&self, x: &[f64; 2]) -> f64 {
-            self.0.control(x)
-        }
-        fn try_control(&self, x: &[f64; 2]) -> Result<f64, ControlError> {
-            self.0.try_control(x)
-        }
+        common::pass_through!(2, f64: control, try_control);
     }
     impl DampedSystem<2> for WrongRate {
-        fn storage(&self, x: &[f64; 2]) -> f64 {
-            self.0.storage(x)
-        }
+        common::pass_through!(2, f64: storage);
         fn storage_rate(&self, x: &[f64; 2]) -> f64 {
             self.0.storage_rate(x) - Ff2::w(x) * x[1] * 2.0
         }

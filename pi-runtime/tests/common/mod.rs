@@ -61,6 +61,57 @@ macro_rules! hand_pi_system {
 #[allow(unused_imports)]
 pub(crate) use hand_pi_system;
 
+/// Inside the `impl` of a test's wrapper `Ty(inner)`: the named methods, passed through to the inner
+/// system (`pass_through!(N, S: dynamics, control, …)`). A wrapper that changes one method of a
+/// system writes that one out and passes the others through.
+macro_rules! pass_through {
+    ($n:literal, $s:ty: $($method:ident),* $(,)?) => {
+        $($crate::common::pass_through!(@ $method $n $s);)*
+    };
+    (@ dynamics $n:literal $s:ty) => {
+        fn dynamics(&self, x: &[$s; $n], u: $s) -> [$s; $n] {
+            self.0.dynamics(x, u)
+        }
+    };
+    (@ control $n:literal $s:ty) => {
+        fn control(&self, x: &[$s; $n]) -> $s {
+            self.0.control(x)
+        }
+    };
+    (@ try_control $n:literal $s:ty) => {
+        fn try_control(&self, x: &[$s; $n]) -> Result<$s, pi_runtime::ControlError> {
+            self.0.try_control(x)
+        }
+    };
+    (@ virtual_controls $n:literal $s:ty) => {
+        fn virtual_controls(&self, x: &[$s; $n]) -> [$s; $n] {
+            self.0.virtual_controls(x)
+        }
+    };
+    (@ zeta $n:literal $s:ty) => {
+        fn zeta(&self, x: &[$s; $n]) -> [$s; $n] {
+            self.0.zeta(x)
+        }
+    };
+    (@ storage $n:literal $s:ty) => {
+        fn storage(&self, x: &[$s; $n]) -> $s {
+            self.0.storage(x)
+        }
+    };
+    (@ equilibrium $n:literal $s:ty) => {
+        fn equilibrium(&self) -> [$s; $n] {
+            self.0.equilibrium()
+        }
+    };
+    (@ zeta_matrix $n:literal $s:ty) => {
+        fn zeta_matrix(&self, x: &[$s; $n]) -> [[$s; $n]; $n] {
+            self.0.zeta_matrix(x)
+        }
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use pass_through;
+
 /// E1: x1' = −x1³ + x2, x2' = x3, x3' = u.
 #[derive(Clone, Copy, Debug)]
 pub struct Exa2 {
