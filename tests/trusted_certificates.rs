@@ -193,37 +193,29 @@ fn eight_state_right_law_certifies_with_the_defaults() {
     }
 }
 
-/// E3's DC motor with smoothed Coulomb friction `fc·tanh(w/0.01)` on the shaft.
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [x2, x3 - theta_a * x1.sin() - theta_b * x2 - fc * (x2 / 0.01).tanh(), -theta_c * x2 - theta_d * x3 + u],
-)]
-pub struct FrictionMotor {
-    pub theta_a: f64,
-    pub theta_b: f64,
-    pub theta_c: f64,
-    pub theta_d: f64,
-    pub fc: f64,
-    pub alpha: [f64; 3],
+/// E3's DC motor with smoothed Coulomb friction `fc·tanh(w/0.01)` on the shaft, declared in f64
+/// and (`scalar = f32`) in f32 from one text.
+macro_rules! friction_motor {
+    ($name:ident: $t:ident $(, $key:ident = $value:ident)?) => {
+        #[pi_system(
+            state = [x1, x2, x3],
+            input = u,
+            gains = alpha,
+            $($key = $value,)?
+            dynamics = [x2, x3 - theta_a * x1.sin() - theta_b * x2 - fc * (x2 / 0.01).tanh(), -theta_c * x2 - theta_d * x3 + u],
+        )]
+        pub struct $name {
+            pub theta_a: $t,
+            pub theta_b: $t,
+            pub theta_c: $t,
+            pub theta_d: $t,
+            pub fc: $t,
+            pub alpha: [$t; 3],
+        }
+    };
 }
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    scalar = f32,
-    dynamics = [x2, x3 - theta_a * x1.sin() - theta_b * x2 - fc * (x2 / 0.01).tanh(), -theta_c * x2 - theta_d * x3 + u],
-)]
-pub struct FrictionMotor32 {
-    pub theta_a: f32,
-    pub theta_b: f32,
-    pub theta_c: f32,
-    pub theta_d: f32,
-    pub fc: f32,
-    pub alpha: [f32; 3],
-}
+friction_motor!(FrictionMotor: f64);
+friction_motor!(FrictionMotor32: f32, scalar = f32);
 
 const MOTOR_BOX: ([f64; 3], [f64; 3]) = ([-0.5, -1.0, -2.0], [0.5, 1.0, 2.0]);
 
