@@ -3,6 +3,7 @@
 //! rates and starts (`pi_control::gallery::<example>`, what the example prints) and asserts what the example claims, with
 //! the tolerance stated in each test.
 
+use pi_control::gallery::chain::ChainRun;
 use pi_control::gallery::{forwarding, interlaced, normal_form, w2};
 
 use pi_runtime::check::Item;
@@ -16,17 +17,17 @@ use pi_runtime::ControlError;
 /// order 1e-2 or more).
 const CHAIN_TOL: f64 = 1e-8;
 
+/// The run of `who` stayed on its chain of manifolds within [`CHAIN_TOL`].
+fn stays_on_the_chain(who: &str, c: &ChainRun<3>) {
+    assert!(c.max_departure < CHAIN_TOL, "{who} {}: Psi departs by {:e}", c.run.label, c.max_departure);
+}
+
 #[test]
 fn gallery_w2a_and_w2c_follow_their_predicted_decay_and_converge() {
     let g = w2::runs(30.0);
     for c in &g.a {
         assert!(c.run.error.is_none(), "W2a {}: {:?}", c.run.label, c.run.error);
-        assert!(
-            c.max_departure < CHAIN_TOL,
-            "W2a {}: Psi departs by {:e}",
-            c.run.label,
-            c.max_departure
-        );
+        stays_on_the_chain("W2a", c);
         // The slowest mode is W2a's residual dynamics on Ψ = 0 (x2 = −x1, so x1' = −x1: rate 1,
         // the eigenvalue the certificate reports): ‖x(30)‖ ~ e^{−30}‖x0‖ ≈ 1e-13; 1e-9 leaves margin.
         let x_end = c.run.trajectory.last().unwrap().x;
@@ -64,12 +65,7 @@ fn gallery_w2b_runs_end_in_the_typed_singularity_error_near_x1_zero() {
         } else {
             // On Ψ_1 = 0, x1' = −x1: |x1| reaches 1e-9 after about ln(|x1(0)|/1e-9) ≈ 20 s.
             assert!((15.0..25.0).contains(&e.t), "{}: error at t = {}", c.run.label, e.t);
-            assert!(
-                c.max_departure < CHAIN_TOL,
-                "W2b {}: Psi departs by {:e}",
-                c.run.label,
-                c.max_departure
-            );
+            stays_on_the_chain("W2b", c);
         }
     }
 }
@@ -79,12 +75,7 @@ fn gallery_normal_form_decays_as_designed_and_certifies_its_residual_eigenvalue(
     let runs = normal_form::runs(20.0);
     for c in &runs {
         assert!(c.run.error.is_none(), "{}: {:?}", c.run.label, c.run.error);
-        assert!(
-            c.max_departure < CHAIN_TOL,
-            "{}: Psi departs by {:e}",
-            c.run.label,
-            c.max_departure
-        );
+        stays_on_the_chain("NT", c);
         // z decays at the residual rate 1: |z(20)| ≤ |z-scale| e^{−20}·(transient) — 1e-6 is loose.
         let z_end = c.run.trajectory.last().unwrap().x[0];
         assert!(z_end.abs() < 1e-6, "{}: z(20) = {z_end:e}", c.run.label);
