@@ -178,12 +178,7 @@ fn maglev_with_the_papers_parameters_certifies_despite_its_jordan_block() {
     assert!(cert.sweep.duration_from_rates);
     // A law for α_3 = 2 against a claimed α_3 = 2.4: the eigenvalue −1.2 is not there.
     struct Claims(MagLev);
-    impl Plant<3> for Claims {
-        common::pass_through!(3, f64: dynamics);
-    }
-    impl Controller<3> for Claims {
-        common::pass_through!(3, f64: control, try_control);
-    }
+    common::pass_through_loop!(Claims, 3, f64);
     impl PiSystem<3> for Claims {
         common::pass_through!(3, f64: virtual_controls, zeta, storage);
         fn equilibrium(&self) -> [f64; 3] {

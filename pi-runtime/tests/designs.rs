@@ -399,12 +399,7 @@ fn a_damping_design_whose_storage_grows_is_not_certified() {
     assert!(cert.grid_storage_rate.0 > 0.1);
     // A storage_rate that is not S' (the formula with a sign slip) fails the identity.
     struct WrongRate(Ff2);
-    impl Plant<2> for WrongRate {
-        common::pass_through!(2, f64: dynamics);
-    }
-    impl Controller<2> for WrongRate {
-        common::pass_through!(2, f64: control, try_control);
-    }
+    common::pass_through_loop!(WrongRate, 2, f64);
     impl DampedSystem<2> for WrongRate {
         common::pass_through!(2, f64: storage);
         fn storage_rate(&self, x: &[f64; 2]) -> f64 {

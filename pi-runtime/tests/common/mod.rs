@@ -112,6 +112,21 @@ macro_rules! pass_through {
 #[allow(unused_imports)]
 pub(crate) use pass_through;
 
+/// `impl Plant` and `impl Controller` for a test's wrapper `Ty(inner)`, both passed through: the
+/// wrapper changes one of the inner system's design methods.
+macro_rules! pass_through_loop {
+    ($ty:ty, $n:literal, $s:ty) => {
+        impl pi_runtime::Plant<$n, $s> for $ty {
+            $crate::common::pass_through!($n, $s: dynamics);
+        }
+        impl pi_runtime::Controller<$n, $s> for $ty {
+            $crate::common::pass_through!($n, $s: control, try_control);
+        }
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use pass_through_loop;
+
 /// E1: x1' = −x1³ + x2, x2' = x3, x3' = u.
 #[derive(Clone, Copy, Debug)]
 pub struct Exa2 {
