@@ -19,14 +19,22 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 mod common;
-use common::assert_close;
+use common::{assert_close, cube};
 
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0xde51_9a5e)
 }
 
-fn cube<const N: usize>(r: &mut StdRng, lo: f64, hi: f64) -> [f64; N] {
-    core::array::from_fn(|_| r.random_range(lo..hi))
+/// 300 (rates, state) samples for a design of relative degree 2: the paper's `rates` first,
+/// then rates in (0.1, 30), each with a state in [−2, 2]³.
+fn rates_and_states(paper: [f64; 2]) -> Vec<([f64; 2], [f64; 3])> {
+    let mut r = rng();
+    (0..300)
+        .map(|i| {
+            let alpha = if i == 0 { paper } else { cube(&mut r, 0.1, 30.0) };
+            (alpha, cube(&mut r, -2.0, 2.0))
+        })
+        .collect()
 }
 
 /// A hand-written law as its terms: the value is their sum, the scale the sum of magnitudes.
@@ -59,10 +67,8 @@ fn w2a_law(alpha: [f64; 2], [x1, x2, x3]: [f64; 3]) -> Terms {
 
 #[test]
 fn w2a_matches_paper() {
-    let mut r = rng();
-    for i in 0..300 {
-        let s = if i == 0 { W2a::paper() } else { W2a { alpha: [r.random_range(0.1..30.0), r.random_range(0.1..30.0)] } };
-        let x = cube(&mut r, -2.0, 2.0);
+    for (alpha, x) in rates_and_states(W2a::paper().alpha) {
+        let s = W2a { alpha };
         let [x1, x2, x3] = x;
         let (a2, f) = (s.alpha[0] / 2.0, f1(x1, x2));
         let law = w2a_law(s.alpha, x);
@@ -105,7 +111,7 @@ fn w2b_reference(alpha: [f64; 2], [x1, x2, x3]: [f64; 3]) -> (Terms, Terms) {
 fn w2b_matches_corrected_law() {
     let mut r = rng();
     for _ in 0..300 {
-        let s = W2b { alpha: [r.random_range(0.1..30.0), r.random_range(0.1..30.0)] };
+        let s = W2b { alpha: cube(&mut r, 0.1, 30.0) };
         let mut x: [f64; 3] = cube(&mut r, -2.0, 2.0);
         // Away from the singular plane x1 = 0, where both sides are ill-conditioned.
         if x[0].abs() < 0.05 {
@@ -146,10 +152,8 @@ fn nt_reference(alpha: [f64; 2], [z, x1, x2]: [f64; 3]) -> (Terms, Terms) {
 
 #[test]
 fn normal_form_matches_hand_derived_law() {
-    let mut r = rng();
-    for i in 0..300 {
-        let s = if i == 0 { NormalForm::paper() } else { NormalForm { alpha: [r.random_range(0.1..30.0), r.random_range(0.1..30.0)] } };
-        let x = cube(&mut r, -2.0, 2.0);
+    for (alpha, x) in rates_and_states(NormalForm::paper().alpha) {
+        let s = NormalForm { alpha };
         let (psi2, law) = nt_reference(s.alpha, x);
         assert_close("NT Ψ2", s.manifolds(&x)[1], psi2.value(), psi2.scale(), 1e-12);
         assert_close("NT u", s.control(&x), law.value(), law.scale(), 1e-12);

@@ -11,7 +11,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 mod common;
-use common::assert_close;
+use common::{assert_close, cube};
 
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0x3a71_f01d)
@@ -22,7 +22,7 @@ fn m1_matches_paper() {
     let mut r = rng();
     for _ in 0..300 {
         let s = M1 { theta_a: r.random_range(-3.0..3.0), alpha: r.random_range(0.1..30.0) };
-        let [x1, x2]: [f64; 2] = [r.random_range(-2.0..2.0), r.random_range(-2.0..2.0)];
+        let [x1, x2]: [f64; 2] = cube(&mut r, -2.0, 2.0);
         let terms = [-0.5 * (s.alpha - 4.0) * x1 * x1, -(s.alpha / 2.0) * x2, -2.0 * s.theta_a * x1.powi(4) * x2];
         let scale = terms.iter().map(|t| t.abs()).sum::<f64>() + s.alpha * x1 * x1;
         assert_close("M1 u", s.control(&[x1, x2]), terms.iter().sum(), scale, 1e-12);

@@ -21,7 +21,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 mod common;
-use common::assert_close;
+use common::{assert_close, cube};
 
 /// n = 1 with a state-dependent input gain.
 #[pi_system(state = [x], input = u, gains = alpha, dynamics = [k * x.sin() + (2 + x.cos()) * u])]
@@ -64,8 +64,8 @@ fn exa2_reference(alpha: [f64; 3], x: [f64; 3]) -> (f64, f64) {
 fn e1_matches_hand_derived_law() {
     let mut r = rng();
     for _ in 0..300 {
-        let alpha = [r.random_range(0.1..20.0), r.random_range(0.1..20.0), r.random_range(0.1..20.0)];
-        let x = [r.random_range(-3.0..3.0), r.random_range(-3.0..3.0), r.random_range(-3.0..3.0)];
+        let alpha = cube(&mut r, 0.1, 20.0);
+        let x = cube(&mut r, -3.0, 3.0);
         let sys = Exa2 { alpha };
         let (want, scale) = exa2_reference(alpha, x);
         assert_close("E1 u", sys.control(&x), want, scale, 1e-12);
@@ -112,7 +112,7 @@ fn random_maglev(r: &mut StdRng, alpha: Option<[f64; 3]>) -> MagLev {
         g: r.random_range(1.0..20.0),
         r_c: r.random_range(1.0..20.0),
         c_c: r.random_range(0.5..4.0),
-        alpha: alpha.unwrap_or_else(|| [r.random_range(0.1..20.0), r.random_range(0.1..20.0), r.random_range(0.1..20.0)]),
+        alpha: alpha.unwrap_or_else(|| cube(r, 0.1, 20.0)),
     }
 }
 
@@ -169,14 +169,14 @@ fn e3_matches_hand_derived_law() {
     for i in 0..300 {
         // The paper's parameters first, then random ones.
         let p = if i < 50 {
-            DcMotor::paper([r.random_range(0.1..40.0), r.random_range(0.1..40.0), r.random_range(0.1..40.0)])
+            DcMotor::paper(cube(&mut r, 0.1, 40.0))
         } else {
             DcMotor {
                 theta_a: r.random_range(0.0..50.0),
                 theta_b: r.random_range(0.0..2.0),
                 theta_c: r.random_range(0.0..5.0),
                 theta_d: r.random_range(0.0..5000.0),
-                alpha: [r.random_range(0.1..40.0), r.random_range(0.1..40.0), r.random_range(0.1..40.0)],
+                alpha: cube(&mut r, 0.1, 40.0),
             }
         };
         let x = [r.random_range(-3.2..3.2), r.random_range(-10.0..10.0), r.random_range(-50.0..50.0)];

@@ -24,7 +24,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
 mod common;
-use common::assert_close;
+use common::{assert_close, cube};
 
 /// n = 1: x1 follows r with a state-dependent input gain.
 #[pi_system(state = [x], input = u, gains = alpha, reference = r, dynamics = [k * x.sin() + (2 + x.cos()) * u])]
@@ -308,9 +308,9 @@ fn e1_tracking_law(alpha: [f64; 3], x: [f64; 3], r: [f64; 4], drop_r3: bool) -> 
 fn e1_track_matches_hand_derived_law() {
     let mut r = rng();
     for _ in 0..300 {
-        let alpha = [r.random_range(0.1..20.0), r.random_range(0.1..20.0), r.random_range(0.1..20.0)];
-        let x = [r.random_range(-3.0..3.0), r.random_range(-3.0..3.0), r.random_range(-3.0..3.0)];
-        let refs = [r.random_range(-3.0..3.0), r.random_range(-3.0..3.0), r.random_range(-3.0..3.0), r.random_range(-3.0..3.0)];
+        let alpha = cube(&mut r, 0.1, 20.0);
+        let x = cube(&mut r, -3.0, 3.0);
+        let refs = cube(&mut r, -3.0, 3.0);
         let sys = Exa2 { alpha };
         let (want, scale) = e1_tracking_law(alpha, x, refs, false);
         assert_close("E1 track", sys.track(&x, &refs), want, scale, 1e-12);
