@@ -185,13 +185,17 @@ fn run(attr: TokenStream, item: TokenStream) -> bool {
     accepted
 }
 
-proptest! {
-    // 600 cases each by default; PROPTEST_CASES overrides for long runs.
-    #![proptest_config(ProptestConfig {
-        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(600),
+/// `cases` cases unless PROPTEST_CASES says otherwise (for long runs); no failure files.
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(cases),
         failure_persistence: None,
         ..ProptestConfig::default()
-    })]
+    }
+}
+
+proptest! {
+    #![proptest_config(config(600))]
 
     #[test]
     fn random_declarations_never_panic((attr, item) in declaration()) {
@@ -211,11 +215,7 @@ proptest! {
 
 proptest! {
     // Each accepted chain derives up to four symbolic steps: fewer cases keep this to seconds.
-    #![proptest_config(ProptestConfig {
-        cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(96),
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(config(96))]
 
     #[test]
     fn chain_and_damping_systems_are_accepted((attr, item) in valid_chain_or_damping()) {
