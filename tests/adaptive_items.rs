@@ -274,35 +274,33 @@ fn the_hand_written_system_with_nothing_changed_would_certify() {
     assert!(same.lyapunov(&x, &[1.0], &[]) < v_hand);
 }
 
-#[test]
-fn check_certify_refuses_a_law_without_the_estimate_rate_term() {
-    let wrong = Altered { plant: LevLoad::paper(5.0), change: Change::WithoutEstimateRateTerm };
-    let c = check::certify(&wrong, &maglev_options());
+/// The certificate of the paper's levitated load (5) under its law altered by `change`, which
+/// must fail the adaptive identity by far.
+fn refused_by_the_identity(change: Change) -> AdaptiveCertificate<Certificate<3>> {
+    let c = check::certify(&Altered { plant: LevLoad::paper(5.0), change }, &maglev_options());
     eprintln!("{c}");
-    // The known-parameter part is the generated law's and passes; the adaptive identity fails.
-    assert!(c.known.is_certified());
     assert!(!c.is_certified() && c.failures().failed(Item::Identity), "{c}");
     assert!(c.identity > 1e3 * c.identity_tolerance, "{c}");
+    c
+}
+
+#[test]
+fn check_certify_refuses_a_law_without_the_estimate_rate_term() {
+    let c = refused_by_the_identity(Change::WithoutEstimateRateTerm);
+    // The known-parameter part is the generated law's and passes; the adaptive identity fails.
+    assert!(c.known.is_certified());
     let verdict = c.to_string();
     assert!(verdict.trim_end().lines().last().unwrap().contains("adaptive V' + Σc z² = 0 ("), "{verdict}");
 }
 
 #[test]
 fn check_certify_refuses_an_estimator_with_the_wrong_sign() {
-    let wrong = Altered { plant: LevLoad::paper(5.0), change: Change::WrongAdaptationSign };
-    let c = check::certify(&wrong, &maglev_options());
-    eprintln!("{c}");
-    assert!(!c.is_certified() && c.failures().failed(Item::Identity), "{c}");
-    assert!(c.identity > 1e3 * c.identity_tolerance, "{c}");
+    refused_by_the_identity(Change::WrongAdaptationSign);
 }
 
 #[test]
 fn check_certify_refuses_a_storage_with_the_wrong_gamma() {
-    let wrong = Altered { plant: LevLoad::paper(5.0), change: Change::WrongGammaInV };
-    let c = check::certify(&wrong, &maglev_options());
-    eprintln!("{c}");
-    assert!(!c.is_certified() && c.failures().failed(Item::Identity), "{c}");
-    assert!(c.identity > 1e3 * c.identity_tolerance, "{c}");
+    refused_by_the_identity(Change::WrongGammaInV);
 }
 
 #[test]
