@@ -12,6 +12,9 @@ use pi_runtime::{pi_system, ControlError, Controller, Plant};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+mod common;
+use common::cube;
+
 #[pi_system(state = [x1, x2, x3], input = u, gains = alpha, unknown = [a, b], adaptation = gamma, reference = r,
             dynamics = [a * x1 + (1.0 + 0.5 * x1.sin()) * x2,
                         x1 * x2 + b * x1.cos() + (1.5 + (x1 * x2).tanh()) * x3,
@@ -28,6 +31,11 @@ pub struct Cart { pub d: f64, pub alpha: [f64; 2], pub gamma: [f64; 1] }
 
 const THREE: Three = Three { a: 0.9, b: -1.1, alpha: [2.0, 3.0, 4.0], gamma: [0.7, 1.9] };
 
+/// A random state x ∈ [−1, 1]³, estimate θ̂ ∈ [−2, 2]² and reference r ∈ [−1, 1]⁴ for `Three`.
+fn state_estimate_and_reference(rng: &mut StdRng) -> ([f64; 3], [f64; 2], [f64; 4]) {
+    (cube(rng, -1.0, 1.0), cube(rng, -2.0, 2.0), cube(rng, -1.0, 1.0))
+}
+
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
 }
@@ -37,9 +45,7 @@ fn the_stateful_law_equals_the_plants_methods_and_steps_the_estimate() {
     let s = THREE;
     let mut rng = StdRng::seed_from_u64(11);
     for _ in 0..100 {
-        let x: [f64; 3] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        let e: [f64; 2] = core::array::from_fn(|_| rng.random_range(-2.0..2.0));
-        let r: [f64; 4] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let (x, e, r) = state_estimate_and_reference(&mut rng);
         let mut law = s.adaptive(e);
         // Staging regroups sums and products: equal up to rounding.
         assert!(close(law.control(&x), s.adaptive_control(&x, &e), 1e-12));
@@ -75,9 +81,7 @@ fn the_interpreted_dag_equals_the_emitted_law() {
     let s = THREE;
     let mut rng = StdRng::seed_from_u64(12);
     for _ in 0..50 {
-        let x: [f64; 3] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        let e: [f64; 2] = core::array::from_fn(|_| rng.random_range(-2.0..2.0));
-        let r: [f64; 4] = core::array::from_fn(|_| rng.random_range(-1.0..1.0));
+        let (x, e, r) = state_estimate_and_reference(&mut rng);
         let (u, rate) = d.evaluate_adaptive(&x, &e, &r, &parameter, &s.alpha, &s.gamma).unwrap();
         assert!(close(u, s.adaptive_track(&x, &e, &r), 1e-13), "{u} vs {}", s.adaptive_track(&x, &e, &r));
         let emitted = s.tracking_adaptation(&x, &e, &r);
