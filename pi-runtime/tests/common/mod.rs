@@ -64,6 +64,7 @@ pub(crate) use hand_pi_system;
 /// Inside the `impl` of a test's wrapper `Ty(inner)`: the named methods, passed through to the inner
 /// system (`pass_through!(N, S: dynamics, control, …)`). A wrapper that changes one method of a
 /// system writes that one out and passes the others through.
+#[allow(unused_macros)]
 macro_rules! pass_through {
     ($n:literal, $s:ty: $($method:ident),* $(,)?) => {
         $($crate::common::pass_through!(@ $method $n $s);)*
@@ -114,6 +115,7 @@ pub(crate) use pass_through;
 
 /// `impl Plant` and `impl Controller` for a test's wrapper `Ty(inner)`, both passed through: the
 /// wrapper changes one of the inner system's design methods.
+#[allow(unused_macros)]
 macro_rules! pass_through_loop {
     ($ty:ty, $n:literal, $s:ty) => {
         impl pi_runtime::Plant<$n, $s> for $ty {
@@ -164,15 +166,6 @@ impl Controller<3> for Exa2 {
         checked(self.control(x))
     }
 }
-
-hand_pi_system!(Exa2, 3, f64, |s, x|
-    virtual_controls: {
-        let (p1, p2, ..) = s.phis(x);
-        [0.0, p1, p2]
-    },
-    equilibrium: [0.0; 3],
-    zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
-);
 
 /// E2 (magnetic levitation) by hand, in the scalar `$s`: every operation of the law in `$s`, the
 /// way `#[pi_system(scalar = …)]` writes it.
@@ -312,14 +305,20 @@ impl Controller<3> for DcMotor {
     }
 }
 
-hand_pi_system!(DcMotor, 3, f64, |s, x|
-    virtual_controls: {
-        let (p1, p2, ..) = s.phis(x);
-        [0.0, p1, p2]
-    },
-    equilibrium: [0.0; 3],
-    zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
-);
+/// The `PiSystem` of E1 and E3, whose couplings are ϑ_1 = ϑ_2 = 1 and whose equilibrium is 0.
+macro_rules! unit_coupling_pi_system {
+    ($($ty:ty),*) => {$(
+        hand_pi_system!($ty, 3, f64, |s, x|
+            virtual_controls: {
+                let (p1, p2, ..) = s.phis(x);
+                [0.0, p1, p2]
+            },
+            equilibrium: [0.0; 3],
+            zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
+        );
+    )*};
+}
+unit_coupling_pi_system!(Exa2, DcMotor);
 
 /// The Moore–Greitzer compressor, two-state form in strict feedback: x1 = φ (mass flow),
 /// x2 = ψ (pressure rise): φ' = −ψ − 1.5φ² − 0.5φ³, ψ' = u. So γ1 = −1.5x1² − 0.5x1³,
