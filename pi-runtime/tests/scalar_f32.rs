@@ -17,8 +17,8 @@ common::maglev_by_hand!(
     MagLev32, f32
 );
 
-/// The firmware example's own f32 RK4 (examples/firmware/src/sim.rs), as the oracle for the
-/// runtime's f32 step.
+/// The classical RK4 tableau written out in f32, as the oracle for the runtime's f32 step (which
+/// examples/firmware runs on the chip).
 fn rk4_f32<const N: usize>(f: impl Fn(&[f32; N]) -> [f32; N], x: &[f32; N], h: f32) -> [f32; N] {
     let add = |a: &[f32; N], s: f32, k: &[f32; N]| -> [f32; N] { core::array::from_fn(|i| a[i] + s * k[i]) };
     let k1 = f(x);
@@ -31,7 +31,7 @@ fn rk4_f32<const N: usize>(f: impl Fn(&[f32; N]) -> [f32; N], x: &[f32; N], h: f
 const X0: [f64; 3] = [0.1, -0.2, 100.0];
 
 #[test]
-fn the_f32_step_is_the_firmware_step_bit_for_bit() {
+fn the_f32_step_is_the_classical_tableau_bit_for_bit() {
     let ml = MagLev32::paper();
     let f = |x: &[f32; 3]| ml.dynamics(x, ml.control(x));
     let mut a = X0.map(|v| v as f32);
@@ -97,32 +97,9 @@ fn checks_take_an_f32_system_and_compute_in_f64() {
         assert!(r < 1e2 * f32::EPS.powf(0.8), "residual {r:e} at {x:?}");
     }
     struct WrongA(MagLev32);
-    impl Plant<3, f32> for WrongA {
-        fn dynamics(&self, x: &[f32; 3], u: f32) -> [f32; 3] {
-            self.0.dynamics(x, u)
-        }
-    }
-    impl Controller<3, f32> for WrongA {
-        fn control(&self, x: &[f32; 3]) -> f32 {
-            self.0.control(x)
-        }
-        fn try_control(&self, x: &[f32; 3]) -> Result<f32, ControlError> {
-            self.0.try_control(x)
-        }
-    }
+    common::pass_through_loop!(WrongA, 3, f32);
     impl PiSystem<3, f32> for WrongA {
-        fn virtual_controls(&self, x: &[f32; 3]) -> [f32; 3] {
-            self.0.virtual_controls(x)
-        }
-        fn zeta(&self, x: &[f32; 3]) -> [f32; 3] {
-            self.0.zeta(x)
-        }
-        fn storage(&self, x: &[f32; 3]) -> f32 {
-            self.0.storage(x)
-        }
-        fn equilibrium(&self) -> [f32; 3] {
-            self.0.equilibrium()
-        }
+        common::pass_through!(3, f32: virtual_controls, zeta, storage, equilibrium);
         fn zeta_matrix(&self, x: &[f32; 3]) -> [[f32; 3]; 3] {
             let mut a = self.0.zeta_matrix(x);
             a[1][1] = -2.0;

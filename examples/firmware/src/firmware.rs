@@ -123,44 +123,29 @@ fn main() -> ! {
     loop {}
 }
 
-#[inline(never)]
-fn maglev_control_f64(p: &MagLev, x: &[f64; 3]) -> f64 {
-    p.control(x)
+/// Each function below, marked `#[inline(never)]`: one call of the law, as the cycle counts time it.
+macro_rules! non_inlined {
+    ($(fn $name:ident($($arg:ident: $ty:ty),*) -> $out:ty { $body:expr })*) => {$(
+        #[inline(never)]
+        fn $name($($arg: $ty),*) -> $out {
+            $body
+        }
+    )*};
 }
 
-#[inline(never)]
-fn maglev_control_f32(p: &MagLevF32, x: &[f32; 3]) -> f32 {
-    p.control(x)
-}
-
-#[inline(never)]
-fn dc_motor_control_f64(p: &DcMotor, x: &[f64; 3]) -> f64 {
-    p.control(x)
-}
-
-#[inline(never)]
-fn maglev_hand_f64(p: &MagLev, x: &[f64; 3]) -> f64 {
-    crate::reference::maglev_control(&[p.m_b, p.g, p.r_c, p.c_c], &p.alpha, x)
-}
-
-#[inline(never)]
-fn dc_motor_hand_f64(p: &DcMotor, x: &[f64; 3]) -> f64 {
-    crate::reference::dc_motor_control(&[p.theta_a, p.theta_b, p.theta_c, p.theta_d], &p.alpha, x)
-}
-
-#[inline(never)]
-fn maglev_staged_f64(l: &MagLevLaw, x: &[f64; 3]) -> f64 {
-    l.control(x)
-}
-
-#[inline(never)]
-fn maglev_staged_f32(l: &MagLevF32Law, x: &[f32; 3]) -> f32 {
-    l.control(x)
-}
-
-#[inline(never)]
-fn dc_motor_staged_f64(l: &DcMotorLaw, x: &[f64; 3]) -> f64 {
-    l.control(x)
+non_inlined! {
+    fn maglev_control_f64(p: &MagLev, x: &[f64; 3]) -> f64 { p.control(x) }
+    fn maglev_control_f32(p: &MagLevF32, x: &[f32; 3]) -> f32 { p.control(x) }
+    fn dc_motor_control_f64(p: &DcMotor, x: &[f64; 3]) -> f64 { p.control(x) }
+    fn maglev_hand_f64(p: &MagLev, x: &[f64; 3]) -> f64 {
+        crate::reference::maglev_control(&[p.m_b, p.g, p.r_c, p.c_c], &p.alpha, x)
+    }
+    fn dc_motor_hand_f64(p: &DcMotor, x: &[f64; 3]) -> f64 {
+        crate::reference::dc_motor_control(&[p.theta_a, p.theta_b, p.theta_c, p.theta_d], &p.alpha, x)
+    }
+    fn maglev_staged_f64(l: &MagLevLaw, x: &[f64; 3]) -> f64 { l.control(x) }
+    fn maglev_staged_f32(l: &MagLevF32Law, x: &[f32; 3]) -> f32 { l.control(x) }
+    fn dc_motor_staged_f64(l: &DcMotorLaw, x: &[f64; 3]) -> f64 { l.control(x) }
 }
 
 /// The generated laws against the hand-derived ones (f64, relative 1e-12), and the f32 law against

@@ -4,23 +4,6 @@
 
 use pi_runtime::integrate::{Integrator, Rk4};
 
-/// f64: pi_runtime's classical RK4.
-#[inline(always)]
-fn rk4_f64<const N: usize>(f: impl Fn(&[f64; N]) -> [f64; N], x: &[f64; N], h: f64) -> [f64; N] {
-    Rk4.step(f, x, h)
-}
-
-/// f32: the same classical RK4 tableau, local because pi_runtime's integrators are f64-only.
-#[inline(always)]
-fn rk4_f32<const N: usize>(f: impl Fn(&[f32; N]) -> [f32; N], x: &[f32; N], h: f32) -> [f32; N] {
-    let add = |a: &[f32; N], s: f32, k: &[f32; N]| -> [f32; N] { core::array::from_fn(|i| a[i] + s * k[i]) };
-    let k1 = f(x);
-    let k2 = f(&add(x, 0.5 * h, &k1));
-    let k3 = f(&add(x, 0.5 * h, &k2));
-    let k4 = f(&add(x, h, &k3));
-    core::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
-}
-
 /// What one closed-loop run did.
 pub struct Outcome<T> {
     pub x_final: [T; 3],
@@ -34,7 +17,7 @@ pub struct Outcome<T> {
 }
 
 macro_rules! closed_loop {
-    ($name:ident, $t:ty, $rk4:ident) => {
+    ($name:ident, $t:ty) => {
         /// Runs `periods` control periods of length `t_s`, each split into `substeps` RK4 steps.
         pub fn $name(
             dynamics: impl Fn(&[$t; 3], $t) -> [$t; 3],
@@ -56,7 +39,7 @@ macro_rules! closed_loop {
                 }
                 max_u = max_u.max(u.abs());
                 for _ in 0..substeps {
-                    x = $rk4(|x| dynamics(x, u), &x, h);
+                    x = Rk4.step(|x| dynamics(x, u), &x, h);
                 }
             }
             finite &= x.iter().all(|v| v.is_finite());
@@ -65,5 +48,5 @@ macro_rules! closed_loop {
         }
     };
 }
-closed_loop!(closed_loop_f64, f64, rk4_f64);
-closed_loop!(closed_loop_f32, f32, rk4_f32);
+closed_loop!(closed_loop_f64, f64);
+closed_loop!(closed_loop_f32, f32);
