@@ -18,7 +18,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 mod support;
-use support::{ad, sympy, systems as gen, POINTS};
+use support::{ad, hand, sympy, systems as gen, POINTS};
 
 /// Visits every benchmark case with its points and its function.
 trait Visitor {
@@ -53,25 +53,22 @@ fn empty(x: &[f64; 3]) -> f64 {
 
 fn all_cases(v: &mut impl Visitor) {
     v.visit("harness", "empty", None, &leak(support::e2_points())[..], |x| empty(black_box(x)));
-    // E1–E3: hand-written vs generated, same struct contents, same points.
-    let (g, h) = leak(gen::e1(support::E1_ALPHA));
-    let p = &leak(support::e1_points())[..];
-    v.visit("E1", "hand", None, p, move |x| black_box(h).control(x));
-    v.visit("E1", "pi-control", None, p, move |x| gen::gen_e1(black_box(g), x));
-    let l = leak(g.law());
-    v.visit("E1", "staged", None, p, move |x| gen::staged_e1(black_box(l), x));
-    let (g, h) = leak(gen::e2([2.0; 3]));
-    let p = &leak(support::e2_points())[..];
-    v.visit("E2", "hand", None, p, move |x| black_box(h).control(x));
-    v.visit("E2", "pi-control", None, p, move |x| gen::gen_e2(black_box(g), x));
-    let l = leak(g.law());
-    v.visit("E2", "staged", None, p, move |x| gen::staged_e2(black_box(l), x));
-    let (g, h) = leak(gen::e3(support::E3_ALPHA));
-    let p = &leak(support::e3_points())[..];
-    v.visit("E3", "hand", None, p, move |x| black_box(h).control(x));
-    v.visit("E3", "pi-control", None, p, move |x| gen::gen_e3(black_box(g), x));
-    let l = leak(g.law());
-    v.visit("E3", "staged", None, p, move |x| gen::staged_e3(black_box(l), x));
+    // E1–E3: hand-written vs generated, reading one struct, at the same points.
+    macro_rules! paper {
+        ($($e:literal $sys:ident($alpha:expr) $points:ident $gen:ident $staged:ident;)*) => {$(
+            let s = leak(gen::$sys($alpha));
+            let p = &leak(support::$points())[..];
+            v.visit($e, "hand", None, p, move |x| hand::$sys(black_box(s), x));
+            v.visit($e, "pi-control", None, p, move |x| gen::$gen(black_box(s), x));
+            let l = leak(s.law());
+            v.visit($e, "staged", None, p, move |x| gen::$staged(black_box(l), x));
+        )*};
+    }
+    paper! {
+        "E1" e1(support::E1_ALPHA) e1_points gen_e1 staged_e1;
+        "E2" e2([2.0; 3]) e2_points gen_e2 staged_e2;
+        "E3" e3(support::E3_ALPHA) e3_points gen_e3 staged_e3;
+    }
 
     // chain-n
     macro_rules! chain {

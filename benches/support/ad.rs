@@ -11,6 +11,8 @@
 use core::marker::PhantomData;
 use num_dual::{Dual, DualNum};
 
+use super::systems::{E1, E2, E3};
+
 /// A scalar the plant functions can be evaluated in: f64 or any nesting of `Dual`.
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
@@ -135,10 +137,8 @@ impl<const N: usize> StrictFeedback<N> for Chain<N> {
     }
 }
 
-/// The paper's examples, for cross-checking the hand-written laws (not benchmarked).
-pub struct E1 {
-    pub alpha: [f64; 3],
-}
+// The paper's E1–E3 (`pi_control::paper`), for cross-checking the hand-written laws (not
+// benchmarked).
 impl StrictFeedback<3> for E1 {
     fn alpha(&self) -> &[f64; 3] {
         &self.alpha
@@ -154,13 +154,6 @@ impl StrictFeedback<3> for E1 {
     }
 }
 
-pub struct E2 {
-    pub m_b: f64,
-    pub g: f64,
-    pub r_c: f64,
-    pub c_c: f64,
-    pub alpha: [f64; 3],
-}
 impl StrictFeedback<3> for E2 {
     fn alpha(&self) -> &[f64; 3] {
         &self.alpha
@@ -180,13 +173,6 @@ impl StrictFeedback<3> for E2 {
     }
 }
 
-pub struct E3 {
-    pub theta_a: f64,
-    pub theta_b: f64,
-    pub theta_c: f64,
-    pub theta_d: f64,
-    pub alpha: [f64; 3],
-}
 impl StrictFeedback<3> for E3 {
     fn alpha(&self) -> &[f64; 3] {
         &self.alpha

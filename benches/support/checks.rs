@@ -70,23 +70,19 @@ pub fn run_all() -> String {
 
     // 3. hand-written E1–E3 vs run-time AD (an independent derivation of the same law).
     let mut worst = 0.0f64;
-    let (m_b, g, r_c, c_c) = super::E2_PARAMS;
-    let (ta, tb, tc, td) = super::E3_PARAMS;
     for alpha in [super::E1_ALPHA, [2.0; 3], [1.0, 3.0, 5.0]] {
-        let (h, a) = (hand::E1 { alpha }, ad::E1 { alpha });
+        let s = systems::e1(alpha);
         for x in super::e1_points() {
-            expect("E1 hand vs AD", h.control(&x), ad_e(&a, &x), TOL, &mut worst);
+            expect("E1 hand vs AD", hand::e1(&s, &x), ad_e(&s, &x), TOL, &mut worst);
         }
-        let (h, a) = (hand::E3 { theta_a: ta, theta_b: tb, theta_c: tc, theta_d: td, alpha },
-                      ad::E3 { theta_a: ta, theta_b: tb, theta_c: tc, theta_d: td, alpha });
+        let s = systems::e3(alpha);
         for x in super::e3_points() {
-            expect("E3 hand vs AD", h.control(&x), ad_e(&a, &x), TOL, &mut worst);
+            expect("E3 hand vs AD", hand::e3(&s, &x), ad_e(&s, &x), TOL, &mut worst);
         }
     }
-    let alpha = [2.0; 3]; // the paper prints E2's law for α = 2 only
-    let (h, a) = (hand::E2 { m_b, g, r_c, c_c, alpha }, ad::E2 { m_b, g, r_c, c_c, alpha });
+    let s = systems::e2([2.0; 3]); // the paper prints E2's law for α = 2 only
     for x in super::e2_points() {
-        expect("E2 hand vs AD", h.control(&x), ad_e(&a, &x), TOL, &mut worst);
+        expect("E2 hand vs AD", hand::e2(&s, &x), ad_e(&s, &x), TOL, &mut worst);
     }
     writeln!(out, "hand-written E1–E3 vs run-time AD: worst rel {worst:.1e}").unwrap();
 

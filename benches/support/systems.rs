@@ -1,7 +1,8 @@
-//! The systems of the benchmarks, defined with `#[pi_system]` exactly as a user would: E1–E3
-//! (docs/examples.md, from `pi_control::paper`) and chain-n (docs/method.md §3) for n = 1..12, written out (an attribute
-//! cannot be produced by a loop; `pi_codegen::chain_family` builds the same declaration as tokens for the
-//! derivation benchmark).  `check` verifies the generated laws against every alternative.
+//! The systems of the benchmarks, defined with `#[pi_system]` as a user would: E1–E3
+//! (docs/examples.md, from `pi_control::paper`) and chain-n (docs/method.md §3) for n = 1..12, whose
+//! attributes the `chain!` macro writes out (`pi_codegen::chain_family` builds the same declaration
+//! as tokens for the derivation benchmark).  `check` verifies the generated laws against every
+//! alternative.
 //!
 //! Every measured function is one non-inlined call: `gen_*` shims wrap the generated `control`
 //! so that it is compared on equal terms with the `#[inline(never)]` alternatives.
@@ -40,19 +41,16 @@ pub fn staged_e3(l: &E3Law, x: &[f64; 3]) -> f64 {
     l.control(x)
 }
 
-pub fn e1(alpha: [f64; 3]) -> (E1, hand::E1) {
-    (E1 { alpha }, hand::E1 { alpha })
+pub fn e1(alpha: [f64; 3]) -> E1 {
+    E1 { alpha }
 }
-pub fn e2(alpha: [f64; 3]) -> (E2, hand::E2) {
+pub fn e2(alpha: [f64; 3]) -> E2 {
     let (m_b, g, r_c, c_c) = super::E2_PARAMS;
-    (E2 { m_b, g, r_c, c_c, alpha }, hand::E2 { m_b, g, r_c, c_c, alpha })
+    E2 { m_b, g, r_c, c_c, alpha }
 }
-pub fn e3(alpha: [f64; 3]) -> (E3, hand::E3) {
+pub fn e3(alpha: [f64; 3]) -> E3 {
     let (theta_a, theta_b, theta_c, theta_d) = super::E3_PARAMS;
-    (
-        E3 { theta_a, theta_b, theta_c, theta_d, alpha },
-        hand::E3 { theta_a, theta_b, theta_c, theta_d, alpha },
-    )
+    E3 { theta_a, theta_b, theta_c, theta_d, alpha }
 }
 
 /// A generated chain-n system, its gains all 2.
@@ -107,26 +105,42 @@ fn expect(what: &str, got: f64, want: f64, worst: &mut f64) {
     *worst = worst.max(r);
 }
 
+/// The generated chain-n law (and, with `staged`, its staged law) against `reference` at the
+/// chain points; returns how many values were compared.
+fn against_chain_points<const N: usize, S: GenChain<N>>(what: &str, reference: fn(&[f64; N]) -> f64, staged: bool, worst: &mut f64) -> usize {
+    let s = S::new();
+    let mut count = 0;
+    for x in super::chain_points::<N>() {
+        expect(&format!("chain-{N} generated vs {what}"), s.call(&x), reference(&x), worst);
+        count += 1;
+        if staged {
+            expect(&format!("chain-{N} staged vs {what}"), S::call_law(&s.law(), &x), reference(&x), worst);
+            count += 1;
+        }
+    }
+    count
+}
+
 /// Generated code vs hand-written (E1–E3), SymPy (chain 2..9) and run-time AD (chain 1..12).
 pub fn check(out: &mut String) {
     use super::sympy;
     let mut worst = 0.0f64;
     for alpha in [super::E1_ALPHA, [2.0; 3], [1.0, 3.0, 5.0]] {
-        let (g, h) = e1(alpha);
+        let g = e1(alpha);
         for x in super::e1_points() {
-            expect("E1 generated vs hand", gen_e1(&g, &x), h.control(&x), &mut worst);
-            expect("E1 staged vs hand", staged_e1(&g.law(), &x), h.control(&x), &mut worst);
+            expect("E1 generated vs hand", gen_e1(&g, &x), hand::e1(&g, &x), &mut worst);
+            expect("E1 staged vs hand", staged_e1(&g.law(), &x), hand::e1(&g, &x), &mut worst);
         }
-        let (g, h) = e3(alpha);
+        let g = e3(alpha);
         for x in super::e3_points() {
-            expect("E3 generated vs hand", gen_e3(&g, &x), h.control(&x), &mut worst);
-            expect("E3 staged vs hand", staged_e3(&g.law(), &x), h.control(&x), &mut worst);
+            expect("E3 generated vs hand", gen_e3(&g, &x), hand::e3(&g, &x), &mut worst);
+            expect("E3 staged vs hand", staged_e3(&g.law(), &x), hand::e3(&g, &x), &mut worst);
         }
     }
-    let (g, h) = e2([2.0; 3]);
+    let g = e2([2.0; 3]);
     for x in super::e2_points() {
-        expect("E2 generated vs hand", gen_e2(&g, &x), h.control(&x), &mut worst);
-        expect("E2 staged vs hand", staged_e2(&g.law(), &x), h.control(&x), &mut worst);
+        expect("E2 generated vs hand", gen_e2(&g, &x), hand::e2(&g, &x), &mut worst);
+        expect("E2 staged vs hand", staged_e2(&g.law(), &x), hand::e2(&g, &x), &mut worst);
     }
     writeln!(out, "pi-control E1–E3 (generated and staged) vs hand-written: worst rel {worst:.1e}").unwrap();
 
@@ -134,12 +148,8 @@ pub fn check(out: &mut String) {
     let mut count = 0;
     macro_rules! vs_sympy {
         ($($n:literal $ty:ident $sy:path;)*) => {$(
+            count += against_chain_points::<$n, $ty>("SymPy", $sy, true, &mut worst);
             let s = <$ty as GenChain<$n>>::new();
-            for x in super::chain_points::<$n>() {
-                expect(concat!("chain-", $n, " generated vs SymPy"), s.call(&x), $sy(&x), &mut worst);
-                expect(concat!("chain-", $n, " staged vs SymPy"), <$ty as GenChain<$n>>::call_law(&s.law(), &x), $sy(&x), &mut worst);
-                count += 2;
-            }
             for &(n, refs) in super::sympy_ref::REFS {
                 if n == $n {
                     for &(x, want) in refs {
@@ -161,13 +171,7 @@ pub fn check(out: &mut String) {
     let mut count = 0;
     macro_rules! vs_ad {
         ($($n:literal $ty:ident $adf:path;)*) => {$(
-            let s = <$ty as GenChain<$n>>::new();
-            let pts = super::chain_points::<$n>();
-            for x in pts.iter() {
-                let want = $adf(x);
-                expect(concat!("chain-", $n, " generated vs AD"), s.call(x), want, &mut worst);
-                count += 1;
-            }
+            count += against_chain_points::<$n, $ty>("AD", $adf, false, &mut worst);
         )*};
     }
     vs_ad! {
@@ -212,213 +216,39 @@ fn zeta_rates<const N: usize, S: pi_runtime::PiSystem<N>>(s: &S, x: &[f64; N]) -
     (lhs, rhs)
 }
 
-
-#[pi_system(
-    state = [x1],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain1 {
-    pub alpha: [f64; 1],
+/// chain-n (docs/method.md §3) as a user declares it, all gains in `alpha`: the macro writes out
+/// the equations x_1' = −x_1³ + x_2, x_i' = x_{i−1} sin x_i + x_{i+1} and
+/// x_n' = x_{n−1} sin x_n + (2 + cos x_1) u of the `#[pi_system]` attribute for the given states.
+macro_rules! chain {
+    ($name:ident, $n:literal, [$x1:ident $(, $x:ident)*]) => {
+        chain!(@rows $name $n [$x1 $(, $x)*] $x1 [] [-$x1.powi(3)] $x1 $($x)*);
+    };
+    // x_cur' = γ + x_next, and the next equation's γ is x_cur sin x_next.
+    (@rows $name:ident $n:literal $states:tt $x1:ident [$($rows:tt)*] [$($gamma:tt)*] $cur:ident $next:ident $($rest:ident)*) => {
+        chain!(@rows $name $n $states $x1 [$($rows)* $($gamma)* + $next,] [$cur * $next.sin()] $next $($rest)*);
+    };
+    // The last equation carries the input.
+    (@rows $name:ident $n:literal $states:tt $x1:ident [$($rows:tt)*] [$($gamma:tt)*] $last:ident) => {
+        #[pi_system(
+            state = $states,
+            input = u,
+            gains = alpha,
+            dynamics = [$($rows)* $($gamma)* + (2.0 + $x1.cos()) * u],
+        )]
+        pub struct $name {
+            pub alpha: [f64; $n],
+        }
+    };
 }
-
-#[pi_system(
-    state = [x1, x2],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain2 {
-    pub alpha: [f64; 2],
-}
-
-#[pi_system(
-    state = [x1, x2, x3],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain3 {
-    pub alpha: [f64; 3],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain4 {
-    pub alpha: [f64; 4],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4, x5],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + x5,
-        x4 * x5.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain5 {
-    pub alpha: [f64; 5],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + x5,
-        x4 * x5.sin() + x6,
-        x5 * x6.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain6 {
-    pub alpha: [f64; 6],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6, x7],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + x5,
-        x4 * x5.sin() + x6,
-        x5 * x6.sin() + x7,
-        x6 * x7.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain7 {
-    pub alpha: [f64; 7],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6, x7, x8],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + x5,
-        x4 * x5.sin() + x6,
-        x5 * x6.sin() + x7,
-        x6 * x7.sin() + x8,
-        x7 * x8.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain8 {
-    pub alpha: [f64; 8],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6, x7, x8, x9],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + x5,
-        x4 * x5.sin() + x6,
-        x5 * x6.sin() + x7,
-        x6 * x7.sin() + x8,
-        x7 * x8.sin() + x9,
-        x8 * x9.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain9 {
-    pub alpha: [f64; 9],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + x5,
-        x4 * x5.sin() + x6,
-        x5 * x6.sin() + x7,
-        x6 * x7.sin() + x8,
-        x7 * x8.sin() + x9,
-        x8 * x9.sin() + x10,
-        x9 * x10.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain10 {
-    pub alpha: [f64; 10],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + x5,
-        x4 * x5.sin() + x6,
-        x5 * x6.sin() + x7,
-        x6 * x7.sin() + x8,
-        x7 * x8.sin() + x9,
-        x8 * x9.sin() + x10,
-        x9 * x10.sin() + x11,
-        x10 * x11.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain11 {
-    pub alpha: [f64; 11],
-}
-
-#[pi_system(
-    state = [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12],
-    input = u,
-    gains = alpha,
-    dynamics = [
-        -x1.powi(3) + x2,
-        x1 * x2.sin() + x3,
-        x2 * x3.sin() + x4,
-        x3 * x4.sin() + x5,
-        x4 * x5.sin() + x6,
-        x5 * x6.sin() + x7,
-        x6 * x7.sin() + x8,
-        x7 * x8.sin() + x9,
-        x8 * x9.sin() + x10,
-        x9 * x10.sin() + x11,
-        x10 * x11.sin() + x12,
-        x11 * x12.sin() + (2.0 + x1.cos()) * u,
-    ],
-)]
-pub struct Chain12 {
-    pub alpha: [f64; 12],
-}
+chain!(Chain1, 1, [x1]);
+chain!(Chain2, 2, [x1, x2]);
+chain!(Chain3, 3, [x1, x2, x3]);
+chain!(Chain4, 4, [x1, x2, x3, x4]);
+chain!(Chain5, 5, [x1, x2, x3, x4, x5]);
+chain!(Chain6, 6, [x1, x2, x3, x4, x5, x6]);
+chain!(Chain7, 7, [x1, x2, x3, x4, x5, x6, x7]);
+chain!(Chain8, 8, [x1, x2, x3, x4, x5, x6, x7, x8]);
+chain!(Chain9, 9, [x1, x2, x3, x4, x5, x6, x7, x8, x9]);
+chain!(Chain10, 10, [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10]);
+chain!(Chain11, 11, [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11]);
+chain!(Chain12, 12, [x1, x2, x3, x4, x5, x6, x7, x8, x9, x10, x11, x12]);
