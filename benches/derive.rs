@@ -195,47 +195,39 @@ fn thread_cpu() -> Option<Duration> {
     Some(Duration::from_millis(ticks * 10))
 }
 
-/// `let`s anywhere in `ts`.
-fn count_lets(ts: &proc_macro2::TokenStream) -> usize {
+/// Σ `leaf(t)` over the leaf tokens `t` (identifiers, punctuation, literals) anywhere in `ts`.
+fn sum_over_leaves(ts: &proc_macro2::TokenStream, leaf: &dyn Fn(&proc_macro2::TokenTree) -> usize) -> usize {
     use proc_macro2::TokenTree;
     ts.clone()
         .into_iter()
         .map(|t| match t {
-            TokenTree::Group(g) => count_lets(&g.stream()),
-            TokenTree::Ident(i) if i == "let" => 1,
-            _ => 0,
+            TokenTree::Group(g) => sum_over_leaves(&g.stream(), leaf),
+            t => leaf(&t),
         })
         .sum()
+}
+
+/// `let`s anywhere in `ts`.
+fn count_lets(ts: &proc_macro2::TokenStream) -> usize {
+    sum_over_leaves(ts, &|t| matches!(t, proc_macro2::TokenTree::Ident(i) if i == "let") as usize)
 }
 
 /// Leaf tokens (identifiers, punctuation, literals) anywhere in `ts`: a string literal, however
 /// long, is one.
 fn count_tokens(ts: &proc_macro2::TokenStream) -> usize {
-    use proc_macro2::TokenTree;
-    ts.clone()
-        .into_iter()
-        .map(|t| match t {
-            TokenTree::Group(g) => count_tokens(&g.stream()),
-            _ => 1,
-        })
-        .sum()
+    sum_over_leaves(ts, &|_| 1)
 }
 
 /// Bytes of the string literals in `ts` (doc comments, the derivation text and LaTeX), as
 /// `to_string` prints them.
 fn string_bytes(ts: &proc_macro2::TokenStream) -> usize {
-    use proc_macro2::TokenTree;
-    ts.clone()
-        .into_iter()
-        .map(|t| match t {
-            TokenTree::Group(g) => string_bytes(&g.stream()),
-            TokenTree::Literal(l) => {
-                let text = l.to_string();
-                if text.starts_with('"') || text.starts_with("r\"") || text.starts_with("r#") { text.len() } else { 0 }
-            }
-            _ => 0,
-        })
-        .sum()
+    sum_over_leaves(ts, &|t| match t {
+        proc_macro2::TokenTree::Literal(l) => {
+            let text = l.to_string();
+            if text.starts_with('"') || text.starts_with("r\"") || text.starts_with("r#") { text.len() } else { 0 }
+        }
+        _ => 0,
+    })
 }
 
 /// Each `fn` in `ts` (at any depth, innermost items counted in their own right and in the
