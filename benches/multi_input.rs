@@ -51,34 +51,26 @@ macro_rules! lu_solve {
 lu_solve!(lu_solve2, 2);
 lu_solve!(lu_solve3, 3);
 
-#[inline(never)]
-fn arm_generated(p: &Arm2, x: &[f64; 4]) -> [f64; 2] {
-    p.control(x)
+/// The measured functions, one non-inlined call each: `name(plant, x: [N]) -> [M] = body` takes
+/// `x: &[f64; N]` and returns `[f64; M]`.
+macro_rules! measured {
+    ($($name:ident($p:ident: &$t:ty, $x:ident: [$n:literal]) -> [$m:literal] = $body:expr;)*) => {$(
+        #[inline(never)]
+        fn $name($p: &$t, $x: &[f64; $n]) -> [f64; $m] {
+            $body
+        }
+    )*};
 }
-#[inline(never)]
-fn arm_staged(l: &pi_control::multi_input::Arm2Law, x: &[f64; 4]) -> [f64; 2] {
-    l.control(x)
+measured! {
+    arm_generated(p: &Arm2, x: [4]) -> [2] = p.control(x);
+    arm_staged(l: &pi_control::multi_input::Arm2Law, x: [4]) -> [2] = l.control(x);
+    arm_lu(p: &Arm2, x: [4]) -> [2] = lu_solve2(p.decoupling_system(x));
+    arm_hand(p: &Arm2, x: [4]) -> [2] = computed_torque(p, x, &[[0.0; 3]; 2]);
+    attitude_generated(p: &Attitude, x: [6]) -> [3] = p.control(x);
+    attitude_staged(l: &pi_control::multi_input::AttitudeLaw, x: [6]) -> [3] = l.control(x);
+    attitude_lu(p: &Attitude, x: [6]) -> [3] = lu_solve3(p.decoupling_system(x));
 }
-#[inline(never)]
-fn arm_lu(p: &Arm2, x: &[f64; 4]) -> [f64; 2] {
-    lu_solve2(p.decoupling_system(x))
-}
-#[inline(never)]
-fn arm_hand(p: &Arm2, x: &[f64; 4]) -> [f64; 2] {
-    computed_torque(p, x, &[[0.0; 3]; 2])
-}
-#[inline(never)]
-fn attitude_generated(p: &Attitude, x: &[f64; 6]) -> [f64; 3] {
-    p.control(x)
-}
-#[inline(never)]
-fn attitude_staged(l: &pi_control::multi_input::AttitudeLaw, x: &[f64; 6]) -> [f64; 3] {
-    l.control(x)
-}
-#[inline(never)]
-fn attitude_lu(p: &Attitude, x: &[f64; 6]) -> [f64; 3] {
-    lu_solve3(p.decoupling_system(x))
-}
+
 #[inline(never)]
 fn empty(x: &[f64; 4]) -> [f64; 2] {
     [x[0], x[1]]
@@ -139,20 +131,23 @@ fn check() {
 /// (the arm's macro body with its f64 arguments filled in).
 fn declaration(name: &str) -> (proc_macro2::TokenStream, proc_macro2::TokenStream) {
     let source = include_str!("../src/multi_input.rs");
-    let source = source.replace("$scalar", "f64").replace("$s", "f64").replace("$name", name);
-    let start = source.find(&format!("pub struct {name} {{")).or_else(|| source.find("pub struct f64 {")).expect("struct");
+    // A struct declared directly, or the arm's, in its macro's body.
+    let start = source.find(&format!("pub struct {name} {{")).or_else(|| source.find("pub struct $name {")).expect("struct");
     let attr_start = source[..start].rfind("#[pi_system(").expect("attribute") + "#[pi_system(".len();
-    // The attribute closes on a line of its own.
-    let mut attr_end = attr_start;
-    for line in source[attr_start..].split_inclusive('\n') {
-        if line.trim() == ")]" {
-            break;
+    // The attribute and the struct each close on a line of their own: (where it starts, where it ends).
+    let closing_line = |from: usize, close: &str| {
+        let mut at = from;
+        for line in source[from..].split_inclusive('\n') {
+            if line.trim() == close {
+                return (at, at + line.len());
+            }
+            at += line.len();
         }
-        attr_end += line.len();
-    }
-    let item_end = start + source[start..].find("\n}").expect("struct end") + 2;
-    let item = source[start..item_end].replace("pub struct f64", &format!("pub struct {name}"));
-    (source[attr_start..attr_end].parse().unwrap(), item.parse().unwrap())
+        panic!("no line `{close}` after byte {from}")
+    };
+    let (attr_end, item_end) = (closing_line(attr_start, ")]").0, closing_line(start, "}").1);
+    let fill = |text: &str| text.replace("$scalar", "f64").replace("$s", "f64").replace("$name", name);
+    (fill(&source[attr_start..attr_end]).parse().unwrap(), fill(&source[start..item_end]).parse().unwrap())
 }
 
 /// Operations per call of the generated and staged laws (the emitter's counts).
