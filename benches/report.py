@@ -59,6 +59,12 @@ def main():
         sy = {s["n"]: s for s in json.load(f)["stats"]}
     machine = open(os.path.join(RES, "machine.txt")).read().strip() if os.path.exists(os.path.join(RES, "machine.txt")) else "(unknown)"
 
+    def hand_vs_generated(e):
+        """E1–E3's `e`, hand-written against pi-control: (ns/call hand, ns/call pi-control, the
+        paired row, instructions/call hand, instructions/call pi-control); None where not measured."""
+        return (crit(e, "hand"), crit(e, "pi-control"), paired.get((f"{e}/hand", f"{e}/pi-control")),
+                cg.get(f"{e}/hand"), cg.get(f"{e}/pi-control"))
+
     # summary.tsv: one row per (implementation, n) for the chart
     rows = []
     for n in range(1, 13):
@@ -110,9 +116,7 @@ def main():
     w("## Targets (issue 5)\n")
     w("| target | measured | met |\n|---|---|---|")
     for e in ["E1", "E2", "E3"]:
-        h, g = crit(e, "hand"), crit(e, "pi-control")
-        p = paired.get((f"{e}/hand", f"{e}/pi-control"))
-        ih, ig = cg.get(f"{e}/hand"), cg.get(f"{e}/pi-control")
+        h, g, p, ih, ig = hand_vs_generated(e)
         pr = float(p["ratio_median"]) if p else None
         met = "yes" if pr is not None and pr <= 1.05 else ("no" if pr is not None else "–")
         iqr = (f"IQR [{float(p['ratio_q1']):.3f}, {float(p['ratio_q3']):.3f}], block medians "
@@ -134,9 +138,7 @@ def main():
     w("## E1–E3: hand-written vs generated\n")
     w("| system | hand ns/call | pi-control ns/call | criterion ratio | paired ratio [IQR] | hand instr/call | pi-control instr/call | instr ratio |\n|---|---|---|---|---|---|---|---|")
     for e in ["E1", "E2", "E3"]:
-        h, g = crit(e, "hand"), crit(e, "pi-control")
-        p = paired.get((f"{e}/hand", f"{e}/pi-control"))
-        ih, ig = cg.get(f"{e}/hand"), cg.get(f"{e}/pi-control")
+        h, g, p, ih, ig = hand_vs_generated(e)
         pr = f"{float(p['ratio_median']):.3f}× [{float(p['ratio_q1']):.3f}, {float(p['ratio_q3']):.3f}]" if p else "–"
         w(f"| {e} | {fmt(h, 2)} | {fmt(g, 2)} | {ratio(g, h, 3)} | {pr} | {fmt(ih)} | {fmt(ig)} | {ratio(ig, ih, 3)} |")
     w("\nRatios are pi-control / hand (below 1 means the generated law is faster).\n")
@@ -190,8 +192,7 @@ def main():
     # ---- findings, computed from the tables above
     w("## Findings\n")
     for e in ["E1", "E2", "E3"]:
-        p = paired.get((f"{e}/hand", f"{e}/pi-control"))
-        ih, ig = cg.get(f"{e}/hand"), cg.get(f"{e}/pi-control")
+        _, _, p, ih, ig = hand_vs_generated(e)
         if not p or ih is None or ig is None:
             continue
         r = float(p["ratio_median"])
