@@ -23,81 +23,47 @@ use pi_runtime::ControlError;
 
 // ---- the wrappers: link fails if any of these can panic -------------------------------------
 
-#[no_panic]
-#[inline(never)]
-fn w2b_try_control(p: &W2b, x: &[f64; 3]) -> Result<f64, ControlError> {
-    p.try_control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn w2b_certificate(p: &W2b, x: &[f64; 3]) -> (f64, [f64; 2], [[f64; 2]; 2], [[f64; 3]; 3], f64) {
-    (p.control(x), p.manifolds(x), p.manifold_matrix(), p.metric(x), p.storage(x))
-}
-#[no_panic]
-#[inline(never)]
-fn sepulchre_try_control(p: &Sepulchre, x: &[f64; 2]) -> Result<f64, ControlError> {
-    p.try_control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn sepulchre_storage(p: &Sepulchre, x: &[f64; 2]) -> (f64, f64, f64) {
-    (p.control(x), p.storage(x), p.storage_rate(x))
+/// Each function below, marked `#[no_panic]` and `#[inline(never)]` (one call of generated code).
+macro_rules! no_panic_wrappers {
+    ($(fn $name:ident($($arg:ident: $ty:ty),*) -> $out:ty { $body:expr })*) => {$(
+        #[no_panic]
+        #[inline(never)]
+        fn $name($($arg: $ty),*) -> $out {
+            $body
+        }
+    )*};
 }
 
-#[no_panic]
-#[inline(never)]
-fn cubic_control(p: &Exa2, x: &[f64; 3]) -> f64 {
-    p.control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn cubic_try_control(p: &Exa2, x: &[f64; 3]) -> Result<f64, ControlError> {
-    p.try_control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn maglev_control(p: &MagLev, x: &[f64; 3]) -> f64 {
-    p.control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn maglev_try_control(p: &MagLev, x: &[f64; 3]) -> Result<f64, ControlError> {
-    p.try_control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn maglev_dynamics(p: &MagLev, x: &[f64; 3], u: f64) -> [f64; 3] {
-    p.dynamics(x, u)
-}
-#[no_panic]
-#[inline(never)]
-fn maglev_certificate(p: &MagLev, x: &[f64; 3]) -> ([f64; 3], [f64; 3], f64, [[f64; 3]; 3], [f64; 3]) {
-    (p.zeta(x), p.virtual_controls(x), p.storage(x), p.zeta_matrix(x), p.equilibrium())
-}
-#[no_panic]
-#[inline(never)]
-fn maglev32_control(p: &MagLevF32, x: &[f32; 3]) -> f32 {
-    p.control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn maglev32_try_control(p: &MagLevF32, x: &[f32; 3]) -> Result<f32, ControlError> {
-    p.try_control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn maglev32_dynamics(p: &MagLevF32, x: &[f32; 3], u: f32) -> [f32; 3] {
-    p.dynamics(x, u)
-}
-#[no_panic]
-#[inline(never)]
-fn dc_motor_control(p: &DcMotor, x: &[f64; 3]) -> f64 {
-    p.control(x)
-}
-#[no_panic]
-#[inline(never)]
-fn dc_motor_try_control(p: &DcMotor, x: &[f64; 3]) -> Result<f64, ControlError> {
-    p.try_control(x)
+no_panic_wrappers! {
+    fn w2b_try_control(p: &W2b, x: &[f64; 3]) -> Result<f64, ControlError> { p.try_control(x) }
+    fn w2b_certificate(p: &W2b, x: &[f64; 3]) -> (f64, [f64; 2], [[f64; 2]; 2], [[f64; 3]; 3], f64) {
+        (p.control(x), p.manifolds(x), p.manifold_matrix(), p.metric(x), p.storage(x))
+    }
+    fn sepulchre_try_control(p: &Sepulchre, x: &[f64; 2]) -> Result<f64, ControlError> {
+        p.try_control(x)
+    }
+    fn sepulchre_storage(p: &Sepulchre, x: &[f64; 2]) -> (f64, f64, f64) {
+        (p.control(x), p.storage(x), p.storage_rate(x))
+    }
+    fn cubic_control(p: &Exa2, x: &[f64; 3]) -> f64 { p.control(x) }
+    fn cubic_try_control(p: &Exa2, x: &[f64; 3]) -> Result<f64, ControlError> { p.try_control(x) }
+    fn maglev_control(p: &MagLev, x: &[f64; 3]) -> f64 { p.control(x) }
+    fn maglev_try_control(p: &MagLev, x: &[f64; 3]) -> Result<f64, ControlError> {
+        p.try_control(x)
+    }
+    fn maglev_dynamics(p: &MagLev, x: &[f64; 3], u: f64) -> [f64; 3] { p.dynamics(x, u) }
+    fn maglev_certificate(p: &MagLev, x: &[f64; 3]) -> ([f64; 3], [f64; 3], f64, [[f64; 3]; 3], [f64; 3]) {
+        (p.zeta(x), p.virtual_controls(x), p.storage(x), p.zeta_matrix(x), p.equilibrium())
+    }
+    fn maglev32_control(p: &MagLevF32, x: &[f32; 3]) -> f32 { p.control(x) }
+    fn maglev32_try_control(p: &MagLevF32, x: &[f32; 3]) -> Result<f32, ControlError> {
+        p.try_control(x)
+    }
+    fn maglev32_dynamics(p: &MagLevF32, x: &[f32; 3], u: f32) -> [f32; 3] { p.dynamics(x, u) }
+    fn dc_motor_control(p: &DcMotor, x: &[f64; 3]) -> f64 { p.control(x) }
+    fn dc_motor_try_control(p: &DcMotor, x: &[f64; 3]) -> Result<f64, ControlError> {
+        p.try_control(x)
+    }
 }
 
 /// Can panic (index out of bounds for i ≥ 3): with `--features must-fail` this must not link.
