@@ -10,14 +10,11 @@ use pi_runtime::ManifoldSystem;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+mod common;
+use common::{assert_close, cube};
+
 fn rng() -> StdRng {
     StdRng::seed_from_u64(0x3a71_f01d)
-}
-
-fn assert_close(what: &str, got: f64, want: f64, scale: f64, tol: f64) {
-    assert!(got.is_finite() && want.is_finite(), "{what}: got {got}, want {want}");
-    let err = (got - want).abs();
-    assert!(err <= tol * scale, "{what}: got {got}, want {want}, |err| = {err:e} > {tol:e}·{scale:e}");
 }
 
 #[test]
@@ -25,7 +22,7 @@ fn m1_matches_paper() {
     let mut r = rng();
     for _ in 0..300 {
         let s = M1 { theta_a: r.random_range(-3.0..3.0), alpha: r.random_range(0.1..30.0) };
-        let [x1, x2]: [f64; 2] = [r.random_range(-2.0..2.0), r.random_range(-2.0..2.0)];
+        let [x1, x2]: [f64; 2] = cube(&mut r, -2.0, 2.0);
         let terms = [-0.5 * (s.alpha - 4.0) * x1 * x1, -(s.alpha / 2.0) * x2, -2.0 * s.theta_a * x1.powi(4) * x2];
         let scale = terms.iter().map(|t| t.abs()).sum::<f64>() + s.alpha * x1 * x1;
         assert_close("M1 u", s.control(&[x1, x2]), terms.iter().sum(), scale, 1e-12);

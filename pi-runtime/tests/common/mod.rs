@@ -61,6 +61,74 @@ macro_rules! hand_pi_system {
 #[allow(unused_imports)]
 pub(crate) use hand_pi_system;
 
+/// Inside the `impl` of a test's wrapper `Ty(inner)`: the named methods, passed through to the inner
+/// system (`pass_through!(N, S: dynamics, control, …)`). A wrapper that changes one method of a
+/// system writes that one out and passes the others through.
+#[allow(unused_macros)]
+macro_rules! pass_through {
+    ($n:literal, $s:ty: $($method:ident),* $(,)?) => {
+        $($crate::common::pass_through!(@ $method $n $s);)*
+    };
+    (@ dynamics $n:literal $s:ty) => {
+        fn dynamics(&self, x: &[$s; $n], u: $s) -> [$s; $n] {
+            self.0.dynamics(x, u)
+        }
+    };
+    (@ control $n:literal $s:ty) => {
+        fn control(&self, x: &[$s; $n]) -> $s {
+            self.0.control(x)
+        }
+    };
+    (@ try_control $n:literal $s:ty) => {
+        fn try_control(&self, x: &[$s; $n]) -> Result<$s, pi_runtime::ControlError> {
+            self.0.try_control(x)
+        }
+    };
+    (@ virtual_controls $n:literal $s:ty) => {
+        fn virtual_controls(&self, x: &[$s; $n]) -> [$s; $n] {
+            self.0.virtual_controls(x)
+        }
+    };
+    (@ zeta $n:literal $s:ty) => {
+        fn zeta(&self, x: &[$s; $n]) -> [$s; $n] {
+            self.0.zeta(x)
+        }
+    };
+    (@ storage $n:literal $s:ty) => {
+        fn storage(&self, x: &[$s; $n]) -> $s {
+            self.0.storage(x)
+        }
+    };
+    (@ equilibrium $n:literal $s:ty) => {
+        fn equilibrium(&self) -> [$s; $n] {
+            self.0.equilibrium()
+        }
+    };
+    (@ zeta_matrix $n:literal $s:ty) => {
+        fn zeta_matrix(&self, x: &[$s; $n]) -> [[$s; $n]; $n] {
+            self.0.zeta_matrix(x)
+        }
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use pass_through;
+
+/// `impl Plant` and `impl Controller` for a test's wrapper `Ty(inner)`, both passed through: the
+/// wrapper changes one of the inner system's design methods.
+#[allow(unused_macros)]
+macro_rules! pass_through_loop {
+    ($ty:ty, $n:literal, $s:ty) => {
+        impl pi_runtime::Plant<$n, $s> for $ty {
+            $crate::common::pass_through!($n, $s: dynamics);
+        }
+        impl pi_runtime::Controller<$n, $s> for $ty {
+            $crate::common::pass_through!($n, $s: control, try_control);
+        }
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use pass_through_loop;
+
 /// E1: x1' = −x1³ + x2, x2' = x3, x3' = u.
 #[derive(Clone, Copy, Debug)]
 pub struct Exa2 {
@@ -98,15 +166,6 @@ impl Controller<3> for Exa2 {
         checked(self.control(x))
     }
 }
-
-hand_pi_system!(Exa2, 3, f64, |s, x|
-    virtual_controls: {
-        let (p1, p2, ..) = s.phis(x);
-        [0.0, p1, p2]
-    },
-    equilibrium: [0.0; 3],
-    zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
-);
 
 /// E2 (magnetic levitation) by hand, in the scalar `$s`: every operation of the law in `$s`, the
 /// way `#[pi_system(scalar = …)]` writes it.
@@ -246,14 +305,20 @@ impl Controller<3> for DcMotor {
     }
 }
 
-hand_pi_system!(DcMotor, 3, f64, |s, x|
-    virtual_controls: {
-        let (p1, p2, ..) = s.phis(x);
-        [0.0, p1, p2]
-    },
-    equilibrium: [0.0; 3],
-    zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
-);
+/// The `PiSystem` of E1 and E3, whose couplings are ϑ_1 = ϑ_2 = 1 and whose equilibrium is 0.
+macro_rules! unit_coupling_pi_system {
+    ($($ty:ty),*) => {$(
+        hand_pi_system!($ty, 3, f64, |s, x|
+            virtual_controls: {
+                let (p1, p2, ..) = s.phis(x);
+                [0.0, p1, p2]
+            },
+            equilibrium: [0.0; 3],
+            zeta_matrix: bidiagonal(&s.alpha, &[1.0, 1.0]),
+        );
+    )*};
+}
+unit_coupling_pi_system!(Exa2, DcMotor);
 
 /// The Moore–Greitzer compressor, two-state form in strict feedback: x1 = φ (mass flow),
 /// x2 = ψ (pressure rise): φ' = −ψ − 1.5φ² − 0.5φ³, ψ' = u. So γ1 = −1.5x1² − 0.5x1³,
