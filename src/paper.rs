@@ -52,51 +52,6 @@ macro_rules! in_f64_and_f32 {
     };
 }
 
-/// Declares a system on Slotine's plant (M5: x1' = x3 − θ_a x1, x2' = −θ_b x1² − x2,
-/// x3' = tanh x2 − θ_c x3 − θ_d x1² + u) and a manifold Φ in α1, α2 with the rate α, from the
-/// design's keys: `pub struct Name { .. }` has the fields θ_a..θ_d, a1, a2 and alpha; with
-/// `with unknown theta` after it, the law estimates all four θ (the adaptive design, gains
-/// `gamma`). M5, ST and their adaptive versions share this one text of the plant.
-macro_rules! on_slotines_plant {
-    (#[pi_system($($keys:tt)*)] $(#[$doc:meta])* pub struct $name:ident { .. }) => {
-        on_slotines_plant!(@ [$($keys)*] [$(#[$doc])*] $name []);
-    };
-    (#[pi_system($($keys:tt)*)] $(#[$doc:meta])* pub struct $name:ident { .. } with unknown theta) => {
-        on_slotines_plant!(@ [$($keys)* unknown = [theta_a, theta_b, theta_c, theta_d], adaptation = gamma,]
-            [$(#[$doc])*] $name [
-                /// γ_1..γ_4 of the estimator.
-                pub gamma: [f64; 4],
-            ]);
-    };
-    (@ [$($keys:tt)*] [$($doc:tt)*] $name:ident [$($gamma:tt)*]) => {
-        $($doc)*
-        #[pi_system(
-            state = [x1, x2, x3],
-            input = u,
-            $($keys)*
-            dynamics = [x3 - theta_a * x1, -theta_b * x1 * x1 - x2, x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u],
-        )]
-        #[derive(Clone, Copy, Debug, PartialEq)]
-        pub struct $name {
-            /// θ_a: the plant's value (an adaptive law estimates it instead).
-            pub theta_a: f64,
-            /// θ_b: the plant's value (an adaptive law estimates it instead).
-            pub theta_b: f64,
-            /// θ_c: the plant's value (an adaptive law estimates it instead).
-            pub theta_c: f64,
-            /// θ_d: the plant's value (an adaptive law estimates it instead).
-            pub theta_d: f64,
-            /// α1 of Φ.
-            pub a1: f64,
-            /// α2 of Φ.
-            pub a2: f64,
-            /// The rate α of Φ' = −(α/2)Φ.
-            pub alpha: f64,
-            $($gamma)*
-        }
-    };
-}
-
 in_f64_and_f32! {
     #[pi_system(
         state = [x1, x2, x3],
@@ -246,13 +201,34 @@ pub struct M4 {
     pub alpha: f64,
 }
 
-on_slotines_plant! {
-    #[pi_system(
-        manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
-        rate = alpha,
-    )]
-    /// M5: Slotine's contracting example, on Φ = α1 x1 + x3 + x1² − α2 x2.
-    pub struct Slotine { .. }
+/// M5: Slotine's contracting example, on Φ = α1 x1 + x3 + x1² − α2 x2.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
+    rate = alpha,
+    dynamics = [
+        x3 - theta_a * x1,
+        -theta_b * x1 * x1 - x2,
+        x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u,
+    ],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slotine {
+    /// θ_a.
+    pub theta_a: f64,
+    /// θ_b.
+    pub theta_b: f64,
+    /// θ_c.
+    pub theta_c: f64,
+    /// θ_d.
+    pub theta_d: f64,
+    /// The paper's α1 (10).
+    pub a1: f64,
+    /// The paper's α2 (0.1).
+    pub a2: f64,
+    /// The rate α (20).
+    pub alpha: f64,
 }
 
 impl Slotine {
@@ -262,16 +238,32 @@ impl Slotine {
     }
 }
 
-on_slotines_plant! {
-    #[pi_system(
-        reference = xd,
-        manifold = x3 - theta_a * xd - xd.dot() + a1 * (x1 - xd) + x1 * x1 - a2 * x2,
-        rate = alpha,
-    )]
-    /// ST: M5's plant tracking x1d(t) (Slotine's tracking example, docs/method.md §4) on the
-    /// tracking manifold Φ = x3 − θ_a·xd − xd' + α1 (x1 − xd) + x1² − α2 x2; the error is
-    /// O(1/α1) on Φ = 0.
-    pub struct SlotineTracking { .. }
+/// ST: M5's plant tracking x1d(t) (Slotine's tracking example, docs/method.md §4) on the tracking
+/// manifold Φ = x3 − θ_a·xd − xd' + α1 (x1 − xd) + x1² − α2 x2; the error is O(1/α1) on Φ = 0.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    reference = xd,
+    manifold = x3 - theta_a * xd - xd.dot() + a1 * (x1 - xd) + x1 * x1 - a2 * x2,
+    rate = alpha,
+    dynamics = [x3 - theta_a * x1, -theta_b * x1 * x1 - x2, x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineTracking {
+    /// θ_a.
+    pub theta_a: f64,
+    /// θ_b.
+    pub theta_b: f64,
+    /// θ_c.
+    pub theta_c: f64,
+    /// θ_d.
+    pub theta_d: f64,
+    /// The paper's α1 (the tracking error is O(1/α1)).
+    pub a1: f64,
+    /// The paper's α2.
+    pub a2: f64,
+    /// The rate α.
+    pub alpha: f64,
 }
 
 impl SlotineTracking {
@@ -440,13 +432,38 @@ impl LevLoad {
     }
 }
 
-on_slotines_plant! {
-    #[pi_system(
-        manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
-        rate = alpha,
-    )]
-    /// M5 (Slotine's example) on Φ = α1 x1 + x3 + x1² − α2 x2 with all four θ unknown.
-    pub struct SlotineUnknown { .. } with unknown theta
+/// M5 (Slotine's example) on Φ = α1 x1 + x3 + x1² − α2 x2 with all four θ unknown.
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    manifold = a1 * x1 + x3 + x1 * x1 - a2 * x2,
+    rate = alpha,
+    unknown = [theta_a, theta_b, theta_c, theta_d],
+    adaptation = gamma,
+    dynamics = [
+        x3 - theta_a * x1,
+        -theta_b * x1 * x1 - x2,
+        x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u,
+    ],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineUnknown {
+    /// θ_a (true value).
+    pub theta_a: f64,
+    /// θ_b (true value).
+    pub theta_b: f64,
+    /// θ_c (true value).
+    pub theta_c: f64,
+    /// θ_d (true value).
+    pub theta_d: f64,
+    /// α1 of Φ.
+    pub a1: f64,
+    /// α2 of Φ.
+    pub a2: f64,
+    /// The rate α.
+    pub alpha: f64,
+    /// γ_1..γ_4.
+    pub gamma: [f64; 4],
 }
 
 impl SlotineUnknown {
@@ -456,18 +473,38 @@ impl SlotineUnknown {
     }
 }
 
-on_slotines_plant! {
-    #[pi_system(
-        reference = xd,
-        manifold = x3 - xd.dot() + a1 * (x1 - xd) + x1 * x1 - a2 * x2,
-        rate = alpha,
-    )]
-    /// ST with all four θ unknown. ST's Φ holds θ_a (the feedforward θ_a·xd), and the adaptive
-    /// design refuses θ in Φ, so this Φ leaves it out: Φ = x3 − xd' + α1 (x1 − xd) + x1² − α2 x2.
-    /// On Φ = 0 the error e = x1 − xd obeys e' = −(α1 + θ_a) e − θ_a xd − x1² + α2 x2: the
-    /// dropped term joins the forcing that α1 divides, which ST's own law leaves too (its error
-    /// is O(1/α1)).
-    pub struct SlotineTrackingUnknown { .. } with unknown theta
+/// ST with all four θ unknown. ST's Φ holds θ_a (the feedforward θ_a·xd), and the adaptive
+/// design refuses θ in Φ, so this Φ leaves it out: Φ = x3 − xd' + α1 (x1 − xd) + x1² − α2 x2. On
+/// Φ = 0 the error e = x1 − xd obeys e' = −(α1 + θ_a) e − θ_a xd − x1² + α2 x2: the dropped term
+/// joins the forcing that α1 divides, which ST's own law leaves too (its error is O(1/α1)).
+#[pi_system(
+    state = [x1, x2, x3],
+    input = u,
+    reference = xd,
+    manifold = x3 - xd.dot() + a1 * (x1 - xd) + x1 * x1 - a2 * x2,
+    rate = alpha,
+    unknown = [theta_a, theta_b, theta_c, theta_d],
+    adaptation = gamma,
+    dynamics = [x3 - theta_a * x1, -theta_b * x1 * x1 - x2, x2.tanh() - theta_c * x3 - theta_d * x1 * x1 + u],
+)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SlotineTrackingUnknown {
+    /// θ_a (true value).
+    pub theta_a: f64,
+    /// θ_b (true value).
+    pub theta_b: f64,
+    /// θ_c (true value).
+    pub theta_c: f64,
+    /// θ_d (true value).
+    pub theta_d: f64,
+    /// α1 of Φ.
+    pub a1: f64,
+    /// α2 of Φ.
+    pub a2: f64,
+    /// The rate α.
+    pub alpha: f64,
+    /// γ_1..γ_4.
+    pub gamma: [f64; 4],
 }
 
 impl SlotineTrackingUnknown {
