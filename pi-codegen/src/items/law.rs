@@ -279,7 +279,9 @@ fn per_call(
 ) -> (TokenStream, TokenStream, TokenStream, usize, Shared) {
     let u_root = roots[singular.len()];
     let shared = Shared::staged(name, u_root, roots, sources);
-    let (method, ops) = shared.method(&staged.graph, model, params, Some(staged.base));
+    let (method, ops) = shared.method(&staged.graph, model, params.clone(), Some(staged.base));
+    let outlined = shared.outlined_method(model, params, args.clone());
+    let method = quote!(#method #outlined);
     let call = shared.call(args);
     let u = shared.get(sources[singular.len()]);
     let body = quote!({ #call #u });

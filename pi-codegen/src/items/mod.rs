@@ -54,9 +54,18 @@ pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
 /// generated method needing some of them calls: each shared node is emitted once, however many
 /// methods use it. The method is `#[inline(always)]`, so each caller keeps only the part it uses
 /// (the rest is dead code after inlining): `control` computes only what `control` needs.
+///
+/// A staged law's method also has an out-of-line copy, `<name>_outlined`, which the laws
+/// themselves call (`control`, `try_control`, `track`, …; [`Self::call`]): on
+/// benches/expansion.sh's systems LLVM compiles the long straight line, all of its values
+/// returned, into fewer instructions per call alone than inlined into a method that returns u
+/// (chain-12: 6,675 against 7,191), while the methods that return only some values (ζ, φ, S)
+/// stay cheaper inlined ([`Self::call_inlined`]), where the law's last step is dead code.
 #[derive(Clone)]
 pub struct Shared {
     name: Ident,
+    /// The out-of-line copy of the method, for a staged law.
+    outlined: Option<Ident>,
     /// The values the method returns, in order (distinct).
     roots: Vec<NodeId>,
     /// `(node a caller asks for, index into roots)`: the nodes of the law the values were
@@ -80,7 +89,7 @@ impl Shared {
             }
         }
         let keys = distinct.iter().enumerate().map(|(k, &r)| (r, k)).collect();
-        Shared { name: quote::format_ident!("{}", name), roots: distinct, keys, on_law: false }
+        Shared { name: quote::format_ident!("{}", name), outlined: None, roots: distinct, keys, on_law: false }
     }
 
     /// The method `name` of a staged law computing `roots` (staged nodes, its law `law` among
@@ -93,6 +102,7 @@ impl Shared {
             .zip(roots)
             .map(|(&source, r)| (source, shared.roots.iter().position(|x| x == r).unwrap_or(0)))
             .collect();
+        shared.outlined = Some(quote::format_ident!("{}_outlined", name));
         shared
     }
 
@@ -118,9 +128,34 @@ impl Shared {
         (method, first_ops)
     }
 
-    /// `let [v0, v1, …] = self.name(args);`, which binds every value for [`Self::get`].
+    /// The out-of-line copy of a staged law's method, `fn <name>_outlined(&self, params)`
+    /// calling it with `args` (nothing for other methods).
+    pub fn outlined_method(&self, model: &Model, params: TokenStream, args: TokenStream) -> TokenStream {
+        let (name, s, k) = (&self.name, model.scalar.ty(), Literal::usize_unsuffixed(self.roots.len()));
+        let outlined = self.outlined.iter();
+        quote! {
+            #(
+                #[inline(never)]
+                fn #outlined(&self, #params) -> [#s; #k] {
+                    self.#name(#args)
+                }
+            )*
+        }
+    }
+
+    /// `let [v0, v1, …] = self.name(args);`, which binds every value for [`Self::get`]: for the
+    /// methods computing the law's value (through the out-of-line copy, where there is one).
     pub fn call(&self, args: TokenStream) -> TokenStream {
-        let name = &self.name;
+        self.call_named(self.outlined.as_ref().unwrap_or(&self.name), args)
+    }
+
+    /// [`Self::call`] for the methods that return only some of the values (ζ, φ, S, …): always
+    /// the inlined method, so each keeps only the part it uses.
+    pub fn call_inlined(&self, args: TokenStream) -> TokenStream {
+        self.call_named(&self.name, args)
+    }
+
+    fn call_named(&self, name: &Ident, args: TokenStream) -> TokenStream {
         let locals = (0..self.roots.len()).map(|k| quote::format_ident!("v{}", k));
         if self.on_law {
             quote!(let __pi_law = self.__pi_statics(); let [#(#locals),*] = __pi_law.#name(#args);)

@@ -76,6 +76,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         (law.control.on_law(), quote!(), law.statics_ops + law.control_ops)
     };
     let call = shared.call(quote!(x));
+    let part = shared.call_inlined(quote!(x));
 
     // control
     let control_ops = law_ops;
@@ -106,7 +107,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
 
     // virtual controls, zeta, storage
     let values = shared.get_all(&t1.virtual_controls);
-    let virtual_body = quote!({ #call [#(#values),*] });
+    let virtual_body = quote!({ #part [#(#values),*] });
     let mut virtual_doc = String::from(
         "The virtual control laws `[φ_0 = 0, φ_1(x), …, φ_{n−1}(x)]` of Theorem 1: φ_m is the value \
          x_{m+1} is steered to, and `Ψ_m = x_{m+1} − φ_m(x) = 0` is the implicit manifold of step m.\n\n",
@@ -115,10 +116,10 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
     let zetas = zeta_values(&shared.get_all(&t1.virtual_controls));
-    let zeta_body = quote!({ #call [#(#zetas),*] });
+    let zeta_body = quote!({ #part [#(#zetas),*] });
     let squares = zetas.iter().map(|z| quote!((#z) * (#z)));
     let half = literal(model.scalar, 0.5);
-    let storage_body = quote!({ #call #half * (#(#squares)+*) });
+    let storage_body = quote!({ #part #half * (#(#squares)+*) });
 
     // equilibrium by forward substitution, x*_1 = 0, x*_{m+1} = φ_m(x*), done in the DAG.
     let equilibrium = crate::emit::body(g, model, &t1.equilibrium, None);
@@ -138,7 +139,7 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
         quote!(a[#r][#c] = #v;)
     });
     let zeta_matrix_body = quote!({
-        #call
+        #part
         let mut a: [[#s; #n_lit]; #n_lit] = [[#zero; #n_lit]; #n_lit];
         #(#diagonal)*
         #(#superdiagonal)*
@@ -315,6 +316,7 @@ fn tracking_items(
     let r_name = model.reference.as_ref().map(|r| r.name.to_string()).unwrap_or_default();
 
     let call = shared.call(quote!(x, r));
+    let part = shared.call_inlined(quote!(x, r));
 
     let u = shared.get(tracking.control);
     let track_body = quote!({ #call #u });
@@ -335,7 +337,7 @@ fn tracking_items(
     let try_track_body = checked(model, sf, gain_checks, &shared, quote!(x, r), tracking.control);
 
     let phis = shared.get_all(&tracking.virtual_controls);
-    let virtual_body = quote!({ #call [#(#phis),*] });
+    let virtual_body = quote!({ #part [#(#phis),*] });
     let mut virtual_doc = format!(
         "The tracking virtual controls `[φ_0 = {r_name}, φ_1(x, r), …, φ_{{n−1}}(x, r)]`: φ_m is the value \
          x_{{m+1}} is steered to while x_1 follows `{r_name}`.\n\n"
@@ -344,7 +346,7 @@ fn tracking_items(
         virtual_doc.push_str(&format!("- `φ_{m} = {}`\n", formula(g, symbols, phi)));
     }
     let zetas = zeta_values(&phis);
-    let zeta_body = quote!({ #call [#(#zetas),*] });
+    let zeta_body = quote!({ #part [#(#zetas),*] });
 
     // The desired trajectory by forward substitution, x_1 = r_0, x_{m+1} = φ_m(x, r), done in the
     // DAG, so a component that is exactly zero folds to +0.0.
