@@ -91,7 +91,6 @@ pub fn law_with(
 ) -> Law {
     let name = &model.item.ident;
     let law_name = law_name(model);
-    let vis = &model.item.vis;
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
 
@@ -228,8 +227,35 @@ pub fn law_with(
             pub fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_track_body
         }
     });
-    let items = quote! {
-        #[doc = #struct_doc]
+    let methods = quote! {
+        #control_method
+
+        /// The control law u(x), as the plant's `control`, over the precomputed values.
+        #[inline]
+        pub fn control(&self, x: &[#s; #n]) -> #s #control_body
+
+        /// The control law, checked as the plant's `try_control`: an error for a gain or rate
+        /// that is not > 0, for a non-finite state, for a singular value the law divides by,
+        /// or for a non-finite result.
+        #[inline]
+        pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
+
+        #track_methods
+    };
+    let items = law_struct(model, &struct_doc, &fields, methods);
+    let items = quote!(#items #controller);
+    Law { method, items, control_ops, track_ops, statics_method, statics_ops, control: control_shared, track: track_shared }
+}
+
+/// `<Name>Law`: the struct of the precomputed `fields`, whether they are regular and the gain
+/// error `law()` found, and its inherent impl with `STATE_DIM` and the per-call `methods`.
+pub(crate) fn law_struct(model: &Model, doc: &str, fields: &[Ident], methods: TokenStream) -> TokenStream {
+    let law_name = law_name(model);
+    let vis = &model.item.vis;
+    let s = model.scalar.ty();
+    let n = Literal::usize_unsuffixed(model.n());
+    quote! {
+        #[doc = #doc]
         #[derive(Clone, Copy, Debug, PartialEq)]
         #[allow(dead_code)]
         #vis struct #law_name {
@@ -243,24 +269,9 @@ pub fn law_with(
             /// The number of states n.
             pub const STATE_DIM: usize = #n;
 
-            #control_method
-
-            /// The control law u(x), as the plant's `control`, over the precomputed values.
-            #[inline]
-            pub fn control(&self, x: &[#s; #n]) -> #s #control_body
-
-            /// The control law, checked as the plant's `try_control`: an error for a gain or rate
-            /// that is not > 0, for a non-finite state, for a singular value the law divides by,
-            /// or for a non-finite result.
-            #[inline]
-            pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
-
-            #track_methods
+            #methods
         }
-
-        #controller
-    };
-    Law { method, items, control_ops, track_ops, statics_method, statics_ops, control: control_shared, track: track_shared }
+    }
 }
 
 /// The per-call law at `staged.roots[offset..]` (its `singular` values, then u): the private

@@ -9,7 +9,7 @@ use super::law::{MultiLaw, MultiLaws};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::write;
 use crate::emit::{literal, straight_line, straight_line_staged};
-use crate::items::law::{law_name, regular_test, static_roots};
+use crate::items::law::{law_name, law_struct, regular_test, static_roots};
 use crate::items::{body, gain_checks, state_checks, Emitted, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
@@ -327,7 +327,6 @@ fn staged_law(g: &Graph, model: &Model, shape: &Shape, rate_checks: &TokenStream
     let Shape { n, m, k, l, s, .. } = shape;
     let name = &model.item.ident;
     let law_name = law_name(model);
-    let vis = &model.item.vis;
     let root_list = |law: &MultiLaw| {
         let mut roots = vec![law.determinant];
         roots.extend(&law.controls);
@@ -407,33 +406,18 @@ fn staged_law(g: &Graph, model: &Model, shape: &Shape, rate_checks: &TokenStream
          struct's fields, precomputed, so a call of `control` does only the state-dependent work \
          ({control_ops} arithmetic operations)."
     );
-    let items = quote! {
-        #[doc = #struct_doc]
-        #[derive(Clone, Copy, Debug, PartialEq)]
-        #[allow(dead_code)]
-        #vis struct #law_name {
-            #(#fields: #s,)*
-            regular: bool,
-            gain_error: ::core::option::Option<::pi_runtime::ControlError>,
-        }
+    let methods = quote! {
+        /// The law u(x), as the plant's `control`, over the precomputed values.
+        #[inline]
+        pub fn control(&self, x: &[#s; #n]) -> [#s; #m] #control_body
 
-        #[allow(clippy::all, clippy::pedantic, unused_parens, unused_variables, dead_code)]
-        impl #law_name {
-            /// The number of states n.
-            pub const STATE_DIM: usize = #n;
+        /// The law, checked as the plant's `try_control`: the same errors, in the same order.
+        #[inline]
+        pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<[#s; #m], ::pi_runtime::ControlError> #try_control_body
 
-            /// The law u(x), as the plant's `control`, over the precomputed values.
-            #[inline]
-            pub fn control(&self, x: &[#s; #n]) -> [#s; #m] #control_body
-
-            /// The law, checked as the plant's `try_control`: the same errors, in the same order.
-            #[inline]
-            pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<[#s; #m], ::pi_runtime::ControlError> #try_control_body
-
-            #track_methods
-        }
+        #track_methods
     };
-    (method, items, control_ops, track_ops)
+    (method, law_struct(model, &struct_doc, &fields, methods), control_ops, track_ops)
 }
 
 /// The runtime trait impls: `Plant` and `Controller` with `U = [S; M]`, `MultiInputSystem`,
