@@ -299,21 +299,7 @@ fn per_call(
 
     // The same checks, in the same order, as the plant's.
     let checked: Vec<TokenStream> = sources[..singular.len()].iter().map(|&r| shared.get(r)).collect();
-    let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
-        let error = match kind {
-            Singular::Coupling(m) => {
-                let m = Literal::usize_unsuffixed(*m);
-                quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
-            }
-            Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
-            Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
-        };
-        quote! {
-            if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
-                return ::core::result::Result::Err(#error);
-            }
-        }
-    });
+    let checks = checked.iter().zip(singular).map(|(v, &(_, kind))| singular_check(v, kind));
     let state_checks = state_checks(model.n());
     let nan = literal(model.scalar, f64::NAN);
     let try_body = quote! {{
@@ -333,6 +319,24 @@ fn per_call(
         }
     }};
     (method, body, try_body, ops, shared)
+}
+
+/// The check of a value `v` the law divides by: an error of kind `kind` when |v| is below
+/// `SINGULARITY_TOLERANCE`.
+pub(crate) fn singular_check(v: &TokenStream, kind: Singular) -> TokenStream {
+    let error = match kind {
+        Singular::Coupling(m) => {
+            let m = Literal::usize_unsuffixed(m);
+            quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
+        }
+        Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
+        Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
+    };
+    quote! {
+        if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
+            return ::core::result::Result::Err(#error);
+        }
+    }
 }
 
 /// The staged law's stored values: a field per parameter-only value, and the roots that compute

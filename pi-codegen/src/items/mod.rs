@@ -219,7 +219,13 @@ pub fn state_checks(n: usize) -> TokenStream {
 /// scalar `self.<field>`, for `len = None`) that is not > 0 and finite — NaN included, hence
 /// `!(α > 0)`: with α ≤ 0 the assigned eigenvalue −α/2 is not stable.
 pub fn gain_checks(field: &Ident, len: Option<usize>) -> TokenStream {
-    let gains: Vec<(usize, TokenStream)> = match len {
+    positive_checks(field, len, quote!(NonPositiveGain))
+}
+
+/// [`gain_checks`] for any field that must hold values > 0 and finite, the first one that is not
+/// reported as the `ControlError` variant `error` (`{ index, value }`).
+pub fn positive_checks(field: &Ident, len: Option<usize>, error: TokenStream) -> TokenStream {
+    let values: Vec<(usize, TokenStream)> = match len {
         Some(len) => (0..len)
             .map(|m| {
                 let i = Literal::usize_unsuffixed(m);
@@ -228,11 +234,11 @@ pub fn gain_checks(field: &Ident, len: Option<usize>) -> TokenStream {
             .collect(),
         None => vec![(0, quote!(self.#field))],
     };
-    let checks = gains.into_iter().map(|(m, gain)| {
+    let checks = values.into_iter().map(|(m, value)| {
         let index = Literal::usize_unsuffixed(m);
         quote! {
-            if !(#gain > 0.0 && #gain.is_finite()) {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonPositiveGain { index: #index, value: #gain as f64 });
+            if !(#value > 0.0 && #value.is_finite()) {
+                return ::core::result::Result::Err(::pi_runtime::ControlError::#error { index: #index, value: #value as f64 });
             }
         }
     });

@@ -12,8 +12,8 @@ use super::{Base, Declaration, Symbolic};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::{write, Written};
 use crate::emit::{literal, straight_line, straight_line_staged};
-use crate::items::law::{regular_test, static_roots, Singular};
-use crate::items::{body, gain_checks, state_checks};
+use crate::items::law::{regular_test, singular_check, static_roots};
+use crate::items::{body, gain_checks, positive_checks, state_checks};
 use crate::model::Model;
 use crate::pretty::formula;
 use crate::stage::{stage_bodies, Level};
@@ -136,16 +136,8 @@ fn all_gain_checks(model: &Model, decl: &Declaration) -> TokenStream {
         Base::StrictFeedback { gains } => gain_checks(gains, Some(model.n())),
         Base::Manifold { rate, .. } => gain_checks(rate, None),
     };
-    let field = &decl.adaptation;
-    let adaptation_checks = (0..decl.p()).map(|k| {
-        let k = Literal::usize_unsuffixed(k);
-        quote! {
-            if !(self.#field[#k] > 0.0 && self.#field[#k].is_finite()) {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonPositiveAdaptationGain { index: #k, value: self.#field[#k] as f64 });
-            }
-        }
-    });
-    quote!(#form_checks #(#adaptation_checks)*)
+    let adaptation_checks = positive_checks(&decl.adaptation, Some(decl.p()), quote!(NonPositiveAdaptationGain));
+    quote!(#form_checks #adaptation_checks)
 }
 
 fn estimate_checks(p: usize) -> TokenStream {
@@ -158,22 +150,6 @@ fn estimate_checks(p: usize) -> TokenStream {
         }
     });
     quote!(#(#checks)*)
-}
-
-fn singular_check(v: &TokenStream, kind: Singular) -> TokenStream {
-    let error = match kind {
-        Singular::Coupling(m) => {
-            let m = Literal::usize_unsuffixed(m);
-            quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
-        }
-        Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
-        Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
-    };
-    quote! {
-        if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
-            return ::core::result::Result::Err(#error);
-        }
-    }
 }
 
 /// The methods of one law (regulation, or tracking with `tracking`).
