@@ -194,26 +194,14 @@ impl Derivation {
             (Some(tracking), false) => tracking,
             _ => &laws.regulation,
         };
-        let at = |root| self.evaluate_with(root, x, r, theta, parameter, gains, adaptation_gains);
-        Some((at(law.control), law.adaptation.iter().map(|&a| at(a)).collect()))
+        let mut roots = vec![law.control];
+        roots.extend(&law.adaptation);
+        let values = self.evaluate_all(&roots, x, r, theta, parameter, gains, adaptation_gains);
+        Some((values[0], values[1..].to_vec()))
     }
 
     fn evaluate(&self, root: dag::NodeId, x: &[f64], r: &[f64], parameter: &dyn Fn(&str) -> f64, gains: &[f64]) -> f64 {
-        self.evaluate_with(root, x, r, &[], parameter, gains, &[])
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn evaluate_with(
-        &self,
-        root: dag::NodeId,
-        x: &[f64],
-        r: &[f64],
-        theta: &[f64],
-        parameter: &dyn Fn(&str) -> f64,
-        gains: &[f64],
-        adaptation_gains: &[f64],
-    ) -> f64 {
-        self.evaluate_all(&[root], x, r, theta, parameter, gains, adaptation_gains)[0]
+        self.evaluate_all(&[root], x, r, &[], parameter, gains, &[])[0]
     }
 
     #[allow(clippy::too_many_arguments)]
