@@ -77,25 +77,15 @@ pub fn parametric(cx: &mut Ctxt, g: &mut Graph, model: &Model, decl: &Declaratio
                 } else {
                     (input, sf.lambda, format!("the input gain λ (the coefficient of `{}`)", model.input()))
                 };
-                for (k, &theta_k) in unknowns.iter().enumerate() {
-                    if g.depends_on(coefficient, theta_k) {
-                        let culprit = smallest(g, &scope, expr, &mut |g, e| {
-                            let c = Derivative::partial(g, next).of(g, e);
-                            g.depends_on(c, theta_k)
-                        });
-                        cx.error_spanned_by(
-                            culprit.unwrap_or(expr),
-                            format!(
-                                "the unknown `{}` is in {what} of equation {} ({}'): the adaptive design needs every unknown out of the couplings ϑ_i and the input gain λ (x_i' = γ_i + w_iᵀθ + ϑ_i·x_(i+1)); make `{}` known there, or remove it from `unknown`",
-                                decl.unknowns[k],
-                                i + 1,
-                                model.states[i],
-                                decl.unknowns[k]
-                            ),
-                        );
-                        ok = false;
-                    }
-                }
+                ok &= unknowns_outside(cx, g, &scope, expr, coefficient, next, unknowns, &|k| {
+                    format!(
+                        "the unknown `{}` is in {what} of equation {} ({}'): the adaptive design needs every unknown out of the couplings ϑ_i and the input gain λ (x_i' = γ_i + w_iᵀθ + ϑ_i·x_(i+1)); make `{}` known there, or remove it from `unknown`",
+                        decl.unknowns[k],
+                        i + 1,
+                        model.states[i],
+                        decl.unknowns[k]
+                    )
+                });
                 let (gamma_i, w_i) = split(cx, g, &scope, decl, unknowns, expr, sf.gamma[i], next, i, model, &mut ok);
                 gamma.push(gamma_i);
                 w.push(w_i);
@@ -126,27 +116,17 @@ pub fn parametric(cx: &mut Ctxt, g: &mut Graph, model: &Model, decl: &Declaratio
             let mut w = Vec::with_capacity(n);
             for i in 0..n {
                 let expr = &model.dynamics[i];
-                for (k, &theta_k) in unknowns.iter().enumerate() {
-                    if g.depends_on(affine.input_field[i], theta_k) {
-                        let culprit = smallest(g, &scope, expr, &mut |g, e| {
-                            let c = Derivative::partial(g, input).of(g, e);
-                            g.depends_on(c, theta_k)
-                        });
-                        cx.error_spanned_by(
-                            culprit.unwrap_or(expr),
-                            format!(
-                                "the unknown `{}` multiplies the input `{}` in equation {} ({}'): the adaptive design needs the input field g(x) known (x' = f₀(x) + W(x)θ + g(x)·{}); make `{}` known there, or remove it from `unknown`",
-                                decl.unknowns[k],
-                                model.input(),
-                                i + 1,
-                                model.states[i],
-                                model.input(),
-                                decl.unknowns[k]
-                            ),
-                        );
-                        ok = false;
-                    }
-                }
+                ok &= unknowns_outside(cx, g, &scope, expr, affine.input_field[i], input, unknowns, &|k| {
+                    format!(
+                        "the unknown `{}` multiplies the input `{}` in equation {} ({}'): the adaptive design needs the input field g(x) known (x' = f₀(x) + W(x)θ + g(x)·{}); make `{}` known there, or remove it from `unknown`",
+                        decl.unknowns[k],
+                        model.input(),
+                        i + 1,
+                        model.states[i],
+                        model.input(),
+                        decl.unknowns[k]
+                    )
+                });
                 let (f0, w_i) = split(cx, g, &scope, decl, unknowns, expr, affine.drift[i], input, i, model, &mut ok);
                 drift.push(f0);
                 w.push(w_i);
@@ -199,6 +179,34 @@ fn split(
     let zero = g.constant(0.0);
     let gamma = unknowns.iter().fold(rest, |e, &t| substitute(g, e, t, zero));
     (gamma, w_i)
+}
+
+/// Reports, for each unknown θ_k that `coefficient` (the coefficient of `variable` in `expr`)
+/// depends on, `message(k)` at the smallest sub-expression of `expr` whose coefficient of
+/// `variable` depends on θ_k; whether there was none.
+#[allow(clippy::too_many_arguments)]
+fn unknowns_outside(
+    cx: &mut Ctxt,
+    g: &mut Graph,
+    scope: &Scope,
+    expr: &Expr,
+    coefficient: NodeId,
+    variable: SymbolId,
+    unknowns: &[SymbolId],
+    message: &dyn Fn(usize) -> String,
+) -> bool {
+    let mut ok = true;
+    for (k, &theta_k) in unknowns.iter().enumerate() {
+        if g.depends_on(coefficient, theta_k) {
+            let culprit = smallest(g, scope, expr, &mut |g, e| {
+                let c = Derivative::partial(g, variable).of(g, e);
+                g.depends_on(c, theta_k)
+            });
+            cx.error_spanned_by(culprit.unwrap_or(expr), message(k));
+            ok = false;
+        }
+    }
+    ok
 }
 
 /// The smallest sub-expression of `expr` for which `breaks` holds while it holds for none of its
