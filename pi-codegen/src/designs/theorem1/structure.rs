@@ -33,8 +33,8 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
     let u_name = model.input().to_string();
     let scope = Scope { symbols, allow_input: true, context: "the dynamics" };
     let mut gamma = Vec::with_capacity(n);
-    let mut theta = Vec::with_capacity(n.saturating_sub(1));
-    let mut lambda = None;
+    // ϑ_1..ϑ_{n−1}, then λ.
+    let mut coefficients = Vec::with_capacity(n);
     // Every error path below clears `ok`, so `failed` says whether this pass reported anything.
     let mut failed = false;
     // Whether another order of the states would do, decided once and only when an error needs it.
@@ -76,48 +76,43 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
                 ));
                 ok = false;
             }
-            let next = symbols.state(i + 1);
+        }
+        // Equation i < n is affine in x_{i+1} with coefficient ϑ_i ≢ 0, the last one in u with λ ≢ 0.
+        let (symbol, missing, not_affine) = if i + 1 < n {
             let earlier = if i == 0 { "x_1".to_string() } else { format!("x_1..x_{eq}") };
             let next_name = model.states[i + 1].to_string();
-            if !g.depends_on(e, next) {
-                cx.error_spanned_by(expr, format!(
+            (
+                symbols.state(i + 1),
+                format!(
                     "equation {eq} ({state_i}') does not depend on `{next_name}`: its coefficient ϑ_{eq} is identically zero, so `{next_name}` cannot steer `{state_i}` and the chain from the input is broken; strict-feedback form needs x_{eq}' = γ_{eq}({earlier}) + ϑ_{eq}({earlier})·{next_name} with ϑ_{eq} ≠ 0"
-                ));
-                ok = false;
-            } else if ok {
-                match affine_split(g, e, next) {
-                    Some((coefficient, rest)) => {
-                        theta.push(coefficient);
-                        gamma.push(rest);
-                    }
-                    None => {
-                        let message = format!(
-                            "equation {eq} ({state_i}') is not affine in `{next_name}`: strict-feedback form needs x_{eq}' = γ_{eq}({earlier}) + ϑ_{eq}({earlier})·{next_name}, with the coefficient ϑ_{eq} free of `{next_name}`"
-                        );
-                        at_culprit(cx, g, &scope, expr, next, message);
-                        ok = false;
-                    }
-                }
-            }
+                ),
+                format!(
+                    "equation {eq} ({state_i}') is not affine in `{next_name}`: strict-feedback form needs x_{eq}' = γ_{eq}({earlier}) + ϑ_{eq}({earlier})·{next_name}, with the coefficient ϑ_{eq} free of `{next_name}`"
+                ),
+            )
         } else {
-            if !g.depends_on(e, input) {
-                cx.error_spanned_by(expr, format!(
+            (
+                input,
+                format!(
                     "the input `{u_name}` does not appear in the last equation ({state_i}'): λ(x) ≡ 0, so the controller has nothing to act with; the last equation must read γ_n(x) + λ(x)·{u_name} with λ ≠ 0"
-                ));
-                ok = false;
-            } else if ok {
-                match affine_split(g, e, input) {
-                    Some((coefficient, rest)) => {
-                        lambda = Some(coefficient);
-                        gamma.push(rest);
-                    }
-                    None => {
-                        let message = format!(
-                            "the last equation ({state_i}') is not affine in the input `{u_name}`: it must read γ_n(x) + λ(x)·{u_name}, with λ free of `{u_name}`"
-                        );
-                        at_culprit(cx, g, &scope, expr, input, message);
-                        ok = false;
-                    }
+                ),
+                format!(
+                    "the last equation ({state_i}') is not affine in the input `{u_name}`: it must read γ_n(x) + λ(x)·{u_name}, with λ free of `{u_name}`"
+                ),
+            )
+        };
+        if !g.depends_on(e, symbol) {
+            cx.error_spanned_by(expr, missing);
+            ok = false;
+        } else if ok {
+            match affine_split(g, e, symbol) {
+                Some((coefficient, rest)) => {
+                    coefficients.push(coefficient);
+                    gamma.push(rest);
+                }
+                None => {
+                    at_culprit(cx, g, &scope, expr, symbol, not_affine);
+                    ok = false;
                 }
             }
         }
@@ -127,7 +122,8 @@ pub fn strict_feedback(cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: &[Opt
         return None;
     }
     let omega = omega.iter().copied().collect::<Option<Vec<_>>>()?;
-    Some(StrictFeedback { omega, gamma, theta, lambda: lambda? })
+    let lambda = coefficients.pop()?;
+    Some(StrictFeedback { omega, gamma, theta: coefficients, lambda })
 }
 
 /// Errors at the first occurrence of `name` in `expr` (or the whole expression).
