@@ -6,7 +6,7 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::{state_checks, Shared};
+use super::{controller_impl, state_checks, tracker_impl, Shared};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, op_count, static_field};
 use crate::model::Model;
@@ -191,27 +191,9 @@ pub fn law_with(
     );
     // The runtime traits at the system's scalar (`Controller<N, f32>` for `scalar = f32`), as the
     // plant implements them.
-    let tracker = track.as_ref().map(|(k, _, _, _, _)| {
-        quote! {
-            #[automatically_derived]
-            impl ::pi_runtime::Tracker<#n, #k, #s> for #law_name {
-                #[inline]
-                fn track(&self, x: &[#s; #n], r: &[#s; #k]) -> #s { #law_name::track(self, x, r) }
-                #[inline]
-                fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #law_name::try_track(self, x, r) }
-            }
-        }
-    });
-    let controller = quote! {
-        #[automatically_derived]
-        impl ::pi_runtime::Controller<#n, #s> for #law_name {
-            #[inline]
-            fn control(&self, x: &[#s; #n]) -> #s { #law_name::control(self, x) }
-            #[inline]
-            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
-        }
-        #tracker
-    };
+    let tracker = track.as_ref().map(|(k, _, _, _, _)| tracker_impl(model, &law_name, k));
+    let controller = controller_impl(model, &law_name);
+    let controller = quote!(#controller #tracker);
     let track_methods = track.map(|(k, track_body, try_track_body, _, method)| {
         quote! {
             #method

@@ -6,7 +6,7 @@ pub mod law;
 
 mod tracking;
 
-pub use tracking::{track_items, Track};
+pub use tracking::{track_items, tracker_impl, Track};
 
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -369,18 +369,29 @@ fn plant_and_controller(model: &Model) -> TokenStream {
     let name = &model.item.ident;
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
+    let controller = controller_impl(model, name);
     quote! {
         #[automatically_derived]
         impl ::pi_runtime::Plant<#n, #s> for #name {
             #[inline]
             fn dynamics(&self, x: &[#s; #n], u: #s) -> [#s; #n] { #name::dynamics(self, x, u) }
         }
+        #controller
+    }
+}
+
+/// The `Controller` impl of `ty` (the plant or its staged law) at the system's scalar,
+/// forwarding to its inherent `control` and `try_control`.
+pub fn controller_impl(model: &Model, ty: &Ident) -> TokenStream {
+    let s = model.scalar.ty();
+    let n = Literal::usize_unsuffixed(model.n());
+    quote! {
         #[automatically_derived]
-        impl ::pi_runtime::Controller<#n, #s> for #name {
+        impl ::pi_runtime::Controller<#n, #s> for #ty {
             #[inline]
-            fn control(&self, x: &[#s; #n]) -> #s { #name::control(self, x) }
+            fn control(&self, x: &[#s; #n]) -> #s { #ty::control(self, x) }
             #[inline]
-            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #name::try_control(self, x) }
+            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #ty::try_control(self, x) }
         }
     }
 }

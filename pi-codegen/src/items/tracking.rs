@@ -1,7 +1,7 @@
 //! The items every tracking design shares (docs/method.md §4): `REFERENCE_ORDER`, `track`,
 //! `try_track` and the `pi_runtime::Tracker` impl; each design adds its own (ζ, Φ, …).
 
-use proc_macro2::{Literal, TokenStream};
+use proc_macro2::{Ident, Literal, TokenStream};
 use quote::quote;
 
 use crate::model::Model;
@@ -35,14 +35,21 @@ pub fn track_items(model: &Model, values: usize, track: Track) -> (TokenStream, 
         #[inline]
         pub fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_track_body
     };
-    let tracker = quote! {
+    (methods, tracker_impl(model, name, &k))
+}
+
+/// The `Tracker` impl of `ty` (the plant or its staged law) with `k` reference values, at the
+/// system's scalar, forwarding to its inherent `track` and `try_track`.
+pub fn tracker_impl(model: &Model, ty: &Ident, k: &Literal) -> TokenStream {
+    let s = model.scalar.ty();
+    let n = Literal::usize_unsuffixed(model.n());
+    quote! {
         #[automatically_derived]
-        impl ::pi_runtime::Tracker<#n, #k, #s> for #name {
+        impl ::pi_runtime::Tracker<#n, #k, #s> for #ty {
             #[inline]
-            fn track(&self, x: &[#s; #n], r: &[#s; #k]) -> #s { #name::track(self, x, r) }
+            fn track(&self, x: &[#s; #n], r: &[#s; #k]) -> #s { #ty::track(self, x, r) }
             #[inline]
-            fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #name::try_track(self, x, r) }
+            fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #ty::try_track(self, x, r) }
         }
-    };
-    (methods, tracker)
+    }
 }
