@@ -130,6 +130,13 @@ pub fn along_input(model: &Model, input_field: &[NodeId]) -> Derivative {
     Derivative::along(input_field.iter().enumerate().map(|(j, &g)| (model.symbols.state(j), g)))
 }
 
+/// The result of a design's step once it reported no error: the errors `cx` holds, else
+/// `value`, or `message` where the step failed without saying why.
+fn checked<T>(cx: &mut Ctxt, value: Option<T>, message: &str) -> syn::Result<T> {
+    cx.check()?;
+    value.ok_or_else(|| syn::Error::new(Span::call_site(), message))
+}
+
 /// An error when some integer power in the derivation overflowed i32.
 fn overflow_check(graph: &Graph) -> syn::Result<()> {
     if graph.overflowed() {

@@ -289,8 +289,7 @@ impl Design for Declaration {
         let symbolic = self.symbolic(&model.symbols).ok_or_else(|| syn::Error::new(Span::call_site(), "the adaptive design's symbols are missing"))?;
         let structure = structure::parametric(cx, g, model, self, &symbolic, &omega);
         let designed = self.design.derive(cx, g, model, omega)?;
-        cx.check()?;
-        let structure = structure.ok_or_else(|| syn::Error::new(Span::call_site(), "the unknowns do not enter as the adaptive design needs"))?;
+        let structure = super::checked(cx, structure, "the unknowns do not enter as the adaptive design needs")?;
         g.set_flattening(Flattening::Shared);
         let laws = law::derive(g, model, self, &symbolic, &structure);
         super::overflow_check(g)?;

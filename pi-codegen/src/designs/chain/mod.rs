@@ -10,10 +10,9 @@ mod steps;
 
 pub use declaration::Entry;
 
-use proc_macro2::Span;
 use syn::{Expr, Ident, Type};
 
-use super::{overflow_check, Design, Designed};
+use super::{checked, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
 use crate::lower::{lower, Scope};
@@ -32,12 +31,10 @@ impl Design for Chain {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
         let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Ψ_1" };
         let psi_1 = lower(cx, g, &scope, &self.manifold);
-        cx.check()?;
+        let psi_1 = checked(cx, psi_1, "invalid manifold")?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
-        let psi_1 = psi_1.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
         let laws = law::derive(cx, g, model, self, omega, psi_1);
-        cx.check()?;
-        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        let laws = checked(cx, laws, "invalid manifold design")?;
         overflow_check(g)?;
         Ok(Designed { emitted: items::chain(g, model, &self.rate, &laws), control: laws.regulation.control, adapted: None })
     }

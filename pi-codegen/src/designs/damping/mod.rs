@@ -8,10 +8,9 @@ mod steps;
 
 pub use declaration::Entry;
 
-use proc_macro2::Span;
 use syn::Expr;
 
-use super::{overflow_check, Design, Designed};
+use super::{checked, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
 use crate::lower::{lower, Scope};
@@ -28,14 +27,10 @@ impl Design for Damping {
         let symbols = &model.symbols;
         let storage = lower(cx, g, &Scope { symbols, allow_input: false, context: "the storage S" }, &self.storage);
         let nominal = lower(cx, g, &Scope { symbols, allow_input: false, context: "the nominal law u0" }, &self.nominal);
-        cx.check()?;
+        let (storage, nominal) = checked(cx, storage.zip(nominal), "invalid damping design")?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
-        let (Some(storage), Some(nominal)) = (storage, nominal) else {
-            return Err(syn::Error::new(Span::call_site(), "invalid damping design"));
-        };
         let law = law::derive(cx, g, model, self, omega, storage, nominal);
-        cx.check()?;
-        let law = law.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid damping design"))?;
+        let law = checked(cx, law, "invalid damping design")?;
         overflow_check(g)?;
         Ok(Designed { emitted: items::damping(g, model, &law), control: law.control, adapted: None })
     }

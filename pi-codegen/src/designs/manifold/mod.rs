@@ -9,10 +9,9 @@ mod steps;
 
 pub use declaration::Entry;
 
-use proc_macro2::Span;
 use syn::{Expr, Ident};
 
-use super::{overflow_check, Design, Designed};
+use super::{checked, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
 use crate::lower::{lower, Scope};
@@ -28,12 +27,10 @@ impl Design for Manifold {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
         let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Φ" };
         let phi = lower(cx, g, &scope, &self.manifold);
-        cx.check()?;
+        let phi = checked(cx, phi, "invalid manifold")?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
-        let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
         let laws = law::derive(cx, g, model, omega, phi, &self.manifold);
-        cx.check()?;
-        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        let laws = checked(cx, laws, "invalid manifold design")?;
         overflow_check(g)?;
         Ok(Designed { emitted: items::manifold(g, model, &self.rate, &laws), control: laws.regulation.control, adapted: None })
     }

@@ -10,10 +10,9 @@ mod steps;
 
 pub use declaration::Entry;
 
-use proc_macro2::Span;
 use syn::{Expr, Ident, Type};
 
-use super::{overflow_check, Design, Designed};
+use super::{checked, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
 use crate::lower::{lower, Scope};
@@ -38,8 +37,7 @@ impl Design for MultiInput {
         let omega: Vec<_> = omega.into_iter().flatten().collect();
         let phi: Vec<NodeId> = phi.into_iter().flatten().collect();
         let laws = law::derive(cx, g, model, self, omega, phi);
-        cx.check()?;
-        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid several-input design"))?;
+        let laws = checked(cx, laws, "invalid several-input design")?;
         overflow_check(g)?;
         let emitted = items::multi_input(g, model, self, &laws);
         Ok(Designed { emitted, control: laws.regulation.controls[0], adapted: None })

@@ -8,10 +8,9 @@ pub(in crate::designs) mod structure;
 
 pub use declaration::Entry;
 
-use proc_macro2::Span;
 use syn::Ident;
 
-use super::{overflow_check, Design, Designed};
+use super::{checked, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
 use crate::model::Model;
@@ -26,8 +25,7 @@ impl Design for Theorem1 {
         // Structure is checked even when some equation failed to lower, so one compile reports
         // every problem.
         let sf = structure::strict_feedback(cx, g, model, &omega);
-        cx.check()?;
-        let sf = sf.ok_or_else(|| syn::Error::new(Span::call_site(), "the dynamics are not in strict-feedback form"))?;
+        let sf = checked(cx, sf, "the dynamics are not in strict-feedback form")?;
         let laws = law::theorem1(g, model, &sf);
         overflow_check(g)?;
         Ok(Designed { emitted: items::theorem1(g, model, &self.gains, &sf, &laws), control: laws.regulation.control, adapted: None })
