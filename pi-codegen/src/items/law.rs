@@ -140,15 +140,12 @@ pub fn law_with(
          `control(x)` up to rounding; [`{law_name}::try_control`] returns an error wherever \
          [`try_control`](Self::try_control) does."
     );
+    let gains_checked = gain_result(gain_checks);
     let method = quote! {
         #[doc = #law_doc]
         #[inline]
         pub fn law(&self) -> #law_name {
-            // The gains are checked once, here; `try_control` reports the first bad one.
-            let gains: ::core::result::Result<(), ::pi_runtime::ControlError> = (|| {
-                #gain_checks
-                ::core::result::Result::Ok(())
-            })();
+            #gains_checked
             #law_name { gain_error: gains.err(), ..self.__pi_statics() }
         }
     };
@@ -283,7 +280,7 @@ fn per_call(
     let checked: Vec<TokenStream> = sources[..singular.len()].iter().map(|&r| shared.get(r)).collect();
     let checks = checked.iter().zip(singular).map(|(v, &(_, kind))| singular_check(v, kind));
     let state_checks = state_checks(model.n());
-    let nan = literal(model.scalar, f64::NAN);
+    let result = regular_result(model, &u);
     let try_body = quote! {{
         if let ::core::option::Option::Some(error) = self.gain_error {
             return ::core::result::Result::Err(error);
@@ -291,16 +288,35 @@ fn per_call(
         #state_checks
         #call
         #(#checks)*
-        // A parameter-only divisor that vanished makes the unstaged law non-finite even where
-        // staging cancelled the division.
+        #result
+    }};
+    (method, body, try_body, ops, shared)
+}
+
+/// `let gains = …;`, the result of the gain checks `checks` (written against `self`) run once, for
+/// `law()` to store the first error: the staged `try_control` returns it.
+pub(crate) fn gain_result(checks: &TokenStream) -> TokenStream {
+    quote! {
+        let gains: ::core::result::Result<(), ::pi_runtime::ControlError> = (|| {
+            #checks
+            ::core::result::Result::Ok(())
+        })();
+    }
+}
+
+/// The staged `try_control`'s last step: `Ok(u)` for a finite `u` when the precomputed values are
+/// regular, else `NonFiniteOutput` (NaN for irregular values: a parameter-only divisor that
+/// vanished makes the unstaged law non-finite even where staging cancelled the division).
+pub(crate) fn regular_result(model: &Model, u: &TokenStream) -> TokenStream {
+    let nan = literal(model.scalar, f64::NAN);
+    quote! {
         if #u.is_finite() && self.regular {
             ::core::result::Result::Ok(#u)
         } else {
             let value = if self.regular { #u } else { #nan };
             ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
         }
-    }};
-    (method, body, try_body, ops, shared)
+    }
 }
 
 /// The check of a value `v` the law divides by: an error of kind `kind` when |v| is below

@@ -204,11 +204,17 @@ pub fn affine_dynamics(g: &Graph, model: &Model, omega: &[NodeId]) -> (String, T
 
 /// `try_control`'s first step: an error for the first non-finite state component.
 pub fn state_checks(n: usize) -> TokenStream {
-    let checks = (0..n).map(|i| {
+    finite_checks(&quote!(x), n, quote!(NonFiniteState))
+}
+
+/// An error for the first non-finite component of the argument `array` (of length `len`), as
+/// the `ControlError` variant `error` (`{ index }`).
+pub fn finite_checks(array: &TokenStream, len: usize, error: TokenStream) -> TokenStream {
+    let checks = (0..len).map(|i| {
         let i = Literal::usize_unsuffixed(i);
         quote! {
-            if !x[#i].is_finite() {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteState { index: #i });
+            if !#array[#i].is_finite() {
+                return ::core::result::Result::Err(::pi_runtime::ControlError::#error { index: #i });
             }
         }
     });

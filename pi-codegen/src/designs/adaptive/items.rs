@@ -12,8 +12,8 @@ use super::{Base, Declaration, Symbolic};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::{write, Written};
 use crate::emit::{literal, straight_line, straight_line_staged};
-use crate::items::law::{regular_test, singular_check, static_roots};
-use crate::items::{body, gain_checks, positive_checks, state_checks};
+use crate::items::law::{gain_result, regular_result, regular_test, singular_check, static_roots};
+use crate::items::{body, finite_checks, gain_checks, positive_checks, state_checks};
 use crate::model::Model;
 use crate::pretty::formula;
 use crate::stage::{stage_bodies, Level};
@@ -141,15 +141,7 @@ fn all_gain_checks(model: &Model, decl: &Declaration) -> TokenStream {
 }
 
 fn estimate_checks(p: usize) -> TokenStream {
-    let checks = (0..p).map(|k| {
-        let k = Literal::usize_unsuffixed(k);
-        quote! {
-            if !theta[#k].is_finite() {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteEstimate { index: #k });
-            }
-        }
-    });
-    quote!(#(#checks)*)
+    finite_checks(&quote!(theta), p, quote!(NonFiniteEstimate))
 }
 
 /// The methods of one law (regulation, or tracking with `tracking`).
@@ -299,7 +291,7 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
         let singular_checks = checked.iter().zip(singular).map(|(v, (_, kind))| singular_check(v, *kind));
         let states = state_checks(model.n());
         let estimates = estimate_checks(p);
-        let nan = literal(model.scalar, f64::NAN);
+        let result = regular_result(model, u);
         let try_control = quote!({
             if let ::core::option::Option::Some(error) = self.gain_error {
                 return ::core::result::Result::Err(error);
@@ -309,12 +301,7 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
             #estimates
             #(#st)*
             #(#singular_checks)*
-            if #u.is_finite() && self.regular {
-                ::core::result::Result::Ok(#u)
-            } else {
-                let value = if self.regular { #u } else { #nan };
-                ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
-            }
+            #result
         });
         let rate_roots = &staged.roots[rate_at..rate_at + p];
         let (st, vals, rate_ops) = straight_line_staged(&staged.graph, model, rate_roots, staged.base);
@@ -351,12 +338,9 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
             }
         }
     });
+    let gains_checked = gain_result(checks);
     let constructor = quote!({
-        // The gains are checked once, here; `try_control` reports the first bad one.
-        let gains: ::core::result::Result<(), ::pi_runtime::ControlError> = (|| {
-            #checks
-            ::core::result::Result::Ok(())
-        })();
+        #gains_checked
         #(#statements)*
         #adaptive_name { #(#fields: #field_values,)* estimate, regular: #regular, gain_error: gains.err() }
     });

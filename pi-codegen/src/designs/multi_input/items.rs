@@ -9,7 +9,7 @@ use super::law::{MultiLaw, MultiLaws};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::write;
 use crate::emit::{literal, straight_line, straight_line_staged};
-use crate::items::law::{law_name, law_struct, regular_test, static_roots};
+use crate::items::law::{gain_result, law_name, law_struct, regular_test, static_roots};
 use crate::items::{body, gain_checks, state_checks, Emitted, Tracked};
 use crate::model::Model;
 use crate::pretty::formula;
@@ -351,14 +351,12 @@ fn staged_law(g: &Graph, model: &Model, shape: &Shape, rate_checks: &TokenStream
          Build it again after changing a field. `law().control(x)` equals `control(x)` up to rounding; \
          [`{law_name}::try_control`] returns an error wherever [`try_control`](Self::try_control) does."
     );
+    let gains_checked = gain_result(rate_checks);
     let method = quote! {
         #[doc = #law_doc]
         #[inline]
         pub fn law(&self) -> #law_name {
-            let gains: ::core::result::Result<(), ::pi_runtime::ControlError> = (|| {
-                #rate_checks
-                ::core::result::Result::Ok(())
-            })();
+            #gains_checked
             #(#statements)*
             #law_name { #(#fields: #field_values,)* regular: #regular, gain_error: gains.err() }
         }
