@@ -20,12 +20,16 @@ impl Ctxt {
         self.errors.push(syn::Error::new_spanned(tokens.into_token_stream(), message));
     }
 
-    pub fn error_at<M: Display>(&mut self, span: proc_macro2::Span, message: M) {
-        self.errors.push(syn::Error::new(span, message));
+    /// Records an error spanned at `tokens` together with a second one at `other`, the place it
+    /// conflicts with (`other_message`: "`x` first given here").
+    pub fn error_with_other<T: ToTokens, O: ToTokens, M: Display, N: Display>(&mut self, tokens: T, message: M, other: O, other_message: N) {
+        let mut error = syn::Error::new_spanned(tokens, message);
+        error.combine(syn::Error::new_spanned(other, other_message));
+        self.errors.push(error);
     }
 
-    pub fn push(&mut self, error: syn::Error) {
-        self.errors.push(error);
+    pub fn error_at<M: Display>(&mut self, span: proc_macro2::Span, message: M) {
+        self.errors.push(syn::Error::new(span, message));
     }
 
     /// All errors combined into one, or `Ok` if there were none.

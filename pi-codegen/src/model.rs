@@ -277,9 +277,7 @@ fn keys<D: Designs>(cx: &mut Ctxt, args: AttrArgs, designs: &D) -> Keys {
             continue;
         };
         if let Some((first, _)) = values.get(key) {
-            let mut e = syn::Error::new_spanned(&entry.key, format!("duplicate key `{key}`: give it once"));
-            e.combine(syn::Error::new_spanned(first, format!("`{key}` first given here")));
-            cx.push(e);
+            cx.error_with_other(&entry.key, format!("duplicate key `{key}`: give it once"), first, format!("`{key}` first given here"));
             continue;
         }
         values.insert(key, (entry.key, entry.value));
@@ -292,9 +290,7 @@ fn distinct(cx: &mut Ctxt, names: &[Ident], what: &str, why: &str) {
     let mut seen: HashMap<String, &Ident> = HashMap::new();
     for s in names {
         if let Some(first) = seen.insert(s.to_string(), s) {
-            let mut e = syn::Error::new_spanned(s, format!("duplicate {what} `{s}`: {why}"));
-            e.combine(syn::Error::new_spanned(first, format!("`{s}` first declared here")));
-            cx.push(e);
+            cx.error_with_other(s, format!("duplicate {what} `{s}`: {why}"), first, format!("`{s}` first declared here"));
         }
     }
 }

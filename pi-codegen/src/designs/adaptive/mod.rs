@@ -166,9 +166,7 @@ fn declare(cx: &mut Ctxt, keys: &Keys, item: &ItemStruct, base_name: &str) -> Op
             continue;
         };
         if let Some(first) = unknowns.iter().find(|u| *u == name) {
-            let mut e = syn::Error::new_spanned(name, format!("`{name}` is listed twice in `unknown`: give each unknown once"));
-            e.combine(syn::Error::new_spanned(first, "first listed here"));
-            cx.push(e);
+            cx.error_with_other(name, format!("`{name}` is listed twice in `unknown`: give each unknown once"), first, "first listed here");
             ok = false;
             continue;
         }

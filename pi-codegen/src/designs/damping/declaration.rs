@@ -28,9 +28,7 @@ impl crate::designs::Entry for Entry {
         let mut ok = true;
         for other in ["gains", "manifold"] {
             if let Some((key, _)) = keys.get(other) {
-                let mut e = syn::Error::new_spanned(key, format!("`{other}` and `storage` exclude each other: `storage` selects the damping design u = u0 − L_gS on a storage function S, `{other}` another design"));
-                e.combine(syn::Error::new_spanned(storage_key, "`storage` given here"));
-                cx.push(e);
+                cx.error_with_other(key, format!("`{other}` and `storage` exclude each other: `storage` selects the damping design u = u0 − L_gS on a storage function S, `{other}` another design"), storage_key, "`storage` given here");
                 ok = false;
             }
         }

@@ -34,9 +34,7 @@ impl crate::designs::Entry for Entry {
             return None;
         };
         if let Some((manifold_key, _)) = keys.get("manifold") {
-            let mut e = syn::Error::new_spanned(manifold_key, "`manifold` and `gains` exclude each other: `gains` selects Theorem 1 (strict-feedback form), `manifold` the design on a chosen manifold Φ(x) = 0 with `rate`");
-            e.combine(syn::Error::new_spanned(gains_key, "`gains` given here"));
-            cx.push(e);
+            cx.error_with_other(manifold_key, "`manifold` and `gains` exclude each other: `gains` selects Theorem 1 (strict-feedback form), `manifold` the design on a chosen manifold Φ(x) = 0 with `rate`", gains_key, "`gains` given here");
             return None;
         }
         if let Some((rate_key, _)) = keys.get("rate") {
