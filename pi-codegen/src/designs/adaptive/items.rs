@@ -13,7 +13,7 @@ use crate::dag::{Graph, NodeId};
 use crate::derivation::{write, Written};
 use crate::emit::{literal, straight_line, straight_line_staged};
 use crate::items::law::{gain_result, regular_result, regular_test, singular_check, static_roots};
-use crate::items::{body, finite_checks, gain_checks, positive_checks, state_checks};
+use crate::items::{body, controller_impl, finite_checks, gain_checks, positive_checks, state_checks};
 use crate::model::Model;
 use crate::pretty::formula;
 use crate::stage::{stage_bodies, Level};
@@ -350,6 +350,7 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
          `control(&x)` ({control_ops} arithmetic operations), then `update(&x, dt)` ({rate_ops} for θ̂', \
          plus {p} multiply-adds)."
     );
+    let controller = controller_impl(model, &adaptive_name);
     let items = quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, PartialEq)]
@@ -406,13 +407,7 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
             #tracking
         }
 
-        #[automatically_derived]
-        impl ::pi_runtime::Controller<#n_lit, #s> for #adaptive_name {
-            #[inline]
-            fn control(&self, x: &[#s; #n_lit]) -> #s { #adaptive_name::control(self, x) }
-            #[inline]
-            fn try_control(&self, x: &[#s; #n_lit]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #adaptive_name::try_control(self, x) }
-        }
+        #controller
     };
     (constructor, items)
 }
