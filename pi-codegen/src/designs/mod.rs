@@ -30,6 +30,7 @@ use syn::ItemStruct;
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
 use crate::diff::Derivative;
+use crate::lower::{lower, Scope};
 use crate::items::Emitted;
 use crate::model::{Declared, Designs, Keys, Model};
 
@@ -128,6 +129,14 @@ pub fn time_derivative(g: &mut Graph, model: &Model, drift: &[NodeId]) -> Deriva
 /// The derivative along the input field g: L_gΨ = ∇Ψ·g.
 pub fn along_input(model: &Model, input_field: &[NodeId]) -> Derivative {
     Derivative::along(input_field.iter().enumerate().map(|(j, &g)| (model.symbols.state(j), g)))
+}
+
+/// A design's manifold `expr` lowered over the states (`context` names it in errors), once it
+/// and the dynamics lowered without error.
+fn lowered_manifold(cx: &mut Ctxt, g: &mut Graph, model: &Model, expr: &syn::Expr, context: &'static str) -> syn::Result<NodeId> {
+    let scope = Scope { symbols: &model.symbols, allow_input: false, context };
+    let manifold = lower(cx, g, &scope, expr);
+    checked(cx, manifold, "invalid manifold")
 }
 
 /// The result of a design's step once it reported no error: the errors `cx` holds, else

@@ -12,10 +12,9 @@ pub use declaration::Entry;
 
 use syn::{Expr, Ident, Type};
 
-use super::{checked, overflow_check, Design, Designed};
+use super::{checked, lowered_manifold, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
-use crate::lower::{lower, Scope};
 use crate::model::Model;
 
 /// The declaration: Ψ_1 as written, the `[f64; R]` rates field (its name and type, for errors)
@@ -29,9 +28,7 @@ pub struct Chain {
 
 impl Design for Chain {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
-        let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Ψ_1" };
-        let psi_1 = lower(cx, g, &scope, &self.manifold);
-        let psi_1 = checked(cx, psi_1, "invalid manifold")?;
+        let psi_1 = lowered_manifold(cx, g, model, &self.manifold, "the manifold Ψ_1")?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
         let laws = law::derive(cx, g, model, self, omega, psi_1);
         let laws = checked(cx, laws, "invalid manifold design")?;

@@ -11,10 +11,9 @@ pub use declaration::Entry;
 
 use syn::{Expr, Ident};
 
-use super::{checked, overflow_check, Design, Designed};
+use super::{checked, lowered_manifold, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
-use crate::lower::{lower, Scope};
 use crate::model::Model;
 
 /// The declaration: Φ as written and the scalar field holding α.
@@ -25,9 +24,7 @@ pub struct Manifold {
 
 impl Design for Manifold {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
-        let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Φ" };
-        let phi = lower(cx, g, &scope, &self.manifold);
-        let phi = checked(cx, phi, "invalid manifold")?;
+        let phi = lowered_manifold(cx, g, model, &self.manifold, "the manifold Φ")?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
         let laws = law::derive(cx, g, model, omega, phi, &self.manifold);
         let laws = checked(cx, laws, "invalid manifold design")?;
