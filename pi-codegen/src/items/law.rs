@@ -253,6 +253,15 @@ pub(crate) fn law_struct(model: &Model, doc: &str, fields: &[Ident], methods: To
     }
 }
 
+/// A per-call law of this many operations or more is called out of line by `control`, `track`
+/// and their checked forms, staged and the plant's (`Shared::outline`).
+// Measured with callgrind (benches/expansion.sh's method): LLVM compiles a long straight line
+// alone into fewer instructions per call than inlined into a caller that returns one of its
+// values (chain-9, 1,120 operations, and up; the 10-state system), while on a short one the call,
+// the values returned through memory and the parameters no longer folded into the law cost more
+// (chain-8, 741 operations, and down; E1–E3).
+const OUTLINED_FROM_OPS: usize = 1000;
+
 /// The per-call law at `staged.roots[offset..]` (its `singular` values, then u): the private
 /// method `name(params)` computing them, the bodies calling it unchecked and checked as the
 /// plant's `try_control`/`try_track`, and the unchecked op count.
@@ -270,6 +279,7 @@ fn per_call(
     let u_root = roots[singular.len()];
     let shared = Shared::staged(name, u_root, roots, sources);
     let (method, ops) = shared.method(&staged.graph, model, params.clone(), Some(staged.base));
+    let shared = if ops >= OUTLINED_FROM_OPS { shared.outline() } else { shared };
     let outlined = shared.outlined_method(model, params, args.clone());
     let method = quote!(#method #outlined);
     let call = shared.call(args);

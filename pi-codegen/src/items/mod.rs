@@ -55,12 +55,8 @@ pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
 /// methods use it. The method is `#[inline(always)]`, so each caller keeps only the part it uses
 /// (the rest is dead code after inlining): `control` computes only what `control` needs.
 ///
-/// A staged law's method also has an out-of-line copy, `<name>_outlined`, which the laws
-/// themselves call (`control`, `try_control`, `track`, …; [`Self::call`]): on
-/// benches/expansion.sh's systems LLVM compiles the long straight line, all of its values
-/// returned, into fewer instructions per call alone than inlined into a method that returns u
-/// (chain-12: 6,675 against 7,191), while the methods that return only some values (ζ, φ, S)
-/// stay cheaper inlined ([`Self::call_inlined`]), where the law's last step is dead code.
+/// A long staged law's method also has an out-of-line copy, `<name>_outlined` ([`Self::outline`]),
+/// which the laws themselves call (`control`, `try_control`, `track`, …; [`Self::call`]).
 #[derive(Clone)]
 pub struct Shared {
     name: Ident,
@@ -102,8 +98,15 @@ impl Shared {
             .zip(roots)
             .map(|(&source, r)| (source, shared.roots.iter().position(|x| x == r).unwrap_or(0)))
             .collect();
-        shared.outlined = Some(quote::format_ident!("{}_outlined", name));
         shared
+    }
+
+    /// The same values, which the laws' own methods get from an out-of-line copy of the method
+    /// ([`Self::outlined_method`]), while the methods that return only some of them (ζ, φ, S)
+    /// keep it inlined ([`Self::call_inlined`]), where the law's last step is dead code.
+    pub fn outline(self) -> Shared {
+        let outlined = Some(quote::format_ident!("{}_outlined", self.name));
+        Shared { outlined, ..self }
     }
 
     /// The same values for the plant's own methods: [`Self::call`] first builds the staged law
@@ -128,8 +131,8 @@ impl Shared {
         (method, first_ops)
     }
 
-    /// The out-of-line copy of a staged law's method, `fn <name>_outlined(&self, params)`
-    /// calling it with `args` (nothing for other methods).
+    /// The out-of-line copy of the method, `fn <name>_outlined(&self, params)` calling it with
+    /// `args` (nothing unless [`Self::outline`]d).
     pub fn outlined_method(&self, model: &Model, params: TokenStream, args: TokenStream) -> TokenStream {
         let (name, s, k) = (&self.name, model.scalar.ty(), Literal::usize_unsuffixed(self.roots.len()));
         let outlined = self.outlined.iter();
