@@ -60,7 +60,7 @@ pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
 #[derive(Clone)]
 pub struct Shared {
     name: Ident,
-    /// The out-of-line copy of the method, for a staged law.
+    /// The out-of-line copy of the method, for a long staged law ([`Self::outline`]).
     outlined: Option<Ident>,
     /// The values the method returns, in order (distinct).
     roots: Vec<NodeId>,
