@@ -6,7 +6,7 @@
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
-use super::{state_checks, Shared};
+use super::{controller_impl, state_checks, tracker_impl, Shared};
 use crate::dag::{Graph, NodeId};
 use crate::emit::{literal, op_count, static_field};
 use crate::model::Model;
@@ -91,7 +91,6 @@ pub fn law_with(
 ) -> Law {
     let name = &model.item.ident;
     let law_name = law_name(model);
-    let vis = &model.item.vis;
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
 
@@ -141,15 +140,12 @@ pub fn law_with(
          `control(x)` up to rounding; [`{law_name}::try_control`] returns an error wherever \
          [`try_control`](Self::try_control) does."
     );
+    let gains_checked = gain_result(gain_checks);
     let method = quote! {
         #[doc = #law_doc]
         #[inline]
         pub fn law(&self) -> #law_name {
-            // The gains are checked once, here; `try_control` reports the first bad one.
-            let gains: ::core::result::Result<(), ::pi_runtime::ControlError> = (|| {
-                #gain_checks
-                ::core::result::Result::Ok(())
-            })();
+            #gains_checked
             #law_name { gain_error: gains.err(), ..self.__pi_statics() }
         }
     };
@@ -192,27 +188,9 @@ pub fn law_with(
     );
     // The runtime traits at the system's scalar (`Controller<N, f32>` for `scalar = f32`), as the
     // plant implements them.
-    let tracker = track.as_ref().map(|(k, _, _, _, _)| {
-        quote! {
-            #[automatically_derived]
-            impl ::pi_runtime::Tracker<#n, #k, #s> for #law_name {
-                #[inline]
-                fn track(&self, x: &[#s; #n], r: &[#s; #k]) -> #s { #law_name::track(self, x, r) }
-                #[inline]
-                fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #law_name::try_track(self, x, r) }
-            }
-        }
-    });
-    let controller = quote! {
-        #[automatically_derived]
-        impl ::pi_runtime::Controller<#n, #s> for #law_name {
-            #[inline]
-            fn control(&self, x: &[#s; #n]) -> #s { #law_name::control(self, x) }
-            #[inline]
-            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #law_name::try_control(self, x) }
-        }
-        #tracker
-    };
+    let tracker = track.as_ref().map(|(k, _, _, _, _)| tracker_impl(model, &law_name, k));
+    let controller = controller_impl(model, &law_name);
+    let controller = quote!(#controller #tracker);
     let track_methods = track.map(|(k, track_body, try_track_body, _, method)| {
         quote! {
             #method
@@ -228,8 +206,35 @@ pub fn law_with(
             pub fn try_track(&self, x: &[#s; #n], r: &[#s; #k]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_track_body
         }
     });
-    let items = quote! {
-        #[doc = #struct_doc]
+    let methods = quote! {
+        #control_method
+
+        /// The control law u(x), as the plant's `control`, over the precomputed values.
+        #[inline]
+        pub fn control(&self, x: &[#s; #n]) -> #s #control_body
+
+        /// The control law, checked as the plant's `try_control`: an error for a gain or rate
+        /// that is not > 0, for a non-finite state, for a singular value the law divides by,
+        /// or for a non-finite result.
+        #[inline]
+        pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
+
+        #track_methods
+    };
+    let items = law_struct(model, &struct_doc, &fields, methods);
+    let items = quote!(#items #controller);
+    Law { method, items, control_ops, track_ops, statics_method, statics_ops, control: control_shared, track: track_shared }
+}
+
+/// `<Name>Law`: the struct of the precomputed `fields`, whether they are regular and the gain
+/// error `law()` found, and its inherent impl with `STATE_DIM` and the per-call `methods`.
+pub(crate) fn law_struct(model: &Model, doc: &str, fields: &[Ident], methods: TokenStream) -> TokenStream {
+    let law_name = law_name(model);
+    let vis = &model.item.vis;
+    let s = model.scalar.ty();
+    let n = Literal::usize_unsuffixed(model.n());
+    quote! {
+        #[doc = #doc]
         #[derive(Clone, Copy, Debug, PartialEq)]
         #[allow(dead_code)]
         #vis struct #law_name {
@@ -243,25 +248,19 @@ pub fn law_with(
             /// The number of states n.
             pub const STATE_DIM: usize = #n;
 
-            #control_method
-
-            /// The control law u(x), as the plant's `control`, over the precomputed values.
-            #[inline]
-            pub fn control(&self, x: &[#s; #n]) -> #s #control_body
-
-            /// The control law, checked as the plant's `try_control`: an error for a gain or rate
-            /// that is not > 0, for a non-finite state, for a singular value the law divides by,
-            /// or for a non-finite result.
-            #[inline]
-            pub fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> #try_control_body
-
-            #track_methods
+            #methods
         }
-
-        #controller
-    };
-    Law { method, items, control_ops, track_ops, statics_method, statics_ops, control: control_shared, track: track_shared }
+    }
 }
+
+/// A per-call law of this many operations or more is called out of line by `control`, `track`
+/// and their checked forms, staged and the plant's (`Shared::outline`).
+// Measured with callgrind (benches/expansion.sh's method): LLVM compiles a long straight line
+// alone into fewer instructions per call than inlined into a caller that returns one of its
+// values (chain-9, 1,120 operations, and up; the 10-state system), while on a short one the call,
+// the values returned through memory and the parameters no longer folded into the law cost more
+// (chain-8, 741 operations, and down; E1–E3).
+const OUTLINED_FROM_OPS: usize = 1000;
 
 /// The per-call law at `staged.roots[offset..]` (its `singular` values, then u): the private
 /// method `name(params)` computing them, the bodies calling it unchecked and checked as the
@@ -279,30 +278,19 @@ fn per_call(
 ) -> (TokenStream, TokenStream, TokenStream, usize, Shared) {
     let u_root = roots[singular.len()];
     let shared = Shared::staged(name, u_root, roots, sources);
-    let (method, ops) = shared.method(&staged.graph, model, params, Some(staged.base));
+    let (method, ops) = shared.method(&staged.graph, model, params.clone(), Some(staged.base));
+    let shared = if ops >= OUTLINED_FROM_OPS { shared.outline() } else { shared };
+    let outlined = shared.outlined_method(model, params, args.clone());
+    let method = quote!(#method #outlined);
     let call = shared.call(args);
     let u = shared.get(sources[singular.len()]);
     let body = quote!({ #call #u });
 
     // The same checks, in the same order, as the plant's.
     let checked: Vec<TokenStream> = sources[..singular.len()].iter().map(|&r| shared.get(r)).collect();
-    let checks = checked.iter().zip(singular).map(|(v, (_, kind))| {
-        let error = match kind {
-            Singular::Coupling(m) => {
-                let m = Literal::usize_unsuffixed(*m);
-                quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
-            }
-            Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
-            Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
-        };
-        quote! {
-            if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
-                return ::core::result::Result::Err(#error);
-            }
-        }
-    });
+    let checks = checked.iter().zip(singular).map(|(v, &(_, kind))| singular_check(v, kind));
     let state_checks = state_checks(model.n());
-    let nan = literal(model.scalar, f64::NAN);
+    let result = regular_result(model, &u);
     let try_body = quote! {{
         if let ::core::option::Option::Some(error) = self.gain_error {
             return ::core::result::Result::Err(error);
@@ -310,16 +298,53 @@ fn per_call(
         #state_checks
         #call
         #(#checks)*
-        // A parameter-only divisor that vanished makes the unstaged law non-finite even where
-        // staging cancelled the division.
+        #result
+    }};
+    (method, body, try_body, ops, shared)
+}
+
+/// `let gains = …;`, the result of the gain checks `checks` (written against `self`) run once, for
+/// `law()` to store the first error: the staged `try_control` returns it.
+pub(crate) fn gain_result(checks: &TokenStream) -> TokenStream {
+    quote! {
+        let gains: ::core::result::Result<(), ::pi_runtime::ControlError> = (|| {
+            #checks
+            ::core::result::Result::Ok(())
+        })();
+    }
+}
+
+/// The staged `try_control`'s last step: `Ok(u)` for a finite `u` when the precomputed values are
+/// regular, else `NonFiniteOutput` (NaN for irregular values: a parameter-only divisor that
+/// vanished makes the unstaged law non-finite even where staging cancelled the division).
+pub(crate) fn regular_result(model: &Model, u: &TokenStream) -> TokenStream {
+    let nan = literal(model.scalar, f64::NAN);
+    quote! {
         if #u.is_finite() && self.regular {
             ::core::result::Result::Ok(#u)
         } else {
             let value = if self.regular { #u } else { #nan };
             ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
         }
-    }};
-    (method, body, try_body, ops, shared)
+    }
+}
+
+/// The check of a value `v` the law divides by: an error of kind `kind` when |v| is below
+/// `SINGULARITY_TOLERANCE`.
+pub(crate) fn singular_check(v: &TokenStream, kind: Singular) -> TokenStream {
+    let error = match kind {
+        Singular::Coupling(m) => {
+            let m = Literal::usize_unsuffixed(m);
+            quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
+        }
+        Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
+        Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
+    };
+    quote! {
+        if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
+            return ::core::result::Result::Err(#error);
+        }
+    }
 }
 
 /// The staged law's stored values: a field per parameter-only value, and the roots that compute

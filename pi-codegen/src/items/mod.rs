@@ -6,7 +6,7 @@ pub mod law;
 
 mod tracking;
 
-pub use tracking::{track_items, Track};
+pub use tracking::{track_items, tracker_impl, Track};
 
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -54,9 +54,14 @@ pub fn body(statements: &[TokenStream], value: TokenStream) -> TokenStream {
 /// generated method needing some of them calls: each shared node is emitted once, however many
 /// methods use it. The method is `#[inline(always)]`, so each caller keeps only the part it uses
 /// (the rest is dead code after inlining): `control` computes only what `control` needs.
+///
+/// A long staged law's method also has an out-of-line copy, `<name>_outlined` ([`Self::outline`]),
+/// which the laws themselves call (`control`, `try_control`, `track`, …; [`Self::call`]).
 #[derive(Clone)]
 pub struct Shared {
     name: Ident,
+    /// The out-of-line copy of the method, for a long staged law ([`Self::outline`]).
+    outlined: Option<Ident>,
     /// The values the method returns, in order (distinct).
     roots: Vec<NodeId>,
     /// `(node a caller asks for, index into roots)`: the nodes of the law the values were
@@ -80,7 +85,7 @@ impl Shared {
             }
         }
         let keys = distinct.iter().enumerate().map(|(k, &r)| (r, k)).collect();
-        Shared { name: quote::format_ident!("{}", name), roots: distinct, keys, on_law: false }
+        Shared { name: quote::format_ident!("{}", name), outlined: None, roots: distinct, keys, on_law: false }
     }
 
     /// The method `name` of a staged law computing `roots` (staged nodes, its law `law` among
@@ -94,6 +99,14 @@ impl Shared {
             .map(|(&source, r)| (source, shared.roots.iter().position(|x| x == r).unwrap_or(0)))
             .collect();
         shared
+    }
+
+    /// The same values, which the laws' own methods get from an out-of-line copy of the method
+    /// ([`Self::outlined_method`]), while the methods that return only some of them (ζ, φ, S)
+    /// keep it inlined ([`Self::call_inlined`]), where the law's last step is dead code.
+    pub fn outline(self) -> Shared {
+        let outlined = Some(quote::format_ident!("{}_outlined", self.name));
+        Shared { outlined, ..self }
     }
 
     /// The same values for the plant's own methods: [`Self::call`] first builds the staged law
@@ -118,9 +131,34 @@ impl Shared {
         (method, first_ops)
     }
 
-    /// `let [v0, v1, …] = self.name(args);`, which binds every value for [`Self::get`].
+    /// The out-of-line copy of the method, `fn <name>_outlined(&self, params)` calling it with
+    /// `args` (nothing unless [`Self::outline`]d).
+    pub fn outlined_method(&self, model: &Model, params: TokenStream, args: TokenStream) -> TokenStream {
+        let (name, s, k) = (&self.name, model.scalar.ty(), Literal::usize_unsuffixed(self.roots.len()));
+        let outlined = self.outlined.iter();
+        quote! {
+            #(
+                #[inline(never)]
+                fn #outlined(&self, #params) -> [#s; #k] {
+                    self.#name(#args)
+                }
+            )*
+        }
+    }
+
+    /// `let [v0, v1, …] = self.name(args);`, which binds every value for [`Self::get`]: for the
+    /// methods computing the law's value (through the out-of-line copy, where there is one).
     pub fn call(&self, args: TokenStream) -> TokenStream {
-        let name = &self.name;
+        self.call_named(self.outlined.as_ref().unwrap_or(&self.name), args)
+    }
+
+    /// [`Self::call`] for the methods that return only some of the values (ζ, φ, S, …): always
+    /// the inlined method, so each keeps only the part it uses.
+    pub fn call_inlined(&self, args: TokenStream) -> TokenStream {
+        self.call_named(&self.name, args)
+    }
+
+    fn call_named(&self, name: &Ident, args: TokenStream) -> TokenStream {
         let locals = (0..self.roots.len()).map(|k| quote::format_ident!("v{}", k));
         if self.on_law {
             quote!(let __pi_law = self.__pi_statics(); let [#(#locals),*] = __pi_law.#name(#args);)
@@ -169,11 +207,17 @@ pub fn affine_dynamics(g: &Graph, model: &Model, omega: &[NodeId]) -> (String, T
 
 /// `try_control`'s first step: an error for the first non-finite state component.
 pub fn state_checks(n: usize) -> TokenStream {
-    let checks = (0..n).map(|i| {
+    finite_checks(&quote!(x), n, quote!(NonFiniteState))
+}
+
+/// An error for the first non-finite component of the argument `array` (of length `len`), as
+/// the `ControlError` variant `error` (`{ index }`).
+pub fn finite_checks(array: &TokenStream, len: usize, error: TokenStream) -> TokenStream {
+    let checks = (0..len).map(|i| {
         let i = Literal::usize_unsuffixed(i);
         quote! {
-            if !x[#i].is_finite() {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteState { index: #i });
+            if !#array[#i].is_finite() {
+                return ::core::result::Result::Err(::pi_runtime::ControlError::#error { index: #i });
             }
         }
     });
@@ -184,7 +228,13 @@ pub fn state_checks(n: usize) -> TokenStream {
 /// scalar `self.<field>`, for `len = None`) that is not > 0 and finite — NaN included, hence
 /// `!(α > 0)`: with α ≤ 0 the assigned eigenvalue −α/2 is not stable.
 pub fn gain_checks(field: &Ident, len: Option<usize>) -> TokenStream {
-    let gains: Vec<(usize, TokenStream)> = match len {
+    positive_checks(field, len, quote!(NonPositiveGain))
+}
+
+/// [`gain_checks`] for any field that must hold values > 0 and finite, the first one that is not
+/// reported as the `ControlError` variant `error` (`{ index, value }`).
+pub fn positive_checks(field: &Ident, len: Option<usize>, error: TokenStream) -> TokenStream {
+    let values: Vec<(usize, TokenStream)> = match len {
         Some(len) => (0..len)
             .map(|m| {
                 let i = Literal::usize_unsuffixed(m);
@@ -193,11 +243,11 @@ pub fn gain_checks(field: &Ident, len: Option<usize>) -> TokenStream {
             .collect(),
         None => vec![(0, quote!(self.#field))],
     };
-    let checks = gains.into_iter().map(|(m, gain)| {
+    let checks = values.into_iter().map(|(m, value)| {
         let index = Literal::usize_unsuffixed(m);
         quote! {
-            if !(#gain > 0.0 && #gain.is_finite()) {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonPositiveGain { index: #index, value: #gain as f64 });
+            if !(#value > 0.0 && #value.is_finite()) {
+                return ::core::result::Result::Err(::pi_runtime::ControlError::#error { index: #index, value: #value as f64 });
             }
         }
     });
@@ -343,18 +393,29 @@ fn plant_and_controller(model: &Model) -> TokenStream {
     let name = &model.item.ident;
     let s = model.scalar.ty();
     let n = Literal::usize_unsuffixed(model.n());
+    let controller = controller_impl(model, name);
     quote! {
         #[automatically_derived]
         impl ::pi_runtime::Plant<#n, #s> for #name {
             #[inline]
             fn dynamics(&self, x: &[#s; #n], u: #s) -> [#s; #n] { #name::dynamics(self, x, u) }
         }
+        #controller
+    }
+}
+
+/// The `Controller` impl of `ty` (the plant or its staged law) at the system's scalar,
+/// forwarding to its inherent `control` and `try_control`.
+pub fn controller_impl(model: &Model, ty: &Ident) -> TokenStream {
+    let s = model.scalar.ty();
+    let n = Literal::usize_unsuffixed(model.n());
+    quote! {
         #[automatically_derived]
-        impl ::pi_runtime::Controller<#n, #s> for #name {
+        impl ::pi_runtime::Controller<#n, #s> for #ty {
             #[inline]
-            fn control(&self, x: &[#s; #n]) -> #s { #name::control(self, x) }
+            fn control(&self, x: &[#s; #n]) -> #s { #ty::control(self, x) }
             #[inline]
-            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #name::try_control(self, x) }
+            fn try_control(&self, x: &[#s; #n]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #ty::try_control(self, x) }
         }
     }
 }

@@ -12,8 +12,8 @@ use super::{Base, Declaration, Symbolic};
 use crate::dag::{Graph, NodeId};
 use crate::derivation::{write, Written};
 use crate::emit::{literal, straight_line, straight_line_staged};
-use crate::items::law::{regular_test, static_roots, Singular};
-use crate::items::{body, gain_checks, state_checks};
+use crate::items::law::{gain_result, regular_result, regular_test, singular_check, static_roots};
+use crate::items::{body, controller_impl, finite_checks, gain_checks, positive_checks, state_checks};
 use crate::model::Model;
 use crate::pretty::formula;
 use crate::stage::{stage_bodies, Level};
@@ -136,44 +136,12 @@ fn all_gain_checks(model: &Model, decl: &Declaration) -> TokenStream {
         Base::StrictFeedback { gains } => gain_checks(gains, Some(model.n())),
         Base::Manifold { rate, .. } => gain_checks(rate, None),
     };
-    let field = &decl.adaptation;
-    let adaptation_checks = (0..decl.p()).map(|k| {
-        let k = Literal::usize_unsuffixed(k);
-        quote! {
-            if !(self.#field[#k] > 0.0 && self.#field[#k].is_finite()) {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonPositiveAdaptationGain { index: #k, value: self.#field[#k] as f64 });
-            }
-        }
-    });
-    quote!(#form_checks #(#adaptation_checks)*)
+    let adaptation_checks = positive_checks(&decl.adaptation, Some(decl.p()), quote!(NonPositiveAdaptationGain));
+    quote!(#form_checks #adaptation_checks)
 }
 
 fn estimate_checks(p: usize) -> TokenStream {
-    let checks = (0..p).map(|k| {
-        let k = Literal::usize_unsuffixed(k);
-        quote! {
-            if !theta[#k].is_finite() {
-                return ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteEstimate { index: #k });
-            }
-        }
-    });
-    quote!(#(#checks)*)
-}
-
-fn singular_check(v: &TokenStream, kind: Singular) -> TokenStream {
-    let error = match kind {
-        Singular::Coupling(m) => {
-            let m = Literal::usize_unsuffixed(m);
-            quote!(::pi_runtime::ControlError::SingularCoupling { equation: #m, value: #v as f64 })
-        }
-        Singular::InputGain => quote!(::pi_runtime::ControlError::SingularInputGain { value: #v as f64 }),
-        Singular::ManifoldGain => quote!(::pi_runtime::ControlError::SingularManifoldGain { value: #v as f64 }),
-    };
-    quote! {
-        if !(#v as f64 >= ::pi_runtime::__private::SINGULARITY_TOLERANCE || #v as f64 <= -::pi_runtime::__private::SINGULARITY_TOLERANCE) {
-            return ::core::result::Result::Err(#error);
-        }
-    }
+    finite_checks(&quote!(theta), p, quote!(NonFiniteEstimate))
 }
 
 /// The methods of one law (regulation, or tracking with `tracking`).
@@ -323,7 +291,7 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
         let singular_checks = checked.iter().zip(singular).map(|(v, (_, kind))| singular_check(v, *kind));
         let states = state_checks(model.n());
         let estimates = estimate_checks(p);
-        let nan = literal(model.scalar, f64::NAN);
+        let result = regular_result(model, u);
         let try_control = quote!({
             if let ::core::option::Option::Some(error) = self.gain_error {
                 return ::core::result::Result::Err(error);
@@ -333,12 +301,7 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
             #estimates
             #(#st)*
             #(#singular_checks)*
-            if #u.is_finite() && self.regular {
-                ::core::result::Result::Ok(#u)
-            } else {
-                let value = if self.regular { #u } else { #nan };
-                ::core::result::Result::Err(::pi_runtime::ControlError::NonFiniteOutput { value: value as f64 })
-            }
+            #result
         });
         let rate_roots = &staged.roots[rate_at..rate_at + p];
         let (st, vals, rate_ops) = straight_line_staged(&staged.graph, model, rate_roots, staged.base);
@@ -375,12 +338,9 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
             }
         }
     });
+    let gains_checked = gain_result(checks);
     let constructor = quote!({
-        // The gains are checked once, here; `try_control` reports the first bad one.
-        let gains: ::core::result::Result<(), ::pi_runtime::ControlError> = (|| {
-            #checks
-            ::core::result::Result::Ok(())
-        })();
+        #gains_checked
         #(#statements)*
         #adaptive_name { #(#fields: #field_values,)* estimate, regular: #regular, gain_error: gains.err() }
     });
@@ -390,6 +350,7 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
          `control(&x)` ({control_ops} arithmetic operations), then `update(&x, dt)` ({rate_ops} for θ̂', \
          plus {p} multiply-adds)."
     );
+    let controller = controller_impl(model, &adaptive_name);
     let items = quote! {
         #[doc = #doc]
         #[derive(Clone, Copy, Debug, PartialEq)]
@@ -446,13 +407,7 @@ fn stateful(g: &Graph, model: &Model, decl: &Declaration, checks: &TokenStream, 
             #tracking
         }
 
-        #[automatically_derived]
-        impl ::pi_runtime::Controller<#n_lit, #s> for #adaptive_name {
-            #[inline]
-            fn control(&self, x: &[#s; #n_lit]) -> #s { #adaptive_name::control(self, x) }
-            #[inline]
-            fn try_control(&self, x: &[#s; #n_lit]) -> ::core::result::Result<#s, ::pi_runtime::ControlError> { #adaptive_name::try_control(self, x) }
-        }
+        #controller
     };
     (constructor, items)
 }

@@ -10,13 +10,11 @@ mod steps;
 
 pub use declaration::Entry;
 
-use proc_macro2::Span;
 use syn::{Expr, Ident, Type};
 
-use super::{overflow_check, Design, Designed};
+use super::{checked, lowered_manifold, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
-use crate::lower::{lower, Scope};
 use crate::model::Model;
 
 /// The declaration: Ψ_1 as written, the `[f64; R]` rates field (its name and type, for errors)
@@ -30,14 +28,10 @@ pub struct Chain {
 
 impl Design for Chain {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
-        let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Ψ_1" };
-        let psi_1 = lower(cx, g, &scope, &self.manifold);
-        cx.check()?;
+        let psi_1 = lowered_manifold(cx, g, model, &self.manifold, "the manifold Ψ_1")?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
-        let psi_1 = psi_1.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
         let laws = law::derive(cx, g, model, self, omega, psi_1);
-        cx.check()?;
-        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        let laws = checked(cx, laws, "invalid manifold design")?;
         overflow_check(g)?;
         Ok(Designed { emitted: items::chain(g, model, &self.rate, &laws), control: laws.regulation.control, adapted: None })
     }

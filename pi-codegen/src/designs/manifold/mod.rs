@@ -9,13 +9,11 @@ mod steps;
 
 pub use declaration::Entry;
 
-use proc_macro2::Span;
 use syn::{Expr, Ident};
 
-use super::{overflow_check, Design, Designed};
+use super::{checked, lowered_manifold, overflow_check, Design, Designed};
 use crate::ctxt::Ctxt;
 use crate::dag::{Graph, NodeId};
-use crate::lower::{lower, Scope};
 use crate::model::Model;
 
 /// The declaration: Φ as written and the scalar field holding α.
@@ -26,14 +24,10 @@ pub struct Manifold {
 
 impl Design for Manifold {
     fn derive(&self, cx: &mut Ctxt, g: &mut Graph, model: &Model, omega: Vec<Option<NodeId>>) -> syn::Result<Designed> {
-        let scope = Scope { symbols: &model.symbols, allow_input: false, context: "the manifold Φ" };
-        let phi = lower(cx, g, &scope, &self.manifold);
-        cx.check()?;
+        let phi = lowered_manifold(cx, g, model, &self.manifold, "the manifold Φ")?;
         let omega: Vec<_> = omega.into_iter().flatten().collect();
-        let phi = phi.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold"))?;
         let laws = law::derive(cx, g, model, omega, phi, &self.manifold);
-        cx.check()?;
-        let laws = laws.ok_or_else(|| syn::Error::new(Span::call_site(), "invalid manifold design"))?;
+        let laws = checked(cx, laws, "invalid manifold design")?;
         overflow_check(g)?;
         Ok(Designed { emitted: items::manifold(g, model, &self.rate, &laws), control: laws.regulation.control, adapted: None })
     }
