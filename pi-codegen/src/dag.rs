@@ -5,7 +5,54 @@
 //! sum term `(x·y, 3)`), constants folded. Products of sums are never expanded, which is what keeps
 //! the Theorem 1 recursion polynomial in the number of states.
 
-use std::collections::HashMap;
+use std::collections::{HashMap as StdMap, HashSet as StdSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// The hasher of the derivation's maps, whose keys are node ids, symbols and nodes (a few words
+/// each): one rotate, xor and multiply per word (the scheme of rustc's FxHash). Cargo builds proc
+/// macros without optimisation, where SipHash was a tenth of the macro's time; the keys are the
+/// macro's own, so there is no hostile input for a keyed hash to defend against.
+#[derive(Clone, Copy, Default)]
+pub(crate) struct WordHasher(u64);
+
+impl WordHasher {
+    #[inline]
+    fn add(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl Hasher for WordHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            self.add(u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]));
+        }
+        for &b in chunks.remainder() {
+            self.add(b as u64);
+        }
+    }
+    fn write_u8(&mut self, v: u8) {
+        self.add(v as u64)
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.add(v as u64)
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.add(v)
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.add(v as u64)
+    }
+}
+
+/// A map with [`WordHasher`].
+pub(crate) type HashMap<K, V> = StdMap<K, V, BuildHasherDefault<WordHasher>>;
+/// A set with [`WordHasher`].
+pub(crate) type HashSet<K> = StdSet<K, BuildHasherDefault<WordHasher>>;
 
 /// Index of a node in a [`Graph`]. Ids of equal expressions are equal.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Debug)]
@@ -240,7 +287,7 @@ impl Graph {
     /// `Σ coefficient · node`, in canonical form.
     pub fn sum(&mut self, items: &[(f64, NodeId)]) -> NodeId {
         let mut constant = 0.0;
-        let mut acc: HashMap<NodeId, f64> = HashMap::new();
+        let mut acc: HashMap<NodeId, f64> = HashMap::default();
         for &(coefficient, id) in items {
             self.collect_term(coefficient, id, &mut constant, &mut acc);
         }
@@ -275,7 +322,7 @@ impl Graph {
     /// `Π node^power`, in canonical form (a numeric factor becomes a sum coefficient).
     pub fn product(&mut self, items: &[(NodeId, i32)]) -> NodeId {
         let mut coefficient = 1.0;
-        let mut acc: HashMap<NodeId, i32> = HashMap::new();
+        let mut acc: HashMap<NodeId, i32> = HashMap::default();
         for &(id, power) in items {
             self.collect_factor(id, power, &mut coefficient, &mut acc);
         }
@@ -376,13 +423,13 @@ impl Graph {
     /// Evaluates `id` with `value` for each symbol (for tests and constant checks).
     #[cfg(test)]
     pub fn eval(&self, id: NodeId, value: &dyn Fn(SymbolId) -> f64) -> f64 {
-        let mut memo: HashMap<NodeId, f64> = HashMap::new();
+        let mut memo: HashMap<NodeId, f64> = HashMap::default();
         self.eval_memo(id, value, &mut memo)
     }
 
     /// Evaluates several nodes with one memo, so what they share is evaluated once.
     pub fn eval_all(&self, ids: &[NodeId], value: &dyn Fn(SymbolId) -> f64) -> Vec<f64> {
-        let mut memo: HashMap<NodeId, f64> = HashMap::new();
+        let mut memo: HashMap<NodeId, f64> = HashMap::default();
         ids.iter().map(|&id| self.eval_memo(id, value, &mut memo)).collect()
     }
 

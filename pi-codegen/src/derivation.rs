@@ -9,7 +9,7 @@
 //! the expanded formula grows exponentially with the recursion depth (chain-12: 52 kB of text,
 //! where u written out as a tree has 9·10⁹ nodes).
 
-use std::collections::HashMap;
+use crate::dag::HashMap;
 
 use crate::dag::{Graph, Node, NodeId};
 use crate::model::Model;
@@ -146,11 +146,12 @@ pub fn write(g: &Graph, symbols: &Symbols, steps: &[Step]) -> Written {
         g,
         symbols,
         plan,
-        text_names: Names::new(),
-        latex_names: Names::new(),
+        text_names: Names::default(),
+        latex_names: Names::default(),
         next: 1,
         lines: Vec::new(),
         intermediates: Vec::new(),
+        intermediate_index: HashMap::default(),
     };
     for step in steps {
         match step {
@@ -238,17 +239,17 @@ fn distinct_from_symbols(symbols: &Symbols, steps: &[Step]) -> Vec<Step> {
 pub struct Plan {
     /// Nodes that get a `w_k` when a formula uses them before any step defines them: shared and
     /// not tiny, or big (a tiny step used early, `sin(x1)` in x1' before γ_1, stays inline).
-    own_name: std::collections::HashSet<NodeId>,
+    own_name: crate::dag::HashSet<NodeId>,
     /// Operations of each node's formula, named children counted as symbols.
     ops: HashMap<NodeId, usize>,
 }
 
 impl Plan {
     fn new(g: &Graph, roots: &[NodeId]) -> Plan {
-        let mut uses: HashMap<NodeId, usize> = HashMap::new();
+        let mut uses: HashMap<NodeId, usize> = HashMap::default();
         let mut reachable: Vec<NodeId> = Vec::new();
         let mut stack: Vec<NodeId> = roots.to_vec();
-        let mut seen: std::collections::HashSet<NodeId> = std::collections::HashSet::new();
+        let mut seen: crate::dag::HashSet<NodeId> = crate::dag::HashSet::default();
         for &r in roots {
             *uses.entry(r).or_default() += 1;
         }
@@ -263,10 +264,10 @@ impl Plan {
             }
         }
         reachable.sort();
-        let is_root: std::collections::HashSet<NodeId> = roots.iter().copied().collect();
-        let mut ops: HashMap<NodeId, usize> = HashMap::new();
-        let mut named: HashMap<NodeId, bool> = HashMap::new();
-        let mut own_name = std::collections::HashSet::new();
+        let is_root: crate::dag::HashSet<NodeId> = roots.iter().copied().collect();
+        let mut ops: HashMap<NodeId, usize> = HashMap::default();
+        let mut named: HashMap<NodeId, bool> = HashMap::default();
+        let mut own_name = crate::dag::HashSet::default();
         for id in reachable {
             let inner: usize = children(g, id).iter().map(|c| if named[c] { 0 } else { ops[c] }).sum();
             let own = own_ops(g.node(id)) + inner;
@@ -349,6 +350,8 @@ struct Writer<'a> {
     lines: Vec<Line>,
     /// Each intermediate, in order of definition, with the number of lines mentioning it.
     intermediates: Vec<(NodeId, usize)>,
+    /// Where each intermediate stands in `intermediates` (a derivation has thousands).
+    intermediate_index: HashMap<NodeId, usize>,
 }
 
 impl Writer<'_> {
@@ -366,6 +369,7 @@ impl Writer<'_> {
             self.push_definition(text.clone(), latex.clone(), id);
             self.text_names.insert(id, text);
             self.latex_names.insert(id, latex);
+            self.intermediate_index.insert(id, self.intermediates.len());
             self.intermediates.push((id, 0));
         }
     }
@@ -393,9 +397,9 @@ impl Writer<'_> {
         self.lines.push(Line::Definition { text_name, latex_name, text: text_parts, latex: latex_parts });
         let mut mentioned = Vec::new();
         self.collect_references(id, &mut mentioned);
-        for (w, uses) in self.intermediates.iter_mut() {
-            if mentioned.contains(w) {
-                *uses += 1;
+        for w in mentioned {
+            if let Some(&k) = self.intermediate_index.get(&w) {
+                self.intermediates[k].1 += 1;
             }
         }
     }
@@ -675,7 +679,7 @@ mod tests {
         assert!(lines.iter().all(|l| l.chars().count() <= WIDTH), "{}", written.text);
         assert_eq!(
             definitions(&written.text)[0].1,
-            Text { g: &g, symbols: &symbols(&refs), names: &Names::new(), limit: usize::MAX }.root(s).unwrap()
+            Text { g: &g, symbols: &symbols(&refs), names: &Names::default(), limit: usize::MAX }.root(s).unwrap()
         );
         assert_eq!(written.latex.matches("&\\quad +").count(), lines.len() - 1, "{}", written.latex);
     }
@@ -709,10 +713,10 @@ mod tests {
                 assert!(defs.iter().any(|(name, _)| *name == format!("φ_{m}")), "chain-{n}: no φ_{m}");
                 assert!(defs.iter().any(|(name, _)| *name == format!("b_{m}")), "chain-{n}: no b_{m}");
             }
-            let tree = tree_size(&d.graph, d.control, &mut HashMap::new());
+            let tree = tree_size(&d.graph, d.control, &mut HashMap::default());
             // The expanded formula itself is printable only for small n.
             let expanded = (n <= 5).then(|| {
-                let names = Names::new();
+                let names = Names::default();
                 Text { g: &d.graph, symbols: &d.model.symbols, names: &names, limit: usize::MAX }
                     .root(d.control)
                     .unwrap()

@@ -6,7 +6,7 @@
 //! level of the Theorem 1 recursion reuses the derivatives of the levels before it. Exogenous
 //! signals (tracking references, docs/method.md §4) are just more seeds: `{r^(k): r^(k+1)}`.
 
-use std::collections::HashMap;
+use crate::dag::HashMap;
 
 use crate::dag::{Function, Graph, Node, NodeId, SymbolId, SymbolSet};
 use crate::symbols::Symbols;
@@ -23,7 +23,7 @@ impl Derivative {
         let seeds: HashMap<SymbolId, NodeId> = seeds.into_iter().collect();
         let mut seeded = SymbolSet::default();
         seeds.keys().for_each(|s| seeded.insert(*s));
-        Derivative { seeds, seeded, memo: HashMap::new() }
+        Derivative { seeds, seeded, memo: HashMap::default() }
     }
 
     /// d/dt of the controller's expressions: along `states` (`x_j ↦ ẋ_j`, as the design

@@ -1,7 +1,7 @@
 //! Phase 6a, emission of expressions: DAG roots into straight-line `let` bindings, each shared
 //! node computed once, math through `::pi_runtime::__private` (libm underneath without std).
 
-use std::collections::{HashMap, HashSet};
+use crate::dag::{HashMap, HashSet};
 
 use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
@@ -40,15 +40,15 @@ impl<'a> Emitter<'a> {
         Emitter {
             g,
             model,
-            bound: HashMap::new(),
-            negations: HashMap::new(),
-            powers: HashMap::new(),
+            bound: HashMap::default(),
+            negations: HashMap::default(),
+            powers: HashMap::default(),
             statements: Vec::new(),
             next: 0,
             ops: 0,
             statics_base: None,
-            sincos_arguments: HashSet::new(),
-            sincos: HashMap::new(),
+            sincos_arguments: HashSet::default(),
+            sincos: HashMap::default(),
             short_math: false,
         }
     }
@@ -463,8 +463,8 @@ fn math_path(scalar: Scalar) -> TokenStream {
 
 /// Arguments of both a sine and a cosine among the nodes `roots` need.
 fn sincos_arguments(g: &Graph, roots: &[NodeId]) -> HashSet<NodeId> {
-    let (mut sines, mut cosines) = (HashSet::new(), HashSet::new());
-    let mut seen = HashSet::new();
+    let (mut sines, mut cosines) = (HashSet::default(), HashSet::default());
+    let mut seen = HashSet::default();
     let mut stack: Vec<NodeId> = roots.to_vec();
     while let Some(id) = stack.pop() {
         if !seen.insert(id) {

@@ -4,7 +4,7 @@
 //! Doc formulas are cut at [`MAX_LEN`]; [`doc_line`] then says where the full text is (the
 //! generated `derivation()`).
 
-use std::collections::HashMap;
+use crate::dag::HashMap;
 use std::fmt::Write as _;
 
 use crate::dag::{Function, Graph, Node, NodeId};
@@ -19,7 +19,7 @@ pub type Names = HashMap<NodeId, String>;
 /// `id` as a formula for a doc comment (inside a code span), or a note on where to find it when
 /// longer than [`MAX_LEN`].
 pub fn formula(g: &Graph, symbols: &Symbols, id: NodeId) -> String {
-    let names = Names::new();
+    let names = Names::default();
     Text { g, symbols, names: &names, limit: MAX_LEN }
         .root(id)
         .unwrap_or_else(|TooLong| "(too long for this page: the whole derivation is in Self::derivation())".to_string())
@@ -28,7 +28,7 @@ pub fn formula(g: &Graph, symbols: &Symbols, id: NodeId) -> String {
 /// A markdown line `` `name = formula` `` for a doc comment; when the formula is longer than
 /// [`MAX_LEN`], a sentence linking to the full derivation instead.
 pub fn doc_line(name: &str, g: &Graph, symbols: &Symbols, id: NodeId) -> String {
-    let names = Names::new();
+    let names = Names::default();
     match (Text { g, symbols, names: &names, limit: MAX_LEN }).root(id) {
         Ok(f) => format!("`{name} = {f}`"),
         Err(TooLong) => format!(
@@ -708,7 +708,7 @@ mod tests {
         let e = g.mul(m, x_over_m_times_k);
         // Factors print in DAG order; what matters is the bracket around the quotient.
         assert_eq!(formula(&g, &symbols(), e), "m·k·(x / m)");
-        let names = Names::new();
+        let names = Names::default();
         assert_eq!(Latex { g: &g, symbols: &symbols(), names: &names }.root(e), "m \\cdot k \\cdot \\frac{x}{m}");
     }
 
@@ -734,7 +734,7 @@ mod tests {
         let one = g.constant(1.0);
         let e = g.sum(&[(-1.0, x3), (2.5, m), (1.0, one)]);
         assert_eq!(formula(&g, &symbols(), e), "2.5·m − x³ + 1");
-        let names = Names::new();
+        let names = Names::default();
         assert_eq!(Latex { g: &g, symbols: &symbols(), names: &names }.root(e), "2.5 \\cdot m - x^{3} + 1");
     }
 
@@ -749,7 +749,7 @@ mod tests {
         let r = g.call(Function::Sqrt, q);
         let h2 = g.powi(half, 2);
         let e = g.mul(r, h2);
-        let names = Names::new();
+        let names = Names::default();
         let latex = Latex { g: &g, symbols: &symbols(), names: &names }.root(e);
         assert!(latex.contains("\\sqrt{\\frac{\\left(x + k\\right) \\cdot \\sin\\left(x\\right)}{m^{2}}}"), "{latex}");
         assert!(latex.contains("\\left(\\frac{\\alpha_{1}}{2}\\right)^{2}"), "{latex}");
@@ -775,7 +775,7 @@ mod tests {
         let inner = g.add(m, k);
         let e = g.sub(x, inner);
         assert_eq!(formula(&g, &symbols(), e), "x − (m + k)");
-        let names = Names::new();
+        let names = Names::default();
         assert_eq!(Latex { g: &g, symbols: &symbols(), names: &names }.root(e), "x - \\left(m + k\\right)");
     }
 
@@ -786,7 +786,7 @@ mod tests {
         let x3 = g.powi(x, 3);
         let e = g.sum(&[(1.0 / 3.0, x3), (1.0, m)]);
         assert_eq!(formula(&g, &symbols(), e), "m + x³ / 3");
-        let names = Names::new();
+        let names = Names::default();
         assert_eq!(Latex { g: &g, symbols: &symbols(), names: &names }.root(e), "m + \\frac{x^{3}}{3}");
         let quarter = g.sum(&[(0.25, x3)]);
         assert_eq!(formula(&g, &symbols(), quarter), "0.25·x³");

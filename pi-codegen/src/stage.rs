@@ -26,7 +26,8 @@
 //! `x / m` becomes `x · (1/m)` with one extra rounding of at most half an ulp of `1/m`.
 //! `tests/staged.rs` bounds the difference at random states.
 
-use std::collections::HashMap;
+use crate::dag::HashMap;
+use std::rc::Rc;
 
 use crate::dag::{Flattening, Graph, Node, NodeId, SymbolId, SymbolSet};
 use crate::model::Model;
@@ -133,14 +134,14 @@ pub fn stage_bodies_counted(source: &Graph, model: &Model, bodies: &[&[NodeId]],
         zero,
         one,
         base: model.symbols.list.len() as u32,
-        uses: HashMap::new(),
-        imported: HashMap::new(),
-        lin: HashMap::new(),
-        materialized: HashMap::new(),
+        uses: HashMap::default(),
+        imported: HashMap::default(),
+        lin: HashMap::default(),
+        materialized: HashMap::default(),
         statics: Vec::new(),
-        static_of: HashMap::new(),
+        static_of: HashMap::default(),
         denominators: Vec::new(),
-        deferred: HashMap::new(),
+        deferred: HashMap::default(),
     };
     for body in &bodies[..counted] {
         let uses = s.count_uses(body);
@@ -168,7 +169,7 @@ struct Stager<'a> {
     uses: HashMap<NodeId, usize>,
     /// Source node → the same expression in the staged graph.
     imported: HashMap<NodeId, NodeId>,
-    lin: HashMap<NodeId, Lin>,
+    lin: HashMap<NodeId, Rc<Lin>>,
     /// Source node → its per-call value in the staged graph.
     materialized: HashMap<NodeId, NodeId>,
     /// Static field k → its expression.
@@ -187,7 +188,7 @@ impl Stager<'_> {
 
     /// The users of each per-call node within the DAG of `roots` (a root counts as one).
     fn count_uses(&self, roots: &[NodeId]) -> HashMap<NodeId, usize> {
-        let mut uses: HashMap<NodeId, usize> = HashMap::new();
+        let mut uses: HashMap<NodeId, usize> = HashMap::default();
         let mut stack: Vec<NodeId> = Vec::new();
         for &r in roots {
             if self.is_dynamic(r) {
@@ -195,7 +196,7 @@ impl Stager<'_> {
                 stack.push(r);
             }
         }
-        let mut visited = std::collections::HashSet::new();
+        let mut visited = crate::dag::HashSet::default();
         while let Some(id) = stack.pop() {
             if !visited.insert(id) {
                 continue;
@@ -401,9 +402,10 @@ impl Stager<'_> {
         Lin::term(rest, coefficient)
     }
 
-    fn lin(&mut self, id: NodeId) -> Lin {
+    // Shared, not cloned: a linear form is read many times (each user, each parameter_only test).
+    fn lin(&mut self, id: NodeId) -> Rc<Lin> {
         if let Some(l) = self.lin.get(&id) {
-            return l.clone();
+            return Rc::clone(l);
         }
         let lin = if !self.is_dynamic(id) {
             Lin::parameter_only(self.import(id))
@@ -436,7 +438,8 @@ impl Stager<'_> {
                 Node::Const(c) => Lin::parameter_only(self.g.constant(c.get())),
             }
         };
-        self.lin.insert(id, lin.clone());
+        let lin = Rc::new(lin);
+        self.lin.insert(id, Rc::clone(&lin));
         lin
     }
 
@@ -504,7 +507,7 @@ impl Stager<'_> {
         let mut coefficient: Vec<(NodeId, i32)> = Vec::new();
         let mut rests: Vec<(NodeId, i32)> = Vec::new();
         // A sum factor (power 1) the coefficient may be distributed over.
-        let mut spread: Option<(NodeId, Lin)> = None;
+        let mut spread: Option<(NodeId, Rc<Lin>)> = None;
         for &(f, p) in factors {
             if let Some(e) = self.parameter_only(f) {
                 if p < 0 {
@@ -573,7 +576,7 @@ impl Stager<'_> {
 
     /// The static fields reachable from `roots`, ascending.
     fn used_statics(&self, roots: &[NodeId]) -> Vec<usize> {
-        let mut seen = std::collections::HashSet::new();
+        let mut seen = crate::dag::HashSet::default();
         let mut stack: Vec<NodeId> = roots.to_vec();
         let mut used = Vec::new();
         while let Some(id) = stack.pop() {
