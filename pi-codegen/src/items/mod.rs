@@ -9,7 +9,7 @@ mod tracking;
 pub use tracking::{track_items, tracker_impl, Track};
 
 use proc_macro2::{Literal, TokenStream};
-use quote::quote;
+use quote::{quote, ToTokens};
 use syn::Ident;
 
 use crate::dag::{Graph, NodeId};
@@ -136,10 +136,13 @@ impl Shared {
     pub fn outlined_method(&self, model: &Model, params: TokenStream, args: TokenStream) -> TokenStream {
         let (name, s, k) = (&self.name, model.scalar.ty(), Literal::usize_unsuffixed(self.roots.len()));
         let outlined = self.outlined.iter();
+        // Generic over a constant it does not use, so that it is compiled where it is called (as
+        // an `#[inline]` function is), not in every crate that declares a system and never calls
+        // the law.
         quote! {
             #(
                 #[inline(never)]
-                fn #outlined(&self, #params) -> [#s; #k] {
+                fn #outlined<const CALLED: bool>(&self, #params) -> [#s; #k] {
                     self.#name(#args)
                 }
             )*
@@ -149,16 +152,19 @@ impl Shared {
     /// `let [v0, v1, …] = self.name(args);`, which binds every value for [`Self::get`]: for the
     /// methods computing the law's value (through the out-of-line copy, where there is one).
     pub fn call(&self, args: TokenStream) -> TokenStream {
-        self.call_named(self.outlined.as_ref().unwrap_or(&self.name), args)
+        match &self.outlined {
+            Some(outlined) => self.call_named(quote!(#outlined::<true>), args),
+            None => self.call_named(self.name.to_token_stream(), args),
+        }
     }
 
     /// [`Self::call`] for the methods that return only some of the values (ζ, φ, S, …): always
     /// the inlined method, so each keeps only the part it uses.
     pub fn call_inlined(&self, args: TokenStream) -> TokenStream {
-        self.call_named(&self.name, args)
+        self.call_named(self.name.to_token_stream(), args)
     }
 
-    fn call_named(&self, name: &Ident, args: TokenStream) -> TokenStream {
+    fn call_named(&self, name: TokenStream, args: TokenStream) -> TokenStream {
         let locals = (0..self.roots.len()).map(|k| quote::format_ident!("v{}", k));
         if self.on_law {
             quote!(let __pi_law = self.__pi_statics(); let [#(#locals),*] = __pi_law.#name(#args);)
