@@ -260,7 +260,7 @@ pub(crate) fn law_struct(model: &Model, doc: &str, fields: &[Ident], methods: To
 // values (chain-9, 1,120 operations, and up; the 10-state system), while on a short one the call,
 // the values returned through memory and the parameters no longer folded into the law cost more
 // (chain-8, 741 operations, and down; E1–E3).
-const OUTLINED_FROM_OPS: usize = 1000;
+pub(crate) const OUTLINED_FROM_OPS: usize = 1000;
 
 /// The per-call law at `staged.roots[offset..]` (its `singular` values, then u): the private
 /// method `name(params)` computing them, the bodies calling it unchecked and checked as the

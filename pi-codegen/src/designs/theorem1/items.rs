@@ -7,8 +7,8 @@ use syn::Ident;
 use super::law::{Laws, Theorem1};
 use super::structure::StrictFeedback;
 use crate::dag::{Graph, NodeId};
-use crate::items::law::{law_with, Singular, TrackLaw};
-use crate::emit::{literal, straight_line};
+use crate::items::law::{law_with, Singular, TrackLaw, OUTLINED_FROM_OPS};
+use crate::emit::{literal, op_count, straight_line};
 use crate::items::{assemble, body, gain_checks, state_checks, track_items, Common, Emitted, Shared, Track, Tracked};
 use crate::model::Model;
 use crate::derivation::write;
@@ -61,10 +61,15 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let control_extra: Vec<NodeId> = t1.virtual_controls.clone();
     let track_extra: Vec<NodeId> = laws.tracking.as_ref().map_or(Vec::new(), |t| t.virtual_controls.clone());
     let law = law_with(g, model, t1.control, &control_extra, &singular, &gain_checks, track, &track_extra);
-    // In f32 the staged law's precomputed parameter products are rounded to f32 before they
-    // meet the state, and the linearisation the certificate takes by finite differences notices
-    // (E2 f32: inconclusive eigenvalues): there the plant keeps its own emission of the law.
-    let own = matches!(model.scalar, crate::model::Scalar::F32);
+    // The plant keeps its own emission of the law where that is the cheaper `control`: a short
+    // law (not called out of line) whose staged values, computed on every call of the plant's
+    // methods, cost more operations than staging saves (E1–E3, measured with callgrind); a
+    // short law is cheap to emit twice. And in f32, where the staged law's precomputed
+    // parameter products are rounded to f32 before they meet the state, and the linearisation
+    // the certificate takes by finite differences notices (E2 f32: inconclusive eigenvalues).
+    let short = law.control_ops < OUTLINED_FROM_OPS;
+    let own = matches!(model.scalar, crate::model::Scalar::F32)
+        || (short && op_count(g, model, &[t1.control], None) <= law.statics_ops + law.control_ops);
     let (shared, shared_method, law_ops) = if own {
         let mut roots: Vec<NodeId> = sf.theta.clone();
         roots.push(sf.lambda);
