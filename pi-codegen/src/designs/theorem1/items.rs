@@ -70,13 +70,17 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let short = law.control_ops < OUTLINED_FROM_OPS;
     let own = matches!(model.scalar, crate::model::Scalar::F32)
         || (short && op_count(g, model, &[t1.control], None) <= law.statics_ops + law.control_ops);
-    let (shared, shared_method, law_ops) = if own {
+    // The plant's own method of a law: its couplings, λ (for the checks) and `extra`, then u.
+    let own_law = |name: &str, law: NodeId, extra: &[NodeId], params: proc_macro2::TokenStream| {
         let mut roots: Vec<NodeId> = sf.theta.clone();
         roots.push(sf.lambda);
-        roots.extend(&control_extra);
-        let shared = Shared::new("__pi_regulation", t1.control, roots);
-        let (method, ops) = shared.method(g, model, quote!(x: &[#s; #n_lit]), None);
+        roots.extend(extra);
+        let shared = Shared::new(name, law, roots);
+        let (method, ops) = shared.method(g, model, params, None);
         (shared, method, ops)
+    };
+    let (shared, shared_method, law_ops) = if own {
+        own_law("__pi_regulation", t1.control, &control_extra, quote!(x: &[#s; #n_lit]))
     } else {
         (law.control.on_law(), quote!(), law.statics_ops + law.control_ops)
     };
@@ -154,11 +158,8 @@ pub fn theorem1(g: &Graph, model: &Model, gains: &Ident, sf: &StrictFeedback, la
     let (track_shared, track_method, track_ops) = match (&laws.tracking, own) {
         (Some(tracking), true) => {
             let k_lit = Literal::usize_unsuffixed(model.reference.as_ref().map_or(n + 1, |r| r.values));
-            let mut roots: Vec<NodeId> = sf.theta.clone();
-            roots.push(sf.lambda);
-            roots.extend(&track_extra);
-            let shared = Shared::new("__pi_tracking", tracking.control, roots);
-            let (method, ops) = shared.method(g, model, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]), None);
+            let (shared, method, ops) =
+                own_law("__pi_tracking", tracking.control, &track_extra, quote!(x: &[#s; #n_lit], r: &[#s; #k_lit]));
             (Some(shared), method, ops)
         }
         _ => (law.track.as_ref().map(Shared::on_law), quote!(), law.statics_ops + law.track_ops.unwrap_or(0)),
