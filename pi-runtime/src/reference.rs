@@ -430,10 +430,10 @@ mod tests {
         let r2: [f64; 2] = FilteredStep::new(1.0, 3.0, 0.2, tau).at(t);
         assert!((r2[0] - (1.0 + 2.0 * (1.0 - (-sigma).exp() * (1.0 + sigma)))).abs() < 1e-15);
         assert!((r2[1] - 2.0 * sigma * (-sigma).exp() / tau).abs() < 1e-15);
-        // Before the step: the old value at rest.
+        // Before the step: the starting value, at rest.
         let before: [f64; 4] = FilteredStep::new(1.0, 3.0, 0.2, tau).at(0.1);
         assert_eq!(before, [1.0, 0.0, 0.0, 0.0]);
-        // Long after: the new value at rest.
+        // Long after: the final value, at rest.
         let after: [f64; 4] = FilteredStep::new(1.0, 3.0, 0.2, tau).at(100.0);
         assert!((after[0] - 3.0).abs() < 1e-12 && after[1..].iter().all(|v| v.abs() < 1e-12));
     }
